@@ -5,6 +5,7 @@ add_library(hil_core
   src/analysis.cpp
   src/linear_program.cpp
   src/controller.cpp
+  src/failsafe.cpp
   src/motor.cpp
   src/sensor.cpp
   src/rigid_body.cpp)
@@ -16,6 +17,7 @@ add_executable(test_core
   tests/test_analysis.cpp
   tests/test_paper_results.cpp
   tests/test_controller.cpp
+  tests/test_failsafe.cpp
   tests/test_motor.cpp
   tests/test_sensor.cpp
   tests/test_rigid_body.cpp)

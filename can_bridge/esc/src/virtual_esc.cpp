@@ -22,11 +22,7 @@ VirtualEsc::VirtualEsc(const core::Rotor& rotor, const core::MotorConfig& motor,
 }
 
 std::uint32_t VirtualEsc::status_flags() const {
-  std::uint32_t f = 0;
-  const auto& s = motor_.state();
-  if (s.mode == core::MotorMode::kFailed) f |= esc_flags::kMotorFailed;
-  if (s.mode == core::MotorMode::kStuck) f |= esc_flags::kStuck;
-  if (s.thrust_efficiency < 1.0) f |= esc_flags::kDegraded;
+  std::uint32_t f = core::motor_failure_flags(motor_.state());
   if (timed_out_) f |= esc_flags::kCommandTimeout;
   if (speed_limited_) f |= esc_flags::kSpeedLimited;
   return f;

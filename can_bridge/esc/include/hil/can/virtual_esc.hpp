@@ -12,18 +12,13 @@
 #include "hil/can/receiver.hpp"
 #include "hil/can/transmit.hpp"
 #include "hil/core/bldc.hpp"
+#include "hil/core/failsafe.hpp"
 #include "hil/core/motor.hpp"
 
 namespace hil::can {
 
-// StatusExtended.status_flags bits (docs/dronecan.md).
-namespace esc_flags {
-inline constexpr std::uint32_t kMotorFailed = 1u << 0;
-inline constexpr std::uint32_t kDegraded = 1u << 1;
-inline constexpr std::uint32_t kStuck = 1u << 2;
-inline constexpr std::uint32_t kCommandTimeout = 1u << 3;
-inline constexpr std::uint32_t kSpeedLimited = 1u << 4;
-}  // namespace esc_flags
+// StatusExtended.status_flags bits (docs/dronecan.md), shared with the SIL plant.
+namespace esc_flags = core::esc_flags;
 
 struct VirtualEscConfig {
   std::uint8_t node_id = 20;
