@@ -24,6 +24,7 @@
 #include "hil/core/analysis.hpp"
 #include "process.hpp"
 #include "run_summary.hpp"
+#include "session.hpp"
 
 namespace hil::cli {
 
@@ -32,8 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::atomic<bool> g_interrupted{false};
 
 int error(const std::string& msg) {
   std::cerr << "hil fly: error: " << msg << "\n";
@@ -73,74 +72,12 @@ bool apply_manoeuvre(const std::string& name, config::RunConfig& rc) {
   return true;
 }
 
-// A DDS domain id no other run on this machine is using: ids are claimed with a lock file
-// held for the whole run (parallel tests and campaigns never cross-talk). Returns the fd.
-int claim_domain(std::uint32_t& domain) {
-  const std::string dir = (fs::temp_directory_path() / "hil-dds-domains").string();
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  const std::uint32_t start = static_cast<std::uint32_t>(getpid()) % 200;
-  for (std::uint32_t k = 0; k < 200; ++k) {
-    const std::uint32_t id = 1 + (start + k) % 200;
-    const int fd = open((dir + "/" + std::to_string(id) + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) continue;
-    if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
-      domain = id;
-      return fd;
-    }
-    close(fd);
-  }
-  return -1;
-}
-
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
   return buf;
 }
-
-// Forwards the plant's progress lines to the terminal and keeps them in plant.log.
-class Progress {
- public:
-  Progress(bool quiet, const std::string& log_path) : quiet_(quiet), tty_(isatty(STDERR_FILENO)), log_(log_path, std::ios::app) {}
-  void pump(int fd) {
-    char buf[4096];
-    ssize_t got = 0;
-    while ((got = read(fd, buf, sizeof buf)) > 0) {
-      pending_.append(buf, static_cast<size_t>(got));
-      size_t nl = 0;
-      while ((nl = pending_.find('\n')) != std::string::npos) {
-        line(pending_.substr(0, nl));
-        pending_.erase(0, nl + 1);
-      }
-    }
-  }
-  void finish() {
-    if (tty_ && shown_) std::cerr << "\n";
-  }
-
- private:
-  void line(const std::string& l) {
-    log_ << l << "\n";
-    log_.flush();
-    if (quiet_ || l.rfind("progress ", 0) != 0) return;
-    double sim = 0, wall = 0, total = 0;
-    if (std::sscanf(l.c_str(), "progress sim_s=%lf wall_s=%lf of %lf", &sim, &wall, &total) != 3) return;
-    const auto now = Clock::now();
-    if (!tty_ && now - last_ < std::chrono::seconds(5)) return;
-    last_ = now;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "  sim %6.2f / %.2f s  wall %6.2f s  real-time factor %5.2f", sim, total, wall,
-                  wall > 0 ? sim / wall : 0.0);
-    std::cerr << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
-    shown_ = true;
-  }
-  bool quiet_, tty_, shown_ = false;
-  std::ofstream log_;
-  std::string pending_;
-  Clock::time_point last_{};
-};
 
 }  // namespace
 
@@ -264,90 +201,9 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)
             << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain " << rc.domain_id << "\n";
 
-  struct sigaction sa {};
-  sa.sa_handler = [](int) { g_interrupted = true; };
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-
-  const std::string bin = executable_dir();
-  const std::vector<std::string> args = {"--run-config", config_path};
-  const auto t0 = Clock::now();
-  std::string exit_reason = "completed";
-  Child gs, controller, plant, bridge;
-  std::vector<Child> escs;
-  try {
-    if (rc.ground_station) gs = spawn("ground_station", bin + "/hil-ground-station", args, rc.run_dir + "/ground_station.log", false);
-    if (o.hil) {
-      for (int i = 0; i < af.airframe.n_rotors(); ++i) {
-        std::vector<std::string> esc_args = args;
-        esc_args.insert(esc_args.end(), {"--rotor", std::to_string(i)});
-        escs.push_back(spawn("esc" + std::to_string(i), bin + "/hil-virtual-esc", esc_args,
-                             rc.run_dir + "/esc" + std::to_string(i) + ".log", false));
-      }
-      bridge = spawn("can_bridge", bin + "/hil-can-bridge", args, rc.run_dir + "/can_bridge.log", false);
-    }
-    controller = spawn("controller", bin + "/hil-controller", args, rc.run_dir + "/controller.log", false);
-    plant = spawn("plant", bin + "/hil-plant", args, rc.run_dir + "/plant.log", true);
-  } catch (const std::exception& e) {
-    for (Child* c : {&plant, &controller, &bridge, &gs}) stop(*c, std::chrono::milliseconds(2000));
-    for (auto& c : escs) stop(c, std::chrono::milliseconds(2000));
-    return error(e.what());
-  }
-  Progress progress(o.quiet, rc.run_dir + "/plant.log");
-
-  // Run until the plant is done, a node fails, or the user interrupts.
-  while (true) {
-    progress.pump(plant.stdout_fd);
-    for (Child* c : {&gs, &controller, &plant, &bridge}) poll(*c);
-    for (auto& c : escs) poll(c);
-    if (g_interrupted) {
-      exit_reason = "interrupted";
-      break;
-    }
-    if (!plant.running) {
-      if (plant.signal != 0 || plant.exit_status != 0) exit_reason = "plant " + plant.describe();
-      break;
-    }
-    if (!controller.running && (controller.signal != 0 || controller.exit_status != 0)) {
-      exit_reason = "controller " + controller.describe();
-      break;
-    }
-    if (o.hil && !bridge.running && (bridge.signal != 0 || bridge.exit_status != 0)) {
-      exit_reason = "can_bridge " + bridge.describe();
-      break;
-    }
-    bool esc_died = false;
-    for (auto& c : escs) {
-      if (!c.running && !esc_died) {
-        exit_reason = c.name + " " + c.describe();
-        esc_died = true;
-      }
-    }
-    if (esc_died) break;
-    if (rc.ground_station && !gs.running) {
-      exit_reason = "ground_station " + gs.describe();
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  // Stop order: plant and controller first (they wait for the recorder to acknowledge),
-  // the ground station last so that it records everything they sent.
-  const auto grace = std::chrono::milliseconds(exit_reason == "completed" ? 8000 : 3000);
-  for (Child* c : {&plant, &controller, &bridge}) {
-    const auto deadline = Clock::now() + grace;
-    while (c->running && Clock::now() < deadline && !g_interrupted) {
-      poll(*c);
-      progress.pump(plant.stdout_fd);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    stop(*c, std::chrono::milliseconds(2000));
-  }
-  if (exit_reason == "completed" && controller.exit_status != 0) exit_reason = "controller " + controller.describe();
-  for (auto& c : escs) stop(c, std::chrono::milliseconds(2000));  // ESCs run until told
-  stop(gs, std::chrono::milliseconds(10000));
-  progress.pump(plant.stdout_fd);
-  progress.finish();
-  const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const SessionResult session = run_session(rc, af.airframe.n_rotors(), o.quiet);
+  const std::string& exit_reason = session.exit_reason;
+  const double wall_s = session.wall_s;
 
   const nlohmann::json summary = summarize_run(rc, exit_reason, wall_s);
   std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";

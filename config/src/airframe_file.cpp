@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "fault_yaml.hpp"
 #include "yaml_fields.hpp"
 
 #include <algorithm>
@@ -247,10 +248,19 @@ core::ControllerConfig read_controller(const Map& top, const core::Airframe& af)
   return c;
 }
 
+core::FailsafeConfig read_failsafe(const Map& top) {
+  core::FailsafeConfig c;
+  if (!top.has("failsafe")) return c;
+  const Map m(top.get("failsafe"), top.source(), "failsafe", {"stop_opposite", "hold_position_on_failure"});
+  if (m.has("stop_opposite")) c.stop_opposite = read_stop_opposite(m, "stop_opposite");
+  if (m.has("hold_position_on_failure")) c.hold_position_on_failure = m.get("hold_position_on_failure").as<bool>();
+  return c;
+}
+
 AirframeFile parse(const YAML::Node& root, const std::string& source) {
   const Map top(root, source, "",
                 {"name", "description", "mass_kg", "inertia_kgm2", "gravity_mps2", "propulsion",
-                 "generator", "rotors", "controller"});
+                 "generator", "rotors", "controller", "failsafe"});
   AirframeFile out;
   out.source = source;
   core::Airframe& af = out.airframe;
@@ -279,6 +289,7 @@ AirframeFile parse(const YAML::Node& root, const std::string& source) {
     af.rotors = read_rotors(top.get("rotors"), source, prop ? &*prop : nullptr);
   }
   out.controller = read_controller(top, af);
+  out.failsafe = read_failsafe(top);
   return out;
 }
 

@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "fault_yaml.hpp"
 #include "yaml_fields.hpp"
 
 namespace hil::config {
@@ -12,6 +13,7 @@ using namespace detail;
 
 const char* to_string(TimeMode m) { return m == TimeMode::kLockstep ? "lockstep" : "realtime"; }
 const char* to_string(Wiring w) { return w == Wiring::kSil ? "sil" : "hil"; }
+const char* to_string(FaultKind k) { return spec_of(k).name; }
 
 namespace {
 
@@ -49,7 +51,7 @@ RunConfig load_run_config(const std::string& path) {
                "omega0_B_radps", "start_at_hover_speed", "p_ref_W_m", "q_ref_WR", "sensor_rate_hz",
                "sensor_delay_s", "sensor_noise_scale", "motor_quantization_bits", "motor_noise",
                "peer_timeout_s", "ground_station", "can_iface", "bridge_node_id", "esc_node_id_base",
-               "raw_command", "esc_status_rate_hz"});
+               "raw_command", "esc_status_rate_hz", "drill", "faults", "stop_opposite", "hold_position_on_failure"});
   RunConfig c;
   c.airframe_path = m.text("airframe");
   c.manoeuvre = m.has("manoeuvre") ? m.text("manoeuvre") : c.manoeuvre;
@@ -112,6 +114,19 @@ RunConfig load_run_config(const std::string& path) {
   c.peer_timeout_s = m.number_or("peer_timeout_s", c.peer_timeout_s);
   require(c.peer_timeout_s > 0 && c.peer_timeout_s <= 600, m.where("peer_timeout_s"), "must be in (0, 600] s");
   if (m.has("ground_station")) c.ground_station = m.get("ground_station").as<bool>();
+  if (m.has("drill")) c.drill = m.text("drill");
+  if (m.has("faults")) {
+    const YAML::Node f = m.get("faults");
+    if (!f.IsSequence()) fail(m.where("faults"), "expected a list of faults");
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      c.faults.push_back(read_fault(f[i], path, "faults[" + std::to_string(i) + "]", core::kMaxRotors));
+    }
+  }
+  if (m.has("stop_opposite")) {
+    read_stop_opposite(m, "stop_opposite");
+    c.stop_opposite = m.text("stop_opposite");
+  }
+  if (m.has("hold_position_on_failure")) c.hold_position_on_failure = m.get("hold_position_on_failure").as<bool>();
   return c;
 }
 
@@ -149,6 +164,12 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "esc_status_rate_hz" << YAML::Value << c.esc_status_rate_hz;
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
   e << YAML::Key << "ground_station" << YAML::Value << c.ground_station;
+  if (!c.drill.empty()) e << YAML::Key << "drill" << YAML::Value << c.drill;
+  if (!c.stop_opposite.empty()) e << YAML::Key << "stop_opposite" << YAML::Value << c.stop_opposite;
+  e << YAML::Key << "hold_position_on_failure" << YAML::Value << c.hold_position_on_failure;
+  e << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
+  for (const Fault& f : c.faults) emit_fault(e, f);
+  e << YAML::EndSeq;
   e << YAML::EndMap;
   std::ofstream out(path);
   out << "# hil run configuration (written by hil fly; every node of the run reads it)\n" << e.c_str() << "\n";

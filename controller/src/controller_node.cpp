@@ -10,10 +10,12 @@
 #include <vector>
 
 #include "ControllerStatusPubSubTypes.h"
+#include "EscTelemetryPubSubTypes.h"
 #include "RotorCommandPubSubTypes.h"
 #include "StateMeasurementPubSubTypes.h"
 #include "hil/config/airframe_file.hpp"
 #include "hil/core/controller.hpp"
+#include "hil/core/failsafe.hpp"
 #include "hil/dds/events.hpp"
 #include "hil/dds/node_stats.hpp"
 
@@ -35,6 +37,14 @@ core::MeasuredState to_state(const msg::StateMeasurement& m) {
   return x;
 }
 
+std::string mask_text(std::uint32_t mask) {
+  std::string s;
+  for (int i = 0; i < 32; ++i) {
+    if ((mask >> i) & 1u) s += (s.empty() ? "" : ",") + std::to_string(i + 1);
+  }
+  return s.empty() ? "none" : s;
+}
+
 template <class A>
 void put3(A& a, const Eigen::Vector3d& v) {
   a = {v.x(), v.y(), v.z()};
@@ -45,13 +55,15 @@ void put3(A& a, const Eigen::Vector3d& v) {
 int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
   const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
   const core::Airframe& airframe = af.airframe;
-  core::GeometricController controller(airframe, af.controller);
+  const core::FailsafeConfig failsafe_cfg = config::failsafe_for(af.failsafe, rc);
+  core::FailsafeController controller(airframe, af.controller, failsafe_cfg);
   const core::AirframeAnalysis analysis = core::analyze_airframe(airframe, {}, false);
   const int n = airframe.n_rotors();
 
   dds::Participant participant(rc.domain_id, "controller");
   dds::Reader<msg::StateMeasurementPubSubType> measurements(participant, dds::topics::kStateMeasurement,
                                                              dds::Delivery::kEverySample);
+  dds::Reader<msg::EscTelemetryPubSubType> telemetry_in(participant, dds::topics::kEscTelemetry, dds::Delivery::kEverySample);
   dds::Reader<msg::RunEventPubSubType> events_in(participant, dds::topics::kRunEvent, dds::Delivery::kEverySample);
   dds::Writer<msg::RotorCommandPubSubType> commands(participant, dds::topics::kRotorCommand, dds::Delivery::kEverySample);
   dds::Writer<msg::ControllerStatusPubSubType> status(participant, dds::topics::kControllerStatus,
@@ -74,13 +86,35 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
     std::this_thread::sleep_for(2ms);
   }
   log << "controller: " << airframe.name << ", law "
-      << (controller.full_pose_capable() ? "full pose (fallback static hover)" : "static hover") << ", d* = ["
-      << controller.d_star_B().transpose() << "]\n";
+      << (controller.active().full_pose_capable() ? "full pose (fallback static hover)" : "static hover") << ", d* = ["
+      << controller.active().d_star_B().transpose() << "], on a rotor loss stop the opposite rotor: "
+      << core::to_string(failsafe_cfg.stop_opposite) << "\n";
 
   msg::StateMeasurement m;
   msg::RotorCommand cmd;
   msg::ControllerStatus st;
   msg::RunEvent ev;
+  msg::EscTelemetry tel;
+  std::vector<core::RotorReport> reports;
+  reports.reserve(static_cast<size_t>(n));
+  std::uint64_t tel_time_ns = 0;
+  bool tel_live = true;  // false after a wait for telemetry timed out (bridge gone)
+  const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
+  const auto tel_wait = std::min(std::chrono::duration_cast<Clock::duration>(peer_timeout / 4), std::chrono::duration_cast<Clock::duration>(500ms));
+  auto take_telemetry = [&] {
+    bool got = false;
+    while (telemetry_in.take(tel)) {
+      if (tel.rotors().size() != static_cast<size_t>(n)) continue;
+      got = true;
+      tel_time_ns = tel.sim_time_ns();
+      reports.resize(static_cast<size_t>(n));
+      for (int i = 0; i < n; ++i) {
+        const auto& r = tel.rotors()[static_cast<size_t>(i)];
+        reports[static_cast<size_t>(i)] = {r.omega_radps(), r.failure_flags(), r.online(), 1e-6 * r.status_age_us()};
+      }
+    }
+    return got;
+  };
   core::ControllerOutput out;
   cmd.omega_cmd_radps().resize(static_cast<size_t>(n));
   std::vector<double> cpu_us, period_us;
@@ -116,8 +150,40 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
     heard_plant = true;
     while (measurements.take(m)) {
       const double cpu0 = thread_cpu_s();
+      // Lockstep: use the ESC telemetry of the tick just simulated (deterministic); a source
+      // that stops answering is waited for once, then no more until it is heard again.
+      take_telemetry();
+      if (lockstep && m.sim_time_ns() > 0 && tel_time_ns < m.sim_time_ns() && tel_live) {
+        const auto deadline = Clock::now() + tel_wait;
+        while (tel_time_ns < m.sim_time_ns() && Clock::now() < deadline && !stop) {
+          if (telemetry_in.wait(5ms)) take_telemetry();
+        }
+        if (tel_time_ns < m.sim_time_ns()) {
+          tel_live = false;
+          events.warn(m.sim_time_ns(), "telemetry_silent", "no ESC telemetry for this tick: continuing without waiting for it");
+        }
+      } else if (!tel_live && tel_time_ns >= m.sim_time_ns()) {
+        tel_live = true;
+      }
+      // Telemetry older than the silence timeout counts as silent, rotor by rotor.
+      const double tel_age_s = 1e-9 * (static_cast<double>(m.sim_time_ns()) - static_cast<double>(tel_time_ns));
+      for (auto& r : reports) {
+        if (lockstep && tel_age_s > failsafe_cfg.silence_timeout_s) r.online = false;
+      }
       if (m.valid()) {
-        controller.update(to_state(m), ref, dt_s, out);
+        controller.update(1e-9 * static_cast<double>(m.sim_time_ns()), to_state(m), ref, reports, dt_s, out);
+        for (const core::FailsafeEvent& e : controller.events()) {
+          std::string text = e.reason;
+          if (e.rotor >= 0) text = "rotor " + std::to_string(e.rotor + 1) + ": " + text;
+          text += " (rotors off: " + mask_text(e.mask) + ")";
+          if (e.kind == core::FailsafeEvent::Kind::kNoStaticHover || e.kind == core::FailsafeEvent::Kind::kLossDetected) {
+            events.error(static_cast<std::uint64_t>(std::llround(e.t_s * 1e9)), core::to_string(e.kind), text);
+          } else {
+            events.warn(static_cast<std::uint64_t>(std::llround(e.t_s * 1e9)), core::to_string(e.kind), text);
+          }
+          log << "controller: t = " << e.t_s << " s: " << core::to_string(e.kind) << ": " << text << "\n";
+        }
+        controller.clear_events();
       } else {
         // Before the first measurement arrives: hold the hover input (open loop).
         out = core::ControllerOutput{};
@@ -125,8 +191,9 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
       }
       cmd.sim_time_ns(m.sim_time_ns());
       cmd.seq(m.seq());
-      cmd.controller_mode(msg::CONTROLLER_MODE_NOMINAL);
-      cmd.disabled_rotors_mask(controller.failed_mask());
+      const bool failsafe = controller.mode() != core::FailsafeMode::kNominal;
+      cmd.controller_mode(failsafe ? msg::CONTROLLER_MODE_FAILSAFE : msg::CONTROLLER_MODE_NOMINAL);
+      cmd.disabled_rotors_mask(controller.disabled_mask());
       for (int i = 0; i < n; ++i) cmd.omega_cmd_radps()[static_cast<size_t>(i)] = out.omega_cmd_radps[i];
       commands.write(cmd);
       const auto now = Clock::now();
@@ -137,12 +204,12 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
       st.sim_time_ns(m.sim_time_ns());
       st.seq(seq++);
       st.measurement_valid(m.valid());
-      st.mode(msg::CONTROLLER_MODE_NOMINAL);
+      st.mode(failsafe ? msg::CONTROLLER_MODE_FAILSAFE : msg::CONTROLLER_MODE_NOMINAL);
       st.law(out.law == core::ControlLaw::kFullPose ? msg::CONTROL_LAW_FULL_POSE : msg::CONTROL_LAW_STATIC_HOVER);
-      st.failed_rotors_mask(controller.failed_mask());
+      st.failed_rotors_mask(controller.disabled_mask());
       st.saturated_rotors_mask(out.saturated_mask);
       st.moment_scaled(out.moment_scaled);
-      put3(st.d_star_B(), controller.d_star_B());
+      put3(st.d_star_B(), controller.active().d_star_B());
       put3(st.e_p_W_m(), out.e_p_W_m);
       put3(st.e_R(), out.e_R);
       st.psi(out.psi);

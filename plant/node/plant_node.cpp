@@ -1,6 +1,8 @@
 #include "plant_node.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -15,6 +17,7 @@
 #include "VehicleStatePubSubTypes.h"
 #include "hil/config/airframe_file.hpp"
 #include "hil/core/analysis.hpp"
+#include "hil/core/failsafe.hpp"
 #include "hil/core/motor.hpp"
 #include "hil/core/sensor.hpp"
 #include "hil/dds/events.hpp"
@@ -153,16 +156,53 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     esc.seq(k);
     for (int i = 0; i < n; ++i) {
       auto& r = esc.rotors()[static_cast<size_t>(i)];
+      const std::uint32_t flags = core::motor_failure_flags(motors[static_cast<size_t>(i)].state());
       r.omega_radps(motors[static_cast<size_t>(i)].output_speed_radps());
-      r.health(msg::HEALTH_OK);
+      r.failure_flags(flags);
+      r.health(flags & core::esc_flags::kMotorFailed ? msg::HEALTH_CRITICAL : flags ? msg::HEALTH_WARNING : msg::HEALTH_OK);
       r.online(true);
+      r.status_age_us(0);
     }
     esc_out->write(esc);
   };
 
+  // Drill faults the plant carries out: sensor faults, and rotor faults in SIL (HIL: the ESCs).
+  std::size_t next_fault = 0;
+  auto apply_faults = [&](std::int64_t t_ns) {
+    const double t_s = 1e-9 * static_cast<double>(t_ns);
+    for (; next_fault < rc.faults.size() && rc.faults[next_fault].t_s <= t_s + 1e-12; ++next_fault) {
+      const config::Fault& f = rc.faults[next_fault];
+      if (f.is_rotor() && !hil) {
+        for (int r : f.rotors) config::apply_rotor_fault(f, motors[static_cast<size_t>(r)]);
+        events.warn(static_cast<uint64_t>(t_ns), "fault", std::string(config::to_string(f.kind)) + " rotor " + std::to_string(f.rotors.front() + 1));
+      }
+    }
+    bool dropout = false;
+    double extra_delay_s = 0.0, noise = rc.sensor_noise_scale;
+    for (const config::Fault& f : rc.faults) {
+      if (!f.is_sensor() || !f.active_at(t_s)) continue;
+      dropout |= f.kind == config::FaultKind::kSensorDropout;
+      if (f.kind == config::FaultKind::kSensorDelay) extra_delay_s = f.value;
+      if (f.kind == config::FaultKind::kSensorNoise) noise = rc.sensor_noise_scale * f.value;
+    }
+    if (dropout != sensor.dropout() || noise != sensor.config().noise_scale ||
+        std::llround(extra_delay_s * 1e9) != sensor.extra_delay_ns()) {
+      events.warn(static_cast<uint64_t>(t_ns), "sensor_fault",
+                  "sensor: dropout " + std::string(dropout ? "on" : "off") + ", extra delay " + std::to_string(extra_delay_s) +
+                      " s, noise x" + std::to_string(rc.sensor_noise_scale > 0 ? noise / rc.sensor_noise_scale : 0.0));
+    }
+    sensor.set_dropout(dropout);
+    sensor.set_extra_delay_ns(std::llround(extra_delay_s * 1e9));
+    sensor.set_noise_scale(noise);
+  };
+  // SIL, real time: like an ESC, a motor whose command stops for 200 ms goes to zero.
+  constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
+  std::int64_t last_command_ns = 0;
+
   for (std::uint32_t k = 0; k < ticks && !stop; ++k) {
     const double cpu0 = thread_cpu_s();
     const std::int64_t t_ns = static_cast<std::int64_t>(k) * dt_ns;
+    if (!rc.faults.empty()) apply_faults(t_ns);
     const core::RigidBodyState s = plant.state();
     sensor.sample(t_ns, s);
     publish_tick(k, t_ns, s);
@@ -243,7 +283,9 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
       while (cmd_in->take(cmd)) {
         if (cmd.omega_cmd_radps().size() != static_cast<size_t>(n)) continue;
         for (int i = 0; i < n; ++i) commanded[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
+        last_command_ns = t_ns;
       }
+      if (t_ns - last_command_ns > kCommandTimeoutNs) std::fill(commanded.begin(), commanded.end(), 0.0);
     }
 
     const double cpu1 = thread_cpu_s();
@@ -266,7 +308,7 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     if (now >= next_progress) {
       log << "progress sim_s=" << 1e-9 * static_cast<double>(t_ns + dt_ns) << " wall_s="
           << std::chrono::duration<double>(now - wall0).count() << " of " << rc.duration_s << std::endl;
-      next_progress = now + 500ms;
+      next_progress = now + (rc.faults.empty() ? 500ms : 50ms);  // drills time process faults by these
     }
   }
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <algorithm>
+#include <deque>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -64,6 +65,81 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
     c.tx(tx);
     batch.frames().push_back(c);
   };
+  // Drill CAN faults (docs/drills.md), decided with a seeded generator so a lockstep drill is
+  // repeatable. They act on command and ESC traffic; the lockstep GlobalTimeSync is the
+  // simulation's clock, not payload, and is exempt.
+  struct CanFaults {
+    double loss = 0.0, corrupt = 0.0, latency_s = 0.0;
+  } can_faults;
+  // The decision for a frame is a hash of the seed and the frame itself, so it does not
+  // depend on the order in which the ESCs' frames happen to arrive.
+  auto uniform = [seed = rc.seed](const Frame& f, std::uint64_t salt) {
+    std::uint64_t h = seed * 0x9E3779B97F4A7C15ull ^ salt ^ (static_cast<std::uint64_t>(f.id) << 8) ^ f.len;
+    for (int i = 0; i < f.len; ++i) h = (h ^ f.data[i]) * 0x100000001B3ull;
+    h ^= h >> 30; h *= 0xBF58476D1CE4E5B9ull; h ^= h >> 27; h *= 0x94D049BB133111EBull; h ^= h >> 31;  // splitmix64
+    return static_cast<double>(h >> 11) * 0x1.0p-53;
+  };
+  std::uint64_t injected_lost = 0, injected_corrupted = 0, injected_delayed = 0;
+  std::vector<std::uint64_t> status_lost(static_cast<size_t>(n), 0);  // Status transfers the faults destroyed
+  std::vector<int> status_lost_tid(static_cast<size_t>(n), -1);
+  auto update_can_faults = [&](double t_s) {
+    CanFaults c;
+    for (const config::Fault& f : rc.faults) {
+      if (!f.is_bridge() || !f.active_at(t_s)) continue;
+      if (f.kind == config::FaultKind::kCanLoss) c.loss = f.value;
+      if (f.kind == config::FaultKind::kCanCorrupt) c.corrupt = f.value;
+      if (f.kind == config::FaultKind::kCanLatency) c.latency_s = f.value;
+    }
+    if (c.loss != can_faults.loss || c.corrupt != can_faults.corrupt || c.latency_s != can_faults.latency_s) {
+      events.warn(static_cast<std::uint64_t>(t_s * 1e9), "can_fault",
+                  "CAN faults: loss " + std::to_string(c.loss) + ", corruption " + std::to_string(c.corrupt) + ", latency " +
+                      std::to_string(c.latency_s) + " s");
+    }
+    can_faults = c;
+  };
+  // A frame is lost, or corrupted (toggle bit of the tail byte flipped, so receivers drop
+  // the transfer and count it), or passes.
+  enum class Hit { kNone, kLost, kCorrupted };
+  auto hit = [&](Frame& f) {
+    if (can_faults.loss > 0 && uniform(f, 1) < can_faults.loss) {
+      ++injected_lost;
+      return Hit::kLost;
+    }
+    if (can_faults.corrupt > 0 && f.len > 0 && uniform(f, 2) < can_faults.corrupt) {
+      f.data[f.len - 1] ^= 0x20;
+      ++injected_corrupted;
+      return Hit::kCorrupted;
+    }
+    return Hit::kNone;
+  };
+  struct Delayed {
+    std::uint64_t release_us;
+    Frame frame;
+  };
+  std::deque<Delayed> delayed;
+  auto send_raw = [&](const Frame& f) {
+    bus.send(to_raw(f));
+    // Same clock as the kernel's receive stamps (CLOCK_REALTIME), as candump logs use.
+    record(f, static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                            std::chrono::system_clock::now().time_since_epoch()).count()), true);
+  };
+  auto send_delayed = [&](std::uint64_t t_us) {
+    while (!delayed.empty() && delayed.front().release_us <= t_us) {
+      send_raw(delayed.front().frame);
+      delayed.pop_front();
+    }
+  };
+  auto send_payload = [&](const TxFrames& frames, std::uint64_t t_us) {
+    for (Frame f : frames.view()) {
+      if (hit(f) == Hit::kLost) continue;
+      if (can_faults.latency_s > 0) {
+        delayed.push_back({t_us + static_cast<std::uint64_t>(can_faults.latency_s * 1e6), f});
+        ++injected_delayed;
+      } else {
+        send_raw(f);
+      }
+    }
+  };
   auto send_all = [&](const TxFrames& frames) {
     for (const Frame& f : frames.view()) {
       bus.send(to_raw(f));
@@ -78,9 +154,20 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
     while (bus.receive(raw, any ? 0 : timeout_ms)) {
       any = true;
       if (!raw.extended) continue;
-      const Frame f = to_frame(raw);
-      bridge.on_frame(f, stamp_us);
+      Frame f = to_frame(raw);
       record(f, raw.timestamp_us, false);
+      const Hit h = hit(f);
+      if (h != Hit::kNone && ((f.id >> 8) & 0xFFFFu) == EscStatus::kDataTypeId && f.len > 0) {
+        // A Status transfer the faults destroyed: the lockstep wait must not wait for it.
+        for (int i = 0; i < n; ++i) {
+          const int tid = f.data[f.len - 1] & 0x1F;
+          if ((f.id & 0x7Fu) == cfg.esc_node_ids[static_cast<size_t>(i)] && status_lost_tid[static_cast<size_t>(i)] != tid) {
+            status_lost_tid[static_cast<size_t>(i)] = tid;
+            ++status_lost[static_cast<size_t>(i)];
+          }
+        }
+      }
+      if (h != Hit::kLost) bridge.on_frame(f, stamp_us);
     }
     return any;
   };
@@ -114,6 +201,8 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   const std::uint64_t dt_us = static_cast<std::uint64_t>(std::llround(1e6 / rc.control_rate_hz));
   const std::uint64_t status_period_us = static_cast<std::uint64_t>(std::llround(1e6 / rc.esc_status_rate_hz));
   std::vector<std::uint64_t> next_due_us(static_cast<size_t>(n), 0);
+  std::vector<bool> late(static_cast<size_t>(n), false);
+  std::vector<std::uint64_t> late_count(static_cast<size_t>(n), 0);
   const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
   auto last_command = Clock::now();
   auto last_ready = Clock::time_point{};
@@ -170,8 +259,11 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       for (int i = 0; i < n && i < static_cast<int>(cmd.omega_cmd_radps().size()); ++i) w[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
       TxFrames frames;
       const auto t_sent = Clock::now();
+      const std::uint64_t t_now_us = lockstep ? static_cast<std::uint64_t>(cmd.seq()) * dt_us : wall_us();
+      if (!rc.faults.empty()) update_can_faults(1e-6 * static_cast<double>(t_now_us));
       bridge.command(w, frames);
-      send_all(frames);
+      send_payload(frames, t_now_us);
+      send_delayed(t_now_us);
       if (!lockstep) {
         pump(0, wall_us());
         bridge.update(wall_us());
@@ -187,27 +279,37 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       bool any_due = false;
       for (int i = 0; i < n; ++i) {
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
-        // Wait for a Status that is due, unless the ESC already went silent (offline).
-        const bool lost = l.seen && !l.online;
+        // Wait for a Status that is due, unless the ESC already went silent (offline), or
+        // missed its last one (late: waited for again once it reports).
+        if (late[static_cast<size_t>(i)] && l.status_count > late_count[static_cast<size_t>(i)]) late[static_cast<size_t>(i)] = false;
+        const bool lost = (l.seen && !l.online) || late[static_cast<size_t>(i)];
+        const std::uint64_t heard = l.status_count + status_lost[static_cast<size_t>(i)];
         due[static_cast<size_t>(i)] = t_end_us >= next_due_us[static_cast<size_t>(i)] && !lost;
-        wanted[static_cast<size_t>(i)] = due[static_cast<size_t>(i)] ? l.status_count + 1 : l.status_count;
+        wanted[static_cast<size_t>(i)] = due[static_cast<size_t>(i)] ? heard + 1 : heard;
         any_due |= due[static_cast<size_t>(i)];
       }
       // Half the peer timeout: a late ESC is reported (late_status) before the plant gives up.
       const auto deadline = Clock::now() + peer_timeout / 2;
       while (true) {
         bool all = true;
-        for (int i = 0; i < n; ++i) all = all && bridge.rotor(static_cast<size_t>(i)).status_count >= wanted[static_cast<size_t>(i)];
+        for (int i = 0; i < n; ++i) {
+          all = all && bridge.rotor(static_cast<size_t>(i)).status_count + status_lost[static_cast<size_t>(i)] >= wanted[static_cast<size_t>(i)];
+        }
         if (all || Clock::now() > deadline || stop) break;
         pump(20, t_end_us);
       }
       if (any_due) bus_latency_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t_sent).count());
       for (int i = 0; i < n; ++i) {
         if (!due[static_cast<size_t>(i)]) continue;
-        if (bridge.rotor(static_cast<size_t>(i)).status_count >= wanted[static_cast<size_t>(i)]) {
+        const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
+        if (l.status_count + status_lost[static_cast<size_t>(i)] >= wanted[static_cast<size_t>(i)]) {
           next_due_us[static_cast<size_t>(i)] = t_end_us + status_period_us;
         } else {
           ++late_status;
+          late[static_cast<size_t>(i)] = true;
+          late_count[static_cast<size_t>(i)] = l.status_count;
+          log << "can bridge: ESC of rotor " << i + 1 << " missed its Status at t = " << 1e-6 * static_cast<double>(t_end_us)
+              << " s; not waiting for it until it reports again" << std::endl;
         }
       }
       pump(0, t_end_us);  // StatusExtended / NodeStatus that came along
@@ -235,6 +337,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   j["rx_dropped"] = bridge.rx_counters().dropped();
   j["rx_bad_crc"] = bridge.rx_counters().bad_crc;
   j["late_status"] = late_status;
+  j["injected_lost_frames"] = injected_lost;
+  j["injected_corrupted_frames"] = injected_corrupted;
+  j["injected_delayed_frames"] = injected_delayed;
   j["wall_s"] = 1e-6 * static_cast<double>(wall_us());
   j["frames_per_wall_s"] = static_cast<double>(s.tx_frames + s.rx_frames) / std::max(1e-9, j["wall_s"].get<double>());
   j["command_to_telemetry_us_p50"] = dds::percentile(bus_latency_us, 0.5);

@@ -1,5 +1,6 @@
 #include "hil/can/esc_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -50,12 +51,55 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, const std::atomic
   log << "virtual ESC " << rotor_index << ": node " << int(cfg.node_id) << " on " << rc.can_iface << ", "
       << (lockstep ? "lockstep" : "real time") << std::endl;
 
+  // Drill faults of this rotor, carried out when the motor's time reaches them.
+  std::vector<config::Fault> faults;
+  for (const config::Fault& f : rc.faults) {
+    if (f.is_rotor() && std::find(f.rotors.begin(), f.rotors.end(), rotor_index) != f.rotors.end()) faults.push_back(f);
+  }
+  std::size_t next_fault = 0;
+  // Lockstep without a GlobalTimeSync for this long (the bridge is gone): the ESC runs on
+  // its own clock from the last synchronised time, so its 200 ms command timeout still acts.
+  constexpr auto kSyncLost = std::chrono::seconds(2);
+  auto last_sync_wall = Clock::now();
+  std::uint64_t last_sync_us = 0, own_clock_from_us = 0;
+  bool own_clock = false;
+  auto own_clock_since = Clock::now();
+
   RawFrame raw;
-  std::uint64_t tx_failed = 0;
+  std::uint64_t tx_failed = 0, command_timeouts = 0;
+  bool timed_out = false;
   while (!stop) {
     const bool got = bus.receive(raw, lockstep ? 100 : 1);
-    if (got && raw.extended) esc.on_frame(to_frame(raw), lockstep ? esc.time_us() : now_us());
+    if (got && raw.extended) esc.on_frame(to_frame(raw), lockstep && !own_clock ? esc.time_us() : now_us());
+    if (lockstep && esc.last_sync_us() != last_sync_us) {
+      last_sync_us = esc.last_sync_us();
+      last_sync_wall = Clock::now();
+      if (own_clock) log << "virtual ESC " << rotor_index << ": time sync is back" << std::endl;
+      own_clock = false;
+    } else if (lockstep && !own_clock && last_sync_us > 0 && Clock::now() - last_sync_wall > kSyncLost) {
+      own_clock = true;
+      own_clock_since = Clock::now();
+      own_clock_from_us = esc.time_us();
+      log << "virtual ESC " << rotor_index << ": no time sync for 2 s at t = " << 1e-6 * static_cast<double>(own_clock_from_us)
+          << " s: running on its own clock" << std::endl;
+    }
     if (!lockstep) esc.advance_to(now_us());
+    if (own_clock) {
+      esc.advance_to(own_clock_from_us + static_cast<std::uint64_t>(
+                                             std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - own_clock_since).count()));
+    }
+    for (; next_fault < faults.size() && 1e6 * faults[next_fault].t_s <= static_cast<double>(esc.time_us()); ++next_fault) {
+      config::apply_rotor_fault(faults[next_fault], esc.motor());
+      log << "virtual ESC " << rotor_index << ": " << config::to_string(faults[next_fault].kind) << " at t = "
+          << 1e-6 * static_cast<double>(esc.time_us()) << " s" << std::endl;
+    }
+    const bool now_timed_out = (esc.status_flags() & esc_flags::kCommandTimeout) != 0;
+    if (now_timed_out && !timed_out) {
+      ++command_timeouts;
+      log << "virtual ESC " << rotor_index << ": no command for 200 ms at t = " << 1e-6 * static_cast<double>(esc.time_us())
+          << " s: output zeroed" << std::endl;
+    }
+    timed_out = now_timed_out;
     for (const Frame& f : esc.outgoing()) tx_failed += bus.send(to_raw(f)) ? 0 : 1;
     esc.clear_outgoing();
   }
@@ -68,6 +112,8 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, const std::atomic
   stats["rx_bad_crc"] = esc.rx_counters().bad_crc;
   stats["invalid_commands"] = esc.invalid_commands();
   stats["tx_failed"] = tx_failed;
+  stats["command_timeouts"] = command_timeouts;
+  stats["motor_mode"] = core::to_string(esc.motor().state().mode);
   std::ofstream(rc.run_dir + "/esc" + std::to_string(rotor_index) + "_stats.json") << stats.dump(2) << "\n";
   return 0;
 }

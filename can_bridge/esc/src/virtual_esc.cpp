@@ -130,7 +130,10 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
     s.esc_index = cfg_.esc_index;
     send(s, tid_status_);
   }
-  if (t_us_ >= next_status_ext_us_) {
+  // A change of the failure flags is sent at once (the 10 Hz rate alone would delay the
+  // detection by up to 100 ms; seed 000 polls the flags every 10 ms).
+  if (t_us_ >= next_status_ext_us_ || status_flags() != last_flags_sent_) {
+    last_flags_sent_ = status_flags();
     next_status_ext_us_ = t_us_ + period_us(cfg_.status_extended_rate_hz);
     EscStatusExtended x;
     const double w_max = motor_.rotor().max_speed_radps;

@@ -9,6 +9,7 @@
 
 #include "hil/core/airframe.hpp"
 #include "hil/core/controller.hpp"
+#include "hil/core/failsafe.hpp"
 #include "hil/core/geometry.hpp"
 
 namespace hil::config {
@@ -33,6 +34,8 @@ struct AirframeFile {
   std::optional<Generator> generator;  // set when the rotors came from a generator
   // The optional `controller:` section; gains not given come from core::default_gains.
   core::ControllerConfig controller;
+  // The optional `failsafe:` section: what the controller does on a rotor loss.
+  core::FailsafeConfig failsafe;
 };
 
 // Family names as written in the files: "hexarotor", "tilted_multirotor", "dual_tilt_hexarotor".

@@ -5,11 +5,48 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "hil/core/failsafe.hpp"
 
 namespace hil::config {
 
 enum class TimeMode { kLockstep, kRealtime };
 enum class Wiring { kSil, kHil };
+
+// A scheduled fault of a drill (docs/drills.md). Who carries it out: rotor faults the ESC of
+// the rotor (HIL: hil-virtual-esc; SIL: the plant's motor model), sensor faults the plant,
+// CAN faults the bridge, process faults and the babbling node the drill runner.
+enum class FaultKind {
+  kRotorFail,      // motor stops, thrust decays with t_1/2 = 0.1 s, failure flag raised
+  kRotorDegrade,   // thrust efficiency to `value` (0-1)
+  kRotorStuck,     // speed frozen
+  kRotorRestore,   // healthy again
+  kSensorDropout,  // no new measurement for `duration_s`
+  kSensorDelay,    // extra delay `value` s for `duration_s`
+  kSensorNoise,    // noise scaled by `value` for `duration_s`
+  kCanLoss,        // the bridge loses each frame with probability `value` for `duration_s`
+  kCanLatency,     // command frames reach the bus `value` s late for `duration_s`
+  kCanCorrupt,     // frames corrupted (transfer CRC / tail) with probability `value`
+  kCanBabble,      // a foreign node floods the bus for `duration_s`
+  kProcessKill,    // SIGKILL `node`; restarted after `duration_s` (0: never)
+  kProcessFreeze,  // SIGSTOP `node`, SIGCONT after `duration_s`
+};
+const char* to_string(FaultKind k);  // as written in drill files: "rotor_fail", ...
+
+struct Fault {
+  double t_s = 0.0;               // simulation time
+  FaultKind kind = FaultKind::kRotorFail;
+  std::vector<int> rotors;        // 0-based (files are 1-based)
+  std::string node;               // process faults: controller, can_bridge, ground_station, escN (1-based)
+  double value = 0.0;
+  double duration_s = 0.0;        // 0: until the end of the run (process kill: no restart)
+  bool is_rotor() const { return kind <= FaultKind::kRotorRestore; }
+  bool is_sensor() const { return kind >= FaultKind::kSensorDropout && kind <= FaultKind::kSensorNoise; }
+  bool is_bridge() const { return kind >= FaultKind::kCanLoss && kind <= FaultKind::kCanCorrupt; }
+  // Active at t (faults with a duration), or started by t (others).
+  bool active_at(double t) const { return t >= t_s && (duration_s <= 0.0 || t < t_s + duration_s); }
+};
 
 struct RunConfig {
   std::string airframe_path;
@@ -50,9 +87,35 @@ struct RunConfig {
   bool raw_command = false;   // esc.RawCommand instead of esc.RPMCommand
   double esc_status_rate_hz = 100.0;
 
+  // Fault drill: the schedule, and the failsafe policy (the airframe's, unless the drill overrides).
+  std::string drill;  // drill name; empty for `hil fly`
+  std::vector<Fault> faults;
+  std::string stop_opposite;  // empty: the airframe file's; else auto, always, never
+  bool hold_position_on_failure = false;
+
   double peer_timeout_s = 2.0;  // a peer silent this long is reported and the node exits
   bool ground_station = true;   // the plant waits for the recorder before it starts
 };
+
+// Applies a rotor fault to the motor model of one of its rotors (SIL plant, virtual ESC).
+inline void apply_rotor_fault(const Fault& f, core::MotorModel& m) {
+  switch (f.kind) {
+    case FaultKind::kRotorFail: m.fail(); break;
+    case FaultKind::kRotorDegrade: m.degrade(f.value); break;
+    case FaultKind::kRotorStuck: m.stuck(); break;
+    case FaultKind::kRotorRestore: m.restore(); break;
+    default: break;
+  }
+}
+
+// The failsafe settings of a run: the airframe file's, overridden by the drill's.
+inline core::FailsafeConfig failsafe_for(core::FailsafeConfig airframe, const RunConfig& rc) {
+  if (rc.stop_opposite == "auto") airframe.stop_opposite = core::StopOpposite::kAuto;
+  if (rc.stop_opposite == "always") airframe.stop_opposite = core::StopOpposite::kAlways;
+  if (rc.stop_opposite == "never") airframe.stop_opposite = core::StopOpposite::kNever;
+  airframe.hold_position_on_failure = airframe.hold_position_on_failure || rc.hold_position_on_failure;
+  return airframe;
+}
 
 const char* to_string(TimeMode m);
 const char* to_string(Wiring w);

@@ -54,6 +54,7 @@ class StateSensor {
   // the extra delay is added to the delivery time of samples taken from now on.
   void set_dropout(bool dropout) { dropout_ = dropout; }
   void set_extra_delay_ns(std::int64_t extra_delay_ns) { extra_delay_ns_ = extra_delay_ns; }
+  void set_noise_scale(double scale) { config_.noise_scale = scale; }
   bool dropout() const { return dropout_; }
   std::int64_t extra_delay_ns() const { return extra_delay_ns_; }
 

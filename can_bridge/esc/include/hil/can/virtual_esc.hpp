@@ -78,6 +78,7 @@ class VirtualEsc {
   std::uint32_t error_count_ = 0;
   std::uint32_t invalid_commands_ = 0;
   std::uint32_t dropped_tx_ = 0;
+  std::uint32_t last_flags_sent_ = 0;
   std::uint8_t tid_status_ = 0, tid_status_ext_ = 0, tid_node_status_ = 0;
   std::array<Frame, 64> out_{};
   std::size_t out_count_ = 0;

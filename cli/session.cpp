@@ -1,0 +1,258 @@
+#include "session.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "process.hpp"
+
+namespace hil::cli {
+
+std::atomic<bool> g_interrupted{false};
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// Forwards the plant's progress lines to the terminal, keeps them in plant.log and tracks
+// the simulation time (which times the drill's process faults).
+class Progress {
+ public:
+  Progress(bool quiet, const std::string& log_path) : quiet_(quiet), tty_(isatty(STDERR_FILENO)), log_(log_path, std::ios::app) {}
+  void pump(int fd) {
+    char buf[4096];
+    ssize_t got = 0;
+    while ((got = read(fd, buf, sizeof buf)) > 0) {
+      pending_.append(buf, static_cast<size_t>(got));
+      size_t nl = 0;
+      while ((nl = pending_.find('\n')) != std::string::npos) {
+        line(pending_.substr(0, nl));
+        pending_.erase(0, nl + 1);
+      }
+    }
+  }
+  void finish() {
+    if (tty_ && shown_) std::cerr << "\n";
+  }
+  double sim_s() const { return sim_s_; }
+
+ private:
+  void line(const std::string& l) {
+    log_ << l << "\n";
+    log_.flush();
+    if (l.rfind("progress ", 0) != 0) return;
+    double sim = 0, wall = 0, total = 0;
+    if (std::sscanf(l.c_str(), "progress sim_s=%lf wall_s=%lf of %lf", &sim, &wall, &total) != 3) return;
+    sim_s_ = sim;
+    const auto now = Clock::now();
+    if (quiet_ || now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000)) return;
+    last_ = now;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "  sim %6.2f / %.2f s  wall %6.2f s  real-time factor %5.2f", sim, total, wall,
+                  wall > 0 ? sim / wall : 0.0);
+    std::cerr << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
+    shown_ = true;
+  }
+  bool quiet_, tty_, shown_ = false;
+  std::ofstream log_;
+  std::string pending_;
+  Clock::time_point last_{};
+  double sim_s_ = 0.0;
+};
+
+// A process fault in progress: restart or resume due at a wall time.
+struct Pending {
+  Clock::time_point due;
+  std::string node;
+  bool resume;  // SIGCONT (freeze) rather than restart (kill)
+};
+
+}  // namespace
+
+int claim_domain(std::uint32_t& domain) {
+  const std::string dir = (fs::temp_directory_path() / "hil-dds-domains").string();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::uint32_t start = static_cast<std::uint32_t>(getpid()) % 200;
+  for (std::uint32_t k = 0; k < 200; ++k) {
+    const std::uint32_t id = 1 + (start + k) % 200;
+    const int fd = open((dir + "/" + std::to_string(id) + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      domain = id;
+      return fd;
+    }
+    close(fd);
+  }
+  return -1;
+}
+
+SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet) {
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { g_interrupted = true; };
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  const bool hil = rc.wiring == config::Wiring::kHil;
+  const std::string bin = executable_dir();
+  const std::string config_path = rc.run_dir + "/config.yaml";
+  const std::vector<std::string> args = {"--run-config", config_path};
+  // Every node but the plant, by name; started (and restarted) the same way.
+  std::map<std::string, Child> nodes;
+  auto start = [&](const std::string& name) {
+    if (name == "ground_station") {
+      nodes[name] = spawn(name, bin + "/hil-ground-station", args, rc.run_dir + "/ground_station.log", false);
+    } else if (name == "can_bridge") {
+      nodes[name] = spawn(name, bin + "/hil-can-bridge", args, rc.run_dir + "/can_bridge.log", false);
+    } else if (name == "controller") {
+      nodes[name] = spawn(name, bin + "/hil-controller", args, rc.run_dir + "/controller.log", false);
+    } else {  // escN, 1-based
+      std::vector<std::string> a = args;
+      a.insert(a.end(), {"--rotor", std::to_string(std::stoi(name.substr(3)) - 1)});
+      nodes[name] = spawn(name, bin + "/hil-virtual-esc", a, rc.run_dir + "/" + name + ".log", false);
+    }
+  };
+  const auto t0 = Clock::now();
+  SessionResult result;
+  Child plant, babbler;
+  try {
+    if (rc.ground_station) start("ground_station");
+    if (hil) {
+      for (int i = 0; i < n_rotors; ++i) start("esc" + std::to_string(i + 1));
+      start("can_bridge");
+    }
+    start("controller");
+    plant = spawn("plant", bin + "/hil-plant", args, rc.run_dir + "/plant.log", true);
+  } catch (const std::exception& e) {
+    for (auto& [name, c] : nodes) stop(c, std::chrono::milliseconds(2000));
+    result.exit_reason = std::string("cannot start the nodes: ") + e.what();
+    return result;
+  }
+  Progress progress(quiet, rc.run_dir + "/plant.log");
+
+  std::size_t next_fault = 0;
+  std::vector<Pending> pending;
+  std::map<std::string, bool> down;  // killed or frozen on purpose
+  Clock::time_point babble_until{};
+  auto note = [&](const std::string& what) {
+    result.executed.push_back({progress.sim_s(), what});
+    if (!quiet) std::cerr << (isatty(STDERR_FILENO) ? "\r" : "") << "  t = " << progress.sim_s() << " s: " << what << "\n";
+  };
+
+  // Run until the plant is done, a node fails, or the user interrupts.
+  while (true) {
+    progress.pump(plant.stdout_fd);
+    poll(plant);
+    for (auto& [name, c] : nodes) poll(c);
+    if (g_interrupted) {
+      result.exit_reason = "interrupted";
+      break;
+    }
+    // Drill faults carried out here, when the plant's clock reaches them.
+    for (; next_fault < rc.faults.size() && rc.faults[next_fault].t_s <= progress.sim_s(); ++next_fault) {
+      const config::Fault& f = rc.faults[next_fault];
+      const auto after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.duration_s));
+      if (f.kind == config::FaultKind::kProcessKill && nodes.count(f.node)) {
+        kill(nodes[f.node].pid, SIGKILL);
+        down[f.node] = true;
+        note("process_kill " + f.node + (f.duration_s > 0 ? ", restart in " + std::to_string(f.duration_s) + " s" : ""));
+        if (f.duration_s > 0) pending.push_back({Clock::now() + after, f.node, false});
+      } else if (f.kind == config::FaultKind::kProcessFreeze && nodes.count(f.node)) {
+        kill(nodes[f.node].pid, SIGSTOP);
+        down[f.node] = true;
+        note("process_freeze " + f.node + " for " + std::to_string(f.duration_s) + " s");
+        pending.push_back({Clock::now() + after, f.node, true});
+      } else if (f.kind == config::FaultKind::kCanBabble && hil) {
+        // A foreign node floods the bus with random extended frames (can-utils' cangen).
+        babbler = spawn("babbler", "/usr/bin/cangen", {rc.can_iface, "-e", "-g", "0", "-I", "r", "-L", "8", "-D", "r"},
+                        rc.run_dir + "/babbler.log", false);
+        babble_until = f.duration_s > 0 ? Clock::now() + after : Clock::time_point::max();
+        note("can_babble: cangen flooding " + rc.can_iface);
+      }
+    }
+    for (auto it = pending.begin(); it != pending.end();) {
+      if (Clock::now() < it->due) {
+        ++it;
+        continue;
+      }
+      if (it->resume) {
+        kill(nodes[it->node].pid, SIGCONT);
+        note("resume " + it->node);
+      } else {
+        poll(nodes[it->node]);
+        try {
+          start(it->node);
+          note("restart " + it->node);
+        } catch (const std::exception& e) {
+          note("restart " + it->node + " failed: " + e.what());
+        }
+      }
+      down[it->node] = false;
+      it = pending.erase(it);
+    }
+    if (babbler.running && Clock::now() >= babble_until) {
+      stop(babbler, std::chrono::milliseconds(500));
+      note("can_babble ends");
+    }
+
+    if (!plant.running) {
+      if (plant.signal != 0 || plant.exit_status != 0) result.exit_reason = "plant " + plant.describe();
+      break;
+    }
+    bool died = false;
+    for (auto& [name, c] : nodes) {
+      if (c.running || down[name]) continue;
+      // Only the controller and the ground station may end on their own (after the plant).
+      if ((name == "controller" || name == "can_bridge") && c.signal == 0 && c.exit_status == 0) continue;
+      result.exit_reason = name + " " + c.describe();
+      died = true;
+      break;
+    }
+    if (died) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (auto& p : pending) {
+    if (p.resume) kill(nodes[p.node].pid, SIGCONT);
+  }
+  stop(babbler, std::chrono::milliseconds(500));
+  // Stop order: plant and controller first (they wait for the recorder to acknowledge),
+  // the ground station last so that it records everything they sent.
+  const auto grace = std::chrono::milliseconds(result.exit_reason == "completed" ? 8000 : 3000);
+  std::vector<Child*> order = {&plant};
+  for (const char* name : {"controller", "can_bridge"}) {
+    if (nodes.count(name)) order.push_back(&nodes[name]);
+  }
+  for (Child* c : order) {
+    const auto deadline = Clock::now() + grace;
+    while (c->running && Clock::now() < deadline && !g_interrupted) {
+      poll(*c);
+      progress.pump(plant.stdout_fd);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    stop(*c, std::chrono::milliseconds(2000));
+  }
+  if (result.exit_reason == "completed" && nodes.count("controller") && nodes["controller"].exit_status != 0 &&
+      !down["controller"]) {
+    result.exit_reason = "controller " + nodes["controller"].describe();
+  }
+  for (auto& [name, c] : nodes) {
+    if (name.rfind("esc", 0) == 0) stop(c, std::chrono::milliseconds(2000));  // ESCs run until told
+  }
+  if (nodes.count("ground_station")) stop(nodes["ground_station"], std::chrono::milliseconds(10000));
+  progress.pump(plant.stdout_fd);
+  progress.finish();
+  result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace hil::cli

@@ -1,0 +1,36 @@
+// One run of the product's processes (plant, controller, ground station; in HIL also the CAN
+// bridge and one virtual ESC per rotor), supervised until the plant is done, a node fails or
+// the user interrupts. Drill process faults (kill/restart, freeze) and the babbling node are
+// carried out here, timed by the plant's simulation clock. Shared by `hil fly` and `hil drill`.
+#pragma once
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "hil/config/run_config.hpp"
+
+namespace hil::cli {
+
+struct ExecutedFault {
+  double sim_s = 0.0;  // the plant's simulation time when it was carried out
+  std::string what;    // e.g. "process_kill controller", "restart controller"
+};
+
+struct SessionResult {
+  std::string exit_reason = "completed";  // or "interrupted", "<node> killed by signal 9 ...", ...
+  double wall_s = 0.0;
+  std::vector<ExecutedFault> executed;
+};
+
+// Set by SIGINT/SIGTERM handlers that run_session installs.
+extern std::atomic<bool> g_interrupted;
+
+// The run directory and its config.yaml must exist. `n_rotors` sizes the HIL wiring.
+SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet);
+
+// A DDS domain id no other run on this machine is using, claimed with a lock file held
+// until the returned fd is closed; -1 when all are taken.
+int claim_domain(std::uint32_t& domain);
+
+}  // namespace hil::cli

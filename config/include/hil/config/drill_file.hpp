@@ -1,0 +1,39 @@
+// A fault drill as data (docs/drills.md): airframe, wiring, time mode, hover point and
+// reference, duration, seed, failsafe overrides and the fault schedule. `hil drill FILE`
+// turns it into a run configuration.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "hil/config/run_config.hpp"
+
+namespace hil::config {
+
+struct DrillFile {
+  std::string source;
+  std::string name;
+  std::string description;
+  std::string airframe;       // resolved path
+  Wiring wiring = Wiring::kHil;
+  TimeMode time_mode = TimeMode::kLockstep;
+  double duration_s = 20.0;
+  std::uint64_t seed = 1;
+  Eigen::Vector3d start_W_m{0, 0, 1};      // initial hover point
+  Eigen::Vector3d reference_W_m{0, 0, 1};  // default: the start
+  Eigen::Vector3d reference_rpy_deg = Eigen::Vector3d::Zero();
+  bool ideal_sensor = false;
+  bool ideal_motors = false;
+  std::string stop_opposite;  // empty: the airframe's policy
+  bool hold_position_on_failure = false;
+  bool hold_position_given = false;
+  std::vector<Fault> faults;  // sorted by time
+};
+
+// Throws ConfigError naming the file, line, field and value.
+DrillFile load_drill_file(const std::string& path, const std::string& airframes_dir);
+// A shipped drill's name (drills/NAME.yaml) or a path.
+std::string resolve_drill(const std::string& name_or_path, const std::string& drills_dir);
+
+}  // namespace hil::config

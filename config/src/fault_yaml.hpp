@@ -1,0 +1,132 @@
+// Drill faults and failsafe settings in YAML (docs/drills.md), shared by the drill file and
+// the run configuration, which carries the schedule to every node.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include "hil/config/run_config.hpp"
+#include "yaml_fields.hpp"
+
+namespace hil::config::detail {
+
+struct FaultSpec {
+  FaultKind kind;
+  const char* name;
+  const char* value_key;     // nullptr: no value
+  const char* duration_key;  // nullptr: no duration
+  bool rotors;
+  bool node;
+};
+
+inline constexpr FaultSpec kFaultSpecs[] = {
+    {FaultKind::kRotorFail, "rotor_fail", nullptr, nullptr, true, false},
+    {FaultKind::kRotorDegrade, "rotor_degrade", "thrust_fraction", nullptr, true, false},
+    {FaultKind::kRotorStuck, "rotor_stuck", nullptr, nullptr, true, false},
+    {FaultKind::kRotorRestore, "rotor_restore", nullptr, nullptr, true, false},
+    {FaultKind::kSensorDropout, "sensor_dropout", nullptr, "for_s", false, false},
+    {FaultKind::kSensorDelay, "sensor_delay", "delay_s", "for_s", false, false},
+    {FaultKind::kSensorNoise, "sensor_noise", "scale", "for_s", false, false},
+    {FaultKind::kCanLoss, "can_loss", "rate", "for_s", false, false},
+    {FaultKind::kCanLatency, "can_latency", "delay_s", "for_s", false, false},
+    {FaultKind::kCanCorrupt, "can_corrupt", "rate", "for_s", false, false},
+    {FaultKind::kCanBabble, "can_babble", nullptr, "for_s", false, false},
+    {FaultKind::kProcessKill, "process_kill", nullptr, "restart_after_s", false, true},
+    {FaultKind::kProcessFreeze, "process_freeze", nullptr, "for_s", false, true},
+};
+
+inline const FaultSpec& spec_of(FaultKind k) {
+  for (const auto& s : kFaultSpecs) {
+    if (s.kind == k) return s;
+  }
+  return kFaultSpecs[0];
+}
+
+inline std::string fault_kinds() {
+  std::string out;
+  for (const auto& s : kFaultSpecs) out += (out.empty() ? "" : ", ") + std::string(s.name);
+  return out;
+}
+
+// `n_rotors` bounds the 1-based rotor numbers; `path` is e.g. "faults[2]".
+inline Fault read_fault(const YAML::Node& node, const std::string& source, const std::string& path, int n_rotors) {
+  const Map probe(node, source, path,
+                  {"at_s", "kind", "rotors", "node", "thrust_fraction", "delay_s", "scale", "rate", "for_s", "restart_after_s"});
+  const std::string kind = probe.text("kind");
+  const FaultSpec* spec = nullptr;
+  for (const auto& s : kFaultSpecs) {
+    if (kind == s.name) spec = &s;
+  }
+  if (spec == nullptr) fail(probe.where("kind"), "unknown fault kind '" + kind + "' (one of: " + fault_kinds() + ")");
+  std::vector<std::string> allowed = {"at_s", "kind"};
+  if (spec->rotors) allowed.push_back("rotors");
+  if (spec->node) allowed.push_back("node");
+  if (spec->value_key) allowed.push_back(spec->value_key);
+  if (spec->duration_key) allowed.push_back(spec->duration_key);
+  const Map m(node, source, path, allowed);  // refuses keys that do not apply to this kind
+  Fault f;
+  f.kind = spec->kind;
+  f.t_s = m.number("at_s");
+  require(f.t_s >= 0, m.where("at_s"), "must be >= 0 s, got " + fmt(f.t_s));
+  if (spec->rotors) {
+    const YAML::Node r = m.get("rotors");
+    const Where w = m.where("rotors");
+    if (!r.IsSequence() || r.size() == 0) fail(w, "expected a list of rotor numbers (1-based), e.g. [1]");
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const double k = Map::to_number(r[i], w);
+      require(k >= 1 && k <= n_rotors && k == std::floor(k), w,
+              "rotor " + fmt(k) + " does not exist (the airframe has rotors 1 to " + std::to_string(n_rotors) + ")");
+      f.rotors.push_back(static_cast<int>(k) - 1);
+    }
+  }
+  if (spec->node) {
+    f.node = m.text("node");
+    bool ok = f.node == "controller" || f.node == "can_bridge" || f.node == "ground_station" || f.node == "plant";
+    if (f.node.rfind("esc", 0) == 0 && f.node.size() > 3) {
+      const int k = std::atoi(f.node.c_str() + 3);
+      ok = k >= 1 && k <= n_rotors && f.node == "esc" + std::to_string(k);
+    }
+    require(ok, m.where("node"), "expected controller, can_bridge, ground_station or esc1..esc" + std::to_string(n_rotors) +
+                                     ", got '" + f.node + "'");
+    require(f.node != "plant", m.where("node"), "the plant owns simulation time and cannot be killed in a drill");
+  }
+  if (spec->value_key) {
+    f.value = m.number(spec->value_key);
+    const std::string key = spec->value_key;
+    if (key == "thrust_fraction" || key == "rate") {
+      require(f.value >= 0 && f.value <= 1, m.where(key), "must be in [0, 1], got " + fmt(f.value));
+    } else if (key == "delay_s") {
+      require(f.value >= 0 && f.value <= 0.4, m.where(key), "must be in [0, 0.4] s, got " + fmt(f.value));
+    } else {
+      require(f.value >= 0 && f.value <= 100, m.where(key), "must be in [0, 100], got " + fmt(f.value));
+    }
+  }
+  if (spec->duration_key) {
+    f.duration_s = m.number_or(spec->duration_key, 0.0);
+    require(f.duration_s >= 0, m.where(spec->duration_key), "must be >= 0 s, got " + fmt(f.duration_s));
+  }
+  return f;
+}
+
+inline void emit_fault(YAML::Emitter& e, const Fault& f) {
+  const FaultSpec& s = spec_of(f.kind);
+  e << YAML::Flow << YAML::BeginMap << YAML::Key << "at_s" << YAML::Value << f.t_s << YAML::Key << "kind" << YAML::Value << s.name;
+  if (s.rotors) {
+    e << YAML::Key << "rotors" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int r : f.rotors) e << r + 1;
+    e << YAML::EndSeq;
+  }
+  if (s.node) e << YAML::Key << "node" << YAML::Value << f.node;
+  if (s.value_key) e << YAML::Key << s.value_key << YAML::Value << f.value;
+  if (s.duration_key) e << YAML::Key << s.duration_key << YAML::Value << f.duration_s;
+  e << YAML::EndMap;
+}
+
+inline core::StopOpposite read_stop_opposite(const Map& m, const std::string& key) {
+  const std::string v = m.text(key);
+  if (v == "auto") return core::StopOpposite::kAuto;
+  if (v == "always") return core::StopOpposite::kAlways;
+  if (v == "never") return core::StopOpposite::kNever;
+  fail(m.where(key), "expected auto, always or never, got '" + v + "'");
+}
+
+}  // namespace hil::config::detail
