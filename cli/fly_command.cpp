@@ -72,12 +72,6 @@ bool apply_manoeuvre(const std::string& name, config::RunConfig& rc) {
   return true;
 }
 
-std::string timestamp() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
-  return buf;
-}
 
 }  // namespace
 
@@ -173,28 +167,11 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
     rc.motor_quantization_bits = 0;
   }
 
-  // Refuse what cannot hover, with the analysis' reason.
-  const core::AirframeAnalysis analysis = core::analyze_airframe(af.airframe, {}, false);
-  if (!analysis.hover.statically_hoverable) {
-    const auto& h = analysis.hover;
-    const std::string why = !h.rank_F2_full      ? "rank F2 = " + std::to_string(analysis.actuation.rank_F2) + " < 3 (11)"
-                            : !h.positive_kernel ? "no u > 0 in ker F2 (26), hover margin " + std::to_string(h.hover_margin)
-                                                 : "no u >= 0 in ker F2 with F1 u != 0 (28)";
-    return error(af.airframe.name + " is not statically hoverable: " + why + " (see: hil analyze " + o.airframe + ")");
-  }
+  if (const std::string why = cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
-  rc.run_dir = o.run_dir.empty() ? (fs::path(o.runs_root) / (timestamp() + "-" + af.airframe.name + "-" + rc.manoeuvre)).string()
-                                 : o.run_dir;
-  std::error_code ec;
-  if (o.run_dir.empty()) {
-    std::string base = rc.run_dir;
-    for (int i = 2; fs::exists(rc.run_dir); ++i) rc.run_dir = base + "-" + std::to_string(i);
-  } else if (fs::exists(rc.run_dir) && !fs::is_empty(rc.run_dir, ec)) {
-    return error("--run-dir " + rc.run_dir + " exists and is not empty");
+  if (const std::string e = make_run_dir(o.run_dir, o.runs_root, af.airframe.name + "-" + rc.manoeuvre, rc.run_dir); !e.empty()) {
+    return error(e);
   }
-  fs::create_directories(rc.run_dir, ec);
-  if (ec) return error("cannot create " + rc.run_dir + ": " + ec.message());
-  rc.run_dir = fs::absolute(rc.run_dir).string();
   const std::string config_path = rc.run_dir + "/config.yaml";
   config::save_run_config(rc, config_path);
 

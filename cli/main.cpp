@@ -6,12 +6,13 @@
 
 #include "analyze_command.hpp"
 #include "bench_command.hpp"
+#include "drill_command.hpp"
 #include "fly_command.hpp"
 #include "log_command.hpp"
 
 namespace {
 
-// Where the shipped data (airframes/) lives: $HIL_HOME, else the source tree it was built from.
+// Where the shipped data (airframes/, drills/) lives: $HIL_HOME, else the source tree it was built from.
 std::string data_root() {
   if (const char* home = std::getenv("HIL_HOME"); home != nullptr && *home != '\0') return home;
   return HIL_SOURCE_DIR;
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "hil: hardware-in-the-loop testbed for tilted multirotors.\n"
       "Analyze airframes (actuation, static hoverability, rotor-loss robustness), fly them in\n"
-      "closed loop over DDS, inspect run logs.",
+      "closed loop over DDS, run fault drills, inspect run logs.",
       "hil"};
   app.set_version_flag("--version", std::string("hil ") + HIL_VERSION);
   app.require_subcommand(0, 1);
@@ -32,6 +33,8 @@ int main(int argc, char** argv) {
   hil::cli::add_analyze_command(app, analyze);
   hil::cli::FlyOptions fly;
   hil::cli::add_fly_command(app, fly);
+  hil::cli::DrillOptions drill;
+  hil::cli::add_drill_command(app, drill);
   hil::cli::BenchOptions bench;
   hil::cli::add_bench_command(app, bench);
   hil::logs::LogOptions log;
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
 
   fly.argv.assign(argv, argv + argc);
   bench.argv.assign(argv, argv + argc);
+  drill.argv.assign(argv, argv + argc);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -47,6 +51,8 @@ int main(int argc, char** argv) {
   const std::string airframes = (std::filesystem::path(data_root()) / "airframes").string();
   if (app.got_subcommand("analyze")) return hil::cli::run_analyze(analyze, airframes);
   if (app.got_subcommand("fly")) return hil::cli::run_fly(fly, airframes);
+  const std::string drills = (std::filesystem::path(data_root()) / "drills").string();
+  if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);
   std::cout << app.help();

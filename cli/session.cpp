@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <map>
 #include <thread>
 
+#include "hil/core/analysis.hpp"
 #include "process.hpp"
 
 namespace hil::cli {
@@ -78,6 +80,36 @@ struct Pending {
 };
 
 }  // namespace
+
+std::string cannot_hover(const config::AirframeFile& af, const std::string& given_as) {
+  const core::AirframeAnalysis analysis = core::analyze_airframe(af.airframe, {}, false);
+  const auto& h = analysis.hover;
+  if (h.statically_hoverable) return "";
+  const std::string why = !h.rank_F2_full      ? "rank F2 = " + std::to_string(analysis.actuation.rank_F2) + " < 3 (11)"
+                          : !h.positive_kernel ? "no u > 0 in ker F2 (26), hover margin " + std::to_string(h.hover_margin)
+                                               : "no u >= 0 in ker F2 with F1 u != 0 (28)";
+  return af.airframe.name + " is not statically hoverable: " + why + " (see: hil analyze " + given_as + ")";
+}
+
+std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir) {
+  std::error_code ec;
+  if (requested.empty()) {
+    const std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
+    const std::string base = (fs::path(root) / (std::string(buf) + "-" + stem)).string();
+    run_dir = base;
+    for (int i = 2; fs::exists(run_dir); ++i) run_dir = base + "-" + std::to_string(i);
+  } else if (fs::exists(requested) && !fs::is_empty(requested, ec)) {
+    return "--run-dir " + requested + " exists and is not empty";
+  } else {
+    run_dir = requested;
+  }
+  fs::create_directories(run_dir, ec);
+  if (ec) return "cannot create " + run_dir + ": " + ec.message();
+  run_dir = fs::absolute(run_dir).string();
+  return "";
+}
 
 int claim_domain(std::uint32_t& domain) {
   const std::string dir = (fs::temp_directory_path() / "hil-dds-domains").string();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
 
 namespace hil::cli {
@@ -28,6 +29,13 @@ extern std::atomic<bool> g_interrupted;
 
 // The run directory and its config.yaml must exist. `n_rotors` sizes the HIL wiring.
 SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet);
+
+// Why the airframe cannot fly (not statically hoverable, with the analysis' reason), or "".
+std::string cannot_hover(const config::AirframeFile& af, const std::string& given_as);
+
+// Creates the run directory: `requested` (must be new or empty) or ROOT/<time>-<stem>[-k].
+// Sets `run_dir` to its absolute path; returns an error message, empty on success.
+std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir);
 
 // A DDS domain id no other run on this machine is using, claimed with a lock file held
 // until the returned fd is closed; -1 when all are taken.

@@ -101,6 +101,7 @@ FailsafeController::FailsafeController(const Airframe& af, const ControllerConfi
   // Prebuild the FC of every single loss under the policy, so that the switch is immediate.
   for (int i = 0; i < n_; ++i) controller_for(disabled_rotors(af, 1u << i, fc.stop_opposite));
   last_cmd_ = RotorVector::Zero(n_);
+  spin_down_from_radps_ = RotorVector::Zero(n_);
 }
 
 GeometricController* FailsafeController::controller_for(std::uint32_t disabled) noexcept {
@@ -160,6 +161,9 @@ void FailsafeController::switch_to(double t_s, const MeasuredState& x) noexcept 
   for (int i = 0; i < n_; ++i) {
     if (bit(failed_, i)) disabled_ |= disabled_rotors(af_, 1u << i, fc_.stop_opposite);  // prebuilt per rotor
   }
+  for (int i = 0; i < n_; ++i) {
+    if (bit(disabled_, i) && !bit(failed_, i) && spin_down_from_radps_[i] == 0.0) spin_down_from_radps_[i] = last_cmd_[i];
+  }
   GeometricController* fc = controller_for(disabled_);
   t_switch_s_ = t_s;
   p_hold_W_m_ = x.p_W_m;
@@ -205,6 +209,7 @@ void FailsafeController::update(double t_s, const MeasuredState& x, const Contro
     if (spinning) {
       emit(FailsafeEvent::Kind::kSwitchedToHealthy, t_s, -1, disabled_, "restarted rotors above 16 Hz: healthy controller");
       failed_ = disabled_ = degraded_warned_ = 0;
+      spin_down_from_radps_.setZero();
       mismatch_since_s_.fill(0.0);
       active_ = controllers_.front().second.get();
       mode_ = FailsafeMode::kNominal;
@@ -231,6 +236,10 @@ void FailsafeController::update(double t_s, const MeasuredState& x, const Contro
   for (int i = 0; i < n_; ++i) {
     if (mode_ == FailsafeMode::kRestarting && bit(disabled_, i)) {
       out.omega_cmd_radps[i] = std::max(af_.rotors[static_cast<size_t>(i)].min_speed_radps, 1.25 * restart_radps);
+    } else if (bit(disabled_, i) && !bit(failed_, i) && spin_down_from_radps_[i] > 0.0) {
+      // Stopped on purpose: spin down like the failed rotor, w = w0 2^(-t / (2 t_1/2)).
+      const double w = spin_down_from_radps_[i] * std::exp2(-(t_s - t_switch_s_) / (2.0 * fc_.spin_down_half_life_s));
+      out.omega_cmd_radps[i] = w >= af_.rotors[static_cast<size_t>(i)].min_speed_radps ? w : 0.0;
     } else if (bit(disabled_, i)) {
       out.omega_cmd_radps[i] = 0.0;
     }

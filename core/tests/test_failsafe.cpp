@@ -119,6 +119,7 @@ TEST(Failsafe, TiltHexDetectsTheFlagWithinTenMsAndRecoversOnTheRemainingRotors) 
   ASSERT_NE(sw, nullptr);
   EXPECT_EQ(sw->mask, 0b001001u);  // rotor 1 and its opposite, rotor 4
   EXPECT_EQ(d.final_mode, FailsafeMode::kFailed);
+  EXPECT_LT(d.peak_error_m, 0.3);  // the stopped opposite rotor spins down with the failed one
   EXPECT_LT((d.final_state.p_W_m - Eigen::Vector3d(0, 0, 1)).norm(), 0.1);
   EXPECT_LT(d.final_state.omega_B_radps.norm(), 0.05);
 }

@@ -57,6 +57,10 @@ struct FailsafeConfig {
   double restart_speed_hz = 16.0;  // switch back to HC above this on every restarted rotor
   double return_time_s = 3.0;      // smooth return to the reference after switching back
   StopOpposite stop_opposite = StopOpposite::kAuto;
+  // A failed rotor coasts down (seed 000 Sec. VII: thrust half-life 0.1 s). A healthy rotor
+  // stopped on purpose follows the same decay, so the pair's moments keep cancelling instead
+  // of the coasting rotor's moment acting alone.
+  double spin_down_half_life_s = 0.1;
   // Seed 000 Sec. VII: "the actual current position in the moment of failure is used as new
   // reference position".
   bool hold_position_on_failure = false;
@@ -128,6 +132,7 @@ class FailsafeController {
   double next_check_s_ = 0.0;
   std::array<double, kMaxRotors> mismatch_since_s_{};
   RotorVector last_cmd_;
+  RotorVector spin_down_from_radps_;  // speed of each rotor stopped on purpose, at the switch
   // Reference shaping: hold position on failure, descent, smooth return after switching back.
   bool ref_override_ = false;
   Eigen::Vector3d p_hold_W_m_ = Eigen::Vector3d::Zero();

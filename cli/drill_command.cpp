@@ -1,0 +1,127 @@
+#include "drill_command.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+
+#include "drill_report.hpp"
+#include "fly_command.hpp"
+#include "hil/config/airframe_file.hpp"
+#include "hil/config/drill_file.hpp"
+#include "run_summary.hpp"
+#include "session.hpp"
+
+namespace hil::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int error(const std::string& msg) {
+  std::cerr << "hil drill: error: " << msg << "\n";
+  return 2;
+}
+
+}  // namespace
+
+void add_drill_command(CLI::App& app, DrillOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "drill",
+      "Run a fault drill: fly the drill's airframe (HIL by default: bridge, one virtual ESC per rotor\n"
+      "on vcan; in the user-mode-Linux sandbox where the kernel has no SocketCAN), carry out its\n"
+      "fault schedule (rotor, ESC, CAN, process and sensor faults) and report detection latency,\n"
+      "peak position error, recovery time and the verdict (recovered / degraded / lost).\n"
+      "Writes report.json and report.html into the run directory, whose path is the last line.\n"
+      "Drill files: docs/drills.md; shipped drills: drills/.");
+  cmd->add_option("drill", o.drill, "Shipped drill name or YAML path (default: tilt-hex-rotor1: Tilt-Hex hovering at\n"
+                                    "1 m, rotor 1 fails at t = 5 s, 20 s)");
+  cmd->add_option("--run-dir", o.run_dir, "Run directory (default runs/<time>-drill-<name>)");
+  cmd->add_option("--seed", o.seed, "Seed of the sensor and motor noise (default: the drill file's)");
+  cmd->add_flag("--hil{hil},--sil{sil}", o.wiring, "Override the drill file's wiring");
+  cmd->add_option("--can-iface", o.can_iface, "SocketCAN interface for HIL (default vcan0)");
+  cmd->add_option("--expect", o.expect, "Exit with status 1 unless the verdict is this (recovered, degraded, lost)")
+      ->check(CLI::IsMember({"recovered", "degraded", "lost"}));
+  cmd->add_flag("--quiet", o.quiet, "No progress line and no table");
+}
+
+int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std::string& drills_dir) {
+  config::DrillFile d;
+  config::AirframeFile af;
+  try {
+    d = config::load_drill_file(config::resolve_drill(o.drill, drills_dir), airframes_dir);
+    af = config::load_airframe_file(d.airframe);
+  } catch (const config::ConfigError& e) {
+    return error(e.what());
+  }
+  if (o.wiring == "hil") d.wiring = config::Wiring::kHil;
+  if (o.wiring == "sil") {
+    for (const config::Fault& f : d.faults) {
+      if (f.is_bridge() || f.kind == config::FaultKind::kCanBabble || f.node == "can_bridge" || f.node.rfind("esc", 0) == 0) {
+        return error(std::string("--sil: the drill's ") + config::to_string(f.kind) + " fault needs the CAN bus (HIL)");
+      }
+    }
+    d.wiring = config::Wiring::kSil;
+  }
+  if (d.wiring == config::Wiring::kHil && reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
+  if (const std::string why = cannot_hover(af, d.airframe); !why.empty()) return error(why);
+
+  config::RunConfig rc;
+  rc.airframe_path = fs::absolute(d.airframe).string();
+  rc.drill = d.name;
+  rc.manoeuvre = "drill";
+  rc.wiring = d.wiring;
+  rc.time_mode = d.time_mode;
+  rc.duration_s = d.duration_s;
+  rc.seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : d.seed;
+  rc.p0_W_m = d.start_W_m;
+  rc.p_ref_W_m = d.reference_W_m;
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  rc.q_ref_WR = Eigen::AngleAxisd(d.reference_rpy_deg.z() * kDeg, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(d.reference_rpy_deg.y() * kDeg, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(d.reference_rpy_deg.x() * kDeg, Eigen::Vector3d::UnitX());
+  // Real ground 1 m below the lower of start and reference: a vehicle that falls lands.
+  rc.ground_z_m = std::min(d.start_W_m.z(), d.reference_W_m.z()) - 1.0;
+  if (d.ideal_sensor) rc.sensor_noise_scale = 0.0;
+  if (d.ideal_motors) {
+    rc.motor_noise = false;
+    rc.motor_quantization_bits = 0;
+  }
+  rc.faults = d.faults;
+  rc.stop_opposite = d.stop_opposite;
+  rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
+  rc.can_iface = o.can_iface;
+  if (std::getenv("HIL_SANDBOX") != nullptr) rc.peer_timeout_s = 10.0;
+  const int domain_lock = claim_domain(rc.domain_id);
+  if (domain_lock < 0) return error("no free DDS domain id (1-200 are all in use by other runs)");
+  if (const std::string e = make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty()) return error(e);
+  config::save_run_config(rc, rc.run_dir + "/config.yaml");
+  std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);
+
+  std::cerr << "hil drill: " << d.name << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
+            << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode)
+            << ", " << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
+            << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "") << "\n";
+  const SessionResult session = run_session(rc, af.airframe.n_rotors(), o.quiet);
+  const nlohmann::json summary = summarize_run(rc, session.exit_reason, session.wall_s);
+  std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
+  const nlohmann::json report = write_drill_report(rc, af, session);
+  if (!o.quiet) {
+    std::cerr << drill_report_text(report);
+    std::cerr << "  " << summary.value("sim_s", 0.0) << " s simulated in " << summary.value("wall_s", 0.0)
+              << " s wall; report: " << rc.run_dir << "/report.html\n";
+  }
+  std::cout << rc.run_dir << "\n";
+  close(domain_lock);
+  if (session.exit_reason == "interrupted") return 130;
+  if (!o.expect.empty() && report["verdict"] != o.expect) {
+    std::cerr << "hil drill: verdict " << report["verdict"].get<std::string>() << ", expected " << o.expect << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace hil::cli

@@ -1,0 +1,26 @@
+// `hil drill [FILE|NAME]`: a fault drill (docs/drills.md): fly the drill's airframe, carry out
+// its fault schedule, and report detection, peak error, recovery and the verdict.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace hil::cli {
+
+struct DrillOptions {
+  std::string drill = "tilt-hex-rotor1";
+  std::string run_dir;
+  std::string runs_root = "runs";
+  std::string wiring;      // "", "hil", "sil": override the drill file's
+  std::string expect;      // exit 1 unless the verdict is this
+  std::int64_t seed = -1;  // -1: the drill file's
+  bool quiet = false;
+  std::string can_iface = "vcan0";
+  std::vector<std::string> argv;
+};
+
+void add_drill_command(CLI::App& app, DrillOptions& opts);
+int run_drill(const DrillOptions& opts, const std::string& airframes_dir, const std::string& drills_dir);
+
+}  // namespace hil::cli
