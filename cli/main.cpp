@@ -6,6 +6,7 @@
 
 #include "analyze_command.hpp"
 #include "bench_command.hpp"
+#include "campaign_command.hpp"
 #include "drill_command.hpp"
 #include "fly_command.hpp"
 #include "log_command.hpp"
@@ -35,6 +36,8 @@ int main(int argc, char** argv) {
   hil::cli::add_fly_command(app, fly);
   hil::cli::DrillOptions drill;
   hil::cli::add_drill_command(app, drill);
+  hil::cli::CampaignOptions campaign;
+  hil::cli::add_campaign_command(app, campaign);
   hil::cli::BenchOptions bench;
   hil::cli::add_bench_command(app, bench);
   hil::logs::LogOptions log;
@@ -53,6 +56,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("fly")) return hil::cli::run_fly(fly, airframes);
   const std::string drills = (std::filesystem::path(data_root()) / "drills").string();
   if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
+  if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes);
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);
   std::cout << app.help();

@@ -141,7 +141,7 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
   const std::vector<std::string> args = {"--run-config", config_path};
   // Every node but the plant, by name; started (and restarted) the same way.
   std::map<std::string, Child> nodes;
-  auto start = [&](const std::string& name) {
+  auto start = [&](const std::string& name, bool restart = false) {
     if (name == "ground_station") {
       nodes[name] = spawn(name, bin + "/hil-ground-station", args, rc.run_dir + "/ground_station.log", false);
     } else if (name == "can_bridge") {
@@ -151,6 +151,7 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
     } else {  // escN, 1-based
       std::vector<std::string> a = args;
       a.insert(a.end(), {"--rotor", std::to_string(std::stoi(name.substr(3)) - 1)});
+      if (restart) a.push_back("--restarted");
       nodes[name] = spawn(name, bin + "/hil-virtual-esc", a, rc.run_dir + "/" + name + ".log", false);
     }
   };
@@ -223,7 +224,7 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
       } else {
         poll(nodes[it->node]);
         try {
-          start(it->node);
+          start(it->node, true);
           note("restart " + it->node);
         } catch (const std::exception& e) {
           note("restart " + it->node + " failed: " + e.what());

@@ -19,7 +19,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 }  // namespace
 
-int run_esc_node(const config::RunConfig& rc, int rotor_index, const std::atomic<bool>& stop, std::ostream& log) {
+int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, const std::atomic<bool>& stop, std::ostream& log) {
   const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
   const core::Airframe& airframe = af.airframe;
   if (rotor_index < 0 || rotor_index >= airframe.n_rotors()) {
@@ -35,7 +35,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, const std::atomic
   cfg.physics_rate_hz = rc.physics_rate_hz;
   VirtualEsc esc(rotor, core::seed000_motor_config(rotor, rc.motor_quantization_bits, rc.motor_noise), cfg,
                  rc.seed * 1000 + static_cast<std::uint64_t>(rotor_index));
-  if (rc.start_at_hover_speed) {
+  if (rc.start_at_hover_speed && !restarted) {
     const core::AirframeAnalysis a = core::analyze_airframe(airframe, {}, false);
     if (a.hover_input.defined) esc.motor().reset(core::expand_to_all(a.hover_input.speed_radps, a.active, airframe.n_rotors())[rotor_index]);
   }
@@ -57,9 +57,11 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, const std::atomic
     if (f.is_rotor() && std::find(f.rotors.begin(), f.rotors.end(), rotor_index) != f.rotors.end()) faults.push_back(f);
   }
   std::size_t next_fault = 0;
-  // Lockstep without a GlobalTimeSync for this long (the bridge is gone): the ESC runs on
-  // its own clock from the last synchronised time, so its 200 ms command timeout still acts.
-  constexpr auto kSyncLost = std::chrono::seconds(2);
+  // Lockstep without a GlobalTimeSync for 3/4 of the peer timeout (longer than the bridge
+  // ever waits for a late ESC, shorter than the plant waits for the bridge): the bridge is
+  // gone, and the ESC runs on its own clock from the last synchronised time, so
+  // its 200 ms command timeout still acts.
+  const auto kSyncLost = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(0.75 * rc.peer_timeout_s));
   auto last_sync_wall = Clock::now();
   std::uint64_t last_sync_us = 0, own_clock_from_us = 0;
   bool own_clock = false;
@@ -80,7 +82,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, const std::atomic
       own_clock = true;
       own_clock_since = Clock::now();
       own_clock_from_us = esc.time_us();
-      log << "virtual ESC " << rotor_index << ": no time sync for 2 s at t = " << 1e-6 * static_cast<double>(own_clock_from_us)
+      log << "virtual ESC " << rotor_index << ": no time sync for " << 0.75 * rc.peer_timeout_s << " s at t = " << 1e-6 * static_cast<double>(own_clock_from_us)
           << " s: running on its own clock" << std::endl;
     }
     if (!lockstep) esc.advance_to(now_us());
