@@ -6,6 +6,6 @@ airframes: [tilt-hex, star-hex, alpha-hex, beta-hex, y-hex, fast-hex]
 losses: single
 seeds: [1]
 wiring: sil
-duration_s: 8
+duration_s: 12
 fault_at_s: 2
 parallel: 2

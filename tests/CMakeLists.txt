@@ -19,3 +19,10 @@ target_link_libraries(test_hil PRIVATE nlohmann_json::nlohmann_json hil_warnings
 target_compile_definitions(test_hil PRIVATE HIL_BINARY="$<TARGET_FILE:hil>" HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 add_dependencies(test_hil hil)
 hil_gtest(test_hil sim sandbox can)
+
+# Fault drills and campaigns (SIL: label "sim").
+add_executable(test_drill test_drill.cpp)
+target_link_libraries(test_drill PRIVATE nlohmann_json::nlohmann_json hil_warnings GTest::gtest_main)
+target_compile_definitions(test_drill PRIVATE HIL_BINARY="$<TARGET_FILE:hil>" HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
+add_dependencies(test_drill hil)
+hil_gtest(test_drill sim multiprocess drill)

@@ -1,0 +1,152 @@
+// Fault drills as a user runs them: `hil drill` and `hil campaign` with real processes over
+// DDS (SIL wiring here; the HIL drills are in test_hil.cpp), checked against the seeds.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hil-drill-" + std::to_string(getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  EXPECT_TRUE(in.good()) << p;
+  return nlohmann::json::parse(in);
+}
+
+nlohmann::json drill(const std::string& args, const fs::path& dir, int expect_exit = 0) {
+  const auto r = hil::test::run_hil("drill " + args + " --run-dir " + dir.string());
+  EXPECT_EQ(r.exit_code, expect_exit) << r.out;
+  EXPECT_NE(r.out.find(dir.string() + "\n"), std::string::npos) << r.out;  // the run directory, last
+  return read_json(dir / "report.json");
+}
+
+bool has_event(const nlohmann::json& r, const std::string& kind) {
+  for (const auto& e : r["events"]) {
+    if (e["kind"] == kind) return true;
+  }
+  return false;
+}
+}  // namespace
+
+TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
+  const fs::path dir = fresh_dir("default");
+  const auto r = drill("--sil --expect recovered", dir);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  // Failure flag polled every 10 ms (seed 000 Sec. VI-A).
+  EXPECT_LE(r["detection_latency_s"].get<double>(), 0.010);
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.3);
+  EXPECT_LT(r["recovery_time_s"].get<double>(), 4.0);  // Fig. 9: settled within about 4 s
+  EXPECT_EQ(r["energy_J_per_motor"].size(), 6u);
+  EXPECT_TRUE(r.contains("can_bus_load"));
+  // Rotor 1 and the opposite rotor 4 are off; the others carry the vehicle.
+  EXPECT_EQ(r["final_rotor_speeds_radps"][0], 0.0);
+  EXPECT_EQ(r["final_rotor_speeds_radps"][3], 0.0);
+  EXPECT_GT(r["final_rotor_speeds_radps"][1].get<double>(), 300.0);
+  EXPECT_TRUE(has_event(r, "switched_to_failed"));
+  std::ifstream html(dir / "report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_GE(static_cast<int>(std::count(page.begin(), page.end(), '\n')), 10);
+  EXPECT_NE(page.find("<svg"), std::string::npos);
+  EXPECT_EQ(page.find("http"), std::string::npos);  // opens without a network
+}
+
+TEST(Drill, YHexRotorLossPeaksAndConvergesAsSeed000SecVII) {
+  const auto r = drill("y-hex-rotor1", fresh_dir("yhex"));
+  // Paper: peak |e_p| = 0.46 m about 1.1 s after the failure, then convergence. Our gains are
+  // not the paper's (it does not give them): same shape, smaller peak (see docs/drills.md).
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_GT(r["peak_position_error_m"].get<double>(), 0.1);
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.6);
+  EXPECT_GT(r["peak_after_fault_s"].get<double>(), 0.5);
+  EXPECT_LT(r["peak_after_fault_s"].get<double>(), 1.5);
+  // Rotors 4 and 6 slow down, 2, 3 and 5 take over (Fig. 12).
+  const auto& w = r["final_rotor_speeds_radps"];
+  EXPECT_LT(w[3].get<double>(), w[1].get<double>());
+  EXPECT_LT(w[5].get<double>(), w[2].get<double>());
+}
+
+TEST(Drill, StarAndAlphaHexLoseStaticHoverOnARotorLoss) {
+  for (const std::string a : {"star-hex", "alpha-hex"}) {
+    const auto r = drill(a + "-rotor1 --expect lost", fresh_dir(a));
+    EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
+    EXPECT_TRUE(r["static_hover_lost"].get<bool>());
+    EXPECT_TRUE(has_event(r, "no_static_hover")) << a;
+  }
+}
+
+TEST(Drill, RestoredRotorRestartsAndTheHealthyControllerTakesOver) {
+  const auto r = drill("tilt-hex-restart", fresh_dir("restart"));
+  EXPECT_TRUE(has_event(r, "restarting"));
+  EXPECT_TRUE(has_event(r, "switched_to_healthy"));
+  EXPECT_LT(r["final_position_error_m"].get<double>(), 0.05);
+  EXPECT_LT(std::abs(r["final_rpy_deg"][0].get<double>()), 1.0);  // level again
+  EXPECT_GT(r["final_rotor_speeds_radps"][0].get<double>(), 300.0);
+}
+
+TEST(Drill, ControllerKilledFor200msKeepsTheTiltHexAirborne) {
+  const fs::path dir = fresh_dir("controller-kill");
+  const auto r = drill("tilt-hex-controller-kill", dir);
+  EXPECT_NE(r["verdict"], "lost") << r.dump(2);
+  EXPECT_FALSE(r["on_ground"].get<bool>());
+  bool restarted = false;
+  for (const auto& e : r["executed_by_runner"]) restarted |= e["what"] == "restart controller";
+  EXPECT_TRUE(restarted) << r["executed_by_runner"].dump();
+}
+
+TEST(Drill, KilledGroundStationRestartsAndNothingAfterTheGapIsLost) {
+  const fs::path dir = fresh_dir("gs-kill");
+  const auto r = drill("tilt-hex-ground-station-kill", dir);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  // The log reads to the end of the run: the last state is at t = 6 s, recorded after the gap.
+  EXPECT_NEAR(r["sim_s"].get<double>(), 6.0, 1e-6);
+  const auto ev = hil::test::run_hil("log events " + (dir / "run.hlog").string());
+  EXPECT_NE(ev.out.find("end"), std::string::npos) << ev.out;
+}
+
+TEST(Drill, BadDrillFilesAreRefusedWithFileLineAndField) {
+  const fs::path dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto r = hil::test::run_hil("drill " + write("a.yaml", "airframe: tilt-hex\nfaults:\n  - {at_s: 1, kind: rotor_explode, rotors: [1]}\n"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("a.yaml:3: field 'faults[0].kind': unknown fault kind 'rotor_explode'"), std::string::npos) << r.out;
+  r = hil::test::run_hil("drill " + write("b.yaml", "airframe: tilt-hex\nfaults:\n  - {at_s: 1, kind: rotor_fail, rotors: [7]}\n"));
+  EXPECT_NE(r.out.find("rotor 7 does not exist (the airframe has rotors 1 to 6)"), std::string::npos) << r.out;
+  r = hil::test::run_hil("drill " + write("c.yaml", "airframe: tilt-hex\nwiring: sil\nfaults:\n  - {at_s: 1, kind: can_loss, rate: 0.1}\n"));
+  EXPECT_NE(r.out.find("needs the CAN bus: set wiring: hil"), std::string::npos) << r.out;
+  r = hil::test::run_hil("drill " + write("d.yaml", "airframe: tilt-hex\nduration_s: 5\nfaults:\n  - {at_s: 9, kind: rotor_fail, rotors: [1]}\n"));
+  EXPECT_NE(r.out.find("is not within the drill's 5 s"), std::string::npos) << r.out;
+  r = hil::test::run_hil("drill no-such-drill");
+  EXPECT_NE(r.out.find("no drill named 'no-such-drill' (shipped: "), std::string::npos) << r.out;
+}
+
+TEST(Campaign, ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss) {
+  const fs::path dir = fresh_dir("campaign");
+  const auto r = hil::test::run_hil("campaign " + std::string(HIL_SOURCE_DIR) + "/campaigns/hexarotors-single.yaml --run-dir " + dir.string());
+  const auto c = read_json(dir / "campaign.json");
+  ASSERT_EQ(c["rows"].size(), 36u) << r.out;
+  for (const auto& row : c["rows"]) {
+    // Seed 000 Table II: star-hex and alpha-hex are fully vulnerable, the others robust.
+    const bool vulnerable = row["airframe"] == "star-hex" || row["airframe"] == "alpha-hex";
+    EXPECT_EQ(row["table_ii_hoverable"].get<bool>(), !vulnerable) << row.dump();
+    EXPECT_TRUE(row["agrees"].get<bool>()) << row.dump();
+  }
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+}
