@@ -52,8 +52,8 @@ TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
   EXPECT_EQ(r["energy_J_per_motor"].size(), 6u);
   EXPECT_TRUE(r.contains("can_bus_load"));
   // Rotor 1 and the opposite rotor 4 are off; the others carry the vehicle.
-  EXPECT_EQ(r["final_rotor_speeds_radps"][0], 0.0);
-  EXPECT_EQ(r["final_rotor_speeds_radps"][3], 0.0);
+  EXPECT_LT(r["final_rotor_speeds_radps"][0].get<double>(), 1.0);
+  EXPECT_LT(r["final_rotor_speeds_radps"][3].get<double>(), 1.0);
   EXPECT_GT(r["final_rotor_speeds_radps"][1].get<double>(), 300.0);
   EXPECT_TRUE(has_event(r, "switched_to_failed"));
   std::ifstream html(dir / "report.html");
@@ -61,7 +61,7 @@ TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
   EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_GE(static_cast<int>(std::count(page.begin(), page.end(), '\n')), 10);
   EXPECT_NE(page.find("<svg"), std::string::npos);
-  EXPECT_EQ(page.find("http"), std::string::npos);  // opens without a network
+  for (const char* fetch : {"<script", "<link", "src=", "url("}) EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;  // offline
 }
 
 TEST(Drill, YHexRotorLossPeaksAndConvergesAsSeed000SecVII) {

@@ -128,6 +128,8 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
   auto last_heard = Clock::now();
   auto last_ready = Clock::time_point{};
   bool heard_plant = false;
+  bool answered = false;
+  std::uint32_t last_seq = 0;
 
   while (!stop && !ended) {
     // Until the first measurement: tell the plant, repeatedly, that both directions match.
@@ -150,6 +152,10 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
     last_heard = Clock::now();
     heard_plant = true;
     while (measurements.take(m)) {
+      // The plant re-sends a measurement it got no answer to (matching races): answer once.
+      if (answered && m.seq() == last_seq) continue;
+      answered = true;
+      last_seq = m.seq();
       const double cpu0 = thread_cpu_s();
       // SIL lockstep: use the telemetry the plant published with this tick (deterministic);
       // a source that stops answering is waited for once, then no more until heard again.

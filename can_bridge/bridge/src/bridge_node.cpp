@@ -207,6 +207,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   auto last_command = Clock::now();
   auto last_ready = Clock::time_point{};
   bool commanded = false, ended = false;
+  std::uint32_t last_seq = 0;
   int exit_code = 0;
   std::uint64_t sim_end_us = 0, late_status = 0;
   std::vector<double> bus_latency_us;  // command frames out -> every due Status back (wall)
@@ -254,6 +255,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       continue;
     }
     while (cmd_in.take(cmd)) {
+      // Lockstep: one tick per command; a repeated answer to the same tick is ignored.
+      if (lockstep && commanded && cmd.seq() == last_seq) continue;
+      last_seq = cmd.seq();
       commanded = true;
       last_command = Clock::now();
       for (int i = 0; i < n && i < static_cast<int>(cmd.omega_cmd_radps().size()); ++i) w[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
