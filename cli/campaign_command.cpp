@@ -14,6 +14,7 @@
 #include "hil/config/campaign_file.hpp"
 #include "hil/core/failsafe.hpp"
 #include "process.hpp"
+#include "run_summary.hpp"
 #include "session.hpp"
 
 namespace hil::cli {
@@ -43,16 +44,6 @@ std::string rotors_text(const std::vector<int>& r, const char* sep = ",") {
   std::string s;
   for (int i : r) s += (s.empty() ? "" : sep) + std::to_string(i + 1);
   return s;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return nullptr;
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    return nullptr;
-  }
 }
 
 }  // namespace
@@ -148,9 +139,9 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
         continue;
       }
       Job& j = **it;
-      j.report = read_json(j.run_dir + "/report.json");
+      j.report = read_json_file(j.run_dir + "/report.json");
       ++done;
-      const std::string verdict = j.report.is_object() ? j.report.value("verdict", "?") : "no report (" + j.child.describe() + ")";
+      const std::string verdict = !j.report.empty() ? j.report.value("verdict", "?") : "no report (" + j.child.describe() + ")";
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-12s %6.0f s\n", done, jobs.size(), j.name.c_str(), verdict.c_str(),
                    j.predicted_hoverable ? "hoverable" : "not hoverable", wall);
@@ -166,7 +157,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
   int disagreements = 0;
   std::printf("%-12s %-8s %-5s %-9s %-10s %-14s %-7s %s\n", "airframe", "failed", "seed", "off", "verdict", "predicted", "agrees", "peak e_p");
   for (const Job& j : jobs) {
-    const std::string verdict = j.report.is_object() ? j.report.value("verdict", "none") : "none";
+    const std::string verdict = !j.report.empty() ? j.report.value("verdict", "none") : "none";
     const bool agrees = j.predicted_hoverable == (verdict == "recovered");
     disagreements += agrees ? 0 : 1;
     std::vector<int> off;
@@ -184,9 +175,9 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
                           {"run_dir", j.run_dir}};
     for (int i : j.failed) row["failed_rotors"].push_back(i + 1);
     for (int i : off) row["rotors_off"].push_back(i + 1);
-    const double peak = j.report.is_object() ? j.report.value("peak_position_error_m", -1.0) : -1.0;
-    row["peak_position_error_m"] = j.report.is_object() ? j.report["peak_position_error_m"] : nlohmann::json(nullptr);
-    row["recovery_time_s"] = j.report.is_object() ? j.report["recovery_time_s"] : nlohmann::json(nullptr);
+    const double peak = !j.report.empty() ? j.report.value("peak_position_error_m", -1.0) : -1.0;
+    row["peak_position_error_m"] = !j.report.empty() ? j.report["peak_position_error_m"] : nlohmann::json(nullptr);
+    row["recovery_time_s"] = !j.report.empty() ? j.report["recovery_time_s"] : nlohmann::json(nullptr);
     rows.push_back(row);
     csv << j.airframe << "," << rotors_text(j.failed, " ") << "," << j.seed << "," << rotors_text(off, " ") << "," << verdict << ","
         << j.predicted_hoverable << "," << j.single_loss_hoverable << "," << agrees << "," << peak << ","

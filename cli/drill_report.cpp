@@ -17,6 +17,7 @@
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/report/html.hpp"
+#include "run_summary.hpp"
 
 namespace hil::cli {
 
@@ -24,22 +25,6 @@ namespace {
 
 constexpr double kToDeg = 180.0 / M_PI;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return nlohmann::json::object();
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    return nlohmann::json::object();
-  }
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -207,7 +192,7 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   r["recovery_time_s"] = std::isfinite(t_recovered) ? nlohmann::json(std::max(0.0, t_recovered - t0)) : nlohmann::json(nullptr);
 
   // Final state.
-  const nlohmann::json plant = read_json(rc.run_dir + "/plant_stats.json");
+  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
   const bool on_ground = plant.value("on_ground", false) || (!tr.z.empty() && tr.z.back() <= rc.ground_z_m + 0.05);
   if (!tr.t.empty()) {
     r["final_position_error_m"] = tr.e_p.back();
@@ -242,7 +227,7 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   r["final_rotor_speeds_radps"] = speeds;
   r["energy_J_per_motor"] = energy;
   r["saturated_fraction_per_rotor"] = sat;
-  const nlohmann::json bridge = read_json(rc.run_dir + "/bridge_stats.json");
+  const nlohmann::json bridge = read_json_file(rc.run_dir + "/bridge_stats.json");
   r["can_bus_load"] = rc.wiring == config::Wiring::kHil ? num_or_null(bridge.value("bus_load", kNaN)) : nlohmann::json(nullptr);
   if (rc.wiring == config::Wiring::kHil) r["can"] = bridge;
 

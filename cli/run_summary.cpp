@@ -15,9 +15,7 @@
 
 namespace hil::cli {
 
-namespace {
-
-nlohmann::json read_json(const std::string& path) {
+nlohmann::json read_json_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) return nlohmann::json::object();
   try {
@@ -32,8 +30,6 @@ std::string fmt(const char* f, double v) {
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
-
-}  // namespace
 
 nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exit_reason, double launcher_wall_s) {
   nlohmann::json s;
@@ -116,8 +112,8 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
   s["saturated_fraction"] = status_count ? static_cast<double>(saturated_ticks) / static_cast<double>(status_count) : 0.0;
   s["moment_scaled_fraction"] = status_count ? static_cast<double>(scaled_ticks) / static_cast<double>(status_count) : 0.0;
 
-  const nlohmann::json plant = read_json(rc.run_dir + "/plant_stats.json");
-  const nlohmann::json ctl = read_json(rc.run_dir + "/controller_stats.json");
+  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
+  const nlohmann::json ctl = read_json_file(rc.run_dir + "/controller_stats.json");
   if (!have_state) s["sim_s"] = plant.value("sim_s", 0.0);  // e.g. a run without recorder
   s["wall_s"] = plant.value("wall_s", launcher_wall_s);
   s["launcher_wall_s"] = launcher_wall_s;
@@ -132,7 +128,7 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
                                      {"nominal", 1e6 / rc.control_rate_hz}};
   }
   if (rc.wiring == config::Wiring::kHil) {
-    const nlohmann::json b = read_json(rc.run_dir + "/bridge_stats.json");
+    const nlohmann::json b = read_json_file(rc.run_dir + "/bridge_stats.json");
     s["can_bus_load"] = b.value("bus_load", 0.0);
     s["can"] = b;
   }

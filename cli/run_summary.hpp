@@ -8,6 +8,11 @@
 
 namespace hil::cli {
 
+// A JSON file's content; an empty object when it is missing or malformed (node stats).
+nlohmann::json read_json_file(const std::string& path);
+// printf-style formatting of one number.
+std::string fmt(const char* format, double v);
+
 // Reads RUN/run.hlog (+ the nodes' *_stats.json) and returns summary.json's content.
 nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exit_reason, double launcher_wall_s);
 

@@ -173,8 +173,12 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     for (; next_fault < rc.faults.size() && rc.faults[next_fault].t_s <= t_s + 1e-12; ++next_fault) {
       const config::Fault& f = rc.faults[next_fault];
       if (f.is_rotor() && !hil) {
-        for (int r : f.rotors) config::apply_rotor_fault(f, motors[static_cast<size_t>(r)]);
-        events.warn(static_cast<uint64_t>(t_ns), "fault", std::string(config::to_string(f.kind)) + " rotor " + std::to_string(f.rotors.front() + 1));
+        std::string rotors;
+        for (int r : f.rotors) {
+          config::apply_rotor_fault(f, motors[static_cast<size_t>(r)]);
+          rotors += (rotors.empty() ? " rotor " : ",") + std::to_string(r + 1);
+        }
+        events.warn(static_cast<uint64_t>(t_ns), "fault", config::to_string(f.kind) + rotors);
       }
     }
     bool dropout = false;
