@@ -1,0 +1,86 @@
+// The TSC clock (linked in, so it interposes libc's clock_gettime here as LD_PRELOAD does in
+// the sandbox) against the kernel's clock read by a raw system call.
+#include <gtest/gtest.h>
+
+#include <dlfcn.h>
+
+#include <chrono>
+#include <string>
+#include <cstdint>
+#include <ctime>
+#include <sys/syscall.h>
+#include <sys/time.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+std::int64_t ns(const timespec& ts) { return ts.tv_sec * 1'000'000'000LL + ts.tv_nsec; }
+
+std::int64_t kernel_ns(clockid_t clock) {
+  timespec ts{};
+  syscall(SYS_clock_gettime, clock, &ts);
+  return ns(ts);
+}
+
+std::int64_t lib_ns(clockid_t clock) {
+  timespec ts{};
+  EXPECT_EQ(clock_gettime(clock, &ts), 0);
+  return ns(ts);
+}
+
+TEST(UmlClock, InterposesLibcClockGettime) {
+  Dl_info info{};
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(&clock_gettime), &info), 0);
+  EXPECT_NE(std::string(info.dli_fname).find("libhil_uml_clock"), std::string::npos) << info.dli_fname;
+}
+
+TEST(UmlClock, FollowsTheKernelClockWithin100us) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+  std::int64_t worst_ns = 0;
+  int reads = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    for (clockid_t c : {CLOCK_MONOTONIC, CLOCK_REALTIME}) {
+      const std::int64_t before = kernel_ns(c);
+      const std::int64_t ours = lib_ns(c);
+      const std::int64_t after = kernel_ns(c);
+      // Outside [before, after] by how much (0 when inside).
+      worst_ns = std::max({worst_ns, before - ours, ours - after});
+      ++reads;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_GT(reads, 100);
+  EXPECT_LT(worst_ns, 100'000) << "worst deviation from the kernel clock, ns";
+}
+
+TEST(UmlClock, MonotonicNeverGoesBackAcrossThreads) {
+  std::vector<std::thread> threads;
+  std::vector<int> backwards(4, 0);
+  for (int k = 0; k < 4; ++k) {
+    threads.emplace_back([k, &backwards] {
+      std::int64_t last = 0;
+      for (int i = 0; i < 200'000; ++i) {
+        const std::int64_t t = lib_ns(CLOCK_MONOTONIC);
+        if (t < last) ++backwards[k];
+        last = t;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int b : backwards) EXPECT_EQ(b, 0);
+}
+
+TEST(UmlClock, GettimeofdayAndOtherClocks) {
+  timeval tv{};
+  ASSERT_EQ(gettimeofday(&tv, nullptr), 0);
+  const std::int64_t real_us = kernel_ns(CLOCK_REALTIME) / 1000;
+  EXPECT_LT(std::abs(tv.tv_sec * 1'000'000LL + tv.tv_usec - real_us), 1000);
+  // Clock ids it does not handle reach the kernel unchanged.
+  timespec ts{};
+  EXPECT_EQ(clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts), 0);
+  EXPECT_EQ(clock_gettime(clockid_t(12345), &ts), -1);
+}
+
+}  // namespace
