@@ -124,6 +124,9 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   const std::int64_t dt_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz));
   const std::int64_t sub_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz));
   const int substeps = static_cast<int>(dt_ns / sub_ns);
+  constexpr std::uint32_t kEscSilentAfter_us = 50'000, kNeverSeen = 0xFFFFFFFFu;
+  const double coast_per_tick =
+      std::exp2(-1e-9 * static_cast<double>(dt_ns) / core::MotorConfig{}.failure_thrust_half_life_s);
   const auto ticks = static_cast<std::uint32_t>(std::llround(rc.duration_s * rc.control_rate_hz));
   const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
   events.info(0, "start", std::string("plant started: ") + airframe.name + ", " + config::to_string(rc.time_mode) +
@@ -249,7 +252,15 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
         break;
       }
       if (esc.rotors().size() == static_cast<size_t>(n)) {
-        for (int i = 0; i < n; ++i) speeds[static_cast<size_t>(i)] = esc.rotors()[static_cast<size_t>(i)].omega_radps();
+        for (int i = 0; i < n; ++i) {
+          // An ESC silent for five Status periods (process killed, bus cut) no longer drives
+          // its motor: the rotor coasts down from the last report with the seed 000 Sec. VII
+          // decay. (Five in a row: 10 % frame loss drops that many ~0.1 % of the time.)
+          const std::uint32_t age_us = esc.rotors()[static_cast<size_t>(i)].status_age_us();
+          const bool silent = age_us > kEscSilentAfter_us && age_us != kNeverSeen;
+          speeds[static_cast<size_t>(i)] =
+              silent ? speeds[static_cast<size_t>(i)] * coast_per_tick : esc.rotors()[static_cast<size_t>(i)].omega_radps();
+        }
       }
     } else if (lockstep) {
       // Wait for this tick's command; re-send the measurement now and then in case the

@@ -4,15 +4,16 @@
 // Why: UML has no working vDSO, so every clock read is a real system call, and a system call in
 // UML costs ~40 us (DESIGN.md). Fast DDS reads the clock several hundred times per control tick;
 // those reads were most of the sandbox's system calls. Here a read is rdtsc plus a multiply,
-// re-anchored on the kernel's clock every kResyncNs, so the error stays within the drift of
-// the TSC rate estimate over that interval (sub-microsecond once the estimate has a long
-// baseline). CLOCK_MONOTONIC never goes backwards (clamped to the last value returned); other
+// re-anchored on the kernel's clock every 20 ms (sooner while the rate estimate is young),
+// so the error stays within the drift of the TSC rate estimate over that interval (about a
+// microsecond once the estimate has a second of baseline). CLOCK_MONOTONIC never goes backwards (clamped to the last value returned); other
 // clock ids go to the kernel. Requires an invariant TSC (constant_tsc + nonstop_tsc); the
 // sandbox script preloads this only when the host CPU has both flags.
 //
 // Lockstep runs do not depend on wall time, so this changes speed, never results.
 #include <x86intrin.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <ctime>
@@ -23,8 +24,9 @@
 namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
-constexpr std::int64_t kResyncNs = 5'000'000;       // re-anchor on the kernel clock every 5 ms
-constexpr std::int64_t kMinBaselineNs = 2'000'000;  // syscalls until the rate has a 2 ms baseline
+constexpr std::int64_t kMaxResyncNs = 20'000'000;   // re-anchor on the kernel clock at least every 20 ms
+constexpr std::int64_t kMinBaselineNs = 2'000'000;  // kernel reads until the rate has a 2 ms baseline
+constexpr std::int64_t kMaxReadNs = 200'000;        // a kernel read bracketed wider than this was preempted
 
 std::int64_t kernel_ns(clockid_t clock) {
   timespec ts{};
@@ -35,12 +37,13 @@ std::int64_t kernel_ns(clockid_t clock) {
 struct Anchor {
   std::uint64_t tsc = 0;
   std::int64_t monotonic_ns = 0;
-  std::int64_t realtime_ns = 0;
-  double ns_per_tick = 0;  // 0: not calibrated yet
+  std::int64_t realtime_minus_monotonic_ns = 0;
+  double ns_per_tick = 0;   // 0: not calibrated yet
+  std::int64_t resync_ns = 0;  // extrapolate this far from the anchor, then re-anchor
 };
 
 // One writer at a time (the thread that wins `writer`), readers retry on a changed sequence.
-Anchor first_anchor;                  // written once, by the first anchoring
+Anchor first_anchor;                  // the first good anchor: the rate's baseline
 Anchor anchor;                        // guarded by `sequence` (odd while being written)
 std::atomic<std::uint32_t> sequence{0};
 std::atomic<bool> writer{false};
@@ -56,42 +59,63 @@ Anchor read_anchor() {
   }
 }
 
-void reanchor() {
-  const std::uint64_t t0 = __rdtsc();
-  const std::int64_t mono = kernel_ns(CLOCK_MONOTONIC);
-  const std::int64_t real = kernel_ns(CLOCK_REALTIME);
-  const std::uint64_t t1 = __rdtsc();
-  Anchor a{t0 + (t1 - t0) / 2, mono, real, 0};
-  if (first_anchor.tsc == 0) first_anchor = a;
-  // Rate over the whole history: the ~40 us uncertainty of each kernel read shrinks with the baseline.
-  if (mono - first_anchor.monotonic_ns >= kMinBaselineNs && a.tsc > first_anchor.tsc)
-    a.ns_per_tick = double(mono - first_anchor.monotonic_ns) / double(a.tsc - first_anchor.tsc);
+void publish(const Anchor& a) {
   sequence.fetch_add(1, std::memory_order_acq_rel);
   anchor = a;
   sequence.fetch_add(1, std::memory_order_release);
+}
+
+// A TSC reading paired with the kernel's monotonic time, bracketed by two kernel reads. In UML
+// another process may run between any two system calls; a pair taken across that is off by
+// the whole preemption (milliseconds), so a wide bracket is refused and the old anchor kept.
+void reanchor(Anchor a) {
+  const std::int64_t m0 = kernel_ns(CLOCK_MONOTONIC);
+  const std::uint64_t t = __rdtsc();
+  const std::int64_t m1 = kernel_ns(CLOCK_MONOTONIC);
+  const std::int64_t r = kernel_ns(CLOCK_REALTIME);
+  const std::int64_t m2 = kernel_ns(CLOCK_MONOTONIC);
+  if (m1 - m0 > kMaxReadNs) {
+    a.resync_ns = 0;  // try again at the next read
+    publish(a);
+    return;
+  }
+  a.tsc = t;
+  a.monotonic_ns = m0 + (m1 - m0) / 2;
+  if (m2 - m1 <= kMaxReadNs || first_anchor.tsc == 0) a.realtime_minus_monotonic_ns = r - (m1 + (m2 - m1) / 2);
+  if (first_anchor.tsc == 0) first_anchor = a;
+  // The rate over the whole history: the bracket's uncertainty shrinks with the baseline.
+  const std::int64_t baseline_ns = a.monotonic_ns - first_anchor.monotonic_ns;
+  if (baseline_ns >= kMinBaselineNs && a.tsc > first_anchor.tsc) {
+    a.ns_per_tick = double(baseline_ns) / double(a.tsc - first_anchor.tsc);
+    a.resync_ns = std::min(kMaxResyncNs, baseline_ns / 10);
+  } else {
+    a.ns_per_tick = 0;
+    a.resync_ns = 0;
+  }
+  publish(a);
 }
 
 // False while uncalibrated: the caller asks the kernel.
 bool tsc_now(bool realtime, std::int64_t& out_ns) {
   Anchor a = read_anchor();
   std::uint64_t t = __rdtsc();
-  const bool stale = a.ns_per_tick == 0 || t < a.tsc || double(t - a.tsc) * a.ns_per_tick > double(kResyncNs);
+  const bool stale = a.ns_per_tick == 0 || t < a.tsc || double(t - a.tsc) * a.ns_per_tick > double(a.resync_ns);
   if (stale) {
     bool expected = false;
     if (writer.compare_exchange_strong(expected, true, std::memory_order_acquire)) {
-      reanchor();
+      reanchor(a);
       writer.store(false, std::memory_order_release);
       a = read_anchor();
       t = __rdtsc();
     }
     if (a.ns_per_tick == 0 || t < a.tsc) return false;
   }
-  const auto dt = std::int64_t(double(t - a.tsc) * a.ns_per_tick);
+  const std::int64_t v_mono = a.monotonic_ns + std::int64_t(double(t - a.tsc) * a.ns_per_tick);
   if (realtime) {
-    out_ns = a.realtime_ns + dt;
+    out_ns = v_mono + a.realtime_minus_monotonic_ns;
     return true;
   }
-  std::int64_t v = a.monotonic_ns + dt;
+  std::int64_t v = v_mono;
   std::int64_t last = last_monotonic_ns.load(std::memory_order_relaxed);
   while (v > last && !last_monotonic_ns.compare_exchange_weak(last, v, std::memory_order_relaxed)) {}
   out_ns = v > last ? v : last;

@@ -111,22 +111,29 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
     const double before = motor_.output_speed_radps();
     motor_.step(1e-6 * static_cast<double>(step_us), &rng_);
     speed_rate_radps2_ = (motor_.output_speed_radps() - before) / (1e-6 * static_cast<double>(step_us));
+    speed_integral_rad_ += motor_.output_speed_radps() * 1e-6 * static_cast<double>(step_us);
+    speed_integral_s_ += 1e-6 * static_cast<double>(step_us);
     t_us_ += step_us;
   }
   last_speed_radps_ = motor_.output_speed_radps();
 
   if (t_us_ >= next_status_us_) {
     next_status_us_ = t_us_ + period_us(cfg_.status_rate_hz);
+    // The speed is measured over the Status period, as an ESC counts commutations: the plant
+    // flies on these reports, and a single noisy sample held for 10 ms would shake the frame
+    // with ~20x the low-frequency noise power of the motor itself.
+    const double measured_radps = speed_integral_s_ > 0 ? speed_integral_rad_ / speed_integral_s_ : last_speed_radps_;
+    speed_integral_rad_ = speed_integral_s_ = 0;
     const core::BldcOutput e =
-        core::bldc_electrical(cfg_.bldc, last_speed_radps_, speed_rate_radps2_, motor_.rotor().c_tau_Nms2);
+        core::bldc_electrical(cfg_.bldc, measured_radps, speed_rate_radps2_, motor_.rotor().c_tau_Nms2);
     EscStatus s;
     s.error_count = error_count_ + invalid_commands_ + static_cast<std::uint32_t>(rx_.counters().dropped());
     s.voltage_v = static_cast<float>(cfg_.bldc.supply_V - cfg_.bldc.R_ohm * e.current_A);
     s.current_a = static_cast<float>(e.current_A);
     s.temperature_k = 298.15f;
-    s.rpm = static_cast<std::int32_t>(std::lround(last_speed_radps_ / kRadpsPerRpm));
+    s.rpm = static_cast<std::int32_t>(std::lround(measured_radps / kRadpsPerRpm));
     s.power_rating_pct = static_cast<std::uint8_t>(
-        std::clamp(std::lround(100.0 * last_speed_radps_ / motor_.rotor().max_speed_radps), 0l, 127l));
+        std::clamp(std::lround(100.0 * measured_radps / motor_.rotor().max_speed_radps), 0l, 127l));
     s.esc_index = cfg_.esc_index;
     send(s, tid_status_);
   }

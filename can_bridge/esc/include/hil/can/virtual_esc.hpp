@@ -75,6 +75,8 @@ class VirtualEsc {
   std::uint64_t next_status_us_ = 0, next_status_ext_us_ = 0, next_node_status_us_ = 0;
   double last_speed_radps_ = 0.0;
   double speed_rate_radps2_ = 0.0;
+  double speed_integral_rad_ = 0.0;  // since the last Status: its rpm is the mean over the period
+  double speed_integral_s_ = 0.0;
   std::uint32_t error_count_ = 0;
   std::uint32_t invalid_commands_ = 0;
   std::uint32_t dropped_tx_ = 0;
