@@ -18,3 +18,17 @@ generator:
   beta_deg: 20
   gamma_deg: 0
   arm_length_m: 0.3726
+# Attitude gains: roll and pitch are the defaults (J w^2 and 2 zeta J w, w = 15 rad/s,
+# zeta = 0.9); yaw is placed at w = 3 rad/s: k_R_z = J_z 3^2, k_omega_z = 2 0.9 J_z 3.
+# Why: when a rotor fails the failsafe also stops the opposite one (that pair loss hovers with
+# margin 0.25, the single loss needs rotors below min speed), and on the four rotors left the
+# (0, 20, 0) hexarotor barely produces yaw: the smallest singular value of F2 is 2.9e-8 N m
+# per (rad/s)^2 (roll, pitch 8.8e-6 and 1.5e-5) and the hover leaves only ~0.010 N m of yaw
+# moment inside the rotor limits. The default yaw gains (4.37 N m/rad, 0.525 N m s) turn the
+# Table III attitude noise (1.2 mrad) alone into ~0.005 N m rms: the rotors kept hitting their
+# speed limits, the clipped input leaked into roll and |omega| stayed at 0.07 rad/s rms
+# (peaks 0.27) after every loss, never settling. At 3 rad/s the noise asks ~4e-4 N m and every
+# loss settles within ~1.7 s (hil campaign campaigns/hexarotors-single.yaml).
+controller:
+  k_R: [2.5985, 2.5578, 0.1750]
+  k_omega: [0.3118, 0.3069, 0.1050]

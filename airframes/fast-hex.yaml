@@ -20,3 +20,16 @@ generator:
   alpha_deg: 55
   beta_deg: 15
   arm_length_m: 0.315
+# Attitude gains: the defaults' shape (k_R = J w^2, k_omega = 2 zeta J w, zeta = 0.9) at
+# w = 10 rad/s instead of 15. Why: after a rotor loss (and the opposite rotor stopped) the
+# FAST-Hex hovers tilted 36 deg on four rotors at 78 % of max speed, and with the 15 rad/s loop
+# the Table III sensor and motor noise keep |omega| at 0.016-0.019 rad/s rms with peaks of
+# 0.037-0.050 rad/s: at the 0.05 rad/s of the "recovered" criterion it was down to the noise
+# realisation whether a run ended with 2 s held (rotor 1 and rotor 4 losses stop the same
+# rotors; one ended degraded, the other recovered only after 5.6 s). At 10 rad/s the floor is
+# 0.011-0.014 rad/s rms, peaks 0.027-0.037, and every loss settles in 2.5-2.9 s (seeds 1-3).
+# (Lowering only the body-z gains, as beta-hex does, is no cure here: the failed FAST-Hex hovers
+# tilted, so body z is not its yaw; tried, rotor 1 loss: peak 0.55 m, recovery 6.2 s.)
+controller:
+  k_R: [1.1549, 1.1368, 1.9444]
+  k_omega: [0.2079, 0.2046, 0.3500]

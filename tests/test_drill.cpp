@@ -137,11 +137,12 @@ TEST(Drill, BadDrillFilesAreRefusedWithFileLineAndField) {
   EXPECT_NE(r.out.find("no drill named 'no-such-drill' (shipped: "), std::string::npos) << r.out;
 }
 
-// Disabled until it passes: beta-hex (all six losses) and fast-hex (rotor 1) still end
-// "degraded" where the analysis predicts static hover (they converge, but do not hold the
-// 0.05 rad/s criterion for 2 s within the campaign's 10 s); tilt-hex, star-hex, alpha-hex and
-// y-hex agree. Run it with --gtest_also_run_disabled_tests.
-TEST(Campaign, DISABLED_ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss) {
+// Seed 000 Table II in closed loop: every single loss of every shipped hexarotor, verdict vs
+// the analysis. beta-hex and fast-hex fly their own attitude gains (see their airframe files:
+// the yaw authority left on four rotors, and the angular-rate noise floor). 36 lockstep drills
+// of 12 s: 2 min 46 s of wall time at the file's 2 at a time (2 min 4 s one at a time) on 2 cores
+// with another job on one of them; lockstep, so the verdicts do not depend on the load.
+TEST(Campaign, ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss) {
   const fs::path dir = fresh_dir("campaign");
   const auto r = hil::test::run_hil("campaign " + std::string(HIL_SOURCE_DIR) + "/campaigns/hexarotors-single.yaml --run-dir " + dir.string());
   const auto c = read_json(dir / "campaign.json");
