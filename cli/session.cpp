@@ -11,11 +11,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <thread>
 
 #include "hil/core/analysis.hpp"
 #include "process.hpp"
+#include "run_summary.hpp"
 
 namespace hil::cli {
 
@@ -72,12 +74,18 @@ class Progress {
   double sim_s_ = 0.0;
 };
 
-// A process fault in progress: restart or resume due at a wall time.
+// A process fault in progress: restart or resume due at a simulated or a wall time.
 struct Pending {
-  Clock::time_point due;
+  double due_sim_s;         // < 0: wall time
+  Clock::time_point due_wall;
   std::string node;
   bool resume;  // SIGCONT (freeze) rather than restart (kill)
 };
+
+// In lockstep the plant's clock stops while the controller or the bridge is down (it waits
+// for them), so their outage is timed in wall seconds. Without an ESC or the ground station
+// the vehicle flies on, so theirs is simulated time, like every other fault's.
+bool stops_the_clock(const std::string& node) { return node == "controller" || node == "can_bridge"; }
 
 }  // namespace
 
@@ -176,7 +184,12 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
   std::size_t next_fault = 0;
   std::vector<Pending> pending;
   std::map<std::string, bool> down;  // killed or frozen on purpose
-  Clock::time_point babble_until{};
+  double babble_until_sim_s = 0;
+  auto due = [&](const config::Fault& f, bool resume) {
+    const auto after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.duration_s));
+    return stops_the_clock(f.node) ? Pending{-1, Clock::now() + after, f.node, resume}
+                                   : Pending{f.t_s + f.duration_s, {}, f.node, resume};
+  };
   auto note = [&](const std::string& what) {
     result.executed.push_back({progress.sim_s(), what});
     if (!quiet) std::cerr << (isatty(STDERR_FILENO) ? "\r" : "") << "  t = " << progress.sim_s() << " s: " << what << "\n";
@@ -194,27 +207,27 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
     // Drill faults carried out here, when the plant's clock reaches them.
     for (; next_fault < rc.faults.size() && rc.faults[next_fault].t_s <= progress.sim_s(); ++next_fault) {
       const config::Fault& f = rc.faults[next_fault];
-      const auto after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.duration_s));
       if (f.kind == config::FaultKind::kProcessKill && nodes.count(f.node)) {
         kill(nodes[f.node].pid, SIGKILL);
         down[f.node] = true;
-        note("process_kill " + f.node + (f.duration_s > 0 ? ", restart in " + std::to_string(f.duration_s) + " s" : ""));
-        if (f.duration_s > 0) pending.push_back({Clock::now() + after, f.node, false});
+        note("process_kill " + f.node +
+             (f.duration_s > 0 ? ", restart in " + fmt("%g", f.duration_s) + (stops_the_clock(f.node) ? " s of wall time" : " s") : ""));
+        if (f.duration_s > 0) pending.push_back(due(f, false));
       } else if (f.kind == config::FaultKind::kProcessFreeze && nodes.count(f.node)) {
         kill(nodes[f.node].pid, SIGSTOP);
         down[f.node] = true;
-        note("process_freeze " + f.node + " for " + std::to_string(f.duration_s) + " s");
-        pending.push_back({Clock::now() + after, f.node, true});
+        note("process_freeze " + f.node + " for " + fmt("%g", f.duration_s) + (stops_the_clock(f.node) ? " s of wall time" : " s"));
+        pending.push_back(due(f, true));
       } else if (f.kind == config::FaultKind::kCanBabble && hil) {
         // A foreign node floods the bus with random extended frames (can-utils' cangen).
         babbler = spawn("babbler", "/usr/bin/cangen", {rc.can_iface, "-e", "-g", "0", "-I", "r", "-L", "8", "-D", "r"},
                         rc.run_dir + "/babbler.log", false);
-        babble_until = f.duration_s > 0 ? Clock::now() + after : Clock::time_point::max();
+        babble_until_sim_s = f.duration_s > 0 ? f.t_s + f.duration_s : std::numeric_limits<double>::infinity();
         note("can_babble: cangen flooding " + rc.can_iface);
       }
     }
     for (auto it = pending.begin(); it != pending.end();) {
-      if (Clock::now() < it->due) {
+      if (it->due_sim_s >= 0 ? progress.sim_s() < it->due_sim_s : Clock::now() < it->due_wall) {
         ++it;
         continue;
       }
@@ -233,7 +246,7 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
       down[it->node] = false;
       it = pending.erase(it);
     }
-    if (babbler.running && Clock::now() >= babble_until) {
+    if (babbler.running && progress.sim_s() >= babble_until_sim_s) {
       stop(babbler, std::chrono::milliseconds(500));
       note("can_babble ends");
     }

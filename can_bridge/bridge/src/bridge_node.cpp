@@ -285,10 +285,10 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
         // Wait for a Status that is due, unless the ESC already went silent (offline), or
         // missed its last one (late: waited for again once it reports).
-        // A late ESC that reports again (e.g. restarted) keeps its own Status phase from there.
+        // A late ESC that reports again (e.g. restarted) is due on the Status grid from there.
         if (late[static_cast<size_t>(i)] && l.status_count > late_count[static_cast<size_t>(i)]) {
           late[static_cast<size_t>(i)] = false;
-          next_due_us[static_cast<size_t>(i)] = l.last_status_us + status_period_us;
+          next_due_us[static_cast<size_t>(i)] = (t_end_us / status_period_us + 1) * status_period_us;
         }
         const bool lost = (l.seen && !l.online) || late[static_cast<size_t>(i)];
         const std::uint64_t heard = l.status_count + status_lost[static_cast<size_t>(i)];

@@ -35,6 +35,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   cfg.physics_rate_hz = rc.physics_rate_hz;
   VirtualEsc esc(rotor, core::seed000_motor_config(rotor, rc.motor_quantization_bits, rc.motor_noise), cfg,
                  rc.seed * 1000 + static_cast<std::uint64_t>(rotor_index));
+  if (restarted) esc.join_at_first_sync();
   if (rc.start_at_hover_speed && !restarted) {
     const core::AirframeAnalysis a = core::analyze_airframe(airframe, {}, false);
     if (a.hover_input.defined) esc.motor().reset(core::expand_to_all(a.hover_input.speed_radps, a.active, airframe.n_rotors())[rotor_index]);

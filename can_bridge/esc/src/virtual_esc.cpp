@@ -72,6 +72,11 @@ void VirtualEsc::handle(const Transfer& t) {
     if (!decode(t.payload_view(), sync)) return;
     // Lockstep: the bridge carries the simulation time to advance to (docs/dronecan.md).
     last_sync_us_ = sync.previous_transmission_timestamp_usec;
+    if (join_at_first_sync_) {  // restarted on a running bus: its clock starts there, at rest
+      join_at_first_sync_ = false;
+      t_us_ = last_sync_us_;
+      if (have_command_) last_command_us_ = t_us_;
+    }
     return;
   } else if (t.kind == TransferKind::kRequest && t.data_type_id == GetNodeInfoRequest::kDataTypeId) {
     GetNodeInfoResponse r;
@@ -118,7 +123,8 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
   last_speed_radps_ = motor_.output_speed_radps();
 
   if (t_us_ >= next_status_us_) {
-    next_status_us_ = t_us_ + period_us(cfg_.status_rate_hz);
+    // On the grid of the Status period, where the bridge expects it (also after a restart).
+    next_status_us_ = (t_us_ / period_us(cfg_.status_rate_hz) + 1) * period_us(cfg_.status_rate_hz);
     // The speed is measured over the Status period, as an ESC counts commutations: the plant
     // flies on these reports, and a single noisy sample held for 10 ms would shake the frame
     // with ~20x the low-frequency noise power of the motor itself.

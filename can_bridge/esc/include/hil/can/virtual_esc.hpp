@@ -42,6 +42,9 @@ class VirtualEsc {
   void on_frame(const Frame& frame, std::uint64_t now_us);
   // Advances the motor model to t_us and queues the messages that are due by then.
   void advance_to(std::uint64_t t_us);
+  // Restarted on a running bus (lockstep): the first GlobalTimeSync sets the clock instead of
+  // advancing to it (there is no motor history to integrate), and starts the command timeout.
+  void join_at_first_sync() { join_at_first_sync_ = true; }
 
   std::span<const Frame> outgoing() const { return {out_.data(), out_count_}; }
   void clear_outgoing() { out_count_ = 0; }
@@ -69,6 +72,7 @@ class VirtualEsc {
   std::uint64_t t_us_ = 0;
   std::uint64_t last_command_us_ = 0;
   bool have_command_ = false;
+  bool join_at_first_sync_ = false;
   bool timed_out_ = false;
   bool speed_limited_ = false;
   std::uint64_t last_sync_us_ = 0;
