@@ -235,9 +235,16 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   // hover left, or the run could not go on; degraded = airborne but not settled.
   const double final_err = r["final_position_error_m"].is_number() ? r["final_position_error_m"].get<double>() : kNaN;
   std::string verdict, why;
+  std::string stopped_because;  // what the node that ended the run said (e.g. a silent peer)
+  for (const auto& e : r["events"]) {
+    if (e.value("kind", "") == "peer_silent") {
+      stopped_because = " (" + e.value("node", "") + ": " + e.value("text", "") + ")";
+      break;
+    }
+  }
   if (on_ground || tr.t.empty() || !(final_err < 1.0) || session.exit_reason != "completed") {
     verdict = "lost";
-    why = on_ground ? "on the ground" : session.exit_reason != "completed" ? "run ended: " + session.exit_reason
+    why = on_ground ? "on the ground" : session.exit_reason != "completed" ? "run ended: " + session.exit_reason + stopped_because
                                                                            : "position error " + fmt("%.2f", final_err) + " m";
   } else if (no_static_hover) {
     verdict = "lost";

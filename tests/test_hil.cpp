@@ -102,3 +102,76 @@ TEST(Hil, CandumpSeesTheBusAndForeignTrafficIsRejected) {
   EXPECT_NE(log.find("vcan0 0804070A#"), std::string::npos) << "no RPMCommand from the bridge in candump";
   EXPECT_NE(log.find("vcan0 1F000063#"), std::string::npos) << "no cangen frame in candump";
 }
+
+// Process and bus faults of the shipped HIL drills (issue 5), each a real session in the
+// sandbox: processes, DDS, DroneCAN on vcan0, the runner killing and restarting nodes.
+namespace {
+nlohmann::json hil_drill(const std::string& name, const fs::path& dir) {
+  const auto r = hil::test::run_hil("drill " + name + " --quiet --run-dir " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find(dir.string() + "\n"), std::string::npos) << r.out;  // the run directory, last
+  return read_json(dir / "report.json");
+}
+
+bool has_event(const nlohmann::json& r, const std::string& kind) {
+  for (const auto& e : r["events"]) {
+    if (e["kind"] == kind) return true;
+  }
+  return false;
+}
+}  // namespace
+
+// A killed ESC process goes silent on the bus: the controller takes it for a rotor loss
+// (within 300 ms), switches to the failed controller and the Tilt-Hex holds; the restarted
+// ESC rejoins the bus and the rotors come back.
+TEST(HilDrill, KilledEscIsALossDetectedWithin300msAndRecovered) {
+  const fs::path dir = fresh_dir("esc-kill");
+  const auto r = hil_drill("tilt-hex-esc-kill", dir);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  ASSERT_TRUE(r["detection_latency_s"].is_number()) << r.dump(2);
+  EXPECT_LE(r["detection_latency_s"].get<double>(), 0.3);
+  EXPECT_NE(r["detection"].get<std::string>().find("rotor 1"), std::string::npos) << r["detection"];
+  EXPECT_TRUE(has_event(r, "switched_to_failed")) << r["events"].dump(1);
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.3);
+  bool restarted = false;
+  for (const auto& e : r["executed_by_runner"]) restarted |= e.dump().find("restart esc1") != std::string::npos;
+  EXPECT_TRUE(restarted) << r["executed_by_runner"].dump();
+  EXPECT_GT(r["final_rotor_speeds_radps"][0].get<double>(), 100.0) << "rotor 1 back after the ESC restart";
+}
+
+// Without the bridge no command reaches the bus: every ESC zeroes its output after its
+// 200 ms timeout, the plant gets no telemetry, and the drill reports the loss.
+TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {
+  const fs::path dir = fresh_dir("bridge-kill");
+  const auto r = hil_drill("tilt-hex-bridge-kill", dir);
+  EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
+  EXPECT_NE(r["verdict_reason"].get<std::string>().find("no ESC telemetry from the CAN bridge"), std::string::npos)
+      << r["verdict_reason"];
+  for (int i = 0; i < 6; ++i) {
+    const auto s = read_json(dir / ("esc" + std::to_string(i) + "_stats.json"));
+    EXPECT_GE(s["command_timeouts"].get<int>(), 1) << "ESC " << i << ": " << s.dump();
+  }
+}
+
+// A foreign node flooding the bus (cangen -g 0) for a second: the ESCs and the bridge ignore
+// and count its frames, and the Tilt-Hex stays in static hover.
+TEST(HilDrill, BabblingNodeIsSurvived) {
+  const fs::path dir = fresh_dir("babble");
+  const auto r = hil_drill("tilt-hex-babble", dir);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_GT(r["can"]["foreign_frames"].get<int>(), 100) << r["can"].dump();
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.1);
+}
+
+// 10 % of the command and ESC frames lost for 3 s: the bridge counts them, the controller
+// takes no rotor for lost, and the Tilt-Hex stays in static hover.
+TEST(HilDrill, TenPercentFrameLossIsSurvived) {
+  const fs::path dir = fresh_dir("can-loss");
+  const auto r = hil_drill("tilt-hex-can-loss", dir);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  const double lost = r["can"]["injected_lost_frames"].get<double>();
+  const double frames = r["can"]["tx_frames"].get<double>() + r["can"]["rx_frames"].get<double>();
+  EXPECT_GT(lost, 0.05 * frames * 3.0 / 5.0) << r["can"].dump();  // ~10 % over 3 s of the 5 s
+  EXPECT_FALSE(has_event(r, "loss_detected")) << r["events"].dump(1);
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.1);
+}

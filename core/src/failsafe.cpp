@@ -156,13 +156,21 @@ void FailsafeController::detect(double t_s, std::span<const RotorReport> tel) no
   }
 }
 
-void FailsafeController::switch_to(double t_s, const MeasuredState& x) noexcept {
+void FailsafeController::switch_to(double t_s, const MeasuredState& x, std::span<const RotorReport> tel) noexcept {
   disabled_ = failed_;
+  // How fast the failed rotors still turn: the last report, coasted over its age (a silent
+  // ESC's last report is old). The rotors stopped on purpose start their spin-down no higher,
+  // so that the pair's moments cancel from the switch on.
+  double failed_radps = 0.0;
   for (int i = 0; i < n_; ++i) {
-    if (bit(failed_, i)) disabled_ |= disabled_rotors(af_, 1u << i, fc_.stop_opposite);  // prebuilt per rotor
+    if (!bit(failed_, i)) continue;
+    disabled_ |= disabled_rotors(af_, 1u << i, fc_.stop_opposite);  // prebuilt per rotor
+    const RotorReport& r = tel[static_cast<size_t>(i)];
+    failed_radps = std::max(failed_radps, r.omega_radps * std::exp2(-r.status_age_s / (2.0 * fc_.spin_down_half_life_s)));
   }
   for (int i = 0; i < n_; ++i) {
-    if (bit(disabled_, i) && !bit(failed_, i) && spin_down_from_radps_[i] == 0.0) spin_down_from_radps_[i] = last_cmd_[i];
+    if (bit(disabled_, i) && !bit(failed_, i) && spin_down_from_radps_[i] == 0.0)
+      spin_down_from_radps_[i] = std::min(last_cmd_[i], failed_radps);
   }
   GeometricController* fc = controller_for(disabled_);
   t_switch_s_ = t_s;
@@ -187,7 +195,7 @@ void FailsafeController::update(double t_s, const MeasuredState& x, const Contro
                                 std::span<const RotorReport> tel, double dt_s, ControllerOutput& out) noexcept {
   const std::uint32_t known = failed_;
   detect(t_s, tel);
-  if (failed_ != known) switch_to(t_s, x);
+  if (failed_ != known) switch_to(t_s, x, tel);
 
   const double restart_radps = 2.0 * std::numbers::pi * fc_.restart_speed_hz;
   if (mode_ == FailsafeMode::kFailed && static_cast<int>(tel.size()) == n_) {

@@ -124,9 +124,28 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   const std::int64_t dt_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz));
   const std::int64_t sub_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz));
   const int substeps = static_cast<int>(dt_ns / sub_ns);
-  constexpr std::uint32_t kEscSilentAfter_us = 50'000, kNeverSeen = 0xFFFFFFFFu;
-  const double coast_per_tick =
-      std::exp2(-1e-9 * static_cast<double>(dt_ns) / core::MotorConfig{}.failure_thrust_half_life_s);
+  // HIL: rotors whose ESC is down (see the telemetry wait below).
+  constexpr double kEscSilentAfter_s = 0.1;
+  constexpr std::uint32_t kNeverSeen = 0xFFFFFFFFu;
+  const double failure_half_life_s = core::MotorConfig{}.failure_thrust_half_life_s;
+  struct Coast {
+    bool on = false;
+    double from_radps = 0.0, since_s = 0.0;
+  };
+  std::vector<Coast> coast(static_cast<size_t>(n));
+  // The drill kills ESC i (node "esc<i+1>") from t_s until its restart (sim time, cli/session.cpp).
+  std::vector<std::vector<config::Fault>> esc_kills(static_cast<size_t>(n));
+  for (const config::Fault& f : rc.faults) {
+    for (int i = 0; i < n; ++i) {
+      if (f.kind == config::FaultKind::kProcessKill && f.node == "esc" + std::to_string(i + 1)) esc_kills[static_cast<size_t>(i)].push_back(f);
+    }
+  }
+  auto esc_down_by_drill = [&](int i, double t_s) {
+    for (const config::Fault& f : esc_kills[static_cast<size_t>(i)]) {
+      if (f.active_at(t_s)) return true;
+    }
+    return false;
+  };
   const auto ticks = static_cast<std::uint32_t>(std::llround(rc.duration_s * rc.control_rate_hz));
   const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
   events.info(0, "start", std::string("plant started: ") + airframe.name + ", " + config::to_string(rc.time_mode) +
@@ -253,13 +272,19 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
       }
       if (esc.rotors().size() == static_cast<size_t>(n)) {
         for (int i = 0; i < n; ++i) {
-          // An ESC silent for five Status periods (process killed, bus cut) no longer drives
-          // its motor: the rotor coasts down from the last report with the seed 000 Sec. VII
-          // decay. (Five in a row: 10 % frame loss drops that many ~0.1 % of the time.)
-          const std::uint32_t age_us = esc.rotors()[static_cast<size_t>(i)].status_age_us();
-          const bool silent = age_us > kEscSilentAfter_us && age_us != kNeverSeen;
+          // A rotor whose ESC is down coasts with the seed 000 Sec. VII decay (thrust halves
+          // every t_1/2, so w every 2 t_1/2): from the drill's kill time when the runner kills
+          // the process, else from the last report of an ESC silent for ten Status periods
+          // (10 % frame loss never drops that many in a row). A fresh report ends it.
+          const auto& r = esc.rotors()[static_cast<size_t>(i)];
+          const double t_s = 1e-9 * static_cast<double>(t_ns);
+          const double age_s = r.status_age_us() == kNeverSeen ? 0.0 : 1e-6 * r.status_age_us();
+          Coast& c = coast[static_cast<size_t>(i)];
+          if (!c.on && esc_down_by_drill(i, t_s)) c = {true, speeds[static_cast<size_t>(i)], t_s};
+          if (!c.on && age_s > kEscSilentAfter_s) c = {true, r.omega_radps(), t_s - age_s};
+          if (c.on && age_s < kEscSilentAfter_s && !esc_down_by_drill(i, t_s)) c.on = false;
           speeds[static_cast<size_t>(i)] =
-              silent ? speeds[static_cast<size_t>(i)] * coast_per_tick : esc.rotors()[static_cast<size_t>(i)].omega_radps();
+              c.on ? c.from_radps * std::exp2(-(t_s - c.since_s) / (2.0 * failure_half_life_s)) : r.omega_radps();
         }
       }
     } else if (lockstep) {

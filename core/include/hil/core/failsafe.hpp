@@ -121,7 +121,7 @@ class FailsafeController {
   void emit(FailsafeEvent::Kind k, double t, int rotor, std::uint32_t mask, const char* reason) noexcept;
   void detect(double t_s, std::span<const RotorReport> tel) noexcept;
   GeometricController* controller_for(std::uint32_t disabled) noexcept;
-  void switch_to(double t_s, const MeasuredState& x) noexcept;
+  void switch_to(double t_s, const MeasuredState& x, std::span<const RotorReport> tel) noexcept;
 
   Airframe af_;
   ControllerConfig cc_;
