@@ -3,7 +3,7 @@
 name: tilt-hex-can-loss
 airframe: tilt-hex
 wiring: hil
-duration_s: 5
+duration_s: 7
 start_W_m: [0, 0, 1]
 faults:
   - {at_s: 1, kind: can_loss, rate: 0.1, for_s: 3}
