@@ -311,7 +311,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
         if (!due[static_cast<size_t>(i)]) continue;
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
         if (l.status_count + status_lost[static_cast<size_t>(i)] >= wanted[static_cast<size_t>(i)]) {
-          next_due_us[static_cast<size_t>(i)] = t_end_us + status_period_us;
+          next_due_us[static_cast<size_t>(i)] = (t_end_us / status_period_us + 1) * status_period_us;  // the ESC's grid
         } else {
           ++late_status;
           late[static_cast<size_t>(i)] = true;
