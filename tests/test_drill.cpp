@@ -8,7 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "test_util.hpp"
+#include "drill_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,30 +20,14 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << p;
-  return nlohmann::json::parse(in);
-}
-
-nlohmann::json drill(const std::string& args, const fs::path& dir, int expect_exit = 0) {
-  const auto r = hil::test::run_hil("drill " + args + " --run-dir " + dir.string());
-  EXPECT_EQ(r.exit_code, expect_exit) << r.out;
-  EXPECT_NE(r.out.find(dir.string() + "\n"), std::string::npos) << r.out;  // the run directory, last
-  return read_json(dir / "report.json");
-}
-
-bool has_event(const nlohmann::json& r, const std::string& kind) {
-  for (const auto& e : r["events"]) {
-    if (e["kind"] == kind) return true;
-  }
-  return false;
-}
+using hil::test::has_event;
+using hil::test::read_json;
+using hil::test::run_drill;
 }  // namespace
 
 TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
   const fs::path dir = fresh_dir("default");
-  const auto r = drill("--sil --expect recovered", dir);
+  const auto r = run_drill("--sil --expect recovered", dir);
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   // Failure flag polled every 10 ms (seed 000 Sec. VI-A).
   EXPECT_LE(r["detection_latency_s"].get<double>(), 0.010);
@@ -65,7 +49,7 @@ TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
 }
 
 TEST(Drill, YHexRotorLossPeaksAndConvergesAsSeed000SecVII) {
-  const auto r = drill("y-hex-rotor1", fresh_dir("yhex"));
+  const auto r = run_drill("y-hex-rotor1", fresh_dir("yhex"));
   // Paper: peak |e_p| = 0.46 m about 1.1 s after the failure, then convergence. Our gains are
   // not the paper's (it does not give them): same shape, smaller peak (see docs/drills.md).
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
@@ -81,7 +65,7 @@ TEST(Drill, YHexRotorLossPeaksAndConvergesAsSeed000SecVII) {
 
 TEST(Drill, StarAndAlphaHexLoseStaticHoverOnARotorLoss) {
   for (const std::string a : {"star-hex", "alpha-hex"}) {
-    const auto r = drill(a + "-rotor1 --expect lost", fresh_dir(a));
+    const auto r = run_drill(a + "-rotor1 --expect lost", fresh_dir(a));
     EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
     EXPECT_TRUE(r["static_hover_lost"].get<bool>());
     EXPECT_TRUE(has_event(r, "no_static_hover")) << a;
@@ -89,7 +73,7 @@ TEST(Drill, StarAndAlphaHexLoseStaticHoverOnARotorLoss) {
 }
 
 TEST(Drill, RestoredRotorRestartsAndTheHealthyControllerTakesOver) {
-  const auto r = drill("tilt-hex-restart", fresh_dir("restart"));
+  const auto r = run_drill("tilt-hex-restart", fresh_dir("restart"));
   EXPECT_TRUE(has_event(r, "restarting"));
   EXPECT_TRUE(has_event(r, "switched_to_healthy"));
   EXPECT_LT(r["final_position_error_m"].get<double>(), 0.05);
@@ -99,7 +83,7 @@ TEST(Drill, RestoredRotorRestartsAndTheHealthyControllerTakesOver) {
 
 TEST(Drill, ControllerKilledFor200msKeepsTheTiltHexAirborne) {
   const fs::path dir = fresh_dir("controller-kill");
-  const auto r = drill("tilt-hex-controller-kill", dir);
+  const auto r = run_drill("tilt-hex-controller-kill", dir);
   EXPECT_NE(r["verdict"], "lost") << r.dump(2);
   EXPECT_FALSE(r["on_ground"].get<bool>());
   bool restarted = false;
@@ -109,7 +93,7 @@ TEST(Drill, ControllerKilledFor200msKeepsTheTiltHexAirborne) {
 
 TEST(Drill, KilledGroundStationRestartsAndNothingAfterTheGapIsLost) {
   const fs::path dir = fresh_dir("gs-kill");
-  const auto r = drill("tilt-hex-ground-station-kill", dir);
+  const auto r = run_drill("tilt-hex-ground-station-kill", dir);
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   // The log reads to the end of the run: the last state is at t = 6 s, recorded after the gap.
   EXPECT_NEAR(r["sim_s"].get<double>(), 6.0, 1e-6);

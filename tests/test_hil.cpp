@@ -8,7 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "test_util.hpp"
+#include "drill_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,11 +20,9 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << p;
-  return nlohmann::json::parse(in);
-}
+using hil::test::has_event;
+using hil::test::read_json;
+using hil::test::run_drill;
 }  // namespace
 
 TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
@@ -105,21 +103,6 @@ TEST(Hil, CandumpSeesTheBusAndForeignTrafficIsRejected) {
 
 // Process and bus faults of the shipped HIL drills (issue 5), each a real session in the
 // sandbox: processes, DDS, DroneCAN on vcan0, the runner killing and restarting nodes.
-namespace {
-nlohmann::json hil_drill(const std::string& name, const fs::path& dir) {
-  const auto r = hil::test::run_hil("drill " + name + " --quiet --run-dir " + dir.string());
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find(dir.string() + "\n"), std::string::npos) << r.out;  // the run directory, last
-  return read_json(dir / "report.json");
-}
-
-bool has_event(const nlohmann::json& r, const std::string& kind) {
-  for (const auto& e : r["events"]) {
-    if (e["kind"] == kind) return true;
-  }
-  return false;
-}
-}  // namespace
 
 // A killed ESC process goes silent on the bus: the controller takes it for a rotor loss
 // (silence: 100 ms, well within 300 ms), switches to the failed controller and the Tilt-Hex
@@ -127,7 +110,7 @@ bool has_event(const nlohmann::json& r, const std::string& kind) {
 // vehicle settles in static hover.
 TEST(HilDrill, KilledEscIsALossDetectedWithin300msAndRecovered) {
   const fs::path dir = fresh_dir("esc-kill");
-  const auto r = hil_drill("tilt-hex-esc-kill", dir);
+  const auto r = run_drill("tilt-hex-esc-kill --quiet", dir);
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   ASSERT_TRUE(r["detection_latency_s"].is_number()) << r.dump(2);
   EXPECT_LE(r["detection_latency_s"].get<double>(), 0.3);
@@ -147,7 +130,7 @@ TEST(HilDrill, KilledEscIsALossDetectedWithin300msAndRecovered) {
 // 200 ms timeout, the plant gets no telemetry, and the drill reports the loss.
 TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {
   const fs::path dir = fresh_dir("bridge-kill");
-  const auto r = hil_drill("tilt-hex-bridge-kill", dir);
+  const auto r = run_drill("tilt-hex-bridge-kill --quiet", dir);
   EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
   EXPECT_NE(r["verdict_reason"].get<std::string>().find("no ESC telemetry from the CAN bridge"), std::string::npos)
       << r["verdict_reason"];
@@ -161,7 +144,7 @@ TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {
 // and count its frames, and the Tilt-Hex stays in static hover.
 TEST(HilDrill, BabblingNodeIsSurvived) {
   const fs::path dir = fresh_dir("babble");
-  const auto r = hil_drill("tilt-hex-babble", dir);
+  const auto r = run_drill("tilt-hex-babble --quiet", dir);
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   EXPECT_GT(r["can"]["foreign_frames"].get<int>(), 100) << r["can"].dump();
   EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.1);
@@ -171,7 +154,7 @@ TEST(HilDrill, BabblingNodeIsSurvived) {
 // takes no rotor for lost, and the Tilt-Hex stays in static hover.
 TEST(HilDrill, TenPercentFrameLossIsSurvived) {
   const fs::path dir = fresh_dir("can-loss");
-  const auto r = hil_drill("tilt-hex-can-loss", dir);
+  const auto r = run_drill("tilt-hex-can-loss --quiet", dir);
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   const double lost = r["can"]["injected_lost_frames"].get<double>();
   const double frames = r["can"]["tx_frames"].get<double>() + r["can"]["rx_frames"].get<double>();

@@ -279,10 +279,11 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
           const auto& r = esc.rotors()[static_cast<size_t>(i)];
           const double t_s = 1e-9 * static_cast<double>(t_ns);
           const double age_s = r.status_age_us() == kNeverSeen ? 0.0 : 1e-6 * r.status_age_us();
+          const bool killed = esc_down_by_drill(i, t_s);
           Coast& c = coast[static_cast<size_t>(i)];
-          if (!c.on && esc_down_by_drill(i, t_s)) c = {true, speeds[static_cast<size_t>(i)], t_s};
+          if (!c.on && killed) c = {true, speeds[static_cast<size_t>(i)], t_s};
           if (!c.on && age_s > kEscSilentAfter_s) c = {true, r.omega_radps(), t_s - age_s};
-          if (c.on && age_s < kEscSilentAfter_s && !esc_down_by_drill(i, t_s)) c.on = false;
+          if (c.on && age_s < kEscSilentAfter_s && !killed) c.on = false;
           speeds[static_cast<size_t>(i)] =
               c.on ? c.from_radps * std::exp2(-(t_s - c.since_s) / (2.0 * failure_half_life_s)) : r.omega_radps();
         }

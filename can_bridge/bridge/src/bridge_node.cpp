@@ -202,6 +202,10 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   const std::uint64_t status_period_us = static_cast<std::uint64_t>(std::llround(1e6 / rc.esc_status_rate_hz));
   std::vector<std::uint64_t> next_due_us(static_cast<size_t>(n), 0);
   std::vector<bool> late(static_cast<size_t>(n), false);
+  std::vector<std::uint64_t> wanted(static_cast<size_t>(n), 0);  // per tick; sized once (no allocation in the loop)
+  std::vector<bool> due(static_cast<size_t>(n), false);
+  // An ESC sends its Status at the multiples of the Status period (virtual_esc.cpp).
+  auto next_on_grid = [&](std::uint64_t t_us) { return (t_us / status_period_us + 1) * status_period_us; };
   std::vector<std::uint64_t> late_count(static_cast<size_t>(n), 0);
   const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
   auto last_command = Clock::now();
@@ -278,8 +282,6 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       const std::uint64_t t_end_us = static_cast<std::uint64_t>(cmd.seq() + 1) * dt_us;
       bridge.time_sync(t_end_us, frames);
       send_all(frames);
-      std::vector<std::uint64_t> wanted(static_cast<size_t>(n), 0);
-      std::vector<bool> due(static_cast<size_t>(n), false);
       bool any_due = false;
       for (int i = 0; i < n; ++i) {
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
@@ -288,7 +290,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
         // A late ESC that reports again (e.g. restarted) is due on the Status grid from there.
         if (late[static_cast<size_t>(i)] && l.status_count > late_count[static_cast<size_t>(i)]) {
           late[static_cast<size_t>(i)] = false;
-          next_due_us[static_cast<size_t>(i)] = (t_end_us / status_period_us + 1) * status_period_us;
+          next_due_us[static_cast<size_t>(i)] = next_on_grid(t_end_us);
         }
         const bool lost = (l.seen && !l.online) || late[static_cast<size_t>(i)];
         const std::uint64_t heard = l.status_count + status_lost[static_cast<size_t>(i)];
@@ -311,7 +313,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
         if (!due[static_cast<size_t>(i)]) continue;
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
         if (l.status_count + status_lost[static_cast<size_t>(i)] >= wanted[static_cast<size_t>(i)]) {
-          next_due_us[static_cast<size_t>(i)] = (t_end_us / status_period_us + 1) * status_period_us;  // the ESC's grid
+          next_due_us[static_cast<size_t>(i)] = next_on_grid(t_end_us);
         } else {
           ++late_status;
           late[static_cast<size_t>(i)] = true;
