@@ -23,9 +23,8 @@ add_executable(test_can_codec
   tests/test_fuzz.cpp
   tests/test_bus_load.cpp)
 target_include_directories(test_can_codec PRIVATE fuzz)  # receiver_harness.hpp
-# The DSDL files the signature test recomputes from (skipped if absent).
-target_compile_definitions(test_can_codec PRIVATE
-  HIL_DSDL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../../shared/dronecan-dsdl")
+# The DSDL files the signature test recomputes from (dsdl/: the DroneCAN definitions, MIT).
+target_compile_definitions(test_can_codec PRIVATE HIL_DSDL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/dsdl")
 target_link_libraries(test_can_codec PRIVATE hil_can_codec hil_warnings GTest::gtest_main)
 hil_gtest(test_can_codec quick can)  # cmake/HilTest.cmake
 

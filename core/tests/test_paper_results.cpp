@@ -1,13 +1,17 @@
-// Independent checks of hil_core against the closed forms of the seed papers
-// (../shared/seeds/). Every expected value below is a formula typed in from a paper (or
+// Independent checks of hil_core against the closed forms of the seed papers (cited in full
+// in README.md, "References"). Every expected value below is a formula typed in from a paper (or
 // derived by hand from the paper's matrices, with the derivation stated in the comment);
 // none is produced by calling the code under test. The code under test only supplies
 // the "actual" side (allocation matrices, ranks, kernel/LP answers).
 //
 // Seeds:
-//   [000] Michieletto, Ryll, Franchi, T-RO 2018 (michieletto2018-actuation-failsafe.txt)
-//   [thesis] Orelli, MSc thesis 2025 (orelli2025-geometric-control-thesis.txt)
-//   [003] Morbidi, Bicego, Ryll, Franchi, IROS 2018 (morbidi2018-dual-tilt-energy.txt)
+//   [000] G. Michieletto, M. Ryll, A. Franchi, "Fundamental Actuation Properties of
+//         Multi-rotors: Force-Moment Decoupling and Fail-safe Robustness", IEEE Transactions
+//         on Robotics 34(3), pp. 702-715, 2018
+//   [thesis] S. Orelli, "Nonlinear geometric control of partially-coupled underactuated
+//         floating vehicles", MSc thesis, Sapienza University of Rome, 2025
+//   [003] F. Morbidi, D. Bicego, M. Ryll, A. Franchi, "Energy-Efficient Trajectory Generation
+//         for a Hexarotor with Dual-Tilting Propellers", IEEE/RSJ IROS 2018, pp. 6226-6232
 //
 // Sign conventions used to read the papers: [000] writes the drag term as c_tau_i z_i with
 // c_tau_i = -kappa c_tau^+ (c_tau_i > 0 for CW), i.e. our -k_i c_tau z_i with k = +1 CCW.

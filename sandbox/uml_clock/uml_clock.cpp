@@ -2,7 +2,7 @@
 // processes inside the user-mode-Linux vcan sandbox.
 //
 // Why: UML has no working vDSO, so every clock read is a real system call, and a system call in
-// UML costs ~40 us (DESIGN.md). Fast DDS reads the clock several hundred times per control tick;
+// UML costs ~40 us (measured on the Debian 12 UML kernel). Fast DDS reads the clock several hundred times per control tick;
 // those reads were most of the sandbox's system calls. Here a read is rdtsc plus a multiply,
 // re-anchored on the kernel's clock every 20 ms (sooner while the rate estimate is young),
 // so the error stays within the drift of the TSC rate estimate over that interval (about a

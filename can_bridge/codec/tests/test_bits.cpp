@@ -36,7 +36,7 @@ TEST(BitWriter, LittleEndianWithLeftAlignedTopByte) {
   EXPECT_EQ(pack([](BitWriter& w) { w.write_unsigned(0xABC, 12); }), (std::vector<std::uint8_t>{0xBC, 0xA0}));
   // int14 -1 = 0x3FFF: FF, then 6 ones.
   EXPECT_EQ(pack([](BitWriter& w) { w.write_signed(-1, 14); }), (std::vector<std::uint8_t>{0xFF, 0xFC}));
-  // int14 1000 = 0x03E8: E8, then 000011 -- the first bits of the DESIGN.md RawCommand vector.
+  // int14 1000 = 0x03E8: E8, then 000011 -- the first bits of the docs/dronecan.md RawCommand vector.
   EXPECT_EQ(pack([](BitWriter& w) { w.write_signed(1000, 14); }), (std::vector<std::uint8_t>{0xE8, 0x0C}));
   // uint32 is plain little endian.
   EXPECT_EQ(pack([](BitWriter& w) { w.write_unsigned(0x12345678, 32); }),

@@ -56,7 +56,7 @@ TEST(Signature, HandNormalizedDefinitions) {
   EXPECT_EQ(data_type_signature(kGlobalTimeSync), 0x20271116A793C2DBull);
 }
 
-// --- A minimal DSDL v0 normalizer over ../shared/dronecan-dsdl ------------------------------
+// --- A minimal DSDL v0 normalizer over can_bridge/codec/dsdl/ -----------------------------
 
 #ifndef HIL_DSDL_DIR
 #define HIL_DSDL_DIR ""
@@ -142,7 +142,7 @@ struct Dsdl {
 
 TEST(Signature, RecomputedFromDsdlFiles) {
   Dsdl dsdl;
-  if (!std::filesystem::exists(dsdl.root / "uavcan")) GTEST_SKIP() << "no DSDL at " << dsdl.root;
+  ASSERT_TRUE(std::filesystem::exists(dsdl.root / "uavcan")) << "no DSDL at " << dsdl.root;
   EXPECT_EQ(dsdl.signature("uavcan.equipment.esc.RawCommand"), RawCommand::kSignature);
   EXPECT_EQ(dsdl.signature("uavcan.equipment.esc.RPMCommand"), RPMCommand::kSignature);
   EXPECT_EQ(dsdl.signature("uavcan.equipment.esc.Status"), EscStatus::kSignature);

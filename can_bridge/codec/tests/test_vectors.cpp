@@ -1,5 +1,5 @@
-// Reference vectors from ../shared/DESIGN.md ("CAN: DroneCAN (UAVCAN v0) over SocketCAN") and
-// the header layouts.
+// The reference vectors of docs/dronecan.md ("Wire format and reference vectors") and the
+// header layouts.
 #include <gtest/gtest.h>
 
 #include <string>

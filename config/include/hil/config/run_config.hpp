@@ -57,7 +57,7 @@ struct RunConfig {
   Wiring wiring = Wiring::kSil;
   double duration_s = 10.0;
   std::uint64_t seed = 1;
-  double control_rate_hz = 500.0;   // DESIGN.md "Time"
+  double control_rate_hz = 500.0;   // seed 000 Sec. VII: 500 Hz control
   double physics_rate_hz = 2000.0;  // >= 1 kHz
   double ground_z_m = -1.0;
 

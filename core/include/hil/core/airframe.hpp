@@ -1,5 +1,5 @@
 // The physical description of a multirotor: rigid body plus n fixed rotors.
-// Conventions (DESIGN.md): body frame B at the CoM, SI units, spin rates in rad/s,
+// Conventions (docs/airframes.md): body frame B at the CoM, SI units, spin rates in rad/s,
 // input u_i = w_i^2 >= 0. Rotor i produces thrust c_f u_i z_i at p_i and drag torque
 // -k_i c_tau u_i z_i with k_i = +1 for CCW (seed 000 eqs. 4-5 with c_tau_i = -k_i c_tau^+).
 #pragma once

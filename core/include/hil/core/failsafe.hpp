@@ -51,7 +51,7 @@ const char* to_string(StopOpposite s);
 struct FailsafeConfig {
   double check_period_s = 0.010;   // flags polled every 10 ms (Sec. VI-A)
   // No ESC status this long = lost: ten 100 Hz Status periods, which 10 % frame loss never
-  // drops in a row (the bridge's own "offline" after 300 ms follows DESIGN.md).
+  // drops in a row (the bridge's own "offline" after 300 ms follows AP_Periph and PX4 ESCs).
   double silence_timeout_s = 0.1;
   // |commanded - measured| above this fraction of w_max for `mismatch_hold_s` = lost.
   double mismatch_fraction = 0.2;

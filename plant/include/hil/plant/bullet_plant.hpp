@@ -41,7 +41,7 @@
 namespace hil::plant {
 
 struct BulletPlantConfig {
-  double physics_rate_hz = 2000.0;  // fixed Bullet step 1 / rate; >= 1 kHz (DESIGN.md "Time")
+  double physics_rate_hz = 2000.0;  // fixed Bullet step 1 / rate; >= 1 kHz (twice the 500 Hz control rate or more)
   double ground_height_m = 0.0;     // static plane z = ground_height_m (W is z up)
   bool ground_enabled = true;
   core::RigidBodyState initial_state;  // default: at the origin, level, at rest

@@ -1,5 +1,5 @@
 // The DroneCAN data types the bridge and the virtual ESCs speak, as plain structs with
-// encode/decode. Layouts from ../shared/dronecan-dsdl/uavcan/ (cited per type); every field is in
+// encode/decode. Layouts from can_bridge/codec/dsdl/uavcan/ (cited per type); every field is in
 // the DSDL default cast mode "saturated" except GlobalTimeSync's "truncated uint56".
 //
 // encode() clamps each field to its DSDL range (and array counts to their maximum), then packs;
