@@ -27,6 +27,30 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 const std::vector<std::string> kPropulsionKeys = {"c_f_Ns2", "c_tau_Nms2", "min_speed_radps",
                                                   "max_speed_radps", "time_constant_s"};
 
+// Physically plausible ranges (docs/airframes.md, "Limits"): wide enough for any multirotor
+// from a sub-gram micro drone to a 100 t lifter, narrow enough that every number derived from
+// them (weight, thrust, F1, F2, hover speeds, gains) is a finite double.
+struct Limit {
+  double lo, hi;
+  const char* unit;
+};
+constexpr Limit kMass{1e-4, 1e5, "kg"};
+constexpr Limit kGravity{1e-2, 1e2, "m/s^2"};
+constexpr Limit kInertia{1e-12, 1e6, "kg m^2"};  // each principal moment
+constexpr Limit kLength{1e-3, 1e2, "m"};          // arm length
+constexpr Limit kPosition{0.0, 1e2, "m"};         // |component| of a rotor position, coaxial offset
+constexpr Limit kThrustCoefficient{1e-12, 1e2, "N/(rad/s)^2"};
+constexpr Limit kDragCoefficient{1e-15, 1e2, "N m/(rad/s)^2"};
+constexpr Limit kSpeed{0.0, 1e5, "rad/s"};
+constexpr Limit kTimeConstant{1e-5, 10.0, "s"};
+constexpr double kGainMax = 1e9;  // controller gains (SI units of each gain)
+
+std::string range_text(const Limit& l) { return "[" + fmt(l.lo) + ", " + fmt(l.hi) + "] " + l.unit; }
+bool within(double v, const Limit& l) { return v >= l.lo && v <= l.hi; }
+void require_within(double v, const Limit& l, const Where& w, const std::string& what) {
+  require(within(v, l), w, what + " must be within " + range_text(l) + ", got " + fmt(v));
+}
+
 // Reads the propulsion fields of `m`; fields missing in `m` come from `fallback` when given.
 core::Propulsion read_propulsion(const Map& m, const core::Propulsion* fallback) {
   core::Propulsion p;
@@ -38,19 +62,18 @@ core::Propulsion read_propulsion(const Map& m, const core::Propulsion* fallback)
     return m.number(key);  // reports the missing field
   };
   p.c_f_Ns2 = read("c_f_Ns2", fallback ? fallback->c_f_Ns2 : 0.0);
-  require(p.c_f_Ns2 > 0.0, m.where("c_f_Ns2"), "thrust coefficient must be > 0, got " + fmt(p.c_f_Ns2));
+  require_within(p.c_f_Ns2, kThrustCoefficient, m.where("c_f_Ns2"), "thrust coefficient");
   p.c_tau_Nms2 = read("c_tau_Nms2", fallback ? fallback->c_tau_Nms2 : 0.0);
-  require(p.c_tau_Nms2 > 0.0, m.where("c_tau_Nms2"),
-          "drag coefficient must be > 0 (the spin direction gives its sign), got " + fmt(p.c_tau_Nms2));
+  require_within(p.c_tau_Nms2, kDragCoefficient, m.where("c_tau_Nms2"),
+                 "drag coefficient (> 0: the spin direction gives its sign)");
   p.min_speed_radps = read("min_speed_radps", fallback ? fallback->min_speed_radps : 0.0, 0.0);
-  require(p.min_speed_radps >= 0.0, m.where("min_speed_radps"),
-          "must be >= 0 (rotors spin one way), got " + fmt(p.min_speed_radps));
+  require_within(p.min_speed_radps, kSpeed, m.where("min_speed_radps"), "min speed (rotors spin one way)");
   p.max_speed_radps = read("max_speed_radps", fallback ? fallback->max_speed_radps : 0.0);
   require(p.max_speed_radps > p.min_speed_radps, m.where("max_speed_radps"),
           "must be above min_speed_radps (" + fmt(p.min_speed_radps) + "), got " + fmt(p.max_speed_radps));
+  require_within(p.max_speed_radps, kSpeed, m.where("max_speed_radps"), "max speed");
   p.time_constant_s = read("time_constant_s", fallback ? fallback->time_constant_s : 0.005, 0.005);
-  require(p.time_constant_s > 0.0, m.where("time_constant_s"),
-          "motor time constant must be > 0, got " + fmt(p.time_constant_s));
+  require_within(p.time_constant_s, kTimeConstant, m.where("time_constant_s"), "motor time constant");
   return p;
 }
 
@@ -83,7 +106,7 @@ std::optional<std::string> apply_geometry(Geometry& g, const std::string& key, d
     return std::nullopt;
   };
   auto arm = [&](double& target) -> std::optional<std::string> {
-    if (!(v > 0.0)) return "arm length must be > 0, got " + fmt(v);
+    if (!within(v, kLength)) return "arm length must be within " + range_text(kLength) + ", got " + fmt(v);
     target = v;
     return std::nullopt;
   };
@@ -96,7 +119,7 @@ std::optional<std::string> apply_geometry(Geometry& g, const std::string& key, d
         if constexpr (std::is_same_v<T, core::HexarotorGeometry>) {
           if (key == "gamma_deg") return arrangement(geo.gamma_rad);
           if (key == "coaxial_offset_m") {
-            if (v < 0.0) return "must be >= 0, got " + fmt(v);
+            if (!within(v, kPosition)) return "coaxial offset must be within " + range_text(kPosition) + ", got " + fmt(v);
             geo.coaxial_offset_m = v;
             return std::nullopt;
           }
@@ -167,6 +190,23 @@ Generator read_generator(const YAML::Node& node, const std::string& source, cons
 
 // ---- explicit rotors ------------------------------------------------------------------
 
+std::string vec3_text(const Eigen::Vector3d& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
+
+// The unit spin axis of a rotor. Any non-zero finite direction is accepted, however long or
+// short: it is scaled by its largest component before normalising, so [0, 1e308, 1e308]
+// does not overflow to a zero norm and [0, 0, 1e-300] does not underflow.
+Eigen::Vector3d unit_axis(const Map& m, const std::string& key) {
+  const Eigen::Vector3d axis = m.vec3(key);  // finite components
+  const double scale = axis.cwiseAbs().maxCoeff();
+  if (!(scale > 0.0)) {
+    const YAML::Node n = m.get(key);
+    fail(m.where(key), "spin axis must be non-zero, got [" + n[0].Scalar() + ", " + n[1].Scalar() + ", " +
+                           n[2].Scalar() + "]");
+  }
+  const Eigen::Vector3d scaled = axis / scale;  // largest |component| exactly 1
+  return scaled / scaled.norm();
+}
+
 std::vector<core::Rotor> read_rotors(const YAML::Node& node, const std::string& source,
                                      const core::Propulsion* defaults) {
   if (!node.IsSequence() || node.size() == 0) {
@@ -180,9 +220,10 @@ std::vector<core::Rotor> read_rotors(const YAML::Node& node, const std::string& 
     const Map m(node[i], source, "rotors[" + std::to_string(i) + "]", keys);
     core::Rotor r;
     r.p_B_m = m.vec3("position_m");
-    const Eigen::Vector3d axis = m.vec3("axis");
-    require(axis.norm() > 1e-9, m.where("axis"), "spin axis must be non-zero, got [0, 0, 0]");
-    r.z_B = axis.normalized();
+    require(r.p_B_m.cwiseAbs().maxCoeff() <= kPosition.hi, m.where("position_m"),
+            "every coordinate must be within [-" + fmt(kPosition.hi) + ", " + fmt(kPosition.hi) + "] m, got " +
+                vec3_text(r.p_B_m));
+    r.z_B = unit_axis(m, "axis");
     r.spin = spin_from(m, "spin");
     const core::Propulsion p = read_propulsion(m, defaults);
     r.c_f_Ns2 = p.c_f_Ns2;
@@ -217,6 +258,9 @@ Eigen::Matrix3d read_inertia(const Map& top) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(J);
   require(eig.eigenvalues().minCoeff() > 0.0, w,
           "inertia must be positive definite, smallest eigenvalue " + fmt(eig.eigenvalues().minCoeff()));
+  require(eig.eigenvalues().minCoeff() >= kInertia.lo && eig.eigenvalues().maxCoeff() <= kInertia.hi, w,
+          "principal moments of inertia must be within " + range_text(kInertia) + ", got " +
+              vec3_text(eig.eigenvalues()));
   return J;
 }
 
@@ -226,6 +270,7 @@ Eigen::Vector3d read_gain(const Map& m, const std::string& key, const Eigen::Vec
   const YAML::Node n = m.get(key);
   Eigen::Vector3d k = n.IsSequence() ? m.vec3(key) : Eigen::Vector3d::Constant(m.number(key));
   require(k.minCoeff() > 0.0, m.where(key), "gains must be > 0, got " + fmt(k.minCoeff()));
+  require(k.maxCoeff() <= kGainMax, m.where(key), "gains must be at most " + fmt(kGainMax) + ", got " + fmt(k.maxCoeff()));
   return k;
 }
 
@@ -267,10 +312,10 @@ AirframeFile parse(const YAML::Node& root, const std::string& source) {
   af.name = top.has("name") ? top.text("name") : fs::path(source).stem().string();
   af.description = top.has("description") ? top.text("description") : "";
   af.mass_kg = top.number("mass_kg");
-  require(af.mass_kg > 0.0, top.where("mass_kg"), "mass must be > 0, got " + fmt(af.mass_kg));
+  require_within(af.mass_kg, kMass, top.where("mass_kg"), "mass");
   af.J_B_kgm2 = read_inertia(top);
   af.gravity_mps2 = top.number_or("gravity_mps2", 9.81);
-  require(af.gravity_mps2 > 0.0, top.where("gravity_mps2"), "gravity must be > 0, got " + fmt(af.gravity_mps2));
+  require_within(af.gravity_mps2, kGravity, top.where("gravity_mps2"), "gravity");
 
   const bool has_gen = top.has("generator"), has_rotors = top.has("rotors");
   if (has_gen == has_rotors) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <numbers>
 #include <string>
 
@@ -109,7 +110,7 @@ TEST(AirframeFile, NotANumberIsRefused) {
 }
 
 TEST(AirframeFile, OutOfRangeValuesAreRefused) {
-  EXPECT_NE(error_of(replace(kGood, "mass_kg: 1.5", "mass_kg: 0")).find("bad.yaml:2: field 'mass_kg': mass must be > 0, got 0"),
+  EXPECT_NE(error_of(replace(kGood, "mass_kg: 1.5", "mass_kg: 0")).find("bad.yaml:2: field 'mass_kg': mass must be within"),
             std::string::npos);
   EXPECT_NE(error_of(replace(kGood, "max_speed_radps: 900", "max_speed_radps: -5"))
                 .find("field 'propulsion.max_speed_radps': must be above min_speed_radps (0), got -5"),
@@ -208,4 +209,127 @@ TEST(AirframeFile, SetGeneratorParameterRegeneratesAndValidates) {
   EXPECT_NEAR(af.airframe.rotors[0].z_B.x(), std::sin(20.0 * std::numbers::pi / 180.0), 1e-12);
   EXPECT_THROW(config::set_generator_parameter(af, "beta", 95.0), ConfigError);
   EXPECT_THROW(config::set_generator_parameter(af, "phi", 10.0), ConfigError);  // not a hexarotor key
+}
+
+// Issue 11: huge and tiny spin axes. The direction of [0, 1e308, 1e308] is (0, 1, 1)/sqrt 2
+// (its Euclidean norm overflows to inf, the old normalisation gave a zero axis), and that
+// of [0, 0, 1e-300] is e3 (its squared norm underflows to 0).
+TEST(AirframeFile, HugeAndTinyAxesNormaliseWithoutOverflow) {
+  const std::string base = R"(mass_kg: 1
+inertia_kgm2: [0.01, 0.01, 0.02]
+propulsion: {c_f_Ns2: 1.0e-5, c_tau_Nms2: 2.0e-7, max_speed_radps: 900}
+rotors:
+  - {position_m: [0.2, 0, 0], axis: [0, 1e308, 1e308], spin: ccw}
+  - {position_m: [-0.2, 0, 0], axis: [0, 0, 1e-300], spin: cw}
+  - {position_m: [0, 0.2, 0], axis: [-4e-320, 0, 4e-320], spin: cw}
+)";
+  const auto af = config::load_airframe_text(base, "x.yaml");
+  ASSERT_EQ(af.airframe.n_rotors(), 3);
+  const double h = std::sqrt(0.5);
+  EXPECT_LT((af.airframe.rotors[0].z_B - Eigen::Vector3d(0, h, h)).norm(), 1e-15);
+  EXPECT_EQ(af.airframe.rotors[1].z_B, Eigen::Vector3d(0, 0, 1));
+  EXPECT_LT((af.airframe.rotors[2].z_B - Eigen::Vector3d(-h, 0, h)).norm(), 1e-15);
+  for (const auto& r : af.airframe.rotors) EXPECT_NEAR(r.z_B.norm(), 1.0, 1e-15);
+}
+
+TEST(AirframeFile, ZeroAxisMessageShowsTheValueGiven) {
+  const std::string base = R"(mass_kg: 1
+inertia_kgm2: [0.01, 0.01, 0.02]
+propulsion: {c_f_Ns2: 1.0e-5, c_tau_Nms2: 2.0e-7, max_speed_radps: 900}
+rotors:
+  - {position_m: [0.2, 0, 0], axis: [0, 0, 1], spin: ccw}
+  - {position_m: [-0.2, 0, 0], axis: [0.0, -0, 0e5], spin: cw}
+)";
+  const std::string e = error_of(base);
+  EXPECT_NE(e.find("bad.yaml:6: field 'rotors[1].axis': spin axis must be non-zero, got [0.0, -0, 0e5]"),
+            std::string::npos)
+      << e;
+  // Overflowing components are not a zero axis, and an infinite one is refused as such.
+  EXPECT_NE(error_of(replace(base, "[0.0, -0, 0e5]", "[0, .inf, 0]"))
+                .find("bad.yaml:6: field 'rotors[1].axis[1]': must be a finite number, got '.inf'"),
+            std::string::npos);
+}
+
+namespace {
+// Expects loading kGood with `from` replaced by `to` to fail with a message that contains
+// each of `parts` (the file:line, the field and the value).
+void expect_refused(const std::string& base, const std::string& from, const std::string& to,
+                    std::initializer_list<std::string> parts) {
+  const std::string e = error_of(replace(base, from, to));
+  EXPECT_FALSE(e.empty()) << to << " was accepted";
+  for (const std::string& p : parts) EXPECT_NE(e.find(p), std::string::npos) << "'" << p << "' not in: " << e;
+}
+}  // namespace
+
+// Issue 11: absurd physical values are refused, naming file:line, field and value, so that
+// every derived number (weight_N = m g, thrusts, F1, F2, hover speeds) stays finite.
+TEST(AirframeFile, AbsurdPhysicalValuesAreRefusedWithFileLineFieldAndValue) {
+  // mass 1e308 kg: m g overflows to inf (weight_N was printed as null).
+  EXPECT_TRUE(std::isinf(1e308 * 9.81));
+  expect_refused(kGood, "mass_kg: 1.5", "mass_kg: 1e308", {"bad.yaml:2: field 'mass_kg': mass must be within", "got 1e+308"});
+  expect_refused(kGood, "mass_kg: 1.5", "mass_kg: 1e-300", {"bad.yaml:2: field 'mass_kg'", "got 1e-300"});
+  expect_refused(kGood, "mass_kg: 1.5", "mass_kg: -2", {"bad.yaml:2: field 'mass_kg'", "got -2"});
+  expect_refused(kGood, "mass_kg: 1.5", "mass_kg: 1.5\ngravity_mps2: 1e300",
+                 {"bad.yaml:3: field 'gravity_mps2': gravity must be within", "got 1e+300"});
+  expect_refused(kGood, "[0.02, 0.02, 0.04]", "[1e300, 1e300, 1e300]",
+                 {"bad.yaml:3: field 'inertia_kgm2': principal moments of inertia must be within", "1e+300"});
+  expect_refused(kGood, "[0.02, 0.02, 0.04]", "[0.02, 1e-30, 0.04]",
+                 {"bad.yaml:3: field 'inertia_kgm2'", "1e-30"});
+  expect_refused(kGood, "arm_length_m: 0.3", "arm_length_m: 1e300",
+                 {"bad.yaml:12: field 'generator.arm_length_m': arm length must be within", "got 1e+300"});
+  expect_refused(kGood, "arm_length_m: 0.3", "arm_length_m: 1e-200", {"bad.yaml:12: field 'generator.arm_length_m'", "got 1e-200"});
+  expect_refused(kGood, "c_f_Ns2: 1.0e-5", "c_f_Ns2: 1e300",
+                 {"bad.yaml:5: field 'propulsion.c_f_Ns2': thrust coefficient must be within", "got 1e+300"});
+  expect_refused(kGood, "c_f_Ns2: 1.0e-5", "c_f_Ns2: -1e-5", {"bad.yaml:5: field 'propulsion.c_f_Ns2'", "got -1e-05"});
+  expect_refused(kGood, "c_tau_Nms2: 2.0e-7", "c_tau_Nms2: 1e300",
+                 {"bad.yaml:6: field 'propulsion.c_tau_Nms2': drag coefficient", "got 1e+300"});
+  expect_refused(kGood, "c_tau_Nms2: 2.0e-7", "c_tau_Nms2: 0", {"bad.yaml:6: field 'propulsion.c_tau_Nms2'", "got 0"});
+  expect_refused(kGood, "max_speed_radps: 900", "max_speed_radps: 1e200",
+                 {"bad.yaml:8: field 'propulsion.max_speed_radps': max speed must be within", "got 1e+200"});
+  expect_refused(kGood, "min_speed_radps: 0", "min_speed_radps: -1",
+                 {"bad.yaml:7: field 'propulsion.min_speed_radps'", "got -1"});
+  expect_refused(kGood, "max_speed_radps: 900", "max_speed_radps: 900\n  time_constant_s: 1e9",
+                 {"bad.yaml:9: field 'propulsion.time_constant_s': motor time constant must be within", "got 1000000000"});
+  expect_refused(kGood, "  alpha_deg: 10\n", "  alpha_deg: 10\n  coaxial_offset_m: 1e300\n",
+                 {"bad.yaml:12: field 'generator.coaxial_offset_m'", "got 1e+300"});
+  expect_refused(kGood, "arm_length_m: 0.3\n", "arm_length_m: 0.3\ncontroller: {k_p: 1e300}\n",
+                 {"bad.yaml:13: field 'controller.k_p'", "got 1e+300"});
+
+  // Explicit rotors: a position far out, and per-rotor coefficients.
+  const std::string rotors = R"(mass_kg: 1
+inertia_kgm2: [0.01, 0.01, 0.02]
+propulsion: {c_f_Ns2: 1.0e-5, c_tau_Nms2: 2.0e-7, max_speed_radps: 900}
+rotors:
+  - {position_m: [0.2, 0, 0], axis: [0, 0, 1], spin: ccw}
+  - {position_m: [-0.2, 0, 0], axis: [0, 0, 1], spin: cw}
+)";
+  expect_refused(rotors, "[-0.2, 0, 0]", "[-0.2, 1e300, 0]",
+                 {"bad.yaml:6: field 'rotors[1].position_m': every coordinate must be within", "1e+300"});
+  expect_refused(rotors, "spin: cw}", "spin: cw, c_f_Ns2: 1e300}", {"bad.yaml:6: field 'rotors[1].c_f_Ns2'", "got 1e+300"});
+}
+
+// Every number the analysis and the JSON schema derive from an accepted airframe is finite,
+// at the extremes of every range (docs/airframes.md, "Limits").
+TEST(AirframeFile, ExtremeAcceptedValuesGiveFiniteDerivedNumbers) {
+  const std::string big = R"(mass_kg: 1e5
+inertia_kgm2: [1e6, 1e6, 1e6]
+gravity_mps2: 100
+propulsion: {c_f_Ns2: 100, c_tau_Nms2: 100, max_speed_radps: 1e5, time_constant_s: 10}
+rotors:
+  - {position_m: [100, -100, 100], axis: [0, 1e308, 1e308], spin: ccw}
+  - {position_m: [-100, 100, -100], axis: [0, 0, 1e-300], spin: cw}
+)";
+  const auto af = config::load_airframe_text(big, "big.yaml");
+  EXPECT_TRUE(std::isfinite(af.airframe.weight_N()));
+  EXPECT_DOUBLE_EQ(af.airframe.weight_N(), 1e7);
+  for (const auto& r : af.airframe.rotors) {
+    EXPECT_TRUE(std::isfinite(r.c_f_Ns2 * r.max_input()));
+    EXPECT_TRUE(std::isfinite(r.c_f_Ns2 * r.max_input() * r.p_B_m.norm()));
+    EXPECT_TRUE(r.z_B.allFinite());
+  }
+  const auto small = config::load_airframe_text(replace(replace(big, "mass_kg: 1e5", "mass_kg: 1e-4"),
+                                                        "[1e6, 1e6, 1e6]", "[1e-12, 1e-12, 1e-12]"),
+                                                "small.yaml");
+  EXPECT_GT(small.airframe.weight_N(), 0.0);
+  EXPECT_TRUE(small.airframe.J_B_kgm2.inverse().allFinite());
 }
