@@ -100,7 +100,6 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
   std::uint64_t tel_time_ns = 0;
   bool tel_live = true;  // false after a wait for telemetry timed out (bridge gone)
   const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
-  const bool hil = rc.wiring == config::Wiring::kHil;
   const auto tel_wait = std::min(std::chrono::duration_cast<Clock::duration>(peer_timeout / 4), std::chrono::duration_cast<Clock::duration>(500ms));
   auto take_telemetry = [&] {
     bool got = false;
@@ -157,12 +156,12 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
       answered = true;
       last_seq = m.seq();
       const double cpu0 = thread_cpu_s();
-      // SIL lockstep: use the telemetry the plant published with this tick (deterministic);
-      // a source that stops answering is waited for once, then no more until heard again.
-      // HIL: the newest telemetry that has arrived (the bridge's comes by another path; a
-      // detection may then fall one control tick earlier or later from run to run).
+      // Lockstep: use the telemetry of this tick's time (SIL: the plant publishes it with the
+      // measurement; HIL: the bridge, once every Status due by then is in), so a run is
+      // deterministic; a source that stops answering is waited for once, then no more until
+      // heard again.
       take_telemetry();
-      if (lockstep && !hil && m.sim_time_ns() > 0 && tel_time_ns < m.sim_time_ns() && tel_live) {
+      if (lockstep && m.sim_time_ns() > 0 && tel_time_ns < m.sim_time_ns() && tel_live) {
         const auto deadline = Clock::now() + tel_wait;
         while (tel_time_ns < m.sim_time_ns() && Clock::now() < deadline && !stop) {
           if (telemetry_in.wait(5ms)) take_telemetry();
@@ -177,7 +176,7 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
       // Telemetry older than the silence timeout counts as silent, rotor by rotor.
       const double tel_age_s = 1e-9 * (static_cast<double>(m.sim_time_ns()) - static_cast<double>(tel_time_ns));
       for (auto& r : reports) {
-        if (lockstep && !hil && tel_age_s > failsafe_cfg.silence_timeout_s) r.online = false;
+        if (lockstep && tel_age_s > failsafe_cfg.silence_timeout_s) r.online = false;
       }
       if (m.valid()) {
         controller.update(1e-9 * static_cast<double>(m.sim_time_ns()), to_state(m), ref, reports, dt_s, out);

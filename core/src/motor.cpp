@@ -102,6 +102,10 @@ double MotorModel::effective_speed_radps() const {
   return std::sqrt(state_.thrust_efficiency) * state_.output_speed_radps;
 }
 
+std::uint64_t motor_noise_seed(std::uint64_t run_seed, int rotor_index) {
+  return run_seed * 1000 + static_cast<std::uint64_t>(rotor_index);
+}
+
 MotorConfig seed000_motor_config(const Rotor& rotor, int quantization_bits, bool noise) {
   constexpr double kNoiseFractionOfMax = 0.32 / (1023 * 0.12);
   MotorConfig c;

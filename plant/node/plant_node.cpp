@@ -23,6 +23,7 @@
 #include "hil/dds/events.hpp"
 #include "hil/dds/node_stats.hpp"
 #include "hil/plant/bullet_plant.hpp"
+#include "hil/plant/motor_wiring.hpp"
 
 namespace hil::plant {
 
@@ -47,7 +48,8 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   const core::Airframe& airframe = af.airframe;
   const int n = airframe.n_rotors();
   const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
-  // HIL: the virtual ESCs run the motors; the plant flies on the speeds they report.
+  // HIL: the virtual ESCs run the motors; the plant flies on the motors' speeds at every
+  // physics substep, over the motor wiring (plant/wiring), not on the CAN telemetry.
   const bool hil = rc.wiring == config::Wiring::kHil;
 
   BulletPlantConfig pc;
@@ -69,7 +71,8 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     motors.emplace_back(airframe.rotors[static_cast<size_t>(i)], mc);
     motors.back().reset(rc.start_at_hover_speed && analysis.hover_input.defined ? hover[i] : 0.0);
   }
-  std::mt19937_64 motor_rng(rc.seed * 2 + 1);
+  std::vector<std::mt19937_64> motor_rngs;  // one per motor, seeded as the virtual ESCs' (HIL and SIL share the noise)
+  for (int i = 0; i < n; ++i) motor_rngs.emplace_back(core::motor_noise_seed(rc.seed, i));
 
   core::StateSensorConfig sc;
   sc.sample_rate_hz = rc.sensor_rate_hz;
@@ -93,6 +96,16 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   }
   dds::EventPublisher events(participant, "plant");
   dds::Reader<msg::RunEventPubSubType> events_in(participant, dds::topics::kRunEvent, dds::Delivery::kEverySample);
+  const std::int64_t dt_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz));
+  const std::int64_t sub_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz));
+  const int substeps = static_cast<int>(dt_ns / sub_ns);
+  std::optional<MotorWiringServer> wiring;
+  std::optional<WiredRotors> wired;
+  if (hil) {
+    wiring.emplace(motor_wiring_name(rc.domain_id), n);
+    wired.emplace(n, substeps, 1e-9 * static_cast<double>(sub_ns), core::MotorConfig{}.failure_thrust_half_life_s);
+    for (int i = 0; i < n; ++i) wired->reset(i, motors[static_cast<size_t>(i)].effective_speed_radps());
+  }
 
   // Start barrier: the controller (and the recorder) must hear the first sample.
   const int recorders = rc.ground_station ? 1 : 0;
@@ -103,7 +116,9 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   auto matched = [&] {
     const bool io = hil ? esc_in->matched_writers() >= 1
                         : esc_out->matched_readers() >= recorders && cmd_in->matched_writers() >= 1;
-    return io && meas_out.matched_readers() >= 1 + recorders && truth_out.matched_readers() >= recorders &&
+    if (wiring) wiring->poll(0);
+    const bool wired_up = !wiring || wiring->connected_count() == n;
+    return io && wired_up && meas_out.matched_readers() >= 1 + recorders && truth_out.matched_readers() >= recorders &&
            events.writer().matched_readers() >= 1 + recorders + (hil ? 1 : 0);
   };
   while (!controller_ready || !recorder_ready || !bridge_ready || !matched()) {
@@ -115,37 +130,14 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     }
     if (stop || Clock::now() > match_deadline) {
       log << "plant: the controller" << (recorders ? ", the ground station" : "") << (hil ? ", the CAN bridge" : "")
-          << " did not appear on DDS domain " << rc.domain_id << " within 30 s\n";
+          << " did not appear on DDS domain " << rc.domain_id << " within 30 s";
+      if (wiring) log << "; motors wired: " << wiring->connected_count() << " of " << n;
+      log << "\n";
       return 3;
     }
     std::this_thread::sleep_for(2ms);
   }
 
-  const std::int64_t dt_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz));
-  const std::int64_t sub_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz));
-  const int substeps = static_cast<int>(dt_ns / sub_ns);
-  // HIL: rotors whose ESC is down (see the telemetry wait below).
-  constexpr double kEscSilentAfter_s = 0.1;
-  constexpr std::uint32_t kNeverSeen = 0xFFFFFFFFu;
-  const double failure_half_life_s = core::MotorConfig{}.failure_thrust_half_life_s;
-  struct Coast {
-    bool on = false;
-    double from_radps = 0.0, since_s = 0.0;
-  };
-  std::vector<Coast> coast(static_cast<size_t>(n));
-  // The drill kills ESC i (node "esc<i+1>") from t_s until its restart (sim time, cli/session.cpp).
-  std::vector<std::vector<config::Fault>> esc_kills(static_cast<size_t>(n));
-  for (const config::Fault& f : rc.faults) {
-    for (int i = 0; i < n; ++i) {
-      if (f.kind == config::FaultKind::kProcessKill && f.node == "esc" + std::to_string(i + 1)) esc_kills[static_cast<size_t>(i)].push_back(f);
-    }
-  }
-  auto esc_down_by_drill = [&](int i, double t_s) {
-    for (const config::Fault& f : esc_kills[static_cast<size_t>(i)]) {
-      if (f.active_at(t_s)) return true;
-    }
-    return false;
-  };
   const auto ticks = static_cast<std::uint32_t>(std::llround(rc.duration_s * rc.control_rate_hz));
   const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
   events.info(0, "start", std::string("plant started: ") + airframe.name + ", " + config::to_string(rc.time_mode) +
@@ -221,6 +213,58 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     sensor.set_extra_delay_ns(std::llround(extra_delay_s * 1e9));
     sensor.set_noise_scale(noise);
   };
+  // HIL: the motors over the tick ending at t_end_ns, from the motor wiring. Lockstep: wait
+  // for every wired ESC's substeps up to the tick's end; one that does not deliver within
+  // half the peer timeout (frozen) is late, and its rotor coasts until it delivers again; a
+  // killed ESC's rotor coasts at once (its connection closed). A restarted ESC is waited
+  // for from its first sample on.
+  std::uint32_t expected = (n >= 32 ? ~0u : (1u << n) - 1), late = 0;
+  std::vector<std::uint32_t> motor_flags(static_cast<size_t>(n), 0);
+  const int late_after_ms = static_cast<int>(500 * rc.peer_timeout_s);
+  auto drive_wired_rotors = [&](std::int64_t t_end_ns) {
+    const auto t_end_us = static_cast<std::uint64_t>(t_end_ns / 1000);
+    if (lockstep) {
+      for (int i = 0; i < n; ++i) {
+        const MotorWiringServer::Rotor& r = wiring->rotor(i);
+        const std::uint32_t bit = 1u << i;
+        if (!r.connected) expected &= ~bit;
+        if (r.connected && r.has_sample) expected |= bit;
+      }
+      const std::uint32_t missing = wiring->wait_for(t_end_us, late_after_ms, ~expected | late);
+      for (int i = 0; i < n; ++i) {
+        const std::uint32_t bit = 1u << i;
+        const MotorWiringServer::Rotor& r = wiring->rotor(i);
+        if ((late & bit) && r.has_sample && r.last.t_end_us >= t_end_us) {
+          late &= ~bit;
+          events.info(static_cast<uint64_t>(t_end_ns), "motor_wiring", "rotor " + std::to_string(i + 1) + ": its ESC drives the motor again");
+        }
+        if (missing & bit) {
+          late |= bit;
+          events.warn(static_cast<uint64_t>(t_end_ns), "motor_wiring",
+                      "rotor " + std::to_string(i + 1) + ": no motor sample from its ESC for " + std::to_string(late_after_ms) +
+                          " ms: the rotor coasts");
+          log << "plant: rotor " << i + 1 << ": no motor sample for " << late_after_ms << " ms at t = " << 1e-9 * static_cast<double>(t_end_ns)
+              << " s, coasting\n";
+        }
+      }
+    } else {
+      wiring->poll(0);
+    }
+    wired->tick(*wiring, t_end_us, lockstep);
+    // The motors' own faults, as the ESCs carry them out: the same events as SIL.
+    for (int i = 0; i < n; ++i) {
+      const MotorWiringServer::Rotor& r = wiring->rotor(i);
+      if (!r.has_sample || r.last.motor_flags == motor_flags[static_cast<size_t>(i)]) continue;
+      const std::uint32_t was = motor_flags[static_cast<size_t>(i)], now = r.last.motor_flags;
+      motor_flags[static_cast<size_t>(i)] = now;
+      using core::esc_flags::kDegraded, core::esc_flags::kMotorFailed, core::esc_flags::kStuck;
+      const config::FaultKind kind = (now & ~was & kMotorFailed) ? config::FaultKind::kRotorFail
+                                     : (now & ~was & kStuck)     ? config::FaultKind::kRotorStuck
+                                     : (now & ~was & kDegraded)  ? config::FaultKind::kRotorDegrade
+                                                                 : config::FaultKind::kRotorRestore;
+      events.warn(static_cast<uint64_t>(t_end_ns), "fault", std::string(config::to_string(kind)) + " rotor " + std::to_string(i + 1));
+    }
+  };
   // SIL, real time: like an ESC, a motor whose command stops for 200 ms goes to zero.
   constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
   std::int64_t last_command_ns = 0;
@@ -270,24 +314,7 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
         }
         break;
       }
-      if (esc.rotors().size() == static_cast<size_t>(n)) {
-        for (int i = 0; i < n; ++i) {
-          // A rotor whose ESC is down coasts with the seed 000 Sec. VII decay (thrust halves
-          // every t_1/2, so w every 2 t_1/2): from the drill's kill time when the runner kills
-          // the process, else from the last report of an ESC silent for ten Status periods
-          // (10 % frame loss never drops that many in a row). A fresh report ends it.
-          const auto& r = esc.rotors()[static_cast<size_t>(i)];
-          const double t_s = 1e-9 * static_cast<double>(t_ns);
-          const double age_s = r.status_age_us() == kNeverSeen ? 0.0 : 1e-6 * r.status_age_us();
-          const bool killed = esc_down_by_drill(i, t_s);
-          Coast& c = coast[static_cast<size_t>(i)];
-          if (!c.on && killed) c = {true, speeds[static_cast<size_t>(i)], t_s};
-          if (!c.on && age_s > kEscSilentAfter_s) c = {true, r.omega_radps(), t_s - age_s};
-          if (c.on && age_s < kEscSilentAfter_s && !killed) c.on = false;
-          speeds[static_cast<size_t>(i)] =
-              c.on ? c.from_radps * std::exp2(-(t_s - c.since_s) / (2.0 * failure_half_life_s)) : r.omega_radps();
-        }
-      }
+      drive_wired_rotors(t_ns + dt_ns);
     } else if (lockstep) {
       // Wait for this tick's command; re-send the measurement now and then in case the
       // controller missed it while (re)matching.
@@ -334,12 +361,16 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
       for (int i = 0; i < n; ++i) motors[static_cast<size_t>(i)].command(commanded[static_cast<size_t>(i)]);
     }
     for (int sub = 0; sub < substeps; ++sub) {
-      for (int i = 0; !hil && i < n; ++i) {
-        auto& m = motors[static_cast<size_t>(i)];
-        m.step(1e-9 * static_cast<double>(sub_ns), &motor_rng);
-        speeds[static_cast<size_t>(i)] = m.effective_speed_radps();
+      for (int i = 0; i < n; ++i) {
+        if (hil) {
+          speeds[static_cast<size_t>(i)] = wired->speed_radps(sub, i);
+        } else {
+          auto& m = motors[static_cast<size_t>(i)];
+          m.step(1e-9 * static_cast<double>(sub_ns), &motor_rngs[static_cast<size_t>(i)]);
+          speeds[static_cast<size_t>(i)] = m.effective_speed_radps();
+        }
       }
-      plant.set_rotor_speeds(speeds);  // HIL: the ESCs' reported speeds, held over the tick
+      plant.set_rotor_speeds(speeds);
       plant.step_ns(sub_ns);
     }
     cpu_s += thread_cpu_s() - cpu1;
@@ -376,6 +407,15 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   stats["stale_commands"] = stale_commands;
   stats["resent_measurements"] = resent;
   stats["on_ground"] = plant.on_ground();
+  if (wiring) {
+    nlohmann::json w = nlohmann::json::array();
+    for (int i = 0; i < n; ++i) {
+      const MotorWiringServer::Rotor& r = wiring->rotor(i);
+      w.push_back({{"rotor", i + 1}, {"samples", r.samples}, {"connects", r.connects}, {"disconnects", r.disconnects}});
+    }
+    stats["motor_wiring"] = w;
+    stats["motor_wiring_bad_messages"] = wiring->bad_messages();
+  }
   stats["exit_code"] = exit_code;
   std::ofstream(rc.run_dir + "/plant_stats.json") << stats.dump(2) << "\n";
   log << "plant: " << sim_s << " s simulated in " << wall_s << " s wall, exit " << exit_code << std::endl;

@@ -12,6 +12,7 @@
 #include "hil/can/virtual_esc.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "hil/core/analysis.hpp"
+#include "hil/plant/motor_wiring.hpp"
 
 namespace hil::can {
 
@@ -33,8 +34,9 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   cfg.esc_index = static_cast<std::uint8_t>(rotor_index);
   cfg.status_rate_hz = rc.esc_status_rate_hz;
   cfg.physics_rate_hz = rc.physics_rate_hz;
+  cfg.lockstep = rc.time_mode == config::TimeMode::kLockstep;  // real time: a GlobalTimeSync is no clock
   VirtualEsc esc(rotor, core::seed000_motor_config(rotor, rc.motor_quantization_bits, rc.motor_noise), cfg,
-                 rc.seed * 1000 + static_cast<std::uint64_t>(rotor_index));
+                 core::motor_noise_seed(rc.seed, rotor_index));
   if (restarted) esc.join_at_first_sync();
   if (rc.start_at_hover_speed && !restarted) {
     const core::AirframeAnalysis a = core::analyze_airframe(airframe, {}, false);
@@ -49,8 +51,15 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
   const auto t0 = Clock::now();
   auto now_us = [&] { return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count()); };
-  log << "virtual ESC " << rotor_index << ": node " << int(cfg.node_id) << " on " << rc.can_iface << ", "
+  // Users read rotors 1-based (rotor 1 = index 0), as the drill files and the report do.
+  const std::string me = "virtual ESC of rotor " + std::to_string(rotor_index + 1);
+  log << me << ": node " << int(cfg.node_id) << " on " << rc.can_iface << ", "
       << (lockstep ? "lockstep" : "real time") << std::endl;
+  // The motor's wires to the plant (plant/wiring): the propeller's speed at every substep.
+  plant::MotorWiringClient wiring(plant::motor_wiring_name(rc.domain_id), rotor_index);
+  auto last_connect_try = Clock::time_point{};
+  std::uint64_t wiring_t_us = 0;
+  bool wiring_sent_once = false;
 
   // Drill faults of this rotor, carried out when the motor's time reaches them.
   std::vector<config::Fault> faults;
@@ -77,13 +86,13 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
     if (lockstep && esc.last_sync_us() != last_sync_us) {
       last_sync_us = esc.last_sync_us();
       last_sync_wall = Clock::now();
-      if (own_clock) log << "virtual ESC " << rotor_index << ": time sync is back" << std::endl;
+      if (own_clock) log << me << ": time sync is back" << std::endl;
       own_clock = false;
     } else if (lockstep && !own_clock && last_sync_us > 0 && Clock::now() - last_sync_wall > kSyncLost) {
       own_clock = true;
       own_clock_since = Clock::now();
       own_clock_from_us = esc.time_us();
-      log << "virtual ESC " << rotor_index << ": no time sync for " << 0.75 * rc.peer_timeout_s << " s at t = " << 1e-6 * static_cast<double>(own_clock_from_us)
+      log << me << ": no time sync for " << 0.75 * rc.peer_timeout_s << " s at t = " << 1e-6 * static_cast<double>(own_clock_from_us)
           << " s: running on its own clock" << std::endl;
     }
     if (!lockstep) esc.advance_to(now_us());
@@ -93,21 +102,39 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
     }
     for (; next_fault < faults.size() && 1e6 * faults[next_fault].t_s <= static_cast<double>(esc.time_us()); ++next_fault) {
       config::apply_rotor_fault(faults[next_fault], esc.motor());
-      log << "virtual ESC " << rotor_index << ": " << config::to_string(faults[next_fault].kind) << " at t = "
+      log << me << ": " << config::to_string(faults[next_fault].kind) << " at t = "
           << 1e-6 * static_cast<double>(esc.time_us()) << " s" << std::endl;
     }
     const bool now_timed_out = (esc.status_flags() & esc_flags::kCommandTimeout) != 0;
     if (now_timed_out && !timed_out) {
       ++command_timeouts;
-      log << "virtual ESC " << rotor_index << ": no command for 200 ms at t = " << 1e-6 * static_cast<double>(esc.time_us())
+      log << me << ": no command for 200 ms at t = " << 1e-6 * static_cast<double>(esc.time_us())
           << " s: output zeroed" << std::endl;
     }
     timed_out = now_timed_out;
     for (const Frame& f : esc.outgoing()) tx_failed += bus.send(to_raw(f)) ? 0 : 1;
     esc.clear_outgoing();
+    if (!wiring.connected() && Clock::now() - last_connect_try > std::chrono::milliseconds(100)) {
+      last_connect_try = Clock::now();
+      if (wiring.connect()) log << me << ": motor wired to the plant" << std::endl;
+    }
+    // Each time the motor's clock moved (lockstep: once per GlobalTimeSync), what it did.
+    if (wiring.connected() && (esc.time_us() != wiring_t_us || !wiring_sent_once)) {
+      plant::MotorWiringSample sample;
+      const std::span<const double> sub = esc.motor_substeps();
+      sample.count = static_cast<std::uint8_t>(std::min<std::size_t>(sub.size(), plant::MotorWiringSample::kMaxSubsteps));
+      std::copy(sub.end() - sample.count, sub.end(), sample.effective_speed_radps.begin());
+      sample.t_end_us = esc.time_us();
+      sample.motor_flags = core::motor_failure_flags(esc.motor().state());
+      if (wiring.send(sample)) {
+        wiring_t_us = esc.time_us();
+        wiring_sent_once = true;
+      }
+    }
+    esc.clear_motor_substeps();
   }
   nlohmann::json stats;
-  stats["rotor"] = rotor_index;
+  stats["rotor"] = rotor_index + 1;
   stats["node_id"] = cfg.node_id;
   stats["sim_time_s"] = 1e-6 * static_cast<double>(esc.time_us());
   stats["rx_dropped"] = esc.rx_counters().dropped();
@@ -117,7 +144,9 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   stats["tx_failed"] = tx_failed;
   stats["command_timeouts"] = command_timeouts;
   stats["motor_mode"] = core::to_string(esc.motor().state().mode);
-  std::ofstream(rc.run_dir + "/esc" + std::to_string(rotor_index) + "_stats.json") << stats.dump(2) << "\n";
+  stats["wiring_send_failures"] = wiring.send_failures();
+  stats["wiring_substeps_lost"] = esc.motor_substeps_lost();
+  std::ofstream(rc.run_dir + "/esc" + std::to_string(rotor_index + 1) + "_stats.json") << stats.dump(2) << "\n";
   return 0;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 namespace hil::can {
 
@@ -38,11 +39,22 @@ void VirtualEsc::queue(std::span<const Frame> frames) {
   }
 }
 
+std::uint32_t VirtualEsc::error_count() const {
+  const std::uint64_t n = rx_errors_ + rx_.counters().transfers_abandoned + malformed_ + invalid_commands_ + dropped_tx_;
+  return static_cast<std::uint32_t>(std::min<std::uint64_t>(n, 0xFFFFFFFFu));
+}
+
 template <typename T>
-void VirtualEsc::send(const T& msg, std::uint8_t& transfer_id, std::uint8_t destination, std::uint8_t response_tid) {
+void VirtualEsc::send(const T& msg, std::uint8_t& transfer_id, std::uint8_t destination, std::uint8_t response_tid,
+                      std::uint8_t response_priority) {
   TxFrames frames;
-  const std::uint8_t tid = T::kKind == TransferKind::kResponse ? response_tid : transfer_id;
-  if (encode_frames(msg, make_header<T>(cfg_.priority, cfg_.node_id, tid, destination), frames) == TxResult::kOk) {
+  const bool response = T::kKind == TransferKind::kResponse;
+  const std::uint8_t tid = response ? response_tid : transfer_id;
+  // Priorities (hil/can/priorities.hpp): a response goes at its request's priority.
+  const std::uint8_t prio = response ? response_priority
+                            : std::is_same_v<T, NodeStatus> ? cfg_.node_status_priority
+                                                            : cfg_.status_priority;
+  if (encode_frames(msg, make_header<T>(prio, cfg_.node_id, tid, destination), frames) == TxResult::kOk) {
     queue(frames.view());
   }
   if (T::kKind != TransferKind::kResponse) transfer_id = static_cast<std::uint8_t>((transfer_id + 1) & kTransferIdMask);
@@ -51,7 +63,11 @@ void VirtualEsc::send(const T& msg, std::uint8_t& transfer_id, std::uint8_t dest
 void VirtualEsc::handle(const Transfer& t) {
   if (t.kind == TransferKind::kMessage && t.data_type_id == RPMCommand::kDataTypeId) {
     RPMCommand cmd;
-    if (!decode(t.payload_view(), cmd) || cmd.count <= cfg_.esc_index) return;
+    if (!decode(t.payload_view(), cmd)) {
+      ++malformed_;
+      return;
+    }
+    if (cmd.count <= cfg_.esc_index) return;  // a command for fewer ESCs: none for this one
     const std::int32_t rpm = cmd.rpm[cfg_.esc_index];
     if (rpm < 0) ++invalid_commands_;  // rotors spin one way: a reverse command stops it
     const double w = std::max(0, rpm) * kRadpsPerRpm;
@@ -59,7 +75,11 @@ void VirtualEsc::handle(const Transfer& t) {
     motor_.command(w);
   } else if (t.kind == TransferKind::kMessage && t.data_type_id == RawCommand::kDataTypeId) {
     RawCommand cmd;
-    if (!decode(t.payload_view(), cmd) || cmd.count <= cfg_.esc_index) return;
+    if (!decode(t.payload_view(), cmd)) {
+      ++malformed_;
+      return;
+    }
+    if (cmd.count <= cfg_.esc_index) return;
     const std::int16_t raw = cmd.cmd[cfg_.esc_index];
     if (raw < 0) ++invalid_commands_;
     // RawCommand: 0..8191 is 0..100 % of the speed range.
@@ -69,7 +89,14 @@ void VirtualEsc::handle(const Transfer& t) {
     motor_.command(w);
   } else if (t.kind == TransferKind::kMessage && t.data_type_id == GlobalTimeSync::kDataTypeId) {
     GlobalTimeSync sync;
-    if (!decode(t.payload_view(), sync)) return;
+    if (!decode(t.payload_view(), sync)) {
+      ++malformed_;
+      return;
+    }
+    if (!cfg_.lockstep) {  // a real master's time: not this ESC's clock
+      ++syncs_ignored_;
+      return;
+    }
     // Lockstep: the bridge carries the simulation time to advance to (docs/dronecan.md).
     last_sync_us_ = sync.previous_transmission_timestamp_usec;
     if (join_at_first_sync_) {  // restarted on a running bus: its clock starts there, at rest
@@ -86,7 +113,7 @@ void VirtualEsc::handle(const Transfer& t) {
     r.software_version.minor = 1;
     r.set_name("org.hil.virtual_esc");
     std::uint8_t unused = 0;
-    send(r, unused, t.source_node_id, t.transfer_id);
+    send(r, unused, t.source_node_id, t.transfer_id, t.priority);
     return;
   } else {
     return;
@@ -97,7 +124,10 @@ void VirtualEsc::handle(const Transfer& t) {
 }
 
 void VirtualEsc::on_frame(const Frame& frame, std::uint64_t now_us) {
-  if (rx_.accept(frame, now_us, transfer_) == RxResult::kTransferComplete) {
+  const RxResult r = rx_.accept(frame, now_us, transfer_);
+  if (is_receive_error(r) && (heard_transfer_ || r != RxResult::kMissingStart)) ++rx_errors_;
+  if (r == RxResult::kTransferComplete) {
+    heard_transfer_ = true;
     const bool sync = transfer_.data_type_id == GlobalTimeSync::kDataTypeId;
     handle(transfer_);
     if (sync && last_sync_us_ > t_us_) advance_to(last_sync_us_);
@@ -119,32 +149,23 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
     speed_integral_rad_ += motor_.output_speed_radps() * 1e-6 * static_cast<double>(step_us);
     speed_integral_s_ += 1e-6 * static_cast<double>(step_us);
     t_us_ += step_us;
+    if (substep_count_ == substeps_.size()) {  // not taken since: keep the newest
+      std::copy(substeps_.begin() + 1, substeps_.end(), substeps_.begin());
+      --substep_count_;
+      ++substeps_lost_;
+    }
+    substeps_[substep_count_++] = motor_.effective_speed_radps();
   }
   last_speed_radps_ = motor_.output_speed_radps();
 
-  if (t_us_ >= next_status_us_) {
-    // On the grid of the Status period, where the bridge expects it (also after a restart).
-    next_status_us_ = (t_us_ / period_us(cfg_.status_rate_hz) + 1) * period_us(cfg_.status_rate_hz);
-    // The speed is measured over the Status period, as an ESC counts commutations: the plant
-    // flies on these reports, and a single noisy sample held for 10 ms would shake the frame
-    // with ~20x the low-frequency noise power of the motor itself.
-    const double measured_radps = speed_integral_s_ > 0 ? speed_integral_rad_ / speed_integral_s_ : last_speed_radps_;
-    speed_integral_rad_ = speed_integral_s_ = 0;
-    const core::BldcOutput e =
-        core::bldc_electrical(cfg_.bldc, measured_radps, speed_rate_radps2_, motor_.rotor().c_tau_Nms2);
-    EscStatus s;
-    s.error_count = error_count_ + invalid_commands_ + static_cast<std::uint32_t>(rx_.counters().dropped());
-    s.voltage_v = static_cast<float>(cfg_.bldc.supply_V - cfg_.bldc.R_ohm * e.current_A);
-    s.current_a = static_cast<float>(e.current_A);
-    s.temperature_k = 298.15f;
-    s.rpm = static_cast<std::int32_t>(std::lround(measured_radps / kRadpsPerRpm));
-    s.power_rating_pct = static_cast<std::uint8_t>(
-        std::clamp(std::lround(100.0 * measured_radps / motor_.rotor().max_speed_radps), 0l, 127l));
-    s.esc_index = cfg_.esc_index;
-    send(s, tid_status_);
-  }
-  // A change of the failure flags is sent at once (the 10 Hz rate alone would delay the
-  // detection by up to 100 ms; seed 000 polls the flags every 10 ms).
+  // Everything the ESC sends goes out on the grid of the Status period, with the Status last:
+  // in lockstep the bridge waits for each due Status, and by then (one sender, frames in
+  // order) it has every other frame of that time too, so what it reports does not depend on
+  // how the processes happen to be scheduled. A change of the failure flags goes out at the
+  // next grid point (at most 10 ms: seed 000 polls the flags every 10 ms, Sec. VI-A).
+  if (t_us_ < next_status_us_) return;
+  // On the grid of the Status period, where the bridge expects it (also after a restart).
+  next_status_us_ = (t_us_ / period_us(cfg_.status_rate_hz) + 1) * period_us(cfg_.status_rate_hz);
   if (t_us_ >= next_status_ext_us_ || status_flags() != last_flags_sent_) {
     last_flags_sent_ = status_flags();
     next_status_ext_us_ = t_us_ + period_us(cfg_.status_extended_rate_hz);
@@ -168,6 +189,22 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
     n.mode = NodeStatus::kModeOperational;
     send(n, tid_node_status_);
   }
+  // The speed is measured over the Status period, as an ESC counts commutations (a flight
+  // controller that flew on single noisy samples held for 10 ms would shake the frame).
+  const double measured_radps = speed_integral_s_ > 0 ? speed_integral_rad_ / speed_integral_s_ : last_speed_radps_;
+  speed_integral_rad_ = speed_integral_s_ = 0;
+  const core::BldcOutput e =
+      core::bldc_electrical(cfg_.bldc, measured_radps, speed_rate_radps2_, motor_.rotor().c_tau_Nms2);
+  EscStatus s;
+  s.error_count = error_count();
+  s.voltage_v = static_cast<float>(cfg_.bldc.supply_V - cfg_.bldc.R_ohm * e.current_A);
+  s.current_a = static_cast<float>(e.current_A);
+  s.temperature_k = 298.15f;
+  s.rpm = static_cast<std::int32_t>(std::lround(measured_radps / kRadpsPerRpm));
+  s.power_rating_pct = static_cast<std::uint8_t>(
+      std::clamp(std::lround(100.0 * measured_radps / motor_.rotor().max_speed_radps), 0l, 127l));
+  s.esc_index = cfg_.esc_index;
+  send(s, tid_status_);
 }
 
 }  // namespace hil::can

@@ -174,3 +174,81 @@ TEST(VirtualEsc, ForeignAndMalformedFramesAreCountedNotObeyed) {
   esc.advance_to(10'000);
   EXPECT_EQ(esc.motor().output_speed_radps(), 0.0);
 }
+
+// In lockstep the bridge waits for each due Status; everything else the ESC says must be on
+// the bus by then, or what the bridge reports would depend on process scheduling. So every
+// frame goes out at the Status period's grid (10 ms; the first at the first sync), with the Status transfer last, and a
+// failure flag raised between two grid points is reported at the next one.
+TEST(VirtualEsc, EverythingGoesOutOnTheStatusGridWithTheStatusLast) {
+  VirtualEsc esc(tilt_hex_rotor(), no_noise(), config(), 1);
+  Bus bus;
+  Receiver rx{kBridge};
+  rx.add_type<EscStatus>();
+  rx.add_type<EscStatusExtended>();
+  rx.add_type<NodeStatus>();
+  Transfer t;
+  bool failed_reported = false;
+  for (std::uint64_t tick = 0; tick < 100; ++tick) {  // 200 ms of 2 ms ticks
+    const std::uint64_t t_end = (tick + 1) * 2000;
+    bus.command(esc, 400.0, tick * 2000);
+    if (t_end == 24'000) esc.motor().fail();  // between the grid points 20 and 30 ms
+    esc.clear_outgoing();  // the command's own effects (none are sent)
+    GlobalTimeSync s;
+    s.previous_transmission_timestamp_usec = t_end;
+    TxFrames f;
+    ASSERT_EQ(encode_frames(s, make_header<GlobalTimeSync>(kPriorityHigh, kBridge, static_cast<std::uint8_t>(tick & 31)), f), TxResult::kOk);
+    for (const Frame& fr : f.view()) esc.on_frame(fr, t_end);
+    const auto out = esc.outgoing();
+    if (t_end % 10'000 != 0 && tick > 0) {  // (the first Status goes out at the first sync)
+      EXPECT_TRUE(out.empty()) << "frames at t = " << t_end << " us, off the 10 ms grid";
+      continue;
+    }
+    ASSERT_FALSE(out.empty()) << "no Status at t = " << t_end;
+    int last_type = -1;
+    for (const Frame& fr : out) {
+      if (rx.accept(fr, t_end, t) != RxResult::kTransferComplete) continue;
+      last_type = t.data_type_id;
+      if (t.data_type_id == EscStatusExtended::kDataTypeId) {
+        EscStatusExtended x;
+        ASSERT_TRUE(decode(t.payload_view(), x));
+        if ((x.status_flags & esc_flags::kMotorFailed) && !failed_reported) {
+          EXPECT_EQ(t_end, 30'000u) << "the flag raised at 24 ms goes out at the next grid point";
+          failed_reported = true;
+        }
+      }
+    }
+    EXPECT_EQ(last_type, EscStatus::kDataTypeId) << "at t = " << t_end;
+    esc.clear_outgoing();
+  }
+  EXPECT_TRUE(failed_reported);
+}
+
+// The motor wiring to the plant: the propeller's effective speed at the end of each physics
+// substep (2 kHz), compared with the motor model stepped by hand with the same seed.
+TEST(VirtualEsc, MotorSubstepsAreTheEffectiveSpeedsOfTheMotorAtThePhysicsRate) {
+  const core::MotorConfig mc;  // with noise
+  VirtualEsc esc(tilt_hex_rotor(), mc, config(), 42);
+  core::MotorModel ref(tilt_hex_rotor(), mc);
+  std::mt19937_64 rng(42);
+  Bus bus;
+  bus.command(esc, 400.0, 0);
+  ref.command(std::round(400.0 * kRpmPerRadps) / kRpmPerRadps);  // what the int rpm carries
+  esc.clear_motor_substeps();
+  bus.sync(esc, 2000);
+  ASSERT_EQ(esc.motor_substeps().size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    ref.step(0.0005, &rng);
+    EXPECT_DOUBLE_EQ(esc.motor_substeps()[static_cast<size_t>(k)], ref.effective_speed_radps()) << k;
+  }
+  // A degraded rotor: the plant must feel the thrust loss (u = efficiency * w^2).
+  esc.clear_motor_substeps();
+  esc.motor().degrade(0.25);
+  ref.degrade(0.25);
+  bus.command(esc, 400.0, 2000);
+  bus.sync(esc, 4000);
+  ASSERT_EQ(esc.motor_substeps().size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    ref.step(0.0005, &rng);
+    EXPECT_DOUBLE_EQ(esc.motor_substeps()[static_cast<size_t>(k)], 0.5 * ref.output_speed_radps()) << k;
+  }
+}

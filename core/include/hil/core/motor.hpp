@@ -35,6 +35,10 @@ struct MotorConfig {
 // absolute 2 rad/s would be a 5 % thrust bias on the thesis quad's 38.7 rad/s rotors).
 MotorConfig seed000_motor_config(const Rotor& rotor, int quantization_bits, bool noise);
 
+// The seed of rotor i's speed noise in a run: the same in the SIL plant and in the rotor's
+// virtual ESC (HIL), so that both fly the same motors.
+std::uint64_t motor_noise_seed(std::uint64_t run_seed, int rotor_index);
+
 enum class MotorMode : std::uint8_t {
   kHealthy,  // tracks its (quantised) setpoint
   kFailed,   // spins down freely; commands are ignored

@@ -9,6 +9,7 @@
 #include <random>
 #include <span>
 
+#include "hil/can/priorities.hpp"
 #include "hil/can/receiver.hpp"
 #include "hil/can/transmit.hpp"
 #include "hil/core/bldc.hpp"
@@ -23,7 +24,12 @@ namespace esc_flags = core::esc_flags;
 struct VirtualEscConfig {
   std::uint8_t node_id = 20;
   std::uint8_t esc_index = 0;           // rotor index: element of the command arrays
-  std::uint8_t priority = kPriorityMedium;
+  // Lockstep: a GlobalTimeSync carries the simulation time to advance to (the product's
+  // convention). Real time: it is a real time-sync master's message and the ESC runs on its
+  // monotonic clock (advance_to), whatever the sync says.
+  bool lockstep = true;
+  std::uint8_t status_priority = priority::kEscStatus;        // esc.Status, StatusExtended
+  std::uint8_t node_status_priority = priority::kNodeStatus;  // GetNodeInfo: the request's
   double status_rate_hz = 100.0;        // esc.Status
   double status_extended_rate_hz = 10.0;
   double node_status_rate_hz = 1.0;
@@ -47,6 +53,11 @@ class VirtualEsc {
   void join_at_first_sync() { join_at_first_sync_ = true; }
 
   std::span<const Frame> outgoing() const { return {out_.data(), out_count_}; }
+  // The motor wiring (plant/wiring): the propeller's effective speed at the end of each
+  // physics substep since the last clear, oldest first (core::MotorModel::effective_speed_radps).
+  std::span<const double> motor_substeps() const { return {substeps_.data(), substep_count_}; }
+  void clear_motor_substeps() { substep_count_ = 0; }
+  std::uint64_t motor_substeps_lost() const { return substeps_lost_; }
   void clear_outgoing() { out_count_ = 0; }
 
   // Fault injection (drills): the motor's failure modes.
@@ -56,12 +67,20 @@ class VirtualEsc {
   std::uint64_t time_us() const { return t_us_; }
   std::uint64_t last_sync_us() const { return last_sync_us_; }
   std::uint32_t invalid_commands() const { return invalid_commands_; }
+  // esc.Status.error_count: this ESC's own errors since it started (DSDL: "resets when the
+  // motor restarts"): reception errors (RxCounters::errors(); the tail of a transfer that
+  // began before the ESC first heard one is no error), transfers abandoned incomplete,
+  // payloads that do not decode, invalid commands, frames its transmit queue dropped. Frames
+  // for other nodes and types it ignores are not errors.
+  std::uint32_t error_count() const;
+  std::uint64_t time_syncs_ignored() const { return syncs_ignored_; }  // real time
   std::uint32_t dropped_tx_frames() const { return dropped_tx_; }
 
  private:
   void queue(std::span<const Frame> frames);
   template <typename T>
-  void send(const T& msg, std::uint8_t& transfer_id, std::uint8_t destination = 0, std::uint8_t response_tid = 0);
+  void send(const T& msg, std::uint8_t& transfer_id, std::uint8_t destination = 0, std::uint8_t response_tid = 0,
+            std::uint8_t response_priority = 0);
   void handle(const Transfer& t);
 
   core::MotorModel motor_;
@@ -81,11 +100,17 @@ class VirtualEsc {
   double speed_rate_radps2_ = 0.0;
   double speed_integral_rad_ = 0.0;  // since the last Status: its rpm is the mean over the period
   double speed_integral_s_ = 0.0;
-  std::uint32_t error_count_ = 0;
+  bool heard_transfer_ = false;       // a first transfer completed
+  std::uint64_t rx_errors_ = 0;       // reception errors (see error_count())
+  std::uint32_t malformed_ = 0;       // transfers whose payload did not decode
+  std::uint64_t syncs_ignored_ = 0;
   std::uint32_t invalid_commands_ = 0;
   std::uint32_t dropped_tx_ = 0;
   std::uint32_t last_flags_sent_ = 0;
   std::uint8_t tid_status_ = 0, tid_status_ext_ = 0, tid_node_status_ = 0;
+  std::array<double, 16> substeps_{};
+  std::size_t substep_count_ = 0;
+  std::uint64_t substeps_lost_ = 0;
   std::array<Frame, 64> out_{};
   std::size_t out_count_ = 0;
 };

@@ -1,0 +1,232 @@
+#include "hil/plant/motor_wiring.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cerrno>
+#include <cstring>
+#include <system_error>
+
+namespace hil::plant {
+
+namespace {
+
+// Abstract socket address: sun_path[0] = 0, then the name (not NUL-terminated).
+socklen_t make_address(const std::string& name, sockaddr_un& addr) {
+  std::memset(&addr, 0, sizeof addr);
+  addr.sun_family = AF_UNIX;
+  const std::size_t len = std::min(name.size(), sizeof addr.sun_path - 1);
+  std::memcpy(addr.sun_path + 1, name.data(), len);
+  return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + len);
+}
+
+}  // namespace
+
+std::string motor_wiring_name(std::uint32_t dds_domain_id) { return "hil-motor-wiring-" + std::to_string(dds_domain_id); }
+
+MotorWiringServer::MotorWiringServer(const std::string& name, int n_rotors) : rotors_(static_cast<std::size_t>(n_rotors)) {
+  listen_fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (listen_fd_ < 0) throw std::system_error(errno, std::generic_category(), "motor wiring: socket");
+  sockaddr_un addr;
+  const socklen_t len = make_address(name, addr);
+  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&addr), len) != 0 || ::listen(listen_fd_, 64) != 0) {
+    const int e = errno;
+    ::close(listen_fd_);
+    throw std::system_error(e, std::generic_category(), "motor wiring: cannot listen on @" + name);
+  }
+  // Every ESC, and each restart of one: room for all without growing in the loop.
+  fds_.reserve(static_cast<std::size_t>(4 * n_rotors + 8));
+  rotor_of_slot_.reserve(fds_.capacity());
+}
+
+MotorWiringServer::~MotorWiringServer() {
+  for (int fd : fds_) ::close(fd);
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+}
+
+int MotorWiringServer::connected_count() const {
+  int n = 0;
+  for (const Rotor& r : rotors_) n += r.connected ? 1 : 0;
+  return n;
+}
+
+void MotorWiringServer::close_slot(std::size_t slot) {
+  const int r = rotor_of_slot_[slot];
+  if (r >= 0) {
+    rotors_[static_cast<std::size_t>(r)].connected = false;
+    rotors_[static_cast<std::size_t>(r)].has_sample = false;
+    ++rotors_[static_cast<std::size_t>(r)].disconnects;
+  }
+  ::close(fds_[slot]);
+  fds_.erase(fds_.begin() + static_cast<std::ptrdiff_t>(slot));
+  rotor_of_slot_.erase(rotor_of_slot_.begin() + static_cast<std::ptrdiff_t>(slot));
+}
+
+void MotorWiringServer::read_connection(std::size_t slot) {
+  MotorWiringSample s;
+  while (true) {
+    const ssize_t got = ::recv(fds_[slot], &s, sizeof s, MSG_DONTWAIT);
+    if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return;
+    if (got <= 0) {  // closed by the ESC (or it died): the motor is unpowered
+      close_slot(slot);
+      return;
+    }
+    if (got != static_cast<ssize_t>(sizeof s) || s.magic != MotorWiringSample::kMagic || s.rotor >= rotors_.size() ||
+        s.count > MotorWiringSample::kMaxSubsteps) {
+      ++bad_messages_;
+      continue;
+    }
+    int& r = rotor_of_slot_[slot];
+    if (r < 0) {
+      if (!s.hello) {
+        ++bad_messages_;
+        continue;
+      }
+      // A restarted ESC whose old connection the kernel has not closed yet replaces it.
+      for (std::size_t o = 0; o < fds_.size(); ++o) {
+        if (o != slot && rotor_of_slot_[o] == s.rotor) {
+          close_slot(o);
+          if (o < slot) --slot;
+          break;
+        }
+      }
+      r = s.rotor;
+      Rotor& rot = rotors_[s.rotor];
+      rot.connected = true;
+      rot.has_sample = false;
+      ++rot.connects;
+      continue;
+    }
+    if (s.rotor != r || s.hello) {
+      ++bad_messages_;
+      continue;
+    }
+    Rotor& rot = rotors_[static_cast<std::size_t>(r)];
+    rot.last = s;
+    rot.has_sample = true;
+    ++rot.samples;
+  }
+}
+
+bool MotorWiringServer::poll(int timeout_ms) {
+  std::array<pollfd, 64> p{};
+  const std::size_t n = std::min(fds_.size(), p.size() - 1);
+  p[0] = {listen_fd_, POLLIN, 0};
+  for (std::size_t i = 0; i < n; ++i) p[i + 1] = {fds_[i], POLLIN, 0};
+  const int ready = ::poll(p.data(), static_cast<nfds_t>(n + 1), timeout_ms);
+  if (ready <= 0) return false;
+  // Read before accepting, from the last slot down (close_slot shifts the later ones).
+  for (std::size_t i = n; i-- > 0;) {
+    if (p[i + 1].revents != 0) read_connection(i);
+  }
+  if (p[0].revents & POLLIN) {
+    while (true) {
+      const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+      if (fd < 0) break;
+      if (fds_.size() >= p.size() - 1) {  // more connections than rotors could ever need
+        ::close(fd);
+        ++bad_messages_;
+        continue;
+      }
+      fds_.push_back(fd);
+      rotor_of_slot_.push_back(-1);
+      read_connection(fds_.size() - 1);  // the hello is usually there already
+    }
+  }
+  return true;
+}
+
+std::uint32_t MotorWiringServer::wait_for(std::uint64_t t_end_us, int timeout_ms, std::uint32_t skip_mask) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (true) {
+    std::uint32_t missing = 0;
+    for (std::size_t i = 0; i < rotors_.size(); ++i) {
+      const Rotor& r = rotors_[i];
+      if (r.connected && !((skip_mask >> i) & 1u) && !(r.has_sample && r.last.t_end_us >= t_end_us)) missing |= 1u << i;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    if (missing == 0 || left <= 0) return missing;
+    poll(static_cast<int>(std::min<long long>(left, 20)));
+  }
+}
+
+WiredRotors::WiredRotors(int n_rotors, int substeps, double substep_s, double failure_half_life_s)
+    : n_(n_rotors),
+      substeps_(substeps),
+      coast_factor_(std::exp2(-substep_s / (2.0 * failure_half_life_s))),
+      speeds_(static_cast<std::size_t>(n_rotors * substeps), 0.0),
+      last_radps_(static_cast<std::size_t>(n_rotors), 0.0),
+      coasting_(static_cast<std::size_t>(n_rotors), 0) {}
+
+void WiredRotors::reset(int rotor, double speed_radps) {
+  last_radps_[static_cast<std::size_t>(rotor)] = speed_radps;
+  for (int k = 0; k < substeps_; ++k) speeds_[static_cast<std::size_t>(k * n_ + rotor)] = speed_radps;
+}
+
+void WiredRotors::tick(const MotorWiringServer& wiring, std::uint64_t t_end_us, bool lockstep) {
+  for (int i = 0; i < n_; ++i) {
+    const MotorWiringServer::Rotor& r = wiring.rotor(i);
+    const auto ui = static_cast<std::size_t>(i);
+    // Substeps of this tick the ESC drove: the last `driven` of them.
+    int driven = 0;
+    if (r.connected && r.has_sample) {
+      driven = lockstep ? (r.last.t_end_us == t_end_us ? std::min<int>(r.last.count, substeps_) : 0) : substeps_;
+    }
+    coasting_[ui] = driven < substeps_;
+    double w = last_radps_[ui];
+    for (int k = 0; k < substeps_; ++k) {
+      if (k < substeps_ - driven) {
+        w *= coast_factor_;
+      } else if (lockstep) {
+        w = r.last.effective_speed_radps[static_cast<std::size_t>(r.last.count - (substeps_ - k))];
+      } else {
+        w = r.last.effective_speed_radps[static_cast<std::size_t>(std::max(0, r.last.count - 1))];
+      }
+      speeds_[static_cast<std::size_t>(k * n_ + i)] = w;
+    }
+    last_radps_[ui] = w;
+  }
+}
+
+MotorWiringClient::MotorWiringClient(const std::string& name, int rotor) : name_(name), rotor_(rotor) {}
+
+MotorWiringClient::~MotorWiringClient() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool MotorWiringClient::connect() {
+  if (fd_ >= 0) return true;
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+  if (fd < 0) return false;
+  sockaddr_un addr;
+  const socklen_t len = make_address(name_, addr);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), len) != 0) {
+    ::close(fd);
+    return false;
+  }
+  fd_ = fd;
+  MotorWiringSample hello;
+  hello.rotor = static_cast<std::uint8_t>(rotor_);
+  hello.hello = 1;
+  return send(hello);
+}
+
+bool MotorWiringClient::send(MotorWiringSample sample) {
+  if (fd_ < 0) return false;
+  sample.magic = MotorWiringSample::kMagic;
+  sample.rotor = static_cast<std::uint8_t>(rotor_);
+  const ssize_t sent = ::send(fd_, &sample, sizeof sample, MSG_NOSIGNAL | MSG_DONTWAIT);
+  if (sent == static_cast<ssize_t>(sizeof sample)) return true;
+  ++send_failures_;
+  if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return false;  // plant busy: this sample is lost, counted
+  ::close(fd_);
+  fd_ = -1;
+  return false;
+}
+
+}  // namespace hil::plant

@@ -1,0 +1,112 @@
+// The motor wiring over real sockets, in one process: connection, samples, an ESC that dies
+// (its rotor coasts with the seed 000 Sec. VII decay) and one that restarts.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "hil/plant/motor_wiring.hpp"
+
+using namespace hil::plant;
+
+namespace {
+
+std::string unique_name(const char* what) { return std::string("hil-test-wiring-") + what + "-" + std::to_string(::getpid()); }
+
+MotorWiringSample sample(std::uint64_t t_end_us, std::initializer_list<double> speeds) {
+  MotorWiringSample s;
+  s.t_end_us = t_end_us;
+  for (double w : speeds) s.effective_speed_radps[s.count++] = w;
+  return s;
+}
+
+void wait_connected(MotorWiringServer& server, int n) {
+  for (int k = 0; k < 200 && server.connected_count() < n; ++k) server.poll(10);
+  ASSERT_EQ(server.connected_count(), n);
+}
+
+}  // namespace
+
+TEST(MotorWiring, SamplesReachTheirRotorAndTheTickUsesTheirSubsteps) {
+  MotorWiringServer server(unique_name("samples"), 2);
+  MotorWiringClient esc0(unique_name("samples"), 0), esc1(unique_name("samples"), 1);
+  ASSERT_TRUE(esc0.connect());
+  ASSERT_TRUE(esc1.connect());
+  wait_connected(server, 2);
+
+  ASSERT_TRUE(esc0.send(sample(2000, {10, 11, 12, 13})));
+  ASSERT_TRUE(esc1.send(sample(2000, {20, 21, 22, 23})));
+  EXPECT_EQ(server.wait_for(2000, 1000, 0), 0u);
+  WiredRotors rotors(2, 4, 0.0005, 0.1);
+  rotors.tick(server, 2000, true);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(rotors.speed_radps(k, 0), 10 + k);
+    EXPECT_EQ(rotors.speed_radps(k, 1), 20 + k);
+  }
+  EXPECT_FALSE(rotors.coasting(0));
+  // Nothing for the next tick yet: wait_for says which rotor is missing.
+  ASSERT_TRUE(esc1.send(sample(4000, {24, 25, 26, 27})));
+  EXPECT_EQ(server.wait_for(4000, 50, 0), 1u);
+  EXPECT_EQ(server.wait_for(4000, 0, 1u), 0u);  // skipping rotor 0 (known late)
+}
+
+TEST(MotorWiring, ADeadEscsRotorCoastsWithTheFailureHalfLifeAndARestartedOneDrivesAgain) {
+  const std::string name = unique_name("dead");
+  MotorWiringServer server(name, 1);
+  auto esc = std::make_unique<MotorWiringClient>(name, 0);
+  ASSERT_TRUE(esc->connect());
+  wait_connected(server, 1);
+  ASSERT_TRUE(esc->send(sample(2000, {400, 400, 400, 400})));
+  ASSERT_EQ(server.wait_for(2000, 1000, 0), 0u);
+  WiredRotors rotors(1, 4, 0.0005, 0.1);
+  rotors.tick(server, 2000, true);
+
+  esc.reset();  // the process dies: the kernel closes its end
+  for (int k = 0; k < 100 && server.rotor(0).connected; ++k) server.poll(10);
+  ASSERT_FALSE(server.rotor(0).connected);
+  EXPECT_EQ(server.rotor(0).disconnects, 1u);
+  EXPECT_EQ(server.wait_for(4000, 0, 0), 0u);  // a disconnected rotor is not waited for
+  // 0.2 s unpowered = 100 ticks: thrust halves every 0.1 s, so w = 400 / 2 (independent: 2^(-0.2/0.2)).
+  for (std::uint64_t t = 4000; t <= 202000; t += 2000) rotors.tick(server, t, true);
+  EXPECT_TRUE(rotors.coasting(0));
+  EXPECT_NEAR(rotors.speed_radps(3, 0), 200.0, 1e-9);
+
+  MotorWiringClient again(name, 0);  // restarted
+  ASSERT_TRUE(again.connect());
+  wait_connected(server, 1);
+  EXPECT_EQ(server.rotor(0).connects, 2u);
+  // Joined mid-tick: two substeps driven, the first two coast on from 200 rad/s.
+  ASSERT_TRUE(again.send(sample(204000, {0, 1})));
+  ASSERT_EQ(server.wait_for(204000, 1000, 0), 0u);
+  rotors.tick(server, 204000, true);
+  const double f = std::exp2(-0.0005 / 0.2);
+  EXPECT_NEAR(rotors.speed_radps(0, 0), 200.0 * f, 1e-9);
+  EXPECT_NEAR(rotors.speed_radps(1, 0), 200.0 * f * f, 1e-9);
+  EXPECT_EQ(rotors.speed_radps(2, 0), 0.0);
+  EXPECT_EQ(rotors.speed_radps(3, 0), 1.0);
+  EXPECT_TRUE(rotors.coasting(0));
+}
+
+TEST(MotorWiring, MalformedMessagesAreCountedAndIgnored) {
+  const std::string name = unique_name("bad");
+  MotorWiringServer server(name, 2);
+  MotorWiringClient wrong(name, 7);  // no such rotor
+  ASSERT_TRUE(wrong.connect());
+  for (int k = 0; k < 20; ++k) server.poll(10);
+  EXPECT_EQ(server.connected_count(), 0);
+  EXPECT_GE(server.bad_messages(), 1u);
+}
+
+TEST(MotorWiring, ASecondServerOnTheSameNameIsRefusedWithTheName) {
+  const std::string name = unique_name("twice");
+  MotorWiringServer first(name, 1);
+  try {
+    MotorWiringServer second(name, 1);
+    FAIL() << "a second server listened on the same name";
+  } catch (const std::system_error& e) {
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+  }
+}
