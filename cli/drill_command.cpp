@@ -95,8 +95,9 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
   rc.can_iface = o.can_iface;
   if (std::getenv("HIL_SANDBOX") != nullptr) rc.peer_timeout_s = 10.0;
-  const int domain_lock = claim_domain(rc.domain_id);
-  if (domain_lock < 0) return error("no free DDS domain id (1-200 are all in use by other runs)");
+  std::string claim_error;
+  const int domain_lock = claim_domain(rc.domain_id, claim_error);
+  if (domain_lock < 0) return error(claim_error);
   if (const std::string e = make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty()) return error(e);
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
   std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);

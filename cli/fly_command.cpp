@@ -151,10 +151,11 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   rc.seed = o.seed;
   if (o.domain > 232) return error("--domain " + std::to_string(o.domain) + ": DDS domain ids are 0-232");
   int domain_lock = -1;
+  std::string claim_error;
   if (o.domain >= 0) {
     rc.domain_id = static_cast<std::uint32_t>(o.domain);
-  } else if ((domain_lock = claim_domain(rc.domain_id)) < 0) {
-    return error("no free DDS domain id (1-200 are all in use by other runs)");
+  } else if ((domain_lock = claim_domain(rc.domain_id, claim_error)) < 0) {
+    return error(claim_error);
   }
   rc.ground_station = !o.no_record;
   rc.wiring = o.hil ? config::Wiring::kHil : config::Wiring::kSil;

@@ -37,8 +37,17 @@ std::string cannot_hover(const config::AirframeFile& af, const std::string& give
 // Sets `run_dir` to its absolute path; returns an error message, empty on success.
 std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir);
 
-// A DDS domain id no other run on this machine is using, claimed with a lock file held
-// until the returned fd is closed; -1 when all are taken.
-int claim_domain(std::uint32_t& domain);
+// A DDS domain id no other run on this machine is using, by any user: claimed with a lock
+// file in /tmp/hil-dds-domains (mode 1777, lock files 0666; $HIL_DOMAIN_LOCK_DIR overrides)
+// held until the returned fd is closed, and with no Fast DDS port of that domain left in
+// /dev/shm (stale ones are removed). -1 when none is free, with the reason (paths, errors).
+int claim_domain(std::uint32_t& domain, std::string& error);
+
+// Removes the Fast DDS shared-memory files in /dev/shm that processes killed without closing
+// (SIGKILL) left behind, as `fastdds shm clean` does: segments whose lock nobody holds, and
+// ports of domains no hil run has claimed; and data-sharing pools no process maps. Files of
+// other users stay (sticky /dev/shm), and so do files younger than 5 s (being set up).
+// Returns the number of files removed.
+int clean_stale_shm();
 
 }  // namespace hil::cli

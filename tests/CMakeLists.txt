@@ -26,3 +26,11 @@ target_link_libraries(test_drill PRIVATE nlohmann_json::nlohmann_json hil_warnin
 target_compile_definitions(test_drill PRIVATE HIL_BINARY="$<TARGET_FILE:hil>" HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 add_dependencies(test_drill hil)
 hil_gtest(test_drill sim multiprocess drill)
+
+# One machine shared by users and runs: a second user's drill after root's, nothing left in
+# /tmp and /dev/shm after a drill or a SIGKILLed run (label "sim"; the checks need root).
+add_executable(test_shared_machine test_shared_machine.cpp)
+target_link_libraries(test_shared_machine PRIVATE nlohmann_json::nlohmann_json hil_warnings GTest::gtest_main)
+target_compile_definitions(test_shared_machine PRIVATE HIL_BINARY="$<TARGET_FILE:hil>" HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
+add_dependencies(test_shared_machine hil)
+hil_gtest(test_shared_machine sim multiprocess cli)

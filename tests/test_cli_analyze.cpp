@@ -22,11 +22,8 @@ nlohmann::json run_json(const std::string& args) {
   return nlohmann::json::parse(r.out);
 }
 
-std::filesystem::path temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("hil-cli-" + std::to_string(getpid()));
-  std::filesystem::create_directories(d);
-  return d;
-}
+// Removed when the test process ends, pass or fail (test_util.hpp).
+std::filesystem::path temp_dir() { return hil::test::scratch_dir("hil-cli"); }
 
 }  // namespace
 

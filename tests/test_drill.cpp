@@ -13,12 +13,8 @@
 namespace fs = std::filesystem;
 
 namespace {
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hil-drill-" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+// Removed when the test process ends, pass or fail (test_util.hpp).
+fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-drill", name); }
 
 using hil::test::has_event;
 using hil::test::read_json;
@@ -34,7 +30,7 @@ TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
   EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.3);
   EXPECT_LT(r["recovery_time_s"].get<double>(), 4.0);  // Fig. 9: settled within about 4 s
   EXPECT_EQ(r["energy_J_per_motor"].size(), 6u);
-  EXPECT_TRUE(r.contains("can_bus_load"));
+  EXPECT_TRUE(r.contains("can_vehicle_bus_load_per_sim_s"));  // null in SIL
   // Rotor 1 and the opposite rotor 4 are off; the others carry the vehicle.
   EXPECT_LT(r["final_rotor_speeds_radps"][0].get<double>(), 1.0);
   EXPECT_LT(r["final_rotor_speeds_radps"][3].get<double>(), 1.0);

@@ -29,12 +29,8 @@ namespace {
 using hil::test::Result;
 Result run(const std::string& args, const std::string& cwd = "") { return hil::test::run_hil(args, cwd); }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hil-fly-" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+// Removed when the test process ends, pass or fail (test_util.hpp).
+fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-fly", name); }
 
 nlohmann::json summary(const fs::path& run_dir) {
   std::ifstream in(run_dir / "summary.json");

@@ -13,12 +13,8 @@
 namespace fs = std::filesystem;
 
 namespace {
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hil-hil-" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+// Removed when the test process ends, pass or fail (test_util.hpp).
+fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-hil", name); }
 
 using hil::test::has_event;
 using hil::test::read_json;

@@ -1,0 +1,175 @@
+// One machine, several users, many runs: a second user runs a drill after root has run one
+// (DDS domain claims work for every user), and runs leave nothing behind in /tmp or in
+// /dev/shm, also a run killed with SIGKILL (its stale Fast DDS files are cleaned by the next).
+//
+// The "nothing left" checks run `hil` in a mount and network namespace of its own (unshare,
+// as root): a private /tmp and /dev/shm (tmpfs) show exactly what the run leaves, and the
+// private loopback keeps its DDS traffic apart from whatever else runs on the machine.
+#include <gtest/gtest.h>
+#include <pwd.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "drill_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using hil::test::Result;
+using hil::test::read_json;
+
+fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-machine", name); }
+
+// `sh -c SCRIPT` with stdout and stderr.
+Result sh(const std::string& script) {
+  const std::string cmd = "sh -c '" + [&] {
+    std::string q;
+    for (char c : script) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q;
+  }() + "' 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  size_t got = 0;
+  while ((got = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, got);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// The lines of `out` between "BEGIN name" and "END name".
+std::set<std::string> section(const std::string& out, const std::string& name) {
+  std::set<std::string> lines;
+  std::istringstream in(out);
+  bool inside = false;
+  for (std::string l; std::getline(in, l);) {
+    if (l == "BEGIN " + name) inside = true;
+    else if (l == "END " + name) inside = false;
+    else if (inside && !l.empty()) lines.insert(l);
+  }
+  return lines;
+}
+
+// Runs SCRIPT as root in new mount and network namespaces with /tmp and /dev/shm on fresh
+// tmpfs and lo up; then lists what is left there (sections "tmp" and "shm").
+Result in_private_namespace(const std::string& script) {
+  return sh("unshare --mount --net --propagation private sh -c '"
+            "ip link set lo up && mount -t tmpfs -o mode=1777 tmpfs /tmp && mount -t tmpfs -o mode=1777 tmpfs /dev/shm "
+            "|| { echo \"cannot set up the namespace\"; exit 99; }; "
+            "( " + script + " ); echo \"script status $?\"; "
+            "echo \"BEGIN tmp\"; ls -A /tmp; echo \"END tmp\"; echo \"BEGIN shm\"; ls -A /dev/shm; echo \"END shm\"'");
+}
+
+bool can_unshare() { return geteuid() == 0 && sh("unshare --mount --net true").exit_code == 0; }
+
+const std::string kHil = HIL_BINARY;
+
+}  // namespace
+
+TEST(NothingLeftBehind, SilDrillLeavesNothingInTmpOrDevShm) {
+  if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  const Result r = in_private_namespace(kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; "
+                                        "s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
+  ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
+  // Left in /tmp: the run directory asked for and the DDS domain claims (one lock file per
+  // domain id used, shared by every run and every user of the machine); nothing else.
+  EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"run", "hil-dds-domains"})) << r.out;
+  EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
+}
+
+TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
+  if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  // hil and its nodes (they die with it) killed with SIGKILL mid-flight, then a drill.
+  const Result r = in_private_namespace(
+      kHil + " fly tilt-hex --manoeuvre hover --duration 60 --quiet --run-dir /tmp/killed >/dev/null 2>&1 & pid=$!; "
+      "sleep 8; kill -KILL $pid; wait $pid; sleep 1; "
+      "echo \"BEGIN killed\"; ls -A /dev/shm; echo \"END killed\"; " +
+      kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
+  ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
+  // The kill did leave Fast DDS files (so the test tests something) ...
+  const auto killed = section(r.out, "killed");
+  EXPECT_GE(killed.size(), 2u) << r.out;
+  // ... which the next run removed.
+  EXPECT_NE(r.out.find("stale Fast DDS files from /dev/shm"), std::string::npos) << r.out;
+  EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
+  EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"run", "killed", "hil-dds-domains"})) << r.out;
+}
+
+// A user account made for the test, removed with its files at the end.
+class TestUser {
+ public:
+  explicit TestUser(const fs::path& home) : name_("hiltest" + std::to_string(getpid())), home_(home) {
+    const Result r = sh("useradd --no-create-home --home-dir '" + home.string() + "' --shell /bin/sh --user-group " + name_);
+    ok_ = r.exit_code == 0;
+    error_ = r.out;
+    if (!ok_) return;
+    fs::create_directories(home);
+    sh("chown " + name_ + ":" + name_ + " '" + home.string() + "' && chmod 700 '" + home.string() + "'");
+  }
+  ~TestUser() {
+    if (!ok_) return;
+    std::error_code ec;
+    fs::remove_all(home_, ec);
+    sh("userdel " + name_);
+  }
+  TestUser(const TestUser&) = delete;
+  TestUser& operator=(const TestUser&) = delete;
+  bool ok() const { return ok_; }
+  const std::string& error() const { return error_; }
+  const std::string& name() const { return name_; }
+  // `sh -c SCRIPT` as this user, in its home, with an environment of its own.
+  Result run(const std::string& script) const {
+    return sh("cd '" + home_.string() + "' && runuser -u " + name_ + " -- env -i PATH=/usr/local/bin:/usr/bin:/bin HOME='" +
+              home_.string() + "' USER=" + name_ + " LOGNAME=" + name_ + " sh -c \"" + script + "\"");
+  }
+
+ private:
+  std::string name_;
+  fs::path home_;
+  bool ok_ = false;
+  std::string error_;
+};
+
+TEST(MultiUser, SecondUserRunsASilDrillAfterRoot) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root: creates a second user (useradd) and runs hil as that user (runuser)";
+  // Root first: this creates (or keeps) the shared DDS domain claims in /tmp.
+  const fs::path root_run = fresh_dir("root-run");
+  hil::test::run_drill("--sil --expect recovered", root_run);
+
+  const fs::path dir = "/tmp/hil-dds-domains";
+  struct stat st {};
+  ASSERT_EQ(stat(dir.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 01777u) << "the DDS domain claims must be open to every user";
+  for (const auto& e : fs::directory_iterator(dir)) {
+    struct stat f {};
+    ASSERT_EQ(stat(e.path().c_str(), &f), 0);
+    EXPECT_EQ(f.st_mode & 0444, 0444u) << e.path() << ": every user must be able to open it to lock it";
+  }
+
+  // The second user: its own HOME and run directory; the build (root's) is only read.
+  const TestUser user(hil::test::scratch_dir("hil-machine") / "home");
+  ASSERT_TRUE(user.ok()) << user.error();
+  const Result can_read = user.run("test -x " + kHil + " && test -r " + HIL_SOURCE_DIR + "/drills/tilt-hex-rotor1.yaml");
+  if (can_read.exit_code != 0) {
+    GTEST_SKIP() << "the build " << kHil << " or the source tree " << HIL_SOURCE_DIR << " is not readable by other users";
+  }
+  const Result r = user.run(kHil + " drill --sil --expect recovered --run-dir run; echo status=\\$?");
+  EXPECT_NE(r.out.find("status=0"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("no free DDS domain"), std::string::npos) << r.out;
+  const fs::path home = hil::test::scratch_dir("hil-machine") / "home";
+  const auto report = read_json(home / "run" / "report.json");
+  EXPECT_EQ(report["verdict"], "recovered") << report.dump(2);
+  // Run by the user: its files are its own.
+  struct stat rs {};
+  ASSERT_EQ(stat((home / "run" / "report.json").c_str(), &rs), 0);
+  EXPECT_EQ(rs.st_uid, getpwnam(user.name().c_str())->pw_uid);
+}
