@@ -110,6 +110,10 @@ json analysis_json(const config::AirframeFile& file, const AirframeAnalysis& r, 
   j["statically_hoverable"] = r.hover.statically_hoverable;
   j["hover_margin"] = margin_json(r.hover.hover_margin);
   j["preferential_direction"] = r.hover.d_star_B.isZero() ? json(nullptr) : vec_json(r.hover.d_star_B);
+  // u_bar (sum 1 over the healthy rotors, failed ones 0): d* = F1 u_bar / |F1 u_bar|.
+  j["u_bar"] = r.hover.u_bar.size() == static_cast<Eigen::Index>(r.active.size()) && !r.active.empty()
+                   ? vec_json(core::expand_to_all(r.hover.u_bar, r.active, n))
+                   : json(nullptr);
   if (r.hover_input.defined) {
     j["hover_speeds_radps"] = vec_json(core::expand_to_all(r.hover_input.speed_radps, r.active, n));
     j["hover_percent_of_max"] = vec_json(core::expand_to_all(r.hover_input.percent_of_max, r.active, n));
@@ -187,7 +191,12 @@ void print_analysis(std::ostream& out, const config::AirframeFile& file, const A
       << "   hover margin " << margin_text(h.hover_margin) << "\n";
   out << "  (28) some u >= 0 in ker F2, F1 u != 0 " << yes(h.force_in_kernel) << "\n";
   out << "  statically hoverable: " << (h.statically_hoverable ? "YES" : "NO") << "\n";
-  if (!h.d_star_B.isZero()) out << "  preferential direction d* (Prop. 4, body frame) = " << vec3(h.d_star_B) << "\n";
+  if (!h.d_star_B.isZero()) {
+    out << "  preferential direction d* (Prop. 4, body frame) = " << vec3(h.d_star_B) << "\n";
+    out << "    d* = F1 u / |F1 u| at the leximin kernel input u (sum 1):";
+    for (Eigen::Index j = 0; j < h.u_bar.size(); ++j) out << strf(" %.4f", h.u_bar[j]);
+    out << "\n";
+  }
   if (r.hover_input.defined) {
     out << "  hover input for the weight along d*:\n    rotor   speed [rad/s]   % of max\n";
     for (size_t j = 0; j < r.active.size(); ++j) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "linear_program.hpp"
 
@@ -20,57 +21,105 @@ Eigen::MatrixXd normalized(const Eigen::MatrixXd& M) {
   return s > 0.0 ? Eigen::MatrixXd(M / s) : M;
 }
 
-// Largest t with F2 u = 0, sum u = 1, u_i >= t (the hover margin), and the most
-// balanced u reaching it (second stage: minimise max u_i) so that u_bar, and with it
-// d*, does not depend on which optimal vertex the simplex happens to land on.
-struct MarginResult {
-  bool feasible = false;
-  double margin = -lp::kInf;
-  Eigen::VectorXd u;
+// Linear constraints added to the kernel polytope: lo <= A u.
+struct ExtraRows {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd lo;
 };
 
-MarginResult max_margin(const Eigen::MatrixXd& F2s) {
+// Lower bounds that count as met at the solver's precision (u is O(1/n) with sum u = 1).
+constexpr double kBoundSlack = 1e-10;
+// A component whose largest reachable value is within this of the current level is fixed.
+constexpr double kLevelTolerance = 1e-9;
+
+// The lexicographic max-min ("leximin") input of the kernel polytope
+//   P = {u : F2 u = 0, sum u = 1, extra.A u >= extra.lo},
+// found by progressive filling: maximise the smallest entry t (the first level is the hover
+// margin, eq. 26); fix the entries that cannot exceed t (a linear program each); maximise
+// the smallest of the others; and so on until every entry is fixed. The leximin point of a
+// convex set is unique, and the criterion treats every rotor alike, so the result depends
+// neither on the vertex the simplex lands on nor on the order of the rotors.
+struct MarginResult {
+  bool feasible = false;
+  double margin = -lp::kInf;  // the first level: max over P of min_i u_i
+  Eigen::VectorXd u;          // the leximin point of P (empty when P is empty)
+};
+
+MarginResult leximin_kernel_input(const Eigen::MatrixXd& F2s, const ExtraRows& extra = {}) {
   const int n = static_cast<int>(F2s.cols());
+  const int k = static_cast<int>(extra.A.rows());
   MarginResult r;
-  {
-    lp::Problem p;
+  // Variables [u; t]; rows: F2 u = 0 (3), sum u = 1, extra rows (k), then u_i - t >= 0 for
+  // the free entries (their lower bound -inf switches the row off for fixed entries).
+  lp::Problem p;
+  p.A = Eigen::MatrixXd::Zero(4 + k + n, n + 1);
+  p.A.topLeftCorner(3, n) = F2s;
+  p.A.block(3, 0, 1, n).setOnes();
+  if (k > 0) p.A.block(4, 0, k, n) = extra.A;
+  p.A.bottomLeftCorner(n, n).setIdentity();
+  p.A.bottomRightCorner(n, 1).setConstant(-1.0);
+  p.row_lo = Eigen::VectorXd::Zero(4 + k + n);
+  p.row_hi = Eigen::VectorXd::Zero(4 + k + n);
+  p.row_lo[3] = p.row_hi[3] = 1.0;
+  if (k > 0) {
+    p.row_lo.segment(4, k) = extra.lo;
+    p.row_hi.segment(4, k).setConstant(lp::kInf);
+  }
+  p.row_hi.tail(n).setConstant(lp::kInf);
+  p.col_lo = Eigen::VectorXd::Constant(n + 1, -lp::kInf);
+  p.col_hi = Eigen::VectorXd::Constant(n + 1, lp::kInf);
+
+  std::vector<bool> fixed(static_cast<size_t>(n), false);
+  int n_fixed = 0;
+  bool first = true;
+  while (n_fixed < n) {
+    // The current level: the largest smallest free entry.
     p.c = Eigen::VectorXd::Zero(n + 1);
     p.c[n] = 1.0;
-    p.A = Eigen::MatrixXd::Zero(4 + n, n + 1);
-    p.A.topLeftCorner(3, n) = F2s;
-    p.A.block(3, 0, 1, n).setOnes();
-    p.A.bottomLeftCorner(n, n).setIdentity();
-    p.A.bottomRightCorner(n, 1).setConstant(-1.0);
-    p.row_lo = Eigen::VectorXd::Zero(4 + n);
-    p.row_hi = Eigen::VectorXd::Zero(4 + n);
-    p.row_lo[3] = p.row_hi[3] = 1.0;
-    p.row_hi.tail(n).setConstant(lp::kInf);
-    p.col_lo = Eigen::VectorXd::Constant(n + 1, -lp::kInf);
-    p.col_hi = Eigen::VectorXd::Constant(n + 1, lp::kInf);
-    const lp::Solution s = lp::maximize(p);
-    if (s.status != lp::Status::kOptimal) return r;
-    r.feasible = true;
-    r.margin = s.x[n];
-    r.u = s.x.head(n);
-  }
-  {
-    lp::Problem p;
-    p.c = Eigen::VectorXd::Zero(n + 1);
-    p.c[n] = -1.0;  // maximise -s, s >= u_i
-    p.A = Eigen::MatrixXd::Zero(4 + n, n + 1);
-    p.A.topLeftCorner(3, n) = F2s;
-    p.A.block(3, 0, 1, n).setOnes();
-    p.A.bottomLeftCorner(n, n).setIdentity();
-    p.A.bottomRightCorner(n, 1).setConstant(-1.0);
-    p.row_lo = Eigen::VectorXd::Zero(4 + n);
-    p.row_hi = Eigen::VectorXd::Zero(4 + n);
-    p.row_lo[3] = p.row_hi[3] = 1.0;
-    p.row_lo.tail(n).setConstant(-lp::kInf);
-    p.col_lo = Eigen::VectorXd::Constant(n + 1, r.margin - 1e-10);
     p.col_lo[n] = -lp::kInf;
-    p.col_hi = Eigen::VectorXd::Constant(n + 1, lp::kInf);
+    p.col_hi[n] = lp::kInf;
     const lp::Solution s = lp::maximize(p);
-    if (s.status == lp::Status::kOptimal) r.u = s.x.head(n);
+    if (s.status != lp::Status::kOptimal) {
+      if (first) return r;  // P is empty
+      break;                // numerically stuck: keep the last point (within the tolerances)
+    }
+    const double t = s.x[n];
+    r.u = s.x.head(n);
+    if (first) {
+      r.feasible = true;
+      r.margin = t;
+      first = false;
+      if (t < -kMarginTolerance) return r;  // no u >= 0 in ker F2: no u_bar to refine
+    }
+    // Fix every free entry that cannot rise above t while the free entries stay >= t.
+    p.col_lo[n] = p.col_hi[n] = t - kBoundSlack;
+    std::vector<int> blocked;
+    int lowest = -1;
+    double lowest_max = lp::kInf;
+    for (int i = 0; i < n; ++i) {
+      if (fixed[static_cast<size_t>(i)]) continue;
+      double reach = r.u[i];
+      if (reach <= t + kLevelTolerance) {  // at the level in this solution: can it rise?
+        p.c = Eigen::VectorXd::Zero(n + 1);
+        p.c[i] = 1.0;
+        const lp::Solution m = lp::maximize(p);
+        reach = m.status == lp::Status::kOptimal ? m.x[i] : t;
+      }
+      if (reach <= t + kLevelTolerance) blocked.push_back(i);
+      if (reach < lowest_max) {
+        lowest_max = reach;
+        lowest = i;
+      }
+    }
+    if (blocked.empty()) blocked.push_back(lowest);  // progress whatever the tolerances
+    for (int i : blocked) {
+      fixed[static_cast<size_t>(i)] = true;
+      ++n_fixed;
+      // The entry keeps its level as a lower bound: u_i >= t (its row no longer involves t).
+      const Eigen::Index row = 4 + k + i;
+      p.A(row, n) = 0.0;
+      p.row_lo[row] = t - kBoundSlack;
+    }
   }
   return r;
 }
@@ -78,13 +127,14 @@ MarginResult max_margin(const Eigen::MatrixXd& F2s) {
 // (28): max over u >= 0, F2 u = 0, sum u = 1 of +-(F1 u)_j, j = 1..3. The normalised
 // polytope's image under F1 is {0} iff every one of these six optima is 0.
 struct ForceResult {
-  double best = 0.0;  // largest |(F1s u)_j| reachable
-  Eigen::VectorXd u;
+  double best = 0.0;          // largest |(F1s u)_j| reachable
+  Eigen::VectorXd objective;  // the +-(F1s)_j row reaching it
 };
 
 ForceResult max_kernel_force(const Eigen::MatrixXd& F1s, const Eigen::MatrixXd& F2s) {
   const int n = static_cast<int>(F2s.cols());
   ForceResult r;
+  r.objective = Eigen::VectorXd::Zero(n);
   lp::Problem p;
   p.A = Eigen::MatrixXd::Zero(4, n);
   p.A.topRows(3) = F2s;
@@ -99,9 +149,11 @@ ForceResult max_kernel_force(const Eigen::MatrixXd& F1s, const Eigen::MatrixXd& 
       p.c = sign * F1s.row(j).transpose();
       const lp::Solution s = lp::maximize(p);
       if (s.status != lp::Status::kOptimal) return r;  // no u >= 0 in ker F2 at all
-      if (s.objective > r.best) {
+      // Ties within the solver's precision go to the first row and sign: the choice then
+      // depends on the body axes only, never on the vertex or the rotor order.
+      if (s.objective > r.best + kLevelTolerance) {
         r.best = s.objective;
-        r.u = s.x;
+        r.objective = sign * F1s.row(j).transpose();
       }
     }
   }
@@ -183,7 +235,7 @@ StaticHover analyze_static_hover(const Allocation& a) {
   const Eigen::MatrixXd F1s = normalized(a.F1), F2s = normalized(a.F2);
   h.rank_F2_full = numerical_rank(F2s, 1.0) == 3;  // (11)
 
-  const MarginResult m = max_margin(F2s);
+  const MarginResult m = leximin_kernel_input(F2s);
   // The LP optimum is exact only to the solver's tolerance: report |t| < tol as 0.
   h.hover_margin = std::abs(m.margin) < kMarginTolerance ? 0.0 : m.margin;
   h.positive_kernel = m.feasible && m.margin > kMarginTolerance;  // (26)
@@ -192,15 +244,16 @@ StaticHover analyze_static_hover(const Allocation& a) {
   h.force_in_kernel = f.best > kMarginTolerance;  // (28)
   h.statically_hoverable = h.rank_F2_full && h.positive_kernel && h.force_in_kernel;  // Def. 6
 
-  if (h.positive_kernel) {
-    h.u_bar = m.u;
-    // A strictly positive kernel input with no net force: move towards the (28) witness,
-    // which keeps u > 0 and makes F1 u != 0 (Prop. 4 needs such a u).
-    if ((F1s * h.u_bar).norm() <= kMarginTolerance && h.force_in_kernel) {
-      h.u_bar = 0.5 * (h.u_bar + f.u);
-    }
-  } else if (h.force_in_kernel) {
-    h.u_bar = f.u;
+  // u_bar: the leximin point of {u >= 0 in ker F2, sum u = 1}, whose smallest entry is the
+  // hover margin; defined when (26) or (28) holds, i.e. when that set is not empty.
+  if (h.positive_kernel || h.force_in_kernel) h.u_bar = m.u.cwiseMax(0.0);  // -1e-10 is 0
+  // Prop. 4 needs F1 u_bar != 0. Should the leximin point carry no net force (the thrusts
+  // cancel), average it with the leximin point of the inputs reaching the largest force
+  // component of (28): still in ker F2, as positive, and F1 u != 0. Both points are unique.
+  if (h.u_bar.size() == n && (F1s * h.u_bar).norm() <= kMarginTolerance && h.force_in_kernel) {
+    ExtraRows best_force{f.objective.transpose(), Eigen::VectorXd::Constant(1, f.best - kLevelTolerance)};
+    const MarginResult w = leximin_kernel_input(F2s, best_force);
+    if (w.u.size() == n) h.u_bar = 0.5 * (h.u_bar + w.u.cwiseMax(0.0));
   }
   if (h.u_bar.size() == n) {
     const Eigen::Vector3d f_B = a.F1 * h.u_bar;  // eq. 30

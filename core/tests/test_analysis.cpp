@@ -2,8 +2,12 @@
 // closed forms are checked separately in test_paper_results.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "hil/core/analysis.hpp"
 #include "hil/core/geometry.hpp"
@@ -113,4 +117,198 @@ TEST(Analysis, HoverInputBalancesTheWeightWithZeroMoment) {
   const Eigen::VectorXd all = expand_to_all(r.hover_input.speed_radps, r.active, 6);
   EXPECT_EQ(all[0], 0.0);
   EXPECT_EQ(all[1], r.hover_input.speed_radps[0]);
+}
+
+// ---- the preferential direction where (26) fails and (28) holds (issue 11) -----------------
+
+namespace {
+
+// Independent of the LPs: the leximin point (maximise the smallest entry, then the next
+// smallest, ...) of P = {u >= 0 : F2 u = 0, sum u = 1} for five rotors with rank F2 = 3,
+// where P is a segment: ker F2 is a plane (FullPivLU's kernel), sum u = 1 cuts a line
+// u(s) = a + s b in it. Every entry is linear in s, so the order of the sorted entries
+// changes only where two entries cross; the leximin point is the best of those crossings and
+// the two ends of the segment, compared as sorted vectors.
+std::optional<Eigen::VectorXd> leximin_on_segment(const Eigen::MatrixXd& F2) {
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(F2 / F2.cwiseAbs().maxCoeff());
+  const Eigen::MatrixXd B = lu.kernel();
+  EXPECT_EQ(B.cols(), 2);
+  const Eigen::Vector2d w = B.transpose() * Eigen::VectorXd::Ones(B.rows());
+  const Eigen::VectorXd a = B * (w / w.squaredNorm());      // sum a = 1
+  const Eigen::VectorXd b = B * Eigen::Vector2d(-w.y(), w.x());  // sum b = 0
+  double lo = -1e300, hi = 1e300;
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (std::abs(b[i]) < 1e-14) {
+      if (a[i] < -1e-12) return std::nullopt;
+    } else if (b[i] > 0) {
+      lo = std::max(lo, -a[i] / b[i]);
+    } else {
+      hi = std::min(hi, -a[i] / b[i]);
+    }
+  }
+  if (lo > hi) return std::nullopt;
+  std::vector<double> candidates = {lo, hi};
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    for (Eigen::Index j = i + 1; j < a.size(); ++j) {
+      if (std::abs(b[i] - b[j]) < 1e-14) continue;
+      const double s = (a[j] - a[i]) / (b[i] - b[j]);
+      if (s > lo && s < hi) candidates.push_back(s);
+    }
+  }
+  Eigen::VectorXd best;
+  std::vector<double> best_sorted;
+  for (double s : candidates) {
+    const Eigen::VectorXd u = a + s * b;
+    std::vector<double> sorted(u.data(), u.data() + u.size());
+    std::sort(sorted.begin(), sorted.end());
+    bool better = best_sorted.empty();
+    for (size_t k = 0; k < sorted.size() && !better; ++k) {
+      if (sorted[k] > best_sorted[k] + 1e-12) better = true;
+      if (sorted[k] < best_sorted[k] - 1e-12) break;
+    }
+    if (better) {
+      best = u;
+      best_sorted = sorted;
+    }
+  }
+  return best;
+}
+
+const Propulsion kTiltHexProp{2.50821e-5, 4.80263e-7, 100.53, 691.69, 0.005};
+
+std::vector<Rotor> hexarotor_rotors(double alpha_deg, double beta_deg, double gamma_deg, double coaxial_m = 0.0) {
+  return make_hexarotor({alpha_deg * kDeg, beta_deg * kDeg, gamma_deg * kDeg, 0.3726, coaxial_m, SpinDirection::kCw},
+                        kTiltHexProp);
+}
+
+std::vector<Rotor> without(std::vector<Rotor> rotors, int k) {
+  rotors.erase(rotors.begin() + k);
+  return rotors;
+}
+
+}  // namespace
+
+// The (35, 0, 0) alpha-hex (seed 000 Prop. 6) with rotor 1 lost: (26) fails, (28) holds.
+// Closed form: rotor i sits at theta_i = (i-1) 60 deg with z_i = -s_i e_t,i + cos(a) e3,
+// s_i = (-1)^(i-1) sin(a), e_t the arm's tangent; its drag sign is sigma_i = (-1)^(i-1). Then
+// F2 column i = sigma_i (c_tau cos a - c_f l sin a) e3 - (c_f l cos a + c_tau sin a) e_t,i, so
+// F2 u = 0 says sum sigma_i u_i = 0 and sum u_i e_t,i = 0. With u_1 = 0 these force u_4 = 0,
+// u_5 = u_2, u_6 = u_3: P = {(0, x, y, 0, x, y) : x + y = 1/2}, whose leximin point is
+// x = y = 1/4, and F1 u = c_f (cos a e3 - sin a sum sigma_i u_i e_t,i) = c_f (0, sin a / 2, cos a).
+// The solver's vertices (x = 0 or y = 0, where the old code took d* from) tilt d* by about 30 deg
+// more: (-/+0.497, 0.287, 0.819).
+TEST(Analysis, PreferentialDirectionWithoutPositiveKernelIsTheLeximinOne) {
+  const double alpha = 35.0 * kDeg;
+  const std::vector<Rotor> rotors = without(hexarotor_rotors(35, 0, 0), 0);
+  const StaticHover h = analyze_static_hover(allocation(rotors));
+  ASSERT_FALSE(h.positive_kernel);
+  ASSERT_TRUE(h.force_in_kernel);
+  EXPECT_EQ(h.hover_margin, 0.0);
+  const Eigen::Vector3d d_closed =
+      Eigen::Vector3d(0.0, std::sin(alpha) / 2, std::cos(alpha)).normalized();
+  EXPECT_LT((h.d_star_B - d_closed).norm(), 1e-9) << h.d_star_B.transpose();
+  Eigen::VectorXd u_closed(5);
+  u_closed << 0.25, 0.25, 0.0, 0.25, 0.25;  // rotors 2..6
+  ASSERT_EQ(h.u_bar.size(), 5);
+  EXPECT_LT((h.u_bar - u_closed).norm(), 1e-9) << h.u_bar.transpose();
+  // The brute force agrees with the closed form.
+  const auto u_brute = leximin_on_segment(allocation(rotors).F2);
+  ASSERT_TRUE(u_brute.has_value());
+  EXPECT_LT((*u_brute - u_closed).norm(), 1e-12);
+}
+
+// d* does not depend on the order of the rotors (the LPs see their columns permuted, so
+// the simplex starts from and passes through other bases) nor on the body frame the rotors
+// are written in (every LP coefficient changes; d* turns with the frame).
+TEST(Analysis, PreferentialDirectionIsInvariantUnderRotorOrderAndFrame) {
+  const std::vector<Rotor> rotors = without(hexarotor_rotors(35, 0, 0), 0);
+  const StaticHover ref = analyze_static_hover(allocation(rotors));
+  ASSERT_TRUE(ref.force_in_kernel);
+  std::vector<int> order = {0, 1, 2, 3, 4};
+  int permutations = 0;
+  do {
+    std::vector<Rotor> permuted;
+    for (int k : order) permuted.push_back(rotors[static_cast<size_t>(k)]);
+    const StaticHover h = analyze_static_hover(allocation(permuted));
+    EXPECT_LT((h.d_star_B - ref.d_star_B).norm(), 1e-9) << "order " << order[0] << order[1] << order[2] << order[3] << order[4];
+    ASSERT_EQ(h.u_bar.size(), 5);
+    for (int j = 0; j < 5; ++j) EXPECT_NEAR(h.u_bar[j], ref.u_bar[order[static_cast<size_t>(j)]], 1e-9);
+    ++permutations;
+  } while (std::next_permutation(order.begin(), order.end()));
+  EXPECT_EQ(permutations, 120);
+
+  for (const Eigen::Matrix3d& R : {Eigen::Matrix3d(Rz(0.3) * Rx(0.7)), Eigen::Matrix3d(Ry(2.1) * Rz(-1.2)),
+                                   Eigen::Matrix3d(Rx(std::numbers::pi))}) {
+    std::vector<Rotor> turned = rotors;
+    for (Rotor& r : turned) {
+      r.p_B_m = R * r.p_B_m;
+      r.z_B = R * r.z_B;
+    }
+    const StaticHover h = analyze_static_hover(allocation(turned));
+    EXPECT_LT((h.d_star_B - R * ref.d_star_B).norm(), 1e-9);
+    EXPECT_LT((h.u_bar - ref.u_bar).norm(), 1e-9);
+  }
+}
+
+// Every single loss of five hexarotors of seed 000 (star, alpha, beta, Tilt-Hex, Y-shape):
+// u_bar is the leximin point of P found by brute force, whether (26) holds (then its smallest
+// entry is the hover margin) or not, and d* = F1 u_bar / |F1 u_bar| (eq. 30).
+TEST(Analysis, KernelInputOfEverySingleLossIsTheLeximinPoint) {
+  struct Frame {
+    const char* name;
+    double alpha, beta, gamma, coaxial;
+  };
+  int without_26 = 0;
+  for (const Frame& f : {Frame{"star", 0, 0, 0, 0}, Frame{"alpha", 35, 0, 0, 0}, Frame{"beta", 0, 20, 0, 0},
+                         Frame{"tilt-hex", 35, 25, 0, 0}, Frame{"y-hex", 0, 0, 60, 0.08}}) {
+    for (int k = 0; k < 6; ++k) {
+      SCOPED_TRACE(std::string(f.name) + " without rotor " + std::to_string(k + 1));
+      const Allocation a = allocation(without(hexarotor_rotors(f.alpha, f.beta, f.gamma, f.coaxial), k));
+      const StaticHover h = analyze_static_hover(a);
+      const auto u = leximin_on_segment(a.F2);
+      ASSERT_EQ(u.has_value(), h.positive_kernel || h.force_in_kernel);
+      if (!u) continue;
+      without_26 += h.positive_kernel ? 0 : 1;
+      ASSERT_EQ(h.u_bar.size(), 5);
+      EXPECT_LT((h.u_bar - *u).cwiseAbs().maxCoeff(), 1e-8) << h.u_bar.transpose() << " vs " << u->transpose();
+      if (h.positive_kernel) {
+        EXPECT_NEAR(h.hover_margin, u->minCoeff(), 1e-8);
+      }
+      const Eigen::Vector3d d = (a.F1 * *u).normalized();
+      EXPECT_LT((h.d_star_B - d).norm(), 1e-7);
+    }
+  }
+  EXPECT_EQ(without_26, 12);  // star and alpha: (26) fails for each single loss, (28) holds
+}
+
+// Should the leximin point carry no net force, u_bar moves half way to the leximin point of
+// the inputs with the largest force component (first body axis, + before -, on ties), so
+// that F1 u_bar != 0 as Prop. 4 needs. Here ker F2 = {u1 = u2, u3 = u4}; the leximin point
+// is 1/4 everywhere with F1 u = 0; the largest (F1 u)_x = 1 is reached only at (1/2, 1/2, 0, 0).
+TEST(Analysis, ForceFreeLeximinPointIsMovedTowardsTheLargestForce) {
+  Allocation a;
+  a.F1 = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 4);
+  a.F2 = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 4);
+  a.F1.row(0) << 1, 1, -1, -1;
+  a.F2.row(0) << 1, -1, 0, 0;
+  a.F2.row(1) << 0, 0, 1, -1;
+  Eigen::Vector4d expected(3.0 / 8, 3.0 / 8, 1.0 / 8, 1.0 / 8);
+  const StaticHover h = analyze_static_hover(a);
+  EXPECT_TRUE(h.positive_kernel);
+  EXPECT_NEAR(h.hover_margin, 0.25, 1e-9);
+  EXPECT_TRUE(h.force_in_kernel);
+  ASSERT_EQ(h.u_bar.size(), 4);
+  EXPECT_LT((h.u_bar - expected).norm(), 1e-9) << h.u_bar.transpose();
+  EXPECT_LT((h.d_star_B - Eigen::Vector3d::UnitX()).norm(), 1e-12);
+  // The same with the rotors in the other order.
+  Allocation b = a;
+  const std::vector<int> order = {2, 0, 3, 1};
+  for (int j = 0; j < 4; ++j) {
+    b.F1.col(j) = a.F1.col(order[static_cast<size_t>(j)]);
+    b.F2.col(j) = a.F2.col(order[static_cast<size_t>(j)]);
+  }
+  const StaticHover hb = analyze_static_hover(b);
+  ASSERT_EQ(hb.u_bar.size(), 4);
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(hb.u_bar[j], expected[order[static_cast<size_t>(j)]], 1e-9);
+  EXPECT_LT((hb.d_star_B - Eigen::Vector3d::UnitX()).norm(), 1e-12);
 }

@@ -44,8 +44,10 @@ struct StaticHover {
   bool positive_kernel = false;  // (26): exists u > 0 in ker F2
   bool force_in_kernel = false;  // (28): exists u >= 0 in ker F2 with F1 u != 0
   bool statically_hoverable = false;  // Def. 6: (11), (26) and (28)
-  // A hover input direction: the max-margin u (sum 1) of ker F2 when (26) holds,
-  // else a witness of (28) if there is one; empty when neither exists.
+  // A hover input direction: the leximin point of {u >= 0 in ker F2, sum u = 1} (largest
+  // smallest entry, i.e. the max-margin input when (26) holds, then the largest second
+  // smallest, ...; unique, so independent of the LP solver's vertex and of the rotor order;
+  // docs/analyze-json.md). Empty when that set is empty (neither (26) nor (28) holds).
   Eigen::VectorXd u_bar;
   // Preferential direction d* = F1 u_bar / |F1 u_bar| (Prop. 4, eq. 30); zero if undefined.
   Eigen::Vector3d d_star_B = Eigen::Vector3d::Zero();
