@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -124,8 +125,72 @@ TEST(CliAnalyze, BadInputsGiveClearErrors) {
   std::ofstream(dir / "broken.yaml") << "mass_kg: -1\ninertia_kgm2: [1, 1, 1]\n";
   r = run("analyze " + (dir / "broken.yaml").string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("broken.yaml:1: field 'mass_kg': mass must be > 0, got -1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("broken.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got -1"),
+            std::string::npos)
+      << r.out;
   std::filesystem::remove_all(dir);
+}
+
+// Issue 11: an axis whose Euclidean norm overflows is a direction like any other, and a mass
+// whose weight would overflow is refused (weight_N was printed as null).
+TEST(CliAnalyze, HugeNumbersInAnAirframeNeverGiveNullOrZero) {
+  const auto dir = temp_dir();
+  const std::string quad = R"(mass_kg: 1.5
+inertia_kgm2: [0.029125, 0.029125, 0.055225]
+propulsion: {c_f_Ns2: 8.55e-6, c_tau_Nms2: 1.368e-7, max_speed_radps: 1100}
+rotors:
+  - {position_m: [0.159, -0.159, 0.0], axis: [0, 0, 1e308], spin: ccw}
+  - {position_m: [-0.159, 0.159, 0.0], axis: [0, 0, 1], spin: ccw}
+  - {position_m: [0.159, 0.159, 0.0], axis: [0, 0, 1e-300], spin: cw}
+  - {position_m: [-0.159, -0.159, 0.0], axis: [0, 0, 1], spin: cw}
+)";
+  std::ofstream(dir / "quad.yaml") << quad;
+  const auto j = run_json((dir / "quad.yaml").string());
+  // Each rotor's thrust column is c_f e3: no rotor silently produces nothing.
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(j["F1"][2][i].get<double>(), 8.55e-6) << i;
+    EXPECT_NEAR(j["hover_speeds_radps"][i].get<double>(), std::sqrt(1.5 * 9.81 / (4 * 8.55e-6)), 1e-6) << i;
+  }
+  EXPECT_EQ(j["statically_hoverable"], true);
+  EXPECT_NEAR(j["weight_N"].get<double>(), 1.5 * 9.81, 1e-12);
+
+  std::string heavy = quad;
+  heavy.replace(0, std::string("mass_kg: 1.5").size(), "mass_kg: 1e308");
+  std::ofstream(dir / "heavy.yaml") << heavy;
+  const Result r = run("analyze " + (dir / "heavy.yaml").string() + " --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("heavy.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got 1e+308"),
+            std::string::npos)
+      << r.out;
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 11: the alpha-hex without rotor 1 (or 4) fails (26) and holds (28). ker F2 then
+// forces u_1 = u_4 = 0, u_5 = u_2, u_6 = u_3 (see core/tests/test_analysis.cpp for the
+// derivation), the leximin input is (0, 1/4, 1/4, 0, 1/4, 1/4) and d* is
+// (0, sin 35 deg / 2, cos 35 deg) normalised, not a vertex of the (28) LP.
+TEST(CliAnalyze, PreferentialDirectionWithoutPositiveKernelIsTheDocumentedOne) {
+  const double a = 35.0 * 3.14159265358979323846 / 180.0;
+  const double norm = std::sqrt(std::pow(std::sin(a) / 2, 2) + std::pow(std::cos(a), 2));
+  const std::array<double, 3> d = {0.0, std::sin(a) / 2 / norm, std::cos(a) / norm};
+  for (const char* lose : {"1", "4"}) {
+    SCOPED_TRACE(std::string("--lose ") + lose);
+    const auto j = run_json(std::string("alpha-hex --lose ") + lose);
+    EXPECT_EQ(j["conditions"]["positive_kernel"], false);
+    EXPECT_EQ(j["conditions"]["force_in_kernel"], true);
+    ASSERT_TRUE(j["preferential_direction"].is_array()) << j.dump();
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["preferential_direction"][k].get<double>(), d[k], 1e-9) << k;
+    const std::array<double, 6> u = {0, 0.25, 0.25, 0, 0.25, 0.25};
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(j["u_bar"][i].get<double>(), u[i], 1e-9) << i;
+    // And d* = F1 u_bar / |F1 u_bar| from the printed F1 (healthy columns) and u_bar.
+    std::array<double, 3> f = {0, 0, 0};
+    const auto& healthy = j["healthy_rotors"];
+    for (size_t c = 0; c < healthy.size(); ++c) {
+      for (int k = 0; k < 3; ++k) f[k] += j["F1"][k][c].get<double>() * j["u_bar"][healthy[c].get<int>() - 1].get<double>();
+    }
+    const double fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(f[k] / fn, d[k], 1e-9) << k;
+  }
 }
 
 TEST(CliAnalyze, HelpExplainsTheCommand) {
