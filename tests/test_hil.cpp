@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,36 @@ fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-h
 using hil::test::has_event;
 using hil::test::read_json;
 using hil::test::run_drill;
+
+// A candump -L log (hil log export --candump): its lines, stamps that went back, discovery.
+struct BusLog {
+  int lines = 0, backwards = 0, node_info_requests = 0, node_info_responses = 0;
+  long long worst_backwards_us = 0;
+};
+BusLog read_bus_log(const fs::path& p) {
+  BusLog b;
+  std::ifstream in(p);
+  std::string line;
+  long long last_us = 0;
+  while (std::getline(in, line)) {
+    ++b.lines;
+    const long long us = std::stoll(line.substr(1, line.find('.') - 1)) * 1000000 + std::stoll(line.substr(line.find('.') + 1, 6));
+    if (us < last_us) {
+      ++b.backwards;
+      b.worst_backwards_us = std::max(b.worst_backwards_us, last_us - us);
+    }
+    last_us = us;
+    const std::string id = line.substr(line.find(' ') + 7, 8);  // after "vcan0 "
+    const unsigned v = static_cast<unsigned>(std::stoul(id, nullptr, 16));
+    const bool service = (v >> 7) & 1u, request = (v >> 15) & 1u;
+    if (service && ((v >> 16) & 0xFFu) == 1 && request && (v & 0x7Fu) == 10) ++b.node_info_requests;
+    if (service && ((v >> 16) & 0xFFu) == 1 && !request && ((v >> 8) & 0x7Fu) == 10) {
+      const unsigned tail = static_cast<unsigned>(std::stoul(line.substr(line.size() - 2), nullptr, 16));
+      if (tail & 0x40u) ++b.node_info_responses;  // the end of a response transfer
+    }
+  }
+  return b;
+}
 }  // namespace
 
 TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
@@ -31,10 +62,15 @@ TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
     EXPECT_EQ(s["wiring"], "hil");
     EXPECT_LT(s["final_position_error_m"].get<double>(), 0.05) << s.dump(2);
     // The bus carried real traffic within the 1 Mbit/s budget, from the configured ESCs only.
-    EXPECT_GT(s["can_bus_load"].get<double>(), 0.3);
-    EXPECT_LT(s["can_bus_load"].get<double>(), 0.8);
+    EXPECT_GT(s["can_vehicle_bus_load_per_sim_s"].get<double>(), 0.3);
+    EXPECT_LT(s["can_vehicle_bus_load_per_sim_s"].get<double>(), 0.8);
+    EXPECT_GT(s["can_bus_load_per_wall_s"].get<double>(), 0.0);  // lockstep runs slower than real time
     EXPECT_EQ(s["can"]["foreign_frames"], 0);
+    EXPECT_EQ(s["can"]["bus_foreign_frames"], 0);
     EXPECT_EQ(s["can"]["rx_bad_crc"], 0);
+    EXPECT_EQ(s["can"]["rx_errors"], 0);
+    EXPECT_EQ(s["can_frames_not_recorded"], 0);
+    EXPECT_GE(s["can"]["node_status_frames"].get<int>(), 1);  // the bridge's own NodeStatus
     EXPECT_GT(s["can"]["status_per_s"].get<double>(), 500.0);  // 6 ESCs x 100 Hz
     EXPECT_GT(s["log"]["samples"]["hil/can_frames"].get<int>(), 400);
     // The logged bus exports to candump's log format (canplayer replays it).
@@ -44,8 +80,17 @@ TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
     std::ifstream bus(dir / "bus.log");
     std::string first;
     std::getline(bus, first);
-    EXPECT_EQ(first.find("vcan0 "), first.find(')') + 2) << first;  // "(1734170000.123456) vcan0 0804070A#..."
+    EXPECT_EQ(first.find("vcan0 "), first.find(')') + 2) << first;  // "(1734170000.123456) vcan0 0704070A#..."
     EXPECT_NE(first.find('#'), std::string::npos) << first;
+    // In bus order (canplayer replays it as it was): stamps never go back; the discovery's
+    // GetNodeInfo requests (priority 30, service 1, request, to 20..25, from 10) and the
+    // ESCs' responses are there; every frame of the bridge's count is in the log.
+    const BusLog b = read_bus_log(dir / "bus.log");
+    EXPECT_EQ(b.backwards, 0) << b.worst_backwards_us << " us";
+    EXPECT_GE(b.node_info_requests, 6);
+    EXPECT_GE(b.node_info_responses, 6);
+    EXPECT_EQ(b.lines, s["can"]["frames_recorded"].get<int>());
+    EXPECT_EQ(b.lines, s["can"]["bus_frames"].get<int>());
     // Telemetry: every ESC online and spinning near hover.
     const auto e = hil::test::run_hil("log export " + (dir / "run.hlog").string() +
                                       " --topic hil/esc_telemetry --csv --out " + (dir / "esc.csv").string());
@@ -93,7 +138,7 @@ TEST(Hil, CandumpSeesTheBusAndForeignTrafficIsRejected) {
   EXPECT_GT(s["can"]["foreign_frames"].get<int>(), 100) << s["can"].dump();
   std::ifstream dump(dir / "candump.log");
   const std::string log((std::istreambuf_iterator<char>(dump)), std::istreambuf_iterator<char>());
-  EXPECT_NE(log.find("vcan0 0804070A#"), std::string::npos) << "no RPMCommand from the bridge in candump";
+  EXPECT_NE(log.find("vcan0 0704070A#"), std::string::npos) << "no RPMCommand from the bridge in candump";
   EXPECT_NE(log.find("vcan0 1F000063#"), std::string::npos) << "no cangen frame in candump";
 }
 
@@ -130,9 +175,9 @@ TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {
   EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
   EXPECT_NE(r["verdict_reason"].get<std::string>().find("no ESC telemetry from the CAN bridge"), std::string::npos)
       << r["verdict_reason"];
-  for (int i = 0; i < 6; ++i) {
-    const auto s = read_json(dir / ("esc" + std::to_string(i) + "_stats.json"));
-    EXPECT_GE(s["command_timeouts"].get<int>(), 1) << "ESC " << i << ": " << s.dump();
+  for (int rotor = 1; rotor <= 6; ++rotor) {  // esc1..esc6, as the node logs
+    const auto s = read_json(dir / ("esc" + std::to_string(rotor) + "_stats.json"));
+    EXPECT_GE(s["command_timeouts"].get<int>(), 1) << "ESC of rotor " << rotor << ": " << s.dump();
   }
 }
 
@@ -144,6 +189,24 @@ TEST(HilDrill, BabblingNodeIsSurvived) {
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   EXPECT_GT(r["can"]["foreign_frames"].get<int>(), 100) << r["can"].dump();
   EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.1);
+  // Bus load, each named (docs/dronecan.md): the vehicle's own traffic per simulated second
+  // stays that of a fault-free run, however fast the babbler floods the bus in wall time.
+  EXPECT_GT(r["can_vehicle_bus_load_per_sim_s"].get<double>(), 0.3) << r["can"].dump();
+  EXPECT_LT(r["can_vehicle_bus_load_per_sim_s"].get<double>(), 0.8) << r["can"].dump();
+  EXPECT_GT(r["can_bus_load_per_wall_s"].get<double>(), 0.0);
+  EXPECT_GT(r["can"]["bus_foreign_frames"].get<int>(), 100);
+  // Every frame of the flood is in the log, or counted as missing (and said so by hil log info).
+  const auto info = hil::test::run_hil("log info " + (dir / "run.hlog").string());
+  const auto missing = r["can"]["frames_not_recorded"].get<long long>();
+  EXPECT_NE(info.out.find(missing == 0 ? "none missing" : "NOT RECORDED: " + std::to_string(missing)), std::string::npos)
+      << info.out;
+  const auto d = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic hil/can_frames --candump --out " +
+                                    (dir / "bus.log").string());
+  ASSERT_EQ(d.exit_code, 0) << d.out;
+  const BusLog b = read_bus_log(dir / "bus.log");
+  EXPECT_EQ(b.backwards, 0) << b.worst_backwards_us << " us";
+  // Frames the socket never got (kernel overrun) are in neither count but in `missing`.
+  EXPECT_EQ(b.lines + missing, r["can"]["bus_frames"].get<long long>() + r["can"]["socket_rx_dropped"].get<long long>());
 }
 
 // 10 % of the command and ESC frames lost for 3 s: the bridge counts them, the controller
@@ -157,4 +220,61 @@ TEST(HilDrill, TenPercentFrameLossIsSurvived) {
   EXPECT_GT(lost, 0.05 * frames * 3.0 / 7.0) << r["can"].dump();  // ~10 % over 3 s of the 7 s
   EXPECT_FALSE(has_event(r, "loss_detected")) << r["events"].dump(1);
   EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.1);
+}
+
+// HIL flies like SIL where only the bus differs (issue 11): the plant flies each rotor on
+// its ESC's motor at every physics substep (the motor wiring), so on a fault-free bus the
+// default drill gives the same verdict, a peak position error within 15 % and a recovery
+// time within 0.5 s of the SIL run; and two lockstep HIL runs give the same bytes.
+namespace {
+std::string records(const fs::path& dir, const std::string& topic) {
+  const fs::path out = dir / (fs::path(topic).filename().string() + ".txt");
+  const auto x = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
+  EXPECT_EQ(x.exit_code, 0) << x.out;
+  std::ifstream in(out);
+  std::string line, all;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) all += line.substr(line.find(',') + 1) + "\n";  // without the receive time
+  return all;
+}
+}  // namespace
+
+TEST(HilDrill, DefaultDrillFliesLikeSilAndTwoHilRunsAreBitIdentical) {
+  const fs::path sil_dir = fresh_dir("fidelity-sil");
+  const auto sil = run_drill("tilt-hex-rotor1 --sil --quiet", sil_dir);
+  nlohmann::json hil[2];
+  std::string state[2], command[2];
+  for (int k = 0; k < 2; ++k) {
+    const fs::path dir = fresh_dir("fidelity-hil-" + std::to_string(k));
+    hil[k] = run_drill("tilt-hex-rotor1 --quiet", dir);
+    state[k] = records(dir, "hil/vehicle_state");
+    command[k] = records(dir, "hil/rotor_command");
+  }
+  ASSERT_EQ(sil["verdict"], "recovered") << sil.dump(2);
+  EXPECT_EQ(hil[0]["verdict"], sil["verdict"]) << hil[0].dump(2);
+  const double peak_sil = sil["peak_position_error_m"], peak_hil = hil[0]["peak_position_error_m"];
+  EXPECT_NEAR(peak_hil, peak_sil, 0.15 * peak_sil) << "HIL " << peak_hil << " m, SIL " << peak_sil << " m";
+  ASSERT_TRUE(hil[0]["recovery_time_s"].is_number()) << hil[0].dump(2);
+  EXPECT_NEAR(hil[0]["recovery_time_s"].get<double>(), sil["recovery_time_s"].get<double>(), 0.5);
+  EXPECT_TRUE(has_event(hil[0], "fault")) << "the plant reports the ESC's fault, as in SIL";
+  EXPECT_GT(state[0].size(), 100000u);
+  EXPECT_EQ(state[0], state[1]) << "two lockstep HIL runs of one drill must give the same state records";
+  EXPECT_EQ(command[0], command[1]) << "... and the same rotor commands";
+  EXPECT_EQ(hil[0]["detection_latency_s"], hil[1]["detection_latency_s"]);
+}
+
+// rotor_degrade in HIL: the ESC keeps the commanded speed but the propeller loses thrust;
+// the plant feels it through the motor wiring as the SIL plant does (same verdict, final
+// offset within 15 %), and reports the fault.
+TEST(HilDrill, DegradedRotorLosesThrustInHilAsInSil) {
+  const fs::path sil_dir = fresh_dir("degrade-sil"), hil_dir = fresh_dir("degrade-hil");
+  const auto sil = run_drill("tilt-hex-degrade --sil --quiet", sil_dir);
+  const auto hil = run_drill("tilt-hex-degrade --quiet", hil_dir);
+  EXPECT_EQ(hil["verdict"], sil["verdict"]) << hil.dump(2);
+  const double e_sil = sil["final_position_error_m"], e_hil = hil["final_position_error_m"];
+  EXPECT_GT(e_sil, 0.1) << "20 % thrust loss on rotor 1 moves the Tilt-Hex off its point";
+  EXPECT_NEAR(e_hil, e_sil, 0.15 * e_sil) << "HIL " << e_hil << " m, SIL " << e_sil << " m";
+  bool fault = false;
+  for (const auto& e : hil["events"]) fault |= e["kind"] == "fault" && e.dump().find("rotor_degrade rotor 1") != std::string::npos;
+  EXPECT_TRUE(fault) << hil["events"].dump(1);
 }

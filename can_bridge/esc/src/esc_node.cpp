@@ -61,12 +61,21 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   std::uint64_t wiring_t_us = 0;
   bool wiring_sent_once = false;
 
-  // Drill faults of this rotor, carried out when the motor's time reaches them.
-  std::vector<config::Fault> faults;
+  // Drill faults of this rotor, carried out by the ESC when the motor's time reaches them.
+  std::size_t faults_logged = 0;
   for (const config::Fault& f : rc.faults) {
-    if (f.is_rotor() && std::find(f.rotors.begin(), f.rotors.end(), rotor_index) != f.rotors.end()) faults.push_back(f);
+    if (!f.is_rotor() || std::find(f.rotors.begin(), f.rotors.end(), rotor_index) == f.rotors.end()) continue;
+    using K = ScheduledMotorFault::Kind;
+    const K kind = f.kind == config::FaultKind::kRotorFail      ? K::kFail
+                   : f.kind == config::FaultKind::kRotorDegrade ? K::kDegrade
+                   : f.kind == config::FaultKind::kRotorStuck   ? K::kStuck
+                                                                : K::kRestore;
+    if (!esc.schedule({static_cast<std::uint64_t>(std::llround(f.t_s * 1e6)), kind, f.value})) {
+      log << me << ": more rotor faults than an ESC holds (16), or out of time order: " << config::to_string(f.kind) << " at "
+          << f.t_s << " s not scheduled\n";
+      return 2;
+    }
   }
-  std::size_t next_fault = 0;
   // Lockstep without a GlobalTimeSync for 3/4 of the peer timeout (longer than the bridge
   // ever waits for a late ESC, shorter than the plant waits for the bridge): the bridge is
   // gone, and the ESC runs on its own clock from the last synchronised time, so
@@ -100,10 +109,10 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
       esc.advance_to(own_clock_from_us + static_cast<std::uint64_t>(
                                              std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - own_clock_since).count()));
     }
-    for (; next_fault < faults.size() && 1e6 * faults[next_fault].t_s <= static_cast<double>(esc.time_us()); ++next_fault) {
-      config::apply_rotor_fault(faults[next_fault], esc.motor());
-      log << me << ": " << config::to_string(faults[next_fault].kind) << " at t = "
-          << 1e-6 * static_cast<double>(esc.time_us()) << " s" << std::endl;
+    for (; faults_logged < esc.faults_applied(); ++faults_logged) {
+      static constexpr const char* kNames[] = {"rotor_fail", "rotor_degrade", "rotor_stuck", "rotor_restore"};
+      log << me << ": " << kNames[static_cast<int>(esc.fault(faults_logged).kind)] << " at t = "
+          << 1e-6 * static_cast<double>(esc.fault(faults_logged).t_us) << " s" << std::endl;
     }
     const bool now_timed_out = (esc.status_flags() & esc_flags::kCommandTimeout) != 0;
     if (now_timed_out && !timed_out) {

@@ -134,9 +134,28 @@ void VirtualEsc::on_frame(const Frame& frame, std::uint64_t now_us) {
   }
 }
 
+bool VirtualEsc::schedule(const ScheduledMotorFault& fault) {
+  if (fault_count_ == faults_.size() || (fault_count_ > 0 && fault.t_us < faults_[fault_count_ - 1].t_us)) return false;
+  faults_[fault_count_++] = fault;
+  return true;
+}
+
+void VirtualEsc::apply_due_faults() {
+  for (; next_fault_ < fault_count_ && faults_[next_fault_].t_us <= t_us_; ++next_fault_) {
+    const ScheduledMotorFault& f = faults_[next_fault_];
+    switch (f.kind) {
+      case ScheduledMotorFault::Kind::kFail: motor_.fail(); break;
+      case ScheduledMotorFault::Kind::kDegrade: motor_.degrade(f.thrust_fraction); break;
+      case ScheduledMotorFault::Kind::kStuck: motor_.stuck(); break;
+      case ScheduledMotorFault::Kind::kRestore: motor_.restore(); break;
+    }
+  }
+}
+
 void VirtualEsc::advance_to(std::uint64_t t_us) {
   const std::uint64_t sub_us = std::max<std::uint64_t>(1, period_us(cfg_.physics_rate_hz));
   while (t_us_ < t_us) {
+    apply_due_faults();
     const std::uint64_t step_us = std::min(sub_us, t_us - t_us_);
     // Like AP_Periph: no command for 200 ms and the output goes to zero.
     if (have_command_ && !timed_out_ && t_us_ - last_command_us_ > cfg_.command_timeout_us) {
@@ -156,6 +175,7 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
     }
     substeps_[substep_count_++] = motor_.effective_speed_radps();
   }
+  apply_due_faults();
   last_speed_radps_ = motor_.output_speed_radps();
 
   // Everything the ESC sends goes out on the grid of the Status period, with the Status last:

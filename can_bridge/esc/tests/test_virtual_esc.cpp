@@ -179,48 +179,56 @@ TEST(VirtualEsc, ForeignAndMalformedFramesAreCountedNotObeyed) {
 // the bus by then, or what the bridge reports would depend on process scheduling. So every
 // frame goes out at the Status period's grid (10 ms; the first at the first sync), with the Status transfer last, and a
 // failure flag raised between two grid points is reported at the next one.
-TEST(VirtualEsc, EverythingGoesOutOnTheStatusGridWithTheStatusLast) {
+namespace {
+// The time (us) the ESC first reports MOTOR_FAILED for a failure at fail_at_us, checking on
+// the way that every frame is on the Status grid with the Status last.
+std::uint64_t first_failed_report_us(std::uint64_t fail_at_us) {
   VirtualEsc esc(tilt_hex_rotor(), no_noise(), config(), 1);
+  EXPECT_TRUE(esc.schedule({fail_at_us, ScheduledMotorFault::Kind::kFail}));
   Bus bus;
   Receiver rx{kBridge};
   rx.add_type<EscStatus>();
   rx.add_type<EscStatusExtended>();
   rx.add_type<NodeStatus>();
   Transfer t;
-  bool failed_reported = false;
+  std::uint64_t failed_at = 0;
   for (std::uint64_t tick = 0; tick < 100; ++tick) {  // 200 ms of 2 ms ticks
     const std::uint64_t t_end = (tick + 1) * 2000;
     bus.command(esc, 400.0, tick * 2000);
-    if (t_end == 24'000) esc.motor().fail();  // between the grid points 20 and 30 ms
     esc.clear_outgoing();  // the command's own effects (none are sent)
     GlobalTimeSync s;
     s.previous_transmission_timestamp_usec = t_end;
     TxFrames f;
-    ASSERT_EQ(encode_frames(s, make_header<GlobalTimeSync>(kPriorityHigh, kBridge, static_cast<std::uint8_t>(tick & 31)), f), TxResult::kOk);
+    EXPECT_EQ(encode_frames(s, make_header<GlobalTimeSync>(kPriorityHigh, kBridge, static_cast<std::uint8_t>(tick & 31)), f), TxResult::kOk);
     for (const Frame& fr : f.view()) esc.on_frame(fr, t_end);
     const auto out = esc.outgoing();
     if (t_end % 10'000 != 0 && tick > 0) {  // (the first Status goes out at the first sync)
       EXPECT_TRUE(out.empty()) << "frames at t = " << t_end << " us, off the 10 ms grid";
       continue;
     }
-    ASSERT_FALSE(out.empty()) << "no Status at t = " << t_end;
+    EXPECT_FALSE(out.empty()) << "no Status at t = " << t_end;
     int last_type = -1;
     for (const Frame& fr : out) {
       if (rx.accept(fr, t_end, t) != RxResult::kTransferComplete) continue;
       last_type = t.data_type_id;
       if (t.data_type_id == EscStatusExtended::kDataTypeId) {
         EscStatusExtended x;
-        ASSERT_TRUE(decode(t.payload_view(), x));
-        if ((x.status_flags & esc_flags::kMotorFailed) && !failed_reported) {
-          EXPECT_EQ(t_end, 30'000u) << "the flag raised at 24 ms goes out at the next grid point";
-          failed_reported = true;
-        }
+        EXPECT_TRUE(decode(t.payload_view(), x));
+        if ((x.status_flags & esc_flags::kMotorFailed) && failed_at == 0) failed_at = t_end;
       }
     }
     EXPECT_EQ(last_type, EscStatus::kDataTypeId) << "at t = " << t_end;
     esc.clear_outgoing();
   }
-  EXPECT_TRUE(failed_reported);
+  return failed_at;
+}
+}  // namespace
+
+TEST(VirtualEsc, EverythingGoesOutOnTheStatusGridWithTheStatusLast) {
+  // A failure between two grid points goes out at the next one; one on a grid point at once
+  // (the fault acts before the telemetry of its time, as in the SIL plant).
+  EXPECT_EQ(first_failed_report_us(24'000), 30'000u);
+  EXPECT_EQ(first_failed_report_us(20'000), 20'000u);
 }
 
 // The motor wiring to the plant: the propeller's effective speed at the end of each physics

@@ -38,6 +38,17 @@ struct VirtualEscConfig {
   core::BldcParams bldc;
 };
 
+// A drill's fault of this ESC's motor, carried out when the motor's time reaches t_us: before
+// the motor steps on from there and before the telemetry of that time (as the SIL plant
+// applies it at the start of the tick, before it reports), so a fault on the Status grid is
+// on the bus at once.
+struct ScheduledMotorFault {
+  enum class Kind : std::uint8_t { kFail, kDegrade, kStuck, kRestore };
+  std::uint64_t t_us = 0;
+  Kind kind = Kind::kFail;
+  double thrust_fraction = 1.0;  // kDegrade
+};
+
 class VirtualEsc {
  public:
   VirtualEsc(const core::Rotor& rotor, const core::MotorConfig& motor, const VirtualEscConfig& config,
@@ -60,7 +71,11 @@ class VirtualEsc {
   std::uint64_t motor_substeps_lost() const { return substeps_lost_; }
   void clear_outgoing() { out_count_ = 0; }
 
-  // Fault injection (drills): the motor's failure modes.
+  // Fault injection (drills): in time order, at most 16 (more are refused: false).
+  bool schedule(const ScheduledMotorFault& fault);
+  std::size_t faults_applied() const { return next_fault_; }
+  const ScheduledMotorFault& fault(std::size_t i) const { return faults_[i]; }
+  // The motor itself (tests; drills use schedule()).
   core::MotorModel& motor() { return motor_; }
   std::uint32_t status_flags() const;
   const RxCounters& rx_counters() const { return rx_.counters(); }
@@ -82,6 +97,7 @@ class VirtualEsc {
   void send(const T& msg, std::uint8_t& transfer_id, std::uint8_t destination = 0, std::uint8_t response_tid = 0,
             std::uint8_t response_priority = 0);
   void handle(const Transfer& t);
+  void apply_due_faults();
 
   core::MotorModel motor_;
   VirtualEscConfig cfg_;
@@ -108,6 +124,8 @@ class VirtualEsc {
   std::uint32_t dropped_tx_ = 0;
   std::uint32_t last_flags_sent_ = 0;
   std::uint8_t tid_status_ = 0, tid_status_ext_ = 0, tid_node_status_ = 0;
+  std::array<ScheduledMotorFault, 16> faults_{};
+  std::size_t fault_count_ = 0, next_fault_ = 0;
   std::array<double, 16> substeps_{};
   std::size_t substep_count_ = 0;
   std::uint64_t substeps_lost_ = 0;
