@@ -73,9 +73,9 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("  command -> telemetry over the bus p50  %8.0f us  (bridge -> ESCs -> bridge, ticks with Status due)\n",
               c.value("command_to_telemetry_us_p50", 0.0));
   std::printf("  command -> telemetry over the bus p99  %8.0f us\n", c.value("command_to_telemetry_us_p99", 0.0));
-  std::printf("  frames per wall second the bridge handled %6.0f  (tx + rx)\n", c.value("frames_per_wall_s", 0.0));
-  std::printf("  bus load, default configuration        %8.1f %% of 1 Mbit/s (%.0f frames per simulated s)\n",
-              100.0 * c.value("bus_load", 0.0), c.value("frames_per_s", 0.0));
+  std::printf("  frames per wall second on the bus      %8.0f\n", c.value("bus_frames_per_wall_s", 0.0));
+  std::printf("  vehicle bus load, default configuration %7.1f %% of 1 Mbit/s (%.0f frames per simulated s)\n",
+              100.0 * c.value("vehicle_bus_load_per_sim_s", 0.0), c.value("vehicle_frames_per_sim_s", 0.0));
   std::printf("  real-time factor                       %8.3f  (sandbox target >= 0.25)\n", s["realtime_factor"].get<double>());
   return 0;
 }

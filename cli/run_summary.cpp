@@ -128,8 +128,12 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
                                      {"nominal", 1e6 / rc.control_rate_hz}};
   }
   if (rc.wiring == config::Wiring::kHil) {
+    // Bus load (docs/dronecan.md "Bus load"): the vehicle's own traffic per simulated second,
+    // every frame on the bus per wall second; frames the run log lacks.
     const nlohmann::json b = read_json_file(rc.run_dir + "/bridge_stats.json");
-    s["can_bus_load"] = b.value("bus_load", 0.0);
+    s["can_vehicle_bus_load_per_sim_s"] = b.value("vehicle_bus_load_per_sim_s", 0.0);
+    s["can_bus_load_per_wall_s"] = b.value("bus_load_per_wall_s", 0.0);
+    s["can_frames_not_recorded"] = b.value("frames_not_recorded", 0);
     s["can"] = b;
   }
   const bool converged = have_state && s["final_position_error_m"].get<double>() < 0.1 &&
@@ -150,9 +154,13 @@ std::string summary_text(const nlohmann::json& s) {
   o << "  attitude error function Psi: initial " << num("initial_psi", "%.3f") << ", max " << num("max_psi", "%.3f")
     << ", final " << num("final_psi", "%.2e") << "\n";
   o << "  saturated " << fmt("%.1f", 100.0 * s.value("saturated_fraction", 0.0)) << " % of the control ticks\n";
-  if (s.contains("can_bus_load")) {
-    o << "  CAN bus load " << fmt("%.1f", 100.0 * s["can_bus_load"].get<double>()) << " % of 1 Mbit/s ("
-      << fmt("%.0f", s["can"].value("frames_per_s", 0.0)) << " frames/s)\n";
+  if (s.contains("can_vehicle_bus_load_per_sim_s")) {
+    o << "  CAN bus load (of 1 Mbit/s): vehicle " << fmt("%.1f", 100.0 * s["can_vehicle_bus_load_per_sim_s"].get<double>())
+      << " % per simulated s (" << fmt("%.0f", s["can"].value("vehicle_frames_per_sim_s", 0.0)) << " frames/s), whole bus "
+      << fmt("%.1f", 100.0 * s["can_bus_load_per_wall_s"].get<double>()) << " % per wall s\n";
+    if (s.value("can_frames_not_recorded", 0) > 0) {
+      o << "  CAN frames NOT in the run log: " << s["can_frames_not_recorded"].get<std::uint64_t>() << " (see hil log info)\n";
+    }
   }
   o << "  " << num("sim_s", "%.2f") << " s simulated in " << num("wall_s", "%.2f") << " s: real-time factor "
     << num("realtime_factor", "%.2f") << "\n";

@@ -17,7 +17,8 @@ target_link_libraries(hil_logs PUBLIC Threads::Threads PRIVATE ZLIB::ZLIB hil_wa
 
 add_library(hil_logs_export
   src/decoders.cpp
-  src/csv_export.cpp)
+  src/csv_export.cpp
+  src/can_frames.cpp)
 target_link_libraries(hil_logs_export PUBLIC hil_logs hil_idl PRIVATE hil_warnings)
 
 add_library(hil_log_command cli/log_command.cpp)
@@ -29,7 +30,8 @@ add_executable(test_logs
   tests/test_damage.cpp
   tests/test_crash_append.cpp
   tests/test_export.cpp
-  tests/test_log_command.cpp)
+  tests/test_log_command.cpp
+  tests/test_can_frames.cpp)
 # src/: the tests also poke at the byte-level format.
 target_include_directories(test_logs PRIVATE src)
 target_link_libraries(test_logs PRIVATE hil_log_command hil_logs_export ZLIB::ZLIB hil_warnings GTest::gtest_main)

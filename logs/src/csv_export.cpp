@@ -125,9 +125,12 @@ ExportResult write_candump(const ExportPlan& plan, std::ostream& out) {
       ++result.undecodable_samples;
       continue;
     }
+    // In the order the bridge's socket received them (the bus order), stamps never going back.
     for (const hil::msg::CanFrame& f : batch.frames()) {
-      std::snprintf(buf, sizeof buf, "(%llu.%06llu) vcan0 %08X#", static_cast<unsigned long long>(f.timestamp_us() / 1000000),
-                    static_cast<unsigned long long>(f.timestamp_us() % 1000000), f.id() & 0x1FFFFFFFu);
+      std::snprintf(buf, sizeof buf, f.extended() ? "(%llu.%06llu) vcan0 %08X#" : "(%llu.%06llu) vcan0 %03X#",
+                    static_cast<unsigned long long>(f.timestamp_us() / 1000000),
+                    static_cast<unsigned long long>(f.timestamp_us() % 1000000),
+                    f.id() & (f.extended() ? 0x1FFFFFFFu : 0x7FFu));
       std::string line = buf;
       for (int i = 0; i < f.len() && i < 8; ++i) {
         std::snprintf(buf, sizeof buf, "%02X", f.data()[static_cast<size_t>(i)]);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "hil/can/priorities.hpp"
+
 namespace hil::can {
 
 namespace {
@@ -37,7 +39,7 @@ void Bridge::command(std::span<const double> omega_cmd_radps, TxFrames& out) {
       c.cmd[i] = static_cast<std::int16_t>(std::clamp(std::lround(w / w_max * RawCommand::kCommandMax), 0l,
                                                       static_cast<long>(RawCommand::kCommandMax)));
     }
-    r = encode_frames(c, make_header<RawCommand>(cfg_.priority, cfg_.node_id, tid_command_), out);
+    r = encode_frames(c, make_header<RawCommand>(priority::kEscCommand, cfg_.node_id, tid_command_), out);
   } else {
     RPMCommand c;
     c.count = static_cast<std::uint8_t>(n);
@@ -45,7 +47,7 @@ void Bridge::command(std::span<const double> omega_cmd_radps, TxFrames& out) {
       const double w = std::isfinite(omega_cmd_radps[i]) ? std::max(0.0, omega_cmd_radps[i]) : 0.0;
       c.rpm[i] = static_cast<std::int32_t>(std::lround(w * kRpmPerRadps));  // encode() saturates to int18
     }
-    r = encode_frames(c, make_header<RPMCommand>(cfg_.priority, cfg_.node_id, tid_command_), out);
+    r = encode_frames(c, make_header<RPMCommand>(priority::kEscCommand, cfg_.node_id, tid_command_), out);
   }
   tid_command_ = static_cast<std::uint8_t>((tid_command_ + 1) & kTransferIdMask);
   if (r != TxResult::kOk) {
@@ -54,36 +56,85 @@ void Bridge::command(std::span<const double> omega_cmd_radps, TxFrames& out) {
   }
   stats_.tx_frames += out.count;
   stats_.tx_command_frames += out.count;
-  for (const Frame& f : out.view()) stats_.bus.add(f);
 }
 
 void Bridge::time_sync(std::uint64_t sync_time_us, TxFrames& out) {
   GlobalTimeSync s;
   s.previous_transmission_timestamp_usec = sync_time_us;
-  if (encode_frames(s, make_header<GlobalTimeSync>(cfg_.priority, cfg_.node_id, tid_sync_), out) != TxResult::kOk) {
+  if (encode_frames(s, make_header<GlobalTimeSync>(priority::kLockstepTimeSync, cfg_.node_id, tid_sync_), out) != TxResult::kOk) {
     out.count = 0;
   }
   tid_sync_ = static_cast<std::uint8_t>((tid_sync_ + 1) & kTransferIdMask);
   stats_.tx_frames += out.count;
   stats_.tx_sync_frames += out.count;
-  for (const Frame& f : out.view()) stats_.bus.add(f);
+}
+
+bool Bridge::real_time_sync_due(std::uint64_t mono_us) const {
+  const std::uint64_t period_us =
+      std::max<std::uint64_t>(cfg_.time_sync_period_us, 1000ull * GlobalTimeSync::kMinBroadcastingPeriodMs);
+  return !sync_sent_ || mono_us >= last_sync_mono_us_ + period_us;
+}
+
+void Bridge::real_time_sync(std::uint64_t mono_us, TxFrames& out) {
+  const bool long_period = !sync_sent_ || mono_us >= last_sync_mono_us_ + 1000ull * GlobalTimeSync::kMaxBroadcastingPeriodMs;
+  GlobalTimeSync s;
+  s.previous_transmission_timestamp_usec = long_period ? 0 : prev_sync_bus_us_;
+  prev_sync_bus_us_ = 0;  // the echo of this one sets it
+  sync_sent_ = true;
+  last_sync_mono_us_ = mono_us;
+  last_sync_tid_ = tid_sync_;
+  if (encode_frames(s, make_header<GlobalTimeSync>(priority::kTimeSync, cfg_.node_id, tid_sync_), out) != TxResult::kOk) {
+    out.count = 0;
+  }
+  tid_sync_ = static_cast<std::uint8_t>((tid_sync_ + 1) & kTransferIdMask);
+  stats_.tx_frames += out.count;
+  stats_.tx_sync_frames += out.count;
+}
+
+void Bridge::on_own_frame(const Frame& frame, std::uint64_t bus_time_us) {
+  if (frame.len == 0) return;
+  const CanIdFields id = parse_can_id(frame.id);
+  const std::uint8_t tail = frame.data[frame.len - 1];
+  if (id.kind == TransferKind::kMessage && id.data_type_id == GlobalTimeSync::kDataTypeId &&
+      id.source_node_id == cfg_.node_id && tail_start_of_transfer(tail) && tail_end_of_transfer(tail) &&
+      tail_transfer_id(tail) == last_sync_tid_ && sync_sent_) {
+    prev_sync_bus_us_ = bus_time_us;
+  }
+}
+
+void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames& out) {
+  NodeStatus s;
+  s.uptime_sec = uptime_s;
+  s.mode = mode_;
+  std::uint16_t offline = 0;
+  for (std::size_t i = 0; i < rotors_.size(); ++i) {
+    if (rotors_[i].seen && !rotors_[i].online && i < 16) offline = static_cast<std::uint16_t>(offline | 1u << i);
+  }
+  s.health = offline != 0 ? NodeStatus::kHealthWarning : NodeStatus::kHealthOk;
+  s.vendor_specific_status_code = offline;
+  const double rate = cfg_.node_status_rate_hz > 0 ? cfg_.node_status_rate_hz : 1.0;
+  next_node_status_us_ = now_us + static_cast<std::uint64_t>(std::llround(1e6 / rate));
+  if (encode_frames(s, make_header<NodeStatus>(priority::kNodeStatus, cfg_.node_id, tid_node_status_), out) != TxResult::kOk) {
+    out.count = 0;
+  }
+  tid_node_status_ = static_cast<std::uint8_t>((tid_node_status_ + 1) & kTransferIdMask);
+  stats_.tx_frames += out.count;
+  stats_.tx_node_status += out.count;
 }
 
 void Bridge::request_node_info(std::size_t rotor, TxFrames& out) {
   out.count = 0;
   if (rotor >= cfg_.esc_node_ids.size()) return;
-  if (encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(kPriorityLow, cfg_.node_id, tid_info_, cfg_.esc_node_ids[rotor]),
+  if (encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, cfg_.node_id, tid_info_, cfg_.esc_node_ids[rotor]),
                     out) != TxResult::kOk) {
     out.count = 0;
   }
   tid_info_ = static_cast<std::uint8_t>((tid_info_ + 1) & kTransferIdMask);
   stats_.tx_frames += out.count;
-  for (const Frame& f : out.view()) stats_.bus.add(f);
 }
 
 void Bridge::on_frame(const Frame& frame, std::uint64_t now_us) {
   ++stats_.rx_frames;
-  stats_.bus.add(frame);
   const CanIdFields id = parse_can_id(frame.id);
   const int rotor = rotor_of(id.source_node_id);
   if (rotor < 0) {

@@ -15,6 +15,8 @@
 #include "EscTelemetryPubSubTypes.h"
 #include "RotorCommandPubSubTypes.h"
 #include "hil/can/bridge.hpp"
+#include "hil/can/bus_monitor.hpp"
+#include "hil/can/frame_recorder.hpp"
 #include "hil/can/frame_io.hpp"
 #include "hil/can/socketcan.hpp"
 #include "hil/config/airframe_file.hpp"
@@ -40,7 +42,12 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   }
   cfg.raw_command = rc.raw_command;
   Bridge bridge(cfg);
-  SocketCan bus(rc.can_iface);
+  // Its own frames come back (in bus order, with the kernel's stamp): the log records every
+  // frame once, as the bus carried it, and the real-time time sync learns when it went out.
+  SocketCanOptions bus_options;
+  bus_options.receive_own_messages = true;
+  SocketCan bus(rc.can_iface, bus_options);
+  BusMonitor monitor(cfg.node_id, cfg.esc_node_ids);
 
   dds::Participant participant(rc.domain_id, "can_bridge");
   dds::Reader<msg::RotorCommandPubSubType> cmd_in(participant, dds::topics::kRotorCommand, dds::Delivery::kEverySample);
@@ -51,19 +58,39 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
 
   const auto t0 = Clock::now();
   auto wall_us = [&] { return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count()); };
+  // The bus into the run log (docs/dronecan.md "Recording"): batches wait in the recorder
+  // until the recorder has matched (the first command; DDS would drop them before), then go
+  // out as soon as they are full and at the end of every tick.
+  FrameRecorder recorder;
   msg::CanFrameBatch batch;
   std::uint32_t batch_seq = 0;
-  auto record = [&](const Frame& f, std::uint64_t t_us, bool tx) {
-    if (batch.frames().size() >= 256) return;
-    msg::CanFrame c;
-    c.timestamp_us(t_us);
-    c.id(f.id);
-    c.len(f.len);
-    std::array<uint8_t, 8> d{};
-    std::memcpy(d.data(), f.data, 8);
-    c.data(d);
-    c.tx(tx);
-    batch.frames().push_back(c);
+  std::uint64_t frames_write_failed = 0;
+  bool recording = false;
+  std::vector<RecordedFrame> chunk;
+  chunk.reserve(FrameRecorder::kBatchFrames);
+  auto frames_not_recorded = [&] {
+    return frames_write_failed + recorder.frames_dropped() + bus.counters().rx_dropped;
+  };
+  auto publish_frames = [&](const std::vector<RecordedFrame>& frames, std::uint64_t t_us) {
+    batch.frames().resize(frames.size());
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      msg::CanFrame& c = batch.frames()[k];
+      c.timestamp_us(frames[k].timestamp_us);
+      c.id(frames[k].frame.id);
+      c.len(frames[k].frame.len);
+      std::array<uint8_t, 8> d{};
+      std::memcpy(d.data(), frames[k].frame.data, 8);
+      c.data(d);
+      c.tx(frames[k].tx);
+      c.extended(frames[k].extended);
+    }
+    batch.sim_time_ns(t_us * 1000);
+    batch.seq(batch_seq++);
+    batch.frames_not_recorded(frames_not_recorded());
+    if (!frames_out.write(batch)) frames_write_failed += frames.size();
+  };
+  auto publish_full_batches = [&](std::uint64_t t_us) {
+    while (recording && recorder.pop_full(chunk)) publish_frames(chunk, t_us);
   };
   // Drill CAN faults (docs/drills.md), decided with a seeded generator so a lockstep drill is
   // repeatable. They act on command and ESC traffic; the lockstep GlobalTimeSync is the
@@ -117,12 +144,8 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
     Frame frame;
   };
   std::deque<Delayed> delayed;
-  auto send_raw = [&](const Frame& f) {
-    bus.send(to_raw(f));
-    // Same clock as the kernel's receive stamps (CLOCK_REALTIME), as candump logs use.
-    record(f, static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                            std::chrono::system_clock::now().time_since_epoch()).count()), true);
-  };
+  // Sent frames are recorded when their echo comes back (pump), in bus order.
+  auto send_raw = [&](const Frame& f) { bus.send(to_raw(f)); };
   auto send_delayed = [&](std::uint64_t t_us) {
     while (!delayed.empty() && delayed.front().release_us <= t_us) {
       send_raw(delayed.front().frame);
@@ -141,21 +164,24 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
     }
   };
   auto send_all = [&](const TxFrames& frames) {
-    for (const Frame& f : frames.view()) {
-      bus.send(to_raw(f));
-      // Same clock as the kernel's receive stamps (CLOCK_REALTIME), as candump logs use.
-      record(f, static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                              std::chrono::system_clock::now().time_since_epoch()).count()), true);
-    }
+    for (const Frame& f : frames.view()) bus.send(to_raw(f));
   };
   auto pump = [&](int timeout_ms, std::uint64_t stamp_us) {
     RawFrame raw;
     bool any = false;
     while (bus.receive(raw, any ? 0 : timeout_ms)) {
       any = true;
-      if (!raw.extended) continue;
       Frame f = to_frame(raw);
-      record(f, raw.timestamp_us, false);
+      recorder.record(f, raw.timestamp_us, raw.own, raw.extended);
+      if (!raw.extended) {  // not DroneCAN
+        monitor.on_standard_frame(raw.len);
+        continue;
+      }
+      monitor.on_frame(f, raw.own);
+      if (raw.own) {
+        bridge.on_own_frame(f, raw.timestamp_us);
+        continue;
+      }
       const Hit h = hit(f);
       if (h != Hit::kNone && ((f.id >> 8) & 0xFFFFu) == EscStatus::kDataTypeId && f.len > 0) {
         // A Status transfer the faults destroyed: the lockstep wait must not wait for it.
@@ -169,12 +195,23 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       }
       if (h != Hit::kLost) bridge.on_frame(f, stamp_us);
     }
+    publish_full_batches(stamp_us);
     return any;
+  };
+  // NodeStatus of the bridge itself, at 1 Hz on the run's clock.
+  auto send_node_status = [&](std::uint64_t clock_us, std::uint32_t uptime_s) {
+    if (!bridge.node_status_due(clock_us)) return;
+    TxFrames ns;
+    bridge.node_status(clock_us, uptime_s, ns);
+    send_all(ns);
   };
 
   // Discovery: every ESC must answer GetNodeInfo before the run starts.
   const auto discovery_deadline = Clock::now() + 30s;
+  bridge.set_mode(NodeStatus::kModeInitialization);
   while (!stop) {
+    // Lockstep: simulation time has not started (uptime 0); real time: wall time.
+    send_node_status(wall_us(), lockstep ? 0 : static_cast<std::uint32_t>(wall_us() / 1'000'000));
     bool all = true;
     for (int i = 0; i < n; ++i) {
       if (bridge.rotor(static_cast<size_t>(i)).node_info) continue;
@@ -190,7 +227,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
     }
     pump(200, 0);
   }
-  batch.frames().clear();
+  // The discovery's frames stay in the recorder until the run log's recorder has matched.
+  bridge.set_mode(NodeStatus::kModeOperational);
+  if (lockstep) bridge.restart_node_status_clock();  // from here on simulation time
   log << "can bridge: " << n << " ESCs found on " << rc.can_iface << std::endl;
 
   msg::RotorCommand cmd;
@@ -237,10 +276,10 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       r.power_rating_pct(l.power_rating_pct);
     }
     tel_out.write(tel);
-    batch.sim_time_ns(t_us * 1000);
-    batch.seq(batch_seq++);
-    frames_out.write(batch);
-    batch.frames().clear();
+    // The tick's frames: the full batches, then the rest (possibly none) as its last batch.
+    publish_full_batches(t_us);
+    recorder.pop_current(chunk);
+    publish_frames(chunk, t_us);
   };
 
   while (!stop && !ended) {
@@ -249,6 +288,15 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       last_ready = Clock::now();
     }
     while (events_in.take(ev)) ended |= std::string(ev.kind()) == "end";
+    if (!lockstep) {
+      // Real time: NodeStatus on wall time, and GlobalTimeSync as the DSDL defines it.
+      send_node_status(wall_us(), static_cast<std::uint32_t>(wall_us() / 1'000'000));
+      if (bridge.real_time_sync_due(wall_us())) {
+        TxFrames sync;
+        bridge.real_time_sync(wall_us(), sync);
+        send_all(sync);
+      }
+    }
     if (!cmd_in.wait(lockstep ? 50ms : 1ms)) {
       if (!lockstep) pump(0, wall_us());
       if (commanded && Clock::now() - last_command > peer_timeout && !ended) {
@@ -262,7 +310,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       // Lockstep: one tick per command; a repeated answer to the same tick is ignored.
       if (lockstep && commanded && cmd.seq() == last_seq) continue;
       last_seq = cmd.seq();
+      if (!commanded && lockstep) monitor.reset_vehicle();  // the vehicle's traffic per simulated second
       commanded = true;
+      recording = true;  // the plant starts only once the recorder matched
       last_command = Clock::now();
       for (int i = 0; i < n && i < static_cast<int>(cmd.omega_cmd_radps().size()); ++i) w[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
       TxFrames frames;
@@ -282,6 +332,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       const std::uint64_t t_end_us = static_cast<std::uint64_t>(cmd.seq() + 1) * dt_us;
       bridge.time_sync(t_end_us, frames);
       send_all(frames);
+      send_node_status(t_now_us, static_cast<std::uint32_t>(t_now_us / 1'000'000));
       bool any_due = false;
       for (int i = 0; i < n; ++i) {
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
@@ -328,34 +379,65 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       publish_telemetry(cmd.seq(), t_end_us);
     }
   }
+  // The last frames (echoes of the last tick) and the final count of what the log lacks.
+  pump(0, sim_end_us);
+  if (recording) {
+    publish_full_batches(sim_end_us);
+    recorder.pop_current(chunk);
+    publish_frames(chunk, sim_end_us);
+  }
+  const std::uint64_t not_recorded = frames_not_recorded() + (recording ? 0 : recorder.frames_recorded());
+  if (not_recorded > 0) {
+    events.warn(sim_end_us * 1000, "can_frames_not_recorded",
+                std::to_string(not_recorded) + " CAN frames are missing from the run log (failed DDS writes " +
+                    std::to_string(frames_write_failed) + ", socket overruns " + std::to_string(bus.counters().rx_dropped) +
+                    ", recorder queue full " + std::to_string(recorder.frames_dropped()) + ")");
+  }
   tel_out.wait_acknowledged(5s);
   frames_out.wait_acknowledged(5s);
   events.writer().wait_acknowledged(5s);
 
-  const double sim_s = lockstep ? 1e-6 * static_cast<double>(sim_end_us) : 1e-6 * static_cast<double>(wall_us());
+  // Bus load (docs/dronecan.md "Bus load"), as a fraction of a 1 Mbit/s classic CAN bus:
+  // every frame on the bus per wall second the bridge watched it, and the vehicle's own
+  // traffic per simulated second (lockstep: from the first tick; real time: wall time).
+  const double wall_s = 1e-6 * static_cast<double>(wall_us());
+  const double sim_s = lockstep ? 1e-6 * static_cast<double>(sim_end_us) : wall_s;
   const BridgeStats& s = bridge.stats();
   nlohmann::json j;
   j["iface"] = rc.can_iface;
   j["sim_s"] = sim_s;
+  j["wall_s"] = wall_s;
+  j["vehicle_bus_load_per_sim_s"] = sim_s > 0 ? monitor.vehicle().load_fraction(sim_s) : 0.0;
+  j["vehicle_frames"] = monitor.vehicle().frames();
+  j["vehicle_frames_per_sim_s"] = sim_s > 0 ? static_cast<double>(monitor.vehicle().frames()) / sim_s : 0.0;
+  j["bus_load_per_wall_s"] = wall_s > 0 ? monitor.bus().load_fraction(wall_s) : 0.0;
+  j["bus_frames"] = monitor.bus().frames();
+  j["bus_frames_per_wall_s"] = wall_s > 0 ? static_cast<double>(monitor.bus().frames()) / wall_s : 0.0;
+  j["bus_foreign_frames"] = monitor.foreign_frames();
   j["tx_frames"] = s.tx_frames;
   j["rx_frames"] = s.rx_frames;
-  j["frames_per_s"] = sim_s > 0 ? static_cast<double>(s.tx_frames + s.rx_frames) / sim_s : 0.0;
-  j["bus_load"] = sim_s > 0 ? s.bus.load_fraction(sim_s) : 0.0;
   j["command_frames_per_s"] = sim_s > 0 ? static_cast<double>(s.tx_command_frames) / sim_s : 0.0;
   j["status_per_s"] = sim_s > 0 ? static_cast<double>(s.rx_status) / sim_s : 0.0;
+  j["node_status_frames"] = s.tx_node_status;
   j["foreign_frames"] = s.foreign_frames;
-  j["rx_dropped"] = bridge.rx_counters().dropped();
+  j["rx_errors"] = bridge.rx_counters().errors();
+  j["rx_ignored"] = bridge.rx_counters().ignored();
   j["rx_bad_crc"] = bridge.rx_counters().bad_crc;
+  j["socket_rx_dropped"] = bus.counters().rx_dropped;
+  j["socket_tx_failed"] = bus.counters().tx_errors + bus.counters().would_block;
+  j["frames_recorded"] = recorder.frames_recorded();
+  j["frames_not_recorded"] = not_recorded;
+  j["frame_stamps_raised"] = recorder.stamps_raised();
   j["late_status"] = late_status;
   j["injected_lost_frames"] = injected_lost;
   j["injected_corrupted_frames"] = injected_corrupted;
   j["injected_delayed_frames"] = injected_delayed;
-  j["wall_s"] = 1e-6 * static_cast<double>(wall_us());
-  j["frames_per_wall_s"] = static_cast<double>(s.tx_frames + s.rx_frames) / std::max(1e-9, j["wall_s"].get<double>());
   j["command_to_telemetry_us_p50"] = dds::percentile(bus_latency_us, 0.5);
   j["command_to_telemetry_us_p99"] = dds::percentile(bus_latency_us, 0.99);
   std::ofstream(rc.run_dir + "/bridge_stats.json") << j.dump(2) << "\n";
-  log << "can bridge: bus load " << 100 * j["bus_load"].get<double>() << " %, exit " << exit_code << std::endl;
+  log << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>()
+      << " % per simulated second, bus " << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, "
+      << not_recorded << " frames not recorded, exit " << exit_code << std::endl;
   return exit_code;
 }
 

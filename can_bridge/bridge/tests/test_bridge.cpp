@@ -3,9 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <vector>
 
 #include "hil/can/bridge.hpp"
+#include "hil/can/bus_monitor.hpp"
+#include "hil/can/frame_recorder.hpp"
+#include "hil/can/priorities.hpp"
 #include "hil/can/virtual_esc.hpp"
 
 using namespace hil;
@@ -23,10 +28,18 @@ core::Rotor rotor() {
   return r;
 }
 
+std::vector<std::uint8_t> esc_ids() {
+  std::vector<std::uint8_t> ids;
+  for (std::uint8_t i = 0; i < 6; ++i) ids.push_back(static_cast<std::uint8_t>(20 + i));
+  return ids;
+}
+
 struct Rig {
   Bridge bridge;
   std::vector<VirtualEsc> escs;
   std::vector<bool> silent;
+  BusMonitor monitor{10, esc_ids()};  // every frame on the in-process bus
+  std::vector<Frame> bus;             // ... in bus order
 
   explicit Rig(bool raw = false) : bridge(config(raw)) {
     core::MotorConfig m;
@@ -46,22 +59,46 @@ struct Rig {
     c.max_speed_radps.assign(6, 691.69);
     return c;
   }
-  // One 2 ms lockstep tick at time t_us: command, time sync, ESC replies.
-  void tick(const std::vector<double>& w, std::uint64_t t_us) {
-    TxFrames cmd, sync;
-    bridge.command(w, cmd);
-    bridge.time_sync(t_us + 2000, sync);
-    for (auto* frames : {&cmd, &sync}) {
-      for (const Frame& f : frames->view()) {
-        for (auto& e : escs) e.on_frame(f, t_us);
-      }
+  // Frames of the bridge onto the bus: every ESC hears them.
+  void from_bridge(const TxFrames& frames, std::uint64_t t_us) {
+    for (const Frame& f : frames.view()) {
+      monitor.on_frame(f, true);
+      bus.push_back(f);
+      for (auto& e : escs) e.on_frame(f, t_us);
     }
+  }
+  void from_escs(std::uint64_t t_us) {
     for (std::size_t i = 0; i < escs.size(); ++i) {
       if (!silent[i]) {
-        for (const Frame& f : escs[i].outgoing()) bridge.on_frame(f, t_us + 2000);
+        for (const Frame& f : escs[i].outgoing()) {
+          monitor.on_frame(f, false);
+          bus.push_back(f);
+          bridge.on_frame(f, t_us);
+        }
       }
       escs[i].clear_outgoing();
     }
+  }
+  // Discovery, as hil-can-bridge does it: a GetNodeInfo request to every ESC.
+  void discover() {
+    for (std::size_t i = 0; i < escs.size(); ++i) {
+      TxFrames req;
+      bridge.request_node_info(i, req);
+      from_bridge(req, 0);
+    }
+    from_escs(0);
+  }
+  // One 2 ms lockstep tick at time t_us: command, time sync, the bridge's NodeStatus when
+  // due, ESC replies.
+  void tick(const std::vector<double>& w, std::uint64_t t_us) {
+    TxFrames cmd, sync, ns;
+    bridge.command(w, cmd);
+    bridge.time_sync(t_us + 2000, sync);
+    if (bridge.node_status_due(t_us)) bridge.node_status(t_us, static_cast<std::uint32_t>(t_us / 1'000'000), ns);
+    from_bridge(cmd, t_us);
+    from_bridge(sync, t_us);
+    from_bridge(ns, t_us);
+    from_escs(t_us + 2000);
     bridge.update(t_us + 2000);
   }
 };
@@ -126,8 +163,207 @@ TEST(Bridge, DefaultHexarotorTrafficFitsA1MbitBus) {
   Rig rig;
   const std::vector<double> w(6, 400.0);
   for (std::uint64_t t = 0; t < 2'000'000; t += 2000) rig.tick(w, t);
-  const double load = rig.bridge.stats().bus.load_fraction(2.0);
-  std::cout << "bus load " << 100 * load << " % (" << rig.bridge.stats().bus.frames() / 2.0 << " frames/s)\n";
+  const double load = rig.monitor.vehicle().load_fraction(2.0);
+  std::cout << "bus load " << 100 * load << " % (" << rig.monitor.vehicle().frames() / 2.0 << " frames/s)\n";
   EXPECT_LT(load, 0.8);
   EXPECT_GT(load, 0.3);  // it is real traffic, not nothing
+  EXPECT_EQ(rig.monitor.foreign_frames(), 0u);
+  // Counted independently from the DSDL sizes and the rates: 1000 ticks of RPMCommand (6 x
+  // int18 = 14 bytes: 3 frames) and a sync (1 frame); per ESC 201 Status (14 bytes: 3 frames;
+  // at 2 ms, then on the 10 ms grid to 2 s), 20 StatusExtended (56 bits: 1 frame; at 2 ms,
+  // then 100 ms on, on the grid) and 2 NodeStatus (1 frame); 2 NodeStatus of the bridge.
+  const std::uint64_t frames = 1000 * (3 + 1) + 6 * (201 * 3 + 20 * 1 + 2 * 1) + 2 * 1;
+  // Within one message of each kind per ESC (where an ESC's first reports fall is its own).
+  EXPECT_NEAR(static_cast<double>(rig.monitor.vehicle().frames()), static_cast<double>(frames), 6 * (3 + 1 + 1));
+}
+
+// Priorities as ArduPilot and libuavcan use them (hil/can/priorities.hpp, docs/dronecan.md):
+// checked on the CAN ids that actually go on the bus.
+TEST(Bridge, PrioritiesFollowCommonPractice) {
+  Rig rig;
+  rig.discover();
+  for (std::uint64_t t = 0; t < 120'000; t += 2000) rig.tick(std::vector<double>(6, 400.0), t);
+  std::map<std::pair<int, int>, std::set<int>> prio;  // (kind, type) -> priorities seen
+  for (const Frame& f : rig.bus) {
+    const CanIdFields id = parse_can_id(f.id);
+    prio[{static_cast<int>(id.kind), id.data_type_id}].insert(id.priority);
+  }
+  auto msg = [](int type) { return std::make_pair(static_cast<int>(TransferKind::kMessage), type); };
+  EXPECT_EQ(prio[msg(RPMCommand::kDataTypeId)], std::set<int>{7});     // ArduPilot esc_raw: HIGH - 1
+  EXPECT_EQ(prio[msg(GlobalTimeSync::kDataTypeId)], std::set<int>{8});  // lockstep: right after the command
+  EXPECT_EQ(prio[msg(EscStatus::kDataTypeId)], std::set<int>{24});     // AP_Periph: LOW
+  EXPECT_EQ(prio[msg(EscStatusExtended::kDataTypeId)], std::set<int>{24});
+  EXPECT_EQ(prio[msg(NodeStatus::kDataTypeId)], std::set<int>{31});    // ArduPilot: LOWEST
+  // libuavcan NodeInfoRetriever: one above the lowest; the response at the request's priority.
+  EXPECT_EQ((prio[{static_cast<int>(TransferKind::kRequest), 1}]), std::set<int>{30});
+  EXPECT_EQ((prio[{static_cast<int>(TransferKind::kResponse), 1}]), std::set<int>{30});
+  TxFrames sync;
+  rig.bridge.real_time_sync(0, sync);
+  EXPECT_EQ(parse_can_id(sync.frames[0].id).priority, 1);  // libuavcan GlobalTimeSyncMaster
+}
+
+// The bridge is a node too: NodeStatus at 1 Hz on the clock it is given, health WARNING while
+// an ESC that reported is offline (vendor code: bit per rotor), the mode it was set to.
+TEST(Bridge, PublishesItsNodeStatusAt1Hz) {
+  Rig rig;
+  Receiver rx;
+  rx.add_type<NodeStatus>();
+  Transfer t;
+  std::vector<NodeStatus> got;
+  rig.discover();
+  rig.bridge.set_mode(NodeStatus::kModeOperational);
+  const std::vector<double> w(6, 400.0);
+  for (std::uint64_t tt = 0; tt < 3'000'000; tt += 2000) {
+    if (tt == 1'500'000) rig.silent[2] = true;
+    rig.tick(w, tt);
+  }
+  for (const Frame& f : rig.bus) {
+    if (parse_can_id(f.id).source_node_id != 10 || rx.accept(f, 0, t) != RxResult::kTransferComplete) continue;
+    NodeStatus s;
+    ASSERT_TRUE(decode(t.payload_view(), s));
+    got.push_back(s);
+  }
+  ASSERT_EQ(got.size(), 3u);  // at 0, 1 and 2 s of the 3 s
+  EXPECT_EQ(got[0].uptime_sec, 0u);
+  EXPECT_EQ(got[2].uptime_sec, 2u);
+  EXPECT_EQ(got[0].mode, NodeStatus::kModeOperational);
+  EXPECT_EQ(got[1].health, NodeStatus::kHealthOk);
+  EXPECT_EQ(got[2].health, NodeStatus::kHealthWarning);  // ESC of rotor 3 silent since 1.5 s
+  EXPECT_EQ(got[2].vendor_specific_status_code, 1u << 2);
+  // Due at once on a clock started again, then every second of it.
+  rig.bridge.restart_node_status_clock();
+  EXPECT_TRUE(rig.bridge.node_status_due(0));
+  TxFrames ns;
+  rig.bridge.node_status(0, 0, ns);
+  EXPECT_FALSE(rig.bridge.node_status_due(999'999));
+  EXPECT_TRUE(rig.bridge.node_status_due(1'000'000));
+}
+
+// Real time (DSDL uavcan.protocol.GlobalTimeSync): within MIN/MAX_BROADCASTING_PERIOD_MS
+// (40..1100 ms), previous_transmission_timestamp_usec 0 in the first message, then the bus
+// time of the previous one as its echo showed it; 0 again after a silence of 1100 ms or more.
+TEST(Bridge, RealTimeSyncIsTheDsdlsTimeSync) {
+  Rig rig;
+  Receiver rx;
+  rx.add_type<GlobalTimeSync>();
+  Transfer t;
+  auto value = [&](const TxFrames& f) {
+    EXPECT_EQ(f.count, 1u);
+    EXPECT_EQ(rx.accept(f.frames[0], 0, t), RxResult::kTransferComplete);
+    GlobalTimeSync s;
+    EXPECT_TRUE(decode(t.payload_view(), s));
+    return s.previous_transmission_timestamp_usec;
+  };
+  const std::uint64_t utc0 = 1'765'000'000'000'000ull;  // bus time (CLOCK_REALTIME, us)
+  ASSERT_TRUE(rig.bridge.real_time_sync_due(0));
+  TxFrames a;
+  rig.bridge.real_time_sync(0, a);
+  EXPECT_EQ(value(a), 0u);  // the first one
+  rig.bridge.on_own_frame(a.frames[0], utc0 + 17);  // its echo
+  const std::uint64_t period = BridgeConfig{}.time_sync_period_us;
+  EXPECT_GE(period, 40'000u);
+  EXPECT_LE(period, 1'100'000u);
+  EXPECT_FALSE(rig.bridge.real_time_sync_due(period - 1));
+  ASSERT_TRUE(rig.bridge.real_time_sync_due(period));
+  TxFrames b;
+  rig.bridge.real_time_sync(period, b);
+  EXPECT_EQ(value(b), utc0 + 17);
+  // An echo of another frame (or an old sync) does not count; without its echo: 0.
+  rig.bridge.on_own_frame(a.frames[0], utc0 + 999);
+  TxFrames c;
+  rig.bridge.real_time_sync(2 * period, c);
+  EXPECT_EQ(value(c), 0u);
+  rig.bridge.on_own_frame(c.frames[0], utc0 + 2 * period + 5);
+  TxFrames d;
+  rig.bridge.real_time_sync(2 * period + 1'100'000, d);  // the previous one 1100 ms ago
+  EXPECT_EQ(value(d), 0u);
+}
+
+// Vehicle traffic vs the rest of the bus (docs/dronecan.md "Bus load").
+TEST(BusMonitor, TellsTheVehiclesTrafficFromForeignFrames) {
+  BusMonitor m(10, esc_ids());
+  auto msg_frame = [](std::uint8_t prio, std::uint16_t type, std::uint8_t src) {
+    Frame f;
+    f.id = make_message_can_id(prio, type, src);
+    f.len = 8;
+    return f;
+  };
+  EXPECT_TRUE(m.is_vehicle_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), true));   // our echo
+  EXPECT_FALSE(m.is_vehicle_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), false));  // someone using our id
+  EXPECT_TRUE(m.is_vehicle_frame(msg_frame(24, EscStatus::kDataTypeId, 23), false));
+  EXPECT_TRUE(m.is_vehicle_frame(msg_frame(24, EscStatusExtended::kDataTypeId, 20), false));
+  EXPECT_TRUE(m.is_vehicle_frame(msg_frame(31, NodeStatus::kDataTypeId, 25), false));
+  EXPECT_FALSE(m.is_vehicle_frame(msg_frame(24, EscStatus::kDataTypeId, 26), false));  // not a configured ESC
+  EXPECT_FALSE(m.is_vehicle_frame(msg_frame(24, 1000, 21), false));                    // not an ESC's type
+  Frame rsp;
+  rsp.id = make_service_can_id(30, 1, false, 10, 21);
+  EXPECT_TRUE(m.is_vehicle_frame(rsp, false));
+  rsp.id = make_service_can_id(30, 1, false, 11, 21);  // to someone else
+  EXPECT_FALSE(m.is_vehicle_frame(rsp, false));
+  m.on_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), true);
+  m.on_frame(msg_frame(24, 1000, 99), false);
+  m.on_standard_frame(8);
+  EXPECT_EQ(m.bus().frames(), 3u);
+  EXPECT_EQ(m.vehicle().frames(), 1u);
+  EXPECT_EQ(m.foreign_frames(), 2u);
+  EXPECT_EQ(m.bus().bits(), 3u * 160u);  // 8 data bytes: 157 bits + 3 interframe
+  m.reset_vehicle();
+  EXPECT_EQ(m.vehicle().frames(), 0u);
+  EXPECT_EQ(m.bus().frames(), 3u);
+}
+
+// The run log's view of the bus: every frame once, in the order given (the socket's), stamps
+// never going back, batches of at most 256; nothing lost without being counted.
+TEST(FrameRecorder, KeepsBusOrderAndCountsWhatItCannotKeep) {
+  FrameRecorder r(/*max_queued_batches=*/2);
+  // Socket order, as on a bus: a command's echo, ESC frames, a stamp that steps back 206 ms
+  // (the wall clock stepped), more frames.
+  std::vector<std::uint64_t> stamps = {1000, 1000, 1003, 1010, 1010 - 206'000 + 1'000'000, 1'000'000 - 206'000, 1'000'500};
+  for (std::size_t k = 0; k < stamps.size(); ++k) {
+    Frame f;
+    f.id = static_cast<std::uint32_t>(k);
+    r.record(f, stamps[k], k % 2 == 0);
+  }
+  EXPECT_EQ(r.stamps_raised(), 1u);
+  std::vector<RecordedFrame> out;
+  EXPECT_FALSE(r.pop_full(out));
+  r.pop_current(out);
+  ASSERT_EQ(out.size(), stamps.size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    EXPECT_EQ(out[k].frame.id, k);  // the order it was given
+    EXPECT_EQ(out[k].tx, k % 2 == 0);
+    if (k > 0) {
+      EXPECT_GE(out[k].timestamp_us, out[k - 1].timestamp_us) << k;
+    }
+  }
+  EXPECT_EQ(out[5].timestamp_us, out[4].timestamp_us);  // raised to the one before
+  r.pop_current(out);
+  EXPECT_TRUE(out.empty());
+  // A babbling node: 1000 frames in one tick are 3 full batches and a partial one; with 2
+  // batches queued unpublished, the frames that would complete a third are counted.
+  for (std::uint32_t k = 0; k < 1000; ++k) {
+    Frame f;
+    f.id = k;
+    r.record(f, 2'000'000 + k, false);
+  }
+  EXPECT_EQ(r.full_batches(), 2u);
+  EXPECT_EQ(r.frames_dropped(), 1000u - 2 * 256 - 255);
+  ASSERT_TRUE(r.pop_full(out));
+  ASSERT_EQ(out.size(), FrameRecorder::kBatchFrames);
+  EXPECT_EQ(out.front().frame.id, 0u);
+  EXPECT_EQ(out.back().frame.id, 255u);
+  EXPECT_EQ(r.frames_recorded() + r.frames_dropped(), stamps.size() + 1000);
+  // Published in time, nothing is dropped.
+  FrameRecorder q(2);
+  std::uint64_t published = 0;
+  for (std::uint32_t k = 0; k < 5000; ++k) {
+    Frame f;
+    f.id = k;
+    q.record(f, k, false);
+    while (q.pop_full(out)) published += out.size();
+  }
+  q.pop_current(out);
+  published += out.size();
+  EXPECT_EQ(published, 5000u);
+  EXPECT_EQ(q.frames_dropped(), 0u);
 }

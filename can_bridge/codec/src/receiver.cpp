@@ -31,6 +31,13 @@ std::uint64_t RxCounters::dropped() const {
          wrong_toggle + unexpected_transfer_id + timeout + short_first_frame + oversize + bad_crc + no_free_slot;
 }
 
+std::uint64_t RxCounters::errors() const {
+  return missing_tail + bad_length + bad_header + missing_start + wrong_toggle + unexpected_transfer_id + timeout +
+         short_first_frame + oversize + bad_crc + no_free_slot;
+}
+
+std::uint64_t RxCounters::ignored() const { return not_for_us + unknown_type + anonymous; }
+
 std::uint64_t RxCounters::of(RxResult result) const {
   switch (result) {
     case RxResult::kTransferComplete: return transfers_completed;

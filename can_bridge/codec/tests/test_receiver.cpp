@@ -185,6 +185,21 @@ TEST(Receiver, DropReasonsAreCountedSeparately) {
   for (std::size_t r = 2; r < kRxResultCount; ++r) {
     EXPECT_STRNE(to_string(static_cast<RxResult>(r)), "?");
   }
+  // Sound frames for someone else (anonymous, another node's service, types not handled)
+  // are ignored, everything else that was dropped is a reception error.
+  EXPECT_EQ(c.ignored(), 4u);
+  EXPECT_EQ(c.errors(), 13u);
+  EXPECT_EQ(c.errors() + c.ignored(), c.dropped());
+  std::uint64_t by_result = 0;
+  for (std::size_t r = 0; r < kRxResultCount; ++r) {
+    if (is_receive_error(static_cast<RxResult>(r))) by_result += c.of(static_cast<RxResult>(r));
+  }
+  EXPECT_EQ(by_result, c.errors());
+  EXPECT_FALSE(is_receive_error(RxResult::kTransferComplete));
+  EXPECT_FALSE(is_receive_error(RxResult::kFrameAccepted));
+  EXPECT_FALSE(is_receive_error(RxResult::kNotForUs));
+  EXPECT_TRUE(is_receive_error(RxResult::kBadCrc));
+  EXPECT_TRUE(is_receive_error(RxResult::kMissingStart));
 }
 
 TEST(Receiver, NoFreeSlotThenStaleReuse) {

@@ -278,6 +278,7 @@ bool SocketCan::receive(RawFrame& frame, int timeout_ms) noexcept {
       std::memset(frame.data, 0, sizeof frame.data);
       std::memcpy(frame.data, cf.data, cf.len);
       frame.timestamp_us = stamp_us;
+      frame.own = (msg.msg_flags & MSG_CONFIRM) != 0;
       ++counters_.rx_frames;
       return true;
     }

@@ -200,6 +200,34 @@ TEST_F(SocketCanBus, ReceiveOwnMessagesOption) {
   ASSERT_TRUE(s.receive(got, 2000));
   EXPECT_EQ(got.id, tagged(0x11));
   EXPECT_EQ(got.data[0], 7);
+  EXPECT_TRUE(got.own);
+}
+
+// With its own frames echoed, one socket sees the whole bus once, in bus order: its own frames
+// marked (MSG_CONFIRM), interleaved with the others' as they were sent, stamps never going back.
+TEST_F(SocketCanBus, OwnFramesComeBackMarkedAndInBusOrder) {
+  SocketCanOptions o = tagged_only();
+  o.receive_own_messages = true;
+  SocketCan me(iface_, o);
+  SocketCan other(iface_, tagged_only());
+  ASSERT_TRUE(me.send(make_frame(tagged(0x21), {1})));
+  ASSERT_TRUE(other.send(make_frame(tagged(0x22), {2})));
+  ASSERT_TRUE(me.send(make_frame(tagged(0x23), {3})));
+  const bool own[] = {true, false, true};
+  uint64_t last_us = 0;
+  for (int i = 0; i < 3; ++i) {
+    RawFrame got;
+    ASSERT_TRUE(me.receive(got, 2000)) << i;
+    EXPECT_EQ(got.id, tagged(static_cast<uint32_t>(0x21 + i))) << i;
+    EXPECT_EQ(got.own, own[i]) << i;
+    EXPECT_GE(got.timestamp_us, last_us) << i;
+    last_us = got.timestamp_us;
+  }
+  RawFrame none;
+  EXPECT_FALSE(me.receive(none, 50));
+  RawFrame theirs;
+  ASSERT_TRUE(other.receive(theirs, 2000));  // the other socket gets mine, not marked as its own
+  EXPECT_FALSE(theirs.own);
 }
 
 TEST_F(SocketCanBus, ReceiveTimesOut) {

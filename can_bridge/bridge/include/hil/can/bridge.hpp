@@ -1,8 +1,10 @@
 // The CAN bridge's logic (docs/dronecan.md): rotor commands -> esc.RPMCommand (default) or
-// esc.RawCommand frames plus the lockstep GlobalTimeSync; ESC frames -> per-rotor telemetry
+// esc.RawCommand frames plus the lockstep GlobalTimeSync, or in real time a GlobalTimeSync as
+// the DSDL defines it; its own NodeStatus at 1 Hz; ESC frames -> per-rotor telemetry
 // (speed, failure flags, health, error counts, age of the last Status, online). Frames from
 // sources that are not configured ESCs, of other types, or malformed are counted and
-// ignored. Pure logic (no sockets); the hil-can-bridge process wraps it.
+// ignored. Pure logic (no sockets); the hil-can-bridge process wraps it. Priorities:
+// hil/can/priorities.hpp.
 #pragma once
 
 #include <array>
@@ -21,8 +23,11 @@ struct BridgeConfig {
   std::vector<std::uint8_t> esc_node_ids;  // index = rotor; default 20 + i
   bool raw_command = false;                // RawCommand (int14, % of max speed) instead of RPMCommand
   std::vector<double> max_speed_radps;     // per rotor, for RawCommand scaling
-  std::uint8_t priority = kPriorityHigh;
   std::uint64_t offline_timeout_us = 300'000;  // an ESC whose Status stops this long is offline
+  double node_status_rate_hz = 1.0;            // NodeStatus (DSDL: at least every 1000 ms)
+  // Real time: GlobalTimeSync period (DSDL: between MIN_BROADCASTING_PERIOD_MS 40 and
+  // MAX_BROADCASTING_PERIOD_MS 1100; 500 ms leaves room for a late loop on either side).
+  std::uint64_t time_sync_period_us = 500'000;
 };
 
 struct RotorLink {
@@ -43,8 +48,8 @@ struct BridgeStats {
   std::uint64_t tx_frames = 0, rx_frames = 0;
   std::uint64_t tx_command_frames = 0, tx_sync_frames = 0;
   std::uint64_t rx_status = 0, rx_status_extended = 0, rx_node_status = 0;
+  std::uint64_t tx_node_status = 0;
   std::uint64_t foreign_frames = 0;  // from a node that is not a configured ESC
-  BusLoadMeter bus;                  // every frame seen or sent
 };
 
 class Bridge {
@@ -54,7 +59,30 @@ class Bridge {
   // One control tick: the command frames, then (lockstep) the time sync to `sync_time_us`.
   // Speeds in rad/s, one per rotor; negative or NaN are sent as 0.
   void command(std::span<const double> omega_cmd_radps, TxFrames& out);
+  // Lockstep convention (docs/dronecan.md): previous_transmission_timestamp_usec carries the
+  // simulation time the ESCs advance to, every tick.
   void time_sync(std::uint64_t sync_time_us, TxFrames& out);
+
+  // Real time: GlobalTimeSync as the DSDL defines it (and libuavcan's GlobalTimeSyncMaster
+  // sends it): one every time_sync_period_us of the monotonic clock `mono_us`, carrying the
+  // time at which the previous one was transmitted (the bus time of its echo, on_own_frame);
+  // 0 in the first message, and whenever that time is unknown or the previous message is
+  // MAX_BROADCASTING_PERIOD_MS or more old.
+  bool real_time_sync_due(std::uint64_t mono_us) const;
+  void real_time_sync(std::uint64_t mono_us, TxFrames& out);
+  // A frame this bridge sent, seen on the bus (the socket's echo) at bus time `bus_time_us`.
+  void on_own_frame(const Frame& frame, std::uint64_t bus_time_us);
+
+  // NodeStatus at node_status_rate_hz on the caller's clock `now_us` (lockstep: simulation
+  // time; real time: wall time): due at once, then every period. Health WARNING while an ESC
+  // that reported is offline (vendor_specific_status_code: bit i = rotor i offline), else OK;
+  // mode as set (INITIALIZATION during discovery, then OPERATIONAL).
+  bool node_status_due(std::uint64_t now_us) const { return now_us >= next_node_status_us_; }
+  void node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames& out);
+  void set_mode(std::uint8_t node_status_mode) { mode_ = node_status_mode; }
+  // The caller's clock starts again (lockstep after discovery: simulation time from 0).
+  void restart_node_status_clock() { next_node_status_us_ = 0; }
+
   // Discovery: a GetNodeInfo request to the ESC of rotor i.
   void request_node_info(std::size_t rotor, TxFrames& out);
   // A frame from the bus, received at now_us.
@@ -77,7 +105,13 @@ class Bridge {
   Transfer transfer_;
   std::vector<RotorLink> rotors_;
   BridgeStats stats_;
-  std::uint8_t tid_command_ = 0, tid_sync_ = 0, tid_info_ = 0;
+  std::uint8_t tid_command_ = 0, tid_sync_ = 0, tid_info_ = 0, tid_node_status_ = 0;
+  std::uint8_t mode_ = NodeStatus::kModeInitialization;
+  std::uint64_t next_node_status_us_ = 0;
+  bool sync_sent_ = false;           // real time: a GlobalTimeSync went out before
+  std::uint64_t last_sync_mono_us_ = 0;
+  std::uint8_t last_sync_tid_ = 0;
+  std::uint64_t prev_sync_bus_us_ = 0;  // bus time of the last sync's echo (0: not seen)
 };
 
 }  // namespace hil::can

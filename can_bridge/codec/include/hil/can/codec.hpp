@@ -6,6 +6,7 @@
 //   transmit.hpp    transfer -> frames
 //   receiver.hpp    frames -> transfers, with drop counters
 //   bus_load.hpp    worst-case bits per frame, bus load
+//   priorities.hpp  the transfer priorities the product sends with
 #pragma once
 
 #include "hil/can/bits.hpp"
@@ -13,5 +14,6 @@
 #include "hil/can/crc.hpp"
 #include "hil/can/dsdl_types.hpp"
 #include "hil/can/frame.hpp"
+#include "hil/can/priorities.hpp"
 #include "hil/can/receiver.hpp"
 #include "hil/can/transmit.hpp"

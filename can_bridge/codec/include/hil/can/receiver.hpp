@@ -84,6 +84,21 @@ inline constexpr std::size_t kRxResultCount = static_cast<std::size_t>(RxResult:
 
 const char* to_string(RxResult result);
 
+// A drop that is a reception error (RxCounters::errors()), not a sound frame meant for
+// someone else (not_for_us, unknown_type, anonymous) nor a success.
+constexpr bool is_receive_error(RxResult result) {
+  switch (result) {
+    case RxResult::kTransferComplete:
+    case RxResult::kFrameAccepted:
+    case RxResult::kNotForUs:
+    case RxResult::kUnknownType:
+    case RxResult::kAnonymous:
+      return false;
+    default:
+      return true;
+  }
+}
+
 struct RxCounters {
   std::uint64_t frames = 0;
   std::uint64_t frames_accepted = 0;
@@ -106,6 +121,12 @@ struct RxCounters {
   std::uint64_t no_free_slot = 0;
 
   std::uint64_t dropped() const;
+  // The drops that are reception errors: a damaged, incomplete or out-of-order frame or
+  // transfer (what a node reports as its own errors, e.g. esc.Status.error_count).
+  std::uint64_t errors() const;
+  // The drops of sound frames that are simply not for this node: service frames addressed to
+  // another node, types it does not handle, anonymous messages. errors() + ignored() == dropped().
+  std::uint64_t ignored() const;
   // Frames that got this result (kTransferComplete: transfers_completed; kFrameAccepted: frames
   // accepted without completing a transfer).
   std::uint64_t of(RxResult result) const;

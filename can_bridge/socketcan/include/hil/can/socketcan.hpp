@@ -3,8 +3,10 @@
 // One SocketCan is one raw CAN socket bound to one interface (vcan0, can0, ...). Only the
 // constructor throws; send() and receive() never throw and never block longer than asked:
 // they return false and count what went wrong (libcanard style), so they are fit for the
-// real-time path. Frames a socket sends are not received by that same socket, but every other
-// socket on the interface receives them (vcan loops frames back to all sockets on it).
+// real-time path. Frames a socket sends are not received by that same socket unless
+// receive_own_messages is set (then they come back in bus order, RawFrame::own set, with the
+// kernel's timestamp of their transmission); every other socket on the interface receives
+// them (vcan loops frames back to all sockets on it).
 //
 // On a kernel without SocketCAN (AF_CAN), run the process inside the vcan sandbox:
 //   sandbox/run-in-vcan-sandbox -- COMMAND
@@ -28,6 +30,8 @@ struct RawFrame {
   bool extended = true;       // 29-bit identifier (DroneCAN uses only these)
   uint64_t timestamp_us = 0;  // receive: kernel receive time, CLOCK_REALTIME in us since the
                               // epoch (as candump -t a logs it); ignored by send()
+  bool own = false;           // receive: sent by this very socket, echoed back because of
+                              // receive_own_messages (the kernel's MSG_CONFIRM); ignored by send()
 };
 
 inline constexpr uint32_t kMaxExtendedId = 0x1FFFFFFFu;

@@ -1,0 +1,57 @@
+#include "hil/can/bus_monitor.hpp"
+#include "hil/can/dsdl_types.hpp"
+#include "hil/can/frame_recorder.hpp"
+
+#include <algorithm>
+
+namespace hil::can {
+
+bool BusMonitor::is_vehicle_frame(const Frame& frame, bool own) const {
+  if (own) return true;
+  const CanIdFields id = parse_can_id(frame.id);
+  if (std::find(escs_.begin(), escs_.end(), id.source_node_id) == escs_.end()) return false;
+  switch (id.kind) {
+    case TransferKind::kMessage:
+      return id.data_type_id == EscStatus::kDataTypeId || id.data_type_id == EscStatusExtended::kDataTypeId ||
+             id.data_type_id == NodeStatus::kDataTypeId;
+    case TransferKind::kResponse:
+      return id.data_type_id == GetNodeInfoResponse::kDataTypeId && id.destination_node_id == bridge_;
+    case TransferKind::kRequest:
+      return false;
+  }
+  return false;
+}
+
+void FrameRecorder::record(const Frame& frame, std::uint64_t bus_time_us, bool tx, bool extended) {
+  // The queue is full and this frame would complete a batch that has nowhere to go.
+  if (full_.size() >= max_queued_ && current_.size() == kBatchFrames - 1) {
+    ++dropped_;
+    return;
+  }
+  if (bus_time_us < last_us_) {
+    ++raised_;
+    bus_time_us = last_us_;
+  }
+  last_us_ = bus_time_us;
+  if (current_.capacity() < kBatchFrames) current_.reserve(kBatchFrames);
+  current_.push_back({bus_time_us, frame, tx, extended});
+  ++recorded_;
+  if (current_.size() == kBatchFrames) {
+    full_.push_back(std::move(current_));
+    current_ = {};
+  }
+}
+
+bool FrameRecorder::pop_full(std::vector<RecordedFrame>& out) {
+  if (full_.empty()) return false;
+  out = std::move(full_.front());
+  full_.pop_front();
+  return true;
+}
+
+void FrameRecorder::pop_current(std::vector<RecordedFrame>& out) {
+  out = std::move(current_);
+  current_ = {};
+}
+
+}  // namespace hil::can
