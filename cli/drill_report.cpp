@@ -16,6 +16,7 @@
 #include "hil/dds/topics.hpp"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
+#include "hil/report/events.hpp"
 #include "hil/report/html.hpp"
 #include "run_summary.hpp"
 
@@ -46,12 +47,7 @@ struct Trace {
   std::vector<std::vector<double>> omega_t, omega;  // per rotor, from the ESC telemetry
   std::vector<double> ctl_t;
   std::vector<std::uint32_t> saturated;
-  struct Event {
-    double t;
-    std::string node, kind, text;
-    int severity;
-  };
-  std::vector<Event> events;
+  std::vector<report::RunEvent> events;  // in simulated-time order, repeats folded
 };
 
 Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
@@ -101,14 +97,17 @@ Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
         tr.saturated.push_back(status.saturated_rotors_mask());
       } else if (topic == dds::topics::kRunEvent && logs::deserialize_sample(event_type, d->payload, ev)) {
         tr.events.push_back({1e-9 * static_cast<double>(ev.sim_time_ns()), std::string(ev.node()), std::string(ev.kind()), std::string(ev.text()),
-                             static_cast<int>(ev.severity())});
+                             static_cast<int>(ev.severity()), 1});
       }
     }
     log_info = {{"path", path}, {"clean_close", reader.stats().index_present}, {"damaged_regions", reader.stats().damaged_region_count}};
   } catch (const std::exception& e) {
     log_info = {{"path", path}, {"error", e.what()}};
   }
-  std::stable_sort(tr.events.begin(), tr.events.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
+  std::stable_sort(tr.events.begin(), tr.events.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
+  // The nodes repeat "ready" every 100 ms until the plant starts (about 20 times in HIL):
+  // listed once, with its count (hil/report/events.hpp).
+  tr.events = report::fold_repeated_events(tr.events);
   return tr;
 }
 
@@ -158,9 +157,9 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   bool no_static_hover = false;
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : tr.events) {
-    events.push_back({{"sim_s", e.t}, {"node", e.node}, {"kind", e.kind}, {"text", e.text}});
-    if (e.kind == "loss_detected" && !std::isfinite(t_detect) && e.t >= t0 - 1e-9) {
-      t_detect = e.t;
+    events.push_back({{"sim_s", e.t_s}, {"node", e.node}, {"kind", e.kind}, {"text", e.text}, {"count", e.count}});
+    if (e.kind == "loss_detected" && !std::isfinite(t_detect) && e.t_s >= t0 - 1e-9) {
+      t_detect = e.t_s;
       detect_text = e.text;
     }
     no_static_hover |= e.kind == "no_static_hover";
@@ -228,10 +227,7 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   r["energy_J_per_motor"] = energy;
   r["saturated_fraction_per_rotor"] = sat;
   const nlohmann::json bridge = read_json_file(rc.run_dir + "/bridge_stats.json");
-  // Bus load (docs/dronecan.md): the vehicle's own traffic per simulated second, the whole bus per wall second.
-  const bool hil_wiring = rc.wiring == config::Wiring::kHil;
-  r["can_vehicle_bus_load_per_sim_s"] = hil_wiring ? num_or_null(bridge.value("vehicle_bus_load_per_sim_s", kNaN)) : nlohmann::json(nullptr);
-  r["can_bus_load_per_wall_s"] = hil_wiring ? num_or_null(bridge.value("bus_load_per_wall_s", kNaN)) : nlohmann::json(nullptr);
+  r["can_bus_load"] = rc.wiring == config::Wiring::kHil ? num_or_null(bridge.value("bus_load", kNaN)) : nlohmann::json(nullptr);
   if (rc.wiring == config::Wiring::kHil) r["can"] = bridge;
 
   // Verdict: recovered = static hover held after the fault; lost = on the ground, no static
@@ -288,11 +284,11 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   for (const config::Fault& f : rc.faults) h.marks.push_back({f.t_s, fault_text(f), "fault"});
   for (const ExecutedFault& e : session.executed) h.marks.push_back({e.sim_s, e.what, "info"});
   for (const auto& e : tr.events) {
-    if (e.kind == "loss_detected") h.marks.push_back({e.t, "detected: " + e.text, "detection"});
-    if (e.kind == "switched_to_failed" || e.kind == "switched_to_healthy" || e.kind == "no_static_hover") h.marks.push_back({e.t, e.kind, "info"});
+    if (e.kind == "loss_detected") h.marks.push_back({e.t_s, "detected: " + e.text, "detection"});
+    if (e.kind == "switched_to_failed" || e.kind == "switched_to_healthy" || e.kind == "no_static_hover") h.marks.push_back({e.t_s, e.kind, "info"});
   }
   if (std::isfinite(t_recovered)) h.marks.push_back({t_recovered, "static hover recovered", "recovery"});
-  for (const auto& e : tr.events) h.events.push_back(fmt("%9.3f s  ", e.t) + e.node + "  " + e.kind + ": " + e.text);
+  for (const auto& e : tr.events) h.events.push_back(report::event_line(e));
   std::ofstream(rc.run_dir + "/report.html") << report::render_html(h);
   std::ofstream(rc.run_dir + "/report.json") << r.dump(2) << "\n";
   return r;
@@ -318,12 +314,7 @@ std::string drill_report_text(const nlohmann::json& r) {
   o << "rad/s\n  energy per motor    ";
   for (const auto& e : r["energy_J_per_motor"]) o << fmt("%.0f ", e.get<double>());
   o << "J\n";
-  if (r["can_vehicle_bus_load_per_sim_s"].is_number()) {
-    o << "  CAN bus load        vehicle " << fmt("%.1f", 100 * r["can_vehicle_bus_load_per_sim_s"].get<double>())
-      << " % of 1 Mbit/s per simulated s; whole bus "
-      << (r["can_bus_load_per_wall_s"].is_number() ? fmt("%.1f", 100 * r["can_bus_load_per_wall_s"].get<double>()) : std::string("-"))
-      << " % per wall s\n";
-  }
+  if (r["can_bus_load"].is_number()) o << "  CAN bus load        " << fmt("%.1f", 100 * r["can_bus_load"].get<double>()) << " % of 1 Mbit/s\n";
   return o.str();
 }
 

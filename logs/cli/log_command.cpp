@@ -1,12 +1,17 @@
 #include "log_command.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <string_view>
+#include <tuple>
+#include <variant>
+#include <vector>
 
-#include "hil/logs/can_frames.hpp"
 #include "hil/logs/csv_export.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/logs/summary.hpp"
@@ -40,10 +45,40 @@ std::string rate_hz(const TopicSummary& t) {
   return strf("%.1f", static_cast<double>(t.count - 1) / (static_cast<double>(t.last_source_time_ns - t.first_source_time_ns) * 1e-9));
 }
 
-std::string event_line(const EventRecord& e) {
+std::string event_line(const EventRecord& e, std::uint64_t count = 1) {
   return strf("  src %10s s  %-8s %-16s ", seconds(e.source_time_ns).c_str(), to_string(e.severity),
-              e.source_node.c_str()) + e.text;
+              e.source_node.c_str()) + e.text + (count > 1 ? " (x" + std::to_string(count) + ")" : std::string());
 }
+
+// Event listings fold repeats: an event identical to an earlier one (node, severity, text)
+// at the same source (simulated) time is counted on that earlier line, "(xN)", instead of
+// listed again. Before the plant starts every node repeats its "ready" every 100 ms (about 20
+// times in HIL), all at simulated time 0. The log itself keeps every record.
+struct FoldedEvent {
+  EventRecord event;
+  std::uint64_t count = 1;
+};
+
+class EventFolder {
+ public:
+  // Returns true when `e` starts a new line, false when it was counted on an earlier one.
+  bool add(const EventRecord& e) {
+    const auto [it, inserted] = first_.try_emplace(std::make_tuple(e.source_time_ns, e.severity, e.source_node, e.text),
+                                                    lines_.size());
+    if (inserted) {
+      lines_.push_back({e, 1});
+    } else {
+      ++lines_[it->second].count;
+    }
+    return inserted;
+  }
+  void restart() { first_.clear(); }  // a new recorder session: nothing folds across it
+  std::vector<FoldedEvent>& lines() { return lines_; }
+
+ private:
+  std::map<std::tuple<std::int64_t, Severity, std::string, std::string>, std::size_t> first_;
+  std::vector<FoldedEvent> lines_;
+};
 
 std::string session_line(const SessionSummary& s, const SessionSummary* previous) {
   if (!s.start_seen) return "  (records before the first intact SESSION record)";
@@ -81,26 +116,9 @@ void print_damage(std::ostream& out, const ReadStats& read) {
   }
 }
 
-// The CAN bus of a HIL run: what the log holds, and what it lacks and why.
-void print_can_frames(std::ostream& out, const LogSummary& s) {
-  bool any = false;
-  for (const TopicSummary& t : s.topics) any |= t.type_name == "hil::msg::CanFrameBatch";
-  if (!any) return;
-  const CanFramesSummary c = summarize_can_frames(s.path);
-  out << "\nCAN frames: " << c.frames << " in " << c.batches << " batches";
-  if (c.frames_not_recorded == 0 && c.batches_missing == 0) {
-    out << "; none missing\n";
-  } else {
-    out << "; NOT RECORDED: " << c.frames_not_recorded
-        << " frames (counted by the bridge: failed DDS writes, socket overruns), " << c.batches_missing
-        << " batches missing (sequence gaps)\n";
-  }
-  if (c.undecodable_batches > 0) out << "  " << c.undecodable_batches << " batches did not decode\n";
-  if (c.stamps_backwards > 0) out << "  " << c.stamps_backwards << " frames stamped before the frame before them\n";
-}
-
 int run_info(const LogOptions& o, std::ostream& out) {
-  const LogSummary s = summarize_run_log(o.file, o.max_events);
+  // Every event (to fold repeats before listing the first max_events lines).
+  const LogSummary s = summarize_run_log(o.file, std::numeric_limits<std::size_t>::max());
   out << "run log: " << s.path << " (" << s.file_size_bytes << " bytes, format " << s.header.version_major << "."
       << s.header.version_minor << ")\n";
   if (s.read.header_damaged) {
@@ -130,17 +148,20 @@ int run_info(const LogOptions& o, std::ostream& out) {
                 seconds(t.first_source_time_ns).c_str(), seconds(t.last_source_time_ns).c_str(), rate_hz(t).c_str());
   }
 
-  print_can_frames(out, s);
-
   out << "\nsessions: " << s.sessions.size() << (s.sessions.size() > 1 ? " (the recorder was restarted)" : "") << "\n";
   for (std::size_t k = 0; k < s.sessions.size(); ++k) {
     out << session_line(s.sessions[k], k > 0 ? &s.sessions[k - 1] : nullptr) << "\n";
   }
 
+  EventFolder folder;
+  for (const EventRecord& e : s.events) folder.add(e);
+  const std::vector<FoldedEvent>& lines = folder.lines();
+  const std::size_t listed = std::min<std::size_t>(lines.size(), o.max_events);
   out << "\nevents: " << s.event_count;
-  if (s.event_count > s.events.size()) out << " (first " << s.events.size() << " listed)";
+  if (lines.size() < s.events.size()) out << ", " << (s.events.size() - lines.size()) << " repeats folded";
+  if (listed < lines.size()) out << " (first " << listed << " listed)";
   out << "\n";
-  for (const EventRecord& e : s.events) out << event_line(e) << "\n";
+  for (std::size_t k = 0; k < listed; ++k) out << event_line(lines[k].event, lines[k].count) << "\n";
 
   out << "\n";
   print_damage(out, s.read);
@@ -151,23 +172,35 @@ int run_events(const LogOptions& o, std::ostream& out) {
   RunLogReader reader;
   reader.open(o.file);
   Record record;
-  std::size_t listed = 0;
+  // In file order: session markers (as text) and event lines (index into the folder's lines).
+  std::vector<std::variant<std::string, std::size_t>> items;
+  EventFolder folder;
   std::uint64_t total = 0;
   while (reader.next(record)) {
     if (const auto* session = std::get_if<SessionRecord>(&record.body)) {
+      folder.restart();
       if (session->start != SessionStart::kNew) {
-        out << "  --- session " << session->session_id << ": " << to_string(session->start) << ", at "
-            << utc_time(session->wall_time_ns) << "\n";
+        items.emplace_back("  --- session " + std::to_string(session->session_id) + ": " + to_string(session->start) +
+                           ", at " + utc_time(session->wall_time_ns));
       }
     } else if (const auto* event = std::get_if<EventRecord>(&record.body)) {
       ++total;
-      if (o.events_max == 0 || listed < o.events_max) {
-        out << event_line(*event) << "\n";
-        ++listed;
-      }
+      if (folder.add(*event)) items.emplace_back(folder.lines().size() - 1);
     }
   }
-  out << total << " events" << (listed < total ? " (" + std::to_string(listed) + " listed)" : std::string()) << "\n";
+  const std::size_t lines = folder.lines().size();
+  std::size_t listed = 0;
+  for (const auto& item : items) {
+    if (const auto* text = std::get_if<std::string>(&item)) {
+      out << *text << "\n";
+    } else if (o.events_max == 0 || listed < o.events_max) {
+      const FoldedEvent& f = folder.lines()[std::get<std::size_t>(item)];
+      out << event_line(f.event, f.count) << "\n";
+      ++listed;
+    }
+  }
+  out << total << " events" << (lines < total ? ", " + std::to_string(total - lines) + " repeats folded" : std::string())
+      << (listed < lines ? " (" + std::to_string(listed) + " listed)" : std::string()) << "\n";
   if (reader.stats().damaged_region_count > 0) {
     out << "note: " << reader.stats().damaged_region_count << " damaged regions skipped (see hil log info)\n";
   }

@@ -149,5 +149,53 @@ TEST(LogCommand, ErrorsExitWithStatus2AndNameTheFileOrTopic) {
   EXPECT_THROW(run_cli({"log"}), CLI::ParseError);                  // a subcommand is required
 }
 
+// Issue 11: before the plant starts, the controller, the bridge and the ground station each
+// repeat their "ready" every 100 ms, interleaved, all at simulated time 0. The listings show
+// each once with its count; the log keeps every record, and events at other times or with
+// other text are never folded.
+TEST(LogCommand, RepeatedReadyEventsAreListedOnceWithTheirCount) {
+  TempDir dir;
+  const std::string path = dir.file("run.hillog");
+  {
+    RunLogWriter w(test::test_config());
+    w.open(path, "hil drill");
+    for (int k = 0; k < 20; ++k) {
+      w.write_event(100 * k, 0, Severity::kInfo, "controller", "ready: controller matched the plant");
+      if (k < 12) w.write_event(100 * k + 1, 0, Severity::kInfo, "can_bridge", "ready: can bridge matched and every ESC answered");
+      if (k < 3) w.write_event(100 * k + 2, 0, Severity::kInfo, "ground_station", "ready: ground station matched every writer");
+    }
+    w.write_event(5000, 0, Severity::kInfo, "plant", "start: lockstep");
+    w.write_event(6000, 5'000'000'000LL, Severity::kWarning, "controller", "loss_detected: rotor 1");
+    w.write_event(7000, 6'000'000'000LL, Severity::kWarning, "controller", "loss_detected: rotor 1");
+    w.close();
+  }
+  auto count = [](const std::string& s, const std::string& what) {
+    std::size_t n = 0;
+    for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+    return n;
+  };
+  const CliRun events = run_cli({"log", "events", path});
+  EXPECT_EQ(events.status, 0) << events.err;
+  EXPECT_EQ(count(events.out, "controller matched the plant"), 1u) << events.out;
+  EXPECT_NE(events.out.find("controller matched the plant (x20)\n"), std::string::npos) << events.out;
+  EXPECT_NE(events.out.find("every ESC answered (x12)\n"), std::string::npos) << events.out;
+  EXPECT_NE(events.out.find("matched every writer (x3)\n"), std::string::npos) << events.out;
+  EXPECT_NE(events.out.find("start: lockstep\n"), std::string::npos) << events.out;
+  EXPECT_EQ(count(events.out, "loss_detected: rotor 1\n"), 2u) << events.out;  // 5 s and 6 s
+  // 38 records, 6 lines: 32 repeats folded.
+  EXPECT_NE(events.out.find("38 events, 32 repeats folded\n"), std::string::npos) << events.out;
+  // The order of first occurrences is kept.
+  EXPECT_LT(events.out.find("controller matched"), events.out.find("can bridge matched"));
+  EXPECT_LT(events.out.find("ground station matched"), events.out.find("start: lockstep"));
+  const CliRun two = run_cli({"log", "events", path, "--max", "2"});
+  EXPECT_NE(two.out.find("38 events, 32 repeats folded (2 listed)"), std::string::npos) << two.out;
+
+  const CliRun info = run_cli({"log", "info", path, "--events", "4"});
+  EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("events: 38, 32 repeats folded (first 4 listed)\n"), std::string::npos) << info.out;
+  EXPECT_EQ(count(info.out, "controller matched the plant (x20)"), 1u) << info.out;
+  EXPECT_NE(info.out.find("start: lockstep"), std::string::npos) << info.out;  // the 4th line
+}
+
 }  // namespace
 }  // namespace hil::logs
