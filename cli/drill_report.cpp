@@ -227,7 +227,10 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   r["energy_J_per_motor"] = energy;
   r["saturated_fraction_per_rotor"] = sat;
   const nlohmann::json bridge = read_json_file(rc.run_dir + "/bridge_stats.json");
-  r["can_bus_load"] = rc.wiring == config::Wiring::kHil ? num_or_null(bridge.value("bus_load", kNaN)) : nlohmann::json(nullptr);
+  // Bus load (docs/dronecan.md): the vehicle's own traffic per simulated second, the whole bus per wall second.
+  const bool hil_wiring = rc.wiring == config::Wiring::kHil;
+  r["can_vehicle_bus_load_per_sim_s"] = hil_wiring ? num_or_null(bridge.value("vehicle_bus_load_per_sim_s", kNaN)) : nlohmann::json(nullptr);
+  r["can_bus_load_per_wall_s"] = hil_wiring ? num_or_null(bridge.value("bus_load_per_wall_s", kNaN)) : nlohmann::json(nullptr);
   if (rc.wiring == config::Wiring::kHil) r["can"] = bridge;
 
   // Verdict: recovered = static hover held after the fault; lost = on the ground, no static
@@ -314,7 +317,12 @@ std::string drill_report_text(const nlohmann::json& r) {
   o << "rad/s\n  energy per motor    ";
   for (const auto& e : r["energy_J_per_motor"]) o << fmt("%.0f ", e.get<double>());
   o << "J\n";
-  if (r["can_bus_load"].is_number()) o << "  CAN bus load        " << fmt("%.1f", 100 * r["can_bus_load"].get<double>()) << " % of 1 Mbit/s\n";
+  if (r["can_vehicle_bus_load_per_sim_s"].is_number()) {
+    o << "  CAN bus load        vehicle " << fmt("%.1f", 100 * r["can_vehicle_bus_load_per_sim_s"].get<double>())
+      << " % of 1 Mbit/s per simulated s; whole bus "
+      << (r["can_bus_load_per_wall_s"].is_number() ? fmt("%.1f", 100 * r["can_bus_load_per_wall_s"].get<double>()) : std::string("-"))
+      << " % per wall s\n";
+  }
   return o.str();
 }
 

@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "hil/logs/can_frames.hpp"
 #include "hil/logs/csv_export.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/logs/summary.hpp"
@@ -116,6 +117,24 @@ void print_damage(std::ostream& out, const ReadStats& read) {
   }
 }
 
+// The CAN bus of a HIL run: what the log holds, and what it lacks and why.
+void print_can_frames(std::ostream& out, const LogSummary& s) {
+  bool any = false;
+  for (const TopicSummary& t : s.topics) any |= t.type_name == "hil::msg::CanFrameBatch";
+  if (!any) return;
+  const CanFramesSummary c = summarize_can_frames(s.path);
+  out << "\nCAN frames: " << c.frames << " in " << c.batches << " batches";
+  if (c.frames_not_recorded == 0 && c.batches_missing == 0) {
+    out << "; none missing\n";
+  } else {
+    out << "; NOT RECORDED: " << c.frames_not_recorded
+        << " frames (counted by the bridge: failed DDS writes, socket overruns), " << c.batches_missing
+        << " batches missing (sequence gaps)\n";
+  }
+  if (c.undecodable_batches > 0) out << "  " << c.undecodable_batches << " batches did not decode\n";
+  if (c.stamps_backwards > 0) out << "  " << c.stamps_backwards << " frames stamped before the frame before them\n";
+}
+
 int run_info(const LogOptions& o, std::ostream& out) {
   // Every event (to fold repeats before listing the first max_events lines).
   const LogSummary s = summarize_run_log(o.file, std::numeric_limits<std::size_t>::max());
@@ -147,6 +166,8 @@ int run_info(const LogOptions& o, std::ostream& out) {
                 t.schema_seen ? t.type_name.c_str() : "?", static_cast<unsigned long long>(t.count),
                 seconds(t.first_source_time_ns).c_str(), seconds(t.last_source_time_ns).c_str(), rate_hz(t).c_str());
   }
+
+  print_can_frames(out, s);
 
   out << "\nsessions: " << s.sessions.size() << (s.sessions.size() > 1 ? " (the recorder was restarted)" : "") << "\n";
   for (std::size_t k = 0; k < s.sessions.size(); ++k) {
