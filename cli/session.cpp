@@ -143,8 +143,9 @@ bool is_segment_lock(const std::string& name) {
   return true;
 }
 
-// The port number of fastrtps_port<N>[_el|_sl], or -1.
-long port_of(const std::string& name) {
+// The port number of fastrtps_port<N>[_el|_sl] or sem.fastrtps_port<N>_mutex, or -1.
+long port_of(std::string name) {
+  if (name.rfind("sem.", 0) == 0 && name.ends_with("_mutex")) name = name.substr(4, name.size() - 4 - 6);
   if (name.rfind("fastrtps_port", 0) != 0) return -1;
   std::string rest = name.substr(13);
   if (rest.ends_with("_el") || rest.ends_with("_sl")) rest.resize(rest.size() - 3);
@@ -164,29 +165,38 @@ bool lock_held(const std::string& path) {
   return held;
 }
 
-// Lock files of a port of `domain` in /dev/shm (or of every domain when domain < 0).
-std::vector<std::string> port_locks(long domain) {
-  std::vector<std::string> out;
+// Younger than 5 s (or gone): possibly a participant setting up right now.
+bool young(const std::string& path) {
+  std::error_code ec;
+  const auto t = fs::last_write_time(path, ec);
+  return ec || fs::file_time_type::clock::now() - t < std::chrono::seconds(5);
+}
+
+// Ports with files in /dev/shm, of `domain` (of every domain when domain < 0).
+std::set<long> ports_in_shm(long domain) {
+  std::set<long> out;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(kShmDir, ec)) {
-    const std::string name = e.path().filename().string();
-    const long port = port_of(name);
-    if (port < 0 || !(name.ends_with("_el") || name.ends_with("_sl"))) continue;
-    if (domain < 0 || domain_of_port(port) == domain) out.push_back(name);
+    const long port = port_of(e.path().filename().string());
+    if (port >= 0 && (domain < 0 || domain_of_port(port) == domain)) out.insert(port);
   }
   return out;
 }
 
-// Removes a stale port (its segment, both locks, its mutex) unless some lock of it is held.
-// Returns true when nothing of it is left.
-bool remove_port_if_stale(const std::string& lock_name, int& removed) {
-  const std::string base = std::string(kShmDir) + "/" + lock_name.substr(0, lock_name.size() - 3);
+// Removes a stale port (its segment, both locks, its mutex) unless a listener holds one of
+// its locks. A port segment without lock files has no listener left (a sender that died
+// kept it from being removed); young ones are spared. Returns true when nothing of it is left.
+bool remove_port_if_stale(long port, int& removed) {
+  const std::string base = std::string(kShmDir) + "/fastrtps_port" + std::to_string(port);
+  const std::string mutex = std::string(kShmDir) + "/sem.fastrtps_port" + std::to_string(port) + "_mutex";
+  bool any_lock = false;
   for (const char* l : {"_el", "_sl"}) {
     if (lock_held(base + l)) return false;
+    any_lock = any_lock || fs::exists(base + l);
   }
+  if (!any_lock && ((fs::exists(base) && young(base)) || (fs::exists(mutex) && young(mutex)))) return false;
   bool gone = true;
-  for (const std::string& f : {base, base + "_el", base + "_sl",
-                               std::string(kShmDir) + "/sem." + base.substr(std::strlen(kShmDir) + 1) + "_mutex"}) {
+  for (const std::string& f : {base, base + "_el", base + "_sl", mutex}) {
     if (unlink(f.c_str()) == 0) ++removed;
     else if (errno != ENOENT) gone = false;  // another user's file in sticky /dev/shm
   }
@@ -195,10 +205,9 @@ bool remove_port_if_stale(const std::string& lock_name, int& removed) {
 
 // Cleans the stale ports of `domain`; true when the domain has no port files left (none in
 // use by a live participant, none stale that this user may not remove).
-bool domain_ports_free(std::uint32_t domain) {
-  int removed = 0;
+bool domain_ports_free(std::uint32_t domain, int& removed) {
   bool free = true;
-  for (const std::string& l : port_locks(domain)) free = remove_port_if_stale(l, removed) && free;
+  for (const long port : ports_in_shm(domain)) free = remove_port_if_stale(port, removed) && free;
   return free;
 }
 
@@ -245,18 +254,12 @@ int clean_stale_shm() {
   int removed = 0;
   // Segments: the _el lock is taken right after the segment is created; skip young ones so
   // that a participant starting this instant is never caught between the two.
-  const auto now = fs::file_time_type::clock::now();
   std::error_code ec;
   std::vector<std::string> segment_locks;
   for (const auto& e : fs::directory_iterator(kShmDir, ec)) {
     const std::string name = e.path().filename().string();
     if (is_segment_lock(name)) segment_locks.push_back(name);
   }
-  auto young = [&](const std::string& path) {
-    std::error_code tec;
-    const auto t = fs::last_write_time(path, tec);
-    return tec || now - t < std::chrono::seconds(5);
-  };
   for (const std::string& name : segment_locks) {
     const std::string lock = std::string(kShmDir) + "/" + name;
     if (young(lock) || lock_held(lock)) continue;
@@ -281,12 +284,13 @@ int clean_stale_shm() {
   // Ports belong to a domain: clean those of domains no hil run has claimed (holding the
   // claim while cleaning, so no run can start on that domain meanwhile).
   const std::string dir = domain_lock_dir();
-  for (const std::string& l : port_locks(-1)) {
-    const long domain = domain_of_port(port_of(l));
+  std::set<long> domains;
+  for (const long port : ports_in_shm(-1)) domains.insert(domain_of_port(port));
+  for (const long domain : domains) {
     if (domain < static_cast<long>(kFirstDomain) || domain > static_cast<long>(kLastDomain)) continue;
     const int fd = open_domain_lock(dir + "/" + std::to_string(domain) + ".lock");
     if (fd < 0) continue;
-    if (flock(fd, LOCK_EX | LOCK_NB) == 0) remove_port_if_stale(l, removed);
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) domain_ports_free(static_cast<std::uint32_t>(domain), removed);
     close(fd);
   }
   return removed;
@@ -329,7 +333,8 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     }
     // A domain some other DDS participant uses (not a hil run, or a run with --domain), or
     // whose stale ports belong to another user, is not free either.
-    if (!domain_ports_free(id)) {
+    int removed = 0;
+    if (!domain_ports_free(id, removed)) {
       ++busy_shm;
       close(fd);
       continue;
@@ -507,7 +512,11 @@ SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet)
   if (nodes.count("ground_station")) stop(nodes["ground_station"], std::chrono::milliseconds(10000));
   progress.pump(plant.stdout_fd);
   progress.finish();
-  clean_stale_shm();  // what the nodes killed on purpose (drill faults) or after the grace left
+  // What the nodes killed on purpose (drill faults) or after the grace left; the ports of
+  // this run's domain too (its claim, still held, keeps clean_stale_shm away from them).
+  clean_stale_shm();
+  int removed = 0;
+  domain_ports_free(rc.domain_id, removed);
   result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return result;
 }

@@ -75,14 +75,17 @@ const std::string kHil = HIL_BINARY;
 
 }  // namespace
 
-TEST(NothingLeftBehind, SilDrillLeavesNothingInTmpOrDevShm) {
+TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
   if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
-  const Result r = in_private_namespace(kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; "
-                                        "s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
+  // The default drill, and one whose controller is killed (SIGKILL) and restarted.
+  const Result r = in_private_namespace(
+      kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1 && " + kHil +
+      " drill tilt-hex-controller-kill --sil --run-dir /tmp/run-kill >>/tmp/run.out 2>&1; "
+      "s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
   ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
-  // Left in /tmp: the run directory asked for and the DDS domain claims (one lock file per
+  // Left in /tmp: the run directories asked for and the DDS domain claims (one lock file per
   // domain id used, shared by every run and every user of the machine); nothing else.
-  EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"run", "hil-dds-domains"})) << r.out;
+  EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"run", "run-kill", "hil-dds-domains"})) << r.out;
   EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
 }
 
