@@ -315,7 +315,7 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
 
   const std::uint32_t n = kLastDomain - kFirstDomain + 1;
   const std::uint32_t start = static_cast<std::uint32_t>(getpid()) % n;
-  int in_use = 0, busy_shm = 0;
+  int in_use = 0, busy_shm = 0, failed = 0;
   std::string first_failure;
   for (std::uint32_t k = 0; k < n; ++k) {
     const std::uint32_t id = kFirstDomain + (start + k) % n;
@@ -323,11 +323,16 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     const int fd = open_domain_lock(path);
     if (fd < 0) {
       if (first_failure.empty()) first_failure = "cannot open " + path + ": " + std::strerror(errno);
+      ++failed;
       continue;
     }
     if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      if (errno == EWOULDBLOCK) ++in_use;
-      else if (first_failure.empty()) first_failure = "cannot lock " + path + ": " + std::strerror(errno);
+      if (errno == EWOULDBLOCK) {
+        ++in_use;
+      } else {
+        if (first_failure.empty()) first_failure = "cannot lock " + path + ": " + std::strerror(errno);
+        ++failed;
+      }
       close(fd);
       continue;
     }
@@ -342,11 +347,18 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     domain = id;
     return fd;
   }
-  error = "no free DDS domain id in " + std::to_string(kFirstDomain) + "-" + std::to_string(kLastDomain) + " (" +
+  error = "no free DDS domain id in " + std::to_string(kFirstDomain) + "-" + std::to_string(kLastDomain) + ": " +
           std::to_string(in_use) + " in use by other hil runs, " + std::to_string(busy_shm) +
-          " with Fast DDS ports in " + kShmDir + " that are in use or not yours to clean";
-  if (!first_failure.empty()) error += ", the others failed: " + first_failure;
-  error += "; lock files in " + dir + ")";
+          " with Fast DDS ports in " + kShmDir + " in use or not yours to remove, " + std::to_string(failed) +
+          " not claimable";
+  if (!first_failure.empty()) error += " (first: " + first_failure + ")";
+  if (failed > 0 && access(dir.c_str(), W_OK) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    error += "; you may not create lock files in " + dir + " (mode " + mode +
+             ", owner uid " + std::to_string(st.st_uid) + "): its owner can run chmod 1777 " + dir +
+             " (any hil run by its owner does)";
+  }
   return -1;
 }
 
