@@ -209,23 +209,30 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   // Discovery: every ESC must answer GetNodeInfo before the run starts.
   const auto discovery_deadline = Clock::now() + 30s;
   bridge.set_mode(NodeStatus::kModeInitialization);
+  // A request to each ESC that has not answered yet, every 200 ms (the socket wakes up for
+  // the echo of every frame sent, so the pace is the clock's, not the receive timeout's).
+  auto next_request = Clock::now();
   while (!stop) {
     // Lockstep: simulation time has not started (uptime 0); real time: wall time.
     send_node_status(wall_us(), lockstep ? 0 : static_cast<std::uint32_t>(wall_us() / 1'000'000));
     bool all = true;
-    for (int i = 0; i < n; ++i) {
-      if (bridge.rotor(static_cast<size_t>(i)).node_info) continue;
-      all = false;
-      TxFrames req;
-      bridge.request_node_info(static_cast<size_t>(i), req);
-      send_all(req);
-    }
+    for (int i = 0; i < n; ++i) all = all && bridge.rotor(static_cast<size_t>(i)).node_info;
     if (all) break;
+    if (Clock::now() >= next_request) {
+      next_request = Clock::now() + 200ms;
+      for (int i = 0; i < n; ++i) {
+        if (bridge.rotor(static_cast<size_t>(i)).node_info) continue;
+        TxFrames req;
+        bridge.request_node_info(static_cast<size_t>(i), req);
+        send_all(req);
+      }
+    }
     if (Clock::now() > discovery_deadline) {
       log << "can bridge: not every ESC answered GetNodeInfo on " << rc.can_iface << " within 30 s\n";
       return 3;
     }
-    pump(200, 0);
+    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_request - Clock::now()).count();
+    pump(static_cast<int>(std::clamp<long long>(wait, 1, 200)), 0);
   }
   // The discovery's frames stay in the recorder until the run log's recorder has matched.
   bridge.set_mode(NodeStatus::kModeOperational);

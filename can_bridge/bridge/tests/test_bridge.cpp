@@ -310,6 +310,7 @@ TEST(BusMonitor, TellsTheVehiclesTrafficFromForeignFrames) {
   m.reset_vehicle();
   EXPECT_EQ(m.vehicle().frames(), 0u);
   EXPECT_EQ(m.bus().frames(), 3u);
+  EXPECT_EQ(m.foreign_frames(), 2u);
 }
 
 // The run log's view of the bus: every frame once, in the order given (the socket's), stamps

@@ -25,22 +25,30 @@ class BusMonitor {
   // One frame seen on the bus; `own`: this bridge's socket sent it.
   void on_frame(const Frame& frame, bool own) {
     bus_.add(frame);
-    if (is_vehicle_frame(frame, own)) vehicle_.add(frame);
+    if (is_vehicle_frame(frame, own)) {
+      vehicle_.add(frame);
+    } else {
+      ++foreign_;
+    }
   }
   // A standard (11-bit) frame: never DroneCAN, counted on the bus at the extended-frame cost.
-  void on_standard_frame(std::size_t data_bytes) { bus_.add_frame(data_bytes); }
+  void on_standard_frame(std::size_t data_bytes) {
+    bus_.add_frame(data_bytes);
+    ++foreign_;
+  }
 
   const BusLoadMeter& bus() const { return bus_; }          // every frame
   const BusLoadMeter& vehicle() const { return vehicle_; }  // the vehicle's own traffic
-  std::uint64_t foreign_frames() const { return bus_.frames() - vehicle_.frames(); }
+  std::uint64_t foreign_frames() const { return foreign_; }  // every frame that is not the vehicle's
   // The vehicle meter starts again (lockstep: at the first tick, so that it covers exactly
-  // the simulated time it is divided by).
+  // the simulated time it is divided by); the bus meter and the foreign count go on.
   void reset_vehicle() { vehicle_.reset(); }
 
  private:
   std::uint8_t bridge_;
   std::vector<std::uint8_t> escs_;
   BusLoadMeter bus_, vehicle_;
+  std::uint64_t foreign_ = 0;
 };
 
 }  // namespace hil::can
