@@ -99,7 +99,10 @@ FailsafeController::FailsafeController(const Airframe& af, const ControllerConfi
   controllers_.emplace_back(0u, std::make_unique<GeometricController>(af, cc, 0u));
   active_ = controllers_.front().second.get();
   // Prebuild the FC of every single loss under the policy, so that the switch is immediate.
-  for (int i = 0; i < n_; ++i) controller_for(disabled_rotors(af, 1u << i, fc.stop_opposite));
+  for (int i = 0; i < n_; ++i) {
+    controller_for(disabled_rotors(af, 1u << i, fc.stop_opposite));
+    for (int j = i + 1; j < n_; ++j) controller_for(disabled_rotors(af, (1u << i) | (1u << j), fc.stop_opposite));
+  }
   last_cmd_ = RotorVector::Zero(n_);
   spin_down_from_radps_ = RotorVector::Zero(n_);
 }
@@ -157,14 +160,16 @@ void FailsafeController::detect(double t_s, std::span<const RotorReport> tel) no
 }
 
 void FailsafeController::switch_to(double t_s, const MeasuredState& x, std::span<const RotorReport> tel) noexcept {
-  disabled_ = failed_;
+  // The policy decides on the whole set of failed rotors: stopping the opposite of each
+  // failed rotor separately would stop four rotors on a pair loss (no static hover left)
+  // where the pair alone hovers. Prebuilt for every single and pair loss.
+  disabled_ = disabled_rotors(af_, failed_, fc_.stop_opposite);
   // How fast the failed rotors still turn: the last report, coasted over its age (a silent
   // ESC's last report is old). The rotors stopped on purpose start their spin-down no higher,
   // so that the pair's moments cancel from the switch on.
   double failed_radps = 0.0;
   for (int i = 0; i < n_; ++i) {
     if (!bit(failed_, i)) continue;
-    disabled_ |= disabled_rotors(af_, 1u << i, fc_.stop_opposite);  // prebuilt per rotor
     const RotorReport& r = tel[static_cast<size_t>(i)];
     failed_radps = std::max(failed_radps, r.omega_radps * std::exp2(-r.status_age_s / (2.0 * fc_.spin_down_half_life_s)));
   }
