@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -68,7 +69,25 @@ json vec_json(const Eigen::VectorXd& v) {
 
 json margin_json(double m) { return std::isfinite(m) ? json(m) : json(nullptr); }
 
-json loss_json(const LossCase& lc) {
+// The limit-aware prediction is made for a hover this high above the ground (the drills' 1 m).
+constexpr double kHoverHeightM = 1.0;
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json authority_json(const core::HoverAuthority& a) {
+  if (!a.defined) return nullptr;
+  json j;
+  j["within_limits"] = a.within_limits;
+  j["angular_acceleration_margin_radps2"] = number_or_null(a.angular_acceleration_margin_radps2);
+  j["weakest_direction"] = a.weakest_direction_B.isZero() ? json(nullptr) : vec_json(a.weakest_direction_B);
+  j["tilt_deg"] = a.tilt_rad * 180.0 / std::numbers::pi;
+  j["tilt_axis_acceleration_radps2"] = a.tilt_axis_acceleration_radps2;
+  const bool interval = a.thrust_min_N <= a.thrust_max_N;
+  j["thrust_range_N"] = interval ? json::array({a.thrust_min_N, a.thrust_max_N}) : json(nullptr);
+  return j;
+}
+
+json loss_json(const LossCase& lc, const core::Airframe& af) {
   json j;
   if (lc.lost.size() == 1) {
     j["rotor"] = lc.lost[0] + 1;
@@ -80,6 +99,8 @@ json loss_json(const LossCase& lc) {
   j["rank_F2"] = lc.actuation.rank_F2;
   j["coupling"] = core::to_string(lc.actuation.coupling);
   j["preferential_direction"] = lc.hover.d_star_B.isZero() ? json(nullptr) : vec_json(lc.hover.d_star_B);
+  j["authority"] = authority_json(lc.authority);
+  j["limit_verdict"] = core::to_string(core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM));
   return j;
 }
 
@@ -123,13 +144,15 @@ json analysis_json(const config::AirframeFile& file, const AirframeAnalysis& r, 
     j["hover_percent_of_max"] = nullptr;
     j["hover_within_limits"] = false;
   }
+  j["authority"] = authority_json(r.authority);
+  j["limit_verdict"] = core::to_string(core::limit_verdict(r.hover, r.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM));
   json losses = json::array();
-  for (const auto& lc : r.single_losses) losses.push_back(loss_json(lc));
+  for (const auto& lc : r.single_losses) losses.push_back(loss_json(lc, af));
   j["rotor_loss"] = losses;
   j["robustness"] = core::to_string(r.robustness);
   if (pairs) {
     json p = json::array();
-    for (const auto& lc : r.pair_losses) p.push_back(loss_json(lc));
+    for (const auto& lc : r.pair_losses) p.push_back(loss_json(lc, af));
     j["pair_loss"] = p;
   }
   j["F1"] = matrix_json(r.allocation.F1);
@@ -150,13 +173,21 @@ void print_matrix(std::ostream& out, const char* title, const Eigen::MatrixXd& M
   }
 }
 
-void print_loss_table(std::ostream& out, const std::vector<LossCase>& cases) {
-  out << "    lost     hoverable  margin      rank F2  coupling  d*\n";
+std::string verdict_text(const core::StaticHover& h, const core::HoverAuthority& a, const core::Airframe& af) {
+  return core::to_string(core::limit_verdict(h, a, af.mass_kg, af.gravity_mps2, kHoverHeightM));
+}
+
+void print_loss_table(std::ostream& out, const std::vector<LossCase>& cases, const core::Airframe& af) {
+  out << "    lost     hoverable  margin      rank F2  coupling  alpha margin  limit-aware           d*\n";
   for (const auto& lc : cases) {
     out << "    " << strf("%-8s", rotor_list(lc.lost).c_str()) << " "
         << strf("%-10s", yes(lc.hover.statically_hoverable)) << " "
         << strf("%-11s", std::isfinite(lc.hover.hover_margin) ? strf("%.4g", lc.hover.hover_margin).c_str() : "none")
-        << " " << lc.actuation.rank_F2 << "        " << strf("%-9s", core::to_string(lc.actuation.coupling))
+        << " " << lc.actuation.rank_F2 << "        " << strf("%-9s", core::to_string(lc.actuation.coupling)) << " "
+        << strf("%-13s", lc.authority.defined && std::isfinite(lc.authority.angular_acceleration_margin_radps2)
+                             ? strf("%.3g", lc.authority.angular_acceleration_margin_radps2).c_str()
+                             : "-")
+        << " " << strf("%-21s", verdict_text(lc.hover, lc.authority, af).c_str())
         << (lc.hover.d_star_B.isZero() ? "-" : vec3(lc.hover.d_star_B)) << "\n";
   }
 }
@@ -205,19 +236,42 @@ void print_analysis(std::ostream& out, const config::AirframeFile& file, const A
     }
     out << "    within the rotor speed limits: " << yes(r.hover_input.within_limits) << "\n";
   }
+  if (r.authority.defined) {
+    const auto& au = r.authority;
+    out << "\nAuthority within the rotor speed limits (docs/analyze-json.md)\n";
+    out << "  zero moment, thrust along d* = weight, inside the limits: " << yes(au.within_limits) << "\n";
+    if (au.thrust_min_N <= au.thrust_max_N) {
+      out << "  thrust along d* with zero moment: " << strf("%.2f", au.thrust_min_N) << " to " << strf("%.2f", au.thrust_max_N)
+          << " N (weight " << strf("%.2f", af.weight_N()) << " N)\n";
+    } else {
+      out << "  thrust along d* with zero moment: none within the limits\n";
+    }
+    out << "  angular acceleration margin (any direction): "
+        << (std::isfinite(au.angular_acceleration_margin_radps2) ? strf("%.4g", au.angular_acceleration_margin_radps2) + " rad/s^2"
+                                                                  : std::string("none"));
+    if (!au.weakest_direction_B.isZero()) out << ", weakest along " << vec3(au.weakest_direction_B);
+    out << "\n  tilt from level to the hover attitude " << strf("%.1f", au.tilt_rad * 180.0 / std::numbers::pi)
+        << " deg, angular acceleration about its axis " << strf("%.4g", au.tilt_axis_acceleration_radps2) << " rad/s^2\n";
+    out << "  limit-aware prediction (hover at " << kHoverHeightM << " m): " << verdict_text(h, au, af) << "\n";
+  }
 
   out << "\nOne more rotor lost (Defs. 7-9)\n";
-  print_loss_table(out, r.single_losses);
+  print_loss_table(out, r.single_losses, af);
   int robust = 0;
   for (const auto& lc : r.single_losses) robust += lc.hover.statically_hoverable ? 1 : 0;
   out << "  robustness: " << core::to_string(r.robustness) << " (" << robust << " of "
       << r.single_losses.size() << " single losses keep static hover)\n";
   if (pairs) {
     out << "\nTwo more rotors lost\n";
-    print_loss_table(out, r.pair_losses);
+    print_loss_table(out, r.pair_losses, af);
     int ok = 0;
-    for (const auto& lc : r.pair_losses) ok += lc.hover.statically_hoverable ? 1 : 0;
-    out << "  " << ok << " of " << r.pair_losses.size() << " double losses keep static hover\n";
+    int ok_limits = 0;
+    for (const auto& lc : r.pair_losses) {
+      ok += lc.hover.statically_hoverable ? 1 : 0;
+      ok_limits += core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM) == core::LimitVerdict::kRecoverable;
+    }
+    out << "  " << ok << " of " << r.pair_losses.size() << " double losses keep static hover (Def. 6), " << ok_limits
+        << " within the rotor limits with authority for the transient\n";
   }
 }
 

@@ -285,6 +285,114 @@ HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vec
   return in;
 }
 
+namespace {
+// The halfspaces n_alpha . alpha + n_T T <= h bounding Z = {[J^-1 F2 u; d*^T F1 u] : u in the
+// box}: for every 3 generators (columns) spanning a plane of R^4, both normals of that plane
+// with the box's support h = sum_l max(n.g_l u_min_l, n.g_l u_max_l). Every facet of Z is among
+// them (a zonotope's facet normal is orthogonal to the generators of the facet) and every one
+// supports Z, so their intersection is Z.
+struct Halfspace {
+  Eigen::Vector3d n_alpha;
+  double n_T;
+  double h;
+};
+std::vector<Halfspace> zonotope_halfspaces(const Eigen::Matrix<double, 4, Eigen::Dynamic>& G, const Eigen::VectorXd& lo,
+                                           const Eigen::VectorXd& hi) {
+  std::vector<Halfspace> out;
+  const int n = static_cast<int>(G.cols());
+  const double scale = G.cwiseAbs().maxCoeff();
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      for (int k = j + 1; k < n; ++k) {
+        Eigen::Matrix<double, 4, 3> C;
+        C << G.col(i), G.col(j), G.col(k);
+        Eigen::Vector4d nu;  // generalised cross product: orthogonal to the three columns
+        for (int m = 0; m < 4; ++m) {
+          Eigen::Matrix3d minor;
+          for (int r = 0, q = 0; r < 4; ++r) {
+            if (r != m) minor.row(q++) = C.row(r);
+          }
+          nu[m] = ((m % 2) ? -1.0 : 1.0) * minor.determinant();
+        }
+        const double norm = nu.norm();
+        if (!(norm > 1e-9 * scale * scale * scale)) continue;  // the three are not independent
+        nu /= norm;
+        for (double sign : {1.0, -1.0}) {
+          const Eigen::Vector4d v = sign * nu;
+          double h = 0.0;
+          for (int l = 0; l < n; ++l) {
+            const double g = v.dot(G.col(l));
+            h += std::max(g * lo[l], g * hi[l]);
+          }
+          out.push_back({v.head<3>(), v[3], h});
+        }
+      }
+    }
+  }
+  return out;
+}
+}  // namespace
+
+HoverAuthority hover_authority(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors,
+                               const Eigen::Matrix3d& J_B, double weight_N) {
+  HoverAuthority out;
+  const int n = a.n();
+  if (!h.statically_hoverable || h.d_star_B.isZero() || static_cast<int>(rotors.size()) != n || n < 4) return out;
+  out.defined = true;
+  Eigen::Matrix<double, 4, Eigen::Dynamic> G(4, n);
+  G.topRows(3) = J_B.inverse() * a.F2;
+  G.row(3) = h.d_star_B.transpose() * a.F1;
+  Eigen::VectorXd lo(n), hi(n);
+  for (int i = 0; i < n; ++i) {
+    lo[i] = rotors[static_cast<size_t>(i)].min_input();
+    hi[i] = rotors[static_cast<size_t>(i)].max_input();
+  }
+  const std::vector<Halfspace> hs = zonotope_halfspaces(G, lo, hi);
+  // Zero moment: the thrust interval along d*; and whether T = W lies in it.
+  out.thrust_min_N = -lp::kInf;
+  out.thrust_max_N = lp::kInf;
+  constexpr double kFlat = 1e-12;
+  for (const Halfspace& p : hs) {
+    if (p.n_T > kFlat) out.thrust_max_N = std::min(out.thrust_max_N, p.h / p.n_T);
+    if (p.n_T < -kFlat) out.thrust_min_N = std::max(out.thrust_min_N, p.h / p.n_T);
+  }
+  // The slice T = W: the signed distance from alpha = 0 to each plane.
+  double margin = lp::kInf;
+  bool empty = false;
+  for (const Halfspace& p : hs) {
+    const double room = p.h - p.n_T * weight_N;
+    const double na = p.n_alpha.norm();
+    if (na <= 1e-9 * std::abs(p.n_T)) {
+      empty = empty || room < -1e-9 * std::max(1.0, weight_N);
+      continue;
+    }
+    if (room / na < margin) {
+      margin = room / na;
+      out.weakest_direction_B = p.n_alpha / na;
+    }
+  }
+  out.angular_acceleration_margin_radps2 = empty ? -lp::kInf : margin;
+  out.within_limits = !empty && margin >= -1e-9;
+  // The tilt to the hover attitude: rotate d* onto e3 about d* x e3 (body frame).
+  out.tilt_rad = std::acos(std::clamp(h.d_star_B.z(), -1.0, 1.0));
+  const Eigen::Vector3d axis = h.d_star_B.cross(Eigen::Vector3d::UnitZ());
+  if (axis.norm() < 1e-6 || !out.within_limits) {
+    out.tilt_axis_acceleration_radps2 = out.within_limits ? margin : 0.0;
+  } else {
+    // Largest t with +-t axis in the slice (accelerate, then brake): the smaller of the two.
+    double reach = lp::kInf;
+    for (double sign : {1.0, -1.0}) {
+      const Eigen::Vector3d v = sign * axis.normalized();
+      for (const Halfspace& p : hs) {
+        const double along = p.n_alpha.dot(v);
+        if (along > 1e-12 * p.n_alpha.norm()) reach = std::min(reach, (p.h - p.n_T * weight_N) / along);
+      }
+    }
+    out.tilt_axis_acceleration_radps2 = std::max(0.0, reach);
+  }
+  return out;
+}
+
 Eigen::VectorXd expand_to_all(const Eigen::VectorXd& v_active, const std::vector<int>& active,
                               int n_rotors, double fill) {
   Eigen::VectorXd out = Eigen::VectorXd::Constant(n_rotors, fill);
@@ -293,13 +401,42 @@ Eigen::VectorXd expand_to_all(const Eigen::VectorXd& v_active, const std::vector
   return out;
 }
 
+const char* to_string(LimitVerdict v) {
+  switch (v) {
+    case LimitVerdict::kRecoverable: return "recoverable";
+    case LimitVerdict::kOutsideLimits: return "outside_limits";
+    case LimitVerdict::kTooLittleAuthority: return "too_little_authority";
+    case LimitVerdict::kNotHoverable: return "not_hoverable";
+  }
+  return "?";
+}
+
+LimitVerdict limit_verdict(const StaticHover& h, const HoverAuthority& a, double mass_kg, double gravity_mps2,
+                           double height_m) {
+  if (!h.statically_hoverable) return LimitVerdict::kNotHoverable;
+  if (!a.defined || !a.within_limits) return LimitVerdict::kOutsideLimits;
+  if (!(a.angular_acceleration_margin_radps2 >= kMinAuthorityRadps2)) return LimitVerdict::kTooLittleAuthority;
+  if (a.tilt_rad > 1e-3) {
+    if (!(a.tilt_axis_acceleration_radps2 > 0.0)) return LimitVerdict::kTooLittleAuthority;
+    const double t_turn = 2.0 * std::sqrt(a.tilt_rad / a.tilt_axis_acceleration_radps2);
+    const double deficit = gravity_mps2 - a.thrust_max_N * std::cos(a.tilt_rad) / mass_kg;
+    if (deficit > 0.0 && 0.5 * deficit * t_turn * t_turn > height_m) return LimitVerdict::kTooLittleAuthority;
+  }
+  return LimitVerdict::kRecoverable;
+}
+
 namespace {
-LossCase loss_case(const Allocation& all, std::vector<int> removed, std::vector<int> lost) {
+LossCase loss_case(const Airframe& af, const Allocation& all, std::vector<int> removed, std::vector<int> lost) {
   LossCase lc;
   lc.lost = std::move(lost);
   const Allocation a = without_rotors(all, removed);
   lc.actuation = classify_actuation(a);
   lc.hover = analyze_static_hover(a);
+  std::vector<Rotor> rotors;
+  for (int i = 0; i < af.n_rotors(); ++i) {
+    if (std::find(removed.begin(), removed.end(), i) == removed.end()) rotors.push_back(af.rotors[static_cast<size_t>(i)]);
+  }
+  lc.authority = hover_authority(lc.hover, a, rotors, af.J_B_kgm2, af.weight_N());
   return lc;
 }
 }  // namespace
@@ -328,13 +465,14 @@ AirframeAnalysis analyze_airframe(const Airframe& af, const std::vector<int>& fa
   out.actuation = classify_actuation(out.allocation);
   out.hover = analyze_static_hover(out.allocation);
   out.hover_input = hover_input(out.hover, out.allocation, active_rotors, af.weight_N());
+  out.authority = hover_authority(out.hover, out.allocation, active_rotors, af.J_B_kgm2, af.weight_N());
 
   // Defs. 8-9: robustness to the loss of one more healthy rotor.
   int robust_losses = 0;
   for (int k : out.active) {
     std::vector<int> removed = out.failed;
     removed.push_back(k);
-    out.single_losses.push_back(loss_case(all, removed, {k}));
+    out.single_losses.push_back(loss_case(af, all, removed, {k}));
     if (out.single_losses.back().hover.statically_hoverable) ++robust_losses;
   }
   if (!out.single_losses.empty() && robust_losses == static_cast<int>(out.single_losses.size())) {
@@ -350,7 +488,7 @@ AirframeAnalysis analyze_airframe(const Airframe& af, const std::vector<int>& fa
         std::vector<int> removed = out.failed;
         removed.push_back(out.active[x]);
         removed.push_back(out.active[y]);
-        out.pair_losses.push_back(loss_case(all, removed, {out.active[x], out.active[y]}));
+        out.pair_losses.push_back(loss_case(af, all, removed, {out.active[x], out.active[y]}));
       }
     }
   }

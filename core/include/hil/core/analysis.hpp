@@ -65,6 +65,32 @@ struct HoverInput {
 HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors,
                        double weight_N);
 
+// Limit-aware authority around the hover (issue 13, docs/analyze-json.md "Authority"):
+// Def. 6 ignores the rotor speed limits. With the rotors' inputs u_i = w_i^2 confined to
+// [w_min^2, w_max^2], the moments the remaining rotors can make while the thrust along d*
+// holds the weight form the polytope
+//   M = {F2 u : u_min <= u <= u_max, d*^T F1 u = W},
+// a slice of the zonotope {[F2 u; d*^T F1 u]}. Its facets come from the zonotope's, whose
+// normals are orthogonal to 3 of its generators (columns), so the largest ball around zero
+// moment inside M is exact: the smallest distance to those planes. Measured as angular
+// acceleration J^-1 tau, so that the axes compare.
+struct HoverAuthority {
+  bool defined = false;         // Def. 6 holds and d* is defined
+  bool within_limits = false;   // zero moment with thrust W along d* is inside the limits
+  // Radius of the largest ball of angular accelerations J^-1 tau around 0 that the rotors can
+  // produce with the thrust along d* at the weight; < 0 when the hover itself is outside the
+  // limits (the distance by which it is outside), -inf when M is empty.
+  double angular_acceleration_margin_radps2 = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d weakest_direction_B = Eigen::Vector3d::Zero();  // unit J^-1 tau of that margin
+  // Angular acceleration reachable about the rotation that takes the body from level flight
+  // (e3 up) to the hover attitude (d* up), e3 x d* in B: the transient's first need.
+  double tilt_rad = 0.0;                         // angle between e3 and d*
+  double tilt_axis_acceleration_radps2 = 0.0;    // largest |J^-1 tau| along +-(e3 x d*) in M
+  double thrust_min_N = 0.0, thrust_max_N = 0.0;  // along d* with zero moment, in the limits
+};
+HoverAuthority hover_authority(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors,
+                               const Eigen::Matrix3d& J_B, double weight_N);
+
 enum class Robustness { kFullyRobust, kPartiallyRobust, kFullyVulnerable };
 const char* to_string(Robustness r);  // "fully robust", ...
 
@@ -72,7 +98,25 @@ struct LossCase {
   std::vector<int> lost;  // 0-based indices into the airframe's rotor list
   ActuationClass actuation;
   StaticHover hover;
+  HoverAuthority authority;
 };
+
+// The limit-aware prediction (docs/analyze-json.md "Authority"), beside Def. 6.
+enum class LimitVerdict {
+  kRecoverable,         // Def. 6, the hover within the limits, and authority for the transient
+  kOutsideLimits,       // Def. 6 holds, but the hover input needs speeds outside [w_min, w_max]
+  kTooLittleAuthority,  // hovers within the limits, too little authority for the transient
+  kNotHoverable,        // Def. 6 fails
+};
+const char* to_string(LimitVerdict v);  // "recoverable", "outside_limits", ...
+// Smallest angular-acceleration margin counted as authority (rad/s^2).
+inline constexpr double kMinAuthorityRadps2 = 0.1;
+// The transient check: the body must turn from level to the hover attitude (tilt_rad about
+// the tilt axis, bang-bang at the tilt-axis acceleration: t = 2 sqrt(tilt / a)) before it
+// falls `height_m` under the vertical thrust deficit at that tilt (g - T_max cos(tilt) / m;
+// none when the thrust headroom makes up for the tilt).
+LimitVerdict limit_verdict(const StaticHover& h, const HoverAuthority& a, double mass_kg, double gravity_mps2,
+                           double height_m);
 
 struct AirframeAnalysis {
   std::vector<int> failed;  // 0-based rotors removed before the analysis (sorted)
@@ -81,6 +125,7 @@ struct AirframeAnalysis {
   ActuationClass actuation;
   StaticHover hover;
   HoverInput hover_input;
+  HoverAuthority authority;
   std::vector<LossCase> single_losses;  // one further healthy rotor lost (Def. 8)
   Robustness robustness = Robustness::kFullyVulnerable;  // Def. 9
   std::vector<LossCase> pair_losses;    // two further rotors lost (only when asked)
