@@ -35,6 +35,7 @@ struct Job {
   std::string name, drill_path, run_dir;
   bool predicted_hoverable = false;  // with the rotors the controller will have left
   bool single_loss_hoverable = false;  // Table II: the failed rotors alone removed
+  core::LimitVerdict limit_verdict = core::LimitVerdict::kNotHoverable;  // limit-aware, rotors left
   std::uint32_t disabled = 0;
   Child child;
   nlohmann::json report;
@@ -52,8 +53,8 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "campaign",
       "Run a matrix of fault drills (airframes x failed rotors, single and pairs, x seeds) in parallel\n"
-      "and compare each verdict with the analysis' prediction (static hoverability of the rotors\n"
-      "left, seed 000 Def. 6). Writes campaign.json and campaign.csv; prints the run directory last.");
+      "and compare each verdict with the analysis' two predictions for the rotors left: seed 000 Def. 6,\n"
+      "and the limit-aware one (hover within the speed limits, authority for the transient). Writes campaign.json and campaign.csv; prints the run directory last.");
   cmd->add_option("file", o.file, "Campaign YAML (docs/drills.md), e.g. campaigns/hexarotors-single.yaml")->required();
   cmd->add_option("--run-dir", o.run_dir, "Campaign directory (default runs/<time>-campaign-<name>)");
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
@@ -100,7 +101,10 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
         j.failed = set;
         j.seed = seed;
         j.disabled = disabled;
-        j.predicted_hoverable = core::analyze_airframe(af.airframe, off, false).hover.statically_hoverable;
+        const core::AirframeAnalysis left = core::analyze_airframe(af.airframe, off, false);
+        j.predicted_hoverable = left.hover.statically_hoverable;
+        // The drills start hovering at 1 m (start_W_m below): the height the transient may use.
+        j.limit_verdict = core::limit_verdict(left.hover, left.authority, af.airframe.mass_kg, af.airframe.gravity_mps2, 1.0);
         j.single_loss_hoverable = core::analyze_airframe(af.airframe, set, false).hover.statically_hoverable;
         j.name = j.airframe + "-r" + rotors_text(set, "-") + "-s" + std::to_string(seed);
         j.drill_path = dir + "/drills/" + j.name + ".yaml";
@@ -143,8 +147,8 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
       ++done;
       const std::string verdict = !j.report.empty() ? j.report.value("verdict", "?") : "no report (" + j.child.describe() + ")";
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-12s %6.0f s\n", done, jobs.size(), j.name.c_str(), verdict.c_str(),
-                   j.predicted_hoverable ? "hoverable" : "not hoverable", wall);
+      std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, jobs.size(), j.name.c_str(),
+                   verdict.c_str(), j.predicted_hoverable ? "hoverable" : "not hoverable", core::to_string(j.limit_verdict), wall);
       it = running.erase(it);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -153,13 +157,17 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
   // The table: verdict vs prediction.
   nlohmann::json rows = nlohmann::json::array();
   std::ofstream csv(dir + "/campaign.csv");
-  csv << "airframe,failed_rotors,seed,rotors_off,verdict,predicted_hoverable,table_ii_hoverable,agrees,peak_position_error_m,recovery_time_s\n";
-  int disagreements = 0;
-  std::printf("%-12s %-8s %-5s %-9s %-10s %-14s %-7s %s\n", "airframe", "failed", "seed", "off", "verdict", "predicted", "agrees", "peak e_p");
+  csv << "airframe,failed_rotors,seed,rotors_off,verdict,predicted_hoverable,table_ii_hoverable,agrees,limit_aware_prediction,"
+         "agrees_limit_aware,peak_position_error_m,recovery_time_s\n";
+  int disagreements = 0, paper_disagreements = 0;
+  std::printf("%-12s %-8s %-5s %-9s %-10s %-14s %-7s %-21s %-7s %s\n", "airframe", "failed", "seed", "off", "verdict", "Def. 6",
+              "agrees", "limit-aware", "agrees", "peak e_p");
   for (const Job& j : jobs) {
     const std::string verdict = !j.report.empty() ? j.report.value("verdict", "none") : "none";
     const bool agrees = j.predicted_hoverable == (verdict == "recovered");
-    disagreements += agrees ? 0 : 1;
+    const bool agrees_limits = (j.limit_verdict == core::LimitVerdict::kRecoverable) == (verdict == "recovered");
+    paper_disagreements += agrees ? 0 : 1;
+    disagreements += agrees_limits ? 0 : 1;
     std::vector<int> off;
     for (int i = 0; i < 16; ++i) {
       if ((j.disabled >> i) & 1u) off.push_back(i);
@@ -172,6 +180,8 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
                           {"predicted_hoverable", j.predicted_hoverable},
                           {"table_ii_hoverable", j.single_loss_hoverable},
                           {"agrees", agrees},
+                          {"limit_aware_prediction", core::to_string(j.limit_verdict)},
+                          {"agrees_limit_aware", agrees_limits},
                           {"run_dir", j.run_dir}};
     for (int i : j.failed) row["failed_rotors"].push_back(i + 1);
     for (int i : off) row["rotors_off"].push_back(i + 1);
@@ -180,16 +190,25 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
     row["recovery_time_s"] = !j.report.empty() ? j.report["recovery_time_s"] : nlohmann::json(nullptr);
     rows.push_back(row);
     csv << j.airframe << "," << rotors_text(j.failed, " ") << "," << j.seed << "," << rotors_text(off, " ") << "," << verdict << ","
-        << j.predicted_hoverable << "," << j.single_loss_hoverable << "," << agrees << "," << peak << ","
+        << j.predicted_hoverable << "," << j.single_loss_hoverable << "," << agrees << "," << core::to_string(j.limit_verdict) << ","
+        << agrees_limits << "," << peak << ","
         << (row["recovery_time_s"].is_number() ? std::to_string(row["recovery_time_s"].get<double>()) : "") << "\n";
-    std::printf("%-12s %-8s %-5llu %-9s %-10s %-14s %-7s %.3f m\n", j.airframe.c_str(), rotors_text(j.failed).c_str(),
+    std::printf("%-12s %-8s %-5llu %-9s %-10s %-14s %-7s %-21s %-7s %.3f m\n", j.airframe.c_str(), rotors_text(j.failed).c_str(),
                 static_cast<unsigned long long>(j.seed), rotors_text(off).c_str(), verdict.c_str(),
-                j.predicted_hoverable ? "hoverable" : "not hoverable", agrees ? "yes" : "NO", peak);
+                j.predicted_hoverable ? "hoverable" : "not hoverable", agrees ? "yes" : "NO", core::to_string(j.limit_verdict),
+                agrees_limits ? "yes" : "NO", peak);
   }
-  nlohmann::json out = {{"campaign", c.name}, {"source", c.source}, {"drills", rows.size()}, {"disagreements", disagreements}, {"rows", rows}};
+  // Exit status and `disagreements`: the limit-aware prediction (it implies Def. 6); the
+  // paper's Def. 6 alone is counted beside it.
+  nlohmann::json out = {{"campaign", c.name},
+                        {"source", c.source},
+                        {"drills", rows.size()},
+                        {"disagreements", disagreements},
+                        {"def6_disagreements", paper_disagreements},
+                        {"rows", rows}};
   std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
-  std::printf("%zu drills, %d disagree with the analysis%s\n", jobs.size(), disagreements,
-              disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
+  std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", jobs.size(), disagreements,
+              paper_disagreements, disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
   std::cout << dir << "\n";
   return disagreements == 0 ? 0 : 1;
 }

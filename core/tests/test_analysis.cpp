@@ -312,3 +312,128 @@ TEST(Analysis, ForceFreeLeximinPointIsMovedTowardsTheLargestForce) {
   for (int j = 0; j < 4; ++j) EXPECT_NEAR(hb.u_bar[j], expected[order[static_cast<size_t>(j)]], 1e-9);
   EXPECT_LT((hb.d_star_B - Eigen::Vector3d::UnitX()).norm(), 1e-12);
 }
+
+// Issue 13: the limit-aware authority of four rotors (a hexarotor after a pair loss), against
+// a closed form. With four rotors A = [J^-1 F2; d*^T F1] is square and invertible, so
+// u = A^-1 [alpha; T]: at T = W each box face u_i = u_max_i (u_min_i) is the plane
+// g_i . alpha = u_max_i - u_h,i (u_h,i - u_min_i), g_i the first three entries of row i of
+// A^-1 and u_h = A^-1 [0; W]; the inscribed radius is the smallest distance to them, and the
+// zero-moment thrust range is where T A^-1 e4 stays in the box. d* comes from the kernel
+// vector of F2 (its generalised cross product), not from the LPs.
+namespace {
+struct ClosedForm {
+  double margin = 0, t_lo = 0, t_hi = 0, tilt_axis = 0;
+};
+ClosedForm four_rotor_authority(const Airframe& af, const std::vector<int>& lost) {
+  std::vector<Rotor> rotors;
+  for (int i = 0; i < af.n_rotors(); ++i) {
+    if (std::find(lost.begin(), lost.end(), i) == lost.end()) rotors.push_back(af.rotors[static_cast<size_t>(i)]);
+  }
+  Eigen::Matrix<double, 3, 4> F1, F2;
+  for (int j = 0; j < 4; ++j) {
+    const Rotor& r = rotors[static_cast<size_t>(j)];
+    F1.col(j) = r.c_f_Ns2 * r.z_B;
+    F2.col(j) = r.c_f_Ns2 * r.p_B_m.cross(r.z_B) - spin_sign(r.spin) * r.c_tau_Nms2 * r.z_B;
+  }
+  Eigen::Vector4d k;  // ker F2: generalised cross product of the three rows
+  for (int m = 0; m < 4; ++m) {
+    Eigen::Matrix3d minor;
+    for (int c = 0, q = 0; c < 4; ++c) {
+      if (c != m) minor.col(q++) = F2.col(c);
+    }
+    k[m] = ((m % 2) ? -1.0 : 1.0) * minor.determinant();
+  }
+  if (k.sum() < 0) k = -k;
+  const Eigen::Vector3d d = (F1 * k).normalized();
+  Eigen::Matrix4d A;
+  A.topRows(3) = af.J_B_kgm2.inverse() * F2;
+  A.row(3) = d.transpose() * F1;
+  const Eigen::Matrix4d Ai = A.inverse();
+  const Eigen::Vector4d u_h = Ai.col(3) * af.weight_N();
+  ClosedForm c;
+  c.margin = 1e300;
+  c.t_lo = -1e300;
+  c.t_hi = 1e300;
+  const Eigen::Vector3d axis = d.cross(Eigen::Vector3d::UnitZ()).normalized();
+  double reach = 1e300;
+  for (int i = 0; i < 4; ++i) {
+    const double lo = rotors[static_cast<size_t>(i)].min_input(), hi = rotors[static_cast<size_t>(i)].max_input();
+    const Eigen::Vector3d g = Ai.row(i).head<3>().transpose();
+    c.margin = std::min({c.margin, (hi - u_h[i]) / g.norm(), (u_h[i] - lo) / g.norm()});
+    const double ci = Ai(i, 3);
+    c.t_hi = std::min(c.t_hi, ci > 0 ? hi / ci : lo / ci);
+    c.t_lo = std::max(c.t_lo, ci > 0 ? lo / ci : hi / ci);
+    for (double s : {1.0, -1.0}) {
+      const double along = s * g.dot(axis);  // u_i = u_h,i + t along
+      if (along > 0) reach = std::min(reach, (hi - u_h[i]) / along);
+      if (along < 0) reach = std::min(reach, (lo - u_h[i]) / along);
+    }
+  }
+  c.tilt_axis = reach;
+  return c;
+}
+
+Airframe shipped_hexarotor(double alpha, double beta) {
+  Airframe af = hexarotor(alpha, beta, 0, {2.50821e-5, 4.80263e-7, 100.53, 691.69, 0.005}, 1.8, 0.3726);
+  af.gravity_mps2 = 9.81;
+  af.J_B_kgm2 = Eigen::Vector3d(1.1549e-2, 1.1368e-2, 1.9444e-2).asDiagonal();
+  return af;
+}
+}  // namespace
+
+TEST(Authority, FourRotorsAfterAPairLossMatchTheClosedForm) {
+  const Airframe tilt_hex = shipped_hexarotor(35, 25);
+  for (const std::vector<int>& lost : {std::vector<int>{0, 5}, std::vector<int>{0, 3}, std::vector<int>{1, 2}}) {
+    const AirframeAnalysis r = analyze_airframe(tilt_hex, lost, false);
+    ASSERT_TRUE(r.hover.statically_hoverable);
+    const ClosedForm c = four_rotor_authority(tilt_hex, lost);
+    const HoverAuthority& a = r.authority;
+    ASSERT_TRUE(a.defined);
+    EXPECT_TRUE(a.within_limits);
+    EXPECT_NEAR(a.angular_acceleration_margin_radps2, c.margin, 1e-6 * std::abs(c.margin) + 1e-9);
+    EXPECT_NEAR(a.thrust_min_N, c.t_lo, 1e-6 * c.t_hi);
+    EXPECT_NEAR(a.thrust_max_N, c.t_hi, 1e-6 * c.t_hi);
+    EXPECT_NEAR(a.tilt_axis_acceleration_radps2, c.tilt_axis, 1e-6 * c.tilt_axis);
+    EXPECT_EQ(limit_verdict(r.hover, a, tilt_hex.mass_kg, tilt_hex.gravity_mps2, 1.0), LimitVerdict::kRecoverable);
+  }
+  // Adjacent pair (1, 6): rotors 3 and 4 hover at 16 % of the maximum speed, 14.5 % is the
+  // minimum: a little over 1 rad/s^2 left in the weakest direction (issue 13).
+  EXPECT_GT(four_rotor_authority(tilt_hex, {0, 5}).margin, 1.0);
+  EXPECT_LT(four_rotor_authority(tilt_hex, {0, 5}).margin, 1.3);
+}
+
+TEST(Authority, BetaHexAdjacentPairHoversByDef6OnlyBelowTheMinimumSpeed) {
+  const Airframe beta_hex = shipped_hexarotor(0, 20);
+  const AirframeAnalysis r = analyze_airframe(beta_hex, {0, 5}, false);
+  ASSERT_TRUE(r.hover.statically_hoverable);  // Def. 6 ignores the limits
+  const ClosedForm c = four_rotor_authority(beta_hex, {0, 5});
+  EXPECT_LT(c.margin, 0.0);  // the unique hover input is below w_min on rotors 3 and 4
+  EXPECT_LT(r.hover_input.speed_radps.minCoeff(), 100.53);
+  EXPECT_FALSE(r.authority.within_limits);
+  EXPECT_NEAR(r.authority.angular_acceleration_margin_radps2, c.margin, 1e-6 * std::abs(c.margin));
+  EXPECT_EQ(limit_verdict(r.hover, r.authority, beta_hex.mass_kg, beta_hex.gravity_mps2, 1.0), LimitVerdict::kOutsideLimits);
+  // The opposite pair (1, 4) keeps every rotor near 60 % of the maximum: recoverable.
+  const AirframeAnalysis o = analyze_airframe(beta_hex, {0, 3}, false);
+  EXPECT_NEAR(o.authority.angular_acceleration_margin_radps2, four_rotor_authority(beta_hex, {0, 3}).margin, 1e-6);
+  EXPECT_EQ(limit_verdict(o.hover, o.authority, beta_hex.mass_kg, beta_hex.gravity_mps2, 1.0), LimitVerdict::kRecoverable);
+}
+
+// The transient check in closed form: tilt 30 deg at 1 rad/s^2 takes 2 sqrt(pi/6) = 1.447 s;
+// with T_max = W (m = 1, g = 10) the deficit g (1 - cos 30 deg) = 1.340 m/s^2 falls 1.403 m in
+// that time.
+TEST(Authority, TransientCheckComparesTheTurnWithTheFall) {
+  StaticHover h;
+  h.statically_hoverable = true;
+  HoverAuthority a;
+  a.defined = a.within_limits = true;
+  a.angular_acceleration_margin_radps2 = 1.0;
+  a.tilt_rad = std::numbers::pi / 6;
+  a.tilt_axis_acceleration_radps2 = 1.0;
+  a.thrust_max_N = 10.0;  // = m g
+  EXPECT_EQ(limit_verdict(h, a, 1.0, 10.0, 1.39), LimitVerdict::kTooLittleAuthority);
+  EXPECT_EQ(limit_verdict(h, a, 1.0, 10.0, 1.42), LimitVerdict::kRecoverable);
+  a.thrust_max_N = 10.0 / std::cos(std::numbers::pi / 6) + 1e-6;  // the headroom holds the height
+  EXPECT_EQ(limit_verdict(h, a, 1.0, 10.0, 0.01), LimitVerdict::kRecoverable);
+  a.angular_acceleration_margin_radps2 = 0.5 * kMinAuthorityRadps2;
+  EXPECT_EQ(limit_verdict(h, a, 1.0, 10.0, 10.0), LimitVerdict::kTooLittleAuthority);
+}

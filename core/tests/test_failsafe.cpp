@@ -185,3 +185,24 @@ TEST(Failsafe, AutoPolicyStopsTheOppositeRotorOnlyWhenThatHoversWithMoreMargin) 
   EXPECT_EQ(m, pair > single ? 0b001001u : 0b000001u);
   EXPECT_EQ(disabled_rotors(tilt_hex, 1u, StopOpposite::kNever), 1u);
 }
+
+// Issue 13: two rotors failing in the same tick. The stop-opposite policy decides on the pair:
+// stopping the opposite of each (rotors 3 and 4 too) would leave two rotors, whose two F2
+// columns cannot span the three moments (rank F2 <= 2 < 3, eq. 11), while rotors 2-5 hover
+// (Def. 6). The FC flies on rotors 2-5 and recovers (it used to descend: no static hover).
+TEST(Failsafe, TiltHexAdjacentPairLossKeepsTheFourOtherRotorsAndRecovers) {
+  FailsafeConfig fc;  // stop_opposite: auto
+  const Drill d = fly(hexarotor(35, 25, 0), fc, 8.0, [](double t, std::vector<MotorModel>& m, auto&) {
+    if (std::abs(t - 2.0) < 1e-9) {
+      m[0].fail();
+      m[5].fail();
+    }
+  });
+  EXPECT_EQ(find(d, FailsafeEvent::Kind::kNoStaticHover), nullptr);
+  const FailsafeEvent* sw = find(d, FailsafeEvent::Kind::kSwitchedToFailed);
+  ASSERT_NE(sw, nullptr);
+  EXPECT_EQ(sw->mask, 0b100001u);  // rotors 1 and 6 only
+  EXPECT_EQ(d.final_mode, FailsafeMode::kFailed);
+  EXPECT_LT((d.final_state.p_W_m - Eigen::Vector3d(0, 0, 1)).norm(), 0.1);
+  EXPECT_LT(d.final_state.omega_B_radps.norm(), 0.05);
+}
