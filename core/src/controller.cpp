@@ -59,6 +59,7 @@ GeometricController::GeometricController(const Airframe& af, const ControllerCon
   }
   const AirframeAnalysis a = analyze_airframe(af, failed, false);
   hover_ = a.hover;
+  authority_ = a.authority;
   if (!hover_.statically_hoverable) {
     std::string why = !hover_.rank_F2_full      ? "rank F2 < 3: the rotors cannot produce every moment"
                       : !hover_.positive_kernel ? "no u > 0 in ker F2: some moment direction is lost (26)"

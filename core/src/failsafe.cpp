@@ -117,6 +117,10 @@ GeometricController* FailsafeController::controller_for(std::uint32_t disabled) 
   } catch (const std::exception&) {
     // Not statically hoverable without these rotors: remembered as null.
   }
+  // Hoverable by Def. 6 only below w_min or above w_max (e.g. beta-hex without two adjacent
+  // rotors): the static-hover law would pin the rotors at their limits and climb away; descend
+  // instead, as with no static hover at all (issue 13, docs/analyze-json.md "Authority").
+  if (c && disabled != 0 && c->authority().defined && !c->authority().within_limits) c.reset();
   controllers_.emplace_back(disabled, std::move(c));
   return controllers_.back().second.get();
 }

@@ -79,6 +79,9 @@ class GeometricController {
               ControllerOutput& out) noexcept;
 
   const StaticHover& hover() const { return hover_; }
+  // Limit-aware authority of the rotors in use (analysis.hpp): whether their hover is inside
+  // the speed limits and how much angular acceleration is left around it.
+  const HoverAuthority& authority() const { return authority_; }
   const Eigen::Vector3d& d_star_B() const { return hover_.d_star_B; }
   bool full_pose_capable() const { return full_pose_capable_; }
   uint32_t failed_mask() const { return failed_mask_; }
@@ -108,6 +111,7 @@ class GeometricController {
   double F1b_norm_;     // |F1 b|
   RotorVector u_min_, u_max_;
   StaticHover hover_;
+  HoverAuthority authority_;
   bool full_pose_capable_;
   bool full_pose_active_;
   double full_pose_ok_s_ = 0.0;

@@ -8,8 +8,10 @@
 //  - when the stopped rotors are available again they are restarted; once every one spins
 //    faster than 16 Hz (the ESC's minimum closed-loop rate) the HC takes over and the
 //    reference returns smoothly from where the vehicle is;
-//  - a loss after which the remaining rotors cannot hover statically (Def. 6) is handled by a
-//    slow descent on the healthy law with the failed rotors off, and reported.
+//  - a loss after which the remaining rotors cannot hover statically (Def. 6), or can only
+//    below their minimum or above their maximum speed (analysis.hpp HoverAuthority), is
+//    handled by a slow descent on the healthy law with the failed rotors off, and reported.
+//  - the stop-opposite policy decides on the whole set of failed rotors (disabled_rotors).
 // update() neither throws nor allocates, except the first time an unforeseen combination of
 // failed rotors needs its controller built (single losses and their pairs are prebuilt).
 #pragma once
