@@ -117,6 +117,36 @@ TEST(Drill, BadDrillFilesAreRefusedWithFileLineAndField) {
   EXPECT_NE(r.out.find("no drill named 'no-such-drill' (shipped: "), std::string::npos) << r.out;
 }
 
+// Issue 13: one pair loss of each kind of campaigns/hexarotors-pairs.yaml (SIL, both rotors
+// fail at 2 s, hover at 1 m). Expectations from the four-rotor closed forms (core
+// Authority tests): tilt-hex without the adjacent 1 and 6 hovers inside the limits (about
+// 1.15 rad/s^2 left); beta-hex without 4 and 5 hovers by Def. 6 only with rotors 1 and 2 below
+// w_min (it descends instead of climbing away on rotors pinned at their limits); tilt-hex
+// without 1 and 2 has no static hover (Def. 6). About 5 s each.
+TEST(Drill, PairLossesAgreeWithTheLimitAwarePrediction) {
+  const fs::path dir = fresh_dir("pairs");
+  fs::create_directories(dir);
+  auto drill = [&](const std::string& airframe, const std::string& rotors) {
+    const fs::path file = dir / (airframe + "-" + rotors.substr(0, 1) + rotors.substr(rotors.size() - 1) + ".yaml");
+    std::ofstream(file) << "airframe: " << airframe << "\nwiring: sil\ntime_mode: lockstep\nduration_s: 8\nseed: 1\n"
+                        << "start_W_m: [0, 0, 1]\nfaults:\n  - {at_s: 2, kind: rotor_fail, rotors: [" << rotors << "]}\n";
+    return file.string();
+  };
+  auto r = run_drill(drill("tilt-hex", "1, 6") + " --expect recovered", dir / "tilt-hex-16");
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_FALSE(has_event(r, "no_static_hover"));
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.4);
+  EXPECT_GT(r["final_rotor_speeds_radps"][1].get<double>(), 500.0);  // rotors 2 and 5 near 89 % of the maximum
+  EXPECT_LT(r["final_rotor_speeds_radps"][2].get<double>(), 160.0);  // rotors 3 and 4 near 16 %
+  r = run_drill(drill("beta-hex", "4, 5") + " --expect lost", dir / "beta-hex-45");
+  EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
+  EXPECT_TRUE(has_event(r, "no_static_hover"));
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 1.5);  // descends, does not climb away
+  r = run_drill(drill("tilt-hex", "1, 2") + " --expect lost", dir / "tilt-hex-12");
+  EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
+  EXPECT_TRUE(has_event(r, "no_static_hover"));
+}
+
 // Seed 000 Table II in closed loop: every single loss of every shipped hexarotor, verdict vs
 // the analysis. beta-hex and fast-hex fly their own attitude gains (see their airframe files:
 // the yaw authority left on four rotors, and the angular-rate noise floor). 36 lockstep drills
