@@ -46,6 +46,8 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
   cmd->add_option("--expect", o.expect, "Exit with status 1 unless the verdict is this (recovered, degraded, lost)")
       ->check(CLI::IsMember({"recovered", "degraded", "lost"}));
   cmd->add_flag("--quiet", o.quiet, "No progress line and no table");
+  cmd->add_flag("--realtime-anyway", o.realtime_anyway,
+                "A real-time HIL drill in the vcan sandbox (about 0.1 x real time): run anyway (refused otherwise)");
 }
 
 int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std::string& drills_dir) {
@@ -66,6 +68,10 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     }
     d.wiring = config::Wiring::kSil;
   }
+  const bool realtime = d.time_mode == config::TimeMode::kRealtime;
+  if (const std::string why = realtime_hil_refusal(realtime, d.wiring == config::Wiring::kHil, o.realtime_anyway); !why.empty()) {
+    return error(why);
+  }
   if (d.wiring == config::Wiring::kHil && reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
   if (const std::string why = cannot_hover(af, d.airframe); !why.empty()) return error(why);
 
@@ -75,6 +81,7 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   rc.manoeuvre = "drill";
   rc.wiring = d.wiring;
   rc.time_mode = d.time_mode;
+  rc.realtime_override = realtime && o.realtime_anyway;
   rc.duration_s = d.duration_s;
   rc.seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : d.seed;
   rc.p0_W_m = d.start_W_m;
@@ -109,7 +116,11 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   const SessionResult session = run_session(rc, af.airframe.n_rotors(), o.quiet);
   const nlohmann::json summary = summarize_run(rc, session.exit_reason, session.wall_s);
   std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
-  const nlohmann::json report = write_drill_report(rc, af, session);
+  // The summary's verdict: real time not held, or a log that lost most of a topic, is not a
+  // completed run (the report says so and the exit status is 3).
+  SessionResult judged = session;
+  judged.exit_reason = summary["exit_reason"].get<std::string>();
+  const nlohmann::json report = write_drill_report(rc, af, judged);
   if (!o.quiet) {
     std::cerr << drill_report_text(report);
     std::cerr << "  " << summary.value("sim_s", 0.0) << " s simulated in " << summary.value("wall_s", 0.0)
@@ -118,6 +129,10 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   std::cout << rc.run_dir << "\n";
   close(domain_lock);
   if (session.exit_reason == "interrupted") return 130;
+  if (judged.exit_reason != session.exit_reason) {
+    std::cerr << "hil drill: " << judged.exit_reason << "\n";
+    return 3;
+  }
   if (!o.expect.empty() && report["verdict"] != o.expect) {
     std::cerr << "hil drill: verdict " << report["verdict"].get<std::string>() << ", expected " << o.expect << "\n";
     return 1;

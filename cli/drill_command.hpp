@@ -16,6 +16,7 @@ struct DrillOptions {
   std::string expect;      // exit 1 unless the verdict is this
   std::int64_t seed = -1;  // -1: the drill file's
   bool quiet = false;
+  bool realtime_anyway = false;  // a real-time HIL drill in the vcan sandbox: run anyway
   std::string can_iface = "vcan0";
   std::vector<std::string> argv;
 };

@@ -90,6 +90,14 @@ bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::str
   return true;
 }
 
+std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
+  if (!realtime || !hil || anyway) return "";
+  if (can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr) return "";
+  return "real time over HIL needs SocketCAN on this kernel: the user-mode-Linux vcan sandbox this machine would use runs at "
+         "about 0.1 x real time, so every deadline would be missed. Use lockstep (the default), a machine with vcan or a real "
+         "CAN interface, or --realtime-anyway to run it and see real time not held";
+}
+
 void add_fly_command(CLI::App& app, FlyOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "fly",
@@ -106,7 +114,11 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   cmd->add_option("--yaw", o.yaw_deg, "Reference yaw (heading) [deg]");
   cmd->add_option("--duration", o.duration_s, "Simulated duration [s] (default: the manoeuvre's, 10 s for --to)");
   cmd->add_flag("--lockstep", o.lockstep, "Deterministic lockstep (default): the plant owns time");
-  cmd->add_flag("--realtime", o.realtime, "Run at wall-clock pace; reports control-period jitter");
+  cmd->add_flag("--realtime", o.realtime,
+                "Run at wall-clock pace; every late tick is counted, and a run past the tolerance (README\n"
+                "'Real time') ends with exit status 3, 'real time not held'");
+  cmd->add_flag("--realtime-anyway", o.realtime_anyway,
+                "With --realtime --hil in the vcan sandbox (about 0.1 x real time): run anyway (refused otherwise)");
   cmd->add_option("--seed", o.seed, "Seed of the sensor and motor noise (default 1)");
   cmd->add_option("--domain", o.domain, "DDS domain id 0-232 (default: a free id, claimed for the run)");
   cmd->add_option("--run-dir", o.run_dir, "Run directory (default runs/<time>-<airframe>-<manoeuvre>)");
@@ -133,6 +145,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   }
   if (o.realtime && o.lockstep) return error("--lockstep and --realtime exclude each other");
   if (o.hil && o.sil) return error("--hil and --sil exclude each other");
+  if (const std::string why = realtime_hil_refusal(o.realtime, o.hil, o.realtime_anyway); !why.empty()) return error(why);
   if (o.hil && reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
   if (o.manoeuvre.empty() == o.to.empty()) return error("give one of --manoeuvre NAME or --to x,y,z");
   if (!o.manoeuvre.empty()) {
@@ -148,6 +161,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (o.duration_s < 0 || !std::isfinite(o.duration_s)) return error("--duration must be > 0");
   if (o.duration_s > 0) rc.duration_s = o.duration_s;
   rc.time_mode = o.realtime ? config::TimeMode::kRealtime : config::TimeMode::kLockstep;
+  rc.realtime_override = o.realtime && o.realtime_anyway;
   rc.seed = o.seed;
   if (o.domain > 232) return error("--domain " + std::to_string(o.domain) + ": DDS domain ids are 0-232");
   int domain_lock = -1;
@@ -180,16 +194,19 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
             << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain " << rc.domain_id << "\n";
 
   const SessionResult session = run_session(rc, af.airframe.n_rotors(), o.quiet);
-  const std::string& exit_reason = session.exit_reason;
+  const std::string& exit_reason = session.exit_reason;  // of the processes
   const double wall_s = session.wall_s;
 
   const nlohmann::json summary = summarize_run(rc, exit_reason, wall_s);
   std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
   if (!o.quiet) std::cerr << summary_text(summary);
+  // The summary's verdict: a run that did not hold real time or lost its log is not completed.
+  const std::string verdict = summary["exit_reason"].get<std::string>();
+  if (o.quiet && verdict != exit_reason) std::cerr << "hil fly: " << verdict << "\n";
   std::cout << rc.run_dir << "\n";
   if (domain_lock >= 0) close(domain_lock);
-  if (exit_reason == "completed") return 0;
-  return exit_reason == "interrupted" ? 130 : 3;
+  if (verdict == "completed") return 0;
+  return verdict == "interrupted" ? 130 : 3;
 }
 
 }  // namespace hil::cli

@@ -15,6 +15,7 @@ struct FlyOptions {
   double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
   double duration_s = 0;   // 0: the manoeuvre's own
   bool realtime = false;
+  bool realtime_anyway = false;  // real time where it is known not to hold (the sandbox)
   bool lockstep = false;
   std::uint64_t seed = 1;
   int domain = -1;         // -1: derived from the process id
@@ -36,6 +37,9 @@ void add_fly_command(CLI::App& app, FlyOptions& opts);
 // process by the same command line inside the user-mode-Linux vcan sandbox. Returns only
 // when that is not needed (false) or failed (true, after printing why).
 bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface);
+// Real time over HIL where the kernel has no SocketCAN means the vcan sandbox, which runs at
+// about 0.1 x real time: refused (the reason; empty when fine) unless `anyway`.
+std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
 int run_fly(const FlyOptions& opts, const std::string& airframes_dir);
 
 }  // namespace hil::cli

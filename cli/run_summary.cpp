@@ -31,6 +31,39 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+// Real time is held when the plant (the clock) finished at most 1 % of its ticks late and
+// none by more than 20 ms (10 control periods at 500 Hz), and (SIL) at most 1 % of its ticks
+// had no answer yet to the previous tick's measurement. README "Real time".
+constexpr double kMaxLateTickFraction = 0.01;
+constexpr double kMaxLateMs = 20.0;
+
+nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, double sim_s) {
+  const double ticks = std::max(1.0, sim_s * rc.control_rate_hz);
+  const double misses = plant.value("deadline_misses", 0.0), late_ms = plant.value("max_late_ms", 0.0);
+  const double late_commands = plant.value("late_commands", 0.0);
+  nlohmann::json r = {{"ticks", ticks},
+                      {"deadline_misses", misses},
+                      {"deadline_miss_fraction", misses / ticks},
+                      {"max_late_ms", late_ms},
+                      {"late_commands", late_commands},
+                      {"tolerance", {{"max_late_tick_fraction", kMaxLateTickFraction}, {"max_late_ms", kMaxLateMs}}},
+                      {"override", rc.realtime_override}};
+  std::string why;
+  if (!plant.contains("deadline_misses")) {
+    why = "the plant reported no deadline figures";
+  } else if (misses / ticks > kMaxLateTickFraction || late_ms > kMaxLateMs) {
+    why = fmt("%.0f", misses) + " of " + fmt("%.0f", ticks) + " plant ticks late (" + fmt("%.1f", 100.0 * misses / ticks) +
+          " %, tolerance " + fmt("%.0f", 100.0 * kMaxLateTickFraction) + " %), worst by " + fmt("%.1f", late_ms) + " ms (tolerance " +
+          fmt("%.0f", kMaxLateMs) + " ms)";
+  } else if (late_commands / ticks > kMaxLateTickFraction) {
+    why = fmt("%.0f", late_commands) + " of " + fmt("%.0f", ticks) + " ticks without the controller's answer to the previous one (" +
+          fmt("%.1f", 100.0 * late_commands / ticks) + " %)";
+  }
+  r["held"] = why.empty();
+  r["why"] = why;
+  return r;
+}
+
 nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exit_reason, double launcher_wall_s) {
   nlohmann::json s;
   s["airframe"] = std::filesystem::path(rc.airframe_path).stem().string();
@@ -136,6 +169,31 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
     s["can_frames_not_recorded"] = b.value("frames_not_recorded", 0);
     s["can"] = b;
   }
+  // What the nodes published against what the run log kept, topic by topic.
+  nlohmann::json kept = nlohmann::json::object();
+  std::string incomplete;
+  if (rc.ground_station && s["log"].contains("samples")) {
+    for (const nlohmann::json* stats : {&plant, &ctl}) {
+      if (!stats->contains("published")) continue;
+      for (const auto& [topic, published] : (*stats)["published"].items()) {
+        const std::uint64_t n = published.get<std::uint64_t>(), logged = counts.count(topic) ? counts[topic] : 0;
+        kept[topic] = {{"published", n}, {"logged", logged}, {"lost", n > logged ? n - logged : 0}};
+        if (n > 0 && 2 * logged < n && incomplete.empty()) {
+          incomplete = "log incomplete: " + topic + " " + std::to_string(logged) + " of " + std::to_string(n) + " samples recorded";
+        }
+      }
+    }
+  }
+  s["log_kept"] = kept;
+  if (rc.time_mode == config::TimeMode::kRealtime) s["realtime"] = realtime_verdict(rc, plant, s["sim_s"].get<double>());
+  // A run that did not hold real time, or whose log lost most of a topic, is not "completed".
+  if (exit_reason == "completed") {
+    if (s.contains("realtime") && !s["realtime"]["held"].get<bool>()) {
+      s["exit_reason"] = "real time not held: " + s["realtime"]["why"].get<std::string>();
+    } else if (!incomplete.empty()) {
+      s["exit_reason"] = incomplete;
+    }
+  }
   const bool converged = have_state && s["final_position_error_m"].get<double>() < 0.1 &&
                          s["final_speed_mps"].get<double>() < 0.05;
   s["converged"] = converged;
@@ -164,6 +222,17 @@ std::string summary_text(const nlohmann::json& s) {
   }
   o << "  " << num("sim_s", "%.2f") << " s simulated in " << num("wall_s", "%.2f") << " s: real-time factor "
     << num("realtime_factor", "%.2f") << "\n";
+  if (s.contains("realtime")) {
+    const auto& r = s["realtime"];
+    o << "  real time " << (r["held"].get<bool>() ? "held" : "NOT HELD: " + r["why"].get<std::string>()) << " ("
+      << fmt("%.0f", r["deadline_misses"].get<double>()) << " late ticks, worst " << fmt("%.1f", r["max_late_ms"].get<double>()) << " ms"
+      << (r["override"].get<bool>() ? "; run with --realtime-anyway" : "") << ")\n";
+  }
+  for (const auto& [topic, k] : s["log_kept"].items()) {
+    if (k["lost"].get<std::uint64_t>() > 0) {
+      o << "  run log lacks " << k["lost"].get<std::uint64_t>() << " of " << k["published"].get<std::uint64_t>() << " samples of " << topic << "\n";
+    }
+  }
   if (s.contains("control_period_jitter_us")) {
     const auto& j = s["control_period_jitter_us"];
     o << "  control period p50 " << fmt("%.0f", j["p50"].get<double>()) << " us, p99 " << fmt("%.0f", j["p99"].get<double>())

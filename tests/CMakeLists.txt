@@ -34,3 +34,10 @@ target_link_libraries(test_shared_machine PRIVATE nlohmann_json::nlohmann_json h
 target_compile_definitions(test_shared_machine PRIVATE HIL_BINARY="$<TARGET_FILE:hil>" HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 add_dependencies(test_shared_machine hil)
 hil_gtest(test_shared_machine sim multiprocess cli)
+
+# Real time that tells the truth: deadline misses, a CPU hog, the ground, the sandbox refusal.
+add_executable(test_realtime test_realtime.cpp)
+target_link_libraries(test_realtime PRIVATE nlohmann_json::nlohmann_json hil_warnings GTest::gtest_main)
+target_compile_definitions(test_realtime PRIVATE HIL_BINARY="$<TARGET_FILE:hil>" HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
+add_dependencies(test_realtime hil)
+hil_gtest(test_realtime sim multiprocess)

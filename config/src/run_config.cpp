@@ -51,7 +51,8 @@ RunConfig load_run_config(const std::string& path) {
                "omega0_B_radps", "start_at_hover_speed", "p_ref_W_m", "q_ref_WR", "sensor_rate_hz",
                "sensor_delay_s", "sensor_noise_scale", "motor_quantization_bits", "motor_noise",
                "peer_timeout_s", "ground_station", "can_iface", "bridge_node_id", "esc_node_id_base",
-               "raw_command", "esc_status_rate_hz", "drill", "faults", "stop_opposite", "hold_position_on_failure"});
+               "raw_command", "esc_status_rate_hz", "drill", "faults", "stop_opposite", "hold_position_on_failure",
+               "realtime_override"});
   RunConfig c;
   c.airframe_path = m.text("airframe");
   c.manoeuvre = m.has("manoeuvre") ? m.text("manoeuvre") : c.manoeuvre;
@@ -64,6 +65,7 @@ RunConfig load_run_config(const std::string& path) {
   if (mode == "lockstep") c.time_mode = TimeMode::kLockstep;
   else if (mode == "realtime") c.time_mode = TimeMode::kRealtime;
   else fail(m.where("time_mode"), "expected lockstep or realtime, got '" + mode + "'");
+  if (m.has("realtime_override")) c.realtime_override = m.get("realtime_override").as<bool>();
   if (m.has("wiring")) {
     const std::string w = m.text("wiring");
     if (w == "sil") c.wiring = Wiring::kSil;
@@ -139,6 +141,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "run_dir" << YAML::Value << c.run_dir;
   e << YAML::Key << "domain_id" << YAML::Value << c.domain_id;
   e << YAML::Key << "time_mode" << YAML::Value << to_string(c.time_mode);
+  if (c.realtime_override) e << YAML::Key << "realtime_override" << YAML::Value << true;
   e << YAML::Key << "wiring" << YAML::Value << to_string(c.wiring);
   e << YAML::Key << "duration_s" << YAML::Value << c.duration_s;
   e << YAML::Key << "seed" << YAML::Value << c.seed;

@@ -241,6 +241,7 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
   stats["period_us_p99"] = percentile(period_us, 0.99);
   stats["period_us_max"] = period_us.empty() ? 0.0 : *std::max_element(period_us.begin(), period_us.end());
   stats["failed_writes"] = commands.failed_writes() + status.failed_writes();
+  stats["published"] = {{dds::topics::kRotorCommand, commands.written()}, {dds::topics::kControllerStatus, status.written()}};
   std::ofstream(rc.run_dir + "/controller_stats.json") << stats.dump(2) << "\n";
   log << "controller: " << cpu_us.size() << " cycles, exit " << exit_code << "\n";
   return exit_code;

@@ -156,6 +156,8 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
 
   int exit_code = 0;
   double cpu_s = 0.0;
+  std::uint64_t deadline_misses = 0, late_commands = 0;
+  double max_late_s = 0.0;
   std::uint64_t stale_commands = 0, resent = 0;
   const auto wall0 = Clock::now();
   auto next_progress = wall0;
@@ -268,6 +270,7 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   // SIL, real time: like an ESC, a motor whose command stops for 200 ms goes to zero.
   constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
   std::int64_t last_command_ns = 0;
+  std::uint32_t newest_command_seq = 0;
 
   for (std::uint32_t k = 0; k < ticks && !stop; ++k) {
     const double cpu0 = thread_cpu_s();
@@ -352,7 +355,10 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
         if (cmd.omega_cmd_radps().size() != static_cast<size_t>(n)) continue;
         for (int i = 0; i < n; ++i) commanded[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
         last_command_ns = t_ns;
+        newest_command_seq = cmd.seq();
       }
+      // The answer to the previous tick's measurement is due by now (one tick of latency).
+      if (k > 1 && newest_command_seq + 1 < k) ++late_commands;
       if (t_ns - last_command_ns > kCommandTimeoutNs) std::fill(commanded.begin(), commanded.end(), 0.0);
     }
 
@@ -376,7 +382,17 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
     cpu_s += thread_cpu_s() - cpu1;
 
     const auto now = Clock::now();
-    if (!lockstep) std::this_thread::sleep_until(wall0 + std::chrono::nanoseconds((k + 1) * dt_ns));
+    if (!lockstep) {
+      // Real time: tick k is due done by wall0 + (k + 1) dt. A late tick is a deadline miss;
+      // the physics still takes its fixed substeps (the plant runs behind, never skips).
+      const auto deadline = wall0 + std::chrono::nanoseconds((k + 1) * dt_ns);
+      if (now > deadline) {
+        const double late_s = std::chrono::duration<double>(now - deadline).count();
+        ++deadline_misses;
+        max_late_s = std::max(max_late_s, late_s);
+      }
+      std::this_thread::sleep_until(deadline);
+    }
     if (now >= next_progress) {
       log << "progress sim_s=" << 1e-9 * static_cast<double>(t_ns + dt_ns) << " wall_s="
           << std::chrono::duration<double>(now - wall0).count() << " of " << rc.duration_s << std::endl;
@@ -407,6 +423,14 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   stats["stale_commands"] = stale_commands;
   stats["resent_measurements"] = resent;
   stats["on_ground"] = plant.on_ground();
+  stats["final_z_m"] = plant.state().p_W_m.z();
+  if (!lockstep) {
+    stats["deadline_misses"] = deadline_misses;
+    stats["max_late_ms"] = 1e3 * max_late_s;
+    if (!hil) stats["late_commands"] = late_commands;
+  }
+  stats["published"] = {{dds::topics::kVehicleState, truth_out.written()}, {dds::topics::kStateMeasurement, meas_out.written()}};
+  if (esc_out) stats["published"][dds::topics::kEscTelemetry] = esc_out->written();
   if (wiring) {
     nlohmann::json w = nlohmann::json::array();
     for (int i = 0; i < n; ++i) {

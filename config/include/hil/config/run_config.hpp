@@ -54,6 +54,9 @@ struct RunConfig {
   std::string run_dir;
   std::uint32_t domain_id = 0;
   TimeMode time_mode = TimeMode::kLockstep;
+  // Real time where the platform is known not to hold it (the vcan sandbox): run anyway,
+  // and say so in the summary (--realtime-anyway).
+  bool realtime_override = false;
   Wiring wiring = Wiring::kSil;
   double duration_s = 10.0;
   std::uint64_t seed = 1;

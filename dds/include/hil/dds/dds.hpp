@@ -89,7 +89,7 @@ class Writer {
   // Never throws; false (and counted) when the sample could not be queued.
   bool write(const Msg& m) noexcept {
     const bool ok = writer_->write(const_cast<Msg*>(&m));
-    if (!ok) ++failed_writes_;
+    ++(ok ? written_ : failed_writes_);
     return ok;
   }
   int matched_readers() const {
@@ -102,12 +102,14 @@ class Writer {
     return writer_->wait_for_acknowledgments(to_duration(timeout)) == ReturnOk();
   }
   uint64_t failed_writes() const { return failed_writes_; }
+  uint64_t written() const { return written_; }  // samples queued: what a recorder should have
 
  private:
   static ReturnCode ReturnOk() { return ReturnCode::RETCODE_OK; }
   fdds::Publisher* publisher_;
   fdds::DataWriter* writer_ = nullptr;
   uint64_t failed_writes_ = 0;
+  uint64_t written_ = 0;
 };
 
 template <class PubSubType>
