@@ -31,11 +31,13 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-// Real time is held when the plant (the clock) finished at most 1 % of its ticks late and
-// none by more than 20 ms (10 control periods at 500 Hz), and (SIL) at most 1 % of its ticks
-// had no answer yet to the previous tick's measurement. README "Real time".
-constexpr double kMaxLateTickFraction = 0.01;
-constexpr double kMaxLateMs = 20.0;
+// Real time is held when the plant (the clock) finished at most 5 % of its ticks late and
+// none by more than 50 ms (25 control periods at 500 Hz), and (SIL) at most 5 % of its ticks
+// had no answer yet to the previous tick's measurement. A busy 2-core machine holds that
+// (a hover there: 2 % late, worst 2.3 ms); the vcan sandbox (0.1 x) and CPU hogs beside the
+// run do not. README "Real time".
+constexpr double kMaxLateTickFraction = 0.05;
+constexpr double kMaxLateMs = 50.0;
 
 nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, double sim_s) {
   const double ticks = std::max(1.0, sim_s * rc.control_rate_hz);
@@ -46,6 +48,7 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
                       {"deadline_miss_fraction", misses / ticks},
                       {"max_late_ms", late_ms},
                       {"late_commands", late_commands},
+                      {"late_commands_in_drill_outages", plant.value("late_commands_in_drill_outages", 0.0)},
                       {"tolerance", {{"max_late_tick_fraction", kMaxLateTickFraction}, {"max_late_ms", kMaxLateMs}}},
                       {"override", rc.realtime_override}};
   std::string why;

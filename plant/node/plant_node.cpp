@@ -156,7 +156,7 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
 
   int exit_code = 0;
   double cpu_s = 0.0;
-  std::uint64_t deadline_misses = 0, late_commands = 0;
+  std::uint64_t deadline_misses = 0, late_commands = 0, outage_late_commands = 0;
   double max_late_s = 0.0;
   std::uint64_t stale_commands = 0, resent = 0;
   const auto wall0 = Clock::now();
@@ -271,6 +271,13 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
   std::int64_t last_command_ns = 0;
   std::uint32_t newest_command_seq = 0;
+  auto drill_outage = [&](double t_s) {
+    for (const config::Fault& f : rc.faults) {
+      if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
+      if (t_s >= f.t_s && (f.duration_s <= 0.0 || t_s < f.t_s + f.duration_s + rc.peer_timeout_s)) return true;
+    }
+    return false;
+  };
 
   for (std::uint32_t k = 0; k < ticks && !stop; ++k) {
     const double cpu0 = thread_cpu_s();
@@ -357,8 +364,10 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
         last_command_ns = t_ns;
         newest_command_seq = cmd.seq();
       }
-      // The answer to the previous tick's measurement is due by now (one tick of latency).
-      if (k > 1 && newest_command_seq + 1 < k) ++late_commands;
+      // The answer to the previous tick's measurement is due by now (one tick of latency),
+      // except while the drill has a process down on purpose, and for a peer timeout after
+      // (a restarted node rejoins DDS): those are the drill's outage, not missed deadlines.
+      if (k > 1 && newest_command_seq + 1 < k) ++(drill_outage(1e-9 * static_cast<double>(t_ns)) ? outage_late_commands : late_commands);
       if (t_ns - last_command_ns > kCommandTimeoutNs) std::fill(commanded.begin(), commanded.end(), 0.0);
     }
 
@@ -427,7 +436,10 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   if (!lockstep) {
     stats["deadline_misses"] = deadline_misses;
     stats["max_late_ms"] = 1e3 * max_late_s;
-    if (!hil) stats["late_commands"] = late_commands;
+    if (!hil) {
+      stats["late_commands"] = late_commands;
+      stats["late_commands_in_drill_outages"] = outage_late_commands;
+    }
   }
   stats["published"] = {{dds::topics::kVehicleState, truth_out.written()}, {dds::topics::kStateMeasurement, meas_out.written()}};
   if (esc_out) stats["published"][dds::topics::kEscTelemetry] = esc_out->written();
