@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "drill_util.hpp"
 
@@ -277,4 +278,60 @@ TEST(HilDrill, DegradedRotorLosesThrustInHilAsInSil) {
   bool fault = false;
   for (const auto& e : hil["events"]) fault |= e["kind"] == "fault" && e.dump().find("rotor_degrade rotor 1") != std::string::npos;
   EXPECT_TRUE(fault) << hil["events"].dump(1);
+}
+
+// Real time is meant for real ESCs on can0, so its bus carries only what the DSDL allows:
+// GlobalTimeSync (uavcan.protocol 4) at least MIN_BROADCASTING_PERIOD_MS (40 ms) apart,
+// previous_transmission_timestamp_usec 0 in the first message and then the time the previous
+// one was transmitted, or 0 after a silence (the sandbox stalls the bridge for seconds) or a
+// lost echo; the recorded bus (the kernel's stamps of the frames as the bridge's socket saw
+// them) gives that time independently. No per-tick lockstep sync; the ESCs keep their own
+// clock. (The flight is not the point: the sandbox's one CPU cannot hold real time, and it
+// drops frames from full socket buffers, which the bridge counts.)
+TEST(Hil, RealTimeBusCarriesTheDsdlsTimeSync) {
+  const fs::path dir = fresh_dir("realtime");
+  const std::string args = "fly tilt-hex --manoeuvre hover --duration 2 --hil --realtime --quiet --run-dir " + dir.string();
+  auto r = hil::test::run_hil(args);
+  if (r.exit_code == 2 && r.out.find("--realtime-anyway") != std::string::npos) r = hil::test::run_hil(args + " --realtime-anyway");
+  ASSERT_TRUE(fs::exists(dir / "run.hlog")) << r.out;
+  const auto stats = read_json(dir / "bridge_stats.json");
+  const auto d = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic hil/can_frames --candump --out " +
+                                    (dir / "bus.log").string());
+  ASSERT_EQ(d.exit_code, 0) << d.out;
+  struct Sync {
+    long long stamp_us;
+    unsigned long long value;
+    unsigned tid;
+  };
+  std::vector<Sync> syncs;
+  int lockstep_syncs = 0;
+  std::ifstream in(dir / "bus.log");
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::string id = line.substr(line.find(' ') + 7, 8);
+    if (id == "0800040A") ++lockstep_syncs;  // priority 8: the lockstep convention
+    if (id != "0100040A") continue;          // priority 1, GlobalTimeSync, from node 10
+    const std::string data = line.substr(line.find('#') + 1);
+    ASSERT_EQ(data.size(), 16u) << line;  // 7 bytes of uint56, the tail byte
+    unsigned long long v = 0;
+    for (int b = 6; b >= 0; --b) v = v << 8 | std::stoul(data.substr(static_cast<size_t>(2 * b), 2), nullptr, 16);
+    const long long us = std::stoll(line.substr(1, line.find('.') - 1)) * 1000000 + std::stoll(line.substr(line.find('.') + 1, 6));
+    syncs.push_back({us, v, static_cast<unsigned>(std::stoul(data.substr(14, 2), nullptr, 16) & 31u)});
+  }
+  EXPECT_EQ(lockstep_syncs, 0);
+  ASSERT_GE(syncs.size(), 3u) << r.out << stats.dump(1);
+  EXPECT_EQ(syncs[0].value, 0u);
+  int carried = 0;
+  for (std::size_t k = 1; k < syncs.size(); ++k) {
+    EXPECT_GE(syncs[k].stamp_us - syncs[k - 1].stamp_us, 40'000) << k;
+    if (syncs[k].tid != ((syncs[k - 1].tid + 1) & 31u)) continue;  // the one before was not recorded
+    if (syncs[k].value != 0) {
+      EXPECT_EQ(syncs[k].value, static_cast<unsigned long long>(syncs[k - 1].stamp_us)) << k;
+      ++carried;
+    }
+  }
+  EXPECT_GE(carried, 1) << stats.dump(1);
+  // The ESCs ran on their own clock (wall seconds), not on the UTC of a sync.
+  const auto esc = read_json(dir / "esc1_stats.json");
+  EXPECT_LT(esc["sim_time_s"].get<double>(), 1000.0) << esc.dump();
 }
