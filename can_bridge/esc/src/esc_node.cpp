@@ -146,8 +146,9 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   stats["rotor"] = rotor_index + 1;
   stats["node_id"] = cfg.node_id;
   stats["sim_time_s"] = 1e-6 * static_cast<double>(esc.time_us());
-  stats["rx_dropped"] = esc.rx_counters().dropped();
-  stats["rx_unknown_type"] = esc.rx_counters().unknown_type;
+  stats["error_count"] = esc.error_count();  // what esc.Status.error_count reports
+  stats["rx_errors"] = esc.rx_counters().errors();
+  stats["rx_ignored"] = esc.rx_counters().ignored();  // for other nodes, other types: not errors
   stats["rx_bad_crc"] = esc.rx_counters().bad_crc;
   stats["invalid_commands"] = esc.invalid_commands();
   stats["tx_failed"] = tx_failed;
