@@ -263,8 +263,11 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   std::vector<double> bus_latency_us;  // command frames out -> every due Status back (wall)
   bus_latency_us.reserve(1 << 16);
 
-  auto publish_telemetry = [&](std::uint32_t seq, std::uint64_t t_us) {
-    tel.sim_time_ns(t_us * 1000);
+  // The telemetry as of t_us on the bridge's clock, stamped with stamp_us on the plant's (one
+  // source clock for every node: lockstep, both are simulation time; real time, the stamp is
+  // the plant time of the command just answered).
+  auto publish_telemetry = [&](std::uint32_t seq, std::uint64_t t_us, std::uint64_t stamp_us) {
+    tel.sim_time_ns(stamp_us * 1000);
     tel.seq(seq);
     for (int i = 0; i < n; ++i) {
       const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
@@ -284,9 +287,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
     }
     tel_out.write(tel);
     // The tick's frames: the full batches, then the rest (possibly none) as its last batch.
-    publish_full_batches(t_us);
+    publish_full_batches(stamp_us);
     recorder.pop_current(chunk);
-    publish_frames(chunk, t_us);
+    publish_frames(chunk, stamp_us);
   };
 
   while (!stop && !ended) {
@@ -324,7 +327,8 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       for (int i = 0; i < n && i < static_cast<int>(cmd.omega_cmd_radps().size()); ++i) w[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
       TxFrames frames;
       const auto t_sent = Clock::now();
-      const std::uint64_t t_now_us = lockstep ? static_cast<std::uint64_t>(cmd.seq()) * dt_us : wall_us();
+      const std::uint64_t cmd_time_us = cmd.sim_time_ns() / 1000;  // the plant's clock
+      const std::uint64_t t_now_us = lockstep ? cmd_time_us : wall_us();
       if (!rc.faults.empty()) update_can_faults(1e-6 * static_cast<double>(t_now_us));
       bridge.command(w, frames);
       send_payload(frames, t_now_us);
@@ -332,11 +336,11 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       if (!lockstep) {
         pump(0, wall_us());
         bridge.update(wall_us());
-        publish_telemetry(cmd.seq(), wall_us());
+        publish_telemetry(cmd.seq(), wall_us(), cmd_time_us);
         continue;
       }
       // Lockstep: carry the end of the tick to the ESCs, then wait for every Status due by then.
-      const std::uint64_t t_end_us = static_cast<std::uint64_t>(cmd.seq() + 1) * dt_us;
+      const std::uint64_t t_end_us = cmd_time_us + dt_us;
       bridge.time_sync(t_end_us, frames);
       send_all(frames);
       send_node_status(t_now_us, static_cast<std::uint32_t>(t_now_us / 1'000'000));
@@ -383,7 +387,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       pump(0, t_end_us);  // StatusExtended / NodeStatus that came along
       bridge.update(t_end_us);
       sim_end_us = t_end_us;
-      publish_telemetry(cmd.seq(), t_end_us);
+      publish_telemetry(cmd.seq(), t_end_us, t_end_us);
     }
   }
   // The last frames (echoes of the last tick) and the final count of what the log lacks.
