@@ -39,7 +39,7 @@ std::string fmt(const char* f, double v) {
 constexpr double kMaxLateTickFraction = 0.05;
 constexpr double kMaxLateMs = 50.0;
 
-nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, double sim_s) {
+nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl, double sim_s) {
   const double ticks = std::max(1.0, sim_s * rc.control_rate_hz);
   const double misses = plant.value("deadline_misses", 0.0), late_ms = plant.value("max_late_ms", 0.0);
   const double late_commands = plant.value("late_commands", 0.0);
@@ -48,6 +48,7 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
                       {"deadline_miss_fraction", misses / ticks},
                       {"max_late_ms", late_ms},
                       {"late_commands", late_commands},
+                      {"controller_deadline_misses", ctl.value("deadline_misses", 0.0)},
                       {"late_commands_in_drill_outages", plant.value("late_commands_in_drill_outages", 0.0)},
                       {"tolerance", {{"max_late_tick_fraction", kMaxLateTickFraction}, {"max_late_ms", kMaxLateMs}}},
                       {"override", rc.realtime_override}};
@@ -188,7 +189,7 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
     }
   }
   s["log_kept"] = kept;
-  if (rc.time_mode == config::TimeMode::kRealtime) s["realtime"] = realtime_verdict(rc, plant, s["sim_s"].get<double>());
+  if (rc.time_mode == config::TimeMode::kRealtime) s["realtime"] = realtime_verdict(rc, plant, ctl, s["sim_s"].get<double>());
   // A run that did not hold real time, or whose log lost most of a topic, is not "completed".
   if (exit_reason == "completed") {
     if (s.contains("realtime") && !s["realtime"]["held"].get<bool>()) {
@@ -228,7 +229,9 @@ std::string summary_text(const nlohmann::json& s) {
   if (s.contains("realtime")) {
     const auto& r = s["realtime"];
     o << "  real time " << (r["held"].get<bool>() ? "held" : "NOT HELD: " + r["why"].get<std::string>()) << " ("
-      << fmt("%.0f", r["deadline_misses"].get<double>()) << " late ticks, worst " << fmt("%.1f", r["max_late_ms"].get<double>()) << " ms"
+      << fmt("%.0f", r["deadline_misses"].get<double>()) << " late plant ticks, worst " << fmt("%.1f", r["max_late_ms"].get<double>())
+      << " ms; " << fmt("%.0f", r["late_commands"].get<double>()) << " late commands; " << fmt("%.0f", r["controller_deadline_misses"].get<double>())
+      << " skipped control cycles"
       << (r["override"].get<bool>() ? "; run with --realtime-anyway" : "") << ")\n";
   }
   for (const auto& [topic, k] : s["log_kept"].items()) {

@@ -76,11 +76,17 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
   const double dt_s = 1.0 / rc.control_rate_hz;
   const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
 
-  // Do not answer a measurement before the plant can hear the answer.
+  // Do not answer a measurement before every taker of the answer can hear it: the plant
+  // (SIL) or the CAN bridge (HIL), and the recorder. An answer lost to a reader that had not
+  // matched yet is never sent again (each measurement is answered once): the run would stall.
+  const int command_readers = 1 + (rc.ground_station ? 1 : 0);
+  const char* taker = rc.wiring == config::Wiring::kHil ? "CAN bridge" : "plant";
   const auto match_deadline = Clock::now() + 30s;
-  while (commands.matched_readers() < 1 || measurements.matched_writers() < 1) {
+  while (commands.matched_readers() < command_readers || measurements.matched_writers() < 1) {
     if (stop || Clock::now() > match_deadline) {
-      log << "controller: no plant matched the rotor command topic within 30 s\n";
+      log << "controller: the " << taker << (rc.ground_station ? " and the ground station" : "")
+          << " did not match the rotor command topic within 30 s (" << commands.matched_readers() << " of " << command_readers
+          << " readers)\n";
       return 3;
     }
     std::this_thread::sleep_for(2ms);
@@ -240,6 +246,9 @@ int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& st
   stats["period_us_p50"] = percentile(period_us, 0.5);
   stats["period_us_p99"] = percentile(period_us, 0.99);
   stats["period_us_max"] = period_us.empty() ? 0.0 : *std::max_element(period_us.begin(), period_us.end());
+  // Real time: cycles that came more than a whole period late (a skipped control cycle).
+  const double nominal_us = 1e6 / rc.control_rate_hz;
+  stats["deadline_misses"] = std::count_if(period_us.begin(), period_us.end(), [&](double p) { return p > 2.0 * nominal_us; });
   stats["failed_writes"] = commands.failed_writes() + status.failed_writes();
   stats["published"] = {{dds::topics::kRotorCommand, commands.written()}, {dds::topics::kControllerStatus, status.written()}};
   std::ofstream(rc.run_dir + "/controller_stats.json") << stats.dump(2) << "\n";
