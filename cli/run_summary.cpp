@@ -50,6 +50,7 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
                       {"late_commands", late_commands},
                       {"controller_deadline_misses", ctl.value("deadline_misses", 0.0)},
                       {"late_commands_in_drill_outages", plant.value("late_commands_in_drill_outages", 0.0)},
+                      {"deadline_misses_in_drill_outages", plant.value("deadline_misses_in_drill_outages", 0.0)},
                       {"tolerance", {{"max_late_tick_fraction", kMaxLateTickFraction}, {"max_late_ms", kMaxLateMs}}},
                       {"override", rc.realtime_override}};
   std::string why;

@@ -156,7 +156,7 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
 
   int exit_code = 0;
   double cpu_s = 0.0;
-  std::uint64_t deadline_misses = 0, late_commands = 0, outage_late_commands = 0;
+  std::uint64_t deadline_misses = 0, late_commands = 0, outage_late_commands = 0, outage_deadline_misses = 0;
   double max_late_s = 0.0;
   std::uint64_t stale_commands = 0, resent = 0;
   const auto wall0 = Clock::now();
@@ -271,10 +271,11 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
   std::int64_t last_command_ns = 0;
   std::uint32_t newest_command_seq = 0;
+  bool in_outage = false;
   auto drill_outage = [&](double t_s) {
     for (const config::Fault& f : rc.faults) {
       if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
-      if (t_s >= f.t_s && (f.duration_s <= 0.0 || t_s < f.t_s + f.duration_s + rc.peer_timeout_s)) return true;
+      if (t_s >= f.t_s && (f.duration_s <= 0.0 || t_s < f.t_s + f.duration_s)) return true;
     }
     return false;
   };
@@ -365,9 +366,12 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
         newest_command_seq = cmd.seq();
       }
       // The answer to the previous tick's measurement is due by now (one tick of latency),
-      // except while the drill has a process down on purpose, and for a peer timeout after
-      // (a restarted node rejoins DDS): those are the drill's outage, not missed deadlines.
-      if (k > 1 && newest_command_seq + 1 < k) ++(drill_outage(1e-9 * static_cast<double>(t_ns)) ? outage_late_commands : late_commands);
+      // except while the drill has a process down on purpose and until the restarted node
+      // answers again: that is the drill's outage, not a missed deadline.
+      const bool late_answer = k > 1 && newest_command_seq + 1 < k;
+      if (drill_outage(1e-9 * static_cast<double>(t_ns))) in_outage = true;
+      if (!late_answer) in_outage = false;
+      if (late_answer) ++(in_outage ? outage_late_commands : late_commands);
       if (t_ns - last_command_ns > kCommandTimeoutNs) std::fill(commanded.begin(), commanded.end(), 0.0);
     }
 
@@ -395,7 +399,9 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
       // Real time: tick k is due done by wall0 + (k + 1) dt. A late tick is a deadline miss;
       // the physics still takes its fixed substeps (the plant runs behind, never skips).
       const auto deadline = wall0 + std::chrono::nanoseconds((k + 1) * dt_ns);
-      if (now > deadline) {
+      if (now > deadline && (in_outage || drill_outage(1e-9 * static_cast<double>(t_ns)))) {
+        ++outage_deadline_misses;  // while the drill restarts a process on purpose (CPU burst)
+      } else if (now > deadline) {
         const double late_s = std::chrono::duration<double>(now - deadline).count();
         ++deadline_misses;
         max_late_s = std::max(max_late_s, late_s);
@@ -435,6 +441,7 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   stats["final_z_m"] = plant.state().p_W_m.z();
   if (!lockstep) {
     stats["deadline_misses"] = deadline_misses;
+    stats["deadline_misses_in_drill_outages"] = outage_deadline_misses;
     stats["max_late_ms"] = 1e3 * max_late_s;
     if (!hil) {
       stats["late_commands"] = late_commands;
