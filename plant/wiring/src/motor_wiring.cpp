@@ -81,13 +81,14 @@ void MotorWiringServer::read_connection(std::size_t slot) {
       ++bad_messages_;
       continue;
     }
-    int& r = rotor_of_slot_[slot];
+    const int r = rotor_of_slot_[slot];
     if (r < 0) {
       if (!s.hello) {
         ++bad_messages_;
         continue;
       }
-      // A restarted ESC whose old connection the kernel has not closed yet replaces it.
+      // A restarted ESC whose old connection the kernel has not closed yet replaces it
+      // (closing shifts the later slots: index, never a reference into the vector).
       for (std::size_t o = 0; o < fds_.size(); ++o) {
         if (o != slot && rotor_of_slot_[o] == s.rotor) {
           close_slot(o);
@@ -95,7 +96,7 @@ void MotorWiringServer::read_connection(std::size_t slot) {
           break;
         }
       }
-      r = s.rotor;
+      rotor_of_slot_[slot] = s.rotor;
       Rotor& rot = rotors_[s.rotor];
       rot.connected = true;
       rot.has_sample = false;

@@ -110,3 +110,24 @@ TEST(MotorWiring, ASecondServerOnTheSameNameIsRefusedWithTheName) {
     EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
   }
 }
+
+// A restarted ESC can connect before the kernel has closed its old connection: the new one
+// replaces the old, and samples on it reach the right rotor.
+TEST(MotorWiring, ARestartedEscReplacesItsStaleConnection) {
+  const std::string name = unique_name("replace");
+  MotorWiringServer server(name, 2);
+  MotorWiringClient old0(name, 0), esc1(name, 1);
+  ASSERT_TRUE(old0.connect());
+  ASSERT_TRUE(esc1.connect());
+  wait_connected(server, 2);
+  MotorWiringClient new0(name, 0);  // rotor 0 again, the old connection still open
+  ASSERT_TRUE(new0.connect());
+  for (int k = 0; k < 50 && server.rotor(0).connects < 2; ++k) server.poll(10);
+  ASSERT_EQ(server.rotor(0).connects, 2u);
+  ASSERT_TRUE(new0.send(sample(2000, {5, 6, 7, 8})));
+  ASSERT_TRUE(esc1.send(sample(2000, {9, 9, 9, 9})));
+  EXPECT_EQ(server.wait_for(2000, 1000, 0), 0u);
+  EXPECT_EQ(server.rotor(0).last.effective_speed_radps[3], 8.0);
+  EXPECT_EQ(server.rotor(1).last.effective_speed_radps[0], 9.0);
+  EXPECT_TRUE(server.rotor(1).connected);
+}
