@@ -21,6 +21,33 @@ using hil::test::read_json;
 using hil::test::run_drill;
 }  // namespace
 
+// Lockstep is our promise: the SIL default drill's vehicle_state and rotor_command records
+// (source time, seq and CDR payload, without the receive time) hash to the values recorded
+// before the node layer moved to the node framework (issue 12). A change that alters them on
+// purpose updates the hashes and says so in its commit.
+namespace {
+std::string records_sha256(const fs::path& dir, const std::string& topic) {
+  const fs::path out = dir / (fs::path(topic).filename().string() + ".csv");
+  const auto x = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
+  EXPECT_EQ(x.exit_code, 0) << x.out;
+  // coreutils' sha256sum: an independent hash of the exported rows.
+  const std::string cmd = "tail -n +2 '" + out.string() + "' | cut -d, -f2- | sha256sum";
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[65] = {};
+  const size_t got = p != nullptr ? fread(buf, 1, 64, p) : 0;
+  if (p != nullptr) pclose(p);
+  return std::string(buf, got);
+}
+}  // namespace
+
+TEST(Drill, SilDefaultDrillLogIsByteIdenticalToTheRecordedHashes) {
+  const fs::path dir = fresh_dir("hash");
+  const auto r = run_drill("tilt-hex-rotor1 --sil --quiet", dir);
+  EXPECT_EQ(r["verdict"], "recovered");
+  EXPECT_EQ(records_sha256(dir, "hil/vehicle_state"), "3fbdea35195015115edd9d6b0d1698ea09d7d2eff140dbd070311b6a45e7f5d4");
+  EXPECT_EQ(records_sha256(dir, "hil/rotor_command"), "9ed13ed5c2fbbcc3b795f71d112703783ca454414a0f6d937eb234e3e82309c0");
+}
+
 TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
   const fs::path dir = fresh_dir("default");
   const auto r = run_drill("--sil --expect recovered", dir);
