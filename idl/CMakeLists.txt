@@ -16,6 +16,7 @@ set(HIL_IDL_FILES
   ControllerStatus.idl
   RunEvent.idl
   CanFrames.idl
+  NodeState.idl
 )
 # Absolute paths of the IDL sources, e.g. for the run log's schema records.
 list(TRANSFORM HIL_IDL_FILES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE HIL_IDL_PATHS)

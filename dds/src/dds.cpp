@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
+#include <type_traits>
 
 namespace hil::dds {
 
@@ -82,7 +83,7 @@ namespace {
 // History and resources are the same policy types for writers and readers.
 template <class Qos>
 void set_history(Qos& q, Delivery d) {
-  if (d == Delivery::kEverySample) {
+  if (d == Delivery::kEverySample || (d == Delivery::kState && std::is_same_v<Qos, fdds::DataReaderQos>)) {
     q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
     q.resource_limits().max_samples = 8192;
     q.resource_limits().max_instances = 1;
@@ -98,7 +99,7 @@ fdds::DataWriterQos writer_qos(Delivery d) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = to_duration(std::chrono::milliseconds(50));
-  q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind = d == Delivery::kState ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   // A sample that reached a reader before the reader matched this writer is repaired on
   // the next heartbeat: make that 50 ms, not the default 3 s.
   q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(50));
@@ -113,7 +114,7 @@ fdds::DataWriterQos writer_qos(Delivery d) {
 fdds::DataReaderQos reader_qos(Delivery d) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind = d == Delivery::kState ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   set_history(q, d);

@@ -32,6 +32,9 @@ enum class Delivery {
   kEverySample,
   // Only the newest sample matters (real-time streams): RELIABLE, KEEP_LAST 1.
   kLatest,
+  // A state (the node lifecycle): the writer keeps its last sample for readers that match
+  // later (TRANSIENT_LOCAL, KEEP_LAST 1); readers keep every change (KEEP_ALL, bounded).
+  kState,
 };
 
 class Error : public std::runtime_error {

@@ -1,6 +1,7 @@
 // The topics of a run and why each is delivered the way it is.
 //
-// All use Delivery::kEverySample (reliable, keep-all, bounded, 1 s liveliness):
+// Their types, delivery and who publishes and takes each in which mode: node/ (topics.hpp,
+// wiring.cpp). All but the node state use Delivery::kEverySample (reliable, keep-all, bounded, 1 s liveliness):
 //  - the lockstep loop needs every measurement and every command, in order;
 //  - the ground station must record every sample for the run log and replay;
 //  - liveliness (AUTOMATIC, 1 s lease) lets a reader notice a killed writer, while the
@@ -16,5 +17,6 @@ inline constexpr const char* kEscTelemetry = "hil/esc_telemetry";          // pl
 inline constexpr const char* kControllerStatus = "hil/controller_status";  // controller
 inline constexpr const char* kRunEvent = "hil/run_event";                  // every node
 inline constexpr const char* kCanFrames = "hil/can_frames";                // bridge (HIL): raw bus traffic
+inline constexpr const char* kNodeState = "hil/node_state";                // every node: its lifecycle state
 
 }  // namespace hil::dds::topics

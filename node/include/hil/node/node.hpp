@@ -1,0 +1,105 @@
+// One node framework for every process of a run (plant, controller, CAN bridge, virtual
+// ESC, ground station). A node is a class with declared ports (ports.hpp) and a step; the
+// framework owns the lifecycle (configure, ready, run, end, as ros2_control's lifecycle),
+// the waiting, the node-state topic, the end-of-run flush and the stats file.
+//
+//   configure  the node's constructor declares its ports;
+//   ready      every port matched every peer of the wiring table (wiring.hpp) and the
+//              node's own condition holds (the bridge found its ESCs, the plant's peers are
+//              ready): published once as a state on hil/node_state;
+//   run        step() until the node is done, the plant (the run's clock) has ended, or a
+//              stop is requested;
+//   end        end(), every output acknowledged, the final state, RUN/<node>_stats.json.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include "hil/node/ports.hpp"
+#include "hil/node/topics.hpp"
+#include "hil/node/wiring.hpp"
+
+namespace hil::node {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+// What a step asks for: wait until `on` has data, at most `within` (on == nullptr: sleep
+// `within`; zero: step again at once).
+struct Wake {
+  Waitable* on = nullptr;
+  Clock::duration within = Clock::duration::zero();
+};
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  // For messages and the stats file: "plant", "controller", "esc3", ...
+  virtual std::string name() const = 0;
+  // Beyond the ports matching: may the node start? When not, says what it waits for.
+  virtual bool ready(Clock::time_point now, std::string& waiting_for) {
+    (void)now;
+    (void)waiting_for;
+    return true;
+  }
+  // Does what the inputs allow (never blocks); says what to wait for next.
+  virtual Wake step(Clock::time_point now) = 0;
+  virtual bool done() const = 0;
+  // Last outputs before the flush (e.g. the plant's final state and "end" event).
+  virtual void end(Clock::time_point now) { (void)now; }
+  virtual int exit_code() const { return 0; }
+  virtual std::uint64_t sim_time_ns() const { return 0; }
+  // Node-specific fields of RUN/<node>_stats.json (the framework adds "published").
+  virtual void stats(nlohmann::json& j) const { (void)j; }
+};
+
+// The node-state topic of one node: its own state, and the latest state of every peer.
+class Lifecycle {
+ public:
+  Lifecycle(Ports& ports, NodeName me);
+  void set(msg::LifecycleState s, std::uint64_t sim_time_ns, const std::string& detail = "");
+  msg::LifecycleState state() const { return state_; }
+  // Takes the peers' state changes.
+  void poll();
+  std::optional<msg::LifecycleState> peer(NodeName n) const;
+  // Every node of `nodes` (but this one) is ready or running; else the ones that are not.
+  bool ready(NodeSet nodes, std::string& not_ready) const;
+  bool plant_done() const;  // the run's clock has ended (ended or aborted)
+
+ private:
+  NodeName me_;
+  Output<topic::NodeState>& out_;
+  Input<topic::NodeState>& in_;
+  msg::LifecycleState state_ = msg::NODE_CONFIGURING;
+  std::uint32_t seq_ = 0;
+  std::optional<msg::LifecycleState> peers_[kNodeNames];
+  msg::NodeState sample_;
+};
+
+struct RunOptions {
+  std::string run_dir;  // where <node>_stats.json goes
+  // A DDS participant of the run: its ports are matched against the wiring table and its
+  // state is published; nullptr for a node outside DDS (a virtual ESC).
+  const Wiring* wiring = nullptr;
+  Lifecycle* lifecycle = nullptr;
+  NodeName as = NodeName::kPlant;
+  std::chrono::seconds match_timeout{30};
+  // Followers (controller, bridge) end when the plant has ended; the ground station ends
+  // only when told (it records what the others flush).
+  bool ends_with_plant = true;
+};
+
+// Runs `node` through its lifecycle. Returns the node's exit code (3 when a peer did not
+// match within the timeout).
+int run_node(Node& node, Ports& ports, const RunOptions& options, const std::atomic<bool>& stop, std::ostream& log);
+
+// The wiring table's peers this node's ports still miss, e.g.
+// "hil/rotor_command: 1 of 2 readers (can_bridge, ground_station)"; "" when all matched.
+std::string unmatched(const Ports& ports, const Wiring& wiring, NodeName me);
+
+}  // namespace hil::node

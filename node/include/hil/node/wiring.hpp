@@ -1,0 +1,50 @@
+// Who publishes and who takes each topic, for each mode of a run: one table (wiring.cpp),
+// not `if (hil)` branches and peer-count arithmetic in the nodes. Lockstep and real time
+// share the table (they differ in how long a node waits, not in who talks to whom).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hil/config/run_config.hpp"
+
+namespace hil::node {
+
+// The run's DDS participants (the virtual ESCs are on CAN and the motor wiring only).
+enum class NodeName : std::uint8_t { kPlant, kController, kCanBridge, kGroundStation };
+inline constexpr int kNodeNames = 4;
+const char* to_string(NodeName n);  // "plant", "controller", "can_bridge", "ground_station"
+
+using NodeSet = std::uint8_t;  // bit k: NodeName k
+inline constexpr NodeSet bit(NodeName n) { return static_cast<NodeSet>(1u << static_cast<unsigned>(n)); }
+
+struct Route {
+  const char* topic;
+  NodeSet publishers;
+  NodeSet takers;
+};
+
+class Wiring {
+ public:
+  // The table of a run: SIL or HIL, with or without the ground station.
+  static Wiring of(config::Wiring wiring, bool ground_station);
+  static Wiring of(const config::RunConfig& rc) { return of(rc.wiring, rc.ground_station); }
+
+  const std::vector<Route>& routes() const { return routes_; }
+  NodeSet nodes() const { return nodes_; }  // every participant of the run
+  bool has(NodeName n) const { return (nodes_ & bit(n)) != 0; }
+  bool publishes(NodeName n, const char* topic) const;
+  bool takes(NodeName n, const char* topic) const;
+  int publishers(const char* topic) const;
+  int takers(const char* topic) const;
+
+ private:
+  std::vector<Route> routes_;
+  NodeSet nodes_ = 0;
+};
+
+// "controller, ground_station": the names in a set, for messages.
+std::string names(NodeSet s);
+
+}  // namespace hil::node

@@ -1,0 +1,151 @@
+#include "hil/node/node.hpp"
+
+#include <fstream>
+#include <thread>
+
+namespace hil::node {
+
+nlohmann::json Ports::published() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const OutputInfo& o : outputs_) {
+    // Narration and state are not run data a recorder must hold sample for sample.
+    if (o.delivery != dds::Delivery::kEverySample || std::string(o.topic) == dds::topics::kRunEvent) continue;
+    j[o.topic] = o.written_and_failed().first;
+  }
+  return j;
+}
+
+std::uint64_t Ports::failed_writes() const {
+  std::uint64_t n = 0;
+  for (const OutputInfo& o : outputs_) n += o.written_and_failed().second;
+  return n;
+}
+
+Lifecycle::Lifecycle(Ports& ports, NodeName me)
+    : me_(me), out_(ports.output<topic::NodeState>()), in_(ports.input<topic::NodeState>()) {}
+
+void Lifecycle::set(msg::LifecycleState s, std::uint64_t sim_time_ns, const std::string& detail) {
+  state_ = s;
+  msg::NodeState m;
+  m.sim_time_ns(sim_time_ns);
+  m.seq(seq_++);
+  m.node(to_string(me_));
+  m.state(s);
+  m.detail(detail.substr(0, 120));
+  out_.write(m);
+}
+
+void Lifecycle::poll() {
+  while (in_.take(sample_)) {
+    for (int k = 0; k < kNodeNames; ++k) {
+      if (std::string(sample_.node()) == to_string(static_cast<NodeName>(k))) peers_[k] = sample_.state();
+    }
+  }
+}
+
+std::optional<msg::LifecycleState> Lifecycle::peer(NodeName n) const { return peers_[static_cast<int>(n)]; }
+
+bool Lifecycle::ready(NodeSet nodes, std::string& not_ready) const {
+  NodeSet missing = 0;
+  for (int k = 0; k < kNodeNames; ++k) {
+    const auto n = static_cast<NodeName>(k);
+    if (!(nodes & bit(n)) || n == me_) continue;
+    const auto s = peers_[k];
+    if (!s || (*s != msg::NODE_READY && *s != msg::NODE_RUNNING)) missing |= bit(n);
+  }
+  if (missing) not_ready = names(missing) + " not ready";
+  return missing == 0;
+}
+
+bool Lifecycle::plant_done() const {
+  const auto s = peers_[static_cast<int>(NodeName::kPlant)];
+  return s && (*s == msg::NODE_ENDED || *s == msg::NODE_ABORTED);
+}
+
+std::string unmatched(const Ports& ports, const Wiring& wiring, NodeName me) {
+  std::string out;
+  for (const auto& p : ports.all()) {
+    const bool output = p->is_output();
+    if (output ? !wiring.publishes(me, p->topic()) : !wiring.takes(me, p->topic())) continue;
+    const int want = output ? wiring.takers(p->topic()) : wiring.publishers(p->topic());
+    if (p->matched() >= want) continue;
+    NodeSet peers = 0;
+    for (const Route& r : wiring.routes()) {
+      if (std::string(r.topic) == p->topic()) peers = output ? r.takers : r.publishers;
+    }
+    out += (out.empty() ? "" : "; ") + std::string(p->topic()) + ": " + std::to_string(p->matched()) + " of " +
+           std::to_string(want) + (output ? " readers (" : " writers (") + names(peers) + ")";
+  }
+  return out;
+}
+
+namespace {
+
+// configure -> ready: every port matched and the node's own condition holds.
+bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bool>& stop, std::ostream& log) {
+  const auto deadline = Clock::now() + o.match_timeout;
+  std::string why;
+  while (!stop) {
+    if (o.lifecycle) o.lifecycle->poll();
+    why = o.wiring ? unmatched(ports, *o.wiring, o.as) : "";
+    if (why.empty() && node.ready(Clock::now(), why)) {
+      if (o.lifecycle) o.lifecycle->set(msg::NODE_READY, 0);
+      return true;
+    }
+    if (Clock::now() > deadline) {
+      log << node.name() << ": not ready within " << o.match_timeout.count() << " s: " << why << std::endl;
+      return false;
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  return false;
+}
+
+void write_stats(const Node& node, const Ports& ports, const RunOptions& o, int exit_code) {
+  if (o.run_dir.empty()) return;
+  nlohmann::json j = nlohmann::json::object();
+  node.stats(j);
+  if (!ports.all().empty()) {
+    j["published"] = ports.published();
+    j["failed_writes"] = ports.failed_writes();
+  }
+  j["exit_code"] = exit_code;
+  std::ofstream(o.run_dir + "/" + node.name() + "_stats.json") << j.dump(2) << "\n";
+}
+
+}  // namespace
+
+int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bool>& stop, std::ostream& log) {
+  if (!await_ready(node, ports, o, stop, log)) {
+    if (o.lifecycle) o.lifecycle->set(msg::NODE_ABORTED, 0, "not ready");
+    write_stats(node, ports, o, 3);
+    return stop ? 0 : 3;
+  }
+  bool running = false;
+  while (!stop && !node.done()) {
+    if (o.lifecycle) {
+      o.lifecycle->poll();
+      if (o.ends_with_plant && o.as != NodeName::kPlant && o.lifecycle->plant_done()) break;
+    }
+    const Wake w = node.step(Clock::now());
+    if (!running && o.lifecycle) {
+      o.lifecycle->set(msg::NODE_RUNNING, node.sim_time_ns());
+      running = true;
+    }
+    if (node.done()) break;
+    if (w.on != nullptr) {
+      w.on->wait(w.within);
+    } else if (w.within > Clock::duration::zero()) {
+      std::this_thread::sleep_for(w.within);
+    }
+  }
+  node.end(Clock::now());
+  const int exit_code = node.exit_code();
+  ports.flush(5s);
+  if (o.lifecycle) o.lifecycle->set(exit_code == 0 && !stop ? msg::NODE_ENDED : msg::NODE_ABORTED, node.sim_time_ns());
+  ports.flush(1s);  // the final state
+  write_stats(node, ports, o, exit_code);
+  return exit_code;
+}
+
+}  // namespace hil::node

@@ -1,0 +1,82 @@
+#include "hil/node/wiring.hpp"
+
+#include <bit>
+#include <cstring>
+
+#include "hil/dds/topics.hpp"
+
+namespace hil::node {
+
+const char* to_string(NodeName n) {
+  switch (n) {
+    case NodeName::kPlant: return "plant";
+    case NodeName::kController: return "controller";
+    case NodeName::kCanBridge: return "can_bridge";
+    case NodeName::kGroundStation: return "ground_station";
+  }
+  return "?";
+}
+
+std::string names(NodeSet s) {
+  std::string out;
+  for (int k = 0; k < kNodeNames; ++k) {
+    if (s & (1u << k)) out += (out.empty() ? "" : ", ") + std::string(to_string(static_cast<NodeName>(k)));
+  }
+  return out.empty() ? "none" : out;
+}
+
+Wiring Wiring::of(config::Wiring wiring, bool ground_station) {
+  namespace t = dds::topics;
+  const NodeSet plant = bit(NodeName::kPlant), ctl = bit(NodeName::kController), gs = bit(NodeName::kGroundStation);
+  const bool hil = wiring == config::Wiring::kHil;
+  const NodeSet bridge = hil ? bit(NodeName::kCanBridge) : 0;
+  // SIL: the plant runs the motors and reports them; HIL: the controller's commands go to
+  // the CAN bridge, whose telemetry (from the virtual ESCs) is the plant's lockstep clock
+  // handshake too. The ground station takes everything that is published.
+  const NodeSet motors = hil ? bridge : plant;
+  Wiring w;
+  w.routes_ = {
+      {t::kVehicleState, plant, 0},
+      {t::kStateMeasurement, plant, ctl},
+      {t::kRotorCommand, ctl, motors},
+      {t::kEscTelemetry, motors, static_cast<NodeSet>(ctl | (hil ? plant : 0))},
+      {t::kControllerStatus, ctl, 0},
+      {t::kRunEvent, static_cast<NodeSet>(plant | ctl | bridge), 0},
+      {t::kCanFrames, bridge, 0},
+  };
+  w.nodes_ = static_cast<NodeSet>(plant | ctl | bridge | (ground_station ? gs : 0));
+  for (Route& r : w.routes_) {
+    if (ground_station && r.publishers != 0) r.takers |= gs;
+  }
+  // Every node says where it is in its lifecycle, and hears every other.
+  w.routes_.push_back({t::kNodeState, w.nodes_, w.nodes_});
+  return w;
+}
+
+namespace {
+const Route* find(const std::vector<Route>& routes, const char* topic) {
+  for (const Route& r : routes) {
+    if (std::strcmp(r.topic, topic) == 0) return &r;
+  }
+  return nullptr;
+}
+}  // namespace
+
+bool Wiring::publishes(NodeName n, const char* topic) const {
+  const Route* r = find(routes_, topic);
+  return r != nullptr && (r->publishers & bit(n));
+}
+bool Wiring::takes(NodeName n, const char* topic) const {
+  const Route* r = find(routes_, topic);
+  return r != nullptr && (r->takers & bit(n));
+}
+int Wiring::publishers(const char* topic) const {
+  const Route* r = find(routes_, topic);
+  return r == nullptr ? 0 : std::popcount(r->publishers);
+}
+int Wiring::takers(const char* topic) const {
+  const Route* r = find(routes_, topic);
+  return r == nullptr ? 0 : std::popcount(r->takers);
+}
+
+}  // namespace hil::node

@@ -1,0 +1,210 @@
+// The node framework: the wiring table against the topic flows of docs/architecture, typed
+// ports in memory and on real DDS, the lifecycle state and the runner.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "hil/node/node.hpp"
+#include "hil/node/testing.hpp"
+
+using namespace hil;
+using namespace std::chrono_literals;
+using node::NodeName;
+
+namespace {
+node::NodeSet set(std::initializer_list<NodeName> ns) {
+  node::NodeSet s = 0;
+  for (NodeName n : ns) s |= node::bit(n);
+  return s;
+}
+const node::Route& route(const node::Wiring& w, const char* topic) {
+  for (const auto& r : w.routes()) {
+    if (std::string(r.topic) == topic) return r;
+  }
+  throw std::runtime_error(std::string("no route for ") + topic);
+}
+}  // namespace
+
+// The flows as DESIGN.md draws them: SIL, the plant runs the motors; HIL, the bridge carries
+// commands to the ESCs and their telemetry back, which the plant also takes (its lockstep
+// handshake); the ground station records every topic that has a publisher.
+TEST(Wiring, SilAndHilTablesAreTheDesignFlows) {
+  using enum NodeName;
+  const auto sil = node::Wiring::of(config::Wiring::kSil, true);
+  EXPECT_EQ(route(sil, "hil/rotor_command").publishers, set({kController}));
+  EXPECT_EQ(route(sil, "hil/rotor_command").takers, set({kPlant, kGroundStation}));
+  EXPECT_EQ(route(sil, "hil/esc_telemetry").publishers, set({kPlant}));
+  EXPECT_EQ(route(sil, "hil/esc_telemetry").takers, set({kController, kGroundStation}));
+  EXPECT_EQ(route(sil, "hil/can_frames").publishers, 0);
+  EXPECT_EQ(route(sil, "hil/can_frames").takers, 0) << "nobody publishes CAN frames in SIL, so nobody waits for them";
+  EXPECT_FALSE(sil.has(kCanBridge));
+  const auto hil = node::Wiring::of(config::Wiring::kHil, true);
+  EXPECT_EQ(route(hil, "hil/rotor_command").takers, set({kCanBridge, kGroundStation}));
+  EXPECT_EQ(route(hil, "hil/esc_telemetry").publishers, set({kCanBridge}));
+  EXPECT_EQ(route(hil, "hil/esc_telemetry").takers, set({kController, kPlant, kGroundStation}));
+  EXPECT_EQ(route(hil, "hil/can_frames").takers, set({kGroundStation}));
+  EXPECT_EQ(route(hil, "hil/run_event").publishers, set({kPlant, kController, kCanBridge}));
+  EXPECT_EQ(hil.takers("hil/node_state"), 4);
+  const auto alone = node::Wiring::of(config::Wiring::kSil, false);
+  EXPECT_EQ(route(alone, "hil/vehicle_state").takers, 0);
+  EXPECT_EQ(alone.takers("hil/state_measurement"), 1);
+  EXPECT_EQ(node::names(set({kController, kGroundStation})), "controller, ground_station");
+}
+
+TEST(Ports, InMemoryOutputsReachEveryInputOfTheirTopic) {
+  node::MemoryBus bus;
+  node::Ports a(bus), b(bus), c(bus);
+  auto& out = a.output<node::topic::RotorCommand>();
+  auto& in1 = b.input<node::topic::RotorCommand>();
+  auto& in2 = c.input<node::topic::RotorCommand>();
+  auto& other = c.input<node::topic::StateMeasurement>();
+  EXPECT_EQ(out.matched(), 2);
+  EXPECT_EQ(in1.matched(), 1);
+  msg::RotorCommand m;
+  m.seq(7);
+  EXPECT_TRUE(out.write(m));
+  msg::RotorCommand got;
+  ASSERT_TRUE(in1.take(got));
+  EXPECT_EQ(got.seq(), 7u);
+  EXPECT_FALSE(in1.take(got));
+  EXPECT_TRUE(in2.wait(0ns));
+  ASSERT_TRUE(in2.take(got));
+  msg::StateMeasurement s;
+  EXPECT_FALSE(other.take(s));
+  EXPECT_EQ(a.published()["hil/rotor_command"], 1);
+}
+
+TEST(Ports, UnmatchedNamesTheMissingPeers) {
+  node::MemoryBus bus;
+  node::Ports ctl(bus);
+  ctl.output<node::topic::RotorCommand>();
+  ctl.input<node::topic::StateMeasurement>();
+  const auto w = node::Wiring::of(config::Wiring::kHil, true);
+  EXPECT_EQ(node::unmatched(ctl, w, NodeName::kController),
+            "hil/rotor_command: 0 of 2 readers (can_bridge, ground_station); hil/state_measurement: 0 of 1 writers (plant)");
+  node::Ports bridge(bus), gs(bus), plant(bus);
+  bridge.input<node::topic::RotorCommand>();
+  gs.input<node::topic::RotorCommand>();
+  plant.output<node::topic::StateMeasurement>();
+  EXPECT_EQ(node::unmatched(ctl, w, NodeName::kController), "");
+}
+
+// The lifecycle is a state: a node that joins late (a restarted controller) learns where
+// every peer is from the retained samples, not from an event it may have missed.
+TEST(Lifecycle, ALateJoinerLearnsEveryPeersState) {
+  node::MemoryBus bus;
+  node::Ports p(bus), g(bus);
+  node::Lifecycle plant(p, NodeName::kPlant), gs(g, NodeName::kGroundStation);
+  gs.set(msg::NODE_READY, 0);
+  plant.set(msg::NODE_RUNNING, 0);
+  node::Ports c(bus);
+  node::Lifecycle ctl(c, NodeName::kController);
+  ctl.poll();
+  EXPECT_EQ(ctl.peer(NodeName::kPlant), msg::NODE_RUNNING);
+  std::string why;
+  EXPECT_TRUE(ctl.ready(node::bit(NodeName::kPlant) | node::bit(NodeName::kGroundStation), why));
+  EXPECT_FALSE(ctl.ready(node::bit(NodeName::kCanBridge), why));
+  EXPECT_EQ(why, "can_bridge not ready");
+  EXPECT_FALSE(ctl.plant_done());
+  plant.set(msg::NODE_ENDED, 5);
+  ctl.poll();
+  EXPECT_TRUE(ctl.plant_done());
+}
+
+namespace {
+// Counts to `n` on its own clock, one count per 10 ms; `ready` once `gate` is set.
+class Counter final : public node::Node {
+ public:
+  Counter(node::Ports& p, int n, const bool& gate) : out_(p.output<node::topic::RotorCommand>()), n_(n), gate_(gate) {}
+  std::string name() const override { return "counter"; }
+  bool ready(node::Clock::time_point, std::string& why) override {
+    why = "gate closed";
+    return gate_;
+  }
+  node::Wake step(node::Clock::time_point now) override {
+    if (next_ == node::Clock::time_point{} || now >= next_) {
+      msg::RotorCommand m;
+      m.seq(static_cast<std::uint32_t>(count_++));
+      out_.write(m);
+      next_ = now + 10ms;
+    }
+    return {nullptr, next_ - now};
+  }
+  bool done() const override { return count_ >= n_; }
+  void stats(nlohmann::json& j) const override { j["count"] = count_; }
+
+ private:
+  node::Output<node::topic::RotorCommand>& out_;
+  int n_, count_ = 0;
+  const bool& gate_;
+  node::Clock::time_point next_{};
+};
+}  // namespace
+
+TEST(Harness, SimulatedClockJumpsToTheNextWake) {
+  node::MemoryBus bus;
+  node::Ports p(bus);
+  bool gate = true;
+  Counter c(p, 100, gate);
+  node::testing::Harness h(bus);
+  h.add(c);
+  const auto t0 = h.now();
+  const auto wall0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(h.run([&] { return c.done(); }, 10s));
+  EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), 0.99, 0.001);
+  EXPECT_LT(std::chrono::steady_clock::now() - wall0, 100ms) << "a simulated second costs no wall time";
+}
+
+TEST(Runner, NotReadyWithinTheTimeoutExitsThreeAndSaysWhy) {
+  node::MemoryBus bus;
+  node::Ports p(bus);
+  bool gate = false;
+  Counter c(p, 1, gate);
+  node::RunOptions o;
+  o.match_timeout = 0s;
+  std::atomic<bool> stop{false};
+  std::ostringstream log;
+  EXPECT_EQ(node::run_node(c, p, o, stop, log), 3);
+  EXPECT_EQ(log.str(), "counter: not ready within 0 s: gate closed\n");
+}
+
+TEST(Runner, RunsToDoneAndWritesStats) {
+  node::MemoryBus bus;
+  node::Ports p(bus);
+  bool gate = true;
+  Counter c(p, 3, gate);
+  node::RunOptions o;
+  o.run_dir = ::testing::TempDir();
+  std::atomic<bool> stop{false};
+  std::ostringstream log;
+  EXPECT_EQ(node::run_node(c, p, o, stop, log), 0);
+  std::ifstream in(o.run_dir + "/counter_stats.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["count"], 3);
+  EXPECT_EQ(j["published"]["hil/rotor_command"], 3);
+  EXPECT_EQ(j["exit_code"], 0);
+}
+
+// On real DDS: the node state is TRANSIENT_LOCAL, so a participant that comes later still
+// gets the last state of one that published before it existed.
+TEST(LifecycleDds, ALateParticipantGetsTheLastState) {
+  const std::uint32_t domain = 150 + static_cast<std::uint32_t>(getpid() % 50);
+  node::Ports p(domain, "plant");
+  node::Lifecycle plant(p, NodeName::kPlant);
+  plant.set(msg::NODE_READY, 0);
+  plant.set(msg::NODE_RUNNING, 0);
+  node::Ports c(domain, "controller");
+  node::Lifecycle ctl(c, NodeName::kController);
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (ctl.peer(NodeName::kPlant) != msg::NODE_RUNNING && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(5ms);
+    ctl.poll();
+  }
+  EXPECT_EQ(ctl.peer(NodeName::kPlant), msg::NODE_RUNNING);
+  // Each participant's own state writer matches its own reader as well (the wiring table
+  // counts every node, itself included, as a taker of hil/node_state).
+  EXPECT_EQ(p.all()[0]->matched(), 2);
+}
