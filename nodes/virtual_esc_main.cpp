@@ -2,7 +2,7 @@
 #include <csignal>
 #include <iostream>
 
-#include "hil/can/esc_node.hpp"
+#include "hil/virtual_esc/esc_node.hpp"
 #include "node_main.hpp"
 
 int main(int argc, char** argv) {

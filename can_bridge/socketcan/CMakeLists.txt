@@ -1,8 +1,8 @@
-# hil_socketcan: non-blocking raw SocketCAN endpoint (classic CAN frames, 29-bit ids).
+# hil_socketcan: non-blocking raw SocketCAN endpoint, a CanBus (classic CAN frames, 29- and 11-bit ids).
 add_library(hil_socketcan src/socketcan.cpp)
 target_include_directories(hil_socketcan PUBLIC include)
 target_compile_features(hil_socketcan PUBLIC cxx_std_20)
-target_link_libraries(hil_socketcan PRIVATE hil_warnings)
+target_link_libraries(hil_socketcan PUBLIC hil_can_bus PRIVATE hil_warnings)
 
 find_package(Threads REQUIRED)
 add_executable(test_socketcan tests/test_socketcan.cpp)

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <algorithm>
-#include <deque>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,8 +15,8 @@
 #include "RotorCommandPubSubTypes.h"
 #include "hil/can/bridge.hpp"
 #include "hil/can/bus_monitor.hpp"
+#include "hil/can/can_fault_link.hpp"
 #include "hil/can/frame_recorder.hpp"
-#include "hil/can/frame_io.hpp"
 #include "hil/can/socketcan.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "hil/dds/events.hpp"
@@ -66,22 +65,22 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   std::uint32_t batch_seq = 0;
   std::uint64_t frames_write_failed = 0;
   bool recording = false;
-  std::vector<RecordedFrame> chunk;
+  std::vector<Frame> chunk;
   chunk.reserve(FrameRecorder::kBatchFrames);
   auto frames_not_recorded = [&] {
     return frames_write_failed + recorder.frames_dropped() + bus.counters().rx_dropped;
   };
-  auto publish_frames = [&](const std::vector<RecordedFrame>& frames, std::uint64_t t_us) {
+  auto publish_frames = [&](const std::vector<Frame>& frames, std::uint64_t t_us) {
     batch.frames().resize(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k) {
       msg::CanFrame& c = batch.frames()[k];
       c.timestamp_us(frames[k].timestamp_us);
-      c.id(frames[k].frame.id);
-      c.len(frames[k].frame.len);
+      c.id(frames[k].id);
+      c.len(frames[k].len);
       std::array<uint8_t, 8> d{};
-      std::memcpy(d.data(), frames[k].frame.data, 8);
+      std::memcpy(d.data(), frames[k].data, 8);
       c.data(d);
-      c.tx(frames[k].tx);
+      c.tx(frames[k].own);  // the bridge's own frames, seen as their echo
       c.extended(frames[k].extended);
     }
     batch.sim_time_ns(t_us * 1000);
@@ -92,108 +91,45 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   auto publish_full_batches = [&](std::uint64_t t_us) {
     while (recording && recorder.pop_full(chunk)) publish_frames(chunk, t_us);
   };
-  // Drill CAN faults (docs/drills.md), decided with a seeded generator so a lockstep drill is
-  // repeatable. They act on command and ESC traffic; the lockstep GlobalTimeSync is the
-  // simulation's clock, not payload, and is exempt.
-  struct CanFaults {
-    double loss = 0.0, corrupt = 0.0, latency_s = 0.0;
-  } can_faults;
-  // The decision for a frame is a hash of the seed and the frame itself, so it does not
-  // depend on the order in which the ESCs' frames happen to arrive.
-  auto uniform = [seed = rc.seed](const Frame& f, std::uint64_t salt) {
-    std::uint64_t h = seed * 0x9E3779B97F4A7C15ull ^ salt ^ (static_cast<std::uint64_t>(f.id) << 8) ^ f.len;
-    for (int i = 0; i < f.len; ++i) h = (h ^ f.data[i]) * 0x100000001B3ull;
-    h ^= h >> 30; h *= 0xBF58476D1CE4E5B9ull; h ^= h >> 27; h *= 0x94D049BB133111EBull; h ^= h >> 31;  // splitmix64
-    return static_cast<double>(h >> 11) * 0x1.0p-53;
-  };
-  std::uint64_t injected_lost = 0, injected_corrupted = 0, injected_delayed = 0;
-  std::vector<std::uint64_t> status_lost(static_cast<size_t>(n), 0);  // Status transfers the faults destroyed
-  std::vector<int> status_lost_tid(static_cast<size_t>(n), -1);
+  // Drill CAN faults (docs/drills.md) between the codec and the socket, decided per frame
+  // from the seed (hil/can/can_fault_link.hpp). They act on command and ESC traffic; the
+  // lockstep GlobalTimeSync is the simulation's clock, not payload, and is exempt.
+  CanFaultLink faults(rc.seed, cfg.esc_node_ids);
   auto update_can_faults = [&](double t_s) {
-    CanFaults c;
+    CanFaultRates c;
     for (const config::Fault& f : rc.faults) {
       if (!f.is_bridge() || !f.active_at(t_s)) continue;
       if (f.kind == config::FaultKind::kCanLoss) c.loss = f.value;
-      if (f.kind == config::FaultKind::kCanCorrupt) c.corrupt = f.value;
+      if (f.kind == config::FaultKind::kCanCorrupt) c.corruption = f.value;
       if (f.kind == config::FaultKind::kCanLatency) c.latency_s = f.value;
     }
-    if (c.loss != can_faults.loss || c.corrupt != can_faults.corrupt || c.latency_s != can_faults.latency_s) {
+    if (c != faults.rates()) {
       events.warn(static_cast<std::uint64_t>(t_s * 1e9), "can_fault",
-                  "CAN faults: loss " + std::to_string(c.loss) + ", corruption " + std::to_string(c.corrupt) + ", latency " +
+                  "CAN faults: loss " + std::to_string(c.loss) + ", corruption " + std::to_string(c.corruption) + ", latency " +
                       std::to_string(c.latency_s) + " s");
     }
-    can_faults = c;
+    faults.set_rates(c);
   };
-  // A frame is lost, or corrupted (toggle bit of the tail byte flipped, so receivers drop
-  // the transfer and count it), or passes.
-  enum class Hit { kNone, kLost, kCorrupted };
-  auto hit = [&](Frame& f) {
-    if (can_faults.loss > 0 && uniform(f, 1) < can_faults.loss) {
-      ++injected_lost;
-      return Hit::kLost;
-    }
-    if (can_faults.corrupt > 0 && f.len > 0 && uniform(f, 2) < can_faults.corrupt) {
-      f.data[f.len - 1] ^= 0x20;
-      ++injected_corrupted;
-      return Hit::kCorrupted;
-    }
-    return Hit::kNone;
-  };
-  struct Delayed {
-    std::uint64_t release_us;
-    Frame frame;
-  };
-  std::deque<Delayed> delayed;
   // Sent frames are recorded when their echo comes back (pump), in bus order.
-  auto send_raw = [&](const Frame& f) { bus.send(to_raw(f)); };
-  auto send_delayed = [&](std::uint64_t t_us) {
-    while (!delayed.empty() && delayed.front().release_us <= t_us) {
-      send_raw(delayed.front().frame);
-      delayed.pop_front();
-    }
-  };
-  auto send_payload = [&](const TxFrames& frames, std::uint64_t t_us) {
-    for (Frame f : frames.view()) {
-      if (hit(f) == Hit::kLost) continue;
-      if (can_faults.latency_s > 0) {
-        delayed.push_back({t_us + static_cast<std::uint64_t>(can_faults.latency_s * 1e6), f});
-        ++injected_delayed;
-      } else {
-        send_raw(f);
-      }
-    }
-  };
   auto send_all = [&](const TxFrames& frames) {
-    for (const Frame& f : frames.view()) bus.send(to_raw(f));
+    for (const Frame& f : frames.view()) bus.send(f);
   };
   auto pump = [&](int timeout_ms, std::uint64_t stamp_us) {
-    RawFrame raw;
+    Frame f;
     bool any = false;
-    while (bus.receive(raw, any ? 0 : timeout_ms)) {
+    while (bus.receive(f, any ? 0 : timeout_ms)) {
       any = true;
-      Frame f = to_frame(raw);
-      recorder.record(f, raw.timestamp_us, raw.own, raw.extended);
-      if (!raw.extended) {  // not DroneCAN
-        monitor.on_standard_frame(raw.len);
+      recorder.record(f);
+      if (!f.extended) {  // not DroneCAN
+        monitor.on_standard_frame(f.len);
         continue;
       }
-      monitor.on_frame(f, raw.own);
-      if (raw.own) {
-        bridge.on_own_frame(f, raw.timestamp_us);
+      monitor.on_frame(f, f.own);
+      if (f.own) {
+        bridge.on_own_frame(f, f.timestamp_us);
         continue;
       }
-      const Hit h = hit(f);
-      if (h != Hit::kNone && ((f.id >> 8) & 0xFFFFu) == EscStatus::kDataTypeId && f.len > 0) {
-        // A Status transfer the faults destroyed: the lockstep wait must not wait for it.
-        for (int i = 0; i < n; ++i) {
-          const int tid = f.data[f.len - 1] & 0x1F;
-          if ((f.id & 0x7Fu) == cfg.esc_node_ids[static_cast<size_t>(i)] && status_lost_tid[static_cast<size_t>(i)] != tid) {
-            status_lost_tid[static_cast<size_t>(i)] = tid;
-            ++status_lost[static_cast<size_t>(i)];
-          }
-        }
-      }
-      if (h != Hit::kLost) bridge.on_frame(f, stamp_us);
+      if (faults.receive(f)) bridge.on_frame(f, stamp_us);
     }
     publish_full_batches(stamp_us);
     return any;
@@ -331,8 +267,8 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       const std::uint64_t t_now_us = lockstep ? cmd_time_us : wall_us();
       if (!rc.faults.empty()) update_can_faults(1e-6 * static_cast<double>(t_now_us));
       bridge.command(w, frames);
-      send_payload(frames, t_now_us);
-      send_delayed(t_now_us);
+      faults.send(frames.view(), t_now_us, bus);
+      faults.release_due(t_now_us, bus);
       if (!lockstep) {
         pump(0, wall_us());
         bridge.update(wall_us());
@@ -355,7 +291,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
           next_due_us[static_cast<size_t>(i)] = next_on_grid(t_end_us);
         }
         const bool lost = (l.seen && !l.online) || late[static_cast<size_t>(i)];
-        const std::uint64_t heard = l.status_count + status_lost[static_cast<size_t>(i)];
+        const std::uint64_t heard = l.status_count + faults.status_lost(static_cast<size_t>(i));
         due[static_cast<size_t>(i)] = t_end_us >= next_due_us[static_cast<size_t>(i)] && !lost;
         wanted[static_cast<size_t>(i)] = due[static_cast<size_t>(i)] ? heard + 1 : heard;
         any_due |= due[static_cast<size_t>(i)];
@@ -365,7 +301,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       while (true) {
         bool all = true;
         for (int i = 0; i < n; ++i) {
-          all = all && bridge.rotor(static_cast<size_t>(i)).status_count + status_lost[static_cast<size_t>(i)] >= wanted[static_cast<size_t>(i)];
+          all = all && bridge.rotor(static_cast<size_t>(i)).status_count + faults.status_lost(static_cast<size_t>(i)) >= wanted[static_cast<size_t>(i)];
         }
         if (all || Clock::now() > deadline || stop) break;
         pump(20, t_end_us);
@@ -374,7 +310,7 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
       for (int i = 0; i < n; ++i) {
         if (!due[static_cast<size_t>(i)]) continue;
         const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
-        if (l.status_count + status_lost[static_cast<size_t>(i)] >= wanted[static_cast<size_t>(i)]) {
+        if (l.status_count + faults.status_lost(static_cast<size_t>(i)) >= wanted[static_cast<size_t>(i)]) {
           next_due_us[static_cast<size_t>(i)] = next_on_grid(t_end_us);
         } else {
           ++late_status;
@@ -440,9 +376,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   j["frames_not_recorded"] = not_recorded;
   j["frame_stamps_raised"] = recorder.stamps_raised();
   j["late_status"] = late_status;
-  j["injected_lost_frames"] = injected_lost;
-  j["injected_corrupted_frames"] = injected_corrupted;
-  j["injected_delayed_frames"] = injected_delayed;
+  j["injected_lost_frames"] = faults.counters().lost_frames;
+  j["injected_corrupted_frames"] = faults.counters().corrupted_frames;
+  j["injected_delayed_frames"] = faults.counters().delayed_frames;
   j["command_to_telemetry_us_p50"] = dds::percentile(bus_latency_us, 0.5);
   j["command_to_telemetry_us_p99"] = dds::percentile(bus_latency_us, 0.99);
   std::ofstream(rc.run_dir + "/bridge_stats.json") << j.dump(2) << "\n";

@@ -22,19 +22,19 @@ bool BusMonitor::is_vehicle_frame(const Frame& frame, bool own) const {
   return false;
 }
 
-void FrameRecorder::record(const Frame& frame, std::uint64_t bus_time_us, bool tx, bool extended) {
+void FrameRecorder::record(const Frame& frame) {
   // The queue is full and this frame would complete a batch that has nowhere to go.
   if (full_.size() >= max_queued_ && current_.size() == kBatchFrames - 1) {
     ++dropped_;
     return;
   }
-  if (bus_time_us < last_us_) {
-    ++raised_;
-    bus_time_us = last_us_;
-  }
-  last_us_ = bus_time_us;
   if (current_.capacity() < kBatchFrames) current_.reserve(kBatchFrames);
-  current_.push_back({bus_time_us, frame, tx, extended});
+  current_.push_back(frame);
+  if (frame.timestamp_us < last_us_) {
+    ++raised_;
+    current_.back().timestamp_us = last_us_;
+  }
+  last_us_ = current_.back().timestamp_us;
   ++recorded_;
   if (current_.size() == kBatchFrames) {
     full_.push_back(std::move(current_));
@@ -42,14 +42,14 @@ void FrameRecorder::record(const Frame& frame, std::uint64_t bus_time_us, bool t
   }
 }
 
-bool FrameRecorder::pop_full(std::vector<RecordedFrame>& out) {
+bool FrameRecorder::pop_full(std::vector<Frame>& out) {
   if (full_.empty()) return false;
   out = std::move(full_.front());
   full_.pop_front();
   return true;
 }
 
-void FrameRecorder::pop_current(std::vector<RecordedFrame>& out) {
+void FrameRecorder::pop_current(std::vector<Frame>& out) {
   out = std::move(current_);
   current_ = {};
 }

@@ -11,7 +11,7 @@
 #include "hil/can/bus_monitor.hpp"
 #include "hil/can/frame_recorder.hpp"
 #include "hil/can/priorities.hpp"
-#include "hil/can/virtual_esc.hpp"
+#include "hil/virtual_esc/virtual_esc.hpp"
 
 using namespace hil;
 using namespace hil::can;
@@ -323,16 +323,18 @@ TEST(FrameRecorder, KeepsBusOrderAndCountsWhatItCannotKeep) {
   for (std::size_t k = 0; k < stamps.size(); ++k) {
     Frame f;
     f.id = static_cast<std::uint32_t>(k);
-    r.record(f, stamps[k], k % 2 == 0);
+    f.timestamp_us = stamps[k];
+    f.own = k % 2 == 0;
+    r.record(f);
   }
   EXPECT_EQ(r.stamps_raised(), 1u);
-  std::vector<RecordedFrame> out;
+  std::vector<Frame> out;
   EXPECT_FALSE(r.pop_full(out));
   r.pop_current(out);
   ASSERT_EQ(out.size(), stamps.size());
   for (std::size_t k = 0; k < out.size(); ++k) {
-    EXPECT_EQ(out[k].frame.id, k);  // the order it was given
-    EXPECT_EQ(out[k].tx, k % 2 == 0);
+    EXPECT_EQ(out[k].id, k);  // the order it was given
+    EXPECT_EQ(out[k].own, k % 2 == 0);
     if (k > 0) {
       EXPECT_GE(out[k].timestamp_us, out[k - 1].timestamp_us) << k;
     }
@@ -345,14 +347,15 @@ TEST(FrameRecorder, KeepsBusOrderAndCountsWhatItCannotKeep) {
   for (std::uint32_t k = 0; k < 1000; ++k) {
     Frame f;
     f.id = k;
-    r.record(f, 2'000'000 + k, false);
+    f.timestamp_us = 2'000'000 + k;
+    r.record(f);
   }
   EXPECT_EQ(r.full_batches(), 2u);
   EXPECT_EQ(r.frames_dropped(), 1000u - 2 * 256 - 255);
   ASSERT_TRUE(r.pop_full(out));
   ASSERT_EQ(out.size(), FrameRecorder::kBatchFrames);
-  EXPECT_EQ(out.front().frame.id, 0u);
-  EXPECT_EQ(out.back().frame.id, 255u);
+  EXPECT_EQ(out.front().id, 0u);
+  EXPECT_EQ(out.back().id, 255u);
   EXPECT_EQ(r.frames_recorded() + r.frames_dropped(), stamps.size() + 1000);
   // Published in time, nothing is dropped.
   FrameRecorder q(2);
@@ -360,7 +363,8 @@ TEST(FrameRecorder, KeepsBusOrderAndCountsWhatItCannotKeep) {
   for (std::uint32_t k = 0; k < 5000; ++k) {
     Frame f;
     f.id = k;
-    q.record(f, k, false);
+    f.timestamp_us = k;
+    q.record(f);
     while (q.pop_full(out)) published += out.size();
   }
   q.pop_current(out);

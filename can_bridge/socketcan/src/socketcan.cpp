@@ -173,9 +173,8 @@ void SocketCan::close_fd() noexcept {
   }
 }
 
-bool SocketCan::send(const RawFrame& frame) noexcept {
-  const uint32_t max_id = frame.extended ? kMaxExtendedId : kMaxStandardId;
-  if (fd_ < 0 || frame.len > 8 || frame.id > max_id) {
+bool SocketCan::send(const Frame& frame) noexcept {
+  if (fd_ < 0 || !sendable(frame)) {
     last_errno_ = fd_ < 0 ? EBADF : EINVAL;
     ++counters_.tx_errors;
     return false;
@@ -201,7 +200,7 @@ bool SocketCan::send(const RawFrame& frame) noexcept {
   }
 }
 
-bool SocketCan::receive(RawFrame& frame, int timeout_ms) noexcept {
+bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
   if (fd_ < 0) {
     last_errno_ = EBADF;
     ++counters_.rx_errors;
@@ -323,17 +322,6 @@ bool SocketCan::clear_filters() noexcept {
     return false;
   }
   return true;
-}
-
-std::string format_frame(const RawFrame& frame) {
-  char buf[32];
-  int n = std::snprintf(buf, sizeof buf, frame.extended ? "%08X#" : "%03X#",
-                        static_cast<unsigned>(frame.id));
-  const int len = frame.len > 8 ? 8 : frame.len;
-  for (int i = 0; i < len && n > 0; ++i) {
-    n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "%02X", frame.data[i]);
-  }
-  return std::string(buf, n > 0 ? static_cast<size_t>(n) : 0);
 }
 
 }  // namespace hil::can

@@ -53,8 +53,8 @@ SocketCanOptions tagged_only() {
   return o;
 }
 
-RawFrame make_frame(uint32_t id, std::initializer_list<uint8_t> bytes, bool extended = true) {
-  RawFrame f;
+Frame make_frame(uint32_t id, std::initializer_list<uint8_t> bytes, bool extended = true) {
+  Frame f;
   f.id = id;
   f.extended = extended;
   f.len = static_cast<uint8_t>(bytes.size());
@@ -146,10 +146,10 @@ TEST_F(SocketCanBus, ExtendedFrameReachesOtherSocket) {
   EXPECT_GT(tx.interface_index(), 0);
   EXPECT_GE(tx.fd(), 0);
 
-  const RawFrame sent = make_frame(tagged(0x678), {0xDE, 0xAD, 0xBE, 0xEF, 0x01, 0x02, 0x03, 0x04});
+  const Frame sent = make_frame(tagged(0x678), {0xDE, 0xAD, 0xBE, 0xEF, 0x01, 0x02, 0x03, 0x04});
   const uint64_t before_us = realtime_us();
   ASSERT_TRUE(tx.send(sent));
-  RawFrame got;
+  Frame got;
   ASSERT_TRUE(rx.receive(got, 2000));
   const uint64_t after_us = realtime_us();
 
@@ -168,7 +168,7 @@ TEST_F(SocketCanBus, ExtendedFrameReachesOtherSocket) {
   EXPECT_EQ(tx.would_block(), 0u);
 
   // The sender does not see its own frame by default.
-  RawFrame own;
+  Frame own;
   EXPECT_FALSE(tx.receive(own, 50));
 }
 
@@ -179,7 +179,7 @@ TEST_F(SocketCanBus, ShortAndStandardFrames) {
   SocketCan rx(iface_, std_only);
   ASSERT_TRUE(tx.send(make_frame(0x5A5, {0x42, 0x43}, false)));
   ASSERT_TRUE(tx.send(make_frame(0x5A5, {}, false)));
-  RawFrame got;
+  Frame got;
   ASSERT_TRUE(rx.receive(got, 2000));
   EXPECT_FALSE(got.extended);
   EXPECT_EQ(got.id, 0x5A5u);
@@ -196,7 +196,7 @@ TEST_F(SocketCanBus, ReceiveOwnMessagesOption) {
   o.receive_own_messages = true;
   SocketCan s(iface_, o);
   ASSERT_TRUE(s.send(make_frame(tagged(0x11), {7})));
-  RawFrame got;
+  Frame got;
   ASSERT_TRUE(s.receive(got, 2000));
   EXPECT_EQ(got.id, tagged(0x11));
   EXPECT_EQ(got.data[0], 7);
@@ -216,23 +216,23 @@ TEST_F(SocketCanBus, OwnFramesComeBackMarkedAndInBusOrder) {
   const bool own[] = {true, false, true};
   uint64_t last_us = 0;
   for (int i = 0; i < 3; ++i) {
-    RawFrame got;
+    Frame got;
     ASSERT_TRUE(me.receive(got, 2000)) << i;
     EXPECT_EQ(got.id, tagged(static_cast<uint32_t>(0x21 + i))) << i;
     EXPECT_EQ(got.own, own[i]) << i;
     EXPECT_GE(got.timestamp_us, last_us) << i;
     last_us = got.timestamp_us;
   }
-  RawFrame none;
+  Frame none;
   EXPECT_FALSE(me.receive(none, 50));
-  RawFrame theirs;
+  Frame theirs;
   ASSERT_TRUE(other.receive(theirs, 2000));  // the other socket gets mine, not marked as its own
   EXPECT_FALSE(theirs.own);
 }
 
 TEST_F(SocketCanBus, ReceiveTimesOut) {
   SocketCan rx(iface_, tagged_only());
-  RawFrame got;
+  Frame got;
   got.id = 0xABC;
   auto t0 = Clock::now();
   EXPECT_FALSE(rx.receive(got, 0));
@@ -252,7 +252,7 @@ TEST_F(SocketCanBus, ReceiveTimesOut) {
 TEST_F(SocketCanBus, InvalidFramesAreCountedNotSent) {
   SocketCan tx(iface_, tagged_only());
   SocketCan rx(iface_, tagged_only());
-  RawFrame too_long = make_frame(tagged(1), {1, 2, 3, 4, 5, 6, 7, 8});
+  Frame too_long = make_frame(tagged(1), {1, 2, 3, 4, 5, 6, 7, 8});
   too_long.len = 9;
   EXPECT_FALSE(tx.send(too_long));
   EXPECT_EQ(tx.last_errno(), EINVAL);
@@ -260,7 +260,7 @@ TEST_F(SocketCanBus, InvalidFramesAreCountedNotSent) {
   EXPECT_FALSE(tx.send(make_frame(0x800, {1}, false)));     // > 11 bits
   EXPECT_EQ(tx.tx_errors(), 3u);
   EXPECT_EQ(tx.counters().tx_frames, 0u);
-  RawFrame got;
+  Frame got;
   EXPECT_FALSE(rx.receive(got, 50));
 }
 
@@ -271,7 +271,7 @@ TEST_F(SocketCanBus, FiltersSelectFrames) {
   SocketCan rx(iface_, o);
   ASSERT_TRUE(tx.send(make_frame(tagged(0x200), {2})));
   ASSERT_TRUE(tx.send(make_frame(tagged(0x100), {1})));
-  RawFrame got;
+  Frame got;
   ASSERT_TRUE(rx.receive(got, 2000));
   EXPECT_EQ(got.id, tagged(0x100));
   EXPECT_FALSE(rx.receive(got, 50));
@@ -299,7 +299,7 @@ TEST_F(SocketCanBus, BurstArrivesInOrderWithMonotonicStamps) {
   }
   uint64_t last_us = 0;
   for (int i = 0; i < n; ++i) {
-    RawFrame got;
+    Frame got;
     ASSERT_TRUE(rx.receive(got, 2000)) << i;
     EXPECT_EQ(got.id, tagged(static_cast<uint32_t>(i)));
     EXPECT_EQ(got.data[0], i);
@@ -321,7 +321,7 @@ TEST_F(SocketCanBus, MoveKeepsTheSocket) {
   EXPECT_EQ(c.fd(), fd);
   SocketCan rx(iface_, tagged_only());
   ASSERT_TRUE(c.send(make_frame(tagged(5), {5})));
-  RawFrame got;
+  Frame got;
   ASSERT_TRUE(rx.receive(got, 2000));
   EXPECT_EQ(got.id, tagged(5));
 }
@@ -345,7 +345,7 @@ TEST_F(SocketCanBus, MeasureRoundTrip) {
   SocketCan b(iface_, echo_opts);
   std::atomic<bool> stop{false};
   std::thread echo([&] {
-    RawFrame f;
+    Frame f;
     while (!stop.load()) {
       if (b.receive(f, 100)) {
         f.id = tagged(0x002);
@@ -362,10 +362,10 @@ TEST_F(SocketCanBus, MeasureRoundTrip) {
   rtt_us.reserve(n);
   int lost = 0;
   for (int i = 0; i < n; ++i) {
-    RawFrame ping = make_frame(tagged(0x001), {static_cast<uint8_t>(i), 0xAA});
+    Frame ping = make_frame(tagged(0x001), {static_cast<uint8_t>(i), 0xAA});
     const auto t0 = Clock::now();
     ASSERT_TRUE(a.send(ping));
-    RawFrame pong;
+    Frame pong;
     if (!reply.receive(pong, 2000)) {
       ++lost;
       continue;

@@ -1,4 +1,4 @@
-#include "hil/can/esc_node.hpp"
+#include "hil/virtual_esc/esc_node.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,9 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
-#include "hil/can/frame_io.hpp"
 #include "hil/can/socketcan.hpp"
-#include "hil/can/virtual_esc.hpp"
+#include "hil/virtual_esc/virtual_esc.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "hil/core/analysis.hpp"
 #include "hil/plant/motor_wiring.hpp"
@@ -86,12 +85,12 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   bool own_clock = false;
   auto own_clock_since = Clock::now();
 
-  RawFrame raw;
+  Frame frame;
   std::uint64_t tx_failed = 0, command_timeouts = 0;
   bool timed_out = false;
   while (!stop) {
-    const bool got = bus.receive(raw, lockstep ? 100 : 1);
-    if (got && raw.extended) esc.on_frame(to_frame(raw), lockstep && !own_clock ? esc.time_us() : now_us());
+    const bool got = bus.receive(frame, lockstep ? 100 : 1);
+    if (got && frame.extended) esc.on_frame(frame, lockstep && !own_clock ? esc.time_us() : now_us());
     if (lockstep && esc.last_sync_us() != last_sync_us) {
       last_sync_us = esc.last_sync_us();
       last_sync_wall = Clock::now();
@@ -121,7 +120,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
           << " s: output zeroed" << std::endl;
     }
     timed_out = now_timed_out;
-    for (const Frame& f : esc.outgoing()) tx_failed += bus.send(to_raw(f)) ? 0 : 1;
+    for (const Frame& f : esc.outgoing()) tx_failed += bus.send(f) ? 0 : 1;
     esc.clear_outgoing();
     if (!wiring.connected() && Clock::now() - last_connect_try > std::chrono::milliseconds(100)) {
       last_connect_try = Clock::now();

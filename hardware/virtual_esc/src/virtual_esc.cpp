@@ -1,4 +1,4 @@
-#include "hil/can/virtual_esc.hpp"
+#include "hil/virtual_esc/virtual_esc.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "hil/can/priorities.hpp"
-#include "hil/can/virtual_esc.hpp"
+#include "hil/virtual_esc/virtual_esc.hpp"
 
 using namespace hil;
 using namespace hil::can;

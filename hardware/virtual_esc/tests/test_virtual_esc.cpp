@@ -6,7 +6,7 @@
 #include <numbers>
 #include <vector>
 
-#include "hil/can/virtual_esc.hpp"
+#include "hil/virtual_esc/virtual_esc.hpp"
 
 using namespace hil;
 using namespace hil::can;

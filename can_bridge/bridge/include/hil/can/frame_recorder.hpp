@@ -16,26 +16,21 @@
 
 namespace hil::can {
 
-struct RecordedFrame {
-  std::uint64_t timestamp_us = 0;  // bus time (kernel receive stamp, CLOCK_REALTIME)
-  Frame frame;
-  bool tx = false;        // sent by the bridge
-  bool extended = true;   // 29-bit id
-};
-
 class FrameRecorder {
  public:
   static constexpr std::size_t kBatchFrames = 256;
 
   explicit FrameRecorder(std::size_t max_queued_batches = 4096) : max_queued_(max_queued_batches) {}
 
-  void record(const Frame& frame, std::uint64_t bus_time_us, bool tx, bool extended = true);
+  // One frame as the bus delivered it: Frame::timestamp_us its bus time, Frame::own sent by
+  // the bridge (kept as the recorded frame's tx), Frame::extended its id format.
+  void record(const Frame& frame);
 
   // Complete batches (kBatchFrames each) waiting to be published, oldest first.
   std::size_t full_batches() const { return full_.size(); }
-  bool pop_full(std::vector<RecordedFrame>& out);
+  bool pop_full(std::vector<Frame>& out);
   // Ends the batch being filled (possibly empty) and hands it out: a tick's last batch.
-  void pop_current(std::vector<RecordedFrame>& out);
+  void pop_current(std::vector<Frame>& out);
 
   std::uint64_t frames_recorded() const { return recorded_; }
   std::uint64_t frames_dropped() const { return dropped_; }  // the queue was full
@@ -43,8 +38,8 @@ class FrameRecorder {
 
  private:
   std::size_t max_queued_;
-  std::deque<std::vector<RecordedFrame>> full_;
-  std::vector<RecordedFrame> current_;
+  std::deque<std::vector<Frame>> full_;
+  std::vector<Frame> current_;
   std::uint64_t last_us_ = 0;
   std::uint64_t recorded_ = 0, dropped_ = 0, raised_ = 0;
 };

@@ -29,12 +29,24 @@ inline constexpr std::uint8_t kPriorityMedium = 16;
 inline constexpr std::uint8_t kPriorityLow = 24;
 inline constexpr std::uint8_t kPriorityLowest = 31;
 
-// One classic CAN data frame. `id` is the bare 29-bit id: the SocketCAN layer strips
-// CAN_EFF_FLAG and must not pass RTR or error frames.
+inline constexpr std::uint32_t kStandardCanIdMask = 0x7FFu;    // 11-bit standard id
+
+// One classic CAN data frame, the one shape a frame has from the codec to the bus and into
+// the run log's recorder (only the DDS message hil::msg::CanFrame is another). `id` is the
+// bare identifier: a bus (hil/can/can_bus.hpp) strips CAN_EFF_FLAG into `extended` and
+// never passes RTR or error frames. The codec reads id, len and data only; the receive
+// fields are written by a bus and ignored by send().
 struct Frame {
   std::uint32_t id = 0;
   std::uint8_t len = 0;  // 0..8
   std::uint8_t data[kFrameMaxDataBytes] = {};
+  bool extended = true;  // 29-bit id (every DroneCAN frame); false: 11-bit standard id
+  // Receive: sent by this very endpoint and echoed back in bus order (receive own messages;
+  // the kernel's MSG_CONFIRM).
+  bool own = false;
+  // Receive: the bus's stamp of the frame (SocketCAN: kernel receive time, CLOCK_REALTIME
+  // in us since the epoch, as candump -t a logs it; in-memory bus: its clock).
+  std::uint64_t timestamp_us = 0;
 };
 
 enum class TransferKind : std::uint8_t { kMessage, kRequest, kResponse };

@@ -1,0 +1,13 @@
+# The virtual ESC (docs/dronecan.md): its logic (frames in, frames out; hil_virtual_esc) and
+# its process' loop over a CanBus and the motor wiring (hil_esc_node; main in nodes/).
+add_library(hil_virtual_esc src/virtual_esc.cpp)
+target_include_directories(hil_virtual_esc PUBLIC include)
+target_link_libraries(hil_virtual_esc PUBLIC hil_can_codec hil_core PRIVATE hil_warnings)
+
+add_executable(test_virtual_esc tests/test_virtual_esc.cpp tests/test_esc_errors.cpp)
+target_link_libraries(test_virtual_esc PRIVATE hil_virtual_esc hil_warnings GTest::gtest_main)
+hil_gtest(test_virtual_esc quick can)
+
+add_library(hil_esc_node src/esc_node.cpp)
+target_include_directories(hil_esc_node PUBLIC include)
+target_link_libraries(hil_esc_node PUBLIC hil_config PRIVATE hil_virtual_esc hil_motor_wiring hil_socketcan hil_core nlohmann_json::nlohmann_json hil_warnings)
