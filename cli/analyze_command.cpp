@@ -192,19 +192,7 @@ void print_loss_table(std::ostream& out, const std::vector<LossCase>& cases, con
   }
 }
 
-void print_analysis(std::ostream& out, const config::AirframeFile& file, const AirframeAnalysis& r,
-                    bool pairs) {
-  const core::Airframe& af = file.airframe;
-  const auto& a = r.actuation;
-  const auto& h = r.hover;
-  out << "Airframe " << af.name << " (" << file.source << ")\n";
-  if (!af.description.empty()) out << "  " << af.description << "\n";
-  out << "  " << af.n_rotors() << " rotors, mass " << af.mass_kg << " kg, weight "
-      << strf("%.3f", af.weight_N()) << " N, failed rotors: " << rotor_list(r.failed) << "\n\n";
-
-  print_matrix(out, "F1, force input matrix (eq. 8) [N per (rad/s)^2]:", r.allocation.F1, r.active);
-  print_matrix(out, "F2, moment input matrix (eq. 8) [N m per (rad/s)^2]:", r.allocation.F2, r.active);
-
+void print_coupling(std::ostream& out, const core::ActuationClass& a) {
   out << "\nForce/moment coupling (seed 000 Sec. III)\n";
   out << "  rank F1 = " << a.rank_F1 << ", rank F2 = " << a.rank_F2 << ", rank F = " << a.rank_F << "\n";
   out << "  free force space F_B: dim " << a.free_force_dim << " (dim F = " << a.force_dim << ")\n";
@@ -215,7 +203,10 @@ void print_analysis(std::ostream& out, const config::AirframeFile& file, const A
                                                   : a.SD1 ? "D1, SD1 single decoupled direction"
                                                           : "no decoupled direction";
   out << "  class: " << core::to_string(a.coupling) << " (" << coupling_name << "), " << dclass << "\n";
+}
 
+void print_static_hover(std::ostream& out, const AirframeAnalysis& r) {
+  const auto& h = r.hover;
   out << "\nStatic hover (Def. 6)\n";
   out << "  (11) rank F2 = 3                      " << yes(h.rank_F2_full) << "\n";
   out << "  (26) some u > 0 in ker F2             " << yes(h.positive_kernel)
@@ -236,43 +227,59 @@ void print_analysis(std::ostream& out, const config::AirframeFile& file, const A
     }
     out << "    within the rotor speed limits: " << yes(r.hover_input.within_limits) << "\n";
   }
-  if (r.authority.defined) {
-    const auto& au = r.authority;
-    out << "\nAuthority within the rotor speed limits (docs/analyze-json.md)\n";
-    out << "  zero moment, thrust along d* = weight, inside the limits: " << yes(au.within_limits) << "\n";
-    if (au.thrust_min_N <= au.thrust_max_N) {
-      out << "  thrust along d* with zero moment: " << strf("%.2f", au.thrust_min_N) << " to " << strf("%.2f", au.thrust_max_N)
-          << " N (weight " << strf("%.2f", af.weight_N()) << " N)\n";
-    } else {
-      out << "  thrust along d* with zero moment: none within the limits\n";
-    }
-    out << "  angular acceleration margin (any direction): "
-        << (std::isfinite(au.angular_acceleration_margin_radps2) ? strf("%.4g", au.angular_acceleration_margin_radps2) + " rad/s^2"
-                                                                  : std::string("none"));
-    if (!au.weakest_direction_B.isZero()) out << ", weakest along " << vec3(au.weakest_direction_B);
-    out << "\n  tilt from level to the hover attitude " << strf("%.1f", au.tilt_rad * 180.0 / std::numbers::pi)
-        << " deg, angular acceleration about its axis " << strf("%.4g", au.tilt_axis_acceleration_radps2) << " rad/s^2\n";
-    out << "  limit-aware prediction (hover at " << kHoverHeightM << " m): " << verdict_text(h, au, af) << "\n";
-  }
+}
 
+void print_authority(std::ostream& out, const core::StaticHover& h, const core::HoverAuthority& au, const core::Airframe& af) {
+  out << "\nAuthority within the rotor speed limits (docs/analyze-json.md)\n";
+  out << "  zero moment, thrust along d* = weight, inside the limits: " << yes(au.within_limits) << "\n";
+  if (au.thrust_min_N <= au.thrust_max_N) {
+    out << "  thrust along d* with zero moment: " << strf("%.2f", au.thrust_min_N) << " to " << strf("%.2f", au.thrust_max_N)
+        << " N (weight " << strf("%.2f", af.weight_N()) << " N)\n";
+  } else {
+    out << "  thrust along d* with zero moment: none within the limits\n";
+  }
+  out << "  angular acceleration margin (any direction): "
+      << (std::isfinite(au.angular_acceleration_margin_radps2) ? strf("%.4g", au.angular_acceleration_margin_radps2) + " rad/s^2"
+                                                                : std::string("none"));
+  if (!au.weakest_direction_B.isZero()) out << ", weakest along " << vec3(au.weakest_direction_B);
+  out << "\n  tilt from level to the hover attitude " << strf("%.1f", au.tilt_rad * 180.0 / std::numbers::pi)
+      << " deg, angular acceleration about its axis " << strf("%.4g", au.tilt_axis_acceleration_radps2) << " rad/s^2\n";
+  out << "  limit-aware prediction (hover at " << kHoverHeightM << " m): " << verdict_text(h, au, af) << "\n";
+}
+
+void print_losses(std::ostream& out, const AirframeAnalysis& r, const core::Airframe& af, bool pairs) {
   out << "\nOne more rotor lost (Defs. 7-9)\n";
   print_loss_table(out, r.single_losses, af);
   int robust = 0;
   for (const auto& lc : r.single_losses) robust += lc.hover.statically_hoverable ? 1 : 0;
   out << "  robustness: " << core::to_string(r.robustness) << " (" << robust << " of "
       << r.single_losses.size() << " single losses keep static hover)\n";
-  if (pairs) {
-    out << "\nTwo more rotors lost\n";
-    print_loss_table(out, r.pair_losses, af);
-    int ok = 0;
-    int ok_limits = 0;
-    for (const auto& lc : r.pair_losses) {
-      ok += lc.hover.statically_hoverable ? 1 : 0;
-      ok_limits += core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM) == core::LimitVerdict::kRecoverable;
-    }
-    out << "  " << ok << " of " << r.pair_losses.size() << " double losses keep static hover (Def. 6), " << ok_limits
-        << " within the rotor limits with authority for the transient\n";
+  if (!pairs) return;
+  out << "\nTwo more rotors lost\n";
+  print_loss_table(out, r.pair_losses, af);
+  int ok = 0;
+  int ok_limits = 0;
+  for (const auto& lc : r.pair_losses) {
+    ok += lc.hover.statically_hoverable ? 1 : 0;
+    ok_limits += core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM) == core::LimitVerdict::kRecoverable;
   }
+  out << "  " << ok << " of " << r.pair_losses.size() << " double losses keep static hover (Def. 6), " << ok_limits
+      << " within the rotor limits with authority for the transient\n";
+}
+
+void print_analysis(std::ostream& out, const config::AirframeFile& file, const AirframeAnalysis& r,
+                    bool pairs) {
+  const core::Airframe& af = file.airframe;
+  out << "Airframe " << af.name << " (" << file.source << ")\n";
+  if (!af.description.empty()) out << "  " << af.description << "\n";
+  out << "  " << af.n_rotors() << " rotors, mass " << af.mass_kg << " kg, weight "
+      << strf("%.3f", af.weight_N()) << " N, failed rotors: " << rotor_list(r.failed) << "\n\n";
+  print_matrix(out, "F1, force input matrix (eq. 8) [N per (rad/s)^2]:", r.allocation.F1, r.active);
+  print_matrix(out, "F2, moment input matrix (eq. 8) [N m per (rad/s)^2]:", r.allocation.F2, r.active);
+  print_coupling(out, r.actuation);
+  print_static_hover(out, r);
+  if (r.authority.defined) print_authority(out, r.hover, r.authority, af);
+  print_losses(out, r, af, pairs);
 }
 
 int error(const std::string& msg) {

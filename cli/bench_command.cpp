@@ -10,6 +10,7 @@
 
 #include "fly_command.hpp"
 #include "hil/dds/latency.hpp"
+#include "hil/launch/prepare.hpp"
 
 namespace hil::cli {
 
@@ -63,7 +64,7 @@ bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hi
 }
 
 int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
-  if (reexec_in_vcan_sandbox(o.argv, "vcan0")) return 3;
+  if (launch::reexec_in_vcan_sandbox(o.argv, "vcan0")) return 3;
   nlohmann::json s;
   if (!hover_once(o, airframes_dir, true, true, s)) return 3;
   const nlohmann::json& c = s["can"];

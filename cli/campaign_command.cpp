@@ -8,14 +8,12 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
-#include "hil/config/airframe_file.hpp"
 #include "hil/config/campaign_file.hpp"
-#include "hil/core/failsafe.hpp"
-#include "process.hpp"
-#include "run_summary.hpp"
-#include "session.hpp"
+#include "hil/launch/campaign.hpp"
+#include "hil/launch/prepare.hpp"
+#include "hil/postrun/campaign_table.hpp"
+#include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
 
@@ -28,23 +26,35 @@ int error(const std::string& msg) {
   return 2;
 }
 
-struct Job {
-  std::string airframe_path, airframe;
-  std::vector<int> failed;  // 0-based
-  std::uint64_t seed = 1;
-  std::string name, drill_path, run_dir;
-  bool predicted_hoverable = false;  // with the rotors the controller will have left
-  bool single_loss_hoverable = false;  // Table II: the failed rotors alone removed
-  core::LimitVerdict limit_verdict = core::LimitVerdict::kNotHoverable;  // limit-aware, rotors left
-  std::uint32_t disabled = 0;
-  Child child;
-  nlohmann::json report;
-};
-
-std::string rotors_text(const std::vector<int>& r, const char* sep = ",") {
+std::string rotors_text(const std::vector<int>& r) {
   std::string s;
-  for (int i : r) s += (s.empty() ? "" : sep) + std::to_string(i + 1);
+  for (int i : r) s += (s.empty() ? "" : ",") + std::to_string(i + 1);
   return s;
+}
+
+// The table on stdout, campaign.csv and campaign.json; the exit status.
+int report_campaign(const config::CampaignFile& c, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
+                    const std::vector<nlohmann::json>& reports) {
+  const std::vector<postrun::CampaignRow> rows = postrun::campaign_rows(drills, reports);
+  std::ofstream csv(dir + "/campaign.csv");
+  csv << postrun::kCampaignCsvHeader;
+  std::printf("%-12s %-8s %-5s %-9s %-10s %-14s %-7s %-21s %-7s %s\n", "airframe", "failed", "seed", "off", "verdict", "Def. 6",
+              "agrees", "limit-aware", "agrees", "peak e_p");
+  for (const postrun::CampaignRow& row : rows) {
+    const launch::CampaignDrill& d = *row.drill;
+    csv << row.csv;
+    std::printf("%-12s %-8s %-5llu %-9s %-10s %-14s %-7s %-21s %-7s %.3f m\n", d.airframe.c_str(), rotors_text(d.failed).c_str(),
+                static_cast<unsigned long long>(d.seed), rotors_text(row.off).c_str(), row.verdict.c_str(),
+                d.predicted_hoverable ? "hoverable" : "not hoverable", row.agrees ? "yes" : "NO", core::to_string(d.limit_verdict),
+                row.agrees_limit_aware ? "yes" : "NO", row.peak_position_error_m);
+  }
+  const nlohmann::json out = postrun::campaign_json(c, rows);
+  std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
+  const int disagreements = out["disagreements"].get<int>();
+  std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
+              out["def6_disagreements"].get<int>(), disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
+  std::cout << dir << "\n";
+  return disagreements == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -68,149 +78,27 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
     return error(e.what());
   }
   std::string dir;
-  if (const std::string e = make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
-  fs::create_directories(dir + "/drills");
-
-  // The matrix, with the analysis' prediction for each drill.
-  std::vector<Job> jobs;
-  for (const std::string& path : c.airframes) {
-    const config::AirframeFile af = config::load_airframe_file(path);
-    if (!cannot_hover(af, path).empty()) return error(cannot_hover(af, path));
-    const int n = af.airframe.n_rotors();
-    std::vector<std::vector<int>> sets;
-    for (int i = 0; i < n && c.single; ++i) sets.push_back({i});
-    for (int i = 0; i < n && c.pairs; ++i) {
-      for (int j = i + 1; j < n; ++j) sets.push_back({i, j});
-    }
-    core::StopOpposite policy = af.failsafe.stop_opposite;
-    if (c.stop_opposite == "auto") policy = core::StopOpposite::kAuto;
-    if (c.stop_opposite == "always") policy = core::StopOpposite::kAlways;
-    if (c.stop_opposite == "never") policy = core::StopOpposite::kNever;
-    for (const auto& set : sets) {
-      std::uint32_t mask = 0;
-      for (int i : set) mask |= 1u << i;
-      const std::uint32_t disabled = core::disabled_rotors(af.airframe, mask, policy);
-      std::vector<int> off;
-      for (int i = 0; i < n; ++i) {
-        if ((disabled >> i) & 1u) off.push_back(i);
-      }
-      for (std::uint64_t seed : c.seeds) {
-        Job j;
-        j.airframe_path = path;
-        j.airframe = af.airframe.name;
-        j.failed = set;
-        j.seed = seed;
-        j.disabled = disabled;
-        const core::AirframeAnalysis left = core::analyze_airframe(af.airframe, off, false);
-        j.predicted_hoverable = left.hover.statically_hoverable;
-        // The drills start hovering at 1 m (start_W_m below): the height the transient may use.
-        j.limit_verdict = core::limit_verdict(left.hover, left.authority, af.airframe.mass_kg, af.airframe.gravity_mps2, 1.0);
-        j.single_loss_hoverable = core::analyze_airframe(af.airframe, set, false).hover.statically_hoverable;
-        j.name = j.airframe + "-r" + rotors_text(set, "-") + "-s" + std::to_string(seed);
-        j.drill_path = dir + "/drills/" + j.name + ".yaml";
-        j.run_dir = dir + "/" + j.name;
-        std::ofstream f(j.drill_path);
-        f << "# generated by hil campaign " << c.source << "\nname: " << j.name << "\nairframe: " << fs::absolute(path).string()
-          << "\nwiring: " << config::to_string(c.wiring) << "\ntime_mode: " << config::to_string(c.time_mode)
-          << "\nduration_s: " << c.duration_s << "\nseed: " << seed << "\nstart_W_m: [0, 0, 1]\n";
-        if (!c.stop_opposite.empty()) f << "failsafe: {stop_opposite: " << c.stop_opposite << "}\n";
-        f << "faults:\n  - {at_s: " << c.fault_at_s << ", kind: rotor_fail, rotors: [" << rotors_text(set) << "]}\n";
-        jobs.push_back(std::move(j));
-      }
-    }
-  }
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
+  std::vector<launch::CampaignDrill> drills;
+  if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;
-  std::cerr << "hil campaign: " << c.name << ": " << jobs.size() << " drills, " << parallel << " at a time, "
+  std::cerr << "hil campaign: " << c.name << ": " << drills.size() << " drills, " << parallel << " at a time, "
             << config::to_string(c.wiring) << ", " << c.duration_s << " s each\n";
-  const std::string self = fs::canonical("/proc/self/exe").string();
-  std::size_t next = 0, done = 0;
-  std::vector<Job*> running;
+  std::vector<nlohmann::json> reports(drills.size());
+  std::size_t done = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  while (done < jobs.size()) {
-    while (running.size() < static_cast<std::size_t>(parallel) && next < jobs.size()) {
-      Job& j = jobs[next++];
-      try {
-        j.child = spawn(j.name, self, {"drill", j.drill_path, "--run-dir", j.run_dir, "--quiet"}, dir + "/" + j.name + ".log", false);
-        running.push_back(&j);
-      } catch (const std::exception& e) {
-        return error(e.what());
-      }
-    }
-    for (auto it = running.begin(); it != running.end();) {
-      if (!poll((*it)->child)) {
-        ++it;
-        continue;
-      }
-      Job& j = **it;
-      j.report = read_json_file(j.run_dir + "/report.json");
-      ++done;
-      const std::string verdict = !j.report.empty() ? j.report.value("verdict", "?") : "no report (" + j.child.describe() + ")";
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, jobs.size(), j.name.c_str(),
-                   verdict.c_str(), j.predicted_hoverable ? "hoverable" : "not hoverable", core::to_string(j.limit_verdict), wall);
-      it = running.erase(it);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-
-  // The table: verdict vs prediction.
-  nlohmann::json rows = nlohmann::json::array();
-  std::ofstream csv(dir + "/campaign.csv");
-  csv << "airframe,failed_rotors,seed,rotors_off,verdict,predicted_hoverable,table_ii_hoverable,agrees,limit_aware_prediction,"
-         "agrees_limit_aware,peak_position_error_m,recovery_time_s\n";
-  int disagreements = 0, paper_disagreements = 0;
-  std::printf("%-12s %-8s %-5s %-9s %-10s %-14s %-7s %-21s %-7s %s\n", "airframe", "failed", "seed", "off", "verdict", "Def. 6",
-              "agrees", "limit-aware", "agrees", "peak e_p");
-  for (const Job& j : jobs) {
-    const std::string verdict = !j.report.empty() ? j.report.value("verdict", "none") : "none";
-    const bool agrees = j.predicted_hoverable == (verdict == "recovered");
-    const bool agrees_limits = (j.limit_verdict == core::LimitVerdict::kRecoverable) == (verdict == "recovered");
-    paper_disagreements += agrees ? 0 : 1;
-    disagreements += agrees_limits ? 0 : 1;
-    std::vector<int> off;
-    for (int i = 0; i < 16; ++i) {
-      if ((j.disabled >> i) & 1u) off.push_back(i);
-    }
-    nlohmann::json row = {{"airframe", j.airframe},
-                          {"failed_rotors", nlohmann::json::array()},
-                          {"seed", j.seed},
-                          {"rotors_off", nlohmann::json::array()},
-                          {"verdict", verdict},
-                          {"predicted_hoverable", j.predicted_hoverable},
-                          {"table_ii_hoverable", j.single_loss_hoverable},
-                          {"agrees", agrees},
-                          {"limit_aware_prediction", core::to_string(j.limit_verdict)},
-                          {"agrees_limit_aware", agrees_limits},
-                          {"run_dir", j.run_dir}};
-    for (int i : j.failed) row["failed_rotors"].push_back(i + 1);
-    for (int i : off) row["rotors_off"].push_back(i + 1);
-    const double peak = !j.report.empty() ? j.report.value("peak_position_error_m", -1.0) : -1.0;
-    row["peak_position_error_m"] = !j.report.empty() ? j.report["peak_position_error_m"] : nlohmann::json(nullptr);
-    row["recovery_time_s"] = !j.report.empty() ? j.report["recovery_time_s"] : nlohmann::json(nullptr);
-    rows.push_back(row);
-    csv << j.airframe << "," << rotors_text(j.failed, " ") << "," << j.seed << "," << rotors_text(off, " ") << "," << verdict << ","
-        << j.predicted_hoverable << "," << j.single_loss_hoverable << "," << agrees << "," << core::to_string(j.limit_verdict) << ","
-        << agrees_limits << "," << peak << ","
-        << (row["recovery_time_s"].is_number() ? std::to_string(row["recovery_time_s"].get<double>()) : "") << "\n";
-    std::printf("%-12s %-8s %-5llu %-9s %-10s %-14s %-7s %-21s %-7s %.3f m\n", j.airframe.c_str(), rotors_text(j.failed).c_str(),
-                static_cast<unsigned long long>(j.seed), rotors_text(off).c_str(), verdict.c_str(),
-                j.predicted_hoverable ? "hoverable" : "not hoverable", agrees ? "yes" : "NO", core::to_string(j.limit_verdict),
-                agrees_limits ? "yes" : "NO", peak);
-  }
-  // Exit status and `disagreements`: the limit-aware prediction (it implies Def. 6); the
-  // paper's Def. 6 alone is counted beside it.
-  nlohmann::json out = {{"campaign", c.name},
-                        {"source", c.source},
-                        {"drills", rows.size()},
-                        {"disagreements", disagreements},
-                        {"def6_disagreements", paper_disagreements},
-                        {"rows", rows}};
-  std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
-  std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", jobs.size(), disagreements,
-              paper_disagreements, disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
-  std::cout << dir << "\n";
-  return disagreements == 0 ? 0 : 1;
+  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, [&](std::size_t i, const launch::Child& child) {
+    const launch::CampaignDrill& d = drills[i];
+    reports[i] = postrun::read_json_file(d.run_dir + "/report.json");
+    ++done;
+    const std::string verdict = !reports[i].empty() ? reports[i].value("verdict", "?") : "no report (" + child.describe() + ")";
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, drills.size(), d.name.c_str(),
+                 verdict.c_str(), d.predicted_hoverable ? "hoverable" : "not hoverable", core::to_string(d.limit_verdict), wall);
+  });
+  if (!failed.empty()) return error(failed);
+  return report_campaign(c, dir, drills, reports);
 }
 
 }  // namespace hil::cli

@@ -3,17 +3,19 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <numbers>
 
-#include "drill_report.hpp"
-#include "fly_command.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/drill_file.hpp"
-#include "run_summary.hpp"
-#include "session.hpp"
+#include "hil/launch/domain.hpp"
+#include "hil/launch/prepare.hpp"
+#include "hil/launch/session.hpp"
+#include "hil/postrun/drill_report.hpp"
+#include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
 
@@ -50,38 +52,29 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
                 "A real-time HIL drill in the vcan sandbox (about 0.1 x real time): run anyway (refused otherwise)");
 }
 
-int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std::string& drills_dir) {
-  config::DrillFile d;
-  config::AirframeFile af;
-  try {
-    d = config::load_drill_file(config::resolve_drill(o.drill, drills_dir), airframes_dir);
-    af = config::load_airframe_file(d.airframe);
-  } catch (const config::ConfigError& e) {
-    return error(e.what());
-  }
-  if (o.wiring == "hil") d.wiring = config::Wiring::kHil;
-  if (o.wiring == "sil") {
-    for (const config::Fault& f : d.faults) {
-      if (f.is_bridge() || f.kind == config::FaultKind::kCanBabble || f.node == "can_bridge" || f.node.rfind("esc", 0) == 0) {
-        return error(std::string("--sil: the drill's ") + config::to_string(f.kind) + " fault needs the CAN bus (HIL)");
-      }
-    }
-    d.wiring = config::Wiring::kSil;
-  }
-  const bool realtime = d.time_mode == config::TimeMode::kRealtime;
-  if (const std::string why = realtime_hil_refusal(realtime, d.wiring == config::Wiring::kHil, o.realtime_anyway); !why.empty()) {
-    return error(why);
-  }
-  if (d.wiring == config::Wiring::kHil && reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
-  if (const std::string why = cannot_hover(af, d.airframe); !why.empty()) return error(why);
+namespace {
 
+// --hil / --sil over the drill file's wiring; a fault that needs the bus refuses --sil.
+std::string apply_wiring_override(const std::string& wiring, config::DrillFile& d) {
+  if (wiring == "hil") d.wiring = config::Wiring::kHil;
+  if (wiring != "sil") return "";
+  for (const config::Fault& f : d.faults) {
+    if (f.is_bridge() || f.kind == config::FaultKind::kCanBabble || f.node == "can_bridge" || f.node.rfind("esc", 0) == 0) {
+      return std::string("--sil: the drill's ") + config::to_string(f.kind) + " fault needs the CAN bus (HIL)";
+    }
+  }
+  d.wiring = config::Wiring::kSil;
+  return "";
+}
+
+config::RunConfig drill_run_config(const DrillOptions& o, const config::DrillFile& d, const config::AirframeFile& af) {
   config::RunConfig rc;
   rc.airframe_path = fs::absolute(d.airframe).string();
   rc.drill = d.name;
   rc.manoeuvre = "drill";
   rc.wiring = d.wiring;
   rc.time_mode = d.time_mode;
-  rc.realtime_override = realtime && o.realtime_anyway;
+  rc.realtime_override = d.time_mode == config::TimeMode::kRealtime && o.realtime_anyway;
   rc.duration_s = d.duration_s;
   rc.seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : d.seed;
   rc.p0_W_m = d.start_W_m;
@@ -102,32 +95,29 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
   rc.can_iface = o.can_iface;
   if (std::getenv("HIL_SANDBOX") != nullptr) rc.peer_timeout_s = 10.0;
-  std::string claim_error;
-  const int domain_lock = claim_domain(rc.domain_id, claim_error);
-  if (domain_lock < 0) return error(claim_error);
-  if (const std::string e = make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty()) return error(e);
-  config::save_run_config(rc, rc.run_dir + "/config.yaml");
-  std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);
+  return rc;
+}
 
-  std::cerr << "hil drill: " << d.name << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
+// Flies the drill in its run directory and reports; the exit status.
+int fly_drill(const DrillOptions& o, const config::RunConfig& rc, const config::AirframeFile& af) {
+  std::cerr << "hil drill: " << rc.drill << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
             << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode)
             << ", " << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
             << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "") << "\n";
-  const SessionResult session = run_session(rc, af.airframe.n_rotors(), o.quiet);
-  const nlohmann::json summary = summarize_run(rc, session.exit_reason, session.wall_s);
+  const launch::SessionResult session = launch::run_session(rc, af.airframe.n_rotors(), o.quiet);
+  const nlohmann::json summary = postrun::summarize_run(rc, session.exit_reason, session.wall_s);
   std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
   // The summary's verdict: real time not held, or a log that lost most of a topic, is not a
   // completed run (the report says so and the exit status is 3).
-  SessionResult judged = session;
+  launch::SessionResult judged = session;
   judged.exit_reason = summary["exit_reason"].get<std::string>();
-  const nlohmann::json report = write_drill_report(rc, af, judged);
+  const nlohmann::json report = postrun::write_drill_report(rc, af, judged);
   if (!o.quiet) {
-    std::cerr << drill_report_text(report);
+    std::cerr << postrun::drill_report_text(report);
     std::cerr << "  " << summary.value("sim_s", 0.0) << " s simulated in " << summary.value("wall_s", 0.0)
               << " s wall; report: " << rc.run_dir << "/report.html\n";
   }
   std::cout << rc.run_dir << "\n";
-  close(domain_lock);
   if (session.exit_reason == "interrupted") return 130;
   if (judged.exit_reason != session.exit_reason) {
     std::cerr << "hil drill: " << judged.exit_reason << "\n";
@@ -138,6 +128,37 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std::string& drills_dir) {
+  config::DrillFile d;
+  config::AirframeFile af;
+  try {
+    d = config::load_drill_file(config::resolve_drill(o.drill, drills_dir), airframes_dir);
+    af = config::load_airframe_file(d.airframe);
+  } catch (const config::ConfigError& e) {
+    return error(e.what());
+  }
+  if (const std::string why = apply_wiring_override(o.wiring, d); !why.empty()) return error(why);
+  const bool realtime = d.time_mode == config::TimeMode::kRealtime;
+  if (const std::string why = launch::realtime_hil_refusal(realtime, d.wiring == config::Wiring::kHil, o.realtime_anyway); !why.empty()) {
+    return error(why);
+  }
+  if (d.wiring == config::Wiring::kHil && launch::reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
+  if (const std::string why = launch::cannot_hover(af, d.airframe); !why.empty()) return error(why);
+
+  config::RunConfig rc = drill_run_config(o, d, af);
+  std::string claim_error;
+  const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);
+  if (domain_lock < 0) return error(claim_error);
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty()) return error(e);
+  config::save_run_config(rc, rc.run_dir + "/config.yaml");
+  std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);
+  const int status = fly_drill(o, rc, af);
+  close(domain_lock);
+  return status;
 }
 
 }  // namespace hil::cli

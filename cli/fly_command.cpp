@@ -1,37 +1,26 @@
 #include "fly_command.hpp"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/file.h>
 #include <unistd.h>
 
-#include <atomic>
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
-#include <chrono>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <numbers>
-#include <thread>
 
-#include "hil/can/socketcan.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
-#include "hil/core/analysis.hpp"
-#include "process.hpp"
-#include "run_summary.hpp"
-#include "session.hpp"
+#include "hil/launch/domain.hpp"
+#include "hil/launch/prepare.hpp"
+#include "hil/launch/session.hpp"
+#include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
 
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 int error(const std::string& msg) {
@@ -71,32 +60,7 @@ bool apply_manoeuvre(const std::string& name, config::RunConfig& rc) {
   rc.ground_z_m = std::min(rc.p0_W_m.z(), rc.p_ref_W_m.z()) - 20.0;
   return true;
 }
-
-
 }  // namespace
-
-bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface) {
-  if (can::socketcan_available() || std::getenv("HIL_SANDBOX") != nullptr) return false;
-  const char* home = std::getenv("HIL_HOME");
-  const std::string script = std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
-  std::vector<std::string> args = {script, "--iface", iface, "--", fs::canonical("/proc/self/exe").string()};
-  args.insert(args.end(), argv.begin() + (argv.empty() ? 0 : 1), argv.end());
-  std::vector<char*> c_args;
-  for (auto& a : args) c_args.push_back(a.data());
-  c_args.push_back(nullptr);
-  std::cout.flush();
-  execv(script.c_str(), c_args.data());
-  std::cerr << "hil: error: cannot run " << script << ": " << std::strerror(errno) << "\n";
-  return true;
-}
-
-std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
-  if (!realtime || !hil || anyway) return "";
-  if (can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr) return "";
-  return "real time over HIL needs SocketCAN on this kernel: the user-mode-Linux vcan sandbox this machine would use runs at "
-         "about 0.1 x real time, so every deadline would be missed. Use lockstep (the default), a machine with vcan or a real "
-         "CAN interface, or --realtime-anyway to run it and see real time not held";
-}
 
 void add_fly_command(CLI::App& app, FlyOptions& o) {
   CLI::App* cmd = app.add_subcommand(
@@ -145,8 +109,8 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   }
   if (o.realtime && o.lockstep) return error("--lockstep and --realtime exclude each other");
   if (o.hil && o.sil) return error("--hil and --sil exclude each other");
-  if (const std::string why = realtime_hil_refusal(o.realtime, o.hil, o.realtime_anyway); !why.empty()) return error(why);
-  if (o.hil && reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
+  if (const std::string why = launch::realtime_hil_refusal(o.realtime, o.hil, o.realtime_anyway); !why.empty()) return error(why);
+  if (o.hil && launch::reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
   if (o.manoeuvre.empty() == o.to.empty()) return error("give one of --manoeuvre NAME or --to x,y,z");
   if (!o.manoeuvre.empty()) {
     if (!apply_manoeuvre(o.manoeuvre, rc)) return error("unknown manoeuvre '" + o.manoeuvre + "' (standard, complex, reorient, hover)");
@@ -168,7 +132,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   std::string claim_error;
   if (o.domain >= 0) {
     rc.domain_id = static_cast<std::uint32_t>(o.domain);
-  } else if ((domain_lock = claim_domain(rc.domain_id, claim_error)) < 0) {
+  } else if ((domain_lock = launch::claim_domain(rc.domain_id, claim_error)) < 0) {
     return error(claim_error);
   }
   rc.ground_station = !o.no_record;
@@ -182,9 +146,9 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
     rc.motor_quantization_bits = 0;
   }
 
-  if (const std::string why = cannot_hover(af, o.airframe); !why.empty()) return error(why);
+  if (const std::string why = launch::cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
-  if (const std::string e = make_run_dir(o.run_dir, o.runs_root, af.airframe.name + "-" + rc.manoeuvre, rc.run_dir); !e.empty()) {
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, af.airframe.name + "-" + rc.manoeuvre, rc.run_dir); !e.empty()) {
     return error(e);
   }
   const std::string config_path = rc.run_dir + "/config.yaml";
@@ -193,13 +157,13 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)
             << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain " << rc.domain_id << "\n";
 
-  const SessionResult session = run_session(rc, af.airframe.n_rotors(), o.quiet);
+  const launch::SessionResult session = launch::run_session(rc, af.airframe.n_rotors(), o.quiet);
   const std::string& exit_reason = session.exit_reason;  // of the processes
   const double wall_s = session.wall_s;
 
-  const nlohmann::json summary = summarize_run(rc, exit_reason, wall_s);
+  const nlohmann::json summary = postrun::summarize_run(rc, exit_reason, wall_s);
   std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
-  if (!o.quiet) std::cerr << summary_text(summary);
+  if (!o.quiet) std::cerr << postrun::summary_text(summary);
   // The summary's verdict: a run that did not hold real time or lost its log is not completed.
   const std::string verdict = summary["exit_reason"].get<std::string>();
   if (o.quiet && verdict != exit_reason) std::cerr << "hil fly: " << verdict << "\n";

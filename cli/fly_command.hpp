@@ -33,13 +33,6 @@ struct FlyOptions {
 
 void add_fly_command(CLI::App& app, FlyOptions& opts);
 
-// Without SocketCAN on this kernel (and not already inside the sandbox): replaces this
-// process by the same command line inside the user-mode-Linux vcan sandbox. Returns only
-// when that is not needed (false) or failed (true, after printing why).
-bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface);
-// Real time over HIL where the kernel has no SocketCAN means the vcan sandbox, which runs at
-// about 0.1 x real time: refused (the reason; empty when fine) unless `anyway`.
-std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
 int run_fly(const FlyOptions& opts, const std::string& airframes_dir);
 
 }  // namespace hil::cli

@@ -1,4 +1,4 @@
-#include "process.hpp"
+#include "hil/launch/process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
-namespace hil::cli {
+namespace hil::launch {
 
 std::string Child::describe() const {
   if (running) return "running";
@@ -88,4 +88,4 @@ std::string executable_dir() {
   return std::filesystem::canonical("/proc/self/exe").parent_path().string();
 }
 
-}  // namespace hil::cli
+}  // namespace hil::launch

@@ -1,4 +1,4 @@
-#include "drill_report.hpp"
+#include "hil/postrun/drill_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,11 +16,11 @@
 #include "hil/dds/topics.hpp"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
-#include "hil/report/events.hpp"
-#include "hil/report/html.hpp"
-#include "run_summary.hpp"
+#include "hil/postrun/events.hpp"
+#include "hil/postrun/html.hpp"
+#include "hil/postrun/run_summary.hpp"
 
-namespace hil::cli {
+namespace hil::postrun {
 
 namespace {
 
@@ -47,7 +47,7 @@ struct Trace {
   std::vector<std::vector<double>> omega_t, omega;  // per rotor, from the ESC telemetry
   std::vector<double> ctl_t;
   std::vector<std::uint32_t> saturated;
-  std::vector<report::RunEvent> events;  // in simulated-time order, repeats folded
+  std::vector<RunEvent> events;  // in simulated-time order, repeats folded
 };
 
 Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
@@ -106,93 +106,93 @@ Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
   }
   std::stable_sort(tr.events.begin(), tr.events.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
   // The nodes repeat "ready" every 100 ms until the plant starts (about 20 times in HIL):
-  // listed once, with its count (hil/report/events.hpp).
-  tr.events = report::fold_repeated_events(tr.events);
+  // listed once, with its count (hil/postrun/events.hpp).
+  tr.events = fold_repeated_events(tr.events);
   return tr;
 }
 
-}  // namespace
+// The fault the drill is about: the first scheduled one; a process fault (or the babbling
+// node) at the time the runner carried it out.
+struct FaultTiming {
+  double t_s = kNaN;  // NaN: a drill without faults
+  std::string what = "none";
+};
 
-nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af, const SessionResult& session) {
-  const core::Airframe& airframe = af.airframe;
-  const int n = airframe.n_rotors();
-  nlohmann::json r;
-  nlohmann::json log_info;
-  const Trace tr = read_trace(rc, n, log_info);
-  r["drill"] = rc.drill;
-  r["airframe"] = airframe.name;
-  r["wiring"] = config::to_string(rc.wiring);
-  r["time_mode"] = config::to_string(rc.time_mode);
-  r["seed"] = rc.seed;
-  r["exit_reason"] = session.exit_reason;
-  r["log"] = log_info;
+FaultTiming first_fault(const config::RunConfig& rc, const launch::SessionResult& session) {
+  FaultTiming f;
+  if (rc.faults.empty()) return f;
+  const config::Fault& first = rc.faults.front();
+  f.t_s = first.t_s;
+  f.what = fault_text(first);
+  for (const launch::ExecutedFault& e : session.executed) {
+    if (first.kind >= config::FaultKind::kCanBabble && e.what.rfind(config::to_string(first.kind), 0) == 0) {
+      f.t_s = e.sim_s;
+      break;
+    }
+  }
+  return f;
+}
 
-  // The fault: the first scheduled one; process faults at the time they were carried out.
-  double t_fault = kNaN;
-  std::string fault_what = "none";
+// The controller's detection of the loss (the first after the fault) and what else its
+// events tell the verdict.
+struct Detection {
+  double t_s = kNaN;  // NaN: not detected
+  std::string text;
+  bool no_static_hover = false;
+  std::string stopped_because;  // " (node: text)" of the first peer_silent event, or ""
+};
+
+Detection find_detection(const std::vector<RunEvent>& events, double fault_s) {
+  Detection d;
+  for (const RunEvent& e : events) {
+    if (e.kind == "loss_detected" && !std::isfinite(d.t_s) && e.t_s >= fault_s - 1e-9) {
+      d.t_s = e.t_s;
+      d.text = e.text;
+    }
+    d.no_static_hover |= e.kind == "no_static_hover";
+    if (e.kind == "peer_silent" && d.stopped_because.empty()) d.stopped_because = " (" + e.node + ": " + e.text + ")";
+  }
+  return d;
+}
+
+// Everything the report says, once computed.
+struct Figures {
+  FaultTiming fault;
+  double t0 = 0.0;  // the fault's time, 0 without one: latencies are counted from it
+  Detection detection;
+  Recovery recovery;
+  bool on_ground = false;
+  Verdict verdict;
+};
+
+nlohmann::json since_fault(double t_s, double t0) { return std::isfinite(t_s) ? nlohmann::json(t_s - t0) : nlohmann::json(nullptr); }
+
+void add_fault_and_events(const config::RunConfig& rc, const launch::SessionResult& session, const Trace& tr, const Figures& fig,
+                          nlohmann::json& r) {
   nlohmann::json faults = nlohmann::json::array();
   for (const config::Fault& f : rc.faults) {
     faults.push_back({{"at_s", f.t_s}, {"kind", config::to_string(f.kind)}, {"what", fault_text(f)}});
   }
-  if (!rc.faults.empty()) {
-    t_fault = rc.faults.front().t_s;
-    fault_what = fault_text(rc.faults.front());
-    for (const ExecutedFault& e : session.executed) {
-      if (rc.faults.front().kind >= config::FaultKind::kCanBabble && e.what.rfind(config::to_string(rc.faults.front().kind), 0) == 0) {
-        t_fault = e.sim_s;
-        break;
-      }
-    }
-  }
   r["faults"] = faults;
   nlohmann::json executed = nlohmann::json::array();
-  for (const ExecutedFault& e : session.executed) executed.push_back({{"sim_s", e.sim_s}, {"what", e.what}});
+  for (const launch::ExecutedFault& e : session.executed) executed.push_back({{"sim_s", e.sim_s}, {"what", e.what}});
   r["executed_by_runner"] = executed;
-  r["fault_time_s"] = num_or_null(t_fault);
-  const double t0 = std::isfinite(t_fault) ? t_fault : 0.0;
-
-  // Detection and controller switches.
-  double t_detect = kNaN;
-  std::string detect_text;
-  bool no_static_hover = false;
+  r["fault_time_s"] = num_or_null(fig.fault.t_s);
+  r["fault"] = fig.fault.what;
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : tr.events) {
     events.push_back({{"sim_s", e.t_s}, {"node", e.node}, {"kind", e.kind}, {"text", e.text}, {"count", e.count}});
-    if (e.kind == "loss_detected" && !std::isfinite(t_detect) && e.t_s >= t0 - 1e-9) {
-      t_detect = e.t_s;
-      detect_text = e.text;
-    }
-    no_static_hover |= e.kind == "no_static_hover";
   }
   r["events"] = events;
-  r["detection_latency_s"] = std::isfinite(t_detect) ? nlohmann::json(t_detect - t0) : nlohmann::json(nullptr);
-  r["detection"] = detect_text;
+  r["detection_latency_s"] = since_fault(fig.detection.t_s, fig.t0);
+  r["detection"] = fig.detection.text;
+  r["peak_position_error_m"] = fig.recovery.peak_position_error_m;
+  r["peak_after_fault_s"] = since_fault(fig.recovery.peak_at_s, fig.t0);
+  r["recovery_time_s"] = std::isfinite(fig.recovery.recovered_at_s) ? nlohmann::json(std::max(0.0, fig.recovery.recovered_at_s - fig.t0))
+                                                                    : nlohmann::json(nullptr);
+}
 
-  // Peak position error after the fault, and recovery of static hover.
-  double peak = 0.0, t_peak = kNaN, t_recovered = kNaN;
-  double ok_since = kNaN;
-  for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    if (tr.t[k] < t0) continue;
-    if (tr.e_p[k] > peak) {
-      peak = tr.e_p[k];
-      t_peak = tr.t[k];
-    }
-    const bool ok = tr.e_p[k] < kRecoveredPositionErrorM && tr.rate[k] < kRecoveredAngularRateRadps;
-    if (!ok) {
-      ok_since = kNaN;
-      t_recovered = kNaN;
-    } else if (!std::isfinite(ok_since)) {
-      ok_since = tr.t[k];
-    }
-    if (ok && !std::isfinite(t_recovered) && tr.t[k] - ok_since >= kRecoveredHoldS) t_recovered = ok_since;
-  }
-  r["peak_position_error_m"] = peak;
-  r["peak_after_fault_s"] = std::isfinite(t_peak) ? nlohmann::json(t_peak - t0) : nlohmann::json(nullptr);
-  r["recovery_time_s"] = std::isfinite(t_recovered) ? nlohmann::json(std::max(0.0, t_recovered - t0)) : nlohmann::json(nullptr);
-
-  // Final state.
-  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
-  const bool on_ground = plant.value("on_ground", false) || (!tr.z.empty() && tr.z.back() <= rc.ground_z_m + 0.05);
+void add_final_state(const Trace& tr, bool on_ground, nlohmann::json& r) {
   if (!tr.t.empty()) {
     r["final_position_error_m"] = tr.e_p.back();
     r["final_angular_rate_radps"] = tr.rate.back();
@@ -203,22 +203,28 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
     r["sim_s"] = 0.0;
   }
   r["on_ground"] = on_ground;
-  nlohmann::json speeds = nlohmann::json::array(), energy = nlohmann::json::array(), sat = nlohmann::json::array();
-  // Energy per motor: P = e i of the BLDC model (seed 003 eqs. 12-15) over the reported
-  // speeds, dw/dt by finite differences, E = integral P dt (eq. 15).
+}
+
+// Energy of one motor: P = e i of the BLDC model (seed 003 eqs. 12-15) over the reported
+// speeds, dw/dt by finite differences, E = integral P dt (eq. 15).
+double motor_energy_J(const std::vector<double>& t, const std::vector<double>& w, double c_tau_Nms2) {
   const core::BldcParams bldc;
-  for (int i = 0; i < n; ++i) {
+  double E = 0.0;
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    const double dt = t[k] - t[k - 1];
+    if (dt <= 0) continue;
+    E += core::bldc_electrical(bldc, w[k], (w[k] - w[k - 1]) / dt, c_tau_Nms2).power_W * dt;
+  }
+  return E;
+}
+
+void add_rotor_figures(const Trace& tr, const core::Airframe& airframe, nlohmann::json& r) {
+  nlohmann::json speeds = nlohmann::json::array(), energy = nlohmann::json::array(), sat = nlohmann::json::array();
+  for (int i = 0; i < airframe.n_rotors(); ++i) {
     const auto& t = tr.omega_t[static_cast<size_t>(i)];
     const auto& w = tr.omega[static_cast<size_t>(i)];
     speeds.push_back(w.empty() ? nlohmann::json(nullptr) : nlohmann::json(w.back()));
-    double E = 0.0;
-    for (std::size_t k = 1; k < w.size(); ++k) {
-      const double dt = t[k] - t[k - 1];
-      if (dt <= 0) continue;
-      const auto e = core::bldc_electrical(bldc, w[k], (w[k] - w[k - 1]) / dt, airframe.rotors[static_cast<size_t>(i)].c_tau_Nms2);
-      E += e.power_W * dt;
-    }
-    energy.push_back(E);
+    energy.push_back(motor_energy_J(t, w, airframe.rotors[static_cast<size_t>(i)].c_tau_Nms2));
     std::uint64_t s = 0;
     for (std::uint32_t m : tr.saturated) s += (m >> i) & 1u;
     sat.push_back(tr.saturated.empty() ? 0.0 : static_cast<double>(s) / static_cast<double>(tr.saturated.size()));
@@ -226,73 +232,147 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   r["final_rotor_speeds_radps"] = speeds;
   r["energy_J_per_motor"] = energy;
   r["saturated_fraction_per_rotor"] = sat;
+}
+
+// Bus load (docs/dronecan.md): the vehicle's own traffic per simulated second, the whole bus per wall second.
+void add_bus_load(const config::RunConfig& rc, nlohmann::json& r) {
   const nlohmann::json bridge = read_json_file(rc.run_dir + "/bridge_stats.json");
-  // Bus load (docs/dronecan.md): the vehicle's own traffic per simulated second, the whole bus per wall second.
   const bool hil_wiring = rc.wiring == config::Wiring::kHil;
   r["can_vehicle_bus_load_per_sim_s"] = hil_wiring ? num_or_null(bridge.value("vehicle_bus_load_per_sim_s", kNaN)) : nlohmann::json(nullptr);
   r["can_bus_load_per_wall_s"] = hil_wiring ? num_or_null(bridge.value("bus_load_per_wall_s", kNaN)) : nlohmann::json(nullptr);
-  if (rc.wiring == config::Wiring::kHil) r["can"] = bridge;
+  if (hil_wiring) r["can"] = bridge;
+}
 
-  // Verdict: recovered = static hover held after the fault; lost = on the ground, no static
-  // hover left, or the run could not go on; degraded = airborne but not settled.
-  const double final_err = r["final_position_error_m"].is_number() ? r["final_position_error_m"].get<double>() : kNaN;
-  std::string verdict, why;
-  std::string stopped_because;  // what the node that ended the run said (e.g. a silent peer)
-  for (const auto& e : r["events"]) {
-    if (e.value("kind", "") == "peer_silent") {
-      stopped_because = " (" + e.value("node", "") + ": " + e.value("text", "") + ")";
-      break;
-    }
-  }
-  if (on_ground || tr.t.empty() || !(final_err < 1.0) || session.exit_reason != "completed") {
-    verdict = "lost";
-    why = on_ground ? "on the ground" : session.exit_reason != "completed" ? "run ended: " + session.exit_reason + stopped_because
-                                                                           : "position error " + fmt("%.2f", final_err) + " m";
-  } else if (no_static_hover) {
-    verdict = "lost";
-    why = "the remaining rotors cannot hover statically";
-  } else if (std::isfinite(t_recovered)) {
-    verdict = "recovered";
-    why = "static hover within " + fmt("%.2f", t_recovered - t0) + " s";
-  } else {
-    verdict = "degraded";
-    why = "airborne, but static hover not held for 2 s (final error " + fmt("%.3f", final_err) + " m)";
-  }
-  r["verdict"] = verdict;
-  r["verdict_reason"] = why;
-  r["static_hover_lost"] = verdict == "lost" || no_static_hover;
-  r["fault"] = fault_what;
+nlohmann::json report_json(const config::RunConfig& rc, const core::Airframe& airframe, const launch::SessionResult& session,
+                           const Trace& tr, const Figures& fig, const nlohmann::json& log_info) {
+  nlohmann::json r;
+  r["drill"] = rc.drill;
+  r["airframe"] = airframe.name;
+  r["wiring"] = config::to_string(rc.wiring);
+  r["time_mode"] = config::to_string(rc.time_mode);
+  r["seed"] = rc.seed;
+  r["exit_reason"] = session.exit_reason;
+  r["log"] = log_info;
+  add_fault_and_events(rc, session, tr, fig, r);
+  add_final_state(tr, fig.on_ground, r);
+  add_rotor_figures(tr, airframe, r);
+  add_bus_load(rc, r);
+  r["verdict"] = fig.verdict.verdict;
+  r["verdict_reason"] = fig.verdict.why;
+  r["static_hover_lost"] = fig.verdict.verdict == "lost" || fig.detection.no_static_hover;
+  return r;
+}
 
-  // The HTML page.
-  report::HtmlReport h;
-  h.title = "Drill " + rc.drill + ": " + verdict;
-  h.verdict = verdict;
-  h.summary = {{"airframe", airframe.name},
-               {"wiring / time", std::string(config::to_string(rc.wiring)) + " / " + config::to_string(rc.time_mode)},
-               {"fault", fault_what + (std::isfinite(t_fault) ? " at " + fmt("%.3f", t_fault) + " s" : "")},
-               {"verdict", verdict + ": " + why},
-               {"detection latency", std::isfinite(t_detect) ? fmt("%.3f s", t_detect - t0) + " (" + detect_text + ")" : "-"},
-               {"peak position error", fmt("%.3f m", peak) + (std::isfinite(t_peak) ? fmt(", %.2f s after the fault", t_peak - t0) : "")},
-               {"recovery time", std::isfinite(t_recovered) ? fmt("%.2f s", t_recovered - t0) : "-"},
-               {"exit", session.exit_reason}};
-  auto series = [](const std::string& name, const std::vector<double>& t, const std::vector<double>& y) {
-    return report::Series{name, t, y};
-  };
-  h.plots.push_back({"Position error |p - p_r|", "m", {series("|e_p|", tr.t, tr.e_p)}});
-  h.plots.push_back({"Attitude", "deg", {series("roll", tr.t, tr.roll), series("pitch", tr.t, tr.pitch), series("yaw", tr.t, tr.yaw)}});
-  h.plots.push_back({"Angular rate |omega|", "rad/s", {series("|omega|", tr.t, tr.rate)}});
-  report::Plot rotor_plot{"Rotor speeds (ESC telemetry)", "rad/s", {}};
-  for (int i = 0; i < n; ++i) rotor_plot.series.push_back(series("rotor " + std::to_string(i + 1), tr.omega_t[static_cast<size_t>(i)], tr.omega[static_cast<size_t>(i)]));
+std::vector<std::pair<std::string, std::string>> html_summary(const config::RunConfig& rc, const core::Airframe& airframe,
+                                                              const launch::SessionResult& session, const Figures& fig) {
+  const double t0 = fig.t0;
+  const Detection& d = fig.detection;
+  const Recovery& rec = fig.recovery;
+  return {{"airframe", airframe.name},
+          {"wiring / time", std::string(config::to_string(rc.wiring)) + " / " + config::to_string(rc.time_mode)},
+          {"fault", fig.fault.what + (std::isfinite(fig.fault.t_s) ? " at " + fmt("%.3f", fig.fault.t_s) + " s" : "")},
+          {"verdict", fig.verdict.verdict + ": " + fig.verdict.why},
+          {"detection latency", std::isfinite(d.t_s) ? fmt("%.3f s", d.t_s - t0) + " (" + d.text + ")" : "-"},
+          {"peak position error", fmt("%.3f m", rec.peak_position_error_m) +
+                                      (std::isfinite(rec.peak_at_s) ? fmt(", %.2f s after the fault", rec.peak_at_s - t0) : "")},
+          {"recovery time", std::isfinite(rec.recovered_at_s) ? fmt("%.2f s", rec.recovered_at_s - t0) : "-"},
+          {"exit", session.exit_reason}};
+}
+
+void add_plots(const Trace& tr, int n_rotors, HtmlReport& h) {
+  h.plots.push_back({"Position error |p - p_r|", "m", {Series{"|e_p|", tr.t, tr.e_p}}});
+  h.plots.push_back({"Attitude", "deg", {Series{"roll", tr.t, tr.roll}, Series{"pitch", tr.t, tr.pitch}, Series{"yaw", tr.t, tr.yaw}}});
+  h.plots.push_back({"Angular rate |omega|", "rad/s", {Series{"|omega|", tr.t, tr.rate}}});
+  Plot rotor_plot{"Rotor speeds (ESC telemetry)", "rad/s", {}};
+  for (int i = 0; i < n_rotors; ++i) {
+    rotor_plot.series.push_back(Series{"rotor " + std::to_string(i + 1), tr.omega_t[static_cast<size_t>(i)], tr.omega[static_cast<size_t>(i)]});
+  }
   h.plots.push_back(rotor_plot);
+}
+
+void add_marks_and_events(const config::RunConfig& rc, const launch::SessionResult& session, const Trace& tr, const Figures& fig,
+                          HtmlReport& h) {
   for (const config::Fault& f : rc.faults) h.marks.push_back({f.t_s, fault_text(f), "fault"});
-  for (const ExecutedFault& e : session.executed) h.marks.push_back({e.sim_s, e.what, "info"});
+  for (const launch::ExecutedFault& e : session.executed) h.marks.push_back({e.sim_s, e.what, "info"});
   for (const auto& e : tr.events) {
     if (e.kind == "loss_detected") h.marks.push_back({e.t_s, "detected: " + e.text, "detection"});
     if (e.kind == "switched_to_failed" || e.kind == "switched_to_healthy" || e.kind == "no_static_hover") h.marks.push_back({e.t_s, e.kind, "info"});
   }
-  if (std::isfinite(t_recovered)) h.marks.push_back({t_recovered, "static hover recovered", "recovery"});
-  for (const auto& e : tr.events) h.events.push_back(report::event_line(e));
-  std::ofstream(rc.run_dir + "/report.html") << report::render_html(h);
+  if (std::isfinite(fig.recovery.recovered_at_s)) h.marks.push_back({fig.recovery.recovered_at_s, "static hover recovered", "recovery"});
+  for (const auto& e : tr.events) h.events.push_back(event_line(e));
+}
+
+HtmlReport html_report(const config::RunConfig& rc, const core::Airframe& airframe, const launch::SessionResult& session,
+                       const Trace& tr, const Figures& fig) {
+  HtmlReport h;
+  h.title = "Drill " + rc.drill + ": " + fig.verdict.verdict;
+  h.verdict = fig.verdict.verdict;
+  h.summary = html_summary(rc, airframe, session, fig);
+  add_plots(tr, airframe.n_rotors(), h);
+  add_marks_and_events(rc, session, tr, fig, h);
+  return h;
+}
+
+}  // namespace
+
+Recovery find_recovery(const std::vector<double>& t_s, const std::vector<double>& e_p_m, const std::vector<double>& rate_radps,
+                       double fault_s) {
+  Recovery r;
+  double ok_since = kNaN;
+  for (std::size_t k = 0; k < t_s.size(); ++k) {
+    if (t_s[k] < fault_s) continue;
+    if (e_p_m[k] > r.peak_position_error_m) {
+      r.peak_position_error_m = e_p_m[k];
+      r.peak_at_s = t_s[k];
+    }
+    const bool ok = e_p_m[k] < kRecoveredPositionErrorM && rate_radps[k] < kRecoveredAngularRateRadps;
+    if (!ok) {
+      ok_since = kNaN;
+      r.recovered_at_s = kNaN;
+    } else if (!std::isfinite(ok_since)) {
+      ok_since = t_s[k];
+    }
+    if (ok && !std::isfinite(r.recovered_at_s) && t_s[k] - ok_since >= kRecoveredHoldS) r.recovered_at_s = ok_since;
+  }
+  return r;
+}
+
+Verdict drill_verdict(const DrillOutcome& o) {
+  const bool completed = o.exit_reason == "completed";
+  if (o.on_ground || !o.flew || !(o.final_position_error_m < 1.0) || !completed) {
+    return {"lost", o.on_ground  ? "on the ground"
+                    : !completed ? "run ended: " + o.exit_reason + o.stopped_because
+                                 : "position error " + fmt("%.2f", o.final_position_error_m) + " m"};
+  }
+  if (o.no_static_hover) return {"lost", "the remaining rotors cannot hover statically"};
+  if (std::isfinite(o.recovered_at_s)) return {"recovered", "static hover within " + fmt("%.2f", o.recovered_at_s - o.fault_s) + " s"};
+  return {"degraded", "airborne, but static hover not held for 2 s (final error " + fmt("%.3f", o.final_position_error_m) + " m)"};
+}
+
+nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af, const launch::SessionResult& session) {
+  const core::Airframe& airframe = af.airframe;
+  nlohmann::json log_info;
+  const Trace tr = read_trace(rc, airframe.n_rotors(), log_info);
+  Figures fig;
+  fig.fault = first_fault(rc, session);
+  fig.t0 = std::isfinite(fig.fault.t_s) ? fig.fault.t_s : 0.0;
+  fig.detection = find_detection(tr.events, fig.t0);
+  fig.recovery = find_recovery(tr.t, tr.e_p, tr.rate, fig.t0);
+  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
+  fig.on_ground = plant.value("on_ground", false) || (!tr.z.empty() && tr.z.back() <= rc.ground_z_m + 0.05);
+  DrillOutcome outcome;
+  outcome.exit_reason = session.exit_reason;
+  outcome.stopped_because = fig.detection.stopped_because;
+  outcome.flew = !tr.t.empty();
+  outcome.on_ground = fig.on_ground;
+  outcome.final_position_error_m = tr.t.empty() ? kNaN : tr.e_p.back();
+  outcome.no_static_hover = fig.detection.no_static_hover;
+  outcome.fault_s = fig.t0;
+  outcome.recovered_at_s = fig.recovery.recovered_at_s;
+  fig.verdict = drill_verdict(outcome);
+
+  const nlohmann::json r = report_json(rc, airframe, session, tr, fig, log_info);
+  std::ofstream(rc.run_dir + "/report.html") << render_html(html_report(rc, airframe, session, tr, fig));
   std::ofstream(rc.run_dir + "/report.json") << r.dump(2) << "\n";
   return r;
 }
@@ -326,4 +406,4 @@ std::string drill_report_text(const nlohmann::json& r) {
   return o.str();
 }
 
-}  // namespace hil::cli
+}  // namespace hil::postrun

@@ -1,10 +1,10 @@
-#include "hil/report/events.hpp"
+#include "hil/postrun/events.hpp"
 
 #include <cstdio>
 #include <map>
 #include <tuple>
 
-namespace hil::report {
+namespace hil::postrun {
 
 std::vector<RunEvent> fold_repeated_events(const std::vector<RunEvent>& events) {
   std::vector<RunEvent> out;
@@ -29,4 +29,4 @@ std::string event_line(const RunEvent& e) {
   return line;
 }
 
-}  // namespace hil::report
+}  // namespace hil::postrun

@@ -1,11 +1,11 @@
-#include "hil/report/html.hpp"
+#include "hil/postrun/html.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-namespace hil::report {
+namespace hil::postrun {
 namespace {
 
 // SVG geometry: fixed size, plot area inside the margins.
@@ -112,6 +112,91 @@ std::vector<double> ticks(const Axis& a) {
   return out;
 }
 
+// The plotted ranges (data and marks, padded) and the mapping of data to SVG coordinates.
+struct Frame {
+  double xlo, xhi, ylo, yhi;
+  double px(double t) const { return kLeft + (t - xlo) / (xhi - xlo) * kPlotW; }
+  double py(double y) const { return kTop + (yhi - y) / (yhi - ylo) * kPlotH; }
+};
+
+Frame padded_frame(double xlo, double xhi, double ylo, double yhi, const std::vector<Mark>& marks) {
+  for (const Mark& m : marks)
+    if (std::isfinite(m.t_s)) xlo = std::min(xlo, m.t_s), xhi = std::max(xhi, m.t_s);
+  if (xhi - xlo <= 0) xlo -= 1, xhi += 1;
+  if (yhi - ylo <= 0) {
+    const double pad = ylo != 0 ? 0.1 * std::abs(ylo) : 1.0;
+    ylo -= pad, yhi += pad;
+  } else {
+    const double pad = 0.05 * (yhi - ylo);
+    ylo -= pad, yhi += pad;
+  }
+  return {xlo, xhi, ylo, yhi};
+}
+
+// The <svg> element's opening, the frame, the legend along the top margin, the axis labels.
+void svg_head(std::string& o, const Plot& p) {
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kW, 0) + "\" height=\"" + num(kH, 0) +
+       "\" viewBox=\"0 0 " + num(kW, 0) + " " + num(kH, 0) +
+       "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+  o += "<rect class=\"frame\" x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kPlotW) +
+       "\" height=\"" + num(kPlotH) + "\" fill=\"#fcfcfc\" stroke=\"#999\"/>\n";
+  double lx = kLeft;
+  for (std::size_t i = 0; i < p.series.size(); ++i) {
+    const std::string c = kPalette[i % std::size(kPalette)];
+    o += "<line x1=\"" + num(lx) + "\" y1=\"14\" x2=\"" + num(lx + 18) + "\" y2=\"14\" stroke=\"" + c +
+         "\" stroke-width=\"2.5\"/><text class=\"legend\" x=\"" + num(lx + 22) + "\" y=\"18\">" +
+         esc(p.series[i].name) + "</text>\n";
+    lx += 40 + 6.5 * static_cast<double>(p.series[i].name.size());
+  }
+  o += "<text x=\"" + num(kLeft + kPlotW / 2) + "\" y=\"" + num(kH - 6) + "\" text-anchor=\"middle\">t [s]</text>\n";
+  o += "<text transform=\"translate(14," + num(kTop + kPlotH / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
+       esc(p.y_label) + "</text>\n";
+}
+
+// Grid lines and tick labels.
+void grid_svg(std::string& o, const Frame& f) {
+  const Axis ax = make_axis(f.xlo, f.xhi), ay = make_axis(f.ylo, f.yhi);
+  for (double t : ticks(ax))
+    o += "<line x1=\"" + num(f.px(t)) + "\" y1=\"" + num(kTop) + "\" x2=\"" + num(f.px(t)) + "\" y2=\"" +
+         num(kTop + kPlotH) + "\" stroke=\"#e4e4e4\"/><text class=\"xtick\" x=\"" + num(f.px(t)) + "\" y=\"" +
+         num(kTop + kPlotH + 14) + "\" text-anchor=\"middle\">" + num(t, ax.decimals) + "</text>\n";
+  for (double y : ticks(ay))
+    o += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(f.py(y)) + "\" x2=\"" + num(kLeft + kPlotW) + "\" y2=\"" +
+         num(f.py(y)) + "\" stroke=\"#e4e4e4\"/><text class=\"ytick\" x=\"" + num(kLeft - 5) + "\" y=\"" +
+         num(f.py(y) + 4) + "\" text-anchor=\"end\">" + num(y, ay.decimals) + "</text>\n";
+}
+
+void data_svg(std::string& o, const std::vector<Runs>& data, const Frame& f) {
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const std::string c = kPalette[i % std::size(kPalette)];
+    for (const auto& run : data[i]) {
+      if (run.size() == 1) {
+        o += "<circle cx=\"" + num(f.px(run[0].first)) + "\" cy=\"" + num(f.py(run[0].second)) +
+             "\" r=\"1.5\" fill=\"" + c + "\"/>\n";
+        continue;
+      }
+      o += "<polyline fill=\"none\" stroke=\"" + c + "\" stroke-width=\"1.2\" points=\"";
+      for (const auto& [t, y] : run) o += num(f.px(t)) + "," + num(f.py(y)) + " ";
+      o.back() = '"';
+      o += "/>\n";
+    }
+  }
+}
+
+// Marks, labels staggered on three rows to limit overlap.
+void marks_svg(std::string& o, const std::vector<Mark>& marks, const Frame& f) {
+  for (std::size_t k = 0; k < marks.size(); ++k) {
+    const Mark& m = marks[k];
+    if (!std::isfinite(m.t_s)) continue;
+    const double x = f.px(m.t_s);
+    o += std::string("<line class=\"mark ") + mark_kind(m.kind) + "\" x1=\"" + num(x) + "\" y1=\"" + num(kTop) +
+         "\" x2=\"" + num(x) + "\" y2=\"" + num(kTop + kPlotH) + "\" stroke=\"" + mark_colour(m.kind) +
+         "\" stroke-width=\"1.2\" stroke-dasharray=\"5,3\"/><text x=\"" + num(x + 3) + "\" y=\"" +
+         num(kTop + 11 + 11 * static_cast<double>(k % 3)) + "\" font-size=\"10\" fill=\"" + mark_colour(m.kind) +
+         "\">" + esc(m.label) + "</text>\n";
+  }
+}
+
 void plot_svg(std::string& o, const Plot& p, const std::vector<Mark>& marks) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   std::vector<Runs> data;
@@ -124,77 +209,16 @@ void plot_svg(std::string& o, const Plot& p, const std::vector<Mark>& marks) {
         ylo = std::min(ylo, y), yhi = std::max(yhi, y);
       }
   }
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kW, 0) + "\" height=\"" + num(kH, 0) +
-       "\" viewBox=\"0 0 " + num(kW, 0) + " " + num(kH, 0) +
-       "\" font-family=\"sans-serif\" font-size=\"11\">\n";
-  o += "<rect class=\"frame\" x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kPlotW) +
-       "\" height=\"" + num(kPlotH) + "\" fill=\"#fcfcfc\" stroke=\"#999\"/>\n";
-  // Legend along the top margin.
-  double lx = kLeft;
-  for (std::size_t i = 0; i < p.series.size(); ++i) {
-    const std::string c = kPalette[i % std::size(kPalette)];
-    o += "<line x1=\"" + num(lx) + "\" y1=\"14\" x2=\"" + num(lx + 18) + "\" y2=\"14\" stroke=\"" + c +
-         "\" stroke-width=\"2.5\"/><text class=\"legend\" x=\"" + num(lx + 22) + "\" y=\"18\">" +
-         esc(p.series[i].name) + "</text>\n";
-    lx += 40 + 6.5 * static_cast<double>(p.series[i].name.size());
-  }
-  // Axis labels.
-  o += "<text x=\"" + num(kLeft + kPlotW / 2) + "\" y=\"" + num(kH - 6) + "\" text-anchor=\"middle\">t [s]</text>\n";
-  o += "<text transform=\"translate(14," + num(kTop + kPlotH / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
-       esc(p.y_label) + "</text>\n";
+  svg_head(o, p);
   if (xlo > xhi) {
     o += "<text class=\"nodata\" x=\"" + num(kLeft + kPlotW / 2) + "\" y=\"" + num(kTop + kPlotH / 2) +
          "\" text-anchor=\"middle\" fill=\"#888\" font-size=\"16\">no data</text>\n</svg>\n";
     return;
   }
-  for (const Mark& m : marks)
-    if (std::isfinite(m.t_s)) xlo = std::min(xlo, m.t_s), xhi = std::max(xhi, m.t_s);
-  if (xhi - xlo <= 0) xlo -= 1, xhi += 1;
-  if (yhi - ylo <= 0) {
-    const double pad = ylo != 0 ? 0.1 * std::abs(ylo) : 1.0;
-    ylo -= pad, yhi += pad;
-  } else {
-    const double pad = 0.05 * (yhi - ylo);
-    ylo -= pad, yhi += pad;
-  }
-  const Axis ax = make_axis(xlo, xhi), ay = make_axis(ylo, yhi);
-  auto px = [&](double t) { return kLeft + (t - xlo) / (xhi - xlo) * kPlotW; };
-  auto py = [&](double y) { return kTop + (yhi - y) / (yhi - ylo) * kPlotH; };
-  // Grid and tick labels.
-  for (double t : ticks(ax))
-    o += "<line x1=\"" + num(px(t)) + "\" y1=\"" + num(kTop) + "\" x2=\"" + num(px(t)) + "\" y2=\"" +
-         num(kTop + kPlotH) + "\" stroke=\"#e4e4e4\"/><text class=\"xtick\" x=\"" + num(px(t)) + "\" y=\"" +
-         num(kTop + kPlotH + 14) + "\" text-anchor=\"middle\">" + num(t, ax.decimals) + "</text>\n";
-  for (double y : ticks(ay))
-    o += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(py(y)) + "\" x2=\"" + num(kLeft + kPlotW) + "\" y2=\"" +
-         num(py(y)) + "\" stroke=\"#e4e4e4\"/><text class=\"ytick\" x=\"" + num(kLeft - 5) + "\" y=\"" +
-         num(py(y) + 4) + "\" text-anchor=\"end\">" + num(y, ay.decimals) + "</text>\n";
-  // Data.
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    const std::string c = kPalette[i % std::size(kPalette)];
-    for (const auto& run : data[i]) {
-      if (run.size() == 1) {
-        o += "<circle cx=\"" + num(px(run[0].first)) + "\" cy=\"" + num(py(run[0].second)) +
-             "\" r=\"1.5\" fill=\"" + c + "\"/>\n";
-        continue;
-      }
-      o += "<polyline fill=\"none\" stroke=\"" + c + "\" stroke-width=\"1.2\" points=\"";
-      for (const auto& [t, y] : run) o += num(px(t)) + "," + num(py(y)) + " ";
-      o.back() = '"';
-      o += "/>\n";
-    }
-  }
-  // Marks, labels staggered on three rows to limit overlap.
-  for (std::size_t k = 0; k < marks.size(); ++k) {
-    const Mark& m = marks[k];
-    if (!std::isfinite(m.t_s)) continue;
-    const double x = px(m.t_s);
-    o += std::string("<line class=\"mark ") + mark_kind(m.kind) + "\" x1=\"" + num(x) + "\" y1=\"" + num(kTop) +
-         "\" x2=\"" + num(x) + "\" y2=\"" + num(kTop + kPlotH) + "\" stroke=\"" + mark_colour(m.kind) +
-         "\" stroke-width=\"1.2\" stroke-dasharray=\"5,3\"/><text x=\"" + num(x + 3) + "\" y=\"" +
-         num(kTop + 11 + 11 * static_cast<double>(k % 3)) + "\" font-size=\"10\" fill=\"" + mark_colour(m.kind) +
-         "\">" + esc(m.label) + "</text>\n";
-  }
+  const Frame f = padded_frame(xlo, xhi, ylo, yhi, marks);
+  grid_svg(o, f);
+  data_svg(o, data, f);
+  marks_svg(o, marks, f);
   o += "</svg>\n";
 }
 
@@ -244,4 +268,4 @@ std::string render_html(const HtmlReport& r) {
   return o;
 }
 
-}  // namespace hil::report
+}  // namespace hil::postrun

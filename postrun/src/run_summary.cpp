@@ -1,4 +1,4 @@
-#include "run_summary.hpp"
+#include "hil/postrun/run_summary.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
 
-namespace hil::cli {
+namespace hil::postrun {
 
 nlohmann::json read_json_file(const std::string& path) {
   std::ifstream in(path);
@@ -69,30 +69,42 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
   return r;
 }
 
-nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exit_reason, double launcher_wall_s) {
-  nlohmann::json s;
-  s["airframe"] = std::filesystem::path(rc.airframe_path).stem().string();
-  s["manoeuvre"] = rc.manoeuvre;
-  s["time_mode"] = config::to_string(rc.time_mode);
-  s["wiring"] = config::to_string(rc.wiring);
-  s["seed"] = rc.seed;
-  s["exit_reason"] = exit_reason;
-  s["reference_p_W_m"] = {rc.p_ref_W_m.x(), rc.p_ref_W_m.y(), rc.p_ref_W_m.z()};
+namespace {
 
-  msg::VehicleStatePubSubType state_type;
-  msg::ControllerStatusPubSubType status_type;
-  msg::VehicleState state, last_state;
-  msg::ControllerStatus status;
+// What the run log says about the flight: the last vehicle state, Psi, saturation, the
+// number of samples per topic.
+struct LogFigures {
   bool have_state = false, have_status = false;
-  double max_psi = 0.0, psi0 = 0.0, final_psi = 0.0, max_pos_err = 0.0;
+  msg::VehicleState last_state;
+  double max_psi = 0.0, psi0 = 0.0, final_psi = 0.0, max_pos_err_m = 0.0;
   std::uint64_t saturated_ticks = 0, scaled_ticks = 0, status_count = 0;
-  std::map<std::uint16_t, std::string> topic_of;
-  std::map<std::string, std::uint64_t> counts;
-  nlohmann::json events = nlohmann::json::array();
+  std::map<std::string, std::uint64_t> counts;  // samples per topic
+  nlohmann::json log;                           // summary.json's "log"
+};
+
+void take_status(const msg::ControllerStatus& status, LogFigures& f) {
+  if (!f.have_status) f.psi0 = status.psi();
+  f.have_status = true;
+  f.max_psi = std::max(f.max_psi, status.psi());
+  f.final_psi = status.psi();
+  ++f.status_count;
+  f.saturated_ticks += status.saturated_rotors_mask() != 0 ? 1 : 0;
+  f.scaled_ticks += status.moment_scaled() ? 1 : 0;
+}
+
+LogFigures read_log_figures(const config::RunConfig& rc) {
+  LogFigures f;
   const std::string log_path = rc.run_dir + "/run.hlog";
   if (!rc.ground_station) {
-    s["log"] = {{"path", nullptr}, {"note", "run without ground station: no run log"}};
-  } else try {
+    f.log = {{"path", nullptr}, {"note", "run without ground station: no run log"}};
+    return f;
+  }
+  msg::VehicleStatePubSubType state_type;
+  msg::ControllerStatusPubSubType status_type;
+  msg::VehicleState state;
+  msg::ControllerStatus status;
+  std::map<std::uint16_t, std::string> topic_of;
+  try {
     logs::RunLogReader reader;
     reader.open(log_path);
     logs::Record rec;
@@ -101,57 +113,65 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
         topic_of[sch->topic_id] = sch->topic_name;
       } else if (const auto* d = std::get_if<logs::DataRecord>(&rec.body)) {
         const std::string& topic = topic_of[d->topic_id];
-        ++counts[topic];
+        ++f.counts[topic];
         if (topic == "hil/vehicle_state" && logs::deserialize_sample(state_type, d->payload, state)) {
-          last_state = state;
-          have_state = true;
+          f.last_state = state;
+          f.have_state = true;
           const Eigen::Vector3d p(state.p_W_m().data());
-          max_pos_err = std::max(max_pos_err, (p - rc.p_ref_W_m).norm());
+          f.max_pos_err_m = std::max(f.max_pos_err_m, (p - rc.p_ref_W_m).norm());
         } else if (topic == "hil/controller_status" && logs::deserialize_sample(status_type, d->payload, status) &&
                    status.measurement_valid()) {
-          if (!have_status) psi0 = status.psi();
-          have_status = true;
-          max_psi = std::max(max_psi, status.psi());
-          final_psi = status.psi();
-          ++status_count;
-          saturated_ticks += status.saturated_rotors_mask() != 0 ? 1 : 0;
-          scaled_ticks += status.moment_scaled() ? 1 : 0;
+          take_status(status, f);
         }
       }
     }
-    s["log"] = {{"path", log_path}, {"clean_close", reader.stats().index_present},
-                {"damaged_regions", reader.stats().damaged_region_count}, {"samples", counts}};
+    f.log = {{"path", log_path}, {"clean_close", reader.stats().index_present},
+             {"damaged_regions", reader.stats().damaged_region_count}, {"samples", f.counts}};
   } catch (const std::exception& e) {
-    s["log"] = {{"path", log_path}, {"error", e.what()}};
+    f.log = {{"path", log_path}, {"error", e.what()}};
   }
-  if (have_state) {
-    const Eigen::Vector3d p(last_state.p_W_m().data()), v(last_state.v_W_mps().data());
-    s["final_position_W_m"] = {p.x(), p.y(), p.z()};
-    s["final_position_error_m"] = (p - rc.p_ref_W_m).norm();
-    s["final_speed_mps"] = v.norm();
-    s["final_angular_rate_radps"] = Eigen::Vector3d(last_state.omega_B_radps().data()).norm();
-    s["max_position_error_m"] = max_pos_err;
-    const Eigen::Quaterniond q(last_state.q_WB()[0], last_state.q_WB()[1], last_state.q_WB()[2], last_state.q_WB()[3]);
-    const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // R = Rz(yaw) Ry(pitch) Rx(roll)
-    constexpr double kToDeg = 180.0 / M_PI;
-    s["final_rpy_deg"] = {std::atan2(R(2, 1), R(2, 2)) * kToDeg, -std::asin(std::clamp(R(2, 0), -1.0, 1.0)) * kToDeg,
-                          std::atan2(R(1, 0), R(0, 0)) * kToDeg};
-    // Angle between the final attitude and the reference attitude R_r.
-    s["final_attitude_error_to_reference_deg"] = rc.q_ref_WR.angularDistance(q.normalized()) * 180.0 / M_PI;
-    s["sim_s"] = 1e-9 * static_cast<double>(last_state.sim_time_ns());
-  } else {
+  return f;
+}
+
+void add_final_state(const config::RunConfig& rc, const LogFigures& f, nlohmann::json& s) {
+  if (!f.have_state) {
     s["final_position_error_m"] = nullptr;
     s["final_speed_mps"] = nullptr;
     s["sim_s"] = 0.0;
+    return;
   }
-  s["max_psi"] = have_status ? nlohmann::json(max_psi) : nlohmann::json(nullptr);
-  s["initial_psi"] = have_status ? nlohmann::json(psi0) : nlohmann::json(nullptr);
-  s["final_psi"] = have_status ? nlohmann::json(final_psi) : nlohmann::json(nullptr);
-  s["saturated_fraction"] = status_count ? static_cast<double>(saturated_ticks) / static_cast<double>(status_count) : 0.0;
-  s["moment_scaled_fraction"] = status_count ? static_cast<double>(scaled_ticks) / static_cast<double>(status_count) : 0.0;
+  const msg::VehicleState& last = f.last_state;
+  const Eigen::Vector3d p(last.p_W_m().data()), v(last.v_W_mps().data());
+  s["final_position_W_m"] = {p.x(), p.y(), p.z()};
+  s["final_position_error_m"] = (p - rc.p_ref_W_m).norm();
+  s["final_speed_mps"] = v.norm();
+  s["final_angular_rate_radps"] = Eigen::Vector3d(last.omega_B_radps().data()).norm();
+  s["max_position_error_m"] = f.max_pos_err_m;
+  const Eigen::Quaterniond q(last.q_WB()[0], last.q_WB()[1], last.q_WB()[2], last.q_WB()[3]);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // R = Rz(yaw) Ry(pitch) Rx(roll)
+  constexpr double kToDeg = 180.0 / M_PI;
+  s["final_rpy_deg"] = {std::atan2(R(2, 1), R(2, 2)) * kToDeg, -std::asin(std::clamp(R(2, 0), -1.0, 1.0)) * kToDeg,
+                        std::atan2(R(1, 0), R(0, 0)) * kToDeg};
+  // Angle between the final attitude and the reference attitude R_r.
+  s["final_attitude_error_to_reference_deg"] = rc.q_ref_WR.angularDistance(q.normalized()) * 180.0 / M_PI;
+  s["sim_s"] = 1e-9 * static_cast<double>(last.sim_time_ns());
+}
 
-  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
-  const nlohmann::json ctl = read_json_file(rc.run_dir + "/controller_stats.json");
+void add_control_figures(const LogFigures& f, nlohmann::json& s) {
+  const auto or_null = [&](double v) { return f.have_status ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  s["max_psi"] = or_null(f.max_psi);
+  s["initial_psi"] = or_null(f.psi0);
+  s["final_psi"] = or_null(f.final_psi);
+  const auto share = [&](std::uint64_t ticks) {
+    return f.status_count ? static_cast<double>(ticks) / static_cast<double>(f.status_count) : 0.0;
+  };
+  s["saturated_fraction"] = share(f.saturated_ticks);
+  s["moment_scaled_fraction"] = share(f.scaled_ticks);
+}
+
+// Time and CPU from the node stats; in real time the control period's jitter; in HIL the bus.
+void add_node_stats(const config::RunConfig& rc, bool have_state, const nlohmann::json& plant, const nlohmann::json& ctl,
+                    double launcher_wall_s, nlohmann::json& s) {
   if (!have_state) s["sim_s"] = plant.value("sim_s", 0.0);  // e.g. a run without recorder
   s["wall_s"] = plant.value("wall_s", launcher_wall_s);
   s["launcher_wall_s"] = launcher_wall_s;
@@ -174,22 +194,45 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
     s["can_frames_not_recorded"] = b.value("frames_not_recorded", 0);
     s["can"] = b;
   }
-  // What the nodes published against what the run log kept, topic by topic.
+}
+
+// What the nodes published against what the run log kept, topic by topic (summary.json's
+// "log_kept"); `incomplete` names the first topic the log lost most of.
+nlohmann::json log_kept(const LogFigures& f, const nlohmann::json& plant, const nlohmann::json& ctl, std::string& incomplete) {
   nlohmann::json kept = nlohmann::json::object();
-  std::string incomplete;
-  if (rc.ground_station && s["log"].contains("samples")) {
-    for (const nlohmann::json* stats : {&plant, &ctl}) {
-      if (!stats->contains("published")) continue;
-      for (const auto& [topic, published] : (*stats)["published"].items()) {
-        const std::uint64_t n = published.get<std::uint64_t>(), logged = counts.count(topic) ? counts[topic] : 0;
-        kept[topic] = {{"published", n}, {"logged", logged}, {"lost", n > logged ? n - logged : 0}};
-        if (n > 0 && 2 * logged < n && incomplete.empty()) {
-          incomplete = "log incomplete: " + topic + " " + std::to_string(logged) + " of " + std::to_string(n) + " samples recorded";
-        }
+  for (const nlohmann::json* stats : {&plant, &ctl}) {
+    if (!stats->contains("published")) continue;
+    for (const auto& [topic, published] : (*stats)["published"].items()) {
+      const std::uint64_t n = published.get<std::uint64_t>(), logged = f.counts.count(topic) ? f.counts.at(topic) : 0;
+      kept[topic] = {{"published", n}, {"logged", logged}, {"lost", n > logged ? n - logged : 0}};
+      if (n > 0 && 2 * logged < n && incomplete.empty()) {
+        incomplete = "log incomplete: " + topic + " " + std::to_string(logged) + " of " + std::to_string(n) + " samples recorded";
       }
     }
   }
-  s["log_kept"] = kept;
+  return kept;
+}
+
+}  // namespace
+
+nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exit_reason, double launcher_wall_s) {
+  nlohmann::json s;
+  s["airframe"] = std::filesystem::path(rc.airframe_path).stem().string();
+  s["manoeuvre"] = rc.manoeuvre;
+  s["time_mode"] = config::to_string(rc.time_mode);
+  s["wiring"] = config::to_string(rc.wiring);
+  s["seed"] = rc.seed;
+  s["exit_reason"] = exit_reason;
+  s["reference_p_W_m"] = {rc.p_ref_W_m.x(), rc.p_ref_W_m.y(), rc.p_ref_W_m.z()};
+  const LogFigures f = read_log_figures(rc);
+  s["log"] = f.log;
+  add_final_state(rc, f, s);
+  add_control_figures(f, s);
+  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
+  const nlohmann::json ctl = read_json_file(rc.run_dir + "/controller_stats.json");
+  add_node_stats(rc, f.have_state, plant, ctl, launcher_wall_s, s);
+  std::string incomplete;
+  s["log_kept"] = rc.ground_station && s["log"].contains("samples") ? log_kept(f, plant, ctl, incomplete) : nlohmann::json::object();
   if (rc.time_mode == config::TimeMode::kRealtime) s["realtime"] = realtime_verdict(rc, plant, ctl, s["sim_s"].get<double>());
   // A run that did not hold real time, or whose log lost most of a topic, is not "completed".
   if (exit_reason == "completed") {
@@ -199,9 +242,7 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
       s["exit_reason"] = incomplete;
     }
   }
-  const bool converged = have_state && s["final_position_error_m"].get<double>() < 0.1 &&
-                         s["final_speed_mps"].get<double>() < 0.05;
-  s["converged"] = converged;
+  s["converged"] = f.have_state && s["final_position_error_m"].get<double>() < 0.1 && s["final_speed_mps"].get<double>() < 0.05;
   return s;
 }
 
@@ -248,4 +289,4 @@ std::string summary_text(const nlohmann::json& s) {
   return o.str();
 }
 
-}  // namespace hil::cli
+}  // namespace hil::postrun

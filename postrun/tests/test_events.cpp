@@ -1,12 +1,12 @@
 // The report's event list folds repeats (issue 11: "controller matched the plant" 20 times).
-#include "hil/report/events.hpp"
+#include "hil/postrun/events.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-using namespace hil::report;
+using namespace hil::postrun;
 
 namespace {
 RunEvent ev(double t, const std::string& node, const std::string& kind, const std::string& text) {

@@ -1,4 +1,4 @@
-#include "hil/report/html.hpp"
+#include "hil/postrun/html.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-using namespace hil::report;
+using namespace hil::postrun;
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace hil::cli {
+namespace hil::launch {
 
 struct Child {
   std::string name;
@@ -34,4 +34,4 @@ void stop(Child& c, std::chrono::milliseconds grace);
 // Directory of the running executable (the node binaries sit beside `hil`).
 std::string executable_dir();
 
-}  // namespace hil::cli
+}  // namespace hil::launch

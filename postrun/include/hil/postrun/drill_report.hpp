@@ -3,14 +3,16 @@
 // and saturation, energy per motor (seed 003 eqs. 12-15), CAN bus load, events, verdict.
 #pragma once
 
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
-#include "session.hpp"
+#include "hil/launch/session.hpp"
 
-namespace hil::cli {
+namespace hil::postrun {
 
 // Static hover recovered (seed 000 Sec. VI): position error below 0.1 m and angular rate
 // below 0.05 rad/s, held for 2 s.
@@ -18,11 +20,45 @@ inline constexpr double kRecoveredPositionErrorM = 0.1;
 inline constexpr double kRecoveredAngularRateRadps = 0.05;
 inline constexpr double kRecoveredHoldS = 2.0;
 
+// The vehicle after the fault: its peak position error, and since when static hover held.
+struct Recovery {
+  double peak_position_error_m = 0.0;
+  double peak_at_s = std::numeric_limits<double>::quiet_NaN();       // NaN: no state after the fault
+  double recovered_at_s = std::numeric_limits<double>::quiet_NaN();  // NaN: not recovered
+};
+
+// From the vehicle states (simulated time, position error, angular rate) at and after
+// `fault_s`: static hover is recovered at the start of the last stretch within the bounds
+// above that lasted at least kRecoveredHoldS.
+Recovery find_recovery(const std::vector<double>& t_s, const std::vector<double>& e_p_m, const std::vector<double>& rate_radps,
+                       double fault_s);
+
+// What decides a drill's verdict.
+struct DrillOutcome {
+  std::string exit_reason = "completed";  // of the run (the summary's)
+  std::string stopped_because;            // " (node: text)" of the peer_silent event that ended it, or ""
+  bool flew = true;                       // the run log holds vehicle states
+  bool on_ground = false;
+  double final_position_error_m = std::numeric_limits<double>::quiet_NaN();
+  bool no_static_hover = false;  // the controller found no static hover with the rotors left
+  double fault_s = 0.0;
+  double recovered_at_s = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct Verdict {
+  std::string verdict;  // recovered, degraded or lost
+  std::string why;
+};
+
+// recovered = static hover held after the fault; lost = on the ground, no static hover left,
+// or the run could not go on; degraded = airborne but not settled.
+Verdict drill_verdict(const DrillOutcome& o);
+
 // Reads RUN/run.hlog and the node stats; writes RUN/report.json and RUN/report.html and
 // returns report.json's content.
-nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af, const SessionResult& session);
+nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af, const launch::SessionResult& session);
 
 // The short table printed after a drill.
 std::string drill_report_text(const nlohmann::json& r);
 
-}  // namespace hil::cli
+}  // namespace hil::postrun

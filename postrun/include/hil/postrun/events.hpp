@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace hil::report {
+namespace hil::postrun {
 
 struct RunEvent {
   double t_s = 0.0;  // simulated time
@@ -25,4 +25,4 @@ std::vector<RunEvent> fold_repeated_events(const std::vector<RunEvent>& events);
 // "    0.000 s  controller  ready: controller matched the plant (x20)".
 std::string event_line(const RunEvent& e);
 
-}  // namespace hil::report
+}  // namespace hil::postrun

@@ -1,5 +1,5 @@
 #pragma once
-// hil_report: renders a self-contained HTML page for a fault-drill run. The plots are inline
+// Renders a self-contained HTML page for a fault-drill run. The plots are inline
 // SVG (no JavaScript, no network, no external files), so the page opens in any browser offline.
 // Pure: no I/O; the caller writes the returned string wherever it wants.
 
@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-namespace hil::report {
+namespace hil::postrun {
 
 struct Series {
   std::string name;
@@ -40,4 +40,4 @@ struct HtmlReport {
 // for drawing (at most ~1500 points per series, keeping each bucket's min and max).
 std::string render_html(const HtmlReport& r);
 
-}  // namespace hil::report
+}  // namespace hil::postrun

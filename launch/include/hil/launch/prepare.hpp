@@ -1,0 +1,28 @@
+// Before a run: whether the airframe can fly at all, the run directory, and where HIL runs
+// (the vcan sandbox when this kernel has no SocketCAN).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hil/config/airframe_file.hpp"
+
+namespace hil::launch {
+
+// Why the airframe cannot fly (not statically hoverable, with the analysis' reason), or "".
+std::string cannot_hover(const config::AirframeFile& af, const std::string& given_as);
+
+// Creates the run directory: `requested` (must be new or empty) or ROOT/<time>-<stem>[-k].
+// Sets `run_dir` to its absolute path; returns an error message, empty on success.
+std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir);
+
+// Without SocketCAN on this kernel (and not already inside the sandbox): replaces this
+// process by the same command line inside the user-mode-Linux vcan sandbox. Returns only
+// when that is not needed (false) or failed (true, after printing why).
+bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface);
+
+// Real time over HIL where the kernel has no SocketCAN means the vcan sandbox, which runs at
+// about 0.1 x real time: refused (the reason; empty when fine) unless `anyway`.
+std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
+
+}  // namespace hil::launch

@@ -1,0 +1,72 @@
+#include "hil/launch/prepare.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+
+#include "hil/can/socketcan.hpp"
+#include "hil/core/analysis.hpp"
+
+namespace hil::launch {
+
+namespace fs = std::filesystem;
+
+std::string cannot_hover(const config::AirframeFile& af, const std::string& given_as) {
+  const core::AirframeAnalysis analysis = core::analyze_airframe(af.airframe, {}, false);
+  const auto& h = analysis.hover;
+  if (h.statically_hoverable) return "";
+  const std::string why = !h.rank_F2_full      ? "rank F2 = " + std::to_string(analysis.actuation.rank_F2) + " < 3 (11)"
+                          : !h.positive_kernel ? "no u > 0 in ker F2 (26), hover margin " + std::to_string(h.hover_margin)
+                                               : "no u >= 0 in ker F2 with F1 u != 0 (28)";
+  return af.airframe.name + " is not statically hoverable: " + why + " (see: hil analyze " + given_as + ")";
+}
+
+std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir) {
+  std::error_code ec;
+  if (requested.empty()) {
+    const std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
+    const std::string base = (fs::path(root) / (std::string(buf) + "-" + stem)).string();
+    run_dir = base;
+    for (int i = 2; fs::exists(run_dir); ++i) run_dir = base + "-" + std::to_string(i);
+  } else if (fs::exists(requested) && !fs::is_empty(requested, ec)) {
+    return "--run-dir " + requested + " exists and is not empty";
+  } else {
+    run_dir = requested;
+  }
+  fs::create_directories(run_dir, ec);
+  if (ec) return "cannot create " + run_dir + ": " + ec.message();
+  run_dir = fs::absolute(run_dir).string();
+  return "";
+}
+
+bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface) {
+  if (can::socketcan_available() || std::getenv("HIL_SANDBOX") != nullptr) return false;
+  const char* home = std::getenv("HIL_HOME");
+  const std::string script = std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
+  std::vector<std::string> args = {script, "--iface", iface, "--", fs::canonical("/proc/self/exe").string()};
+  args.insert(args.end(), argv.begin() + (argv.empty() ? 0 : 1), argv.end());
+  std::vector<char*> c_args;
+  for (auto& a : args) c_args.push_back(a.data());
+  c_args.push_back(nullptr);
+  std::cout.flush();
+  execv(script.c_str(), c_args.data());
+  std::cerr << "hil: error: cannot run " << script << ": " << std::strerror(errno) << "\n";
+  return true;
+}
+
+std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
+  if (!realtime || !hil || anyway) return "";
+  if (can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr) return "";
+  return "real time over HIL needs SocketCAN on this kernel: the user-mode-Linux vcan sandbox this machine would use runs at "
+         "about 0.1 x real time, so every deadline would be missed. Use lockstep (the default), a machine with vcan or a real "
+         "CAN interface, or --realtime-anyway to run it and see real time not held";
+}
+
+}  // namespace hil::launch

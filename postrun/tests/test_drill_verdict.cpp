@@ -1,0 +1,104 @@
+// The drill's recovery and verdict from given figures, without a run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hil/postrun/drill_report.hpp"
+
+using namespace hil::postrun;
+
+namespace {
+
+// A vehicle state every 10 ms from 0 to `end_s`; position error `e_p(t)`, angular rate 0.
+struct States {
+  std::vector<double> t, e_p, rate;
+};
+
+template <typename F>
+States states(double end_s, F e_p) {
+  States s;
+  for (int k = 0; k * 0.01 <= end_s + 1e-9; ++k) {
+    s.t.push_back(k * 0.01);
+    s.e_p.push_back(e_p(k * 0.01));
+    s.rate.push_back(0.0);
+  }
+  return s;
+}
+
+DrillOutcome airborne(double final_error_m) {
+  DrillOutcome o;
+  o.final_position_error_m = final_error_m;
+  o.fault_s = 5.0;
+  return o;
+}
+
+}  // namespace
+
+TEST(FindRecovery, PeakAfterTheFaultAndTheStartOfTheFinalHover) {
+  // Off by 0.5 m before the fault (not counted), 0.3 m peak at 6 s, back within 0.1 m from 7 s.
+  const States s = states(12.0, [](double t) { return t < 5.0 ? 0.5 : t < 6.0 ? 0.3 * (t - 5.0) : t < 7.0 ? 0.3 : 0.01; });
+  const Recovery r = find_recovery(s.t, s.e_p, s.rate, 5.0);
+  EXPECT_NEAR(r.peak_position_error_m, 0.3, 1e-9);
+  EXPECT_NEAR(r.peak_at_s, 6.0, 1e-9);
+  EXPECT_NEAR(r.recovered_at_s, 7.0, 1e-9);
+}
+
+TEST(FindRecovery, HoverHeldLessThanTwoSecondsIsNoRecovery) {
+  const States s = states(8.5, [](double t) { return t < 7.0 ? 0.3 : 0.01; });
+  EXPECT_TRUE(std::isnan(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s));
+}
+
+TEST(FindRecovery, LeavingTheHoverAgainUndoesTheRecovery) {
+  const States s = states(12.0, [](double t) { return t > 6.0 && t < 9.0 ? 0.01 : 0.3; });
+  EXPECT_TRUE(std::isnan(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s));
+}
+
+TEST(FindRecovery, SpinningIsNotHovering) {
+  States s = states(12.0, [](double) { return 0.0; });
+  for (double& w : s.rate) w = kRecoveredAngularRateRadps;
+  EXPECT_TRUE(std::isnan(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s));
+}
+
+TEST(DrillVerdict, Recovered) {
+  DrillOutcome o = airborne(0.02);
+  o.recovered_at_s = 6.234;
+  const Verdict v = drill_verdict(o);
+  EXPECT_EQ(v.verdict, "recovered");
+  EXPECT_EQ(v.why, "static hover within 1.23 s");
+}
+
+TEST(DrillVerdict, DegradedWhenAirborneButNotSettled) {
+  const Verdict v = drill_verdict(airborne(0.25));
+  EXPECT_EQ(v.verdict, "degraded");
+  EXPECT_EQ(v.why, "airborne, but static hover not held for 2 s (final error 0.250 m)");
+}
+
+TEST(DrillVerdict, LostOnTheGroundFarAwayOrWithoutStaticHover) {
+  DrillOutcome ground = airborne(0.02);
+  ground.on_ground = true;
+  ground.recovered_at_s = 6.0;
+  EXPECT_EQ(drill_verdict(ground).verdict, "lost");
+  EXPECT_EQ(drill_verdict(ground).why, "on the ground");
+  EXPECT_EQ(drill_verdict(airborne(1.5)).why, "position error 1.50 m");
+  DrillOutcome no_hover = airborne(0.02);
+  no_hover.no_static_hover = true;
+  no_hover.recovered_at_s = 6.0;
+  EXPECT_EQ(drill_verdict(no_hover).verdict, "lost");
+  EXPECT_EQ(drill_verdict(no_hover).why, "the remaining rotors cannot hover statically");
+}
+
+TEST(DrillVerdict, LostWhenTheRunEndedWithTheNodeThatEndedIt) {
+  DrillOutcome o = airborne(0.02);
+  o.recovered_at_s = 6.0;
+  o.exit_reason = "controller exited with status 3";
+  o.stopped_because = " (controller: plant silent for 2 s)";
+  const Verdict v = drill_verdict(o);
+  EXPECT_EQ(v.verdict, "lost");
+  EXPECT_EQ(v.why, "run ended: controller exited with status 3 (controller: plant silent for 2 s)");
+}
+
+TEST(DrillVerdict, NoVehicleStateIsLost) {
+  DrillOutcome o;
+  o.flew = false;
+  EXPECT_EQ(drill_verdict(o).verdict, "lost");
+}
