@@ -4,6 +4,7 @@ add_library(hil_core
   src/allocation.cpp
   src/analysis.cpp
   src/linear_program.cpp
+  src/limit_allocator.cpp
   src/controller.cpp
   src/failsafe.cpp
   src/motor.cpp
@@ -18,8 +19,11 @@ add_executable(test_core
   tests/test_paper_results.cpp
   tests/test_controller.cpp
   tests/test_failsafe.cpp
+  tests/test_limit_allocator.cpp
   tests/test_motor.cpp
   tests/test_sensor.cpp
   tests/test_rigid_body.cpp)
 target_link_libraries(test_core PRIVATE hil_core hil_warnings GTest::gtest_main)
+# test_limit_allocator checks the allocator against Clp through the private LP front end.
+target_include_directories(test_core PRIVATE src)
 hil_gtest(test_core quick core)

@@ -29,6 +29,10 @@ Eigen::MatrixXd pinv(const Eigen::MatrixXd& M) {
 
 }  // namespace
 
+static_assert(kMaxAllocatorRotors == kMaxRotors);
+
+const char* to_string(AllocationMethod a) { return a == AllocationMethod::kLimits ? "limits" : "thesis"; }
+
 ControllerGains default_gains(const Airframe& af) {
   constexpr double kWp = 1.5, kWr = 15.0, kZeta = 0.9;
   ControllerGains g;
@@ -80,6 +84,9 @@ GeometricController::GeometricController(const Airframe& af, const ControllerCon
     const Rotor& r = af.rotors[static_cast<size_t>(active_[j])];
     u_min_[j] = r.min_input();
     u_max_[j] = r.max_input();
+  }
+  if (cfg.allocation == AllocationMethod::kLimits) {
+    limits_.emplace(a.allocation.F1, a.allocation.F2, hover_.d_star_B, Eigen::VectorXd(u_min_), Eigen::VectorXd(u_max_));
   }
   full_pose_active_ = full_pose_capable_ && cfg.law != ControlLawChoice::kStaticHover;
   if (cfg.law == ControlLawChoice::kFullPose && !full_pose_capable_) {
@@ -134,6 +141,17 @@ void GeometricController::map_static_hover(const Eigen::Vector3d& f_r_W, const E
   out.spurious_force_W_N = f_tau - Rd * Rd.dot(f_tau);
 }
 
+void GeometricController::map_limits(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R,
+                                     RotorVector& u, ControllerOutput& out) const noexcept {
+  const Eigen::Vector3d Rd = R * hover_.d_star_B;
+  // The thrust along d* the position loop asks for: as (5.17), f_r . R d*.
+  const LimitAllocator::Result r = limits_->solve(tau_r, f_r_W.dot(Rd), u);
+  out.moment_scaled = r.moment_scale < 1.0 - 1e-12;
+  out.tau_r_B_Nm = r.moment_scale * tau_r;
+  const Eigen::Vector3d f = R * (F1_ * u);
+  out.spurious_force_W_N = f - Rd * Rd.dot(f);  // (5.21) for this input
+}
+
 void GeometricController::update(const MeasuredState& x, const ControllerReference& ref, double dt_s,
                                  ControllerOutput& out) noexcept {
   const Eigen::Matrix3d& R = x.R_WB;
@@ -186,11 +204,49 @@ void GeometricController::update(const MeasuredState& x, const ControllerReferen
     Eigen::Matrix3d R_w;
     R_w << y.cross(w3), y, w3;
     out.R_WD = R_w * R_b;
-    const Eigen::Matrix3d& Rd = out.R_WD;
-    out.e_R = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);  // (5.9)
-    // (5.10): tau_r = w x J w - K_R e_R - K_w w (drives w itself to zero).
-    const Eigen::Vector3d tau = w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) - cfg_.gains.k_omega.cwiseProduct(w);
-    map_static_hover(out.f_r_W_N, tau, R, u, out);
+    if (!limits_) {
+      const Eigen::Matrix3d& Rd = out.R_WD;
+      out.e_R = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);  // (5.9)
+      // (5.10): tau_r = w x J w - K_R e_R - K_w w (drives w itself to zero).
+      const Eigen::Vector3d tau = w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) - cfg_.gains.k_omega.cwiseProduct(w);
+      map_static_hover(out.f_r_W_N, tau, R, u, out);
+    } else {
+      // Limit-aware: the turn from the attitude at the switch to the hover attitude R_w R_b is
+      // paced so that its angular acceleration stays within the authority left (issue 13).
+      Eigen::Vector3d w_d = Eigen::Vector3d::Zero(), a_d = Eigen::Vector3d::Zero();  // in the frame of R_d
+      if (transition_pending_) {
+        transition_pending_ = false;
+        const Eigen::AngleAxisd offset(Eigen::Matrix3d(out.R_WD.transpose() * R));  // R = R_d(0): no jump
+        const double a_max = cfg_.transition_acceleration_fraction *
+                             std::max(authority_.tilt_axis_acceleration_radps2, authority_.angular_acceleration_margin_radps2);
+        transition_angle_rad_ = offset.angle();
+        transition_axis_ = offset.axis();
+        transition_t_s_ = 0.0;
+        // Quintic blend: peak |phi''| = 10 / sqrt(3) theta / T^2 at a_max.
+        transition_T_s_ = a_max > 0.0 && transition_angle_rad_ > 1e-3 ? std::sqrt(10.0 / std::sqrt(3.0) * transition_angle_rad_ / a_max) : 0.0;
+        transition_active_ = transition_T_s_ > 0.0;
+      }
+      if (transition_active_) {
+        const double T = transition_T_s_, tau_n = std::clamp(transition_t_s_ / T, 0.0, 1.0);
+        const double sigma = tau_n * tau_n * tau_n * (10.0 - 15.0 * tau_n + 6.0 * tau_n * tau_n);
+        const double dsigma = 30.0 * tau_n * tau_n * (1.0 - tau_n) * (1.0 - tau_n) / T;
+        const double ddsigma = 60.0 * tau_n * (1.0 - tau_n) * (1.0 - 2.0 * tau_n) / (T * T);
+        // R_d = R_w R_b Exp((1 - sigma) theta a): the offset left shrinks to zero.
+        out.R_WD = out.R_WD * Eigen::AngleAxisd((1.0 - sigma) * transition_angle_rad_, transition_axis_).toRotationMatrix();
+        w_d = -dsigma * transition_angle_rad_ * transition_axis_;
+        a_d = -ddsigma * transition_angle_rad_ * transition_axis_;
+        transition_t_s_ += dt_s;
+        transition_active_ = transition_t_s_ < T;
+      }
+      const Eigen::Matrix3d& Rd = out.R_WD;
+      out.e_R = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);  // (5.9)
+      // (5.10) with the turn's feed-forward (the reference's own rate and acceleration).
+      const Eigen::Matrix3d RtRd = R.transpose() * Rd;
+      const Eigen::Vector3d e_w = w - RtRd * w_d;
+      const Eigen::Vector3d tau = w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) -
+                                  cfg_.gains.k_omega.cwiseProduct(e_w) + J_B_ * (RtRd * a_d);
+      map_limits(out.f_r_W_N, tau, R, u, out);
+    }
   }
   out.law = use_full_pose ? ControlLaw::kFullPose : ControlLaw::kStaticHover;
   out.psi = 0.5 * (3.0 - (out.R_WD.transpose() * R).trace());  // (5.8)

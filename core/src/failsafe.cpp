@@ -112,8 +112,10 @@ GeometricController* FailsafeController::controller_for(std::uint32_t disabled) 
     if (mask == disabled) return c.get();
   }
   std::unique_ptr<GeometricController> c;
+  ControllerConfig cc = cc_;
+  if (disabled != 0) cc.allocation = fc_.allocation;
   try {
-    c = std::make_unique<GeometricController>(af_, cc_, disabled);
+    c = std::make_unique<GeometricController>(af_, cc, disabled);
   } catch (const std::exception&) {
     // Not statically hoverable without these rotors: remembered as null.
   }
@@ -187,6 +189,7 @@ void FailsafeController::switch_to(double t_s, const MeasuredState& x, std::span
   returning_ = false;
   if (fc != nullptr) {
     active_ = fc;
+    fc->begin_transition();  // limits: turn to the hover attitude within the authority
     mode_ = FailsafeMode::kFailed;
     ref_override_ = fc_.hold_position_on_failure;
     emit(FailsafeEvent::Kind::kSwitchedToFailed, t_s, -1, disabled_, "failed controller on the remaining rotors");

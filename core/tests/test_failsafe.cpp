@@ -206,3 +206,27 @@ TEST(Failsafe, TiltHexAdjacentPairLossKeepsTheFourOtherRotorsAndRecovers) {
   EXPECT_LT((d.final_state.p_W_m - Eigen::Vector3d(0, 0, 1)).norm(), 0.1);
   EXPECT_LT(d.final_state.omega_B_radps.norm(), 0.05);
 }
+
+// Issue 13: the limit-respecting allocation (limit_allocator.hpp) on the same losses, the rotors
+// within their limits by construction.
+TEST(Failsafe, LimitsAllocationRecoversTheTiltHexAdjacentPairAndASingleLoss) {
+  FailsafeConfig fc;
+  fc.allocation = AllocationMethod::kLimits;
+  const Drill pair = fly(hexarotor(35, 25, 0), fc, 8.0, [](double t, std::vector<MotorModel>& m, auto&) {
+    if (std::abs(t - 2.0) < 1e-9) {
+      m[0].fail();
+      m[5].fail();
+    }
+  });
+  EXPECT_EQ(find(pair, FailsafeEvent::Kind::kNoStaticHover), nullptr);
+  EXPECT_EQ(pair.final_mode, FailsafeMode::kFailed);
+  EXPECT_LT((pair.final_state.p_W_m - Eigen::Vector3d(0, 0, 1)).norm(), 0.1);
+  EXPECT_LT(pair.final_state.omega_B_radps.norm(), 0.05);
+  EXPECT_LT(pair.peak_error_m, 0.5);  // 0.29 m, as the thesis' mapper: on 4 rotors the two coincide
+  const Drill single = fly(hexarotor(35, 25, 0), fc, 8.0, [](double t, std::vector<MotorModel>& m, auto&) {
+    if (std::abs(t - 2.0) < 1e-9) m[0].fail();
+  });
+  EXPECT_EQ(single.final_mode, FailsafeMode::kFailed);
+  EXPECT_LT((single.final_state.p_W_m - Eigen::Vector3d(0, 0, 1)).norm(), 0.1);
+  EXPECT_LT(single.final_state.omega_B_radps.norm(), 0.05);
+}

@@ -12,8 +12,10 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "hil/core/analysis.hpp"
+#include "hil/core/limit_allocator.hpp"
 
 namespace hil::core {
 
@@ -21,6 +23,11 @@ inline constexpr int kMaxRotors = 16;
 using RotorVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRotors, 1>;
 
 enum class ControlLaw { kStaticHover, kFullPose };
+// How the static-hover law maps its wrench to the rotors: the thesis' mapper (5.12)-(5.17)
+// with its saturation, or the limit-respecting programs of limit_allocator.hpp plus a turn to
+// the hover attitude paced by the remaining authority (issue 13, docs/analyze-json.md).
+enum class AllocationMethod { kThesis, kLimits };
+const char* to_string(AllocationMethod a);  // "thesis", "limits"
 enum class ControlLawChoice { kAuto, kStaticHover, kFullPose };
 
 struct ControllerGains {
@@ -41,6 +48,19 @@ struct ControllerConfig {
   // inside the limits for `full_pose_resume_s`.
   double full_pose_resume_margin = 0.05;
   double full_pose_resume_s = 0.2;
+  // Static-hover allocation (the failsafe sets kLimits on its failed controllers when asked).
+  AllocationMethod allocation = AllocationMethod::kThesis;
+  // kLimits: after begin_transition() the desired attitude turns from the vehicle's attitude
+  // to the hover attitude R_w R_b along a quintic whose peak angular acceleration is this
+  // fraction of the authority about the turn's axis (HoverAuthority::tilt_axis_acceleration),
+  // with its rate and acceleration fed forward. 0 (default): no pacing, R_d is the hover
+  // attitude at once and the allocator's moment priority within the limits makes the turn
+  // as fast as the rotors allow. Measured on the tilt-hex losing rotors 1 and 6 (core test
+  // loop, no ground; peak position error): 0.29 m unpaced (as the thesis' mapper), 2.05 /
+  // 1.60 / 1.18 / 0.81 / 0.53 / 0.37 / 0.25 / 0.12 / 0.24 / 0.28 m paced at 0.25 / 0.5 / 1 / 2 /
+  // 4 / 10 / 30 / 100 / 300 / 10^4 times the authority: slow turns fall, and the one better
+  // value is a coincidence of timing, not a rule (docs/analyze-json.md).
+  double transition_acceleration_fraction = 0.0;
 };
 
 struct MeasuredState {
@@ -78,6 +98,14 @@ class GeometricController {
   void update(const MeasuredState& x, const ControllerReference& ref, double dt_s,
               ControllerOutput& out) noexcept;
 
+  // kLimits: the next update() starts the turn from the measured attitude to the hover
+  // attitude (called by the failsafe at the switch); no effect with the thesis allocation.
+  void begin_transition() noexcept { transition_pending_ = limits_.has_value(); }
+  bool in_transition() const { return transition_active_; }
+  double transition_duration_s() const { return transition_T_s_; }
+  // The limit-respecting allocator (kLimits only).
+  const LimitAllocator* limit_allocator() const { return limits_ ? &*limits_ : nullptr; }
+
   const StaticHover& hover() const { return hover_; }
   // Limit-aware authority of the rotors in use (analysis.hpp): whether their hover is inside
   // the speed limits and how much angular acceleration is left around it.
@@ -95,6 +123,9 @@ class GeometricController {
   void map_static_hover(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R,
                         RotorVector& u, ControllerOutput& out) const noexcept;
   bool within_limits(const RotorVector& u, double margin) const noexcept;
+  // kLimits: the programs of limit_allocator.hpp for (tau_r, f_r . R d*).
+  void map_limits(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R, RotorVector& u,
+                  ControllerOutput& out) const noexcept;
 
   double mass_kg_;
   double gravity_mps2_;
@@ -115,6 +146,10 @@ class GeometricController {
   bool full_pose_capable_;
   bool full_pose_active_;
   double full_pose_ok_s_ = 0.0;
+  std::optional<LimitAllocator> limits_;
+  bool transition_pending_ = false, transition_active_ = false;
+  double transition_t_s_ = 0.0, transition_T_s_ = 0.0, transition_angle_rad_ = 0.0;
+  Eigen::Vector3d transition_axis_ = Eigen::Vector3d::UnitX();
 };
 
 }  // namespace hil::core

@@ -11,7 +11,10 @@
 //  - a loss after which the remaining rotors cannot hover statically (Def. 6), or can only
 //    below their minimum or above their maximum speed (analysis.hpp HoverAuthority), is
 //    handled by a slow descent on the healthy law with the failed rotors off, and reported.
-//  - the stop-opposite policy decides on the whole set of failed rotors (disabled_rotors).
+//  - the stop-opposite policy decides on the whole set of failed rotors (disabled_rotors);
+//  - FailsafeConfig::allocation chooses the failed controller's allocation: the thesis'
+//    mapper, or the limit-respecting one (controller.hpp AllocationMethod), prebuilt with
+//    the controllers.
 // update() neither throws nor allocates, except the first time an unforeseen combination of
 // failed rotors needs its controller built (single losses and their pairs are prebuilt).
 #pragma once
@@ -69,6 +72,10 @@ struct FailsafeConfig {
   // reference position".
   bool hold_position_on_failure = false;
   double descent_rate_mps = 0.5;   // no static hover left: descend at this rate
+  // The failed controller's allocation (issue 13): `thesis`, the wrench mapper of orelli2025
+  // (5.12)-(5.17) with its saturation; `limits`, the limit-respecting programs of
+  // limit_allocator.hpp and a turn to the hover attitude paced by the authority left.
+  AllocationMethod allocation = AllocationMethod::kThesis;
 };
 
 // What the controller knows of rotor i from the ESC telemetry of this tick.
