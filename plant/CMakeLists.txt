@@ -10,9 +10,9 @@ target_link_libraries(test_plant PRIVATE hil_plant hil_core hil_warnings GTest::
 hil_gtest(test_plant quick plant)
 
 # The plant process' logic (the main() is in nodes/).
-add_library(hil_plant_node node/plant_node.cpp)
+add_library(hil_plant_node node/plant_node.cpp node/rotor_actuation.cpp)
 target_include_directories(hil_plant_node PUBLIC node)
-target_link_libraries(hil_plant_node PUBLIC hil_config PRIVATE hil_plant hil_motor_wiring hil_core hil_dds nlohmann_json::nlohmann_json hil_warnings)
+target_link_libraries(hil_plant_node PUBLIC hil_config hil_node hil_plant hil_motor_wiring hil_core PRIVATE nlohmann_json::nlohmann_json hil_warnings)
 
 # The HIL motor wiring: virtual ESC -> plant, the propeller's speed at every physics substep.
 add_library(hil_motor_wiring wiring/src/motor_wiring.cpp)

@@ -2,21 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <numeric>
-#include <nlohmann/json.hpp>
 #include <ostream>
-#include <thread>
-#include <vector>
 
-#include "ControllerStatusPubSubTypes.h"
-#include "EscTelemetryPubSubTypes.h"
-#include "RotorCommandPubSubTypes.h"
-#include "StateMeasurementPubSubTypes.h"
-#include "hil/config/airframe_file.hpp"
 #include "hil/core/controller.hpp"
-#include "hil/core/failsafe.hpp"
-#include "hil/dds/events.hpp"
 #include "hil/dds/node_stats.hpp"
 
 namespace hil::controller {
@@ -26,7 +15,7 @@ namespace {
 using dds::percentile;
 using dds::thread_cpu_s;
 using namespace std::chrono_literals;
-using Clock = std::chrono::steady_clock;
+using node::Clock;
 
 core::MeasuredState to_state(const msg::StateMeasurement& m) {
   core::MeasuredState x;
@@ -50,209 +39,197 @@ void put3(A& a, const Eigen::Vector3d& v) {
   a = {v.x(), v.y(), v.z()};
 }
 
+Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+
 }  // namespace
 
-int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
-  const core::Airframe& airframe = af.airframe;
-  const core::FailsafeConfig failsafe_cfg = config::failsafe_for(af.failsafe, rc);
-  core::FailsafeController controller(airframe, af.controller, failsafe_cfg);
-  const core::AirframeAnalysis analysis = core::analyze_airframe(airframe, {}, false);
-  const int n = airframe.n_rotors();
+ControllerNode::ControllerNode(const config::RunConfig& rc, node::Ports& ports, std::ostream& log)
+    : rc_(rc),
+      log_(log),
+      af_(config::load_airframe_file(rc.airframe_path)),
+      failsafe_cfg_(config::failsafe_for(af_.failsafe, rc)),
+      controller_(af_.airframe, af_.controller, failsafe_cfg_),
+      analysis_(core::analyze_airframe(af_.airframe, {}, false)),
+      n_(af_.airframe.n_rotors()),
+      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
+      dt_s_(1.0 / rc.control_rate_hz),
+      peer_timeout_(seconds(rc.peer_timeout_s)),
+      telemetry_wait_(std::min(peer_timeout_ / 4, Clock::duration(500ms))),
+      measurements_(ports.input<node::topic::StateMeasurement>()),
+      telemetry_(ports.input<node::topic::EscTelemetry>()),
+      commands_(ports.output<node::topic::RotorCommand>()),
+      status_(ports.output<node::topic::ControllerStatus>()),
+      events_(ports, "controller") {
+  ref_.p_W_m = rc.p_ref_W_m;
+  ref_.R_WR = rc.q_ref_WR.normalized().toRotationMatrix();
+  reports_.reserve(static_cast<size_t>(n_));
+  cmd_.omega_cmd_radps().resize(static_cast<size_t>(n_));
+  cpu_us_.reserve(1 << 16);
+  period_us_.reserve(1 << 16);
+}
 
-  dds::Participant participant(rc.domain_id, "controller");
-  dds::Reader<msg::StateMeasurementPubSubType> measurements(participant, dds::topics::kStateMeasurement,
-                                                             dds::Delivery::kEverySample);
-  dds::Reader<msg::EscTelemetryPubSubType> telemetry_in(participant, dds::topics::kEscTelemetry, dds::Delivery::kEverySample);
-  dds::Reader<msg::RunEventPubSubType> events_in(participant, dds::topics::kRunEvent, dds::Delivery::kEverySample);
-  dds::Writer<msg::RotorCommandPubSubType> commands(participant, dds::topics::kRotorCommand, dds::Delivery::kEverySample);
-  dds::Writer<msg::ControllerStatusPubSubType> status(participant, dds::topics::kControllerStatus,
-                                                       dds::Delivery::kEverySample);
-  dds::EventPublisher events(participant, "controller");
+// The ports matched (the framework checked them against the wiring table): in particular
+// every reader of the commands, because each measurement is answered once and an answer
+// lost to a reader that had not matched yet would stall the run.
+bool ControllerNode::ready(Clock::time_point now, std::string&) {
+  last_heard_ = now;
+  log_ << "controller: " << af_.airframe.name << ", law "
+       << (controller_.active().full_pose_capable() ? "full pose (fallback static hover)" : "static hover") << ", d* = ["
+       << controller_.active().d_star_B().transpose()
+       << "], on a rotor loss stop the opposite rotor: " << core::to_string(failsafe_cfg_.stop_opposite) << "\n";
+  return true;
+}
 
-  core::ControllerReference ref;
-  ref.p_W_m = rc.p_ref_W_m;
-  ref.R_WR = rc.q_ref_WR.normalized().toRotationMatrix();
-  const double dt_s = 1.0 / rc.control_rate_hz;
-  const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
-
-  // Do not answer a measurement before every taker of the answer can hear it: the plant
-  // (SIL) or the CAN bridge (HIL), and the recorder. An answer lost to a reader that had not
-  // matched yet is never sent again (each measurement is answered once): the run would stall.
-  const int command_readers = 1 + (rc.ground_station ? 1 : 0);
-  const char* taker = rc.wiring == config::Wiring::kHil ? "CAN bridge" : "plant";
-  const auto match_deadline = Clock::now() + 30s;
-  while (commands.matched_readers() < command_readers || measurements.matched_writers() < 1) {
-    if (stop || Clock::now() > match_deadline) {
-      log << "controller: the " << taker << (rc.ground_station ? " and the ground station" : "")
-          << " did not match the rotor command topic within 30 s (" << commands.matched_readers() << " of " << command_readers
-          << " readers)\n";
-      return 3;
+bool ControllerNode::take_telemetry() {
+  bool got = false;
+  while (telemetry_.take(tel_)) {
+    if (tel_.rotors().size() != static_cast<size_t>(n_)) continue;
+    got = true;
+    tel_time_ns_ = tel_.sim_time_ns();
+    reports_.resize(static_cast<size_t>(n_));
+    for (int i = 0; i < n_; ++i) {
+      const auto& r = tel_.rotors()[static_cast<size_t>(i)];
+      reports_[static_cast<size_t>(i)] = {r.omega_radps(), r.failure_flags(), r.online(), 1e-6 * r.status_age_us()};
     }
-    std::this_thread::sleep_for(2ms);
   }
-  log << "controller: " << airframe.name << ", law "
-      << (controller.active().full_pose_capable() ? "full pose (fallback static hover)" : "static hover") << ", d* = ["
-      << controller.active().d_star_B().transpose() << "], on a rotor loss stop the opposite rotor: "
-      << core::to_string(failsafe_cfg.stop_opposite) << "\n";
+  return got;
+}
 
-  msg::StateMeasurement m;
-  msg::RotorCommand cmd;
-  msg::ControllerStatus st;
-  msg::RunEvent ev;
-  msg::EscTelemetry tel;
-  std::vector<core::RotorReport> reports;
-  reports.reserve(static_cast<size_t>(n));
-  std::uint64_t tel_time_ns = 0;
-  bool tel_live = true;  // false after a wait for telemetry timed out (bridge gone)
-  const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
-  const auto tel_wait = std::min(std::chrono::duration_cast<Clock::duration>(peer_timeout / 4), std::chrono::duration_cast<Clock::duration>(500ms));
-  auto take_telemetry = [&] {
-    bool got = false;
-    while (telemetry_in.take(tel)) {
-      if (tel.rotors().size() != static_cast<size_t>(n)) continue;
-      got = true;
-      tel_time_ns = tel.sim_time_ns();
-      reports.resize(static_cast<size_t>(n));
-      for (int i = 0; i < n; ++i) {
-        const auto& r = tel.rotors()[static_cast<size_t>(i)];
-        reports[static_cast<size_t>(i)] = {r.omega_radps(), r.failure_flags(), r.online(), 1e-6 * r.status_age_us()};
-      }
+// Lockstep: use the telemetry of this tick's time (SIL: the plant publishes it with the
+// measurement; HIL: the bridge, once every Status due by then is in), so a run is
+// deterministic; a source that stops answering is waited for once, then no more until
+// heard again.
+bool ControllerNode::telemetry_due(Clock::time_point now) {
+  take_telemetry();
+  const std::uint64_t t = m_.sim_time_ns();
+  if (!waiting_for_telemetry_) {
+    if (lockstep_ && t > 0 && tel_time_ns_ < t && tel_live_) {
+      waiting_for_telemetry_ = true;
+      telemetry_deadline_ = now + telemetry_wait_;
+      return false;
     }
-    return got;
-  };
-  core::ControllerOutput out;
-  cmd.omega_cmd_radps().resize(static_cast<size_t>(n));
-  std::vector<double> cpu_us, period_us;
-  cpu_us.reserve(1 << 16);
-  period_us.reserve(1 << 16);
-  Clock::time_point last_cycle{};
-  std::uint32_t seq = 0;
-  int exit_code = 0;
-  bool ended = false;
-  auto last_heard = Clock::now();
-  auto last_ready = Clock::time_point{};
-  bool heard_plant = false;
-  bool answered = false;
-  std::uint32_t last_seq = 0;
-
-  while (!stop && !ended) {
-    // Until the first measurement: tell the plant, repeatedly, that both directions match.
-    if (!heard_plant && Clock::now() - last_ready > 100ms) {
-      events.info(0, "ready", "controller matched the plant");
-      last_ready = Clock::now();
-    }
-    if (!measurements.wait(50ms)) {
-      while (events_in.take(ev)) ended |= std::string(ev.kind()) == "end";
-      // Before the first measurement the plant may still be starting (30 s, as its barrier).
-      if (Clock::now() - last_heard > (heard_plant ? peer_timeout : std::chrono::duration_cast<Clock::duration>(30s))) {
-        events.error(m.sim_time_ns(), "peer_silent",
-                     "no state measurement from the plant for " + std::to_string(rc.peer_timeout_s) + " s");
-        log << "controller: plant silent for " << rc.peer_timeout_s << " s, stopping\n";
-        exit_code = 3;
-        break;
-      }
-      continue;
-    }
-    last_heard = Clock::now();
-    heard_plant = true;
-    while (measurements.take(m)) {
-      // The plant re-sends a measurement it got no answer to (matching races): answer once.
-      if (answered && m.seq() == last_seq) continue;
-      answered = true;
-      last_seq = m.seq();
-      const double cpu0 = thread_cpu_s();
-      // Lockstep: use the telemetry of this tick's time (SIL: the plant publishes it with the
-      // measurement; HIL: the bridge, once every Status due by then is in), so a run is
-      // deterministic; a source that stops answering is waited for once, then no more until
-      // heard again.
-      take_telemetry();
-      if (lockstep && m.sim_time_ns() > 0 && tel_time_ns < m.sim_time_ns() && tel_live) {
-        const auto deadline = Clock::now() + tel_wait;
-        while (tel_time_ns < m.sim_time_ns() && Clock::now() < deadline && !stop) {
-          if (telemetry_in.wait(5ms)) take_telemetry();
-        }
-        if (tel_time_ns < m.sim_time_ns()) {
-          tel_live = false;
-          events.warn(m.sim_time_ns(), "telemetry_silent", "no ESC telemetry for this tick: continuing without waiting for it");
-        }
-      } else if (!tel_live && tel_time_ns >= m.sim_time_ns()) {
-        tel_live = true;
-      }
-      // Telemetry older than the silence timeout counts as silent, rotor by rotor.
-      const double tel_age_s = 1e-9 * (static_cast<double>(m.sim_time_ns()) - static_cast<double>(tel_time_ns));
-      for (auto& r : reports) {
-        if (lockstep && tel_age_s > failsafe_cfg.silence_timeout_s) r.online = false;
-      }
-      if (m.valid()) {
-        controller.update(1e-9 * static_cast<double>(m.sim_time_ns()), to_state(m), ref, reports, dt_s, out);
-        for (const core::FailsafeEvent& e : controller.events()) {
-          std::string text = e.reason;
-          if (e.rotor >= 0) text = "rotor " + std::to_string(e.rotor + 1) + ": " + text;
-          text += " (rotors off: " + mask_text(e.mask) + ")";
-          if (e.kind == core::FailsafeEvent::Kind::kNoStaticHover || e.kind == core::FailsafeEvent::Kind::kLossDetected) {
-            events.error(static_cast<std::uint64_t>(std::llround(e.t_s * 1e9)), core::to_string(e.kind), text);
-          } else {
-            events.warn(static_cast<std::uint64_t>(std::llround(e.t_s * 1e9)), core::to_string(e.kind), text);
-          }
-          log << "controller: t = " << e.t_s << " s: " << core::to_string(e.kind) << ": " << text << "\n";
-        }
-        controller.clear_events();
-      } else {
-        // Before the first measurement arrives: hold the hover input (open loop).
-        out = core::ControllerOutput{};
-        out.omega_cmd_radps = core::expand_to_all(analysis.hover_input.speed_radps, analysis.active, n);
-      }
-      cmd.sim_time_ns(m.sim_time_ns());
-      cmd.seq(m.seq());
-      const bool failsafe = controller.mode() != core::FailsafeMode::kNominal;
-      cmd.controller_mode(failsafe ? msg::CONTROLLER_MODE_FAILSAFE : msg::CONTROLLER_MODE_NOMINAL);
-      cmd.disabled_rotors_mask(controller.disabled_mask());
-      for (int i = 0; i < n; ++i) cmd.omega_cmd_radps()[static_cast<size_t>(i)] = out.omega_cmd_radps[i];
-      commands.write(cmd);
-      const auto now = Clock::now();
-      cpu_us.push_back(1e6 * (thread_cpu_s() - cpu0));
-      if (last_cycle != Clock::time_point{}) period_us.push_back(std::chrono::duration<double, std::micro>(now - last_cycle).count());
-      last_cycle = now;
-
-      st.sim_time_ns(m.sim_time_ns());
-      st.seq(seq++);
-      st.measurement_valid(m.valid());
-      st.mode(failsafe ? msg::CONTROLLER_MODE_FAILSAFE : msg::CONTROLLER_MODE_NOMINAL);
-      st.law(out.law == core::ControlLaw::kFullPose ? msg::CONTROL_LAW_FULL_POSE : msg::CONTROL_LAW_STATIC_HOVER);
-      st.failed_rotors_mask(controller.disabled_mask());
-      st.saturated_rotors_mask(out.saturated_mask);
-      st.moment_scaled(out.moment_scaled);
-      put3(st.d_star_B(), controller.active().d_star_B());
-      put3(st.e_p_W_m(), out.e_p_W_m);
-      put3(st.e_R(), out.e_R);
-      st.psi(out.psi);
-      put3(st.f_r_W_N(), out.f_r_W_N);
-      put3(st.tau_r_B_Nm(), out.tau_r_B_Nm);
-      put3(st.spurious_force_W_N(), out.spurious_force_W_N);
-      status.write(st);
-    }
-    while (events_in.take(ev)) ended |= std::string(ev.kind()) == "end";
+    if (!tel_live_ && tel_time_ns_ >= t) tel_live_ = true;
+    return true;
   }
-  // Let the recorder and the plant receive everything before the participant goes away.
-  commands.wait_acknowledged(5s);
-  status.wait_acknowledged(5s);
-  events.writer().wait_acknowledged(5s);
+  if (tel_time_ns_ < t && now < telemetry_deadline_) return false;
+  waiting_for_telemetry_ = false;
+  if (tel_time_ns_ < t) {
+    tel_live_ = false;
+    events_.warn(t, "telemetry_silent", "no ESC telemetry for this tick: continuing without waiting for it");
+  }
+  return true;
+}
 
-  nlohmann::json stats;
-  stats["cycles"] = cpu_us.size();
-  stats["cpu_us_per_cycle_mean"] = cpu_us.empty() ? 0.0 : std::accumulate(cpu_us.begin(), cpu_us.end(), 0.0) / static_cast<double>(cpu_us.size());
-  stats["cpu_us_per_cycle_p99"] = percentile(cpu_us, 0.99);
-  stats["period_us_p50"] = percentile(period_us, 0.5);
-  stats["period_us_p99"] = percentile(period_us, 0.99);
-  stats["period_us_max"] = period_us.empty() ? 0.0 : *std::max_element(period_us.begin(), period_us.end());
+node::Wake ControllerNode::step(Clock::time_point now) {
+  if (waiting_for_telemetry_) {
+    if (!telemetry_due(now)) return {&telemetry_, std::min(telemetry_deadline_ - now, Clock::duration(5ms))};
+    cycle(now);
+  }
+  while (measurements_.take(m_)) {
+    last_heard_ = now;
+    heard_plant_ = true;
+    // The plant re-sends a measurement it got no answer to (matching races): answer once.
+    if (answered_ && m_.seq() == last_seq_) continue;
+    answered_ = true;
+    last_seq_ = m_.seq();
+    if (!telemetry_due(now)) return {&telemetry_, std::min(telemetry_deadline_ - now, Clock::duration(5ms))};
+    cycle(now);
+  }
+  // Before the first measurement the plant may still be starting (30 s, as its barrier).
+  if (now - last_heard_ > (heard_plant_ ? peer_timeout_ : Clock::duration(30s))) {
+    events_.error(m_.sim_time_ns(), "peer_silent", "no state measurement from the plant for " + std::to_string(rc_.peer_timeout_s) + " s");
+    log_ << "controller: plant silent for " << rc_.peer_timeout_s << " s, stopping\n";
+    exit_code_ = 3;
+  }
+  return {&measurements_, 50ms};
+}
+
+void ControllerNode::publish_failsafe_events() {
+  for (const core::FailsafeEvent& e : controller_.events()) {
+    std::string text = e.reason;
+    if (e.rotor >= 0) text = "rotor " + std::to_string(e.rotor + 1) + ": " + text;
+    text += " (rotors off: " + mask_text(e.mask) + ")";
+    const auto t_ns = static_cast<std::uint64_t>(std::llround(e.t_s * 1e9));
+    const bool loss = e.kind == core::FailsafeEvent::Kind::kNoStaticHover || e.kind == core::FailsafeEvent::Kind::kLossDetected;
+    events_.publish(t_ns, loss ? msg::EVENT_ERROR : msg::EVENT_WARNING, core::to_string(e.kind), text);
+    log_ << "controller: t = " << e.t_s << " s: " << core::to_string(e.kind) << ": " << text << "\n";
+  }
+  controller_.clear_events();
+}
+
+void ControllerNode::cycle(Clock::time_point now) {
+  const double cpu0 = thread_cpu_s();
+  // Telemetry older than the silence timeout counts as silent, rotor by rotor.
+  const double tel_age_s = 1e-9 * (static_cast<double>(m_.sim_time_ns()) - static_cast<double>(tel_time_ns_));
+  for (auto& r : reports_) {
+    if (lockstep_ && tel_age_s > failsafe_cfg_.silence_timeout_s) r.online = false;
+  }
+  if (m_.valid()) {
+    controller_.update(1e-9 * static_cast<double>(m_.sim_time_ns()), to_state(m_), ref_, reports_, dt_s_, out_);
+    publish_failsafe_events();
+  } else {
+    // Before the first measurement arrives: hold the hover input (open loop).
+    out_ = core::ControllerOutput{};
+    out_.omega_cmd_radps = core::expand_to_all(analysis_.hover_input.speed_radps, analysis_.active, n_);
+  }
+  cmd_.sim_time_ns(m_.sim_time_ns());
+  cmd_.seq(m_.seq());
+  const bool failsafe = controller_.mode() != core::FailsafeMode::kNominal;
+  cmd_.controller_mode(failsafe ? msg::CONTROLLER_MODE_FAILSAFE : msg::CONTROLLER_MODE_NOMINAL);
+  cmd_.disabled_rotors_mask(controller_.disabled_mask());
+  for (int i = 0; i < n_; ++i) cmd_.omega_cmd_radps()[static_cast<size_t>(i)] = out_.omega_cmd_radps[i];
+  commands_.write(cmd_);
+  cpu_us_.push_back(1e6 * (thread_cpu_s() - cpu0));
+  // The period between answers, on the clock the framework gives (wall time in a process).
+  if (last_cycle_ != Clock::time_point{}) period_us_.push_back(std::chrono::duration<double, std::micro>(now - last_cycle_).count());
+  last_cycle_ = now;
+  write_status(out_, failsafe);
+}
+
+void ControllerNode::write_status(const core::ControllerOutput& out, bool failsafe) {
+  st_.sim_time_ns(m_.sim_time_ns());
+  st_.seq(status_seq_++);
+  st_.measurement_valid(m_.valid());
+  st_.mode(failsafe ? msg::CONTROLLER_MODE_FAILSAFE : msg::CONTROLLER_MODE_NOMINAL);
+  st_.law(out.law == core::ControlLaw::kFullPose ? msg::CONTROL_LAW_FULL_POSE : msg::CONTROL_LAW_STATIC_HOVER);
+  st_.failed_rotors_mask(controller_.disabled_mask());
+  st_.saturated_rotors_mask(out.saturated_mask);
+  st_.moment_scaled(out.moment_scaled);
+  put3(st_.d_star_B(), controller_.active().d_star_B());
+  put3(st_.e_p_W_m(), out.e_p_W_m);
+  put3(st_.e_R(), out.e_R);
+  st_.psi(out.psi);
+  put3(st_.f_r_W_N(), out.f_r_W_N);
+  put3(st_.tau_r_B_Nm(), out.tau_r_B_Nm);
+  put3(st_.spurious_force_W_N(), out.spurious_force_W_N);
+  status_.write(st_);
+}
+
+void ControllerNode::stats(nlohmann::json& j) const {
+  j["cycles"] = cpu_us_.size();
+  j["cpu_us_per_cycle_mean"] =
+      cpu_us_.empty() ? 0.0 : std::accumulate(cpu_us_.begin(), cpu_us_.end(), 0.0) / static_cast<double>(cpu_us_.size());
+  j["cpu_us_per_cycle_p99"] = percentile(cpu_us_, 0.99);
+  j["period_us_p50"] = percentile(period_us_, 0.5);
+  j["period_us_p99"] = percentile(period_us_, 0.99);
+  j["period_us_max"] = period_us_.empty() ? 0.0 : *std::max_element(period_us_.begin(), period_us_.end());
   // Real time: cycles that came more than a whole period late (a skipped control cycle).
-  const double nominal_us = 1e6 / rc.control_rate_hz;
-  stats["deadline_misses"] = std::count_if(period_us.begin(), period_us.end(), [&](double p) { return p > 2.0 * nominal_us; });
-  stats["failed_writes"] = commands.failed_writes() + status.failed_writes();
-  stats["published"] = {{dds::topics::kRotorCommand, commands.written()}, {dds::topics::kControllerStatus, status.written()}};
-  std::ofstream(rc.run_dir + "/controller_stats.json") << stats.dump(2) << "\n";
-  log << "controller: " << cpu_us.size() << " cycles, exit " << exit_code << "\n";
+  const double nominal_us = 1e6 / rc_.control_rate_hz;
+  j["deadline_misses"] = std::count_if(period_us_.begin(), period_us_.end(), [&](double p) { return p > 2.0 * nominal_us; });
+}
+
+int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
+  node::Ports ports(rc.domain_id, "controller");
+  node::Lifecycle lifecycle(ports, node::NodeName::kController);
+  ControllerNode controller(rc, ports, log);
+  const node::Wiring wiring = node::Wiring::of(rc);
+  node::RunOptions o;
+  o.run_dir = rc.run_dir;
+  o.wiring = &wiring;
+  o.lifecycle = &lifecycle;
+  o.as = node::NodeName::kController;
+  const int exit_code = node::run_node(controller, ports, o, stop, log);
+  log << "controller: " << controller.stats_cycles() << " cycles, exit " << exit_code << "\n";
   return exit_code;
 }
 

@@ -3,27 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <ostream>
-#include <optional>
-#include <random>
-#include <thread>
-#include <vector>
 
-#include "EscTelemetryPubSubTypes.h"
-#include "RotorCommandPubSubTypes.h"
-#include "StateMeasurementPubSubTypes.h"
-#include "VehicleStatePubSubTypes.h"
-#include "hil/config/airframe_file.hpp"
 #include "hil/core/analysis.hpp"
 #include "hil/core/failsafe.hpp"
-#include "hil/core/motor.hpp"
-#include "hil/core/sensor.hpp"
-#include "hil/dds/events.hpp"
 #include "hil/dds/node_stats.hpp"
-#include "hil/plant/bullet_plant.hpp"
-#include "hil/plant/motor_wiring.hpp"
 
 namespace hil::plant {
 
@@ -31,7 +15,7 @@ namespace {
 
 using dds::thread_cpu_s;
 using namespace std::chrono_literals;
-using Clock = std::chrono::steady_clock;
+using node::Clock;
 
 template <class A>
 void put_state(A& p, A& v, auto& q, A& w, const core::RigidBodyState& s) {
@@ -41,17 +25,7 @@ void put_state(A& p, A& v, auto& q, A& w, const core::RigidBodyState& s) {
   w = {s.omega_B_radps.x(), s.omega_B_radps.y(), s.omega_B_radps.z()};
 }
 
-}  // namespace
-
-int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
-  const core::Airframe& airframe = af.airframe;
-  const int n = airframe.n_rotors();
-  const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
-  // HIL: the virtual ESCs run the motors; the plant flies on the motors' speeds at every
-  // physics substep, over the motor wiring (plant/wiring), not on the CAN telemetry.
-  const bool hil = rc.wiring == config::Wiring::kHil;
-
+BulletPlantConfig plant_config(const config::RunConfig& rc) {
   BulletPlantConfig pc;
   pc.physics_rate_hz = rc.physics_rate_hz;
   pc.ground_height_m = rc.ground_z_m;
@@ -59,409 +33,350 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   pc.initial_state.v_W_mps = rc.v0_W_mps;
   pc.initial_state.q_WB = rc.q0_WB.normalized();
   pc.initial_state.omega_B_radps = rc.omega0_B_radps;
-  BulletPlant plant(airframe, pc);
+  return pc;
+}
 
-  // SIL: the plant runs the shared motor model itself (HIL: the virtual ESCs do).
-  std::vector<core::MotorModel> motors;
-  const core::AirframeAnalysis analysis = core::analyze_airframe(airframe, {}, false);
-  const Eigen::VectorXd hover = core::expand_to_all(analysis.hover_input.speed_radps, analysis.active, n);
-  for (int i = 0; i < n; ++i) {
-    const core::MotorConfig mc =
-        core::seed000_motor_config(airframe.rotors[static_cast<size_t>(i)], rc.motor_quantization_bits, rc.motor_noise);
-    motors.emplace_back(airframe.rotors[static_cast<size_t>(i)], mc);
-    motors.back().reset(rc.start_at_hover_speed && analysis.hover_input.defined ? hover[i] : 0.0);
-  }
-  std::vector<std::mt19937_64> motor_rngs;  // one per motor, seeded as the virtual ESCs' (HIL and SIL share the noise)
-  for (int i = 0; i < n; ++i) motor_rngs.emplace_back(core::motor_noise_seed(rc.seed, i));
-
+core::StateSensorConfig sensor_config(const config::RunConfig& rc) {
   core::StateSensorConfig sc;
   sc.sample_rate_hz = rc.sensor_rate_hz;
   sc.delay_ns = static_cast<std::int64_t>(std::llround(rc.sensor_delay_s * 1e9));
   sc.noise_scale = rc.sensor_noise_scale;
   sc.seed = rc.seed * 2;
-  core::StateSensor sensor(sc);
+  return sc;
+}
 
-  dds::Participant participant(rc.domain_id, "plant");
-  dds::Writer<msg::VehicleStatePubSubType> truth_out(participant, dds::topics::kVehicleState, dds::Delivery::kEverySample);
-  dds::Writer<msg::StateMeasurementPubSubType> meas_out(participant, dds::topics::kStateMeasurement,
-                                                         dds::Delivery::kEverySample);
-  std::optional<dds::Writer<msg::EscTelemetryPubSubType>> esc_out;
-  std::optional<dds::Reader<msg::EscTelemetryPubSubType>> esc_in;
-  std::optional<dds::Reader<msg::RotorCommandPubSubType>> cmd_in;
-  if (hil) {
-    esc_in.emplace(participant, dds::topics::kEscTelemetry, dds::Delivery::kEverySample);
+// The shared motor model, one per rotor, at hover speed or at rest as the run starts.
+std::vector<core::MotorModel> motor_models(const core::Airframe& airframe, const config::RunConfig& rc) {
+  const int n = airframe.n_rotors();
+  const core::AirframeAnalysis analysis = core::analyze_airframe(airframe, {}, false);
+  const Eigen::VectorXd hover = core::expand_to_all(analysis.hover_input.speed_radps, analysis.active, n);
+  std::vector<core::MotorModel> motors;
+  for (int i = 0; i < n; ++i) {
+    const core::Rotor& rotor = airframe.rotors[static_cast<size_t>(i)];
+    motors.emplace_back(rotor, core::seed000_motor_config(rotor, rc.motor_quantization_bits, rc.motor_noise));
+    motors.back().reset(rc.start_at_hover_speed && analysis.hover_input.defined ? hover[i] : 0.0);
+  }
+  return motors;
+}
+
+}  // namespace
+
+PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
+                     std::function<Clock::time_point()> clock)
+    : rc_(rc),
+      lifecycle_(lifecycle),
+      log_(log),
+      clock_(std::move(clock)),
+      af_(config::load_airframe_file(rc.airframe_path)),
+      n_(af_.airframe.n_rotors()),
+      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
+      hil_(rc.wiring == config::Wiring::kHil),
+      dt_ns_(static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz))),
+      sub_ns_(static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz))),
+      substeps_(static_cast<int>(dt_ns_ / sub_ns_)),
+      ticks_(static_cast<std::uint32_t>(std::llround(rc.duration_s * rc.control_rate_hz))),
+      peer_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s))),
+      plant_(af_.airframe, plant_config(rc)),
+      sensor_(sensor_config(rc)),
+      truth_out_(ports.output<node::topic::VehicleState>()),
+      meas_out_(ports.output<node::topic::StateMeasurement>()),
+      events_(ports, "plant") {
+  // Who the plant talks to is the wiring table's: SIL it runs and reports the motors and
+  // takes the commands; HIL it takes the bridge's telemetry (the lockstep handshake).
+  const node::Wiring wiring = node::Wiring::of(rc);
+  if (wiring.publishes(node::NodeName::kPlant, node::topic::EscTelemetry::name)) esc_out_ = &ports.output<node::topic::EscTelemetry>();
+  if (wiring.takes(node::NodeName::kPlant, node::topic::EscTelemetry::name)) esc_in_ = &ports.input<node::topic::EscTelemetry>();
+  if (wiring.takes(node::NodeName::kPlant, node::topic::RotorCommand::name)) cmd_in_ = &ports.input<node::topic::RotorCommand>();
+  std::vector<core::MotorModel> motors = motor_models(af_.airframe, rc);
+  speeds_.resize(static_cast<size_t>(n_));
+  commanded_.resize(static_cast<size_t>(n_));
+  for (int i = 0; i < n_; ++i) {
+    speeds_[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].effective_speed_radps();
+    commanded_[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].state().setpoint_radps;
+  }
+  if (hil_) {
+    auto w = std::make_unique<WiredMotors>(rc, n_, substeps_, 1e-9 * static_cast<double>(sub_ns_), events_, log_);
+    for (int i = 0; i < n_; ++i) w->reset(i, speeds_[static_cast<size_t>(i)]);
+    wired_ = w.get();
+    rotors_ = std::move(w);
   } else {
-    esc_out.emplace(participant, dds::topics::kEscTelemetry, dds::Delivery::kEverySample);
-    cmd_in.emplace(participant, dds::topics::kRotorCommand, dds::Delivery::kEverySample);
+    auto s = std::make_unique<SilMotors>(std::move(motors), rc.seed, 1e-9 * static_cast<double>(sub_ns_));
+    sil_ = s.get();
+    rotors_ = std::move(s);
   }
-  dds::EventPublisher events(participant, "plant");
-  dds::Reader<msg::RunEventPubSubType> events_in(participant, dds::topics::kRunEvent, dds::Delivery::kEverySample);
-  const std::int64_t dt_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz));
-  const std::int64_t sub_ns = static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz));
-  const int substeps = static_cast<int>(dt_ns / sub_ns);
-  std::optional<MotorWiringServer> wiring;
-  std::optional<WiredRotors> wired;
-  if (hil) {
-    wiring.emplace(motor_wiring_name(rc.domain_id), n);
-    wired.emplace(n, substeps, 1e-9 * static_cast<double>(sub_ns), core::MotorConfig{}.failure_thrust_half_life_s);
-    for (int i = 0; i < n; ++i) wired->reset(i, motors[static_cast<size_t>(i)].effective_speed_radps());
-  }
+  esc_.rotors().resize(static_cast<size_t>(n_));
+  for (int i = 0; i < n_; ++i) esc_.rotors()[static_cast<size_t>(i)].node_id(static_cast<uint8_t>(i));
+}
 
-  // Start barrier: the controller (and the recorder) must hear the first sample.
-  const int recorders = rc.ground_station ? 1 : 0;
-  const auto match_deadline = Clock::now() + 30s;
-  // Matching is not symmetric, so each peer says "ready" once it matched us too.
-  bool controller_ready = false, recorder_ready = !rc.ground_station, bridge_ready = !hil;
-  msg::RunEvent ev;
-  auto matched = [&] {
-    const bool io = hil ? esc_in->matched_writers() >= 1
-                        : esc_out->matched_readers() >= recorders && cmd_in->matched_writers() >= 1;
-    if (wiring) wiring->poll(0);
-    const bool wired_up = !wiring || wiring->connected_count() == n;
-    return io && wired_up && meas_out.matched_readers() >= 1 + recorders && truth_out.matched_readers() >= recorders &&
-           events.writer().matched_readers() >= 1 + recorders + (hil ? 1 : 0);
-  };
-  while (!controller_ready || !recorder_ready || !bridge_ready || !matched()) {
-    while (events_in.take(ev)) {
-      if (std::string(ev.kind()) != "ready") continue;
-      controller_ready |= std::string(ev.node()) == "controller";
-      recorder_ready |= std::string(ev.node()) == "ground_station";
-      bridge_ready |= std::string(ev.node()) == "can_bridge";
-    }
-    if (stop || Clock::now() > match_deadline) {
-      log << "plant: the controller" << (recorders ? ", the ground station" : "") << (hil ? ", the CAN bridge" : "")
-          << " did not appear on DDS domain " << rc.domain_id << " within 30 s";
-      if (wiring) log << "; motors wired: " << wiring->connected_count() << " of " << n;
-      log << "\n";
-      return 3;
-    }
-    std::this_thread::sleep_for(2ms);
-  }
-
-  const auto ticks = static_cast<std::uint32_t>(std::llround(rc.duration_s * rc.control_rate_hz));
-  const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
-  events.info(0, "start", std::string("plant started: ") + airframe.name + ", " + config::to_string(rc.time_mode) +
-                              ", " + std::to_string(rc.duration_s) + " s");
-
-  msg::VehicleState truth;
-  msg::StateMeasurement meas;
-  msg::EscTelemetry esc;
-  msg::RotorCommand cmd;
-  esc.rotors().resize(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) esc.rotors()[static_cast<size_t>(i)].node_id(static_cast<uint8_t>(i));
-  std::vector<double> speeds(static_cast<size_t>(n), 0.0);
-  for (int i = 0; i < n; ++i) speeds[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].effective_speed_radps();
-  std::vector<double> commanded(static_cast<size_t>(n), 0.0);
-  for (int i = 0; i < n; ++i) commanded[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].state().setpoint_radps;
-
-  int exit_code = 0;
-  double cpu_s = 0.0;
-  std::uint64_t deadline_misses = 0, late_commands = 0, outage_late_commands = 0, outage_deadline_misses = 0;
-  double max_late_s = 0.0;
-  std::uint64_t stale_commands = 0, resent = 0;
-  const auto wall0 = Clock::now();
-  auto next_progress = wall0;
-
-  auto publish_tick = [&](std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s) {
-    truth.sim_time_ns(static_cast<uint64_t>(t_ns));
-    truth.seq(k);
-    put_state(truth.p_W_m(), truth.v_W_mps(), truth.q_WB(), truth.omega_B_radps(), s);
-    truth_out.write(truth);
-    if (hil) return;
-    esc.sim_time_ns(static_cast<uint64_t>(t_ns));
-    esc.seq(k);
-    for (int i = 0; i < n; ++i) {
-      auto& r = esc.rotors()[static_cast<size_t>(i)];
-      const std::uint32_t flags = core::motor_failure_flags(motors[static_cast<size_t>(i)].state());
-      r.omega_radps(motors[static_cast<size_t>(i)].output_speed_radps());
-      r.failure_flags(flags);
-      r.health(flags & core::esc_flags::kMotorFailed ? msg::HEALTH_CRITICAL : flags ? msg::HEALTH_WARNING : msg::HEALTH_OK);
-      r.online(true);
-      r.status_age_us(0);
-    }
-    esc_out->write(esc);
-  };
-
-  // Drill faults the plant carries out: sensor faults, and rotor faults in SIL (HIL: the ESCs).
-  std::size_t next_fault = 0;
-  auto apply_faults = [&](std::int64_t t_ns) {
-    const double t_s = 1e-9 * static_cast<double>(t_ns);
-    for (; next_fault < rc.faults.size() && rc.faults[next_fault].t_s <= t_s + 1e-12; ++next_fault) {
-      const config::Fault& f = rc.faults[next_fault];
-      if (f.is_rotor() && !hil) {
-        std::string rotors;
-        for (int r : f.rotors) {
-          config::apply_rotor_fault(f, motors[static_cast<size_t>(r)]);
-          rotors += (rotors.empty() ? " rotor " : ",") + std::to_string(r + 1);
-        }
-        events.warn(static_cast<uint64_t>(t_ns), "fault", config::to_string(f.kind) + rotors);
-      }
-    }
-    bool dropout = false;
-    double extra_delay_s = 0.0, noise = rc.sensor_noise_scale;
-    for (const config::Fault& f : rc.faults) {
-      if (!f.is_sensor() || !f.active_at(t_s)) continue;
-      dropout |= f.kind == config::FaultKind::kSensorDropout;
-      if (f.kind == config::FaultKind::kSensorDelay) extra_delay_s = f.value;
-      if (f.kind == config::FaultKind::kSensorNoise) noise = rc.sensor_noise_scale * f.value;
-    }
-    if (dropout != sensor.dropout() || noise != sensor.config().noise_scale ||
-        std::llround(extra_delay_s * 1e9) != sensor.extra_delay_ns()) {
-      events.warn(static_cast<uint64_t>(t_ns), "sensor_fault",
-                  "sensor: dropout " + std::string(dropout ? "on" : "off") + ", extra delay " + std::to_string(extra_delay_s) +
-                      " s, noise x" + std::to_string(rc.sensor_noise_scale > 0 ? noise / rc.sensor_noise_scale : 0.0));
-    }
-    sensor.set_dropout(dropout);
-    sensor.set_extra_delay_ns(std::llround(extra_delay_s * 1e9));
-    sensor.set_noise_scale(noise);
-  };
-  // HIL: the motors over the tick ending at t_end_ns, from the motor wiring. Lockstep: wait
-  // for every wired ESC's substeps up to the tick's end; one that does not deliver within
-  // half the peer timeout (frozen) is late, and its rotor coasts until it delivers again; a
-  // killed ESC's rotor coasts at once (its connection closed). A restarted ESC is waited
-  // for from its first sample on.
-  std::uint32_t expected = (n >= 32 ? ~0u : (1u << n) - 1), late = 0;
-  std::vector<std::uint32_t> motor_flags(static_cast<size_t>(n), 0);
-  const int late_after_ms = static_cast<int>(500 * rc.peer_timeout_s);
-  auto drive_wired_rotors = [&](std::int64_t t_end_ns) {
-    const auto t_end_us = static_cast<std::uint64_t>(t_end_ns / 1000);
-    if (lockstep) {
-      for (int i = 0; i < n; ++i) {
-        const MotorWiringServer::Rotor& r = wiring->rotor(i);
-        const std::uint32_t bit = 1u << i;
-        if (!r.connected) expected &= ~bit;
-        if (r.connected && r.has_sample) expected |= bit;
-      }
-      const std::uint32_t missing = wiring->wait_for(t_end_us, late_after_ms, ~expected | late);
-      for (int i = 0; i < n; ++i) {
-        const std::uint32_t bit = 1u << i;
-        const MotorWiringServer::Rotor& r = wiring->rotor(i);
-        if ((late & bit) && r.has_sample && r.last.t_end_us >= t_end_us) {
-          late &= ~bit;
-          events.info(static_cast<uint64_t>(t_end_ns), "motor_wiring", "rotor " + std::to_string(i + 1) + ": its ESC drives the motor again");
-        }
-        if (missing & bit) {
-          late |= bit;
-          events.warn(static_cast<uint64_t>(t_end_ns), "motor_wiring",
-                      "rotor " + std::to_string(i + 1) + ": no motor sample from its ESC for " + std::to_string(late_after_ms) +
-                          " ms: the rotor coasts");
-          log << "plant: rotor " << i + 1 << ": no motor sample for " << late_after_ms << " ms at t = " << 1e-9 * static_cast<double>(t_end_ns)
-              << " s, coasting\n";
-        }
-      }
-    } else {
-      wiring->poll(0);
-    }
-    wired->tick(*wiring, t_end_us, lockstep);
-    // The motors' own faults, as the ESCs carry them out: the same events as SIL.
-    for (int i = 0; i < n; ++i) {
-      const MotorWiringServer::Rotor& r = wiring->rotor(i);
-      if (!r.has_sample || r.last.motor_flags == motor_flags[static_cast<size_t>(i)]) continue;
-      const std::uint32_t was = motor_flags[static_cast<size_t>(i)], now = r.last.motor_flags;
-      motor_flags[static_cast<size_t>(i)] = now;
-      using core::esc_flags::kDegraded, core::esc_flags::kMotorFailed, core::esc_flags::kStuck;
-      const config::FaultKind kind = (now & ~was & kMotorFailed) ? config::FaultKind::kRotorFail
-                                     : (now & ~was & kStuck)     ? config::FaultKind::kRotorStuck
-                                     : (now & ~was & kDegraded)  ? config::FaultKind::kRotorDegrade
-                                                                 : config::FaultKind::kRotorRestore;
-      events.warn(static_cast<uint64_t>(t_end_ns), "fault", std::string(config::to_string(kind)) + " rotor " + std::to_string(i + 1));
-    }
-  };
-  // SIL, real time: like an ESC, a motor whose command stops for 200 ms goes to zero.
-  constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
-  std::int64_t last_command_ns = 0;
-  std::uint32_t newest_command_seq = 0;
-  bool in_outage = false;
-  auto drill_outage = [&](double t_s) {
-    for (const config::Fault& f : rc.faults) {
-      if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
-      if (t_s >= f.t_s && (f.duration_s <= 0.0 || t_s < f.t_s + f.duration_s)) return true;
-    }
+// The start barrier: every peer of the run is ready (so the controller and the recorder
+// hear the first sample), and in HIL every ESC's motor is wired.
+bool PlantNode::ready(Clock::time_point, std::string& waiting_for) {
+  if (!lifecycle_.ready(node::Wiring::of(rc_).nodes(), waiting_for)) return false;
+  if (wired_ && !wired_->all_connected()) {
+    waiting_for = "motors wired: " + std::to_string(wired_->connected()) + " of " + std::to_string(n_);
     return false;
-  };
-
-  for (std::uint32_t k = 0; k < ticks && !stop; ++k) {
-    const double cpu0 = thread_cpu_s();
-    const std::int64_t t_ns = static_cast<std::int64_t>(k) * dt_ns;
-    if (!rc.faults.empty()) apply_faults(t_ns);
-    const core::RigidBodyState s = plant.state();
-    sensor.sample(t_ns, s);
-    publish_tick(k, t_ns, s);
-    meas.sim_time_ns(static_cast<uint64_t>(t_ns));
-    meas.seq(k);
-    if (const auto m = sensor.latest(t_ns)) {
-      meas.valid(true);
-      meas.sample_time_ns(static_cast<uint64_t>(m->sample_time_ns));
-      put_state(meas.p_W_m(), meas.v_W_mps(), meas.q_WB(), meas.omega_B_radps(), m->state);
-    } else {
-      meas.valid(false);
-    }
-    meas_out.write(meas);
-    cpu_s += thread_cpu_s() - cpu0;
-
-    if (hil) {
-      // HIL: wait for the bridge's telemetry of this tick (lockstep), or take the newest.
-      const auto t_wait = Clock::now();
-      bool got = !lockstep;
-      while (!got && !stop) {
-        if (esc_in->wait(100ms)) {
-          while (esc_in->take(esc)) got |= esc.seq() == k;
-        } else if (Clock::now() - t_wait > peer_timeout) {
-          break;
-        } else {
-          meas_out.write(meas);
-          ++resent;
-        }
-      }
-      if (!lockstep) {
-        while (esc_in->take(esc)) got = true;
-      }
-      if (!got && lockstep) {
-        if (!stop) {
-          events.error(static_cast<uint64_t>(t_ns), "peer_silent",
-                       "no ESC telemetry from the CAN bridge for " + std::to_string(rc.peer_timeout_s) + " s");
-          log << "plant: CAN bridge silent for " << rc.peer_timeout_s << " s, stopping\n";
-          exit_code = 3;
-        }
-        break;
-      }
-      drive_wired_rotors(t_ns + dt_ns);
-    } else if (lockstep) {
-      // Wait for this tick's command; re-send the measurement now and then in case the
-      // controller missed it while (re)matching.
-      const auto t_wait = Clock::now();
-      bool got = false;
-      while (!got && !stop) {
-        if (cmd_in->wait(100ms)) {
-          while (cmd_in->take(cmd)) {
-            if (cmd.seq() == k && cmd.omega_cmd_radps().size() == static_cast<size_t>(n)) {
-              got = true;
-            } else {
-              ++stale_commands;
-            }
-          }
-        } else if (Clock::now() - t_wait > peer_timeout) {
-          break;
-        } else {
-          meas_out.write(meas);
-          ++resent;
-        }
-      }
-      if (!got) {
-        if (!stop) {
-          events.error(static_cast<uint64_t>(t_ns), "peer_silent",
-                       "no rotor command from the controller for " + std::to_string(rc.peer_timeout_s) + " s");
-          log << "plant: controller silent for " << rc.peer_timeout_s << " s at t = " << 1e-9 * static_cast<double>(t_ns)
-              << " s, stopping\n";
-          exit_code = 3;
-        }
-        break;
-      }
-      for (int i = 0; i < n; ++i) commanded[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
-    } else {
-      while (cmd_in->take(cmd)) {
-        if (cmd.omega_cmd_radps().size() != static_cast<size_t>(n)) continue;
-        for (int i = 0; i < n; ++i) commanded[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
-        last_command_ns = t_ns;
-        newest_command_seq = cmd.seq();
-      }
-      // The answer to the previous tick's measurement is due by now (one tick of latency),
-      // except while the drill has a process down on purpose and until the restarted node
-      // answers again: that is the drill's outage, not a missed deadline.
-      const bool late_answer = k > 1 && newest_command_seq + 1 < k;
-      if (drill_outage(1e-9 * static_cast<double>(t_ns))) in_outage = true;
-      if (!late_answer) in_outage = false;
-      if (late_answer) ++(in_outage ? outage_late_commands : late_commands);
-      if (t_ns - last_command_ns > kCommandTimeoutNs) std::fill(commanded.begin(), commanded.end(), 0.0);
-    }
-
-    const double cpu1 = thread_cpu_s();
-    if (!hil) {
-      for (int i = 0; i < n; ++i) motors[static_cast<size_t>(i)].command(commanded[static_cast<size_t>(i)]);
-    }
-    for (int sub = 0; sub < substeps; ++sub) {
-      for (int i = 0; i < n; ++i) {
-        if (hil) {
-          speeds[static_cast<size_t>(i)] = wired->speed_radps(sub, i);
-        } else {
-          auto& m = motors[static_cast<size_t>(i)];
-          m.step(1e-9 * static_cast<double>(sub_ns), &motor_rngs[static_cast<size_t>(i)]);
-          speeds[static_cast<size_t>(i)] = m.effective_speed_radps();
-        }
-      }
-      plant.set_rotor_speeds(speeds);
-      plant.step_ns(sub_ns);
-    }
-    cpu_s += thread_cpu_s() - cpu1;
-
-    const auto now = Clock::now();
-    if (!lockstep) {
-      // Real time: tick k is due done by wall0 + (k + 1) dt. A late tick is a deadline miss;
-      // the physics still takes its fixed substeps (the plant runs behind, never skips).
-      const auto deadline = wall0 + std::chrono::nanoseconds((k + 1) * dt_ns);
-      if (now > deadline && (in_outage || drill_outage(1e-9 * static_cast<double>(t_ns)))) {
-        ++outage_deadline_misses;  // while the drill restarts a process on purpose (CPU burst)
-      } else if (now > deadline) {
-        const double late_s = std::chrono::duration<double>(now - deadline).count();
-        ++deadline_misses;
-        max_late_s = std::max(max_late_s, late_s);
-      }
-      std::this_thread::sleep_until(deadline);
-    }
-    if (now >= next_progress) {
-      log << "progress sim_s=" << 1e-9 * static_cast<double>(t_ns + dt_ns) << " wall_s="
-          << std::chrono::duration<double>(now - wall0).count() << " of " << rc.duration_s << std::endl;
-      next_progress = now + (rc.faults.empty() ? 500ms : 50ms);  // drills time process faults by these
-    }
   }
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
-  const std::int64_t t_end_ns = static_cast<std::int64_t>(plant.time_ns());
-  if (exit_code == 0 && !stop) {
-    publish_tick(ticks, t_end_ns, plant.state());  // the final state, at t = duration
-    events.info(static_cast<uint64_t>(t_end_ns), "end", "run complete");
+  return true;
+}
+
+void PlantNode::publish_tick(std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s) {
+  truth_.sim_time_ns(static_cast<uint64_t>(t_ns));
+  truth_.seq(k);
+  put_state(truth_.p_W_m(), truth_.v_W_mps(), truth_.q_WB(), truth_.omega_B_radps(), s);
+  truth_out_.write(truth_);
+  if (!esc_out_) return;
+  esc_.sim_time_ns(static_cast<uint64_t>(t_ns));
+  esc_.seq(k);
+  for (int i = 0; i < n_; ++i) {
+    auto& r = esc_.rotors()[static_cast<size_t>(i)];
+    const core::MotorModel& m = sil_->motors()[static_cast<size_t>(i)];
+    const std::uint32_t flags = core::motor_failure_flags(m.state());
+    r.omega_radps(m.output_speed_radps());
+    r.failure_flags(flags);
+    r.health(flags & core::esc_flags::kMotorFailed ? msg::HEALTH_CRITICAL : flags ? msg::HEALTH_WARNING : msg::HEALTH_OK);
+    r.online(true);
+    r.status_age_us(0);
+  }
+  esc_out_->write(esc_);
+}
+
+// Drill faults the plant carries out: sensor faults, and rotor faults in SIL (HIL: the ESCs).
+void PlantNode::apply_faults(std::int64_t t_ns) {
+  const double t_s = 1e-9 * static_cast<double>(t_ns);
+  for (; next_fault_ < rc_.faults.size() && rc_.faults[next_fault_].t_s <= t_s + 1e-12; ++next_fault_) {
+    const config::Fault& f = rc_.faults[next_fault_];
+    if (!f.is_rotor() || !sil_) continue;
+    std::string rotors;
+    for (int r : f.rotors) {
+      config::apply_rotor_fault(f, sil_->motors()[static_cast<size_t>(r)]);
+      rotors += (rotors.empty() ? " rotor " : ",") + std::to_string(r + 1);
+    }
+    events_.warn(static_cast<uint64_t>(t_ns), "fault", config::to_string(f.kind) + rotors);
+  }
+  apply_sensor_faults(t_s);
+}
+
+void PlantNode::apply_sensor_faults(double t_s) {
+  bool dropout = false;
+  double extra_delay_s = 0.0, noise = rc_.sensor_noise_scale;
+  for (const config::Fault& f : rc_.faults) {
+    if (!f.is_sensor() || !f.active_at(t_s)) continue;
+    dropout |= f.kind == config::FaultKind::kSensorDropout;
+    if (f.kind == config::FaultKind::kSensorDelay) extra_delay_s = f.value;
+    if (f.kind == config::FaultKind::kSensorNoise) noise = rc_.sensor_noise_scale * f.value;
+  }
+  if (dropout != sensor_.dropout() || noise != sensor_.config().noise_scale ||
+      std::llround(extra_delay_s * 1e9) != sensor_.extra_delay_ns()) {
+    events_.warn(static_cast<uint64_t>(std::llround(t_s * 1e9)), "sensor_fault",
+                 "sensor: dropout " + std::string(dropout ? "on" : "off") + ", extra delay " + std::to_string(extra_delay_s) +
+                     " s, noise x" + std::to_string(rc_.sensor_noise_scale > 0 ? noise / rc_.sensor_noise_scale : 0.0));
+  }
+  sensor_.set_dropout(dropout);
+  sensor_.set_extra_delay_ns(std::llround(extra_delay_s * 1e9));
+  sensor_.set_noise_scale(noise);
+}
+
+void PlantNode::start_tick(Clock::time_point now) {
+  const double cpu0 = thread_cpu_s();
+  const std::int64_t t = t_ns();
+  if (!rc_.faults.empty()) apply_faults(t);
+  const core::RigidBodyState s = plant_.state();
+  sensor_.sample(t, s);
+  publish_tick(k_, t, s);
+  meas_.sim_time_ns(static_cast<uint64_t>(t));
+  meas_.seq(k_);
+  if (const auto m = sensor_.latest(t)) {
+    meas_.valid(true);
+    meas_.sample_time_ns(static_cast<uint64_t>(m->sample_time_ns));
+    put_state(meas_.p_W_m(), meas_.v_W_mps(), meas_.q_WB(), meas_.omega_B_radps(), m->state);
   } else {
-    events.warn(static_cast<uint64_t>(t_end_ns), "end", stop ? "run stopped by request" : "run aborted");
+    meas_.valid(false);
   }
-  truth_out.wait_acknowledged(5s);
-  meas_out.wait_acknowledged(5s);
-  if (esc_out) esc_out->wait_acknowledged(5s);
-  events.writer().wait_acknowledged(5s);
+  meas_out_.write(meas_);
+  cpu_s_ += thread_cpu_s() - cpu0;
+  await_since_ = last_send_ = now;
+  phase_ = Phase::kAwaitAnswer;
+}
 
-  const double sim_s = 1e-9 * static_cast<double>(t_end_ns);
-  nlohmann::json stats;
-  stats["sim_s"] = sim_s;
-  stats["wall_s"] = wall_s;
-  stats["realtime_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
-  const double ticks_run = static_cast<double>(t_end_ns) / static_cast<double>(dt_ns);
-  stats["ticks"] = ticks_run;
-  stats["cpu_us_per_tick"] = ticks_run > 0 ? 1e6 * cpu_s / ticks_run : 0.0;
-  stats["stale_commands"] = stale_commands;
-  stats["resent_measurements"] = resent;
-  stats["on_ground"] = plant.on_ground();
-  stats["final_z_m"] = plant.state().p_W_m.z();
-  if (!lockstep) {
-    stats["deadline_misses"] = deadline_misses;
-    stats["deadline_misses_in_drill_outages"] = outage_deadline_misses;
-    stats["max_late_ms"] = 1e3 * max_late_s;
-    if (!hil) {
-      stats["late_commands"] = late_commands;
-      stats["late_commands_in_drill_outages"] = outage_late_commands;
+void PlantNode::silent(const std::string& what) {
+  events_.error(static_cast<uint64_t>(t_ns()), "peer_silent", "no " + what + " for " + std::to_string(rc_.peer_timeout_s) + " s");
+  log_ << "plant: " << what << " silent for " << rc_.peer_timeout_s << " s at t = " << 1e-9 * static_cast<double>(t_ns())
+       << " s, stopping\n";
+  exit_code_ = 3;
+  done_ = true;
+}
+
+// Lockstep: the tick's answer (SIL: the command of tick k; HIL: the bridge's telemetry of
+// tick k). The measurement is sent again now and then in case its reader missed it while
+// (re)matching; a peer silent for the peer timeout ends the run (exit status 3).
+bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
+  bool got = false;
+  if (hil_) {
+    while (esc_in_->take(esc_)) got |= esc_.seq() == k_;
+  } else {
+    while (cmd_in_->take(cmd_)) {
+      if (cmd_.seq() == k_ && cmd_.omega_cmd_radps().size() == static_cast<size_t>(n_)) {
+        got = true;
+        for (int i = 0; i < n_; ++i) commanded_[static_cast<size_t>(i)] = cmd_.omega_cmd_radps()[static_cast<size_t>(i)];
+      } else {
+        ++stale_commands_;
+      }
     }
   }
-  stats["published"] = {{dds::topics::kVehicleState, truth_out.written()}, {dds::topics::kStateMeasurement, meas_out.written()}};
-  if (esc_out) stats["published"][dds::topics::kEscTelemetry] = esc_out->written();
-  if (wiring) {
-    nlohmann::json w = nlohmann::json::array();
-    for (int i = 0; i < n; ++i) {
-      const MotorWiringServer::Rotor& r = wiring->rotor(i);
-      w.push_back({{"rotor", i + 1}, {"samples", r.samples}, {"connects", r.connects}, {"disconnects", r.disconnects}});
-    }
-    stats["motor_wiring"] = w;
-    stats["motor_wiring_bad_messages"] = wiring->bad_messages();
+  if (got) return true;
+  if (now - await_since_ > peer_timeout_) {
+    silent(hil_ ? "ESC telemetry from the CAN bridge" : "rotor command from the controller");
+    return false;
   }
-  stats["exit_code"] = exit_code;
-  std::ofstream(rc.run_dir + "/plant_stats.json") << stats.dump(2) << "\n";
-  log << "plant: " << sim_s << " s simulated in " << wall_s << " s wall, exit " << exit_code << std::endl;
+  if (now - last_send_ >= 100ms) {
+    meas_out_.write(meas_);
+    ++resent_;
+    last_send_ = now;
+  }
+  wake = {hil_ ? static_cast<node::Waitable*>(esc_in_) : cmd_in_, last_send_ + 100ms - now};
+  return false;
+}
+
+bool PlantNode::drill_outage(double t_s) const {
+  for (const config::Fault& f : rc_.faults) {
+    if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
+    if (t_s >= f.t_s && (f.duration_s <= 0.0 || t_s < f.t_s + f.duration_s)) return true;
+  }
+  return false;
+}
+
+// Real time: the newest command. Like an ESC, a motor whose command stops for 200 ms goes
+// to zero.
+void PlantNode::take_realtime_commands() {
+  const std::int64_t t = t_ns();
+  if (hil_) {
+    while (esc_in_->take(esc_)) {
+    }
+    return;
+  }
+  while (cmd_in_->take(cmd_)) {
+    if (cmd_.omega_cmd_radps().size() != static_cast<size_t>(n_)) continue;
+    for (int i = 0; i < n_; ++i) commanded_[static_cast<size_t>(i)] = cmd_.omega_cmd_radps()[static_cast<size_t>(i)];
+    last_command_ns_ = t;
+    newest_command_seq_ = cmd_.seq();
+  }
+  // The answer to the previous tick's measurement is due by now (one tick of latency),
+  // except while the drill has a process down on purpose and until the restarted node
+  // answers again: that is the drill's outage, not a missed deadline.
+  const bool late_answer = k_ > 1 && newest_command_seq_ + 1 < k_;
+  if (drill_outage(1e-9 * static_cast<double>(t))) in_outage_ = true;
+  if (!late_answer) in_outage_ = false;
+  if (late_answer) ++(in_outage_ ? outage_late_commands_ : late_commands_);
+  constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
+  if (t - last_command_ns_ > kCommandTimeoutNs) std::fill(commanded_.begin(), commanded_.end(), 0.0);
+}
+
+void PlantNode::finish_tick() {
+  const double cpu1 = thread_cpu_s();
+  rotors_->begin_tick(t_ns() + dt_ns_, commanded_);
+  for (int sub = 0; sub < substeps_; ++sub) {
+    rotors_->substep(sub, speeds_);
+    plant_.set_rotor_speeds(speeds_);
+    plant_.step_ns(sub_ns_);
+  }
+  cpu_s_ += thread_cpu_s() - cpu1;
+}
+
+// Real time: tick k is due done by wall0 + (k + 1) dt. A late tick is a deadline miss; the
+// physics still takes its fixed substeps (the plant runs behind, never skips).
+void PlantNode::keep_pace(Clock::time_point now) {
+  deadline_ = wall0_ + std::chrono::nanoseconds((k_ + 1) * dt_ns_);
+  if (now > deadline_ && (in_outage_ || drill_outage(1e-9 * static_cast<double>(t_ns())))) {
+    ++outage_deadline_misses_;  // while the drill restarts a process on purpose (CPU burst)
+  } else if (now > deadline_) {
+    ++deadline_misses_;
+    max_late_s_ = std::max(max_late_s_, std::chrono::duration<double>(now - deadline_).count());
+  }
+}
+
+node::Wake PlantNode::step(Clock::time_point) {
+  Clock::time_point now = clock_();
+  if (!started_) {
+    started_ = true;
+    wall0_ = next_progress_ = now;
+    events_.info(0, "start", std::string("plant started: ") + af_.airframe.name + ", " + config::to_string(rc_.time_mode) + ", " +
+                                 std::to_string(rc_.duration_s) + " s");
+  }
+  if (phase_ == Phase::kSleep) {
+    if (now < deadline_) return {nullptr, deadline_ - now};
+    phase_ = Phase::kStartTick;
+  }
+  if (phase_ == Phase::kStartTick) {
+    if (k_ >= ticks_) {
+      done_ = true;
+      return {};
+    }
+    start_tick(now);
+  }
+  node::Wake wake;
+  if (lockstep_ && !await_answer(now, wake)) return wake;
+  if (!lockstep_) take_realtime_commands();
+  finish_tick();
+  now = clock_();
+  if (!lockstep_) keep_pace(now);
+  if (now >= next_progress_) {
+    log_ << "progress sim_s=" << 1e-9 * static_cast<double>(t_ns() + dt_ns_)
+         << " wall_s=" << std::chrono::duration<double>(now - wall0_).count() << " of " << rc_.duration_s << std::endl;
+    next_progress_ = now + (rc_.faults.empty() ? 500ms : 50ms);  // drills time process faults by these
+  }
+  ++k_;
+  phase_ = lockstep_ ? Phase::kStartTick : Phase::kSleep;
+  return {};
+}
+
+void PlantNode::end(Clock::time_point) {
+  wall_s_ = std::chrono::duration<double>(clock_() - wall0_).count();
+  const std::int64_t t_end_ns = static_cast<std::int64_t>(plant_.time_ns());
+  if (done_ && exit_code_ == 0) {
+    publish_tick(ticks_, t_end_ns, plant_.state());  // the final state, at t = duration
+    events_.info(static_cast<uint64_t>(t_end_ns), "end", "run complete");
+  } else {
+    events_.warn(static_cast<uint64_t>(t_end_ns), "end", exit_code_ == 0 ? "run stopped by request" : "run aborted");
+  }
+}
+
+void PlantNode::stats(nlohmann::json& j) const {
+  const double sim_s = 1e-9 * static_cast<double>(plant_.time_ns());
+  j["sim_s"] = sim_s;
+  j["wall_s"] = wall_s_;
+  j["realtime_factor"] = wall_s_ > 0 ? sim_s / wall_s_ : 0.0;
+  const double ticks_run = static_cast<double>(plant_.time_ns()) / static_cast<double>(dt_ns_);
+  j["ticks"] = ticks_run;
+  j["cpu_us_per_tick"] = ticks_run > 0 ? 1e6 * cpu_s_ / ticks_run : 0.0;
+  j["stale_commands"] = stale_commands_;
+  j["resent_measurements"] = resent_;
+  j["on_ground"] = plant_.on_ground();
+  j["final_z_m"] = plant_.state().p_W_m.z();
+  if (!lockstep_) {
+    j["deadline_misses"] = deadline_misses_;
+    j["deadline_misses_in_drill_outages"] = outage_deadline_misses_;
+    j["max_late_ms"] = 1e3 * max_late_s_;
+    if (!hil_) {
+      j["late_commands"] = late_commands_;
+      j["late_commands_in_drill_outages"] = outage_late_commands_;
+    }
+  }
+  rotors_->stats(j);
+}
+
+int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
+  node::Ports ports(rc.domain_id, "plant");
+  node::Lifecycle lifecycle(ports, node::NodeName::kPlant);
+  PlantNode plant(rc, ports, lifecycle, log);
+  const node::Wiring wiring = node::Wiring::of(rc);
+  node::RunOptions o;
+  o.run_dir = rc.run_dir;
+  o.wiring = &wiring;
+  o.lifecycle = &lifecycle;
+  o.as = node::NodeName::kPlant;
+  const int exit_code = node::run_node(plant, ports, o, stop, log);
+  log << "plant: " << 1e-9 * static_cast<double>(plant.body().time_ns()) << " s simulated in " << plant.wall_s() << " s wall, exit "
+      << exit_code << std::endl;
   return exit_code;
 }
 

@@ -1,18 +1,103 @@
-// The plant process: owns simulation time. Each control tick it publishes the true state,
-// the delayed noisy measurement and the ESC telemetry, then (lockstep) waits for the
-// controller's command of that tick, or (real time) takes the newest command and keeps
-// the wall-clock pace; the motor models and the Bullet body then advance one tick.
+// The plant node: owns simulation time. Each control tick it publishes the true state, the
+// delayed noisy measurement and (SIL) the ESC telemetry, then (lockstep) waits for the
+// tick's answer—the controller's command (SIL) or the bridge's telemetry (HIL)—or (real
+// time) takes the newest command and keeps the wall-clock pace; the rotors (rotor_actuation.hpp)
+// and the Bullet body then advance one tick.
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <iosfwd>
+#include <memory>
+#include <vector>
 
+#include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
+#include "hil/core/sensor.hpp"
+#include "hil/node/events.hpp"
+#include "hil/node/node.hpp"
+#include "hil/plant/bullet_plant.hpp"
+#include "rotor_actuation.hpp"
 
 namespace hil::plant {
 
-// Returns the exit status: 0 run complete, 3 a peer was lost (event logged), 2 bad config.
-// Prints "progress sim_s=... wall_s=..." lines to `log` about twice a second.
+class PlantNode final : public node::Node {
+ public:
+  // `clock` times the real-time deadlines and the progress lines (tests: the harness').
+  PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
+            std::function<node::Clock::time_point()> clock = node::Clock::now);
+  std::string name() const override { return "plant"; }
+  bool ready(node::Clock::time_point now, std::string& waiting_for) override;
+  node::Wake step(node::Clock::time_point now) override;
+  bool done() const override { return done_; }
+  void end(node::Clock::time_point now) override;
+  int exit_code() const override { return exit_code_; }
+  std::uint64_t sim_time_ns() const override { return static_cast<std::uint64_t>(t_ns()); }
+  void stats(nlohmann::json& j) const override;
+  const BulletPlant& body() const { return plant_; }
+  double wall_s() const { return wall_s_; }
+
+ private:
+  enum class Phase { kStartTick, kAwaitAnswer, kSleep };
+  std::int64_t t_ns() const { return static_cast<std::int64_t>(k_) * dt_ns_; }
+  void start_tick(node::Clock::time_point now);
+  void publish_tick(std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s);
+  void apply_faults(std::int64_t t_ns);
+  void apply_sensor_faults(double t_s);
+  // Lockstep: the tick's answer is in (true), or still awaited (Wake), or the peer is silent.
+  bool await_answer(node::Clock::time_point now, node::Wake& wake);
+  void take_realtime_commands();
+  void finish_tick();
+  void keep_pace(node::Clock::time_point now);
+  void silent(const std::string& what);
+  bool drill_outage(double t_s) const;
+
+  const config::RunConfig& rc_;
+  node::Lifecycle& lifecycle_;
+  std::ostream& log_;
+  std::function<node::Clock::time_point()> clock_;
+  const config::AirframeFile af_;
+  const int n_;
+  const bool lockstep_, hil_;
+  const std::int64_t dt_ns_, sub_ns_;
+  const int substeps_;
+  const std::uint32_t ticks_;
+  const node::Clock::duration peer_timeout_;
+  BulletPlant plant_;
+  core::StateSensor sensor_;
+
+  node::Output<node::topic::VehicleState>& truth_out_;
+  node::Output<node::topic::StateMeasurement>& meas_out_;
+  node::Output<node::topic::EscTelemetry>* esc_out_ = nullptr;  // SIL
+  node::Input<node::topic::EscTelemetry>* esc_in_ = nullptr;    // HIL
+  node::Input<node::topic::RotorCommand>* cmd_in_ = nullptr;    // SIL
+  node::Events events_;
+  SilMotors* sil_ = nullptr;
+  WiredMotors* wired_ = nullptr;
+  std::unique_ptr<RotorActuation> rotors_;
+
+  msg::VehicleState truth_;
+  msg::StateMeasurement meas_;
+  msg::EscTelemetry esc_;
+  msg::RotorCommand cmd_;
+  std::vector<double> speeds_, commanded_;
+  Phase phase_ = Phase::kStartTick;
+  std::uint32_t k_ = 0;
+  bool started_ = false, done_ = false;
+  int exit_code_ = 0;
+  node::Clock::time_point wall0_{}, await_since_{}, last_send_{}, next_progress_{}, deadline_{};
+  double cpu_s_ = 0.0, max_late_s_ = 0.0;
+  std::uint64_t deadline_misses_ = 0, late_commands_ = 0, outage_late_commands_ = 0, outage_deadline_misses_ = 0;
+  std::uint64_t stale_commands_ = 0, resent_ = 0;
+  std::size_t next_fault_ = 0;
+  std::int64_t last_command_ns_ = 0;
+  std::uint32_t newest_command_seq_ = 0;
+  bool in_outage_ = false;
+  double wall_s_ = 0.0;
+};
+
+// The plant process. Returns the exit status: 0 run complete, 3 a peer was lost (event
+// logged). Prints "progress sim_s=... wall_s=..." lines to `log` about twice a second.
 int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
 
 }  // namespace hil::plant

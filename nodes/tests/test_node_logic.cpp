@@ -1,0 +1,210 @@
+// Node logic in one process, in milliseconds: the plant and the controller on an in-memory
+// bus, stepped by the framework's harness on a simulated clock (node/testing.hpp). These
+// are the lockstep protocol cases that were caught only in 1-4 minute sandbox runs before.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "hil/controller/controller_node.hpp"
+#include "hil/node/testing.hpp"
+#include "plant_node.hpp"
+
+using namespace hil;
+using namespace std::chrono_literals;
+using node::NodeName;
+
+namespace {
+
+config::RunConfig sil_config(double duration_s) {
+  config::RunConfig rc;
+  rc.airframe_path = std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml";
+  rc.duration_s = duration_s;
+  rc.ground_station = false;
+  rc.p0_W_m = Eigen::Vector3d(0.1, 0.0, 0.0);  // 10 cm off the reference
+  return rc;
+}
+
+// Everything a test's peer wrote or read on the bus, as a node of its own.
+struct Peer {
+  explicit Peer(node::MemoryBus& bus) : ports(bus) {}
+  node::Ports ports;
+};
+
+template <class Topic>
+std::vector<typename Topic::Msg> drain(node::Input<Topic>& in) {
+  std::vector<typename Topic::Msg> out;
+  typename Topic::Msg m;
+  while (in.take(m)) out.push_back(m);
+  return out;
+}
+
+}  // namespace
+
+// The plant re-sends a measurement it got no answer to (its reader may have been matching):
+// the controller answers each tick once.
+TEST(ControllerNode, AResentMeasurementIsAnsweredOnce) {
+  const config::RunConfig rc = sil_config(1.0);
+  node::MemoryBus bus;
+  Peer plant(bus);
+  auto& meas = plant.ports.output<node::topic::StateMeasurement>();
+  auto& tel = plant.ports.output<node::topic::EscTelemetry>();
+  auto& commands = plant.ports.input<node::topic::RotorCommand>();
+  node::Ports ports(bus);
+  std::ostringstream log;
+  controller::ControllerNode ctl(rc, ports, log);
+  msg::EscTelemetry t;
+  t.rotors().resize(6);
+  tel.write(t);
+  msg::StateMeasurement m;
+  m.seq(0);
+  meas.write(m);
+  meas.write(m);  // the re-send
+  node::testing::Harness h(bus);
+  h.add(ctl);
+  h.run([] { return false; }, 20ms);
+  const auto answers = drain(commands);
+  ASSERT_EQ(answers.size(), 1u);
+  EXPECT_EQ(answers[0].seq(), 0u);
+  EXPECT_EQ(answers[0].omega_cmd_radps().size(), 6u);
+}
+
+// Lockstep: the controller answers a measurement only with the telemetry of its time; a
+// source that does not deliver it is waited for once (a quarter of the peer timeout), and
+// the answer then goes out with a telemetry_silent event.
+TEST(ControllerNode, WaitsForTheTicksTelemetryOnceThenGoesOn) {
+  const config::RunConfig rc = sil_config(1.0);
+  node::MemoryBus bus;
+  Peer plant(bus);
+  auto& meas = plant.ports.output<node::topic::StateMeasurement>();
+  auto& tel = plant.ports.output<node::topic::EscTelemetry>();
+  auto& commands = plant.ports.input<node::topic::RotorCommand>();
+  auto& events = plant.ports.input<node::topic::RunEvent>();
+  node::Ports ports(bus);
+  std::ostringstream log;
+  controller::ControllerNode ctl(rc, ports, log);
+  node::testing::Harness h(bus);
+  h.add(ctl);
+  msg::EscTelemetry t;
+  t.rotors().resize(6);
+  t.sim_time_ns(0);
+  tel.write(t);
+  msg::StateMeasurement m;
+  m.seq(1);
+  m.sim_time_ns(2'000'000);
+  meas.write(m);
+  h.run([] { return false; }, 100ms);
+  EXPECT_TRUE(drain(commands).empty()) << "no answer before the telemetry of t = 2 ms";
+  t.sim_time_ns(2'000'000);
+  tel.write(t);
+  h.run([] { return false; }, 1ms);
+  EXPECT_EQ(drain(commands).size(), 1u);
+  m.seq(2);
+  m.sim_time_ns(4'000'000);
+  meas.write(m);
+  const auto t0 = h.now();
+  ASSERT_TRUE(h.run([&] { return commands.wait(0ns); }, 2s));
+  EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s / 4, 0.01);
+  bool silent = false;
+  for (const auto& e : drain(events)) silent |= std::string(e.kind()) == "telemetry_silent";
+  EXPECT_TRUE(silent);
+}
+
+TEST(ControllerNode, ASilentPlantEndsTheRunWithStatusThree) {
+  const config::RunConfig rc = sil_config(1.0);
+  node::MemoryBus bus;
+  Peer plant(bus);
+  auto& meas = plant.ports.output<node::topic::StateMeasurement>();
+  auto& events = plant.ports.input<node::topic::RunEvent>();
+  node::Ports ports(bus);
+  std::ostringstream log;
+  controller::ControllerNode ctl(rc, ports, log);
+  node::testing::Harness h(bus);
+  h.add(ctl);
+  std::string why;
+  ctl.ready(h.now(), why);
+  msg::StateMeasurement m;
+  meas.write(m);
+  const auto t0 = h.now();
+  ASSERT_TRUE(h.run([&] { return ctl.done(); }, 10s));
+  EXPECT_EQ(ctl.exit_code(), 3);
+  EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s, 0.06);
+  const auto e = drain(events);
+  ASSERT_FALSE(e.empty());
+  EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
+}
+
+// The plant waits for every peer of the wiring table to be ready before its first tick.
+TEST(PlantNode, StartsOnlyWhenEveryPeerIsReady) {
+  const config::RunConfig rc = sil_config(1.0);
+  node::MemoryBus bus;
+  node::Ports ports(bus);
+  node::Lifecycle lifecycle(ports, NodeName::kPlant);
+  std::ostringstream log;
+  plant::PlantNode plant(rc, ports, lifecycle, log);
+  std::string why;
+  lifecycle.poll();
+  EXPECT_FALSE(plant.ready(node::Clock::now(), why));
+  EXPECT_EQ(why, "controller not ready");
+  node::Ports c(bus);
+  node::Lifecycle ctl(c, NodeName::kController);
+  ctl.set(msg::NODE_READY, 0);
+  lifecycle.poll();
+  EXPECT_TRUE(plant.ready(node::Clock::now(), why));
+}
+
+// Lockstep: no command for the tick, the measurement goes out again every 100 ms, and after
+// the peer timeout the run ends with exit status 3 and a peer_silent event.
+TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
+  const config::RunConfig rc = sil_config(1.0);
+  node::MemoryBus bus;
+  Peer ctl(bus);
+  auto& meas = ctl.ports.input<node::topic::StateMeasurement>();
+  auto& events = ctl.ports.input<node::topic::RunEvent>();
+  node::Ports ports(bus);
+  node::Lifecycle lifecycle(ports, NodeName::kPlant);
+  std::ostringstream log;
+  node::testing::Harness h(bus);
+  plant::PlantNode plant(rc, ports, lifecycle, log, [&] { return h.now(); });
+  h.add(plant);
+  const auto t0 = h.now();
+  ASSERT_TRUE(h.run([&] { return plant.done(); }, 10s));
+  EXPECT_EQ(plant.exit_code(), 3);
+  EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s, 0.11);
+  const auto sent = drain(meas);
+  EXPECT_EQ(sent.size(), 1u + static_cast<size_t>(rc.peer_timeout_s / 0.1)) << "the first and one re-send per 100 ms";
+  for (const auto& m : sent) EXPECT_EQ(m.seq(), 0u);
+  const auto e = drain(events);
+  ASSERT_FALSE(e.empty());
+  EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
+  EXPECT_NE(log.str().find("rotor command from the controller silent for 2 s"), std::string::npos) << log.str();
+}
+
+// The closed loop in one process: plant and controller on the bus, lockstep, 2 s. The vehicle
+// flies to the reference (started 10 cm off; thesis Prop. 5.1: exponentially stable), and two
+// runs give the same samples (lockstep is deterministic whatever the stepping order).
+TEST(ClosedLoop, PlantAndControllerInProcessConvergeAndRepeat) {
+  const config::RunConfig rc = sil_config(2.0);
+  std::vector<msg::VehicleState> runs[2];
+  for (auto& states : runs) {
+    node::MemoryBus bus;
+    Peer recorder(bus);
+    auto& truth = recorder.ports.input<node::topic::VehicleState>();
+    node::Ports pp(bus), cp(bus);
+    node::Lifecycle lifecycle(pp, NodeName::kPlant);
+    std::ostringstream log;
+    node::testing::Harness h(bus);
+    plant::PlantNode plant(rc, pp, lifecycle, log, [&] { return h.now(); });
+    controller::ControllerNode ctl(rc, cp, log);
+    h.add(plant);
+    h.add(ctl);
+    ASSERT_TRUE(h.run([&] { return plant.done(); }, 60s)) << log.str();
+    plant.end(h.now());
+    EXPECT_EQ(plant.exit_code(), 0);
+    states = drain(truth);
+  }
+  ASSERT_EQ(runs[0].size(), 1001u);  // t = 0, 2 ms, ..., 2 s
+  const auto& last = runs[0].back();
+  EXPECT_LT(std::hypot(last.p_W_m()[0], last.p_W_m()[1], last.p_W_m()[2]), 0.02);
+  EXPECT_EQ(runs[0].back().p_W_m(), runs[1].back().p_W_m());
+  EXPECT_EQ(runs[0][500].q_WB(), runs[1][500].q_WB());
+}

@@ -1,0 +1,107 @@
+#include "rotor_actuation.hpp"
+
+#include <ostream>
+
+namespace hil::plant {
+
+SilMotors::SilMotors(std::vector<core::MotorModel> motors, std::uint64_t run_seed, double substep_s)
+    : motors_(std::move(motors)), substep_s_(substep_s) {
+  for (std::size_t i = 0; i < motors_.size(); ++i) rngs_.emplace_back(core::motor_noise_seed(run_seed, static_cast<int>(i)));
+}
+
+void SilMotors::begin_tick(std::int64_t, const std::vector<double>& commanded_radps) {
+  for (std::size_t i = 0; i < motors_.size(); ++i) motors_[i].command(commanded_radps[i]);
+}
+
+void SilMotors::substep(int, std::vector<double>& speeds_radps) {
+  for (std::size_t i = 0; i < motors_.size(); ++i) {
+    motors_[i].step(substep_s_, &rngs_[i]);
+    speeds_radps[i] = motors_[i].effective_speed_radps();
+  }
+}
+
+WiredMotors::WiredMotors(const config::RunConfig& rc, int n_rotors, int substeps, double substep_s, node::Events& events,
+                         std::ostream& log)
+    : n_(n_rotors),
+      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
+      late_after_ms_(static_cast<int>(500 * rc.peer_timeout_s)),
+      wiring_(motor_wiring_name(rc.domain_id), n_rotors),
+      wired_(n_rotors, substeps, substep_s, core::MotorConfig{}.failure_thrust_half_life_s),
+      events_(events),
+      log_(log),
+      expected_(n_rotors >= 32 ? ~0u : (1u << n_rotors) - 1),
+      motor_flags_(static_cast<std::size_t>(n_rotors), 0) {}
+
+bool WiredMotors::all_connected() {
+  wiring_.poll(0);
+  return wiring_.connected_count() == n_;
+}
+
+void WiredMotors::wait_in_lockstep(std::int64_t t_end_ns) {
+  const auto t_end_us = static_cast<std::uint64_t>(t_end_ns / 1000);
+  for (int i = 0; i < n_; ++i) {
+    const MotorWiringServer::Rotor& r = wiring_.rotor(i);
+    const std::uint32_t bit = 1u << i;
+    if (!r.connected) expected_ &= ~bit;
+    if (r.connected && r.has_sample) expected_ |= bit;
+  }
+  const std::uint32_t missing = wiring_.wait_for(t_end_us, late_after_ms_, ~expected_ | late_);
+  for (int i = 0; i < n_; ++i) {
+    const std::uint32_t bit = 1u << i;
+    const MotorWiringServer::Rotor& r = wiring_.rotor(i);
+    if ((late_ & bit) && r.has_sample && r.last.t_end_us >= t_end_us) {
+      late_ &= ~bit;
+      events_.info(static_cast<std::uint64_t>(t_end_ns), "motor_wiring", "rotor " + std::to_string(i + 1) + ": its ESC drives the motor again");
+    }
+    if (missing & bit) {
+      late_ |= bit;
+      events_.warn(static_cast<std::uint64_t>(t_end_ns), "motor_wiring",
+                   "rotor " + std::to_string(i + 1) + ": no motor sample from its ESC for " + std::to_string(late_after_ms_) +
+                       " ms: the rotor coasts");
+      log_ << "plant: rotor " << i + 1 << ": no motor sample for " << late_after_ms_ << " ms at t = " << 1e-9 * static_cast<double>(t_end_ns)
+           << " s, coasting\n";
+    }
+  }
+}
+
+// The motors' own faults, as the ESCs carry them out: the same events as SIL.
+void WiredMotors::report_motor_faults(std::int64_t t_end_ns) {
+  for (int i = 0; i < n_; ++i) {
+    const MotorWiringServer::Rotor& r = wiring_.rotor(i);
+    if (!r.has_sample || r.last.motor_flags == motor_flags_[static_cast<size_t>(i)]) continue;
+    const std::uint32_t was = motor_flags_[static_cast<size_t>(i)], now = r.last.motor_flags;
+    motor_flags_[static_cast<size_t>(i)] = now;
+    using core::esc_flags::kDegraded, core::esc_flags::kMotorFailed, core::esc_flags::kStuck;
+    const config::FaultKind kind = (now & ~was & kMotorFailed) ? config::FaultKind::kRotorFail
+                                   : (now & ~was & kStuck)     ? config::FaultKind::kRotorStuck
+                                   : (now & ~was & kDegraded)  ? config::FaultKind::kRotorDegrade
+                                                               : config::FaultKind::kRotorRestore;
+    events_.warn(static_cast<std::uint64_t>(t_end_ns), "fault", std::string(config::to_string(kind)) + " rotor " + std::to_string(i + 1));
+  }
+}
+
+void WiredMotors::begin_tick(std::int64_t t_end_ns, const std::vector<double>&) {
+  if (lockstep_) {
+    wait_in_lockstep(t_end_ns);
+  } else {
+    wiring_.poll(0);
+  }
+  wired_.tick(wiring_, static_cast<std::uint64_t>(t_end_ns / 1000), lockstep_);
+  report_motor_faults(t_end_ns);
+}
+
+void WiredMotors::substep(int sub, std::vector<double>& speeds_radps) {
+  for (int i = 0; i < n_; ++i) speeds_radps[static_cast<size_t>(i)] = wired_.speed_radps(sub, i);
+}
+
+void WiredMotors::stats(nlohmann::json& j) const {
+  nlohmann::json w = nlohmann::json::array();
+  for (int i = 0; i < n_; ++i) {
+    const MotorWiringServer::Rotor& r = wiring_.rotor(i);
+    w.push_back({{"rotor", i + 1}, {"samples", r.samples}, {"connects", r.connects}, {"disconnects", r.disconnects}});
+  }
+  j["motor_wiring"] = w;
+  j["motor_wiring_bad_messages"] = wiring_.bad_messages();
+}
+
+}  // namespace hil::plant
