@@ -296,8 +296,9 @@ core::ControllerConfig read_controller(const Map& top, const core::Airframe& af)
 core::FailsafeConfig read_failsafe(const Map& top) {
   core::FailsafeConfig c;
   if (!top.has("failsafe")) return c;
-  const Map m(top.get("failsafe"), top.source(), "failsafe", {"stop_opposite", "hold_position_on_failure"});
+  const Map m(top.get("failsafe"), top.source(), "failsafe", {"stop_opposite", "hold_position_on_failure", "allocation"});
   if (m.has("stop_opposite")) c.stop_opposite = read_stop_opposite(m, "stop_opposite");
+  if (m.has("allocation")) c.allocation = read_allocation(m, "allocation");
   if (m.has("hold_position_on_failure")) c.hold_position_on_failure = m.get("hold_position_on_failure").as<bool>();
   return c;
 }

@@ -129,4 +129,12 @@ inline core::StopOpposite read_stop_opposite(const Map& m, const std::string& ke
   fail(m.where(key), "expected auto, always or never, got '" + v + "'");
 }
 
+// The failed controller's allocation (core/controller.hpp AllocationMethod, issue 13).
+inline core::AllocationMethod read_allocation(const Map& m, const std::string& key) {
+  const std::string v = m.text(key);
+  if (v == "thesis") return core::AllocationMethod::kThesis;
+  if (v == "limits") return core::AllocationMethod::kLimits;
+  fail(m.where(key), "expected thesis or limits, got '" + v + "'");
+}
+
 }  // namespace hil::config::detail

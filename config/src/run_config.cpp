@@ -52,7 +52,7 @@ RunConfig load_run_config(const std::string& path) {
                "sensor_delay_s", "sensor_noise_scale", "motor_quantization_bits", "motor_noise",
                "peer_timeout_s", "ground_station", "can_iface", "bridge_node_id", "esc_node_id_base",
                "raw_command", "esc_status_rate_hz", "drill", "faults", "stop_opposite", "hold_position_on_failure",
-               "realtime_override"});
+               "failsafe_allocation", "realtime_override"});
   RunConfig c;
   c.airframe_path = m.text("airframe");
   c.manoeuvre = m.has("manoeuvre") ? m.text("manoeuvre") : c.manoeuvre;
@@ -129,6 +129,10 @@ RunConfig load_run_config(const std::string& path) {
     c.stop_opposite = m.text("stop_opposite");
   }
   if (m.has("hold_position_on_failure")) c.hold_position_on_failure = m.get("hold_position_on_failure").as<bool>();
+  if (m.has("failsafe_allocation")) {
+    read_allocation(m, "failsafe_allocation");
+    c.failsafe_allocation = m.text("failsafe_allocation");
+  }
   return c;
 }
 
@@ -169,6 +173,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "ground_station" << YAML::Value << c.ground_station;
   if (!c.drill.empty()) e << YAML::Key << "drill" << YAML::Value << c.drill;
   if (!c.stop_opposite.empty()) e << YAML::Key << "stop_opposite" << YAML::Value << c.stop_opposite;
+  if (!c.failsafe_allocation.empty()) e << YAML::Key << "failsafe_allocation" << YAML::Value << c.failsafe_allocation;
   e << YAML::Key << "hold_position_on_failure" << YAML::Value << c.hold_position_on_failure;
   e << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
   for (const Fault& f : c.faults) emit_fault(e, f);

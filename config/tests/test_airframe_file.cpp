@@ -333,3 +333,40 @@ rotors:
   EXPECT_GT(small.airframe.weight_N(), 0.0);
   EXPECT_TRUE(small.airframe.J_B_kgm2.inverse().allFinite());
 }
+
+// Issue 13: the failed controller's allocation, `thesis` (default) or `limits`.
+TEST(AirframeFile, FailsafeAllocationIsThesisOrLimits) {
+  EXPECT_EQ(config::load_airframe_text(kGood, "a.yaml").failsafe.allocation, core::AllocationMethod::kThesis);
+  const auto limits = config::load_airframe_text(std::string(kGood) + "failsafe: {allocation: limits}\n", "a.yaml");
+  EXPECT_EQ(limits.failsafe.allocation, core::AllocationMethod::kLimits);
+  const std::string e = error_of(std::string(kGood) + "failsafe:\n  allocation: lp\n");
+  EXPECT_NE(e.find("bad.yaml:14"), std::string::npos) << e;
+  EXPECT_NE(e.find("failsafe.allocation"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected thesis or limits, got 'lp'"), std::string::npos) << e;
+}
+
+// campaigns/airframes/*-limits.yaml are the shipped airframes with `failsafe: {allocation: limits}`.
+TEST(AirframeFile, LimitsCampaignAirframesAreTheShippedOnesWithTheLimitsAllocation) {
+  for (const std::string a : {"tilt-hex", "star-hex", "beta-hex", "y-hex"}) {
+    const auto base = config::load_airframe_file(kAirframes + "/" + a + ".yaml");
+    const auto v = config::load_airframe_file(std::string(HIL_SOURCE_DIR) + "/campaigns/airframes/" + a + "-limits.yaml");
+    EXPECT_EQ(v.airframe.name, a + "-limits");
+    EXPECT_EQ(v.failsafe.allocation, core::AllocationMethod::kLimits);
+    EXPECT_EQ(base.failsafe.allocation, core::AllocationMethod::kThesis);
+    EXPECT_EQ(v.airframe.mass_kg, base.airframe.mass_kg);
+    EXPECT_EQ(v.airframe.J_B_kgm2, base.airframe.J_B_kgm2);
+    EXPECT_EQ(v.controller.gains.k_R, base.controller.gains.k_R);
+    EXPECT_EQ(v.controller.gains.k_omega, base.controller.gains.k_omega);
+    ASSERT_EQ(v.airframe.n_rotors(), base.airframe.n_rotors());
+    for (int i = 0; i < base.airframe.n_rotors(); ++i) {
+      const auto &r = v.airframe.rotors[static_cast<size_t>(i)], &b = base.airframe.rotors[static_cast<size_t>(i)];
+      EXPECT_EQ(r.p_B_m, b.p_B_m);
+      EXPECT_EQ(r.z_B, b.z_B);
+      EXPECT_EQ(r.c_f_Ns2, b.c_f_Ns2);
+      EXPECT_EQ(r.c_tau_Nms2, b.c_tau_Nms2);
+      EXPECT_EQ(r.min_speed_radps, b.min_speed_radps);
+      EXPECT_EQ(r.max_speed_radps, b.max_speed_radps);
+      EXPECT_EQ(r.spin, b.spin);
+    }
+  }
+}

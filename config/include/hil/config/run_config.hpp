@@ -95,6 +95,7 @@ struct RunConfig {
   std::vector<Fault> faults;
   std::string stop_opposite;  // empty: the airframe file's; else auto, always, never
   bool hold_position_on_failure = false;
+  std::string failsafe_allocation;  // empty: the airframe file's; else thesis, limits (issue 13)
 
   double peer_timeout_s = 2.0;  // a peer silent this long is reported and the node exits
   bool ground_station = true;   // the plant waits for the recorder before it starts
@@ -117,6 +118,8 @@ inline core::FailsafeConfig failsafe_for(core::FailsafeConfig airframe, const Ru
   if (rc.stop_opposite == "always") airframe.stop_opposite = core::StopOpposite::kAlways;
   if (rc.stop_opposite == "never") airframe.stop_opposite = core::StopOpposite::kNever;
   airframe.hold_position_on_failure = airframe.hold_position_on_failure || rc.hold_position_on_failure;
+  if (rc.failsafe_allocation == "thesis") airframe.allocation = core::AllocationMethod::kThesis;
+  if (rc.failsafe_allocation == "limits") airframe.allocation = core::AllocationMethod::kLimits;
   return airframe;
 }
 
