@@ -174,6 +174,30 @@ TEST(Drill, PairLossesAgreeWithTheLimitAwarePrediction) {
   EXPECT_TRUE(has_event(r, "no_static_hover"));
 }
 
+// The same recoverable and outside-limits pairs with the failed controller on the
+// limit-respecting allocation (failsafe: {allocation: limits}, core/limit_allocator.hpp;
+// campaigns/hexarotors-pairs-limits.yaml): it recovers what the limit-aware prediction calls
+// recoverable and, like the thesis' mapper, cannot hover where the unique four-rotor hover
+// input is below w_min.
+TEST(Drill, PairLossesWithTheLimitsAllocationAgreeWithTheLimitAwarePrediction) {
+  const fs::path dir = fresh_dir("pairs-limits");
+  fs::create_directories(dir);
+  auto drill = [&](const std::string& airframe, const std::string& rotors) {
+    const fs::path file = dir / (airframe + "-" + rotors.substr(0, 1) + rotors.substr(rotors.size() - 1) + ".yaml");
+    std::ofstream(file) << "airframe: " << HIL_SOURCE_DIR << "/campaigns/airframes/" << airframe
+                        << "-limits.yaml\nwiring: sil\ntime_mode: lockstep\nduration_s: 8\nseed: 1\n"
+                        << "start_W_m: [0, 0, 1]\nfaults:\n  - {at_s: 2, kind: rotor_fail, rotors: [" << rotors << "]}\n";
+    return file.string();
+  };
+  auto r = run_drill(drill("tilt-hex", "1, 6") + " --expect recovered", dir / "tilt-hex-16");
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_FALSE(has_event(r, "no_static_hover"));
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.4);
+  r = run_drill(drill("beta-hex", "4, 5") + " --expect lost", dir / "beta-hex-45");
+  EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
+  EXPECT_TRUE(has_event(r, "no_static_hover"));
+}
+
 // Seed 000 Table II in closed loop: every single loss of every shipped hexarotor, verdict vs
 // the analysis. beta-hex and fast-hex fly their own attitude gains (see their airframe files:
 // the yaw authority left on four rotors, and the angular-rate noise floor). 36 lockstep drills
