@@ -20,4 +20,11 @@ hil_gtest(test_can_bridge quick can)
 # The node process' logic (main in nodes/).
 add_library(hil_bridge_node bridge/src/bridge_node.cpp)
 target_include_directories(hil_bridge_node PUBLIC bridge/include)
-target_link_libraries(hil_bridge_node PUBLIC hil_config PRIVATE hil_can_bridge_core hil_can_bus hil_socketcan hil_dds nlohmann_json::nlohmann_json hil_warnings)
+target_link_libraries(hil_bridge_node PUBLIC hil_config hil_node hil_can_bridge_core hil_can_bus PRIVATE hil_socketcan hil_dds nlohmann_json::nlohmann_json hil_warnings)
+
+# The bridge node and six virtual ESC nodes in one process (framework ports and clock in
+# memory, the in-memory CAN bus): the lockstep cases of the sandbox, in milliseconds.
+add_executable(test_bridge_node bridge/tests/test_bridge_node.cpp)
+target_compile_definitions(test_bridge_node PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
+target_link_libraries(test_bridge_node PRIVATE hil_bridge_node hil_esc_node hil_warnings GTest::gtest_main)
+hil_gtest(test_bridge_node quick can)

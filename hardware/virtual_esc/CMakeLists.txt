@@ -10,4 +10,4 @@ hil_gtest(test_virtual_esc quick can)
 
 add_library(hil_esc_node src/esc_node.cpp)
 target_include_directories(hil_esc_node PUBLIC include)
-target_link_libraries(hil_esc_node PUBLIC hil_config PRIVATE hil_virtual_esc hil_motor_wiring hil_socketcan hil_core nlohmann_json::nlohmann_json hil_warnings)
+target_link_libraries(hil_esc_node PUBLIC hil_config hil_node hil_virtual_esc hil_motor_wiring hil_can_bus PRIVATE hil_socketcan hil_core nlohmann_json::nlohmann_json hil_warnings)

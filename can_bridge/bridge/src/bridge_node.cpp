@@ -1,391 +1,419 @@
 #include "hil/can/bridge_node.hpp"
 
-#include <chrono>
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <ostream>
-#include <thread>
-#include <vector>
 
-#include "CanFramesPubSubTypes.h"
-#include "EscTelemetryPubSubTypes.h"
-#include "RotorCommandPubSubTypes.h"
-#include "hil/can/bridge.hpp"
-#include "hil/can/bus_monitor.hpp"
-#include "hil/can/can_fault_link.hpp"
-#include "hil/can/frame_recorder.hpp"
 #include "hil/can/socketcan.hpp"
 #include "hil/config/airframe_file.hpp"
-#include "hil/dds/events.hpp"
 #include "hil/dds/node_stats.hpp"
 
 namespace hil::can {
 
 namespace {
 using namespace std::chrono_literals;
-using Clock = std::chrono::steady_clock;
-}  // namespace
+using node::Clock;
 
-int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
-  const int n = af.airframe.n_rotors();
-  const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
+BridgeConfig bridge_config(const config::RunConfig& rc, const core::Airframe& airframe) {
   BridgeConfig cfg;
   cfg.node_id = static_cast<std::uint8_t>(rc.bridge_node_id);
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < airframe.n_rotors(); ++i) {
     cfg.esc_node_ids.push_back(static_cast<std::uint8_t>(rc.esc_node_id_base + i));
-    cfg.max_speed_radps.push_back(af.airframe.rotors[static_cast<size_t>(i)].max_speed_radps);
+    cfg.max_speed_radps.push_back(airframe.rotors[static_cast<size_t>(i)].max_speed_radps);
   }
   cfg.raw_command = rc.raw_command;
-  Bridge bridge(cfg);
+  return cfg;
+}
+
+Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+}  // namespace
+
+BridgeNode::BridgeNode(const config::RunConfig& rc, node::Ports& ports, CanBus& bus, std::ostream& log)
+    : rc_(rc),
+      log_(log),
+      cfg_(bridge_config(rc, config::load_airframe_file(rc.airframe_path).airframe)),
+      n_(static_cast<int>(cfg_.esc_node_ids.size())),
+      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
+      dt_us_(static_cast<std::uint64_t>(std::llround(1e6 / rc.control_rate_hz))),
+      status_period_us_(static_cast<std::uint64_t>(std::llround(1e6 / rc.esc_status_rate_hz))),
+      peer_timeout_(seconds(rc.peer_timeout_s)),
+      bridge_(cfg_),
+      bus_(bus),
+      readable_(bus),
+      monitor_(cfg_.node_id, cfg_.esc_node_ids),
+      faults_(rc.seed, cfg_.esc_node_ids),
+      commands_(ports.input<node::topic::RotorCommand>()),
+      telemetry_(ports.output<node::topic::EscTelemetry>()),
+      frames_out_(ports.output<node::topic::CanFrames>()),
+      events_(ports, "can_bridge") {
+  const auto n = static_cast<size_t>(n_);
+  tel_.rotors().resize(n);
+  w_.assign(n, 0.0);
+  next_due_us_.assign(n, 0);
+  wanted_.assign(n, 0);  // per tick; sized once (no allocation in the loop)
+  late_count_.assign(n, 0);
+  late_.assign(n, false);
+  due_.assign(n, false);
+  chunk_.reserve(FrameRecorder::kBatchFrames);
+  bus_latency_us_.reserve(1 << 16);
+}
+
+std::uint64_t BridgeNode::wall_us(Clock::time_point now) const {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(now - t0_).count());
+}
+
+// Discovery: every ESC must answer GetNodeInfo before the run starts (the framework gives
+// up after its match timeout, exit 3). The discovery's frames stay in the recorder until the
+// run log's recorder has matched.
+bool BridgeNode::ready(Clock::time_point now, std::string& waiting_for) {
+  if (!started_) {
+    started_ = true;
+    t0_ = now;
+    next_request_ = now;
+    bridge_.set_mode(NodeStatus::kModeInitialization);
+  }
+  // Lockstep: simulation time has not started (uptime 0); real time: wall time.
+  send_node_status(wall_us(now), lockstep_ ? 0 : static_cast<std::uint32_t>(wall_us(now) / 1'000'000));
+  std::string missing;
+  for (int i = 0; i < n_; ++i) {
+    if (!bridge_.rotor(static_cast<size_t>(i)).node_info) missing += (missing.empty() ? "" : ", ") + std::to_string(i + 1);
+  }
+  if (missing.empty()) {
+    discovered_ = true;
+    bridge_.set_mode(NodeStatus::kModeOperational);
+    if (lockstep_) bridge_.restart_node_status_clock();  // from here on simulation time
+    log_ << "can bridge: " << n_ << " ESCs found on " << rc_.can_iface << std::endl;
+    return true;
+  }
+  // A request to each ESC that has not answered yet, every 200 ms (the echo of every frame
+  // sent wakes the receive, so the pace is the clock's).
+  if (now >= next_request_) {
+    next_request_ = now + 200ms;
+    for (int i = 0; i < n_; ++i) {
+      if (bridge_.rotor(static_cast<size_t>(i)).node_info) continue;
+      TxFrames req;
+      bridge_.request_node_info(static_cast<size_t>(i), req);
+      send_all(req);
+    }
+  }
+  pump(0);
+  waiting_for = "the ESCs of rotors " + missing + " did not answer GetNodeInfo on " + rc_.can_iface;
+  return false;
+}
+
+// Sent frames are recorded when their echo comes back (pump), in bus order.
+void BridgeNode::send_all(const TxFrames& frames) {
+  for (const Frame& f : frames.view()) bus_.send(f);
+}
+
+// NodeStatus of the bridge itself, at 1 Hz on the run's clock.
+void BridgeNode::send_node_status(std::uint64_t clock_us, std::uint32_t uptime_s) {
+  if (!bridge_.node_status_due(clock_us)) return;
+  TxFrames ns;
+  bridge_.node_status(clock_us, uptime_s, ns);
+  send_all(ns);
+}
+
+// Every frame the bus brought: into the recorder and the load meters; its own frames to the
+// time sync; the others through the fault link into the bridge's logic at stamp_us.
+bool BridgeNode::pump(std::uint64_t stamp_us) {
+  Frame f;
+  bool any = false;
+  while (bus_.receive(f, 0)) {
+    any = true;
+    recorder_.record(f);
+    if (!f.extended) {  // not DroneCAN
+      monitor_.on_standard_frame(f.len);
+      continue;
+    }
+    monitor_.on_frame(f, f.own);
+    if (f.own) {
+      bridge_.on_own_frame(f, f.timestamp_us);
+      continue;
+    }
+    if (faults_.receive(f)) bridge_.on_frame(f, stamp_us);
+  }
+  publish_full_batches(stamp_us);
+  return any;
+}
+
+// Drill CAN faults (docs/drills.md) in force at t_s. They act on command and ESC traffic;
+// the lockstep GlobalTimeSync is the simulation's clock, not payload, and is exempt.
+void BridgeNode::update_can_faults(double t_s) {
+  CanFaultRates c;
+  for (const config::Fault& f : rc_.faults) {
+    if (!f.is_bridge() || !f.active_at(t_s)) continue;
+    if (f.kind == config::FaultKind::kCanLoss) c.loss = f.value;
+    if (f.kind == config::FaultKind::kCanCorrupt) c.corruption = f.value;
+    if (f.kind == config::FaultKind::kCanLatency) c.latency_s = f.value;
+  }
+  if (c != faults_.rates()) {
+    events_.warn(static_cast<std::uint64_t>(t_s * 1e9), "can_fault",
+                 "CAN faults: loss " + std::to_string(c.loss) + ", corruption " + std::to_string(c.corruption) + ", latency " +
+                     std::to_string(c.latency_s) + " s");
+  }
+  faults_.set_rates(c);
+}
+
+// Real time: NodeStatus on wall time, and GlobalTimeSync as the DSDL defines it.
+void BridgeNode::real_time_housekeeping(Clock::time_point now) {
+  send_node_status(wall_us(now), static_cast<std::uint32_t>(wall_us(now) / 1'000'000));
+  if (bridge_.real_time_sync_due(wall_us(now))) {
+    TxFrames sync;
+    bridge_.real_time_sync(wall_us(now), sync);
+    send_all(sync);
+  }
+}
+
+node::Wake BridgeNode::step(Clock::time_point now) {
+  std::string why;
+  if (!discovered_ && !ready(now, why)) return {&readable_, 2ms};  // stepped without the runner (tests)
+  if (!lockstep_) real_time_housekeeping(now);
+  // Lockstep: one tick per command, each closed once every Status due by its end is in.
+  while (true) {
+    if (tick_.open) {
+      if (!status_wait_over(now)) return {&readable_, std::min<Clock::duration>(20ms, tick_.deadline - now)};
+      close_tick(now);
+    }
+    if (!commands_.take(cmd_)) break;
+    // A repeated answer to the same tick is ignored.
+    if (lockstep_ && commanded_ && cmd_.seq() == last_seq_) continue;
+    start_tick(cmd_, now);
+  }
+  if (!lockstep_) pump(wall_us(now));
+  if (commanded_ && now - last_command_ > peer_timeout_) {
+    events_.error(sim_end_us_ * 1000, "peer_silent", "no rotor command for " + std::to_string(rc_.peer_timeout_s) + " s");
+    exit_code_ = 3;
+  }
+  return {&commands_, lockstep_ ? 50ms : 1ms};
+}
+
+void BridgeNode::start_tick(const msg::RotorCommand& cmd, Clock::time_point now) {
+  last_seq_ = cmd.seq();
+  if (!commanded_ && lockstep_) monitor_.reset_vehicle();  // the vehicle's traffic per simulated second
+  commanded_ = true;
+  recording_ = true;  // the plant starts only once the recorder matched
+  last_command_ = now;
+  for (int i = 0; i < n_ && i < static_cast<int>(cmd.omega_cmd_radps().size()); ++i) {
+    w_[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
+  }
+  const std::uint64_t cmd_time_us = cmd.sim_time_ns() / 1000;  // the plant's clock
+  const std::uint64_t t_now_us = lockstep_ ? cmd_time_us : wall_us(now);
+  if (!rc_.faults.empty()) update_can_faults(1e-6 * static_cast<double>(t_now_us));
+  TxFrames frames;
+  bridge_.command(w_, frames);
+  faults_.send(frames.view(), t_now_us, bus_);
+  faults_.release_due(t_now_us, bus_);
+  if (!lockstep_) {
+    pump(wall_us(now));
+    bridge_.update(wall_us(now));
+    publish_telemetry(cmd.seq(), wall_us(now), cmd_time_us);
+    return;
+  }
+  // Lockstep: carry the end of the tick to the ESCs, then wait for every Status due by then.
+  tick_ = {true, cmd.seq(), cmd_time_us + dt_us_, now, now + peer_timeout_ / 2, false};
+  bridge_.time_sync(tick_.end_us, frames);
+  send_all(frames);
+  send_node_status(t_now_us, static_cast<std::uint32_t>(t_now_us / 1'000'000));
+  open_status_wait(now);
+}
+
+// Which ESCs' Status the tick waits for: a Status that is due, unless the ESC already went
+// silent (offline) or missed its last one (late: waited for again once it reports). The
+// faults' destroyed Status count as heard. Half the peer timeout: a late ESC is reported
+// (late_status) before the plant gives up.
+void BridgeNode::open_status_wait(Clock::time_point) {
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<size_t>(i);
+    const RotorLink& l = bridge_.rotor(k);
+    // A late ESC that reports again (e.g. restarted) is due on the Status grid from there.
+    if (late_[k] && l.status_count > late_count_[k]) {
+      late_[k] = false;
+      next_due_us_[k] = next_on_grid(tick_.end_us);
+    }
+    const bool lost = (l.seen && !l.online) || late_[k];
+    const std::uint64_t heard = l.status_count + faults_.status_lost(k);
+    due_[k] = tick_.end_us >= next_due_us_[k] && !lost;
+    wanted_[k] = due_[k] ? heard + 1 : heard;
+    tick_.any_due = tick_.any_due || due_[k];
+  }
+}
+
+bool BridgeNode::status_wait_over(Clock::time_point now) {
+  auto all_in = [&] {
+    for (int i = 0; i < n_; ++i) {
+      const auto k = static_cast<size_t>(i);
+      if (bridge_.rotor(k).status_count + faults_.status_lost(k) < wanted_[k]) return false;
+    }
+    return true;
+  };
+  if (all_in() || now > tick_.deadline) return true;
+  pump(tick_.end_us);
+  return all_in();
+}
+
+void BridgeNode::close_tick(Clock::time_point now) {
+  tick_.open = false;
+  if (tick_.any_due) bus_latency_us_.push_back(std::chrono::duration<double, std::micro>(now - tick_.sent).count());
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<size_t>(i);
+    if (!due_[k]) continue;
+    const RotorLink& l = bridge_.rotor(k);
+    if (l.status_count + faults_.status_lost(k) >= wanted_[k]) {
+      next_due_us_[k] = next_on_grid(tick_.end_us);
+    } else {
+      ++late_status_;
+      late_[k] = true;
+      late_count_[k] = l.status_count;
+      log_ << "can bridge: ESC of rotor " << i + 1 << " missed its Status at t = " << 1e-6 * static_cast<double>(tick_.end_us)
+           << " s; not waiting for it until it reports again" << std::endl;
+    }
+  }
+  pump(tick_.end_us);  // StatusExtended / NodeStatus that came along
+  bridge_.update(tick_.end_us);
+  sim_end_us_ = tick_.end_us;
+  publish_telemetry(tick_.seq, tick_.end_us, tick_.end_us);
+}
+
+// The telemetry as of t_us on the bridge's clock, stamped with stamp_us on the plant's (one
+// source clock for every node: lockstep, both are simulation time; real time, the stamp is
+// the plant time of the command just answered).
+void BridgeNode::publish_telemetry(std::uint32_t seq, std::uint64_t t_us, std::uint64_t stamp_us) {
+  tel_.sim_time_ns(stamp_us * 1000);
+  tel_.seq(seq);
+  for (int i = 0; i < n_; ++i) {
+    const RotorLink& l = bridge_.rotor(static_cast<size_t>(i));
+    auto& r = tel_.rotors()[static_cast<size_t>(i)];
+    r.node_id(cfg_.esc_node_ids[static_cast<size_t>(i)]);
+    r.omega_radps(l.omega_radps);
+    r.failure_flags(l.failure_flags);
+    r.health(static_cast<msg::Health>(std::min<int>(l.health, 3)));
+    r.error_count(l.error_count);
+    const std::uint64_t age = l.seen && t_us >= l.last_status_us ? t_us - l.last_status_us : 0xFFFFFFFFu;
+    r.status_age_us(static_cast<std::uint32_t>(std::min<std::uint64_t>(age, 0xFFFFFFFFu)));
+    r.online(l.online);
+    r.voltage_V(l.voltage_v);
+    r.current_A(l.current_a);
+    r.temperature_K(l.temperature_k);
+    r.power_rating_pct(l.power_rating_pct);
+  }
+  telemetry_.write(tel_);
+  // The tick's frames: the full batches, then the rest (possibly none) as its last batch.
+  publish_full_batches(stamp_us);
+  recorder_.pop_current(chunk_);
+  publish_frames(chunk_, stamp_us);
+}
+
+// The bus into the run log (docs/dronecan.md "Recording"): batches wait in the recorder
+// until the recorder has matched (the first command; DDS would drop them before), then go
+// out as soon as they are full and at the end of every tick.
+void BridgeNode::publish_frames(const std::vector<Frame>& frames, std::uint64_t t_us) {
+  batch_.frames().resize(frames.size());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    msg::CanFrame& c = batch_.frames()[k];
+    c.timestamp_us(frames[k].timestamp_us);
+    c.id(frames[k].id);
+    c.len(frames[k].len);
+    std::array<uint8_t, 8> d{};
+    std::memcpy(d.data(), frames[k].data, 8);
+    c.data(d);
+    c.tx(frames[k].own);  // the bridge's own frames, seen as their echo
+    c.extended(frames[k].extended);
+  }
+  batch_.sim_time_ns(t_us * 1000);
+  batch_.seq(batch_seq_++);
+  batch_.frames_not_recorded(frames_not_recorded());
+  if (!frames_out_.write(batch_)) frames_write_failed_ += frames.size();
+}
+
+void BridgeNode::publish_full_batches(std::uint64_t t_us) {
+  while (recording_ && recorder_.pop_full(chunk_)) publish_frames(chunk_, t_us);
+}
+
+std::uint64_t BridgeNode::frames_not_recorded() const {
+  return frames_write_failed_ + recorder_.frames_dropped() + bus_.counters().rx_dropped;
+}
+
+// The last frames (echoes of the last tick) and the final count of what the log lacks.
+void BridgeNode::end(Clock::time_point now) {
+  pump(sim_end_us_);
+  if (recording_) {
+    publish_full_batches(sim_end_us_);
+    recorder_.pop_current(chunk_);
+    publish_frames(chunk_, sim_end_us_);
+  }
+  not_recorded_ = frames_not_recorded() + (recording_ ? 0 : recorder_.frames_recorded());
+  if (not_recorded_ > 0) {
+    events_.warn(sim_end_us_ * 1000, "can_frames_not_recorded",
+                 std::to_string(not_recorded_) + " CAN frames are missing from the run log (failed DDS writes " +
+                     std::to_string(frames_write_failed_) + ", socket overruns " + std::to_string(bus_.counters().rx_dropped) +
+                     ", recorder queue full " + std::to_string(recorder_.frames_dropped()) + ")");
+  }
+  wall_s_ = started_ ? 1e-6 * static_cast<double>(wall_us(now)) : 0.0;
+  nlohmann::json j;
+  stats(j);
+  log_ << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>() << " % per simulated second, bus "
+       << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, " << not_recorded_ << " frames not recorded, exit "
+       << exit_code_ << std::endl;
+}
+
+// Bus load (docs/dronecan.md "Bus load"), as a fraction of a 1 Mbit/s classic CAN bus:
+// every frame on the bus per wall second the bridge watched it, and the vehicle's own
+// traffic per simulated second (lockstep: from the first tick; real time: wall time).
+void BridgeNode::stats(nlohmann::json& j) const {
+  const double wall_s = wall_s_;
+  const double sim_s = lockstep_ ? 1e-6 * static_cast<double>(sim_end_us_) : wall_s;
+  auto per = [](double count, double s) { return s > 0 ? count / s : 0.0; };
+  const BridgeStats& s = bridge_.stats();
+  j["iface"] = rc_.can_iface;
+  j["sim_s"] = sim_s;
+  j["wall_s"] = wall_s;
+  j["vehicle_bus_load_per_sim_s"] = sim_s > 0 ? monitor_.vehicle().load_fraction(sim_s) : 0.0;
+  j["vehicle_frames"] = monitor_.vehicle().frames();
+  j["vehicle_frames_per_sim_s"] = per(static_cast<double>(monitor_.vehicle().frames()), sim_s);
+  j["bus_load_per_wall_s"] = wall_s > 0 ? monitor_.bus().load_fraction(wall_s) : 0.0;
+  j["bus_frames"] = monitor_.bus().frames();
+  j["bus_frames_per_wall_s"] = per(static_cast<double>(monitor_.bus().frames()), wall_s);
+  j["bus_foreign_frames"] = monitor_.foreign_frames();
+  j["tx_frames"] = s.tx_frames;
+  j["rx_frames"] = s.rx_frames;
+  j["command_frames_per_s"] = per(static_cast<double>(s.tx_command_frames), sim_s);
+  j["status_per_s"] = per(static_cast<double>(s.rx_status), sim_s);
+  j["node_status_frames"] = s.tx_node_status;
+  j["foreign_frames"] = s.foreign_frames;
+  j["rx_errors"] = bridge_.rx_counters().errors();
+  j["rx_ignored"] = bridge_.rx_counters().ignored();
+  j["rx_bad_crc"] = bridge_.rx_counters().bad_crc;
+  j["socket_rx_dropped"] = bus_.counters().rx_dropped;
+  j["socket_tx_failed"] = bus_.counters().tx_errors + bus_.counters().would_block;
+  j["frames_recorded"] = recorder_.frames_recorded();
+  j["frames_not_recorded"] = not_recorded_;
+  j["frame_stamps_raised"] = recorder_.stamps_raised();
+  j["late_status"] = late_status_;
+  j["injected_lost_frames"] = faults_.counters().lost_frames;
+  j["injected_corrupted_frames"] = faults_.counters().corrupted_frames;
+  j["injected_delayed_frames"] = faults_.counters().delayed_frames;
+  j["command_to_telemetry_us_p50"] = dds::percentile(bus_latency_us_, 0.5);
+  j["command_to_telemetry_us_p99"] = dds::percentile(bus_latency_us_, 0.99);
+}
+
+int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
   // Its own frames come back (in bus order, with the kernel's stamp): the log records every
   // frame once, as the bus carried it, and the real-time time sync learns when it went out.
   SocketCanOptions bus_options;
   bus_options.receive_own_messages = true;
   SocketCan bus(rc.can_iface, bus_options);
-  BusMonitor monitor(cfg.node_id, cfg.esc_node_ids);
-
-  dds::Participant participant(rc.domain_id, "can_bridge");
-  dds::Reader<msg::RotorCommandPubSubType> cmd_in(participant, dds::topics::kRotorCommand, dds::Delivery::kEverySample);
-  dds::Writer<msg::EscTelemetryPubSubType> tel_out(participant, dds::topics::kEscTelemetry, dds::Delivery::kEverySample);
-  dds::Writer<msg::CanFrameBatchPubSubType> frames_out(participant, dds::topics::kCanFrames, dds::Delivery::kEverySample);
-  dds::Reader<msg::RunEventPubSubType> events_in(participant, dds::topics::kRunEvent, dds::Delivery::kEverySample);
-  dds::EventPublisher events(participant, "can_bridge");
-
-  const auto t0 = Clock::now();
-  auto wall_us = [&] { return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count()); };
-  // The bus into the run log (docs/dronecan.md "Recording"): batches wait in the recorder
-  // until the recorder has matched (the first command; DDS would drop them before), then go
-  // out as soon as they are full and at the end of every tick.
-  FrameRecorder recorder;
-  msg::CanFrameBatch batch;
-  std::uint32_t batch_seq = 0;
-  std::uint64_t frames_write_failed = 0;
-  bool recording = false;
-  std::vector<Frame> chunk;
-  chunk.reserve(FrameRecorder::kBatchFrames);
-  auto frames_not_recorded = [&] {
-    return frames_write_failed + recorder.frames_dropped() + bus.counters().rx_dropped;
-  };
-  auto publish_frames = [&](const std::vector<Frame>& frames, std::uint64_t t_us) {
-    batch.frames().resize(frames.size());
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-      msg::CanFrame& c = batch.frames()[k];
-      c.timestamp_us(frames[k].timestamp_us);
-      c.id(frames[k].id);
-      c.len(frames[k].len);
-      std::array<uint8_t, 8> d{};
-      std::memcpy(d.data(), frames[k].data, 8);
-      c.data(d);
-      c.tx(frames[k].own);  // the bridge's own frames, seen as their echo
-      c.extended(frames[k].extended);
-    }
-    batch.sim_time_ns(t_us * 1000);
-    batch.seq(batch_seq++);
-    batch.frames_not_recorded(frames_not_recorded());
-    if (!frames_out.write(batch)) frames_write_failed += frames.size();
-  };
-  auto publish_full_batches = [&](std::uint64_t t_us) {
-    while (recording && recorder.pop_full(chunk)) publish_frames(chunk, t_us);
-  };
-  // Drill CAN faults (docs/drills.md) between the codec and the socket, decided per frame
-  // from the seed (hil/can/can_fault_link.hpp). They act on command and ESC traffic; the
-  // lockstep GlobalTimeSync is the simulation's clock, not payload, and is exempt.
-  CanFaultLink faults(rc.seed, cfg.esc_node_ids);
-  auto update_can_faults = [&](double t_s) {
-    CanFaultRates c;
-    for (const config::Fault& f : rc.faults) {
-      if (!f.is_bridge() || !f.active_at(t_s)) continue;
-      if (f.kind == config::FaultKind::kCanLoss) c.loss = f.value;
-      if (f.kind == config::FaultKind::kCanCorrupt) c.corruption = f.value;
-      if (f.kind == config::FaultKind::kCanLatency) c.latency_s = f.value;
-    }
-    if (c != faults.rates()) {
-      events.warn(static_cast<std::uint64_t>(t_s * 1e9), "can_fault",
-                  "CAN faults: loss " + std::to_string(c.loss) + ", corruption " + std::to_string(c.corruption) + ", latency " +
-                      std::to_string(c.latency_s) + " s");
-    }
-    faults.set_rates(c);
-  };
-  // Sent frames are recorded when their echo comes back (pump), in bus order.
-  auto send_all = [&](const TxFrames& frames) {
-    for (const Frame& f : frames.view()) bus.send(f);
-  };
-  auto pump = [&](int timeout_ms, std::uint64_t stamp_us) {
-    Frame f;
-    bool any = false;
-    while (bus.receive(f, any ? 0 : timeout_ms)) {
-      any = true;
-      recorder.record(f);
-      if (!f.extended) {  // not DroneCAN
-        monitor.on_standard_frame(f.len);
-        continue;
-      }
-      monitor.on_frame(f, f.own);
-      if (f.own) {
-        bridge.on_own_frame(f, f.timestamp_us);
-        continue;
-      }
-      if (faults.receive(f)) bridge.on_frame(f, stamp_us);
-    }
-    publish_full_batches(stamp_us);
-    return any;
-  };
-  // NodeStatus of the bridge itself, at 1 Hz on the run's clock.
-  auto send_node_status = [&](std::uint64_t clock_us, std::uint32_t uptime_s) {
-    if (!bridge.node_status_due(clock_us)) return;
-    TxFrames ns;
-    bridge.node_status(clock_us, uptime_s, ns);
-    send_all(ns);
-  };
-
-  // Discovery: every ESC must answer GetNodeInfo before the run starts.
-  const auto discovery_deadline = Clock::now() + 30s;
-  bridge.set_mode(NodeStatus::kModeInitialization);
-  // A request to each ESC that has not answered yet, every 200 ms (the socket wakes up for
-  // the echo of every frame sent, so the pace is the clock's, not the receive timeout's).
-  auto next_request = Clock::now();
-  while (!stop) {
-    // Lockstep: simulation time has not started (uptime 0); real time: wall time.
-    send_node_status(wall_us(), lockstep ? 0 : static_cast<std::uint32_t>(wall_us() / 1'000'000));
-    bool all = true;
-    for (int i = 0; i < n; ++i) all = all && bridge.rotor(static_cast<size_t>(i)).node_info;
-    if (all) break;
-    if (Clock::now() >= next_request) {
-      next_request = Clock::now() + 200ms;
-      for (int i = 0; i < n; ++i) {
-        if (bridge.rotor(static_cast<size_t>(i)).node_info) continue;
-        TxFrames req;
-        bridge.request_node_info(static_cast<size_t>(i), req);
-        send_all(req);
-      }
-    }
-    if (Clock::now() > discovery_deadline) {
-      log << "can bridge: not every ESC answered GetNodeInfo on " << rc.can_iface << " within 30 s\n";
-      return 3;
-    }
-    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_request - Clock::now()).count();
-    pump(static_cast<int>(std::clamp<long long>(wait, 1, 200)), 0);
-  }
-  // The discovery's frames stay in the recorder until the run log's recorder has matched.
-  bridge.set_mode(NodeStatus::kModeOperational);
-  if (lockstep) bridge.restart_node_status_clock();  // from here on simulation time
-  log << "can bridge: " << n << " ESCs found on " << rc.can_iface << std::endl;
-
-  msg::RotorCommand cmd;
-  msg::EscTelemetry tel;
-  msg::RunEvent ev;
-  tel.rotors().resize(static_cast<size_t>(n));
-  std::vector<double> w(static_cast<size_t>(n), 0.0);
-  const std::uint64_t dt_us = static_cast<std::uint64_t>(std::llround(1e6 / rc.control_rate_hz));
-  const std::uint64_t status_period_us = static_cast<std::uint64_t>(std::llround(1e6 / rc.esc_status_rate_hz));
-  std::vector<std::uint64_t> next_due_us(static_cast<size_t>(n), 0);
-  std::vector<bool> late(static_cast<size_t>(n), false);
-  std::vector<std::uint64_t> wanted(static_cast<size_t>(n), 0);  // per tick; sized once (no allocation in the loop)
-  std::vector<bool> due(static_cast<size_t>(n), false);
-  // An ESC sends its Status at the multiples of the Status period (virtual_esc.cpp).
-  auto next_on_grid = [&](std::uint64_t t_us) { return (t_us / status_period_us + 1) * status_period_us; };
-  std::vector<std::uint64_t> late_count(static_cast<size_t>(n), 0);
-  const auto peer_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s));
-  auto last_command = Clock::now();
-  auto last_ready = Clock::time_point{};
-  bool commanded = false, ended = false;
-  std::uint32_t last_seq = 0;
-  int exit_code = 0;
-  std::uint64_t sim_end_us = 0, late_status = 0;
-  std::vector<double> bus_latency_us;  // command frames out -> every due Status back (wall)
-  bus_latency_us.reserve(1 << 16);
-
-  // The telemetry as of t_us on the bridge's clock, stamped with stamp_us on the plant's (one
-  // source clock for every node: lockstep, both are simulation time; real time, the stamp is
-  // the plant time of the command just answered).
-  auto publish_telemetry = [&](std::uint32_t seq, std::uint64_t t_us, std::uint64_t stamp_us) {
-    tel.sim_time_ns(stamp_us * 1000);
-    tel.seq(seq);
-    for (int i = 0; i < n; ++i) {
-      const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
-      auto& r = tel.rotors()[static_cast<size_t>(i)];
-      r.node_id(cfg.esc_node_ids[static_cast<size_t>(i)]);
-      r.omega_radps(l.omega_radps);
-      r.failure_flags(l.failure_flags);
-      r.health(static_cast<msg::Health>(std::min<int>(l.health, 3)));
-      r.error_count(l.error_count);
-      const std::uint64_t age = l.seen && t_us >= l.last_status_us ? t_us - l.last_status_us : 0xFFFFFFFFu;
-      r.status_age_us(static_cast<std::uint32_t>(std::min<std::uint64_t>(age, 0xFFFFFFFFu)));
-      r.online(l.online);
-      r.voltage_V(l.voltage_v);
-      r.current_A(l.current_a);
-      r.temperature_K(l.temperature_k);
-      r.power_rating_pct(l.power_rating_pct);
-    }
-    tel_out.write(tel);
-    // The tick's frames: the full batches, then the rest (possibly none) as its last batch.
-    publish_full_batches(stamp_us);
-    recorder.pop_current(chunk);
-    publish_frames(chunk, stamp_us);
-  };
-
-  while (!stop && !ended) {
-    if (!commanded && Clock::now() - last_ready > 100ms && cmd_in.matched_writers() > 0 && tel_out.matched_readers() > 0) {
-      events.info(0, "ready", "can bridge matched and every ESC answered");
-      last_ready = Clock::now();
-    }
-    while (events_in.take(ev)) ended |= std::string(ev.kind()) == "end";
-    if (!lockstep) {
-      // Real time: NodeStatus on wall time, and GlobalTimeSync as the DSDL defines it.
-      send_node_status(wall_us(), static_cast<std::uint32_t>(wall_us() / 1'000'000));
-      if (bridge.real_time_sync_due(wall_us())) {
-        TxFrames sync;
-        bridge.real_time_sync(wall_us(), sync);
-        send_all(sync);
-      }
-    }
-    if (!cmd_in.wait(lockstep ? 50ms : 1ms)) {
-      if (!lockstep) pump(0, wall_us());
-      if (commanded && Clock::now() - last_command > peer_timeout && !ended) {
-        events.error(sim_end_us * 1000, "peer_silent", "no rotor command for " + std::to_string(rc.peer_timeout_s) + " s");
-        exit_code = 3;
-        break;
-      }
-      continue;
-    }
-    while (cmd_in.take(cmd)) {
-      // Lockstep: one tick per command; a repeated answer to the same tick is ignored.
-      if (lockstep && commanded && cmd.seq() == last_seq) continue;
-      last_seq = cmd.seq();
-      if (!commanded && lockstep) monitor.reset_vehicle();  // the vehicle's traffic per simulated second
-      commanded = true;
-      recording = true;  // the plant starts only once the recorder matched
-      last_command = Clock::now();
-      for (int i = 0; i < n && i < static_cast<int>(cmd.omega_cmd_radps().size()); ++i) w[static_cast<size_t>(i)] = cmd.omega_cmd_radps()[static_cast<size_t>(i)];
-      TxFrames frames;
-      const auto t_sent = Clock::now();
-      const std::uint64_t cmd_time_us = cmd.sim_time_ns() / 1000;  // the plant's clock
-      const std::uint64_t t_now_us = lockstep ? cmd_time_us : wall_us();
-      if (!rc.faults.empty()) update_can_faults(1e-6 * static_cast<double>(t_now_us));
-      bridge.command(w, frames);
-      faults.send(frames.view(), t_now_us, bus);
-      faults.release_due(t_now_us, bus);
-      if (!lockstep) {
-        pump(0, wall_us());
-        bridge.update(wall_us());
-        publish_telemetry(cmd.seq(), wall_us(), cmd_time_us);
-        continue;
-      }
-      // Lockstep: carry the end of the tick to the ESCs, then wait for every Status due by then.
-      const std::uint64_t t_end_us = cmd_time_us + dt_us;
-      bridge.time_sync(t_end_us, frames);
-      send_all(frames);
-      send_node_status(t_now_us, static_cast<std::uint32_t>(t_now_us / 1'000'000));
-      bool any_due = false;
-      for (int i = 0; i < n; ++i) {
-        const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
-        // Wait for a Status that is due, unless the ESC already went silent (offline), or
-        // missed its last one (late: waited for again once it reports).
-        // A late ESC that reports again (e.g. restarted) is due on the Status grid from there.
-        if (late[static_cast<size_t>(i)] && l.status_count > late_count[static_cast<size_t>(i)]) {
-          late[static_cast<size_t>(i)] = false;
-          next_due_us[static_cast<size_t>(i)] = next_on_grid(t_end_us);
-        }
-        const bool lost = (l.seen && !l.online) || late[static_cast<size_t>(i)];
-        const std::uint64_t heard = l.status_count + faults.status_lost(static_cast<size_t>(i));
-        due[static_cast<size_t>(i)] = t_end_us >= next_due_us[static_cast<size_t>(i)] && !lost;
-        wanted[static_cast<size_t>(i)] = due[static_cast<size_t>(i)] ? heard + 1 : heard;
-        any_due |= due[static_cast<size_t>(i)];
-      }
-      // Half the peer timeout: a late ESC is reported (late_status) before the plant gives up.
-      const auto deadline = Clock::now() + peer_timeout / 2;
-      while (true) {
-        bool all = true;
-        for (int i = 0; i < n; ++i) {
-          all = all && bridge.rotor(static_cast<size_t>(i)).status_count + faults.status_lost(static_cast<size_t>(i)) >= wanted[static_cast<size_t>(i)];
-        }
-        if (all || Clock::now() > deadline || stop) break;
-        pump(20, t_end_us);
-      }
-      if (any_due) bus_latency_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t_sent).count());
-      for (int i = 0; i < n; ++i) {
-        if (!due[static_cast<size_t>(i)]) continue;
-        const RotorLink& l = bridge.rotor(static_cast<size_t>(i));
-        if (l.status_count + faults.status_lost(static_cast<size_t>(i)) >= wanted[static_cast<size_t>(i)]) {
-          next_due_us[static_cast<size_t>(i)] = next_on_grid(t_end_us);
-        } else {
-          ++late_status;
-          late[static_cast<size_t>(i)] = true;
-          late_count[static_cast<size_t>(i)] = l.status_count;
-          log << "can bridge: ESC of rotor " << i + 1 << " missed its Status at t = " << 1e-6 * static_cast<double>(t_end_us)
-              << " s; not waiting for it until it reports again" << std::endl;
-        }
-      }
-      pump(0, t_end_us);  // StatusExtended / NodeStatus that came along
-      bridge.update(t_end_us);
-      sim_end_us = t_end_us;
-      publish_telemetry(cmd.seq(), t_end_us, t_end_us);
-    }
-  }
-  // The last frames (echoes of the last tick) and the final count of what the log lacks.
-  pump(0, sim_end_us);
-  if (recording) {
-    publish_full_batches(sim_end_us);
-    recorder.pop_current(chunk);
-    publish_frames(chunk, sim_end_us);
-  }
-  const std::uint64_t not_recorded = frames_not_recorded() + (recording ? 0 : recorder.frames_recorded());
-  if (not_recorded > 0) {
-    events.warn(sim_end_us * 1000, "can_frames_not_recorded",
-                std::to_string(not_recorded) + " CAN frames are missing from the run log (failed DDS writes " +
-                    std::to_string(frames_write_failed) + ", socket overruns " + std::to_string(bus.counters().rx_dropped) +
-                    ", recorder queue full " + std::to_string(recorder.frames_dropped()) + ")");
-  }
-  tel_out.wait_acknowledged(5s);
-  frames_out.wait_acknowledged(5s);
-  events.writer().wait_acknowledged(5s);
-
-  // Bus load (docs/dronecan.md "Bus load"), as a fraction of a 1 Mbit/s classic CAN bus:
-  // every frame on the bus per wall second the bridge watched it, and the vehicle's own
-  // traffic per simulated second (lockstep: from the first tick; real time: wall time).
-  const double wall_s = 1e-6 * static_cast<double>(wall_us());
-  const double sim_s = lockstep ? 1e-6 * static_cast<double>(sim_end_us) : wall_s;
-  const BridgeStats& s = bridge.stats();
-  nlohmann::json j;
-  j["iface"] = rc.can_iface;
-  j["sim_s"] = sim_s;
-  j["wall_s"] = wall_s;
-  j["vehicle_bus_load_per_sim_s"] = sim_s > 0 ? monitor.vehicle().load_fraction(sim_s) : 0.0;
-  j["vehicle_frames"] = monitor.vehicle().frames();
-  j["vehicle_frames_per_sim_s"] = sim_s > 0 ? static_cast<double>(monitor.vehicle().frames()) / sim_s : 0.0;
-  j["bus_load_per_wall_s"] = wall_s > 0 ? monitor.bus().load_fraction(wall_s) : 0.0;
-  j["bus_frames"] = monitor.bus().frames();
-  j["bus_frames_per_wall_s"] = wall_s > 0 ? static_cast<double>(monitor.bus().frames()) / wall_s : 0.0;
-  j["bus_foreign_frames"] = monitor.foreign_frames();
-  j["tx_frames"] = s.tx_frames;
-  j["rx_frames"] = s.rx_frames;
-  j["command_frames_per_s"] = sim_s > 0 ? static_cast<double>(s.tx_command_frames) / sim_s : 0.0;
-  j["status_per_s"] = sim_s > 0 ? static_cast<double>(s.rx_status) / sim_s : 0.0;
-  j["node_status_frames"] = s.tx_node_status;
-  j["foreign_frames"] = s.foreign_frames;
-  j["rx_errors"] = bridge.rx_counters().errors();
-  j["rx_ignored"] = bridge.rx_counters().ignored();
-  j["rx_bad_crc"] = bridge.rx_counters().bad_crc;
-  j["socket_rx_dropped"] = bus.counters().rx_dropped;
-  j["socket_tx_failed"] = bus.counters().tx_errors + bus.counters().would_block;
-  j["frames_recorded"] = recorder.frames_recorded();
-  j["frames_not_recorded"] = not_recorded;
-  j["frame_stamps_raised"] = recorder.stamps_raised();
-  j["late_status"] = late_status;
-  j["injected_lost_frames"] = faults.counters().lost_frames;
-  j["injected_corrupted_frames"] = faults.counters().corrupted_frames;
-  j["injected_delayed_frames"] = faults.counters().delayed_frames;
-  j["command_to_telemetry_us_p50"] = dds::percentile(bus_latency_us, 0.5);
-  j["command_to_telemetry_us_p99"] = dds::percentile(bus_latency_us, 0.99);
-  std::ofstream(rc.run_dir + "/bridge_stats.json") << j.dump(2) << "\n";
-  log << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>()
-      << " % per simulated second, bus " << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, "
-      << not_recorded << " frames not recorded, exit " << exit_code << std::endl;
-  return exit_code;
+  node::Ports ports(rc.domain_id, "can_bridge");
+  node::Lifecycle lifecycle(ports, node::NodeName::kCanBridge);
+  BridgeNode bridge(rc, ports, bus, log);
+  const node::Wiring wiring = node::Wiring::of(rc);
+  node::RunOptions o;
+  o.run_dir = rc.run_dir;
+  o.wiring = &wiring;
+  o.lifecycle = &lifecycle;
+  o.as = node::NodeName::kCanBridge;
+  return node::run_node(bridge, ports, o, stop, log);
 }
 
 }  // namespace hil::can

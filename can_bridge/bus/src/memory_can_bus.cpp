@@ -62,28 +62,37 @@ bool MemoryCanEndpoint::send(const Frame& frame) noexcept {
   return true;
 }
 
-bool MemoryCanEndpoint::receive(Frame& frame, int timeout_ms) noexcept {
-  std::unique_lock lock(bus_.mutex_);
-  if (pop(frame)) return true;
-  if (timeout_ms != 0 && bus_.idle_hook_ && !bus_.in_idle_hook_) {
+bool MemoryCanEndpoint::await_frame(std::unique_lock<std::mutex>& lock, int timeout_ms) {
+  if (count_ > 0 || timeout_ms == 0) return count_ > 0;
+  if (bus_.idle_hook_) {
+    if (bus_.in_idle_hook_) return false;
     // Single-threaded: let the test run the other nodes, then look once more.
     bus_.in_idle_hook_ = true;
     lock.unlock();
     bus_.idle_hook_(timeout_ms);
     lock.lock();
     bus_.in_idle_hook_ = false;
-    if (pop(frame)) return true;
-  } else if (timeout_ms != 0 && !bus_.idle_hook_) {
-    auto ready = [&] { return count_ > 0; };
-    if (timeout_ms < 0) {
-      bus_.arrived_.wait(lock, ready);
-    } else {
-      bus_.arrived_.wait_for(lock, std::chrono::milliseconds(timeout_ms), ready);
-    }
-    if (pop(frame)) return true;
+    return count_ > 0;
   }
+  auto ready = [&] { return count_ > 0; };
+  if (timeout_ms < 0) {
+    bus_.arrived_.wait(lock, ready);
+  } else {
+    bus_.arrived_.wait_for(lock, std::chrono::milliseconds(timeout_ms), ready);
+  }
+  return count_ > 0;
+}
+
+bool MemoryCanEndpoint::receive(Frame& frame, int timeout_ms) noexcept {
+  std::unique_lock lock(bus_.mutex_);
+  if (await_frame(lock, timeout_ms) && pop(frame)) return true;
   ++counters_.rx_timeouts;
   return false;
+}
+
+bool MemoryCanEndpoint::wait_readable(int timeout_ms) noexcept {
+  std::unique_lock lock(bus_.mutex_);
+  return await_frame(lock, timeout_ms);
 }
 
 bool MemoryCanEndpoint::set_filters(std::span<const Filter> filters) noexcept {

@@ -181,3 +181,17 @@ TEST(CanBusFormat, CandumpNotation) {
   EXPECT_EQ(format_frame(frame(0x12345678, 0xDE)), "12345678#DEC0");
   EXPECT_EQ(format_frame(frame(0x123, 0x01, false)), "123#01C0");
 }
+
+TEST(MemoryCanBus, WaitReadableLeavesTheFrameQueued) {
+  MemoryCanBus bus;
+  MemoryCanEndpoint a(bus), b(bus);
+  EXPECT_FALSE(b.wait_readable(0));
+  a.send(frame(3));
+  EXPECT_TRUE(b.wait_readable(0));
+  EXPECT_TRUE(b.wait_readable(10));
+  EXPECT_EQ(b.queued(), 1u);
+  Frame got;
+  EXPECT_TRUE(b.receive(got, 0));
+  EXPECT_EQ(got.id, 3u);
+  EXPECT_EQ(b.counters().rx_timeouts, 0u);
+}

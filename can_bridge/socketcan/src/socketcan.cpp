@@ -300,6 +300,12 @@ bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
   }
 }
 
+bool SocketCan::wait_readable(int timeout_ms) noexcept {
+  if (fd_ < 0) return false;
+  pollfd p{fd_, POLLIN, 0};
+  return ::poll(&p, 1, timeout_ms) > 0;
+}
+
 bool SocketCan::set_filters(std::span<const Filter> filters) noexcept {
   try {
     const std::vector<can_filter> k = to_kernel(filters);

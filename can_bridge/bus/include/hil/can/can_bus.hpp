@@ -54,6 +54,9 @@ class CanBus {
   // Waits up to timeout_ms (0: poll once; < 0: no limit) for one frame. False on timeout
   // (rx_timeouts) or error (rx_errors); `frame` is only written on success.
   virtual bool receive(Frame& frame, int timeout_ms) noexcept = 0;
+  // Waits up to timeout_ms (0: look once; < 0: no limit) until a frame can be received,
+  // without taking it: a node's step says what it waits on (node/'s Waitable).
+  virtual bool wait_readable(int timeout_ms) noexcept = 0;
   // Replaces the receive filters; an empty list receives nothing (kernel semantics).
   virtual bool set_filters(std::span<const Filter> filters) noexcept = 0;
   // Receive every frame again.

@@ -72,6 +72,7 @@ class MemoryCanEndpoint final : public CanBus {
 
   bool send(const Frame& frame) noexcept override;
   bool receive(Frame& frame, int timeout_ms) noexcept override;
+  bool wait_readable(int timeout_ms) noexcept override;
   bool set_filters(std::span<const Filter> filters) noexcept override;
   bool clear_filters() noexcept override;
   const CanBusCounters& counters() const noexcept override { return counters_; }
@@ -82,6 +83,8 @@ class MemoryCanEndpoint final : public CanBus {
   bool accepts(const Frame& frame) const;  // under the bus's mutex
   void push(const Frame& frame);           // under the bus's mutex
   bool pop(Frame& frame);                  // under the bus's mutex
+  // Waits as receive() does (idle hook or condition variable); true when a frame is queued.
+  bool await_frame(std::unique_lock<std::mutex>& lock, int timeout_ms);
 
   MemoryCanBus& bus_;
   bool receive_own_;

@@ -59,6 +59,7 @@ class SocketCan final : public CanBus {
   // CanBus. Failures set last_errno(); the kernel's refusal of filters too.
   bool send(const Frame& frame) noexcept override;
   bool receive(Frame& frame, int timeout_ms) noexcept override;
+  bool wait_readable(int timeout_ms) noexcept override;  // poll(POLLIN)
   bool set_filters(std::span<const Filter> filters) noexcept override;
   bool clear_filters() noexcept override;
   const CanBusCounters& counters() const noexcept override { return counters_; }

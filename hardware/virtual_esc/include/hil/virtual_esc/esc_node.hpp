@@ -1,16 +1,73 @@
-// The hil-virtual-esc process: one VirtualEsc on a SocketCAN interface.
+// The virtual ESC node (node framework, node/; no DDS ports: an ESC is on CAN and the motor
+// wiring only): one VirtualEsc on a CanBus, its motor's substeps over the motor wiring to the
+// plant. Lockstep: time advances with the bridge's GlobalTimeSync (a restarted ESC takes its
+// clock from the first one it hears); without a sync for 3/4 of the peer timeout the ESC
+// runs on its own clock, so its 200 ms command timeout still acts. Real time: the monotonic
+// clock. The hil-virtual-esc process runs it on SocketCAN; unit tests on the in-memory bus.
 #pragma once
 
 #include <atomic>
 #include <iosfwd>
+#include <optional>
+#include <string>
 
+#include "hil/can/can_bus.hpp"
+#include "hil/can/can_readable.hpp"
 #include "hil/config/run_config.hpp"
+#include "hil/node/node.hpp"
+#include "hil/plant/motor_wiring.hpp"
+#include "hil/virtual_esc/virtual_esc.hpp"
 
 namespace hil::can {
 
-// Serves rotor `rotor_index` of the run's airframe as DroneCAN node esc_node_id_base + index
-// until `stop`. Lockstep: time advances with the bridge's GlobalTimeSync; real time: with
-// the monotonic clock. Returns 0, or 2 for a bad configuration or a missing interface.
+class EscNode final : public node::Node {
+ public:
+  // `wiring` may be null (no plant: unit tests). configuration_error() says what is wrong
+  // with the run's configuration for this ESC ("" when nothing).
+  EscNode(const config::RunConfig& rc, int rotor_index, bool restarted, CanBus& bus, plant::MotorWiringClient* wiring,
+          std::ostream& log);
+  const std::string& configuration_error() const { return config_error_; }
+  // Users read rotors 1-based (rotor 1 = index 0): RUN/esc1_stats.json is rotor 1's.
+  std::string name() const override { return "esc" + std::to_string(rotor_ + 1); }
+  node::Wake step(node::Clock::time_point now) override;
+  bool done() const override { return false; }  // until stopped
+  std::uint64_t sim_time_ns() const override { return esc_.time_us() * 1000; }
+  void stats(nlohmann::json& j) const override;
+
+  const VirtualEsc& esc() const { return esc_; }
+  bool own_clock() const { return own_clock_; }
+
+ private:
+  static VirtualEsc make_esc(const config::RunConfig& rc, int rotor_index, bool restarted);
+  void schedule_faults();
+  std::uint64_t now_us(node::Clock::time_point now) const;
+  void follow_time_sync(node::Clock::time_point now);
+  void log_changes();
+  void wire(node::Clock::time_point now);
+
+  const config::RunConfig& rc_;
+  const int rotor_;
+  const bool lockstep_;
+  const std::string me_;
+  std::ostream& log_;
+  VirtualEsc esc_;
+  CanBus& bus_;
+  CanReadable readable_;
+  plant::MotorWiringClient* wiring_;
+  std::string config_error_;
+  const node::Clock::duration sync_lost_after_;
+
+  bool started_ = false;
+  node::Clock::time_point t0_{}, last_sync_wall_{}, own_clock_since_{}, last_connect_try_{};
+  std::uint64_t last_sync_us_ = 0, own_clock_from_us_ = 0, wiring_t_us_ = 0;
+  bool own_clock_ = false, wiring_sent_once_ = false, timed_out_ = false;
+  std::size_t faults_logged_ = 0;
+  std::uint64_t tx_failed_ = 0, command_timeouts_ = 0;
+};
+
+// The hil-virtual-esc process: serves rotor `rotor_index` of the run's airframe as DroneCAN
+// node esc_node_id_base + index on rc.can_iface until `stop`. Returns 0, or 2 for a bad
+// configuration or a missing interface.
 int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, const std::atomic<bool>& stop, std::ostream& log);
 
 }  // namespace hil::can

@@ -77,6 +77,7 @@ class VirtualEsc {
   const ScheduledMotorFault& fault(std::size_t i) const { return faults_[i]; }
   // The motor itself (tests; drills use schedule()).
   core::MotorModel& motor() { return motor_; }
+  const core::MotorModel& motor() const { return motor_; }
   std::uint32_t status_flags() const;
   const RxCounters& rx_counters() const { return rx_.counters(); }
   std::uint64_t time_us() const { return t_us_; }

@@ -1,0 +1,239 @@
+// The CAN bridge node and six virtual ESC nodes in one process: the framework's in-memory
+// ports, the in-memory CAN bus, the framework's simulated clock. A stand-in for the plant
+// and the controller sends one rotor command per lockstep tick once the telemetry of the
+// previous one is in. The lockstep cases that were caught in the sandbox only, each in
+// milliseconds: the first Status on the period grid, a late ESC that reports again, a
+// restarted ESC joining the running clock at its first GlobalTimeSync, a silent command
+// source ending the bridge with exit status 3.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "hil/can/bridge_node.hpp"
+#include "hil/can/memory_can_bus.hpp"
+#include "hil/node/testing.hpp"
+#include "hil/virtual_esc/esc_node.hpp"
+
+using namespace hil;
+using namespace hil::can;
+using namespace std::chrono_literals;
+using node::Clock;
+
+namespace {
+
+constexpr std::uint64_t kTickNs = 2'000'000;  // 500 Hz
+
+config::RunConfig run_config() {
+  config::RunConfig rc;
+  rc.airframe_path = std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml";
+  rc.wiring = config::Wiring::kHil;
+  rc.time_mode = config::TimeMode::kLockstep;
+  return rc;
+}
+
+// The plant and the controller as the bridge sees them in lockstep: command k at k * 2 ms
+// once the telemetry of command k - 1 is in; every telemetry sample kept.
+class Driver final : public node::Node {
+ public:
+  explicit Driver(node::Ports& p)
+      : cmd_(p.output<node::topic::RotorCommand>()), tel_(p.input<node::topic::EscTelemetry>()), events_(p.input<node::topic::RunEvent>()) {}
+  std::string name() const override { return "driver"; }
+  node::Wake step(Clock::time_point) override {
+    msg::EscTelemetry t;
+    while (tel_.take(t)) {
+      telemetry.push_back(t);
+      if (t.seq() + 1 == seq_) waiting_ = false;
+    }
+    msg::RunEvent e;
+    while (events_.take(e)) event_kinds.push_back(std::string(e.kind()));
+    if (go && !waiting_ && seq_ < ticks) {
+      msg::RotorCommand c;
+      c.seq(seq_);
+      c.sim_time_ns(seq_ * kTickNs);
+      c.omega_cmd_radps(std::vector<double>(6, 400.0));
+      cmd_.write(c);
+      ++seq_;
+      waiting_ = true;
+    }
+    return {&tel_, 50ms};
+  }
+  bool done() const override { return false; }
+  std::uint32_t sent() const { return seq_; }
+
+  bool go = false;
+  std::uint32_t ticks = 0;  // commands to send (a silent source stops there)
+  std::vector<msg::EscTelemetry> telemetry;
+  std::vector<std::string> event_kinds;
+
+ private:
+  node::Output<node::topic::RotorCommand>& cmd_;
+  node::Input<node::topic::EscTelemetry>& tel_;
+  node::Input<node::topic::RunEvent>& events_;
+  std::uint32_t seq_ = 0;
+  bool waiting_ = false;
+};
+
+// One ESC's place on the bus: it can freeze (not stepped: frames wait in its queue), be
+// killed (its endpoint leaves the bus) and be restarted (a new ESC, --restarted).
+class EscSlot final : public node::Node {
+ public:
+  EscSlot(const config::RunConfig& rc, int rotor, MemoryCanBus& bus, std::ostream& log) : rc_(rc), rotor_(rotor), bus_(bus), log_(log) {
+    start(false);
+  }
+  void start(bool restarted) {
+    MemoryCanEndpointOptions o;
+    o.filters = {Filter{10, 0x7F, true}};  // as hil-virtual-esc: the bridge's frames only
+    end_ = std::make_unique<MemoryCanEndpoint>(bus_, o);
+    esc_ = std::make_unique<EscNode>(rc_, rotor_, restarted, *end_, nullptr, log_);
+  }
+  void kill() {
+    esc_.reset();
+    end_.reset();
+  }
+  std::string name() const override { return "slot"; }
+  node::Wake step(Clock::time_point now) override {
+    if (!esc_ || frozen) return {nullptr, 1h};
+    return esc_->step(now);
+  }
+  bool done() const override { return false; }
+  const EscNode* esc() const { return esc_.get(); }
+  bool frozen = false;
+
+ private:
+  const config::RunConfig& rc_;
+  int rotor_;
+  MemoryCanBus& bus_;
+  std::ostream& log_;
+  std::unique_ptr<MemoryCanEndpoint> end_;
+  std::unique_ptr<EscNode> esc_;
+};
+
+struct Rig {
+  config::RunConfig rc = run_config();
+  std::ostringstream log;
+  node::MemoryBus ports;
+  node::testing::Harness h{ports};
+  MemoryCanBus can{[this] { return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(h.now().time_since_epoch()).count()); }};
+  MemoryCanEndpoint bridge_end{can, own_echo()};
+  node::Ports bridge_ports{ports}, driver_ports{ports};
+  BridgeNode bridge{rc, bridge_ports, bridge_end, log};
+  Driver driver{driver_ports};
+  std::vector<std::unique_ptr<EscSlot>> escs;
+
+  static MemoryCanEndpointOptions own_echo() {
+    MemoryCanEndpointOptions o;
+    o.receive_own_messages = true;
+    return o;
+  }
+  Rig() {
+    for (int i = 0; i < 6; ++i) escs.push_back(std::make_unique<EscSlot>(rc, i, can, log));
+    h.add(bridge);
+    for (auto& e : escs) h.add(*e);
+    h.add(driver);
+    EXPECT_TRUE(h.run([&] { return bridge.discovered(); }, 5s)) << log.str();
+    driver.go = true;
+  }
+  // Runs until the driver has the telemetry of `ticks` commands.
+  bool run_ticks(std::uint32_t ticks, Clock::duration limit = 10s) {
+    driver.ticks = ticks;
+    return h.run([&] { return driver.telemetry.size() >= ticks; }, limit);
+  }
+  std::uint32_t age_us(std::size_t tick, int rotor) const { return driver.telemetry[tick].rotors()[static_cast<size_t>(rotor)].status_age_us(); }
+};
+
+}  // namespace
+
+// The ESC reports at its first tick, then on the 10 ms grid, exactly where the bridge waits
+// for it (when the two grids disagreed, every HIL run stalled at each ESC): no tick waits,
+// and each tick's telemetry has the age of the last grid point.
+TEST(BridgeNode, TheFirstStatusIsOnThePeriodGridTheBridgeWaitsOn) {
+  Rig rig;
+  const auto t0 = rig.h.now();
+  ASSERT_TRUE(rig.run_ticks(100)) << rig.log.str();
+  EXPECT_EQ(rig.bridge.late_status(), 0u) << rig.log.str();
+  EXPECT_LT(rig.h.now() - t0, 50ms) << "no tick waited for a Status (a wait is 20 ms a round)";
+  for (std::size_t k = 0; k < 100; ++k) {
+    const std::uint64_t end_us = (k + 1) * 2000;  // the tick's end: when its Status are due
+    // The first Status at the first tick (2 ms), then at 10, 20, ... ms.
+    const std::uint64_t last_us = end_us < 10'000 ? 2000 : end_us / 10'000 * 10'000;
+    const auto want = static_cast<std::uint32_t>(end_us - last_us);
+    for (int i = 0; i < 6; ++i) ASSERT_EQ(rig.age_us(k, i), want) << "tick " << k << " rotor " << i + 1;
+  }
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_TRUE(rig.driver.telemetry.back().rotors()[static_cast<size_t>(i)].online());
+    EXPECT_NEAR(rig.driver.telemetry.back().rotors()[static_cast<size_t>(i)].omega_radps(), 400.0, 1.0);
+    EXPECT_EQ(rig.escs[static_cast<size_t>(i)]->esc()->esc().time_us(), 200'000u);
+  }
+}
+
+// A frozen ESC misses a Status: the tick waits half the peer timeout, counts it late and
+// goes on without it. Thawed, the ESC works off its queue, reports again, and is waited for
+// again from the next grid point: one late Status in all.
+TEST(BridgeNode, ALateEscThatReportsAgainIsWaitedForAgain) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_ticks(20));
+  rig.escs[2]->frozen = true;
+  const auto frozen_at = rig.h.now();
+  ASSERT_TRUE(rig.run_ticks(40)) << rig.log.str();
+  EXPECT_EQ(rig.bridge.late_status(), 1u);
+  EXPECT_TRUE(rig.bridge.late(2));
+  EXPECT_GE(rig.h.now() - frozen_at, 1s) << "the wait: half the 2 s peer timeout";
+  EXPECT_NE(rig.log.str().find("ESC of rotor 3 missed its Status at t = 0.05 s"), std::string::npos) << rig.log.str();
+  const std::uint64_t before = rig.bridge.bridge().rotor(2).status_count;
+  rig.escs[2]->frozen = false;
+  const auto thawed_at = rig.h.now();
+  ASSERT_TRUE(rig.run_ticks(100)) << rig.log.str();
+  EXPECT_FALSE(rig.bridge.late(2));
+  EXPECT_EQ(rig.bridge.late_status(), 1u) << "waited for again, and answered";
+  EXPECT_LT(rig.h.now() - thawed_at, 100ms);
+  EXPECT_GT(rig.bridge.bridge().rotor(2).status_count, before + 10);
+  EXPECT_EQ(rig.age_us(99, 2), 0u);  // 200 ms: on the grid, fresh
+  EXPECT_TRUE(rig.driver.telemetry.back().rotors()[2].online());
+}
+
+// A killed ESC is missed once (late), then offline; restarted (--restarted) it takes its
+// clock from the first GlobalTimeSync it hears, not from 0, reports, and is waited for on
+// the grid again.
+TEST(BridgeNode, ARestartedEscJoinsTheRunningClockAtItsFirstTimeSync) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_ticks(50));
+  rig.escs[4]->kill();
+  ASSERT_TRUE(rig.run_ticks(250)) << rig.log.str();  // 500 ms: offline after 300 ms silent
+  EXPECT_EQ(rig.bridge.late_status(), 1u);
+  EXPECT_FALSE(rig.driver.telemetry.back().rotors()[4].online());
+  rig.escs[4]->start(true);
+  rig.driver.ticks = 300;
+  ASSERT_TRUE(rig.h.run([&] { return rig.escs[4]->esc()->esc().time_us() != 0; }, 1s));
+  // Its first sync carried the end of tick 250 (502 ms): that is its clock, at rest.
+  EXPECT_EQ(rig.escs[4]->esc()->esc().time_us(), 502'000u);
+  EXPECT_LT(rig.escs[4]->esc()->esc().motor().state().speed_radps, 1.0);
+  ASSERT_TRUE(rig.run_ticks(300)) << rig.log.str();
+  EXPECT_EQ(rig.escs[4]->esc()->esc().time_us(), 600'000u);
+  EXPECT_EQ(rig.escs[0]->esc()->esc().time_us(), 600'000u);
+  EXPECT_TRUE(rig.driver.telemetry.back().rotors()[4].online());
+  EXPECT_FALSE(rig.bridge.late(4));
+  EXPECT_EQ(rig.bridge.late_status(), 1u) << "the restarted ESC is on the grid the bridge waits on";
+  EXPECT_EQ(rig.age_us(299, 4), 0u);
+}
+
+// The command source falls silent (the controller died): after the 2 s peer timeout the
+// bridge says so (peer_silent) and ends with exit status 3.
+TEST(BridgeNode, ASilentCommandSourceEndsTheBridgeWithExitStatus3) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_ticks(30));
+  const auto silent_at = rig.h.now();
+  ASSERT_TRUE(rig.h.run([&] { return rig.bridge.done(); }, 5s));
+  EXPECT_EQ(rig.bridge.exit_code(), 3);
+  EXPECT_NEAR(std::chrono::duration<double>(rig.h.now() - silent_at).count(), 2.0, 0.06);
+  rig.h.run([] { return false; }, 1ms);  // the driver takes the event
+  EXPECT_NE(std::find(rig.driver.event_kinds.begin(), rig.driver.event_kinds.end(), "peer_silent"), rig.driver.event_kinds.end());
+  EXPECT_EQ(rig.bridge.sim_time_ns(), 30 * kTickNs);
+  nlohmann::json j;
+  rig.bridge.end(rig.h.now());
+  rig.bridge.stats(j);
+  EXPECT_EQ(j["late_status"], 0);
+  EXPECT_EQ(j["rx_errors"], 0);
+  EXPECT_EQ(j["frames_not_recorded"], 0);
+}
