@@ -57,6 +57,50 @@ std::vector<can_filter> to_kernel(std::span<const Filter> filters) {
   return out;
 }
 
+// What the kernel tells with a received frame: its receive stamp (CLOCK_REALTIME us; now,
+// when it gave none) and its count of frames dropped for a full socket buffer.
+struct RxMeta {
+  uint64_t stamp_us = 0;
+  bool have_drops = false;
+  uint32_t drops = 0;
+};
+
+uint64_t realtime_us(const timespec& ts) {
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000u + static_cast<uint64_t>(ts.tv_nsec) / 1000u;
+}
+
+RxMeta read_meta(msghdr& msg) {
+  RxMeta m;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET) continue;
+    if (c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      m.stamp_us = realtime_us(ts);
+    } else if (c->cmsg_type == SO_RXQ_OVFL) {
+      std::memcpy(&m.drops, CMSG_DATA(c), sizeof m.drops);
+      m.have_drops = true;
+    }
+  }
+  if (m.stamp_us == 0) {  // no kernel timestamp: take it now
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    m.stamp_us = realtime_us(ts);
+  }
+  return m;
+}
+
+void fill_frame(Frame& frame, const can_frame& cf, uint64_t stamp_us, bool own) {
+  const bool ext = (cf.can_id & CAN_EFF_FLAG) != 0;
+  frame.id = ext ? (cf.can_id & CAN_EFF_MASK) : (cf.can_id & CAN_SFF_MASK);
+  frame.extended = ext;
+  frame.len = cf.len;
+  std::memset(frame.data, 0, sizeof frame.data);
+  std::memcpy(frame.data, cf.data, cf.len);
+  frame.timestamp_us = stamp_us;
+  frame.own = own;
+}
+
 }  // namespace
 
 SocketCanError::SocketCanError(std::string interface_name, int errno_value, const std::string& message)
@@ -251,33 +295,12 @@ bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
       ++counters_.rx_ignored;
       retry = true;
     } else {
-      uint64_t stamp_us = 0;
-      for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-        if (c->cmsg_level != SOL_SOCKET) continue;
-        if (c->cmsg_type == SCM_TIMESTAMPNS) {
-          timespec ts{};
-          std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-          stamp_us = static_cast<uint64_t>(ts.tv_sec) * 1000000u + static_cast<uint64_t>(ts.tv_nsec) / 1000u;
-        } else if (c->cmsg_type == SO_RXQ_OVFL) {
-          uint32_t drops = 0;
-          std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
-          counters_.rx_dropped += static_cast<uint32_t>(drops - last_drop_count_);  // wraps correctly
-          last_drop_count_ = drops;
-        }
+      const RxMeta meta = read_meta(msg);
+      if (meta.have_drops) {
+        counters_.rx_dropped += static_cast<uint32_t>(meta.drops - last_drop_count_);  // wraps correctly
+        last_drop_count_ = meta.drops;
       }
-      if (stamp_us == 0) {  // no kernel timestamp: take it now
-        timespec ts{};
-        clock_gettime(CLOCK_REALTIME, &ts);
-        stamp_us = static_cast<uint64_t>(ts.tv_sec) * 1000000u + static_cast<uint64_t>(ts.tv_nsec) / 1000u;
-      }
-      const bool ext = (cf.can_id & CAN_EFF_FLAG) != 0;
-      frame.id = ext ? (cf.can_id & CAN_EFF_MASK) : (cf.can_id & CAN_SFF_MASK);
-      frame.extended = ext;
-      frame.len = cf.len;
-      std::memset(frame.data, 0, sizeof frame.data);
-      std::memcpy(frame.data, cf.data, cf.len);
-      frame.timestamp_us = stamp_us;
-      frame.own = (msg.msg_flags & MSG_CONFIRM) != 0;
+      fill_frame(frame, cf, meta.stamp_us, (msg.msg_flags & MSG_CONFIRM) != 0);
       ++counters_.rx_frames;
       return true;
     }
