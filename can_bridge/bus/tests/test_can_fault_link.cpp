@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -62,6 +63,8 @@ TEST(CanFaultLink, LossFractionOver1e5FramesIsTheRate) {
   // Independent count: what reached the other endpoint.
   const double n = static_cast<double>(frames.size());
   const double lost = n - static_cast<double>(esc.queued());
+  std::cout << "lost " << lost << " of " << n << " frames at rate " << p << " (expected " << n * p << " +- "
+            << binomial_bound(n, p) << ")\n";
   EXPECT_NEAR(lost, n * p, binomial_bound(n, p));
   EXPECT_EQ(link.counters().lost_frames, frames.size() - esc.queued());
   EXPECT_EQ(link.counters().corrupted_frames, 0u);
@@ -84,6 +87,8 @@ TEST(CanFaultLink, CorruptionFractionOver1e5FramesIsTheRateAndOnlyTheToggleBitCh
     ASSERT_EQ(f.id, original.id);
   }
   const double n = static_cast<double>(frames.size());
+  std::cout << "corrupted " << corrupted << " of " << n << " frames at rate " << p << " (expected " << n * p << " +- "
+            << binomial_bound(n, p) << ")\n";
   EXPECT_NEAR(static_cast<double>(corrupted), n * p, binomial_bound(n, p));
   EXPECT_EQ(link.counters().corrupted_frames, corrupted);
 }
