@@ -3,27 +3,16 @@
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <ostream>
 #include <sstream>
 #include <thread>
 #include <type_traits>
-#include <vector>
 
-#include "CanFramesPubSubTypes.h"
-#include "ControllerStatusPubSubTypes.h"
-#include "EscTelemetryPubSubTypes.h"
-#include "RotorCommandPubSubTypes.h"
-#include "RunEventPubSubTypes.h"
-#include "StateMeasurementPubSubTypes.h"
-#include "VehicleStatePubSubTypes.h"
 #include "hil/dds/dds.hpp"
-#include "hil/dds/events.hpp"
-#include "hil/dds/topics.hpp"
 #include "hil/logs/cdr_payload.hpp"
-#include "hil/logs/run_log_writer.hpp"
 
 namespace hil::ground_station {
 
@@ -51,112 +40,191 @@ std::string idl_defining(const std::string& idl_dir, const std::string& type) {
   return "";
 }
 
-// One recorded topic: a typed reader whose samples go to the log as CDR bytes.
-struct Channel {
-  virtual ~Channel() = default;
-  virtual int matched_writers() const = 0;
-  int expected_writers = 1;
-  virtual fdds::StatusCondition& condition() = 0;
-  virtual std::uint64_t drain(logs::RunLogWriter& w) = 0;  // returns samples recorded
-};
+std::string idl_dir() {
+  const char* home = std::getenv("HIL_HOME");
+  return std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/idl";
+}
 
-template <class PubSubType>
-struct TypedChannel final : Channel {
-  using Msg = typename PubSubType::type;
-
-  TypedChannel(dds::Participant& p, const char* topic, logs::RunLogWriter& w, const std::string& idl_dir)
-      : reader(p, topic, dds::Delivery::kEverySample) {
-    const std::string type_name = type.getName();
-    topic_id = w.add_topic(topic, type_name, idl_defining(idl_dir, type_name.substr(type_name.rfind(':') + 1)));
-    reader.raw()->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
-  }
-  fdds::StatusCondition& condition() override { return reader.raw()->get_statuscondition(); }
-  int matched_writers() const override { return reader.matched_writers(); }
-  std::uint64_t drain(logs::RunLogWriter& w) override {
-    std::uint64_t n = 0;
-    while (reader.take(sample)) {
-      if constexpr (std::is_same_v<Msg, msg::RunEvent>) {
-        if (std::string(sample.kind()) == "start") run_started = true;
-        // Also as a log event, so `hil log info/events` lists what happened in words.
-        const logs::Severity sev = sample.severity() == msg::EVENT_ERROR     ? logs::Severity::kError
-                                   : sample.severity() == msg::EVENT_WARNING ? logs::Severity::kWarning
-                                                                             : logs::Severity::kInfo;
-        w.write_event(logs::monotonic_now_ns(), static_cast<std::int64_t>(sample.sim_time_ns()), sev,
-                      std::string(sample.node()), std::string(sample.kind()) + ": " + std::string(sample.text()));
-      }
-      const std::vector<std::uint8_t> bytes = logs::serialize_sample(type, sample);
-      w.write(topic_id, logs::monotonic_now_ns(), static_cast<std::int64_t>(sample.sim_time_ns()), sample.seq(), bytes);
-      ++n;
-    }
-    return n;
-  }
-
-  PubSubType type;
-  dds::Reader<PubSubType> reader;
-  Msg sample;
-  std::uint16_t topic_id = 0;
-  bool run_started = false;  // RunEvent channel: the plant's "start" was recorded
-};
+logs::Severity severity_of(const msg::RunEvent& e) {
+  return e.severity() == msg::EVENT_ERROR     ? logs::Severity::kError
+         : e.severity() == msg::EVENT_WARNING ? logs::Severity::kWarning
+                                              : logs::Severity::kInfo;
+}
 
 }  // namespace
 
-int run_ground_station(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  const std::string path = rc.run_dir + "/run.hlog";
-  logs::RunLogWriter writer;
-  const logs::AppendInfo append = writer.open(path, "hil run " + rc.manoeuvre, logs::OpenMode::kAppend);
-  if (append.appended) {
-    log << "ground station: appending to " << path << " (previous session "
-        << (append.previous_clean_close ? "closed cleanly" : "was cut short") << ")\n";
-  }
-  const char* home = std::getenv("HIL_HOME");
-  const std::string idl_dir = std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/idl";
-
-  dds::Participant participant(rc.domain_id, "ground_station");
-  std::vector<std::unique_ptr<Channel>> channels;
-  channels.push_back(std::make_unique<TypedChannel<msg::VehicleStatePubSubType>>(participant, dds::topics::kVehicleState, writer, idl_dir));
-  channels.push_back(std::make_unique<TypedChannel<msg::StateMeasurementPubSubType>>(participant, dds::topics::kStateMeasurement, writer, idl_dir));
-  channels.push_back(std::make_unique<TypedChannel<msg::RotorCommandPubSubType>>(participant, dds::topics::kRotorCommand, writer, idl_dir));
-  channels.push_back(std::make_unique<TypedChannel<msg::EscTelemetryPubSubType>>(participant, dds::topics::kEscTelemetry, writer, idl_dir));
-  channels.push_back(std::make_unique<TypedChannel<msg::ControllerStatusPubSubType>>(participant, dds::topics::kControllerStatus, writer, idl_dir));
-  channels.push_back(std::make_unique<TypedChannel<msg::RunEventPubSubType>>(participant, dds::topics::kRunEvent, writer, idl_dir));
-  // Run events come from the plant and the controller (and this node's own "ready"), in
-  // HIL also from the bridge, which records the raw bus traffic too.
-  const bool hil = rc.wiring == config::Wiring::kHil;
-  channels.back()->expected_writers = hil ? 4 : 3;
-  auto* event_channel = static_cast<TypedChannel<msg::RunEventPubSubType>*>(channels.back().get());
-  channels.push_back(std::make_unique<TypedChannel<msg::CanFrameBatchPubSubType>>(participant, dds::topics::kCanFrames, writer, idl_dir));
-  channels.back()->expected_writers = hil ? 1 : 0;
-  dds::EventPublisher events(participant, "ground_station");
-  if (append.appended) {
-    writer.write_event(logs::monotonic_now_ns(), logs::kNoTime, logs::Severity::kWarning, "ground_station",
-                       "ground station restarted: samples published while it was down are missing");
-  }
-
-  fdds::WaitSet waitset;
-  for (auto& c : channels) waitset.attach_condition(c->condition());
-  fdds::ConditionSeq active;
+// One recorded topic: an input port whose samples go to the log as CDR bytes.
+class Channel {
+ public:
+  virtual ~Channel() = default;
+  virtual const char* topic() const = 0;
+  virtual node::Waitable& input() = 0;
+  virtual fdds::StatusCondition* condition() = 0;  // nullptr for an in-memory input
+  virtual void drain(logs::RunLogWriter& w) = 0;
   std::uint64_t recorded = 0;
-  auto last_ready = std::chrono::steady_clock::time_point{};
-  while (!stop) {
-    waitset.wait(active, dds::to_duration(50ms));
-    // Let samples gather: one wake-up per few milliseconds instead of one per sample
-    // leaves the cores to the plant and the controller (the readers keep every sample).
-    std::this_thread::sleep_for(5ms);
-    for (auto& c : channels) recorded += c->drain(writer);
-    // Until the plant starts: tell it, repeatedly, once every writer of the run matched
-    // this recorder's readers (so the log has the run from its first sample).
-    if (!event_channel->run_started && std::chrono::steady_clock::now() - last_ready > 100ms) {
-      bool all = true;
-      for (auto& c : channels) all = all && c->matched_writers() >= c->expected_writers;
-      if (all) events.info(0, "ready", "ground station matched every writer");
-      last_ready = std::chrono::steady_clock::now();
+};
+
+namespace {
+
+template <class Topic>
+class TypedChannel final : public Channel {
+ public:
+  using Msg = typename Topic::Msg;
+
+  TypedChannel(node::Ports& ports, logs::RunLogWriter& w, const std::string& idl)
+      : in_(ports.input<Topic>()) {
+    const std::string type_name = type_.getName();
+    topic_id_ = w.add_topic(Topic::name, type_name, idl_defining(idl, type_name.substr(type_name.rfind(':') + 1)));
+    if (auto* r = in_.dds_reader()) r->raw()->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+  }
+  const char* topic() const override { return Topic::name; }
+  node::Waitable& input() override { return in_; }
+  fdds::StatusCondition* condition() override {
+    auto* r = in_.dds_reader();
+    return r == nullptr ? nullptr : &r->raw()->get_statuscondition();
+  }
+  void drain(logs::RunLogWriter& w) override {
+    while (in_.take(sample_)) {
+      const auto sim_ns = static_cast<std::int64_t>(sample_.sim_time_ns());
+      if constexpr (std::is_same_v<Topic, node::topic::RunEvent>) {
+        // Also as a log event, so `hil log info/events` lists what happened in words.
+        w.write_event(logs::monotonic_now_ns(), sim_ns, severity_of(sample_), std::string(sample_.node()),
+                      std::string(sample_.kind()) + ": " + std::string(sample_.text()));
+      }
+      const std::vector<std::uint8_t> bytes = logs::serialize_sample(type_, sample_);
+      w.write(topic_id_, logs::monotonic_now_ns(), sim_ns, sample_.seq(), bytes);
+      ++recorded;
     }
   }
-  // Stopped: whatever the readers still hold is part of the run.
-  for (auto& c : channels) recorded += c->drain(writer);
-  writer.close();
-  log << "ground station: recorded " << recorded << " samples into " << path << "\n";
-  return 0;
+
+ private:
+  typename Topic::PubSub type_;
+  node::Input<Topic>& in_;
+  Msg sample_;
+  std::uint16_t topic_id_ = 0;
+};
+
+// One channel per topic of the table that the wiring has the ground station take: every
+// topic with a publisher in this run, and the node state.
+template <class... Topics>
+std::vector<std::unique_ptr<Channel>> channels_for(const node::Wiring& wiring, node::Ports& ports, logs::RunLogWriter& w) {
+  const std::string idl = idl_dir();
+  std::vector<std::unique_ptr<Channel>> out;
+  auto add = [&]<class Topic>() {
+    if (wiring.takes(node::NodeName::kGroundStation, Topic::name)) out.push_back(std::make_unique<TypedChannel<Topic>>(ports, w, idl));
+  };
+  (add.template operator()<Topics>(), ...);
+  return out;
+}
+
+}  // namespace
+
+// Wakes on any recorded topic's data. On DDS: a WaitSet on the readers' status conditions,
+// then a few milliseconds' sleep to let samples gather: one wake-up per few milliseconds
+// instead of one per sample leaves the cores to the plant and the controller (the readers
+// keep every sample). In memory: whether any input holds a sample (never blocks).
+class Arrivals final : public node::Waitable {
+ public:
+  explicit Arrivals(const std::vector<std::unique_ptr<Channel>>& channels) {
+    for (const auto& c : channels) {
+      if (fdds::StatusCondition* cond = c->condition()) {
+        waitset_.attach_condition(*cond);
+        on_dds_ = true;
+      } else {
+        memory_.push_back(&c->input());
+      }
+    }
+  }
+  bool wait(std::chrono::nanoseconds timeout) override {
+    for (node::Waitable* in : memory_) {
+      if (in->wait(0ns)) return true;
+    }
+    if (!on_dds_) return false;
+    fdds::ConditionSeq active;
+    if (waitset_.wait(active, dds::to_duration(timeout)) != dds::ReturnCode::RETCODE_OK) return false;
+    std::this_thread::sleep_for(5ms);
+    return true;
+  }
+
+ private:
+  fdds::WaitSet waitset_;
+  bool on_dds_ = false;
+  std::vector<node::Waitable*> memory_;
+};
+
+GroundStationNode::GroundStationNode(const config::RunConfig& rc, const node::Wiring& wiring, node::Ports& ports, std::ostream& log)
+    : path_(rc.run_dir + "/run.hlog") {
+  const logs::AppendInfo append = writer_.open(path_, "hil run " + rc.manoeuvre, logs::OpenMode::kAppend);
+  if (append.appended) {
+    log << "ground station: appending to " << path_ << " (previous session "
+        << (append.previous_clean_close ? "closed cleanly" : "was cut short") << ")\n";
+  }
+  namespace t = node::topic;
+  channels_ = channels_for<t::VehicleState, t::StateMeasurement, t::RotorCommand, t::EscTelemetry, t::ControllerStatus,
+                           t::RunEvent, t::CanFrames, t::NodeState>(wiring, ports, writer_);
+  if (append.appended) {
+    writer_.write_event(logs::monotonic_now_ns(), logs::kNoTime, logs::Severity::kWarning, "ground_station",
+                        "ground station restarted: samples published while it was down are missing");
+  }
+  arrivals_ = std::make_unique<Arrivals>(channels_);
+}
+
+GroundStationNode::~GroundStationNode() = default;
+
+void GroundStationNode::drain() {
+  for (auto& c : channels_) {
+    const std::uint64_t before = c->recorded;
+    c->drain(writer_);
+    recorded_ += c->recorded - before;
+  }
+}
+
+node::Wake GroundStationNode::step(node::Clock::time_point) {
+  drain();
+  return {arrivals_.get(), 50ms};
+}
+
+void GroundStationNode::end(node::Clock::time_point) { close_log(); }
+
+void GroundStationNode::close_log() {
+  if (closed_) return;
+  drain();  // whatever the inputs still hold is part of the run
+  writer_.close();
+  closed_ = true;
+}
+
+std::vector<std::string> GroundStationNode::topics() const {
+  std::vector<std::string> out;
+  for (const auto& c : channels_) out.emplace_back(c->topic());
+  return out;
+}
+
+void GroundStationNode::stats(nlohmann::json& j) const {
+  j["recorded"] = recorded_;
+  nlohmann::json per_topic = nlohmann::json::object();
+  for (const auto& c : channels_) per_topic[c->topic()] = c->recorded;
+  j["recorded_per_topic"] = per_topic;
+  const logs::WriterStats w = writer_.stats();
+  j["log_rejected_records"] = w.rejected_records;
+  j["log_dropped_records"] = w.dropped_records;
+  j["log_io_errors"] = w.io_errors;
+}
+
+int run_ground_station(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
+  node::Ports ports(rc.domain_id, "ground_station");
+  node::Lifecycle lifecycle(ports, node::NodeName::kGroundStation);
+  const node::Wiring wiring = node::Wiring::of(rc);
+  GroundStationNode gs(rc, wiring, ports, log);
+  node::RunOptions o;
+  o.run_dir = rc.run_dir;
+  o.wiring = &wiring;
+  o.lifecycle = &lifecycle;
+  o.as = node::NodeName::kGroundStation;
+  o.ends_with_plant = false;  // it records what the others flush at their end
+  const int exit_code = node::run_node(gs, ports, o, stop, log);
+  gs.close_log();  // also when the run never got to run (not ready, stopped before)
+  log << "ground station: recorded " << gs.recorded() << " samples into " << gs.path() << "\n";
+  return exit_code;
 }
 
 }  // namespace hil::ground_station
