@@ -143,7 +143,9 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
   const int exit_code = node.exit_code();
   // The state goes out before the flush: followers end on it, and a reader that died
   // without unmatching (a killed node, until its lease runs out) holds up the flush.
-  if (o.lifecycle) o.lifecycle->set(exit_code == 0 && !stop ? msg::NODE_ENDED : msg::NODE_ABORTED, node.sim_time_ns());
+  // A node that ends only when told (the ground station) ends normally on a stop.
+  const bool normal = exit_code == 0 && (!stop || !o.ends_with_plant);
+  if (o.lifecycle) o.lifecycle->set(normal ? msg::NODE_ENDED : msg::NODE_ABORTED, node.sim_time_ns());
   ports.flush(5s);
   write_stats(node, ports, o, exit_code);
   return exit_code;
