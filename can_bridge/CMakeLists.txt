@@ -10,7 +10,7 @@ add_subdirectory(socketcan)
 
 add_library(hil_can_bridge_core bridge/src/bridge.cpp bridge/src/bus_record.cpp)
 target_include_directories(hil_can_bridge_core PUBLIC bridge/include)
-target_link_libraries(hil_can_bridge_core PUBLIC hil_can_codec PRIVATE hil_warnings)
+target_link_libraries(hil_can_bridge_core PUBLIC hil_can_codec PRIVATE hil_core hil_warnings)
 
 # The bridge against the virtual ESCs (hardware/virtual_esc) in one process.
 add_executable(test_can_bridge bridge/tests/test_bridge.cpp bridge/tests/test_bridge_on_bus.cpp)

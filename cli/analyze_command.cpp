@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "hil/config/airframe_file.hpp"
@@ -16,10 +16,10 @@ namespace hil::cli {
 
 namespace {
 
-using nlohmann::json;
 using core::AirframeAnalysis;
 using core::LossCase;
 using core::StaticHover;
+using nlohmann::json;
 
 template <typename T>
 std::string strf(const char* format, T value) {
@@ -47,9 +47,7 @@ std::string vec3(const Eigen::Vector3d& v) {
 
 const char* yes(bool b) { return b ? "yes" : "no"; }
 
-std::string margin_text(double m) {
-  return std::isfinite(m) ? strf("%.4g", m) : std::string("none (no u in ker F2 with sum 1)");
-}
+std::string margin_text(double m) { return std::isfinite(m) ? strf("%.4g", m) : std::string("none (no u in ker F2 with sum 1)"); }
 
 json matrix_json(const Eigen::MatrixXd& M) {
   json rows = json::array();
@@ -123,8 +121,8 @@ json analysis_json(const config::AirframeFile& file, const AirframeAnalysis& r, 
   j["coupling"] = core::to_string(r.actuation.coupling);
   j["free_force_dim"] = r.actuation.free_force_dim;
   j["force_dim"] = r.actuation.force_dim;
-  j["decoupled"] = {{"D1", r.actuation.D1}, {"D2", r.actuation.D2}, {"D3", r.actuation.D3},
-                    {"SD1", r.actuation.SD1}, {"SD2", r.actuation.SD2}};
+  j["decoupled"] = {
+      {"D1", r.actuation.D1}, {"D2", r.actuation.D2}, {"D3", r.actuation.D3}, {"SD1", r.actuation.SD1}, {"SD2", r.actuation.SD2}};
   j["conditions"] = {{"rank_F2_full", r.hover.rank_F2_full},
                      {"positive_kernel", r.hover.positive_kernel},
                      {"force_in_kernel", r.hover.force_in_kernel}};
@@ -160,8 +158,7 @@ json analysis_json(const config::AirframeFile& file, const AirframeAnalysis& r, 
   return j;
 }
 
-void print_matrix(std::ostream& out, const char* title, const Eigen::MatrixXd& M,
-                  const std::vector<int>& active) {
+void print_matrix(std::ostream& out, const char* title, const Eigen::MatrixXd& M, const std::vector<int>& active) {
   out << title << "\n       ";
   for (int k : active) out << strf("%12s", ("rotor " + std::to_string(k + 1)).c_str());
   out << "\n";
@@ -180,10 +177,9 @@ std::string verdict_text(const core::StaticHover& h, const core::HoverAuthority&
 void print_loss_table(std::ostream& out, const std::vector<LossCase>& cases, const core::Airframe& af) {
   out << "    lost     hoverable  margin      rank F2  coupling  alpha margin  limit-aware           d*\n";
   for (const auto& lc : cases) {
-    out << "    " << strf("%-8s", rotor_list(lc.lost).c_str()) << " "
-        << strf("%-10s", yes(lc.hover.statically_hoverable)) << " "
-        << strf("%-11s", std::isfinite(lc.hover.hover_margin) ? strf("%.4g", lc.hover.hover_margin).c_str() : "none")
-        << " " << lc.actuation.rank_F2 << "        " << strf("%-9s", core::to_string(lc.actuation.coupling)) << " "
+    out << "    " << strf("%-8s", rotor_list(lc.lost).c_str()) << " " << strf("%-10s", yes(lc.hover.statically_hoverable)) << " "
+        << strf("%-11s", std::isfinite(lc.hover.hover_margin) ? strf("%.4g", lc.hover.hover_margin).c_str() : "none") << " "
+        << lc.actuation.rank_F2 << "        " << strf("%-9s", core::to_string(lc.actuation.coupling)) << " "
         << strf("%-13s", lc.authority.defined && std::isfinite(lc.authority.angular_acceleration_margin_radps2)
                              ? strf("%.3g", lc.authority.angular_acceleration_margin_radps2).c_str()
                              : "-")
@@ -196,12 +192,13 @@ void print_coupling(std::ostream& out, const core::ActuationClass& a) {
   out << "\nForce/moment coupling (seed 000 Sec. III)\n";
   out << "  rank F1 = " << a.rank_F1 << ", rank F2 = " << a.rank_F2 << ", rank F = " << a.rank_F << "\n";
   out << "  free force space F_B: dim " << a.free_force_dim << " (dim F = " << a.force_dim << ")\n";
-  const char* coupling_name = a.coupling == core::Coupling::kFullyCoupled     ? "fully coupled"
+  const char* coupling_name = a.coupling == core::Coupling::kFullyCoupled       ? "fully coupled"
                               : a.coupling == core::Coupling::kPartiallyCoupled ? "partially coupled"
-                                                                               : "un-coupled";
-  std::string dclass = a.D3 ? "D3 fully actuated" : a.SD2 ? "D2, SD2 single decoupled plane"
-                                                  : a.SD1 ? "D1, SD1 single decoupled direction"
-                                                          : "no decoupled direction";
+                                                                                : "un-coupled";
+  std::string dclass = a.D3    ? "D3 fully actuated"
+                       : a.SD2 ? "D2, SD2 single decoupled plane"
+                       : a.SD1 ? "D1, SD1 single decoupled direction"
+                               : "no decoupled direction";
   out << "  class: " << core::to_string(a.coupling) << " (" << coupling_name << "), " << dclass << "\n";
 }
 
@@ -209,8 +206,8 @@ void print_static_hover(std::ostream& out, const AirframeAnalysis& r) {
   const auto& h = r.hover;
   out << "\nStatic hover (Def. 6)\n";
   out << "  (11) rank F2 = 3                      " << yes(h.rank_F2_full) << "\n";
-  out << "  (26) some u > 0 in ker F2             " << yes(h.positive_kernel)
-      << "   hover margin " << margin_text(h.hover_margin) << "\n";
+  out << "  (26) some u > 0 in ker F2             " << yes(h.positive_kernel) << "   hover margin " << margin_text(h.hover_margin)
+      << "\n";
   out << "  (28) some u >= 0 in ker F2, F1 u != 0 " << yes(h.force_in_kernel) << "\n";
   out << "  statically hoverable: " << (h.statically_hoverable ? "YES" : "NO") << "\n";
   if (!h.d_star_B.isZero()) {
@@ -240,7 +237,7 @@ void print_authority(std::ostream& out, const core::StaticHover& h, const core::
   }
   out << "  angular acceleration margin (any direction): "
       << (std::isfinite(au.angular_acceleration_margin_radps2) ? strf("%.4g", au.angular_acceleration_margin_radps2) + " rad/s^2"
-                                                                : std::string("none"));
+                                                               : std::string("none"));
   if (!au.weakest_direction_B.isZero()) out << ", weakest along " << vec3(au.weakest_direction_B);
   out << "\n  tilt from level to the hover attitude " << strf("%.1f", au.tilt_rad * 180.0 / std::numbers::pi)
       << " deg, angular acceleration about its axis " << strf("%.4g", au.tilt_axis_acceleration_radps2) << " rad/s^2\n";
@@ -252,8 +249,8 @@ void print_losses(std::ostream& out, const AirframeAnalysis& r, const core::Airf
   print_loss_table(out, r.single_losses, af);
   int robust = 0;
   for (const auto& lc : r.single_losses) robust += lc.hover.statically_hoverable ? 1 : 0;
-  out << "  robustness: " << core::to_string(r.robustness) << " (" << robust << " of "
-      << r.single_losses.size() << " single losses keep static hover)\n";
+  out << "  robustness: " << core::to_string(r.robustness) << " (" << robust << " of " << r.single_losses.size()
+      << " single losses keep static hover)\n";
   if (!pairs) return;
   out << "\nTwo more rotors lost\n";
   print_loss_table(out, r.pair_losses, af);
@@ -261,19 +258,19 @@ void print_losses(std::ostream& out, const AirframeAnalysis& r, const core::Airf
   int ok_limits = 0;
   for (const auto& lc : r.pair_losses) {
     ok += lc.hover.statically_hoverable ? 1 : 0;
-    ok_limits += core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM) == core::LimitVerdict::kRecoverable;
+    ok_limits += core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM) ==
+                 core::LimitVerdict::kRecoverable;
   }
   out << "  " << ok << " of " << r.pair_losses.size() << " double losses keep static hover (Def. 6), " << ok_limits
       << " within the rotor limits with authority for the transient\n";
 }
 
-void print_analysis(std::ostream& out, const config::AirframeFile& file, const AirframeAnalysis& r,
-                    bool pairs) {
+void print_analysis(std::ostream& out, const config::AirframeFile& file, const AirframeAnalysis& r, bool pairs) {
   const core::Airframe& af = file.airframe;
   out << "Airframe " << af.name << " (" << file.source << ")\n";
   if (!af.description.empty()) out << "  " << af.description << "\n";
-  out << "  " << af.n_rotors() << " rotors, mass " << af.mass_kg << " kg, weight "
-      << strf("%.3f", af.weight_N()) << " N, failed rotors: " << rotor_list(r.failed) << "\n\n";
+  out << "  " << af.n_rotors() << " rotors, mass " << af.mass_kg << " kg, weight " << strf("%.3f", af.weight_N())
+      << " N, failed rotors: " << rotor_list(r.failed) << "\n\n";
   print_matrix(out, "F1, force input matrix (eq. 8) [N per (rad/s)^2]:", r.allocation.F1, r.active);
   print_matrix(out, "F2, moment input matrix (eq. 8) [N m per (rad/s)^2]:", r.allocation.F2, r.active);
   print_coupling(out, r.actuation);
@@ -314,7 +311,8 @@ struct SweepRange {
 SweepRange parse_sweep(const std::string& spec) {
   SweepRange s;
   const auto eq = spec.find('=');
-  if (eq == std::string::npos || eq == 0) throw config::ConfigError("--sweep '" + spec + "': expected NAME=START:STOP:STEP, e.g. beta=-60:60:5");
+  if (eq == std::string::npos || eq == 0)
+    throw config::ConfigError("--sweep '" + spec + "': expected NAME=START:STOP:STEP, e.g. beta=-60:60:5");
   s.name = spec.substr(0, eq);
   std::string range = spec.substr(eq + 1);
   std::replace(range.begin(), range.end(), ':', ' ');
@@ -334,10 +332,14 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
   // The sweep starts from a shipped member of the family: its mass and propulsion stay.
   std::string base = o.base;
   if (base.empty()) {
-    if (o.family == "hexarotor") base = "tilt-hex";
-    else if (o.family == "tilted_multirotor") base = "tilted-quad";
-    else if (o.family == "dual_tilt_hexarotor") base = "fast-hex";
-    else return error("--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor");
+    if (o.family == "hexarotor")
+      base = "tilt-hex";
+    else if (o.family == "tilted_multirotor")
+      base = "tilted-quad";
+    else if (o.family == "dual_tilt_hexarotor")
+      base = "fast-hex";
+    else
+      return error("--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor");
   }
   config::AirframeFile file = config::load_airframe_file(config::resolve_airframe(base, airframes_dir));
   if (!file.generator || o.family != config::family_name(file.generator->geometry)) {
@@ -364,8 +366,7 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
   const int n = file.airframe.n_rotors();
   csv << s.name << ",rank_F1,rank_F2,rank_F,coupling,free_force_dim,statically_hoverable,hover_margin,"
       << "robust_single_losses,robustness\n";
-  std::cout << "Sweep of " << s.name << " for the " << o.family << " family (other parameters from "
-            << file.source << ")\n";
+  std::cout << "Sweep of " << s.name << " for the " << o.family << " family (other parameters from " << file.source << ")\n";
   std::cout << strf("%10s", s.name.c_str())
             << "  rank F1  rank F2  rank F  class  dim F_B  hoverable  margin     robust  robustness\n";
   const int count = static_cast<int>(std::floor((s.stop - s.start) / s.step + 1e-9)) + 1;
@@ -378,9 +379,8 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
     const std::string margin = std::isfinite(r.hover.hover_margin) ? strf("%.4g", r.hover.hover_margin) : "none";
     std::cout << strf("%10g", v) << strf("%9d", r.actuation.rank_F1) << strf("%9d", r.actuation.rank_F2)
               << strf("%8d", r.actuation.rank_F) << "  " << strf("%-5s", core::to_string(r.actuation.coupling))
-              << strf("%9d", r.actuation.free_force_dim) << "  " << strf("%-9s", yes(r.hover.statically_hoverable))
-              << "  " << strf("%-9s", margin.c_str()) << "  " << robust << "/" << n << "     "
-              << core::to_string(r.robustness) << "\n";
+              << strf("%9d", r.actuation.free_force_dim) << "  " << strf("%-9s", yes(r.hover.statically_hoverable)) << "  "
+              << strf("%-9s", margin.c_str()) << "  " << robust << "/" << n << "     " << core::to_string(r.robustness) << "\n";
     csv << v << "," << r.actuation.rank_F1 << "," << r.actuation.rank_F2 << "," << r.actuation.rank_F << ","
         << core::to_string(r.actuation.coupling) << "," << r.actuation.free_force_dim << ","
         << (r.hover.statically_hoverable ? "true" : "false") << "," << margin << "," << robust << ","
@@ -395,16 +395,13 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
 }  // namespace
 
 void add_analyze_command(CLI::App& app, AnalyzeOptions& o) {
-  CLI::App* cmd = app.add_subcommand(
-      "analyze",
-      "Actuation analysis of an airframe (seed 000): F1, F2, coupling class FC/PC/UC, D1/D2/D3,\n"
-      "static hoverability decided by linear programs, preferential direction d*, hover input,\n"
-      "and robustness to the loss of one (or, with --pairs, two) more rotors.\n"
-      "Sweep mode (--family, --sweep) tabulates the verdicts across one generator parameter.");
-  cmd->add_option("airframe", o.airframe,
-                  "Shipped airframe name (e.g. tilt-hex, see airframes/) or a path to a YAML file");
-  cmd->add_option("--lose", o.lose, "Rotors failed before the analysis, 1-based, comma separated (e.g. 1,4)")
-      ->delimiter(',');
+  CLI::App* cmd = app.add_subcommand("analyze",
+                                     "Actuation analysis of an airframe (seed 000): F1, F2, coupling class FC/PC/UC, D1/D2/D3,\n"
+                                     "static hoverability decided by linear programs, preferential direction d*, hover input,\n"
+                                     "and robustness to the loss of one (or, with --pairs, two) more rotors.\n"
+                                     "Sweep mode (--family, --sweep) tabulates the verdicts across one generator parameter.");
+  cmd->add_option("airframe", o.airframe, "Shipped airframe name (e.g. tilt-hex, see airframes/) or a path to a YAML file");
+  cmd->add_option("--lose", o.lose, "Rotors failed before the analysis, 1-based, comma separated (e.g. 1,4)")->delimiter(',');
   cmd->add_flag("--pairs", o.pairs, "Also analyze every loss of two more rotors");
   cmd->add_flag("--json", o.json, "Print one JSON object (schema: docs/analyze-json.md)");
   cmd->add_option("--family", o.family, "Sweep: generator family (hexarotor, tilted_multirotor, dual_tilt_hexarotor)");
@@ -412,17 +409,37 @@ void add_analyze_command(CLI::App& app, AnalyzeOptions& o) {
   cmd->add_option("--base", o.base,
                   "Sweep: airframe whose mass, propulsion and other angles are kept\n"
                   "(default tilt-hex, tilted-quad or fast-hex for the family)");
-  cmd->add_option("--alpha", [&o](const CLI::results_t& r) { o.set.push_back("alpha=" + r[0]); return true; },
-                  "Sweep: fix alpha [deg]")
+  cmd->add_option(
+         "--alpha",
+         [&o](const CLI::results_t& r) {
+           o.set.push_back("alpha=" + r[0]);
+           return true;
+         },
+         "Sweep: fix alpha [deg]")
       ->type_name("DEG");
-  cmd->add_option("--beta", [&o](const CLI::results_t& r) { o.set.push_back("beta=" + r[0]); return true; },
-                  "Sweep: fix beta [deg]")
+  cmd->add_option(
+         "--beta",
+         [&o](const CLI::results_t& r) {
+           o.set.push_back("beta=" + r[0]);
+           return true;
+         },
+         "Sweep: fix beta [deg]")
       ->type_name("DEG");
-  cmd->add_option("--gamma", [&o](const CLI::results_t& r) { o.set.push_back("gamma=" + r[0]); return true; },
-                  "Sweep: fix gamma [deg] (hexarotor)")
+  cmd->add_option(
+         "--gamma",
+         [&o](const CLI::results_t& r) {
+           o.set.push_back("gamma=" + r[0]);
+           return true;
+         },
+         "Sweep: fix gamma [deg] (hexarotor)")
       ->type_name("DEG");
-  cmd->add_option("--phi", [&o](const CLI::results_t& r) { o.set.push_back("phi=" + r[0]); return true; },
-                  "Sweep: fix phi [deg] (tilted_multirotor)")
+  cmd->add_option(
+         "--phi",
+         [&o](const CLI::results_t& r) {
+           o.set.push_back("phi=" + r[0]);
+           return true;
+         },
+         "Sweep: fix phi [deg] (tilted_multirotor)")
       ->type_name("DEG");
   cmd->add_option("--set", o.set, "Sweep: fix any generator parameter, NAME=VALUE (e.g. arm_length_m=0.3)");
   cmd->add_option("--csv", o.csv, "Sweep: CSV output path (default sweep-FAMILY-NAME.csv)");

@@ -17,19 +17,18 @@ namespace hil::cli {
 void add_bench_command(CLI::App& app, BenchOptions& o) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print numbers");
   bench->require_subcommand(1);
-  CLI::App* loop = bench->add_subcommand(
-      "loop",
-      "Lockstep SIL chain: real-time factor, control cycles/s, DDS one-hop latency p50/p99,\n"
-      "CPU per cycle of plant and controller, and the rest (DDS and waiting) per tick.");
+  CLI::App* loop = bench->add_subcommand("loop",
+                                         "Lockstep SIL chain: real-time factor, control cycles/s, DDS one-hop latency p50/p99,\n"
+                                         "CPU per cycle of plant and controller, and the rest (DDS and waiting) per tick.");
   loop->add_option("--airframe", o.airframe, "Airframe to hover (default tilt-hex)");
   loop->add_option("--duration", o.duration_s, "Simulated seconds (default 10)");
   loop->add_option("--dds-samples", o.dds_samples, "Round trips for the latency measurement (default 2000)");
   loop->callback([&o] { o.what = "loop"; });
-  CLI::App* can = bench->add_subcommand(
-      "can",
-      "Lockstep HIL hover over DroneCAN (in the vcan sandbox when this kernel has no SocketCAN):\n"
-      "command-to-telemetry latency over the bus (bridge -> ESC -> bridge) p50/p99, frames/s the\n"
-      "bridge sustains, bus load of the default configuration, and the real-time factor.");
+  CLI::App* can =
+      bench->add_subcommand("can",
+                            "Lockstep HIL hover over DroneCAN (in the vcan sandbox when this kernel has no SocketCAN):\n"
+                            "command-to-telemetry latency over the bus (bridge -> ESC -> bridge) p50/p99, frames/s the\n"
+                            "bridge sustains, bus load of the default configuration, and the real-time factor.");
   can->add_option("--airframe", o.airframe, "Airframe to hover (default tilt-hex)");
   can->add_option("--duration", o.duration_s, "Simulated seconds (default 10; 2 is plenty in the sandbox)");
   can->callback([&o] { o.what = "can"; });
@@ -104,8 +103,8 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   const double plant_us = s["plant_cpu_us_per_tick"].get<double>();
   const double ctl_us = s["controller_cpu_us_per_cycle"].get<double>();
 
-  std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics\n",
-              o.airframe.c_str(), sim);
+  std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics\n", o.airframe.c_str(),
+              sim);
   std::printf("  real-time factor             %8.2f  (target >= 10)\n", s["realtime_factor"].get<double>());
   std::printf("    without the ground station %8.2f  (no run log: what recording costs)\n",
               bare["realtime_factor"].get<double>());
@@ -115,8 +114,7 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("  wall time per control tick   %8.1f us\n", wall_us_per_tick);
   std::printf("    plant CPU per tick         %8.1f us  (motors, Bullet, sensor, 3 publishes)\n", plant_us);
   std::printf("    controller CPU per cycle   %8.1f us  (control law + 2 publishes)\n", ctl_us);
-  std::printf("    rest: DDS delivery, wake-ups, ground station %6.1f us\n",
-              std::max(0.0, wall_us_per_tick - plant_us - ctl_us));
+  std::printf("    rest: DDS delivery, wake-ups, ground station %6.1f us\n", std::max(0.0, wall_us_per_tick - plant_us - ctl_us));
   return 0;
 }
 

@@ -45,14 +45,15 @@ int report_campaign(const config::CampaignFile& c, const std::string& dir, const
     csv << row.csv;
     std::printf("%-12s %-8s %-5llu %-9s %-10s %-14s %-7s %-21s %-7s %.3f m\n", d.airframe.c_str(), rotors_text(d.failed).c_str(),
                 static_cast<unsigned long long>(d.seed), rotors_text(row.off).c_str(), row.verdict.c_str(),
-                d.predicted_hoverable ? "hoverable" : "not hoverable", row.agrees ? "yes" : "NO", core::to_string(d.limit_verdict),
-                row.agrees_limit_aware ? "yes" : "NO", row.peak_position_error_m);
+                d.predicted_hoverable ? "hoverable" : "not hoverable", row.agrees ? "yes" : "NO",
+                core::to_string(d.limit_verdict), row.agrees_limit_aware ? "yes" : "NO", row.peak_position_error_m);
   }
   const nlohmann::json out = postrun::campaign_json(c, rows);
   std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
   const int disagreements = out["disagreements"].get<int>();
   std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
-              out["def6_disagreements"].get<int>(), disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
+              out["def6_disagreements"].get<int>(),
+              disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
   std::cout << dir << "\n";
   return disagreements == 0 ? 0 : 1;
 }
@@ -60,11 +61,12 @@ int report_campaign(const config::CampaignFile& c, const std::string& dir, const
 }  // namespace
 
 void add_campaign_command(CLI::App& app, CampaignOptions& o) {
-  CLI::App* cmd = app.add_subcommand(
-      "campaign",
-      "Run a matrix of fault drills (airframes x failed rotors, single and pairs, x seeds) in parallel\n"
-      "and compare each verdict with the analysis' two predictions for the rotors left: seed 000 Def. 6,\n"
-      "and the limit-aware one (hover within the speed limits, authority for the transient). Writes campaign.json and campaign.csv; prints the run directory last.");
+  CLI::App* cmd =
+      app.add_subcommand("campaign",
+                         "Run a matrix of fault drills (airframes x failed rotors, single and pairs, x seeds) in parallel\n"
+                         "and compare each verdict with the analysis' two predictions for the rotors left: seed 000 Def. 6,\n"
+                         "and the limit-aware one (hover within the speed limits, authority for the transient). Writes "
+                         "campaign.json and campaign.csv; prints the run directory last.");
   cmd->add_option("file", o.file, "Campaign YAML (docs/drills.md), e.g. campaigns/hexarotors-single.yaml")->required();
   cmd->add_option("--run-dir", o.run_dir, "Campaign directory (default runs/<time>-campaign-<name>)");
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
@@ -94,8 +96,9 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
     ++done;
     const std::string verdict = !reports[i].empty() ? reports[i].value("verdict", "?") : "no report (" + child.describe() + ")";
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, drills.size(), d.name.c_str(),
-                 verdict.c_str(), d.predicted_hoverable ? "hoverable" : "not hoverable", core::to_string(d.limit_verdict), wall);
+    std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, drills.size(),
+                 d.name.c_str(), verdict.c_str(), d.predicted_hoverable ? "hoverable" : "not hoverable",
+                 core::to_string(d.limit_verdict), wall);
   });
   if (!failed.empty()) return error(failed);
   return report_campaign(c, dir, drills, reports);

@@ -31,16 +31,17 @@ int error(const std::string& msg) {
 }  // namespace
 
 void add_drill_command(CLI::App& app, DrillOptions& o) {
-  CLI::App* cmd = app.add_subcommand(
-      "drill",
-      "Run a fault drill: fly the drill's airframe (HIL by default: bridge, one virtual ESC per rotor\n"
-      "on vcan; in the user-mode-Linux sandbox where the kernel has no SocketCAN), carry out its\n"
-      "fault schedule (rotor, ESC, CAN, process and sensor faults) and report detection latency,\n"
-      "peak position error, recovery time and the verdict (recovered / degraded / lost).\n"
-      "Writes report.json and report.html into the run directory, whose path is the last line.\n"
-      "Drill files: docs/drills.md; shipped drills: drills/.");
-  cmd->add_option("drill", o.drill, "Shipped drill name or YAML path (default: tilt-hex-rotor1: Tilt-Hex hovering at\n"
-                                    "1 m, rotor 1 fails at t = 5 s, 20 s)");
+  CLI::App* cmd =
+      app.add_subcommand("drill",
+                         "Run a fault drill: fly the drill's airframe (HIL by default: bridge, one virtual ESC per rotor\n"
+                         "on vcan; in the user-mode-Linux sandbox where the kernel has no SocketCAN), carry out its\n"
+                         "fault schedule (rotor, ESC, CAN, process and sensor faults) and report detection latency,\n"
+                         "peak position error, recovery time and the verdict (recovered / degraded / lost).\n"
+                         "Writes report.json and report.html into the run directory, whose path is the last line.\n"
+                         "Drill files: docs/drills.md; shipped drills: drills/.");
+  cmd->add_option("drill", o.drill,
+                  "Shipped drill name or YAML path (default: tilt-hex-rotor1: Tilt-Hex hovering at\n"
+                  "1 m, rotor 1 fails at t = 5 s, 20 s)");
   cmd->add_option("--run-dir", o.run_dir, "Run directory (default runs/<time>-drill-<name>)");
   cmd->add_option("--seed", o.seed, "Seed of the sensor and motor noise (default: the drill file's)");
   cmd->add_flag("--hil{hil},--sil{sil}", o.wiring, "Override the drill file's wiring");
@@ -101,8 +102,8 @@ config::RunConfig drill_run_config(const DrillOptions& o, const config::DrillFil
 // Flies the drill in its run directory and reports; the exit status.
 int fly_drill(const DrillOptions& o, const config::RunConfig& rc, const config::AirframeFile& af) {
   std::cerr << "hil drill: " << rc.drill << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
-            << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode)
-            << ", " << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
+            << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode) << ", "
+            << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
             << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "") << "\n";
   const launch::SessionResult session = launch::run_session(rc, af.airframe.n_rotors(), o.quiet);
   const nlohmann::json summary = postrun::summarize_run(rc, session.exit_reason, session.wall_s);
@@ -143,7 +144,8 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   }
   if (const std::string why = apply_wiring_override(o.wiring, d); !why.empty()) return error(why);
   const bool realtime = d.time_mode == config::TimeMode::kRealtime;
-  if (const std::string why = launch::realtime_hil_refusal(realtime, d.wiring == config::Wiring::kHil, o.realtime_anyway); !why.empty()) {
+  if (const std::string why = launch::realtime_hil_refusal(realtime, d.wiring == config::Wiring::kHil, o.realtime_anyway);
+      !why.empty()) {
     return error(why);
   }
   if (d.wiring == config::Wiring::kHil && launch::reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
@@ -153,7 +155,8 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   std::string claim_error;
   const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);
   if (domain_lock < 0) return error(claim_error);
-  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty()) return error(e);
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty())
+    return error(e);
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
   std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);
   const int status = fly_drill(o, rc, af);

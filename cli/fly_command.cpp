@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -63,11 +63,11 @@ bool apply_manoeuvre(const std::string& name, config::RunConfig& rc) {
 }  // namespace
 
 void add_fly_command(CLI::App& app, FlyOptions& o) {
-  CLI::App* cmd = app.add_subcommand(
-      "fly",
-      "Fly an airframe in closed loop: hil-plant (Bullet), hil-controller (thesis ch. 5) and\n"
-      "hil-ground-station run as separate processes over DDS (SIL wiring). Writes a run directory\n"
-      "(config.yaml, run.hlog, summary.json, node logs) and prints its path as the last line.");
+  CLI::App* cmd =
+      app.add_subcommand("fly",
+                         "Fly an airframe in closed loop: hil-plant (Bullet), hil-controller (thesis ch. 5) and\n"
+                         "hil-ground-station run as separate processes over DDS (SIL wiring). Writes a run directory\n"
+                         "(config.yaml, run.hlog, summary.json, node logs) and prints its path as the last line.");
   cmd->add_option("airframe", o.airframe, "Shipped airframe name or YAML path")->required();
   cmd->add_option("--manoeuvre", o.manoeuvre,
                   "standard ([0,0,0] to [15,10,20], 25 s), complex ([0,0,3] to [50,50,3], 30 s),\n"
@@ -90,9 +90,9 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   cmd->add_flag("--ideal-motors", o.ideal_motors, "No motor noise or setpoint quantisation");
   cmd->add_flag("--quiet", o.quiet, "No progress line");
   cmd->add_flag("--hil", o.hil,
-                 "HIL wiring: controller -> hil-can-bridge -> DroneCAN on --can-iface -> one hil-virtual-esc\n"
-                 "per rotor; the plant flies on the speeds the ESCs report. Without SocketCAN on this\n"
-                 "kernel the whole session runs in the user-mode-Linux vcan sandbox (sandbox/)");
+                "HIL wiring: controller -> hil-can-bridge -> DroneCAN on --can-iface -> one hil-virtual-esc\n"
+                "per rotor; the plant flies on the speeds the ESCs report. Without SocketCAN on this\n"
+                "kernel the whole session runs in the user-mode-Linux vcan sandbox (sandbox/)");
   cmd->add_flag("--sil", o.sil, "SIL wiring (default): the plant runs the motor models itself");
   cmd->add_option("--can-iface", o.can_iface, "SocketCAN interface for --hil (default vcan0; a real can0 drives real ESCs)");
   cmd->add_flag("--no-record", o.no_record, "Run without the ground station (no run log; for benchmarks)");
@@ -113,7 +113,8 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (o.hil && launch::reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
   if (o.manoeuvre.empty() == o.to.empty()) return error("give one of --manoeuvre NAME or --to x,y,z");
   if (!o.manoeuvre.empty()) {
-    if (!apply_manoeuvre(o.manoeuvre, rc)) return error("unknown manoeuvre '" + o.manoeuvre + "' (standard, complex, reorient, hover)");
+    if (!apply_manoeuvre(o.manoeuvre, rc))
+      return error("unknown manoeuvre '" + o.manoeuvre + "' (standard, complex, reorient, hover)");
     rc.manoeuvre = o.manoeuvre;
   } else {
     rc.p_ref_W_m = {o.to[0], o.to[1], o.to[2]};
@@ -148,14 +149,16 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
 
   if (const std::string why = launch::cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
-  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, af.airframe.name + "-" + rc.manoeuvre, rc.run_dir); !e.empty()) {
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, af.airframe.name + "-" + rc.manoeuvre, rc.run_dir);
+      !e.empty()) {
     return error(e);
   }
   const std::string config_path = rc.run_dir + "/config.yaml";
   config::save_run_config(rc, config_path);
 
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)
-            << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain " << rc.domain_id << "\n";
+            << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain "
+            << rc.domain_id << "\n";
 
   const launch::SessionResult session = launch::run_session(rc, af.airframe.n_rotors(), o.quiet);
   const std::string& exit_reason = session.exit_reason;  // of the processes

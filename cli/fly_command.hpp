@@ -13,12 +13,12 @@ struct FlyOptions {
   std::string manoeuvre;
   std::vector<double> to;  // x,y,z
   double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
-  double duration_s = 0;   // 0: the manoeuvre's own
+  double duration_s = 0;  // 0: the manoeuvre's own
   bool realtime = false;
   bool realtime_anyway = false;  // real time where it is known not to hold (the sandbox)
   bool lockstep = false;
   std::uint64_t seed = 1;
-  int domain = -1;         // -1: derived from the process id
+  int domain = -1;  // -1: derived from the process id
   std::string run_dir;
   std::string runs_root = "runs";
   bool ideal_sensor = false;

@@ -30,8 +30,7 @@ static_assert(hil::msg::MAX_ROTORS == 16);
 // Serializes `in` with the PubSubType into a payload of the type's maximum size,
 // deserializes into `out`. Returns false if serialization failed.
 template <typename PubSubType, typename T>
-bool round_trip(PubSubType& type, T& in, T& out)
-{
+bool round_trip(PubSubType& type, T& in, T& out) {
   SerializedPayload_t payload(type.m_typeSize);
   if (!type.serialize(&in, &payload)) {
     return false;
@@ -43,8 +42,7 @@ bool round_trip(PubSubType& type, T& in, T& out)
   return true;
 }
 
-hil::msg::RotorTelemetry make_rotor(std::uint32_t i)
-{
+hil::msg::RotorTelemetry make_rotor(std::uint32_t i) {
   hil::msg::RotorTelemetry r;
   r.node_id(static_cast<std::uint8_t>(20 + i));
   r.omega_radps(100.25 * (i + 1) * (i % 2 == 0 ? 1.0 : -1.0));
@@ -60,8 +58,7 @@ hil::msg::RotorTelemetry make_rotor(std::uint32_t i)
   return r;
 }
 
-TEST(IdlTypes, TypeNamesAreFullyQualified)
-{
+TEST(IdlTypes, TypeNamesAreFullyQualified) {
   hil::msg::RotorCommandPubSubType rotor_command;
   hil::msg::EscTelemetryPubSubType esc_telemetry;
   hil::msg::VehicleStatePubSubType vehicle_state;
@@ -74,8 +71,7 @@ TEST(IdlTypes, TypeNamesAreFullyQualified)
   EXPECT_FALSE(vehicle_state.m_isGetKeyDefined);
 }
 
-TEST(IdlTypes, RotorCommandRoundTrips)
-{
+TEST(IdlTypes, RotorCommandRoundTrips) {
   hil::msg::RotorCommand in;
   in.sim_time_ns(0x0123456789ABCDEFull);
   in.seq(0xFEDCBA98u);
@@ -100,8 +96,7 @@ TEST(IdlTypes, RotorCommandRoundTrips)
   EXPECT_TRUE(out == in);
 }
 
-TEST(IdlTypes, EscTelemetryRoundTrips)
-{
+TEST(IdlTypes, EscTelemetryRoundTrips) {
   hil::msg::EscTelemetry in;
   in.sim_time_ns(42'000'000'123ull);
   in.seq(7u);
@@ -141,8 +136,7 @@ TEST(IdlTypes, EscTelemetryRoundTrips)
   EXPECT_EQ(out.rotors()[3].status_age_us(), 0xFFFFFFFFu);
 }
 
-TEST(IdlTypes, EmptySequencesRoundTrip)
-{
+TEST(IdlTypes, EmptySequencesRoundTrip) {
   hil::msg::EscTelemetry in;
   in.seq(1u);
   hil::msg::EscTelemetryPubSubType type;
@@ -153,8 +147,7 @@ TEST(IdlTypes, EmptySequencesRoundTrip)
   EXPECT_EQ(out.seq(), 1u);
 }
 
-TEST(IdlTypes, VehicleStateRoundTrips)
-{
+TEST(IdlTypes, VehicleStateRoundTrips) {
   hil::msg::VehicleState in;
   in.sim_time_ns(1'000'000'000ull);
   in.seq(123456u);
@@ -184,8 +177,7 @@ TEST(IdlTypes, VehicleStateRoundTrips)
 // Generated code does not check sequence bounds itself; a sample with more than
 // MAX_ROTORS rotors only fails because it overflows the maximum-size payload.
 // Publishers must keep sequences within MAX_ROTORS.
-TEST(IdlTypes, OversizedSequenceDoesNotFitMaxPayload)
-{
+TEST(IdlTypes, OversizedSequenceDoesNotFitMaxPayload) {
   hil::msg::RotorCommand command;
   command.omega_cmd_radps().assign(hil::msg::MAX_ROTORS + 1, 1.0);
   hil::msg::RotorCommandPubSubType command_type;

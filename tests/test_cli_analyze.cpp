@@ -1,8 +1,8 @@
 // `hil analyze` end to end: the binary's text, JSON, sweep CSV and error messages.
 #include <gtest/gtest.h>
 
-#include "test_util.hpp"
 #include <sys/wait.h>
+#include "test_util.hpp"
 
 #include <array>
 #include <cmath>
@@ -39,9 +39,9 @@ TEST(CliAnalyze, TextReportShowsTheVerdicts) {
 
 TEST(CliAnalyze, JsonHasTheDocumentedFields) {
   const auto j = run_json("tilt-hex");
-  for (const char* key : {"n_rotors", "rank_F1", "rank_F2", "rank_F", "coupling", "free_force_dim",
-                          "statically_hoverable", "hover_margin", "preferential_direction",
-                          "hover_speeds_radps", "rotor_loss", "robustness", "F1", "F2"}) {
+  for (const char* key :
+       {"n_rotors", "rank_F1", "rank_F2", "rank_F", "coupling", "free_force_dim", "statically_hoverable", "hover_margin",
+        "preferential_direction", "hover_speeds_radps", "rotor_loss", "robustness", "F1", "F2"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["n_rotors"], 6);
@@ -125,8 +125,7 @@ TEST(CliAnalyze, BadInputsGiveClearErrors) {
   std::ofstream(dir / "broken.yaml") << "mass_kg: -1\ninertia_kgm2: [1, 1, 1]\n";
   r = run("analyze " + (dir / "broken.yaml").string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("broken.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got -1"),
-            std::string::npos)
+  EXPECT_NE(r.out.find("broken.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got -1"), std::string::npos)
       << r.out;
   std::filesystem::remove_all(dir);
 }
@@ -159,8 +158,7 @@ rotors:
   std::ofstream(dir / "heavy.yaml") << heavy;
   const Result r = run("analyze " + (dir / "heavy.yaml").string() + " --json");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("heavy.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got 1e+308"),
-            std::string::npos)
+  EXPECT_NE(r.out.find("heavy.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got 1e+308"), std::string::npos)
       << r.out;
   std::filesystem::remove_all(dir);
 }

@@ -28,7 +28,8 @@ using hil::test::run_drill;
 namespace {
 std::string records_sha256(const fs::path& dir, const std::string& topic) {
   const fs::path out = dir / (fs::path(topic).filename().string() + ".csv");
-  const auto x = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
+  const auto x =
+      hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
   EXPECT_EQ(x.exit_code, 0) << x.out;
   // coreutils' sha256sum: an independent hash of the exported rows.
   const std::string cmd = "tail -n +2 '" + out.string() + "' | cut -d, -f2- | sha256sum";
@@ -68,7 +69,8 @@ TEST(Drill, DefaultDrillRecoversOnTheRemainingRotors) {
   EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_GE(static_cast<int>(std::count(page.begin(), page.end(), '\n')), 10);
   EXPECT_NE(page.find("<svg"), std::string::npos);
-  for (const char* fetch : {"<script", "<link", "src=", "url("}) EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;  // offline
+  for (const char* fetch : {"<script", "<link", "src=", "url("})
+    EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;  // offline
 }
 
 TEST(Drill, YHexRotorLossPeaksAndConvergesAsSeed000SecVII) {
@@ -131,14 +133,18 @@ TEST(Drill, BadDrillFilesAreRefusedWithFileLineAndField) {
     std::ofstream(dir / name) << text;
     return (dir / name).string();
   };
-  auto r = hil::test::run_hil("drill " + write("a.yaml", "airframe: tilt-hex\nfaults:\n  - {at_s: 1, kind: rotor_explode, rotors: [1]}\n"));
+  auto r = hil::test::run_hil("drill " +
+                              write("a.yaml", "airframe: tilt-hex\nfaults:\n  - {at_s: 1, kind: rotor_explode, rotors: [1]}\n"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("a.yaml:3: field 'faults[0].kind': unknown fault kind 'rotor_explode'"), std::string::npos) << r.out;
-  r = hil::test::run_hil("drill " + write("b.yaml", "airframe: tilt-hex\nfaults:\n  - {at_s: 1, kind: rotor_fail, rotors: [7]}\n"));
+  r = hil::test::run_hil("drill " +
+                         write("b.yaml", "airframe: tilt-hex\nfaults:\n  - {at_s: 1, kind: rotor_fail, rotors: [7]}\n"));
   EXPECT_NE(r.out.find("rotor 7 does not exist (the airframe has rotors 1 to 6)"), std::string::npos) << r.out;
-  r = hil::test::run_hil("drill " + write("c.yaml", "airframe: tilt-hex\nwiring: sil\nfaults:\n  - {at_s: 1, kind: can_loss, rate: 0.1}\n"));
+  r = hil::test::run_hil("drill " +
+                         write("c.yaml", "airframe: tilt-hex\nwiring: sil\nfaults:\n  - {at_s: 1, kind: can_loss, rate: 0.1}\n"));
   EXPECT_NE(r.out.find("needs the CAN bus: set wiring: hil"), std::string::npos) << r.out;
-  r = hil::test::run_hil("drill " + write("d.yaml", "airframe: tilt-hex\nduration_s: 5\nfaults:\n  - {at_s: 9, kind: rotor_fail, rotors: [1]}\n"));
+  r = hil::test::run_hil(
+      "drill " + write("d.yaml", "airframe: tilt-hex\nduration_s: 5\nfaults:\n  - {at_s: 9, kind: rotor_fail, rotors: [1]}\n"));
   EXPECT_NE(r.out.find("is not within the drill's 5 s"), std::string::npos) << r.out;
   r = hil::test::run_hil("drill no-such-drill");
   EXPECT_NE(r.out.find("no drill named 'no-such-drill' (shipped: "), std::string::npos) << r.out;
@@ -205,7 +211,8 @@ TEST(Drill, PairLossesWithTheLimitsAllocationAgreeWithTheLimitAwarePrediction) {
 // with another job on one of them; lockstep, so the verdicts do not depend on the load.
 TEST(Campaign, ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss) {
   const fs::path dir = fresh_dir("campaign");
-  const auto r = hil::test::run_hil("campaign " + std::string(HIL_SOURCE_DIR) + "/campaigns/hexarotors-single.yaml --run-dir " + dir.string());
+  const auto r = hil::test::run_hil("campaign " + std::string(HIL_SOURCE_DIR) + "/campaigns/hexarotors-single.yaml --run-dir " +
+                                    dir.string());
   const auto c = read_json(dir / "campaign.json");
   ASSERT_EQ(c["rows"].size(), 36u) << r.out;
   for (const auto& row : c["rows"]) {

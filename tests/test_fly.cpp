@@ -2,24 +2,24 @@
 // real DDS on the loopback profile, each run on its own DDS domain.
 #include <gtest/gtest.h>
 
-#include "test_util.hpp"
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "test_util.hpp"
 
 #include <fcntl.h>
 
 #include <array>
-#include <sstream>
-#include <vector>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -178,8 +178,8 @@ rotors:
 // log, a clear exit status, no hang.
 TEST(Fly, FrozenControllerIsDetectedWithoutAHang) {
   const fs::path dir = fresh_dir("frozen");
-  const pid_t fly = start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(),
-                              dir.string() + ".out");
+  const pid_t fly =
+      start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(), dir.string() + ".out");
   const pid_t ctl = wait_for_node("hil-controller", dir);
   ASSERT_GT(ctl, 0);
   std::this_thread::sleep_for(1500ms);
@@ -196,8 +196,8 @@ TEST(Fly, FrozenControllerIsDetectedWithoutAHang) {
 // A SIGKILLed controller ends the run at once with the reason; nothing is left running.
 TEST(Fly, KilledControllerEndsTheRunWithTheReason) {
   const fs::path dir = fresh_dir("killed");
-  const pid_t fly = start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(),
-                              dir.string() + ".out");
+  const pid_t fly =
+      start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(), dir.string() + ".out");
   const pid_t ctl = wait_for_node("hil-controller", dir);
   ASSERT_GT(ctl, 0);
   std::this_thread::sleep_for(1500ms);
@@ -212,8 +212,8 @@ TEST(Fly, KilledControllerEndsTheRunWithTheReason) {
 // last flushed record.
 TEST(Fly, LogOfAKilledGroundStationStillReads) {
   const fs::path dir = fresh_dir("gs-killed");
-  const pid_t fly = start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(),
-                              dir.string() + ".out");
+  const pid_t fly =
+      start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(), dir.string() + ".out");
   const pid_t gs = wait_for_node("hil-ground-station", dir);
   ASSERT_GT(gs, 0);
   std::this_thread::sleep_for(3s);
@@ -247,8 +247,8 @@ TEST(Fly, BadOptionsAreRefused) {
 // Ctrl-C: the launcher stops every node, keeps what was recorded, exits 130.
 TEST(Fly, InterruptStopsEveryNode) {
   const fs::path dir = fresh_dir("interrupt");
-  const pid_t fly = start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(),
-                              dir.string() + ".out");
+  const pid_t fly =
+      start_fly("fly tilt-hex --manoeuvre hover --duration 300 --quiet --run-dir " + dir.string(), dir.string() + ".out");
   ASSERT_GT(wait_for_node("hil-plant", dir), 0);
   std::this_thread::sleep_for(2s);
   kill(fly, SIGINT);

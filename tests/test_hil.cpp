@@ -34,7 +34,8 @@ BusLog read_bus_log(const fs::path& p) {
   long long last_us = 0;
   while (std::getline(in, line)) {
     ++b.lines;
-    const long long us = std::stoll(line.substr(1, line.find('.') - 1)) * 1000000 + std::stoll(line.substr(line.find('.') + 1, 6));
+    const long long us =
+        std::stoll(line.substr(1, line.find('.') - 1)) * 1000000 + std::stoll(line.substr(line.find('.') + 1, 6));
     if (us < last_us) {
       ++b.backwards;
       b.worst_backwards_us = std::max(b.worst_backwards_us, last_us - us);
@@ -71,7 +72,7 @@ TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
     EXPECT_EQ(s["can"]["rx_bad_crc"], 0);
     EXPECT_EQ(s["can"]["rx_errors"], 0);
     EXPECT_EQ(s["can_frames_not_recorded"], 0);
-    EXPECT_GE(s["can"]["node_status_frames"].get<int>(), 1);  // the bridge's own NodeStatus
+    EXPECT_GE(s["can"]["node_status_frames"].get<int>(), 1);   // the bridge's own NodeStatus
     EXPECT_GT(s["can"]["status_per_s"].get<double>(), 500.0);  // 6 ESCs x 100 Hz
     EXPECT_GT(s["log"]["samples"]["hil/can_frames"].get<int>(), 400);
     // The logged bus exports to candump's log format (canplayer replays it).
@@ -93,8 +94,8 @@ TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
     EXPECT_EQ(b.lines, s["can"]["frames_recorded"].get<int>());
     EXPECT_EQ(b.lines, s["can"]["bus_frames"].get<int>());
     // Telemetry: every ESC online and spinning near hover.
-    const auto e = hil::test::run_hil("log export " + (dir / "run.hlog").string() +
-                                      " --topic hil/esc_telemetry --csv --out " + (dir / "esc.csv").string());
+    const auto e = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic hil/esc_telemetry --csv --out " +
+                                      (dir / "esc.csv").string());
     ASSERT_EQ(e.exit_code, 0) << e.out;
     std::ifstream csv(dir / "esc.csv");
     std::string header, line, last;
@@ -102,8 +103,8 @@ TEST(Hil, TiltHexHoversOverDroneCanAndIsDeterministic) {
     while (std::getline(csv, line)) last = line;
     EXPECT_NE(header.find("rotor5_omega_radps"), std::string::npos);
     EXPECT_FALSE(last.empty());
-    const auto x = hil::test::run_hil("log export " + (dir / "run.hlog").string() +
-                                      " --topic hil/vehicle_state --raw --out " + (dir / "state.txt").string());
+    const auto x = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic hil/vehicle_state --raw --out " +
+                                      (dir / "state.txt").string());
     ASSERT_EQ(x.exit_code, 0) << x.out;
     std::ifstream in(dir / "state.txt");
     std::getline(in, line);
@@ -120,12 +121,12 @@ TEST(Hil, CandumpSeesTheBusAndForeignTrafficIsRejected) {
   const fs::path dir = fresh_dir("interop");
   fs::create_directories(dir);
   const std::string script = std::string(HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
-  const std::string inner =
-      "candump -L vcan0 > " + (dir / "candump.log").string() + " & dump=$!; "
-      "(sleep 6; cangen vcan0 -e -g 1 -n 4000 -I 1F000063) & "  // node 99, random payloads
-      "(sleep 7; cansend vcan0 0804063D#C0) & "                 // a RawCommand tail from node 61
-      + std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 2 --hil --quiet --run-dir " +
-      (dir / "run").string() + "; rc=$?; kill $dump; exit $rc";
+  const std::string inner = "candump -L vcan0 > " + (dir / "candump.log").string() +
+                            " & dump=$!; "
+                            "(sleep 6; cangen vcan0 -e -g 1 -n 4000 -I 1F000063) & "  // node 99, random payloads
+                            "(sleep 7; cansend vcan0 0804063D#C0) & "                 // a RawCommand tail from node 61
+                            + std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 2 --hil --quiet --run-dir " +
+                            (dir / "run").string() + "; rc=$?; kill $dump; exit $rc";
   const std::string cmd = script + " -- sh -c '" + inner + "' 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
@@ -230,11 +231,12 @@ TEST(HilDrill, TenPercentFrameLossIsSurvived) {
 namespace {
 std::string records(const fs::path& dir, const std::string& topic) {
   const fs::path out = dir / (fs::path(topic).filename().string() + ".txt");
-  const auto x = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
+  const auto x =
+      hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
   EXPECT_EQ(x.exit_code, 0) << x.out;
   std::ifstream in(out);
   std::string line, all;
-  std::getline(in, line);  // header
+  std::getline(in, line);                                                        // header
   while (std::getline(in, line)) all += line.substr(line.find(',') + 1) + "\n";  // without the receive time
   return all;
 }
@@ -276,7 +278,8 @@ TEST(HilDrill, DegradedRotorLosesThrustInHilAsInSil) {
   EXPECT_GT(e_sil, 0.1) << "20 % thrust loss on rotor 1 moves the Tilt-Hex off its point";
   EXPECT_NEAR(e_hil, e_sil, 0.15 * e_sil) << "HIL " << e_hil << " m, SIL " << e_sil << " m";
   bool fault = false;
-  for (const auto& e : hil["events"]) fault |= e["kind"] == "fault" && e.dump().find("rotor_degrade rotor 1") != std::string::npos;
+  for (const auto& e : hil["events"])
+    fault |= e["kind"] == "fault" && e.dump().find("rotor_degrade rotor 1") != std::string::npos;
   EXPECT_TRUE(fault) << hil["events"].dump(1);
 }
 
@@ -292,7 +295,8 @@ TEST(Hil, RealTimeBusCarriesTheDsdlsTimeSync) {
   const fs::path dir = fresh_dir("realtime");
   const std::string args = "fly tilt-hex --manoeuvre hover --duration 2 --hil --realtime --quiet --run-dir " + dir.string();
   auto r = hil::test::run_hil(args);
-  if (r.exit_code == 2 && r.out.find("--realtime-anyway") != std::string::npos) r = hil::test::run_hil(args + " --realtime-anyway");
+  if (r.exit_code == 2 && r.out.find("--realtime-anyway") != std::string::npos)
+    r = hil::test::run_hil(args + " --realtime-anyway");
   ASSERT_TRUE(fs::exists(dir / "run.hlog")) << r.out;
   const auto stats = read_json(dir / "bridge_stats.json");
   const auto d = hil::test::run_hil("log export " + (dir / "run.hlog").string() + " --topic hil/can_frames --candump --out " +
@@ -315,7 +319,8 @@ TEST(Hil, RealTimeBusCarriesTheDsdlsTimeSync) {
     ASSERT_EQ(data.size(), 16u) << line;  // 7 bytes of uint56, the tail byte
     unsigned long long v = 0;
     for (int b = 6; b >= 0; --b) v = v << 8 | std::stoul(data.substr(static_cast<size_t>(2 * b), 2), nullptr, 16);
-    const long long us = std::stoll(line.substr(1, line.find('.') - 1)) * 1000000 + std::stoll(line.substr(line.find('.') + 1, 6));
+    const long long us =
+        std::stoll(line.substr(1, line.find('.') - 1)) * 1000000 + std::stoll(line.substr(line.find('.') + 1, 6));
     syncs.push_back({us, v, static_cast<unsigned>(std::stoul(data.substr(14, 2), nullptr, 16) & 31u)});
   }
   EXPECT_EQ(lockstep_syncs, 0);

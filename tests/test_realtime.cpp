@@ -24,8 +24,9 @@ fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-r
 // Every rotor of the Tilt-Hex fails at t = 0, 1 m above the ground: free fall onto the plane.
 fs::path drop_drill(const std::string& time_mode) {
   const fs::path f = hil::test::scratch_dir("hil-realtime") / ("drop-" + time_mode + ".yaml");
-  std::ofstream(f) << "name: drop-" << time_mode << "\nairframe: tilt-hex\nwiring: sil\ntime_mode: " << time_mode
-                   << "\nduration_s: 2\nstart_W_m: [0, 0, 1]\nfaults:\n  - {at_s: 0, kind: rotor_fail, rotors: [1, 2, 3, 4, 5, 6]}\n";
+  std::ofstream(f)
+      << "name: drop-" << time_mode << "\nairframe: tilt-hex\nwiring: sil\ntime_mode: " << time_mode
+      << "\nduration_s: 2\nstart_W_m: [0, 0, 1]\nfaults:\n  - {at_s: 0, kind: rotor_fail, rotors: [1, 2, 3, 4, 5, 6]}\n";
   return f;
 }
 
@@ -105,7 +106,8 @@ TEST(Realtime, RealTimeHilInTheSandboxIsRefusedWithoutTheOverride) {
 TEST(Realtime, RealTimeHilInTheSandboxWithTheOverrideEndsWithRealTimeNotHeld) {
   if (access("/sys/module/vcan", F_OK) == 0) GTEST_SKIP() << "this kernel has vcan: real-time HIL runs natively";
   const fs::path dir = fresh_dir("hil-anyway");
-  const auto r = run_hil("fly tilt-hex --manoeuvre hover --duration 1 --realtime --hil --realtime-anyway --quiet --run-dir " + dir.string());
+  const auto r =
+      run_hil("fly tilt-hex --manoeuvre hover --duration 1 --realtime --hil --realtime-anyway --quiet --run-dir " + dir.string());
   EXPECT_EQ(r.exit_code, 3) << r.out;
   const auto s = read_json(dir / "summary.json");
   EXPECT_EQ(s["exit_reason"].get<std::string>().rfind("real time not held", 0), 0u) << s.dump(2);

@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using hil::test::Result;
 using hil::test::read_json;
+using hil::test::Result;
 
 fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-machine", name); }
 
@@ -52,9 +52,12 @@ std::set<std::string> section(const std::string& out, const std::string& name) {
   std::istringstream in(out);
   bool inside = false;
   for (std::string l; std::getline(in, l);) {
-    if (l == "BEGIN " + name) inside = true;
-    else if (l == "END " + name) inside = false;
-    else if (inside && !l.empty()) lines.insert(l);
+    if (l == "BEGIN " + name)
+      inside = true;
+    else if (l == "END " + name)
+      inside = false;
+    else if (inside && !l.empty())
+      lines.insert(l);
   }
   return lines;
 }
@@ -62,11 +65,14 @@ std::set<std::string> section(const std::string& out, const std::string& name) {
 // Runs SCRIPT as root in new mount and network namespaces with /tmp and /dev/shm on fresh
 // tmpfs and lo up; then lists what is left there (sections "tmp" and "shm").
 Result in_private_namespace(const std::string& script) {
-  return sh("unshare --mount --net --propagation private sh -c '"
-            "ip link set lo up && mount -t tmpfs -o mode=1777 tmpfs /tmp && mount -t tmpfs -o mode=1777 tmpfs /dev/shm "
-            "|| { echo \"cannot set up the namespace\"; exit 99; }; "
-            "( " + script + " ); echo \"script status $?\"; "
-            "echo \"BEGIN tmp\"; ls -A /tmp; echo \"END tmp\"; echo \"BEGIN shm\"; ls -A /dev/shm; echo \"END shm\"'");
+  return sh(
+      "unshare --mount --net --propagation private sh -c '"
+      "ip link set lo up && mount -t tmpfs -o mode=1777 tmpfs /tmp && mount -t tmpfs -o mode=1777 tmpfs /dev/shm "
+      "|| { echo \"cannot set up the namespace\"; exit 99; }; "
+      "( " +
+      script +
+      " ); echo \"script status $?\"; "
+      "echo \"BEGIN tmp\"; ls -A /tmp; echo \"END tmp\"; echo \"BEGIN shm\"; ls -A /dev/shm; echo \"END shm\"'");
 }
 
 bool can_unshare() { return geteuid() == 0 && sh("unshare --mount --net true").exit_code == 0; }
@@ -78,10 +84,10 @@ const std::string kHil = HIL_BINARY;
 TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
   if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
   // The default drill, and one whose controller is killed (SIGKILL) and restarted.
-  const Result r = in_private_namespace(
-      kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1 && " + kHil +
-      " drill tilt-hex-controller-kill --sil --run-dir /tmp/run-kill >>/tmp/run.out 2>&1; "
-      "s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
+  const Result r =
+      in_private_namespace(kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1 && " + kHil +
+                           " drill tilt-hex-controller-kill --sil --run-dir /tmp/run-kill >>/tmp/run.out 2>&1; "
+                           "s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
   ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
   // Left in /tmp: the run directories asked for and the DDS domain claims (one lock file per
   // domain id used, shared by every run and every user of the machine); nothing else.
@@ -93,10 +99,13 @@ TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
   if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
   // hil and its nodes (they die with it) killed with SIGKILL mid-flight, then a drill.
   const Result r = in_private_namespace(
-      kHil + " fly tilt-hex --manoeuvre hover --duration 60 --quiet --run-dir /tmp/killed >/dev/null 2>&1 & pid=$!; "
+      kHil +
+      " fly tilt-hex --manoeuvre hover --duration 60 --quiet --run-dir /tmp/killed >/dev/null 2>&1 & pid=$!; "
       "sleep 8; kill -KILL $pid; wait $pid; sleep 1; "
       "echo \"BEGIN killed\"; ls -A /dev/shm; echo \"END killed\"; " +
-      kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit $s");
+      kHil +
+      " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; cat /tmp/run.out; rm -f /tmp/run.out; exit "
+      "$s");
   ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
   // The kill did leave Fast DDS files (so the test tests something) ...
   const auto killed = section(r.out, "killed");

@@ -72,8 +72,7 @@ struct Result {
 
 // `hil ARGS` (in `cwd` when given), waiting for it to end.
 inline Result run_hil(const std::string& args, const std::string& cwd = "") {
-  const std::string cmd =
-      (cwd.empty() ? "" : "cd '" + cwd + "' && ") + std::string(HIL_BINARY) + " " + args + " 2>&1";
+  const std::string cmd = (cwd.empty() ? "" : "cd '" + cwd + "' && ") + std::string(HIL_BINARY) + " " + args + " 2>&1";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;

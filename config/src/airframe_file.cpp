@@ -24,8 +24,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 // ---- propulsion ---------------------------------------------------------------
 
-const std::vector<std::string> kPropulsionKeys = {"c_f_Ns2", "c_tau_Nms2", "min_speed_radps",
-                                                  "max_speed_radps", "time_constant_s"};
+const std::vector<std::string> kPropulsionKeys = {"c_f_Ns2", "c_tau_Nms2", "min_speed_radps", "max_speed_radps",
+                                                  "time_constant_s"};
 
 // Physically plausible ranges (docs/airframes.md, "Limits"): wide enough for any multirotor
 // from a sub-gram micro drone to a 100 t lifter, narrow enough that every number derived from
@@ -37,8 +37,8 @@ struct Limit {
 constexpr Limit kMass{1e-4, 1e5, "kg"};
 constexpr Limit kGravity{1e-2, 1e2, "m/s^2"};
 constexpr Limit kInertia{1e-12, 1e6, "kg m^2"};  // each principal moment
-constexpr Limit kLength{1e-3, 1e2, "m"};          // arm length
-constexpr Limit kPosition{0.0, 1e2, "m"};         // |component| of a rotor position, coaxial offset
+constexpr Limit kLength{1e-3, 1e2, "m"};         // arm length
+constexpr Limit kPosition{0.0, 1e2, "m"};        // |component| of a rotor position, coaxial offset
 constexpr Limit kThrustCoefficient{1e-12, 1e2, "N/(rad/s)^2"};
 constexpr Limit kDragCoefficient{1e-15, 1e2, "N m/(rad/s)^2"};
 constexpr Limit kSpeed{0.0, 1e5, "rad/s"};
@@ -80,12 +80,10 @@ core::Propulsion read_propulsion(const Map& m, const core::Propulsion* fallback)
 // ---- generators -------------------------------------------------------------------
 
 const std::vector<std::string>& geometry_keys(const std::string& type) {
-  static const std::vector<std::string> hex = {"type", "alpha_deg", "beta_deg", "gamma_deg",
+  static const std::vector<std::string> hex = {"type",         "alpha_deg",        "beta_deg",   "gamma_deg",
                                                "arm_length_m", "coaxial_offset_m", "rotor1_spin"};
-  static const std::vector<std::string> tilted = {"type", "n", "phi_deg", "alpha_deg", "beta_deg",
-                                                  "arm_length_m", "rotor1_spin"};
-  static const std::vector<std::string> dual = {"type", "alpha_deg", "beta_deg", "arm_length_m",
-                                                "rotor1_spin"};
+  static const std::vector<std::string> tilted = {"type", "n", "phi_deg", "alpha_deg", "beta_deg", "arm_length_m", "rotor1_spin"};
+  static const std::vector<std::string> dual = {"type", "alpha_deg", "beta_deg", "arm_length_m", "rotor1_spin"};
   static const std::vector<std::string> none;
   if (type == "hexarotor") return hex;
   if (type == "tilted_multirotor") return tilted;
@@ -158,8 +156,7 @@ Generator read_generator(const YAML::Node& node, const std::string& source, cons
   if (!node.IsMap()) fail({source, node.Mark(), "generator"}, "expected a mapping with a 'type'");
   const YAML::Node type_node = node["type"];
   if (!type_node.IsDefined() || !type_node.IsScalar()) {
-    fail({source, node.Mark(), "generator.type"},
-         "missing (required): one of hexarotor, tilted_multirotor, dual_tilt_hexarotor");
+    fail({source, node.Mark(), "generator.type"}, "missing (required): one of hexarotor, tilted_multirotor, dual_tilt_hexarotor");
   }
   const std::string type = type_node.as<std::string>();
   const auto& keys = geometry_keys(type);
@@ -200,15 +197,13 @@ Eigen::Vector3d unit_axis(const Map& m, const std::string& key) {
   const double scale = axis.cwiseAbs().maxCoeff();
   if (!(scale > 0.0)) {
     const YAML::Node n = m.get(key);
-    fail(m.where(key), "spin axis must be non-zero, got [" + n[0].Scalar() + ", " + n[1].Scalar() + ", " +
-                           n[2].Scalar() + "]");
+    fail(m.where(key), "spin axis must be non-zero, got [" + n[0].Scalar() + ", " + n[1].Scalar() + ", " + n[2].Scalar() + "]");
   }
   const Eigen::Vector3d scaled = axis / scale;  // largest |component| exactly 1
   return scaled / scaled.norm();
 }
 
-std::vector<core::Rotor> read_rotors(const YAML::Node& node, const std::string& source,
-                                     const core::Propulsion* defaults) {
+std::vector<core::Rotor> read_rotors(const YAML::Node& node, const std::string& source, const core::Propulsion* defaults) {
   if (!node.IsSequence() || node.size() == 0) {
     fail({source, node.Mark(), "rotors"}, "expected a non-empty list of rotors");
   }
@@ -220,9 +215,9 @@ std::vector<core::Rotor> read_rotors(const YAML::Node& node, const std::string& 
     const Map m(node[i], source, "rotors[" + std::to_string(i) + "]", keys);
     core::Rotor r;
     r.p_B_m = m.vec3("position_m");
-    require(r.p_B_m.cwiseAbs().maxCoeff() <= kPosition.hi, m.where("position_m"),
-            "every coordinate must be within [-" + fmt(kPosition.hi) + ", " + fmt(kPosition.hi) + "] m, got " +
-                vec3_text(r.p_B_m));
+    require(
+        r.p_B_m.cwiseAbs().maxCoeff() <= kPosition.hi, m.where("position_m"),
+        "every coordinate must be within [-" + fmt(kPosition.hi) + ", " + fmt(kPosition.hi) + "] m, got " + vec3_text(r.p_B_m));
     r.z_B = unit_axis(m, "axis");
     r.spin = spin_from(m, "spin");
     const core::Propulsion p = read_propulsion(m, defaults);
@@ -253,14 +248,12 @@ Eigen::Matrix3d read_inertia(const Map& top) {
   } else {
     fail(w, "expected [Jxx, Jyy, Jzz] or a 3x3 list of lists");
   }
-  require((J - J.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * J.cwiseAbs().maxCoeff(), w,
-          "inertia matrix must be symmetric");
+  require((J - J.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * J.cwiseAbs().maxCoeff(), w, "inertia matrix must be symmetric");
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(J);
   require(eig.eigenvalues().minCoeff() > 0.0, w,
           "inertia must be positive definite, smallest eigenvalue " + fmt(eig.eigenvalues().minCoeff()));
   require(eig.eigenvalues().minCoeff() >= kInertia.lo && eig.eigenvalues().maxCoeff() <= kInertia.hi, w,
-          "principal moments of inertia must be within " + range_text(kInertia) + ", got " +
-              vec3_text(eig.eigenvalues()));
+          "principal moments of inertia must be within " + range_text(kInertia) + ", got " + vec3_text(eig.eigenvalues()));
   return J;
 }
 
@@ -285,10 +278,14 @@ core::ControllerConfig read_controller(const Map& top, const core::Airframe& af)
   c.gains.k_omega = read_gain(m, "k_omega", c.gains.k_omega);
   if (m.has("law")) {
     const std::string law = m.text("law");
-    if (law == "auto") c.law = core::ControlLawChoice::kAuto;
-    else if (law == "static_hover") c.law = core::ControlLawChoice::kStaticHover;
-    else if (law == "full_pose") c.law = core::ControlLawChoice::kFullPose;
-    else fail(m.where("law"), "expected auto, static_hover or full_pose, got '" + law + "'");
+    if (law == "auto")
+      c.law = core::ControlLawChoice::kAuto;
+    else if (law == "static_hover")
+      c.law = core::ControlLawChoice::kStaticHover;
+    else if (law == "full_pose")
+      c.law = core::ControlLawChoice::kFullPose;
+    else
+      fail(m.where("law"), "expected auto, static_hover or full_pose, got '" + law + "'");
   }
   return c;
 }
@@ -305,8 +302,8 @@ core::FailsafeConfig read_failsafe(const Map& top) {
 
 AirframeFile parse(const YAML::Node& root, const std::string& source) {
   const Map top(root, source, "",
-                {"name", "description", "mass_kg", "inertia_kgm2", "gravity_mps2", "propulsion",
-                 "generator", "rotors", "controller", "failsafe"});
+                {"name", "description", "mass_kg", "inertia_kgm2", "gravity_mps2", "propulsion", "generator", "rotors",
+                 "controller", "failsafe"});
   AirframeFile out;
   out.source = source;
   core::Airframe& af = out.airframe;
@@ -376,8 +373,7 @@ AirframeFile load_airframe_text(const std::string& yaml_text, const std::string&
 }
 
 std::string resolve_airframe(const std::string& name_or_path, const std::string& airframes_dir) {
-  const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                               fs::path(name_or_path).extension() == ".yaml" ||
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".yaml" ||
                                fs::path(name_or_path).extension() == ".yml";
   if (looks_like_path) return name_or_path;
   const fs::path candidate = fs::path(airframes_dir) / (name_or_path + ".yaml");
@@ -389,8 +385,8 @@ std::string resolve_airframe(const std::string& name_or_path, const std::string&
     }
   }
   std::sort(names.begin(), names.end());
-  throw ConfigError("unknown airframe '" + name_or_path + "' (shipped in " + airframes_dir + ": " +
-                    join(names) + "; or give a path to a .yaml file)");
+  throw ConfigError("unknown airframe '" + name_or_path + "' (shipped in " + airframes_dir + ": " + join(names) +
+                    "; or give a path to a .yaml file)");
 }
 
 void set_generator_parameter(AirframeFile& af, const std::string& key, double value) {
@@ -400,8 +396,8 @@ void set_generator_parameter(AirframeFile& af, const std::string& key, double va
   if (k == "l" || k == "arm_length") k = "arm_length_m";
   const auto& keys = geometry_keys(family_name(af.generator->geometry));
   if (k == "type" || k == "rotor1_spin" || std::find(keys.begin(), keys.end(), k) == keys.end()) {
-    throw ConfigError("'" + key + "' is not a numeric parameter of the " +
-                      family_name(af.generator->geometry) + " generator (" + join(keys) + ")");
+    throw ConfigError("'" + key + "' is not a numeric parameter of the " + family_name(af.generator->geometry) + " generator (" +
+                      join(keys) + ")");
   }
   if (!std::isfinite(value)) throw ConfigError("parameter '" + key + "' must be finite");
   if (auto err = apply_geometry(af.generator->geometry, k, value)) {

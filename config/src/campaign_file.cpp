@@ -21,8 +21,9 @@ CampaignFile load_campaign_file(const std::string& path, const std::string& airf
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
-  const Map m(root, path, "",
-              {"name", "airframes", "losses", "seeds", "wiring", "time_mode", "duration_s", "fault_at_s", "parallel", "stop_opposite"});
+  const Map m(
+      root, path, "",
+      {"name", "airframes", "losses", "seeds", "wiring", "time_mode", "duration_s", "fault_at_s", "parallel", "stop_opposite"});
   CampaignFile c;
   c.source = path;
   c.name = m.has("name") ? m.text("name") : std::filesystem::path(path).stem().string();
@@ -41,10 +42,14 @@ CampaignFile load_campaign_file(const std::string& path, const std::string& airf
   }
   if (m.has("losses")) {
     const std::string l = m.text("losses");
-    if (l == "single") c.single = true, c.pairs = false;
-    else if (l == "pairs") c.single = false, c.pairs = true;
-    else if (l == "both") c.single = true, c.pairs = true;
-    else fail(m.where("losses"), "expected single, pairs or both, got '" + l + "'");
+    if (l == "single")
+      c.single = true, c.pairs = false;
+    else if (l == "pairs")
+      c.single = false, c.pairs = true;
+    else if (l == "both")
+      c.single = true, c.pairs = true;
+    else
+      fail(m.where("losses"), "expected single, pairs or both, got '" + l + "'");
   }
   if (m.has("seeds")) {
     const YAML::Node s = m.get("seeds");
@@ -58,15 +63,21 @@ CampaignFile load_campaign_file(const std::string& path, const std::string& airf
   }
   if (m.has("wiring")) {
     const std::string w = m.text("wiring");
-    if (w == "hil") c.wiring = Wiring::kHil;
-    else if (w == "sil") c.wiring = Wiring::kSil;
-    else fail(m.where("wiring"), "expected hil or sil, got '" + w + "'");
+    if (w == "hil")
+      c.wiring = Wiring::kHil;
+    else if (w == "sil")
+      c.wiring = Wiring::kSil;
+    else
+      fail(m.where("wiring"), "expected hil or sil, got '" + w + "'");
   }
   if (m.has("time_mode")) {
     const std::string t = m.text("time_mode");
-    if (t == "lockstep") c.time_mode = TimeMode::kLockstep;
-    else if (t == "realtime") c.time_mode = TimeMode::kRealtime;
-    else fail(m.where("time_mode"), "expected lockstep or realtime, got '" + t + "'");
+    if (t == "lockstep")
+      c.time_mode = TimeMode::kLockstep;
+    else if (t == "realtime")
+      c.time_mode = TimeMode::kRealtime;
+    else
+      fail(m.where("time_mode"), "expected lockstep or realtime, got '" + t + "'");
   }
   c.duration_s = m.number_or("duration_s", c.duration_s);
   c.fault_at_s = m.number_or("fault_at_s", c.fault_at_s);

@@ -24,8 +24,8 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   const Map m(root, path, "",
-              {"name", "description", "airframe", "wiring", "time_mode", "duration_s", "seed", "start_W_m",
-               "reference_W_m", "reference_rpy_deg", "ideal_sensor", "ideal_motors", "failsafe", "faults"});
+              {"name", "description", "airframe", "wiring", "time_mode", "duration_s", "seed", "start_W_m", "reference_W_m",
+               "reference_rpy_deg", "ideal_sensor", "ideal_motors", "failsafe", "faults"});
   DrillFile d;
   d.source = path;
   d.name = m.has("name") ? m.text("name") : fs::path(path).stem().string();
@@ -42,15 +42,21 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
   const int n = airframe.airframe.n_rotors();
   if (m.has("wiring")) {
     const std::string w = m.text("wiring");
-    if (w == "hil") d.wiring = Wiring::kHil;
-    else if (w == "sil") d.wiring = Wiring::kSil;
-    else fail(m.where("wiring"), "expected hil or sil, got '" + w + "'");
+    if (w == "hil")
+      d.wiring = Wiring::kHil;
+    else if (w == "sil")
+      d.wiring = Wiring::kSil;
+    else
+      fail(m.where("wiring"), "expected hil or sil, got '" + w + "'");
   }
   if (m.has("time_mode")) {
     const std::string t = m.text("time_mode");
-    if (t == "lockstep") d.time_mode = TimeMode::kLockstep;
-    else if (t == "realtime") d.time_mode = TimeMode::kRealtime;
-    else fail(m.where("time_mode"), "expected lockstep or realtime, got '" + t + "'");
+    if (t == "lockstep")
+      d.time_mode = TimeMode::kLockstep;
+    else if (t == "realtime")
+      d.time_mode = TimeMode::kRealtime;
+    else
+      fail(m.where("time_mode"), "expected lockstep or realtime, got '" + t + "'");
   }
   d.duration_s = m.number_or("duration_s", d.duration_s);
   require(d.duration_s > 0 && d.duration_s <= 3600, m.where("duration_s"), "must be in (0, 3600] s, got " + fmt(d.duration_s));
@@ -83,9 +89,9 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
       if ((fault.kind == FaultKind::kCanLoss || fault.kind == FaultKind::kCanLatency || fault.kind == FaultKind::kCanCorrupt ||
            fault.kind == FaultKind::kCanBabble || fault.node == "can_bridge" || fault.node.rfind("esc", 0) == 0) &&
           d.wiring == Wiring::kSil) {
-        fail({path, f[i].Mark(), "faults[" + std::to_string(i) + "].kind"},
-             std::string(to_string(fault.kind)) + (fault.node.empty() ? "" : " of " + fault.node) +
-                 " needs the CAN bus: set wiring: hil");
+        fail({path, f[i].Mark(), "faults[" + std::to_string(i) + "].kind"}, std::string(to_string(fault.kind)) +
+                                                                                (fault.node.empty() ? "" : " of " + fault.node) +
+                                                                                " needs the CAN bus: set wiring: hil");
       }
       d.faults.push_back(fault);
     }
@@ -95,8 +101,8 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
 }
 
 std::string resolve_drill(const std::string& name_or_path, const std::string& drills_dir) {
-  const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                               fs::path(name_or_path).extension() == ".yaml" || fs::path(name_or_path).extension() == ".yml";
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".yaml" ||
+                               fs::path(name_or_path).extension() == ".yml";
   if (looks_like_path) return name_or_path;
   const fs::path candidate = fs::path(drills_dir) / (name_or_path + ".yaml");
   if (fs::exists(candidate)) return candidate.string();

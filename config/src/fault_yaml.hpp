@@ -85,8 +85,8 @@ inline Fault read_fault(const YAML::Node& node, const std::string& source, const
       const int k = std::atoi(f.node.c_str() + 3);
       ok = k >= 1 && k <= n_rotors && f.node == "esc" + std::to_string(k);
     }
-    require(ok, m.where("node"), "expected controller, can_bridge, ground_station or esc1..esc" + std::to_string(n_rotors) +
-                                     ", got '" + f.node + "'");
+    require(ok, m.where("node"),
+            "expected controller, can_bridge, ground_station or esc1..esc" + std::to_string(n_rotors) + ", got '" + f.node + "'");
     require(f.node != "plant", m.where("node"), "the plant owns simulation time and cannot be killed in a drill");
   }
   if (spec->value_key) {
@@ -109,7 +109,8 @@ inline Fault read_fault(const YAML::Node& node, const std::string& source, const
 
 inline void emit_fault(YAML::Emitter& e, const Fault& f) {
   const FaultSpec& s = spec_of(f.kind);
-  e << YAML::Flow << YAML::BeginMap << YAML::Key << "at_s" << YAML::Value << f.t_s << YAML::Key << "kind" << YAML::Value << s.name;
+  e << YAML::Flow << YAML::BeginMap << YAML::Key << "at_s" << YAML::Value << f.t_s << YAML::Key << "kind" << YAML::Value
+    << s.name;
   if (s.rotors) {
     e << YAML::Key << "rotors" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (int r : f.rotors) e << r + 1;

@@ -46,13 +46,42 @@ RunConfig load_run_config(const std::string& path) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   const Map m(root, path, "",
-              {"airframe", "manoeuvre", "run_dir", "domain_id", "time_mode", "wiring", "duration_s", "seed",
-               "control_rate_hz", "physics_rate_hz", "ground_z_m", "p0_W_m", "v0_W_mps", "q0_WB",
-               "omega0_B_radps", "start_at_hover_speed", "p_ref_W_m", "q_ref_WR", "sensor_rate_hz",
-               "sensor_delay_s", "sensor_noise_scale", "motor_quantization_bits", "motor_noise",
-               "peer_timeout_s", "ground_station", "can_iface", "bridge_node_id", "esc_node_id_base",
-               "raw_command", "esc_status_rate_hz", "drill", "faults", "stop_opposite", "hold_position_on_failure",
-               "failsafe_allocation", "realtime_override"});
+              {"airframe",
+               "manoeuvre",
+               "run_dir",
+               "domain_id",
+               "time_mode",
+               "wiring",
+               "duration_s",
+               "seed",
+               "control_rate_hz",
+               "physics_rate_hz",
+               "ground_z_m",
+               "p0_W_m",
+               "v0_W_mps",
+               "q0_WB",
+               "omega0_B_radps",
+               "start_at_hover_speed",
+               "p_ref_W_m",
+               "q_ref_WR",
+               "sensor_rate_hz",
+               "sensor_delay_s",
+               "sensor_noise_scale",
+               "motor_quantization_bits",
+               "motor_noise",
+               "peer_timeout_s",
+               "ground_station",
+               "can_iface",
+               "bridge_node_id",
+               "esc_node_id_base",
+               "raw_command",
+               "esc_status_rate_hz",
+               "drill",
+               "faults",
+               "stop_opposite",
+               "hold_position_on_failure",
+               "failsafe_allocation",
+               "realtime_override"});
   RunConfig c;
   c.airframe_path = m.text("airframe");
   c.manoeuvre = m.has("manoeuvre") ? m.text("manoeuvre") : c.manoeuvre;
@@ -62,15 +91,21 @@ RunConfig load_run_config(const std::string& path) {
           "DDS domain id must be a whole number 0-232, got " + fmt(domain));
   c.domain_id = static_cast<std::uint32_t>(domain);
   const std::string mode = m.text("time_mode");
-  if (mode == "lockstep") c.time_mode = TimeMode::kLockstep;
-  else if (mode == "realtime") c.time_mode = TimeMode::kRealtime;
-  else fail(m.where("time_mode"), "expected lockstep or realtime, got '" + mode + "'");
+  if (mode == "lockstep")
+    c.time_mode = TimeMode::kLockstep;
+  else if (mode == "realtime")
+    c.time_mode = TimeMode::kRealtime;
+  else
+    fail(m.where("time_mode"), "expected lockstep or realtime, got '" + mode + "'");
   if (m.has("realtime_override")) c.realtime_override = m.get("realtime_override").as<bool>();
   if (m.has("wiring")) {
     const std::string w = m.text("wiring");
-    if (w == "sil") c.wiring = Wiring::kSil;
-    else if (w == "hil") c.wiring = Wiring::kHil;
-    else fail(m.where("wiring"), "expected sil or hil, got '" + w + "'");
+    if (w == "sil")
+      c.wiring = Wiring::kSil;
+    else if (w == "hil")
+      c.wiring = Wiring::kHil;
+    else
+      fail(m.where("wiring"), "expected sil or hil, got '" + w + "'");
   }
   c.duration_s = m.number("duration_s");
   require(c.duration_s > 0 && c.duration_s <= 86400, m.where("duration_s"), "must be in (0, 86400] s, got " + fmt(c.duration_s));

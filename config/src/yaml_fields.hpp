@@ -48,7 +48,8 @@ class Map {
  public:
   Map(const YAML::Node& node, std::string source, std::string path, std::vector<std::string> allowed)
       : node_(node), source_(std::move(source)), path_(std::move(path)), allowed_(std::move(allowed)) {
-    if (!node_.IsMap()) fail({source_, node_.Mark(), path_.empty() ? "(top level)" : path_}, "expected a mapping of keys to values");
+    if (!node_.IsMap())
+      fail({source_, node_.Mark(), path_.empty() ? "(top level)" : path_}, "expected a mapping of keys to values");
     for (const auto& kv : node_) {
       const std::string key = kv.first.as<std::string>();
       if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
@@ -59,9 +60,7 @@ class Map {
 
   std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   bool has(const std::string& key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
-  Where where(const std::string& key) const {
-    return {source_, has(key) ? node_[key].Mark() : node_.Mark(), field(key)};
-  }
+  Where where(const std::string& key) const { return {source_, has(key) ? node_[key].Mark() : node_.Mark(), field(key)}; }
   YAML::Node get(const std::string& key) const {
     if (!has(key)) fail(where(key), "missing (required)");
     return node_[key];
@@ -69,9 +68,7 @@ class Map {
   const std::string& source() const { return source_; }
 
   double number(const std::string& key) const { return to_number(get(key), where(key)); }
-  double number_or(const std::string& key, double fallback) const {
-    return has(key) ? number(key) : fallback;
-  }
+  double number_or(const std::string& key, double fallback) const { return has(key) ? number(key) : fallback; }
   std::string text(const std::string& key) const {
     const YAML::Node n = get(key);
     if (!n.IsScalar()) fail(where(key), "expected a string");
@@ -116,6 +113,5 @@ inline core::SpinDirection spin_from(const Map& m, const std::string& key) {
   if (s == "cw") return core::SpinDirection::kCw;
   fail(m.where(key), "expected 'ccw' or 'cw', got '" + s + "'");
 }
-
 
 }  // namespace hil::config::detail

@@ -74,8 +74,8 @@ TEST(AirframeFile, GoodTextLoadsWithDefaults) {
 }
 
 TEST(AirframeFile, FullInertiaMatrixIsAccepted) {
-  const auto af = config::load_airframe_text(
-      replace(kGood, "[0.02, 0.02, 0.04]", "[[0.02, 0.001, 0], [0.001, 0.02, 0], [0, 0, 0.04]]"), "x");
+  const auto af =
+      config::load_airframe_text(replace(kGood, "[0.02, 0.02, 0.04]", "[[0.02, 0.001, 0], [0.001, 0.02, 0], [0, 0, 0.04]]"), "x");
   EXPECT_DOUBLE_EQ(af.airframe.J_B_kgm2(0, 1), 0.001);
 }
 
@@ -93,15 +93,13 @@ TEST(AirframeFile, UnknownKeyIsRefusedWithLineAndField) {
 TEST(AirframeFile, MissingFieldIsNamed) {
   const std::string e = error_of(replace(kGood, "mass_kg: 1.5\n", ""));
   EXPECT_NE(e.find("field 'mass_kg': missing"), std::string::npos) << e;
-  EXPECT_NE(error_of(replace(kGood, "  arm_length_m: 0.3\n", "")).find("'generator.arm_length_m': missing"),
-            std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "  arm_length_m: 0.3\n", "")).find("'generator.arm_length_m': missing"), std::string::npos);
 }
 
 TEST(AirframeFile, NonFiniteValueIsRefused) {
   const std::string e = error_of(replace(kGood, "mass_kg: 1.5", "mass_kg: .nan"));
   EXPECT_NE(e.find("bad.yaml:2: field 'mass_kg': must be a finite number, got '.nan'"), std::string::npos) << e;
-  EXPECT_NE(error_of(replace(kGood, "max_speed_radps: 900", "max_speed_radps: .inf")).find("finite"),
-            std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "max_speed_radps: 900", "max_speed_radps: .inf")).find("finite"), std::string::npos);
 }
 
 TEST(AirframeFile, NotANumberIsRefused) {
@@ -115,21 +113,17 @@ TEST(AirframeFile, OutOfRangeValuesAreRefused) {
   EXPECT_NE(error_of(replace(kGood, "max_speed_radps: 900", "max_speed_radps: -5"))
                 .find("field 'propulsion.max_speed_radps': must be above min_speed_radps (0), got -5"),
             std::string::npos);
-  EXPECT_NE(error_of(replace(kGood, "[0.02, 0.02, 0.04]", "[0.02, -0.02, 0.04]")).find("positive definite"),
-            std::string::npos);
-  EXPECT_NE(error_of(replace(kGood, "c_f_Ns2: 1.0e-5", "c_f_Ns2: 0")).find("'propulsion.c_f_Ns2'"),
-            std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "[0.02, 0.02, 0.04]", "[0.02, -0.02, 0.04]")).find("positive definite"), std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "c_f_Ns2: 1.0e-5", "c_f_Ns2: 0")).find("'propulsion.c_f_Ns2'"), std::string::npos);
   EXPECT_NE(error_of(replace(kGood, "alpha_deg: 10", "alpha_deg: 120")).find("'generator.alpha_deg': tilt angle"),
             std::string::npos);
-  EXPECT_NE(error_of(replace(kGood, "  alpha_deg: 10\n", "  gamma_deg: 75\n")).find("'generator.gamma_deg'"),
-            std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "  alpha_deg: 10\n", "  gamma_deg: 75\n")).find("'generator.gamma_deg'"), std::string::npos);
 }
 
 TEST(AirframeFile, RotorCountBelowOneIsRefused) {
   std::string text = replace(kGood, "type: hexarotor", "type: tilted_multirotor\n  n: 0");
   const std::string e = error_of(text);
-  EXPECT_NE(e.find("bad.yaml:11: field 'generator.n': rotor count must be a whole number from 1 to 16, got 0"),
-            std::string::npos)
+  EXPECT_NE(e.find("bad.yaml:11: field 'generator.n': rotor count must be a whole number from 1 to 16, got 0"), std::string::npos)
       << e;
   EXPECT_NE(error_of(replace(kGood, "type: hexarotor", "type: tilted_multirotor\n  n: 2.5")).find("whole number"),
             std::string::npos);
@@ -176,8 +170,7 @@ TEST(AirframeFile, GeneratorAndRotorsAreExclusive) {
 TEST(AirframeFile, WrongShapesAreRefusedNotCrashed) {
   EXPECT_NE(error_of("").find("empty"), std::string::npos);
   EXPECT_NE(error_of("- 1\n- 2\n").find("expected a mapping"), std::string::npos);
-  EXPECT_NE(error_of(replace(kGood, "mass_kg: 1.5", "mass_kg: [1, 2]")).find("'mass_kg': expected a number"),
-            std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "mass_kg: 1.5", "mass_kg: [1, 2]")).find("'mass_kg': expected a number"), std::string::npos);
   EXPECT_NE(error_of(replace(kGood, "name: t", "name: {a: 1}")).find("'name': expected a string"), std::string::npos);
   EXPECT_NE(error_of(replace(kGood, "generator:\n", "generator: 5\nx:\n")).find("unknown key"), std::string::npos);
 }
@@ -241,9 +234,7 @@ rotors:
   - {position_m: [-0.2, 0, 0], axis: [0.0, -0, 0e5], spin: cw}
 )";
   const std::string e = error_of(base);
-  EXPECT_NE(e.find("bad.yaml:6: field 'rotors[1].axis': spin axis must be non-zero, got [0.0, -0, 0e5]"),
-            std::string::npos)
-      << e;
+  EXPECT_NE(e.find("bad.yaml:6: field 'rotors[1].axis': spin axis must be non-zero, got [0.0, -0, 0e5]"), std::string::npos) << e;
   // Overflowing components are not a zero axis, and an infinite one is refused as such.
   EXPECT_NE(error_of(replace(base, "[0.0, -0, 0e5]", "[0, .inf, 0]"))
                 .find("bad.yaml:6: field 'rotors[1].axis[1]': must be a finite number, got '.inf'"),
@@ -273,11 +264,11 @@ TEST(AirframeFile, AbsurdPhysicalValuesAreRefusedWithFileLineFieldAndValue) {
                  {"bad.yaml:3: field 'gravity_mps2': gravity must be within", "got 1e+300"});
   expect_refused(kGood, "[0.02, 0.02, 0.04]", "[1e300, 1e300, 1e300]",
                  {"bad.yaml:3: field 'inertia_kgm2': principal moments of inertia must be within", "1e+300"});
-  expect_refused(kGood, "[0.02, 0.02, 0.04]", "[0.02, 1e-30, 0.04]",
-                 {"bad.yaml:3: field 'inertia_kgm2'", "1e-30"});
+  expect_refused(kGood, "[0.02, 0.02, 0.04]", "[0.02, 1e-30, 0.04]", {"bad.yaml:3: field 'inertia_kgm2'", "1e-30"});
   expect_refused(kGood, "arm_length_m: 0.3", "arm_length_m: 1e300",
                  {"bad.yaml:12: field 'generator.arm_length_m': arm length must be within", "got 1e+300"});
-  expect_refused(kGood, "arm_length_m: 0.3", "arm_length_m: 1e-200", {"bad.yaml:12: field 'generator.arm_length_m'", "got 1e-200"});
+  expect_refused(kGood, "arm_length_m: 0.3", "arm_length_m: 1e-200",
+                 {"bad.yaml:12: field 'generator.arm_length_m'", "got 1e-200"});
   expect_refused(kGood, "c_f_Ns2: 1.0e-5", "c_f_Ns2: 1e300",
                  {"bad.yaml:5: field 'propulsion.c_f_Ns2': thrust coefficient must be within", "got 1e+300"});
   expect_refused(kGood, "c_f_Ns2: 1.0e-5", "c_f_Ns2: -1e-5", {"bad.yaml:5: field 'propulsion.c_f_Ns2'", "got -1e-05"});
@@ -327,9 +318,8 @@ rotors:
     EXPECT_TRUE(std::isfinite(r.c_f_Ns2 * r.max_input() * r.p_B_m.norm()));
     EXPECT_TRUE(r.z_B.allFinite());
   }
-  const auto small = config::load_airframe_text(replace(replace(big, "mass_kg: 1e5", "mass_kg: 1e-4"),
-                                                        "[1e6, 1e6, 1e6]", "[1e-12, 1e-12, 1e-12]"),
-                                                "small.yaml");
+  const auto small = config::load_airframe_text(
+      replace(replace(big, "mass_kg: 1e5", "mass_kg: 1e-4"), "[1e6, 1e6, 1e6]", "[1e-12, 1e-12, 1e-12]"), "small.yaml");
   EXPECT_GT(small.airframe.weight_N(), 0.0);
   EXPECT_TRUE(small.airframe.J_B_kgm2.inverse().allFinite());
 }

@@ -84,7 +84,8 @@ inertia_kgm2: [0.02, 0.02, 0.04]
 propulsion: {c_f_Ns2: 1.0e-5, c_tau_Nms2: 2.0e-7, max_speed_radps: 900}
 generator: {type: hexarotor, alpha_deg: 10, beta_deg: 20, arm_length_m: 0.3}
 controller: {k_p: 2.0, k_R: [1, 2, 3], law: static_hover}
-)", "c.yaml");
+)",
+                                     "c.yaml");
   EXPECT_EQ(af.controller.gains.k_p, Eigen::Vector3d::Constant(2.0));
   EXPECT_EQ(af.controller.gains.k_R, Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(af.controller.law, hil::core::ControlLawChoice::kStaticHover);
@@ -94,5 +95,7 @@ inertia_kgm2: [0.02, 0.02, 0.04]
 propulsion: {c_f_Ns2: 1.0e-5, c_tau_Nms2: 2.0e-7, max_speed_radps: 900}
 generator: {type: hexarotor, arm_length_m: 0.3}
 controller: {k_p: -1}
-)", "c.yaml"), ConfigError);
+)",
+                                  "c.yaml"),
+               ConfigError);
 }

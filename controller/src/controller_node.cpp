@@ -137,7 +137,8 @@ node::Wake ControllerNode::step(Clock::time_point now) {
   }
   // Before the first measurement the plant may still be starting (30 s, as its barrier).
   if (now - last_heard_ > (heard_plant_ ? peer_timeout_ : Clock::duration(30s))) {
-    events_.error(m_.sim_time_ns(), "peer_silent", "no state measurement from the plant for " + std::to_string(rc_.peer_timeout_s) + " s");
+    events_.error(m_.sim_time_ns(), "peer_silent",
+                  "no state measurement from the plant for " + std::to_string(rc_.peer_timeout_s) + " s");
     log_ << "controller: plant silent for " << rc_.peer_timeout_s << " s, stopping\n";
     exit_code_ = 3;
   }
@@ -181,7 +182,8 @@ void ControllerNode::cycle(Clock::time_point now) {
   commands_.write(cmd_);
   cpu_us_.push_back(1e6 * (thread_cpu_s() - cpu0));
   // The period between answers, on the clock the framework gives (wall time in a process).
-  if (last_cycle_ != Clock::time_point{}) period_us_.push_back(std::chrono::duration<double, std::micro>(now - last_cycle_).count());
+  if (last_cycle_ != Clock::time_point{})
+    period_us_.push_back(std::chrono::duration<double, std::micro>(now - last_cycle_).count());
   last_cycle_ = now;
   write_status(out_, failsafe);
 }

@@ -241,7 +241,7 @@ StaticHover analyze_static_hover(const Allocation& a) {
   h.positive_kernel = m.feasible && m.margin > kMarginTolerance;  // (26)
 
   const ForceResult f = max_kernel_force(F1s, F2s);
-  h.force_in_kernel = f.best > kMarginTolerance;  // (28)
+  h.force_in_kernel = f.best > kMarginTolerance;                                      // (28)
   h.statically_hoverable = h.rank_F2_full && h.positive_kernel && h.force_in_kernel;  // Def. 6
 
   // u_bar: the leximin point of {u >= 0 in ker F2, sum u = 1}, whose smallest entry is the
@@ -262,8 +262,7 @@ StaticHover analyze_static_hover(const Allocation& a) {
   return h;
 }
 
-HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors,
-                       double weight_N) {
+HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors, double weight_N) {
   HoverInput in;
   const int n = a.n();
   if (h.u_bar.size() != n || static_cast<int>(rotors.size()) != n || h.d_star_B.isZero()) {
@@ -393,8 +392,7 @@ HoverAuthority hover_authority(const StaticHover& h, const Allocation& a, const 
   return out;
 }
 
-Eigen::VectorXd expand_to_all(const Eigen::VectorXd& v_active, const std::vector<int>& active,
-                              int n_rotors, double fill) {
+Eigen::VectorXd expand_to_all(const Eigen::VectorXd& v_active, const std::vector<int>& active, int n_rotors, double fill) {
   Eigen::VectorXd out = Eigen::VectorXd::Constant(n_rotors, fill);
   if (v_active.size() != static_cast<Eigen::Index>(active.size())) return out;
   for (size_t j = 0; j < active.size(); ++j) out[active[j]] = v_active[static_cast<Eigen::Index>(j)];
@@ -411,8 +409,7 @@ const char* to_string(LimitVerdict v) {
   return "?";
 }
 
-LimitVerdict limit_verdict(const StaticHover& h, const HoverAuthority& a, double mass_kg, double gravity_mps2,
-                           double height_m) {
+LimitVerdict limit_verdict(const StaticHover& h, const HoverAuthority& a, double mass_kg, double gravity_mps2, double height_m) {
   if (!h.statically_hoverable) return LimitVerdict::kNotHoverable;
   if (!a.defined || !a.within_limits) return LimitVerdict::kOutsideLimits;
   if (!(a.angular_acceleration_margin_radps2 >= kMinAuthorityRadps2)) return LimitVerdict::kTooLittleAuthority;
@@ -449,8 +446,8 @@ AirframeAnalysis analyze_airframe(const Airframe& af, const std::vector<int>& fa
   out.failed.erase(std::unique(out.failed.begin(), out.failed.end()), out.failed.end());
   for (int k : out.failed) {
     if (k < 0 || k >= n) {
-      throw std::invalid_argument("rotor " + std::to_string(k + 1) + " does not exist (the airframe has " +
-                                  std::to_string(n) + " rotors, numbered from 1)");
+      throw std::invalid_argument("rotor " + std::to_string(k + 1) + " does not exist (the airframe has " + std::to_string(n) +
+                                  " rotors, numbered from 1)");
     }
   }
   std::vector<Rotor> active_rotors;

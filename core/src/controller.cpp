@@ -102,9 +102,8 @@ bool GeometricController::within_limits(const RotorVector& u, double margin) con
   return true;
 }
 
-void GeometricController::map_static_hover(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r,
-                                           const Eigen::Matrix3d& R, RotorVector& u,
-                                           ControllerOutput& out) const noexcept {
+void GeometricController::map_static_hover(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R,
+                                           RotorVector& u, ControllerOutput& out) const noexcept {
   const Eigen::Vector3d Rd = R * hover_.d_star_B;
   RotorVector u_tau = F2_pinv_ * tau_r;  // (5.14)
   // (5.17): thrust scale along b that best matches f_r given the moment's own force.
@@ -127,7 +126,10 @@ void GeometricController::map_static_hover(const Eigen::Vector3d& f_r_W, const E
     for (int it = 0; it < 40; ++it) {
       const double mid = 0.5 * (ok + bad);
       double l = 0.0, h = 0.0;
-      if (c_range(mid, l, h)) ok = mid; else bad = mid;
+      if (c_range(mid, l, h))
+        ok = mid;
+      else
+        bad = mid;
     }
     s = ok;
     c_range(s, lo, hi);
@@ -194,8 +196,7 @@ void GeometricController::update(const MeasuredState& x, const ControllerReferen
   }
   if (!use_full_pose) {
     // (5.5)-(5.6): R_d = R_w R_b with R_b d* = e3 and R_w e3 = f_r / |f_r|.
-    const Eigen::Matrix3d R_b =
-        Eigen::Quaterniond::FromTwoVectors(hover_.d_star_B, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d R_b = Eigen::Quaterniond::FromTwoVectors(hover_.d_star_B, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const double f_norm = out.f_r_W_N.norm();
     const Eigen::Vector3d w3 = f_norm > 1e-9 ? Eigen::Vector3d(out.f_r_W_N / f_norm) : Eigen::Vector3d::UnitZ();
     Eigen::Vector3d y = w3.cross(ref.R_WR.col(0));
@@ -223,7 +224,8 @@ void GeometricController::update(const MeasuredState& x, const ControllerReferen
         transition_axis_ = offset.axis();
         transition_t_s_ = 0.0;
         // Quintic blend: peak |phi''| = 10 / sqrt(3) theta / T^2 at a_max.
-        transition_T_s_ = a_max > 0.0 && transition_angle_rad_ > 1e-3 ? std::sqrt(10.0 / std::sqrt(3.0) * transition_angle_rad_ / a_max) : 0.0;
+        transition_T_s_ =
+            a_max > 0.0 && transition_angle_rad_ > 1e-3 ? std::sqrt(10.0 / std::sqrt(3.0) * transition_angle_rad_ / a_max) : 0.0;
         transition_active_ = transition_T_s_ > 0.0;
       }
       if (transition_active_) {
@@ -243,8 +245,8 @@ void GeometricController::update(const MeasuredState& x, const ControllerReferen
       // (5.10) with the turn's feed-forward (the reference's own rate and acceleration).
       const Eigen::Matrix3d RtRd = R.transpose() * Rd;
       const Eigen::Vector3d e_w = w - RtRd * w_d;
-      const Eigen::Vector3d tau = w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) -
-                                  cfg_.gains.k_omega.cwiseProduct(e_w) + J_B_ * (RtRd * a_d);
+      const Eigen::Vector3d tau =
+          w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) - cfg_.gains.k_omega.cwiseProduct(e_w) + J_B_ * (RtRd * a_d);
       map_limits(out.f_r_W_N, tau, R, u, out);
     }
   }

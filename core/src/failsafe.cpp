@@ -149,7 +149,8 @@ void FailsafeController::detect(double t_s, std::span<const RotorReport> tel) no
       const double w_max = af_.rotors[static_cast<size_t>(i)].max_speed_radps;
       if (std::abs(last_cmd_[i] - r.omega_radps) > fc_.mismatch_fraction * w_max) {
         if (mismatch_since_s_[static_cast<size_t>(i)] <= 0.0) mismatch_since_s_[static_cast<size_t>(i)] = t_s;
-        if (t_s - mismatch_since_s_[static_cast<size_t>(i)] >= fc_.mismatch_hold_s) reason = "commanded and measured speed differ";
+        if (t_s - mismatch_since_s_[static_cast<size_t>(i)] >= fc_.mismatch_hold_s)
+          reason = "commanded and measured speed differ";
       } else {
         mismatch_since_s_[static_cast<size_t>(i)] = 0.0;
       }
@@ -215,7 +216,8 @@ void FailsafeController::update(double t_s, const MeasuredState& x, const Contro
     bool back = true;
     for (int i = 0; i < n_; ++i) {
       const RotorReport& r = tel[static_cast<size_t>(i)];
-      if (bit(failed_, i)) back = back && r.online && (r.flags & esc_flags::kLoss) == 0 && r.status_age_s <= fc_.silence_timeout_s;
+      if (bit(failed_, i))
+        back = back && r.online && (r.flags & esc_flags::kLoss) == 0 && r.status_age_s <= fc_.silence_timeout_s;
     }
     if (back) {
       mode_ = FailsafeMode::kRestarting;

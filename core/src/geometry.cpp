@@ -5,15 +5,9 @@
 
 namespace hil::core {
 
-Eigen::Matrix3d Rx(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
-}
-Eigen::Matrix3d Ry(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
-}
-Eigen::Matrix3d Rz(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
+Eigen::Matrix3d Rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d Ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
 namespace {
 
@@ -27,8 +21,7 @@ SpinDirection alternate_spin(SpinDirection rotor1, int i) {
   return rotor1 == SpinDirection::kCcw ? SpinDirection::kCw : SpinDirection::kCcw;
 }
 
-Rotor make_rotor(const Eigen::Vector3d& p, const Eigen::Vector3d& z, SpinDirection spin,
-                 const Propulsion& prop) {
+Rotor make_rotor(const Eigen::Vector3d& p, const Eigen::Vector3d& z, SpinDirection spin, const Propulsion& prop) {
   Rotor r;
   r.p_B_m = p;
   r.z_B = z.normalized();
@@ -51,8 +44,7 @@ std::vector<Rotor> make_hexarotor(const HexarotorGeometry& g, const Propulsion& 
     Eigen::Vector3d p = Rz(theta) * Eigen::Vector3d(g.arm_length_m, 0.0, 0.0);
     p.z() = 0.5 * alternating(i) * g.coaxial_offset_m;
     // eq. 32: z_i = R_z(theta_i) R_x(alpha_i) R_y(beta) e3, alpha_i = (-1)^(i-1) alpha
-    const Eigen::Vector3d z =
-        Rz(theta) * Rx(alternating(i) * g.alpha_rad) * Ry(g.beta_rad) * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d z = Rz(theta) * Rx(alternating(i) * g.alpha_rad) * Ry(g.beta_rad) * Eigen::Vector3d::UnitZ();
     // eq. 33: c_tau_i = (-1)^(i-1) c_tau, spins alternate from rotor 1.
     rotors.push_back(make_rotor(p, z, alternate_spin(g.rotor1_spin, i), prop));
   }
@@ -66,22 +58,20 @@ std::vector<Rotor> make_tilted_multirotor(const TiltedMultirotorGeometry& g, con
     const double theta = (i - 1) * 2.0 * kPi / g.n - 0.5 * (1.0 - alternating(i)) * g.phi_rad;
     const Eigen::Vector3d p = g.arm_length_m * (Rz(theta) * Eigen::Vector3d::UnitX());
     // eq. 2.4: R_Pi = R_z(theta_i) R_x(alpha_i) R_y(beta_i), both tilts alternate.
-    const Eigen::Vector3d z = Rz(theta) * Rx(alternating(i) * g.alpha_rad) *
-                              Ry(alternating(i) * g.beta_rad) * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d z =
+        Rz(theta) * Rx(alternating(i) * g.alpha_rad) * Ry(alternating(i) * g.beta_rad) * Eigen::Vector3d::UnitZ();
     rotors.push_back(make_rotor(p, z, alternate_spin(g.rotor1_spin, i), prop));
   }
   return rotors;
 }
 
-std::vector<Rotor> make_dual_tilt_hexarotor(const DualTiltHexarotorGeometry& g,
-                                            const Propulsion& prop) {
+std::vector<Rotor> make_dual_tilt_hexarotor(const DualTiltHexarotorGeometry& g, const Propulsion& prop) {
   std::vector<Rotor> rotors;
   for (int i = 1; i <= 6; ++i) {
     const double theta = (i - 1) * kPi / 3.0;  // eq. 4a
     const Eigen::Vector3d p = g.arm_length_m * (Rz(theta) * Eigen::Vector3d::UnitX());
     // eq. 4b: R_Si = R_z((i-1) pi/3) R_x((-1)^(i-1) alpha) R_y(beta)
-    const Eigen::Vector3d z =
-        Rz(theta) * Rx(alternating(i) * g.alpha_rad) * Ry(g.beta_rad) * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d z = Rz(theta) * Rx(alternating(i) * g.alpha_rad) * Ry(g.beta_rad) * Eigen::Vector3d::UnitZ();
     rotors.push_back(make_rotor(p, z, alternate_spin(g.rotor1_spin, i), prop));
   }
   return rotors;

@@ -124,8 +124,10 @@ void LimitAllocator::thrust_range(const Eigen::Vector3d& tau, double& lo, double
   hi = kInf;
   for (const Plane4& p : planes_) {
     const double room = p.h - p.n_tau.dot(tau);
-    if (p.n_T > kParallel / scale_T_) hi = std::min(hi, room / p.n_T);
-    else if (p.n_T < -kParallel / scale_T_) lo = std::max(lo, room / p.n_T);
+    if (p.n_T > kParallel / scale_T_)
+      hi = std::min(hi, room / p.n_T);
+    else if (p.n_T < -kParallel / scale_T_)
+      lo = std::max(lo, room / p.n_T);
   }
 }
 
@@ -218,9 +220,12 @@ void LimitAllocator::decompose(const Eigen::Vector4d& y, VectorN& u) const noexc
   Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxAllocatorRotors> AF(4, n_);
   AF.setZero();
   for (int l = 0; l < n_; ++l) {
-    if ((facet->at_max >> l) & 1u) u_f[l] = hi_[l];
-    else if ((facet->at_min >> l) & 1u) u_f[l] = lo_[l];
-    else AF.col(l) = A_.col(l);
+    if ((facet->at_max >> l) & 1u)
+      u_f[l] = hi_[l];
+    else if ((facet->at_min >> l) & 1u)
+      u_f[l] = lo_[l];
+    else
+      AF.col(l) = A_.col(l);
   }
   const Eigen::Vector4d S(1.0 / scale_tau_, 1.0 / scale_tau_, 1.0 / scale_tau_, 1.0 / scale_T_);
   const Eigen::Vector4d rhs = S.cwiseProduct(y_f - A_ * u_f);  // A_F (u_F - mid_F), scaled

@@ -33,8 +33,7 @@ Solution maximize(const Problem& p) {
       }
     }
   }
-  CoinPackedMatrix matrix(true, rows.data(), cols.data(), values.data(),
-                          static_cast<CoinBigIndex>(values.size()));
+  CoinPackedMatrix matrix(true, rows.data(), cols.data(), values.data(), static_cast<CoinBigIndex>(values.size()));
   // Empty trailing rows/columns are dropped by the triplet constructor: restore them.
   matrix.setDimensions(static_cast<int>(p.A.rows()), static_cast<int>(p.A.cols()));
 
@@ -43,8 +42,7 @@ Solution maximize(const Problem& p) {
   const auto col_lo = to_coin(p.col_lo), col_hi = to_coin(p.col_hi);
   const auto row_lo = to_coin(p.row_lo), row_hi = to_coin(p.row_hi);
   const auto obj = to_coin(p.c);
-  model.loadProblem(matrix, col_lo.data(), col_hi.data(), obj.data(), row_lo.data(),
-                    row_hi.data());
+  model.loadProblem(matrix, col_lo.data(), col_hi.data(), obj.data(), row_lo.data(), row_hi.data());
   model.setOptimizationDirection(-1.0);  // maximize
   model.primal();
 

@@ -14,10 +14,8 @@ const char* to_string(MotorMode m) {
   return "?";
 }
 
-MotorModel::MotorModel(const Rotor& rotor, const MotorConfig& config)
-    : rotor_(rotor), config_(config) {
-  if (config_.quantization_bits > 0 && config_.quantization_bits < 31 &&
-      rotor_.max_speed_radps > 0.0) {
+MotorModel::MotorModel(const Rotor& rotor, const MotorConfig& config) : rotor_(rotor), config_(config) {
+  if (config_.quantization_bits > 0 && config_.quantization_bits < 31 && rotor_.max_speed_radps > 0.0) {
     const double levels = static_cast<double>((1u << config_.quantization_bits) - 1u);
     quantum_radps_ = rotor_.max_speed_radps / levels;
   }
@@ -76,8 +74,7 @@ void MotorModel::fail() {
 }
 
 void MotorModel::degrade(double thrust_fraction) {
-  state_.thrust_efficiency = std::isfinite(thrust_fraction) ? std::clamp(thrust_fraction, 0.0, 1.0)
-                                                            : 0.0;
+  state_.thrust_efficiency = std::isfinite(thrust_fraction) ? std::clamp(thrust_fraction, 0.0, 1.0) : 0.0;
 }
 
 void MotorModel::stuck() { state_.mode = MotorMode::kStuck; }
@@ -98,9 +95,7 @@ void MotorModel::reset(double speed_radps) {
   normal_.reset();
 }
 
-double MotorModel::effective_speed_radps() const {
-  return std::sqrt(state_.thrust_efficiency) * state_.output_speed_radps;
-}
+double MotorModel::effective_speed_radps() const { return std::sqrt(state_.thrust_efficiency) * state_.output_speed_radps; }
 
 std::uint64_t motor_noise_seed(std::uint64_t run_seed, int rotor_index) {
   return run_seed * 1000 + static_cast<std::uint64_t>(rotor_index);

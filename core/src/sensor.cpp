@@ -18,9 +18,7 @@ std::int64_t grid_at_or_after(std::int64_t t_ns, std::int64_t period_ns) {
 
 StateSensor::StateSensor(const StateSensorConfig& config) : config_(config), rng_(config.seed) {
   const double rate = config_.sample_rate_hz;
-  period_ns_ = (std::isfinite(rate) && rate > 0.0)
-                   ? std::max<std::int64_t>(1, std::llround(1e9 / rate))
-                   : 10'000'000;
+  period_ns_ = (std::isfinite(rate) && rate > 0.0) ? std::max<std::int64_t>(1, std::llround(1e9 / rate)) : 10'000'000;
 }
 
 void StateSensor::reset() {
@@ -54,9 +52,7 @@ void StateSensor::sample(std::int64_t t_ns, const RigidBodyState& truth) {
   Measurement& m = ring_[(head_ + count_) % kCapacity];
   ++count_;
   m.sample_time_ns = t_ns;
-  m.delivery_time_ns =
-      std::max(t_ns + config_.delay_ns + std::max<std::int64_t>(0, extra_delay_ns_),
-               last_delivery_ns_);
+  m.delivery_time_ns = std::max(t_ns + config_.delay_ns + std::max<std::int64_t>(0, extra_delay_ns_), last_delivery_ns_);
   last_delivery_ns_ = m.delivery_time_ns;
   m.sequence = sequence_++;
   m.state = truth;
@@ -73,8 +69,7 @@ void StateSensor::sample(std::int64_t t_ns, const RigidBodyState& truth) {
     const Eigen::Vector3d n = noise3(sr);
     const double angle = n.norm();
     if (angle > 0.0) {
-      m.state.q_WB = (truth.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(angle, n / angle)))
-                         .normalized();
+      m.state.q_WB = (truth.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(angle, n / angle))).normalized();
     }
     m.state.omega_B_radps += noise3(sw);
   }

@@ -17,15 +17,12 @@ using namespace hil::core;
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-Airframe hexarotor(double alpha_deg, double beta_deg, double gamma_deg, const Propulsion& prop,
-                   double mass_kg, double arm_m) {
+Airframe hexarotor(double alpha_deg, double beta_deg, double gamma_deg, const Propulsion& prop, double mass_kg, double arm_m) {
   Airframe af;
   af.name = "test";
   af.mass_kg = mass_kg;
   af.gravity_mps2 = 9.8066;
-  af.rotors = make_hexarotor({alpha_deg * kDeg, beta_deg * kDeg, gamma_deg * kDeg, arm_m, 0.0,
-                              SpinDirection::kCw},
-                             prop);
+  af.rotors = make_hexarotor({alpha_deg * kDeg, beta_deg * kDeg, gamma_deg * kDeg, arm_m, 0.0, SpinDirection::kCw}, prop);
   return af;
 }
 }  // namespace
@@ -38,8 +35,7 @@ TEST(Analysis, NumericalRankUsesScale) {
 }
 
 TEST(Analysis, KernelBasisIsOrthonormalAndInKernel) {
-  const auto a = allocation(make_hexarotor({0.6, 0.4, 0, 0.4, 0, SpinDirection::kCw},
-                                           {1e-5, 2e-7, 0, 900, 0.005}));
+  const auto a = allocation(make_hexarotor({0.6, 0.4, 0, 0.4, 0, SpinDirection::kCw}, {1e-5, 2e-7, 0, 900, 0.005}));
   const Eigen::MatrixXd B2 = kernel_basis(a.F2);
   ASSERT_EQ(B2.cols(), 3);
   EXPECT_TRUE((B2.transpose() * B2).isApprox(Eigen::MatrixXd::Identity(3, 3), 1e-12));
@@ -134,7 +130,7 @@ std::optional<Eigen::VectorXd> leximin_on_segment(const Eigen::MatrixXd& F2) {
   const Eigen::MatrixXd B = lu.kernel();
   EXPECT_EQ(B.cols(), 2);
   const Eigen::Vector2d w = B.transpose() * Eigen::VectorXd::Ones(B.rows());
-  const Eigen::VectorXd a = B * (w / w.squaredNorm());      // sum a = 1
+  const Eigen::VectorXd a = B * (w / w.squaredNorm());           // sum a = 1
   const Eigen::VectorXd b = B * Eigen::Vector2d(-w.y(), w.x());  // sum b = 0
   double lo = -1e300, hi = 1e300;
   for (Eigen::Index i = 0; i < a.size(); ++i) {
@@ -204,8 +200,7 @@ TEST(Analysis, PreferentialDirectionWithoutPositiveKernelIsTheLeximinOne) {
   ASSERT_FALSE(h.positive_kernel);
   ASSERT_TRUE(h.force_in_kernel);
   EXPECT_EQ(h.hover_margin, 0.0);
-  const Eigen::Vector3d d_closed =
-      Eigen::Vector3d(0.0, std::sin(alpha) / 2, std::cos(alpha)).normalized();
+  const Eigen::Vector3d d_closed = Eigen::Vector3d(0.0, std::sin(alpha) / 2, std::cos(alpha)).normalized();
   EXPECT_LT((h.d_star_B - d_closed).norm(), 1e-9) << h.d_star_B.transpose();
   Eigen::VectorXd u_closed(5);
   u_closed << 0.25, 0.25, 0.0, 0.25, 0.25;  // rotors 2..6
@@ -237,8 +232,8 @@ TEST(Analysis, PreferentialDirectionIsInvariantUnderRotorOrderAndFrame) {
   } while (std::next_permutation(order.begin(), order.end()));
   EXPECT_EQ(permutations, 120);
 
-  for (const Eigen::Matrix3d& R : {Eigen::Matrix3d(Rz(0.3) * Rx(0.7)), Eigen::Matrix3d(Ry(2.1) * Rz(-1.2)),
-                                   Eigen::Matrix3d(Rx(std::numbers::pi))}) {
+  for (const Eigen::Matrix3d& R :
+       {Eigen::Matrix3d(Rz(0.3) * Rx(0.7)), Eigen::Matrix3d(Ry(2.1) * Rz(-1.2)), Eigen::Matrix3d(Rx(std::numbers::pi))}) {
     std::vector<Rotor> turned = rotors;
     for (Rotor& r : turned) {
       r.p_B_m = R * r.p_B_m;

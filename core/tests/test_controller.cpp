@@ -30,8 +30,8 @@ Airframe tilt_hex() {
   af.mass_kg = 1.8;
   af.J_B_kgm2 = Eigen::Vector3d(1.1549e-2, 1.1368e-2, 1.9444e-2).asDiagonal();
   af.gravity_mps2 = 9.81;
-  af.rotors = make_hexarotor({35 * kDeg, 25 * kDeg, 0, 0.3726, 0, SpinDirection::kCw},
-                             {2.50821e-5, 4.80263e-7, 100.53, 691.69, 0.005});
+  af.rotors =
+      make_hexarotor({35 * kDeg, 25 * kDeg, 0, 0.3726, 0, SpinDirection::kCw}, {2.50821e-5, 4.80263e-7, 100.53, 691.69, 0.005});
   return af;
 }
 
@@ -66,8 +66,7 @@ struct Flight {
   MeasuredState final_state;
 };
 
-Flight fly(const Airframe& af, const ControllerConfig& cfg, MeasuredState x, const ControllerReference& ref,
-           double duration_s) {
+Flight fly(const Airframe& af, const ControllerConfig& cfg, MeasuredState x, const ControllerReference& ref, double duration_s) {
   GeometricController ctl(af, cfg);
   ControllerOutput out;
   Flight flight;

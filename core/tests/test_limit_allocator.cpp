@@ -132,7 +132,8 @@ TEST(LimitAllocator, MomentScaleAndThrustRangeMatchClpOnPairSingleAndNoLoss) {
       const double T_des = 10.0 + 20.0 * frac(rng);
       LimitAllocator::VectorN u;
       const LimitAllocator::Result r = c.alloc.solve(tau, T_des, u);
-      EXPECT_TRUE(r.exact) << "lost " << lost.size() << " s " << s << " iterations " << r.iterations << " T " << r.thrust_N << " in [" << r.thrust_lo_N << ", " << r.thrust_hi_N << "]";
+      EXPECT_TRUE(r.exact) << "lost " << lost.size() << " s " << s << " iterations " << r.iterations << " T " << r.thrust_N
+                           << " in [" << r.thrust_lo_N << ", " << r.thrust_hi_N << "]";
       decomposed += r.decomposed;
       EXPECT_TRUE(r.feasible);
       EXPECT_NEAR(r.moment_scale, s, 1e-12);
@@ -268,8 +269,10 @@ TEST(LimitAllocator, CostPerControlCycle) {
       }
       upd_us[m] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / 20000;
     }
-    std::printf("[ cost     ] %zu rotors left: limit allocator mean %.2f us, worst %.1f us per solve; controller update thesis %.2f us, limits %.2f us (%g)\n",
-                static_cast<size_t>(c.lo.size()), mean_us, worst_us, upd_us[0], upd_us[1], sink * 0.0);
+    std::printf(
+        "[ cost     ] %zu rotors left: limit allocator mean %.2f us, worst %.1f us per solve; controller update thesis %.2f us, "
+        "limits %.2f us (%g)\n",
+        static_cast<size_t>(c.lo.size()), mean_us, worst_us, upd_us[0], upd_us[1], sink * 0.0);
     EXPECT_LT(mean_us, 100.0);  // generous: a shared 2-core machine; 500 Hz leaves 2000 us
   }
 }

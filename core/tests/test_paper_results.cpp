@@ -42,10 +42,10 @@ const double kS3 = std::sqrt(3.0);
 const double kH = std::sqrt(3.0) / 2.0;  // sqrt(3)/2
 
 // [000] realistic propeller data (the Tilt-Hex class of vehicle, Sec. VI-A).
-constexpr double kCf = 2.508e-5;    // N s^2
-constexpr double kCtau = 4.80e-7;   // N m s^2
-constexpr double kArm = 0.3726;     // m
-constexpr double kMass = 1.8;       // kg
+constexpr double kCf = 2.508e-5;   // N s^2
+constexpr double kCtau = 4.80e-7;  // N m s^2
+constexpr double kArm = 0.3726;    // m
+constexpr double kMass = 1.8;      // kg
 // r = c_f l / c_tau  ([000] Sec. III-B and V-A), about 19.47 here.
 const double kR = kCf * kArm / kCtau;
 // An (unrealistically short-armed) variant with r = 1/2 < 1, for the r < 1 statements.
@@ -74,8 +74,8 @@ Propulsion propulsion(double cf, double ctau) {
   return p;
 }
 
-std::vector<Rotor> hexarotor_rotors(double alpha, double beta, double gamma, double cf = kCf,
-                                    double ctau = kCtau, double arm = kArm) {
+std::vector<Rotor> hexarotor_rotors(double alpha, double beta, double gamma, double cf = kCf, double ctau = kCtau,
+                                    double arm = kArm) {
   HexarotorGeometry g;
   g.alpha_rad = alpha;
   g.beta_rad = beta;
@@ -365,7 +365,7 @@ TEST(PaperSeed000Kernels, AlphaHexarotorEq42) {
     // Every k (1-based), with the paper's h^k_i construction.
     for (int k = 1; k <= 6; ++k) {
       SCOPED_TRACE("k = " + std::to_string(k));
-      auto h = [k](int i) {  // canonical basis of R^5: 1 at entry (i mod 6), k-th removed
+      auto h = [k](int i) {                    // canonical basis of R^5: 1 at entry (i mod 6), k-th removed
         int idx6 = ((i - 1) % 6 + 6) % 6 + 1;  // 1..6
         Eigen::VectorXd e = Eigen::VectorXd::Zero(5);
         const int idx5 = idx6 < k ? idx6 : idx6 - 1;  // idx6 != k by construction
@@ -424,8 +424,7 @@ TEST(PaperSeed000Kernels, BetaHexarotorEq45to46) {
     for (double be : degs({-60, -25, -5, 5, 20, 60})) {
       SCOPED_TRACE("beta = " + deg_str(be) + ", r = " + std::to_string(r));
       const double eps = -std::tan(be) / (kS3 * r);
-      const Allocation a6 =
-          without_rotors(allocation(hexarotor_rotors(0, be, 0, kCf, kCtau, arm)), {5});
+      const Allocation a6 = without_rotors(allocation(hexarotor_rotors(0, be, 0, kCf, kCtau, arm)), {5});
       for (double u3 : {0.5 * std::abs(eps), 0.3, 2.0}) {
         Eigen::VectorXd u(5);
         const double a = (eps + 1) / (2 * eps), b = (eps + 1) / (eps - 1);
@@ -512,8 +511,7 @@ TEST(PaperSeed000Hover, BetaHexarotorIsFullyRobust_Prop7) {
   }
   for (double be : degs({-60, -20, 20, 35, 60})) {
     SCOPED_TRACE("beta = " + deg_str(be) + " (r = 1/2)");
-    const AirframeAnalysis an =
-        analyze_airframe(hexarotor_airframe(0, be, 0, kArmSmallR), {}, false);
+    const AirframeAnalysis an = analyze_airframe(hexarotor_airframe(0, be, 0, kArmSmallR), {}, false);
     EXPECT_EQ(an.robustness, Robustness::kFullyRobust);
   }
 }
@@ -535,8 +533,7 @@ TEST(PaperSeed000Hover, GammaHexarotorIsFullyRobust_Prop8) {
 // robust (Prop. 7 + Table II: alpha is uninfluential for robustness, beta != 0 gives it).
 // Sec. VI-B: after a loss it is partially coupled with a decoupled direction not along z_B.
 TEST(PaperSeed000Hover, TiltHexIsFullyActuatedAndFullyRobust) {
-  const AirframeAnalysis an =
-      analyze_airframe(hexarotor_airframe(35 * kDeg, 25 * kDeg, 0), {}, false);
+  const AirframeAnalysis an = analyze_airframe(hexarotor_airframe(35 * kDeg, 25 * kDeg, 0), {}, false);
   EXPECT_EQ(an.actuation.rank_F, 6);
   EXPECT_TRUE(an.actuation.D3);
   EXPECT_EQ(an.actuation.coupling, Coupling::kUncoupled);
@@ -586,8 +583,7 @@ TEST(PaperSeed000Props, AlternatingStarMultirotorHovers_Prop2) {
     Eigen::MatrixXd F2(3, n);
     for (int i = 0; i < n; ++i) {
       const double th = 2 * kPi * i / n;
-      F2.col(i) << kCf * kArm * std::sin(th), -kCf * kArm * std::cos(th),
-          (i % 2 == 0 ? 1.0 : -1.0) * kCtau;
+      F2.col(i) << kCf * kArm * std::sin(th), -kCf * kArm * std::cos(th), (i % 2 == 0 ? 1.0 : -1.0) * kCtau;
     }
     EXPECT_LT(rel_diff(a.F2, F2), 1e-12);
     EXPECT_EQ(rank_of(a.F2), 3);
@@ -606,8 +602,8 @@ TEST(PaperSeed000Props, AlternatingStarMultirotorHovers_Prop2) {
 // Prop. 3: the 4-rotor with c_tau pattern (+,+,-,-) (CW, CW, CCW, CCW) has
 // F2 = [f21 f22 -f21 -f22] (eq. 29), rank 2, so (11) fails and it cannot hover.
 TEST(PaperSeed000Props, PairedSpinQuadrotorCannotHover_Prop3) {
-  const Allocation a = allocation(flat_star(
-      4, {SpinDirection::kCw, SpinDirection::kCw, SpinDirection::kCcw, SpinDirection::kCcw}));
+  const Allocation a =
+      allocation(flat_star(4, {SpinDirection::kCw, SpinDirection::kCw, SpinDirection::kCcw, SpinDirection::kCcw}));
   const double scale = a.F2.norm();
   EXPECT_LT((a.F2.col(2) + a.F2.col(0)).norm(), 1e-12 * scale);
   EXPECT_LT((a.F2.col(3) + a.F2.col(1)).norm(), 1e-12 * scale);
@@ -770,8 +766,7 @@ TEST(PaperThesis, ControlInputMatrixEq7_3) {
   ASSERT_EQ(F.rows(), 6);
   ASSERT_EQ(F.cols(), 4);
   for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 4; ++j)
-      EXPECT_LE(std::abs(F(i, j) - F73(i, j)), 0.5e-4 + 1e-12) << "entry (" << i << "," << j << ")";
+    for (int j = 0; j < 4; ++j) EXPECT_LE(std::abs(F(i, j) - F73(i, j)), 0.5e-4 + 1e-12) << "entry (" << i << "," << j << ")";
 }
 
 // Eqs. (7.4)-(7.5) and Sec. 7.1/7.2 text: b = 1/2 [1 1 1 1] in ker F2, d* = e3, rank F = 4,
@@ -834,13 +829,13 @@ Eigen::Matrix<double, 6, 6> F_eq5(double a, double b, double l, double c) {
   Eigen::Matrix<double, 6, 6> F;
   F << sb, 0.5 * sb - kH * cb * sa, -0.5 * sb + kH * cb * sa, -sb, -0.5 * sb - kH * cb * sa,
       0.5 * sb + kH * cb * sa,  //
-      -cb * sa, kH * sb + 0.5 * cb * sa, kH * sb + 0.5 * cb * sa, -cb * sa,
-      -kH * sb + 0.5 * cb * sa, -kH * sb + 0.5 * cb * sa,  //
+      -cb * sa, kH * sb + 0.5 * cb * sa, kH * sb + 0.5 * cb * sa, -cb * sa, -kH * sb + 0.5 * cb * sa,
+      -kH * sb + 0.5 * cb * sa,                              //
       cb * ca, cb * ca, cb * ca, cb * ca, cb * ca, cb * ca,  //
-      c * sb, -0.5 * c * sb + kH * V * cb, -0.5 * c * sb + kH * V * cb, c * sb,
-      -0.5 * c * sb - kH * V * cb, -0.5 * c * sb - kH * V * cb,  //
-      -V * cb, -kH * c * sb - 0.5 * V * cb, kH * c * sb + 0.5 * V * cb, V * cb,
-      -kH * c * sb + 0.5 * V * cb, kH * c * sb - 0.5 * V * cb,  // last entry restored
+      c * sb, -0.5 * c * sb + kH * V * cb, -0.5 * c * sb + kH * V * cb, c * sb, -0.5 * c * sb - kH * V * cb,
+      -0.5 * c * sb - kH * V * cb,  //
+      -V * cb, -kH * c * sb - 0.5 * V * cb, kH * c * sb + 0.5 * V * cb, V * cb, -kH * c * sb + 0.5 * V * cb,
+      kH * c * sb - 0.5 * V * cb,  // last entry restored
       -W * cb, W * cb, -W * cb, W * cb, -W * cb, W * cb;
   return F;
 }
@@ -866,8 +861,7 @@ TEST(PaperSeed003, AllocationMatrixEq5) {
   for (double al : degs({-60, -10, 0, 3, 20, 55, 80}))
     for (double be : degs({-40, 0, 15, 60})) {
       SCOPED_TRACE("alpha = " + deg_str(al) + ", beta = " + deg_str(be));
-      EXPECT_LT(rel_diff(dual_tilt(al, be).F(), F_eq5(al, be, kFastHexArm, kFastHexCfTau)),
-                1e-12);
+      EXPECT_LT(rel_diff(dual_tilt(al, be).F(), F_eq5(al, be, kFastHexArm, kFastHexCfTau)), 1e-12);
     }
 }
 
@@ -877,8 +871,8 @@ TEST(PaperSeed003, AllocationMatrixEq5) {
 // (eq. 5 is per unit thrust). This pins the rotation order that (35)-(37) cannot see.
 TEST(PaperSeed003, Seed000AlphaBetaHexarotorMatchesEq5) {
   const double cftau = kCtau / kCf;
-  for (const auto& [al, be] : std::vector<std::pair<double, double>>{
-           {35 * kDeg, 25 * kDeg}, {-20 * kDeg, 40 * kDeg}, {60 * kDeg, -15 * kDeg}}) {
+  for (const auto& [al, be] :
+       std::vector<std::pair<double, double>>{{35 * kDeg, 25 * kDeg}, {-20 * kDeg, 40 * kDeg}, {60 * kDeg, -15 * kDeg}}) {
     SCOPED_TRACE("alpha = " + deg_str(al) + ", beta = " + deg_str(be));
     const Allocation a = allocation(hexarotor_rotors(al, be, 0));
     EXPECT_LT(rel_diff(a.F(), kCf * F_eq5(al, be, kArm, cftau)), 1e-12);
@@ -891,16 +885,14 @@ TEST(PaperSeed003, DeterminantEq6) {
     for (double be : degs({-75, -40, -15, 0, 15, 40, 75, 90})) {
       SCOPED_TRACE("alpha = " + deg_str(al) + ", beta = " + deg_str(be));
       const Eigen::MatrixXd F = dual_tilt(al, be).F();
-      EXPECT_NEAR(F.determinant(), det_eq6(al, be, kFastHexArm, kFastHexCfTau),
-                  1e-11 * hadamard(F));
+      EXPECT_NEAR(F.determinant(), det_eq6(al, be, kFastHexArm, kFastHexCfTau), 1e-11 * hadamard(F));
     }
   const double cf = 9.902e-4, ctau = 1.896e-5;  // Table I
   for (double al : degs({-30, 10, 55}))
     for (double be : degs({-20, 15})) {
       SCOPED_TRACE("Table I c_f, alpha = " + deg_str(al) + ", beta = " + deg_str(be));
       const Eigen::MatrixXd F = dual_tilt(al, be, cf, ctau / cf).F();
-      EXPECT_NEAR(F.determinant(), std::pow(cf, 6) * det_eq6(al, be, kFastHexArm, ctau / cf),
-                  1e-11 * hadamard(F));
+      EXPECT_NEAR(F.determinant(), std::pow(cf, 6) * det_eq6(al, be, kFastHexArm, ctau / cf), 1e-11 * hadamard(F));
     }
 }
 
@@ -912,14 +904,12 @@ TEST(PaperSeed003, Remark2SpecialCases) {
     SCOPED_TRACE("alpha = " + deg_str(al));
     const double V = l * std::cos(al) + c * std::sin(al), W = l * std::sin(al) - c * std::cos(al);
     const Eigen::MatrixXd F = dual_tilt(al, 0).F();
-    EXPECT_NEAR(F.determinant(), -54 * V * V * W * std::cos(al) * std::pow(std::sin(al), 2),
-                1e-11 * hadamard(F));
+    EXPECT_NEAR(F.determinant(), -54 * V * V * W * std::cos(al) * std::pow(std::sin(al), 2), 1e-11 * hadamard(F));
   }
   for (double be : degs({-80, -45, -5, 20, 60, 85})) {
     SCOPED_TRACE("beta = " + deg_str(be));
     const Eigen::MatrixXd F = dual_tilt(0, be).F();
-    EXPECT_NEAR(F.determinant(),
-                54 * std::pow(c, 3) * std::pow(std::cos(be), 2) * std::pow(std::sin(be), 4),
+    EXPECT_NEAR(F.determinant(), 54 * std::pow(c, 3) * std::pow(std::cos(be), 2) * std::pow(std::sin(be), 4),
                 1e-11 * hadamard(F));
   }
 }
@@ -945,8 +935,7 @@ TEST(PaperSeed003, SingularityCasesRanks) {
     ASSERT_GE(-V * std::sin(al) / c, 0.0);
     const double be = std::atan(std::sqrt(-V * std::sin(al) / c));
     SCOPED_TRACE("alpha = " + deg_str(al) + ", beta = " + deg_str(be));
-    EXPECT_NEAR(V * std::sin(al) * std::pow(std::cos(be), 2) + c * std::pow(std::sin(be), 2), 0.0,
-                1e-14);
+    EXPECT_NEAR(V * std::sin(al) * std::pow(std::cos(be), 2) + c * std::pow(std::sin(be), 2), 0.0, 1e-14);
     EXPECT_EQ(rank_of(dual_tilt(al, be).F()), 4);
     EXPECT_EQ(rank_of(dual_tilt(al, -be).F()), 4);
   }

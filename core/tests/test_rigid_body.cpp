@@ -82,8 +82,7 @@ TEST(RigidBody, HoverInputIsAnEquilibrium) {
   af.mass_kg = 2.0;
   af.gravity_mps2 = 9.81;
   af.J_B_kgm2 = Eigen::Vector3d(0.02, 0.02, 0.04).asDiagonal();
-  af.rotors = make_tilted_multirotor({4, 0.0, 0.0, 0.0, 0.3, SpinDirection::kCcw},
-                                     {1e-5, 2e-7, 0.0, 1000.0, 0.005});
+  af.rotors = make_tilted_multirotor({4, 0.0, 0.0, 0.0, 0.3, SpinDirection::kCcw}, {1e-5, 2e-7, 0.0, 1000.0, 0.005});
   const double w = std::sqrt(af.weight_N() / (4 * 1e-5));
   const std::vector<double> speeds(4, w);
   const RigidBodyDerivative d = rigid_body_derivative(af, RigidBodyState{}, body_wrench(af, speeds));

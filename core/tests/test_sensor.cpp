@@ -90,8 +90,8 @@ TEST(StateSensor, NoiseMatchesTableIII) {
     ASSERT_EQ(m->sequence, static_cast<std::uint64_t>(k));
     // R_meas = R exp([n]x)  =>  n = log(R^T R_meas)
     const Eigen::AngleAxisd aa(x.q_WB.conjugate() * m->state.q_WB);
-    const Eigen::Vector3d e[4] = {m->state.p_W_m - x.p_W_m, m->state.v_W_mps - x.v_W_mps,
-                                  aa.angle() * aa.axis(), m->state.omega_B_radps - x.omega_B_radps};
+    const Eigen::Vector3d e[4] = {m->state.p_W_m - x.p_W_m, m->state.v_W_mps - x.v_W_mps, aa.angle() * aa.axis(),
+                                  m->state.omega_B_radps - x.omega_B_radps};
     for (int j = 0; j < 4; ++j) {
       sum[j] += e[j].sum();
       sum2[j] += e[j].squaredNorm();

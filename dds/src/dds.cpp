@@ -31,8 +31,7 @@ const char* participant_profile() {
   if (user != nullptr && *user != '\0') return nullptr;  // Fast DDS applies it itself
   std::call_once(once, [] {
     const std::string path = shipped_profile_path();
-    loaded = fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) ==
-             ReturnCode::RETCODE_OK;
+    loaded = fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) == ReturnCode::RETCODE_OK;
     if (!loaded) throw Error("cannot load the DDS profile " + path);
   });
   return "hil_loopback";
@@ -40,8 +39,7 @@ const char* participant_profile() {
 
 }  // namespace
 
-Participant::Participant(uint32_t domain_id, const std::string& node_name)
-    : domain_id_(domain_id), node_name_(node_name) {
+Participant::Participant(uint32_t domain_id, const std::string& node_name) : domain_id_(domain_id), node_name_(node_name) {
   if (domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + " is out of range (0-232)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const char* profile = participant_profile();

@@ -71,8 +71,7 @@ class TypedChannel final : public Channel {
  public:
   using Msg = typename Topic::Msg;
 
-  TypedChannel(node::Ports& ports, logs::RunLogWriter& w, const std::string& idl)
-      : in_(ports.input<Topic>()) {
+  TypedChannel(node::Ports& ports, logs::RunLogWriter& w, const std::string& idl) : in_(ports.input<Topic>()) {
     const std::string type_name = type_.getName();
     topic_id_ = w.add_topic(Topic::name, type_name, idl_defining(idl, type_name.substr(type_name.rfind(':') + 1)));
     if (auto* r = in_.dds_reader()) r->raw()->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
@@ -111,7 +110,8 @@ std::vector<std::unique_ptr<Channel>> channels_for(const node::Wiring& wiring, n
   const std::string idl = idl_dir();
   std::vector<std::unique_ptr<Channel>> out;
   auto add = [&]<class Topic>() {
-    if (wiring.takes(node::NodeName::kGroundStation, Topic::name)) out.push_back(std::make_unique<TypedChannel<Topic>>(ports, w, idl));
+    if (wiring.takes(node::NodeName::kGroundStation, Topic::name))
+      out.push_back(std::make_unique<TypedChannel<Topic>>(ports, w, idl));
   };
   (add.template operator()<Topics>(), ...);
   return out;
@@ -152,7 +152,8 @@ class Arrivals final : public node::Waitable {
   std::vector<node::Waitable*> memory_;
 };
 
-GroundStationNode::GroundStationNode(const config::RunConfig& rc, const node::Wiring& wiring, node::Ports& ports, std::ostream& log)
+GroundStationNode::GroundStationNode(const config::RunConfig& rc, const node::Wiring& wiring, node::Ports& ports,
+                                     std::ostream& log)
     : path_(rc.run_dir + "/run.hlog") {
   const logs::AppendInfo append = writer_.open(path_, "hil run " + rc.manoeuvre, logs::OpenMode::kAppend);
   if (append.appended) {

@@ -4,13 +4,13 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 #include "hil/ground_station/ground_station.hpp"
 #include "hil/logs/cdr_payload.hpp"
@@ -95,14 +95,21 @@ struct Sent {
 
 // The plant's and the controller's outputs in a SIL run (the ESCs are the plant's).
 struct SilPeers {
-  explicit SilPeers(node::MemoryBus& bus)
-      : SilPeers(std::make_unique<node::Ports>(bus), std::make_unique<node::Ports>(bus)) {}
+  explicit SilPeers(node::MemoryBus& bus) : SilPeers(std::make_unique<node::Ports>(bus), std::make_unique<node::Ports>(bus)) {}
   explicit SilPeers(std::uint32_t domain)
       : SilPeers(std::make_unique<node::Ports>(domain, "plant"), std::make_unique<node::Ports>(domain, "controller")) {}
   SilPeers(std::unique_ptr<node::Ports> p, std::unique_ptr<node::Ports> c)
-      : plant(std::move(p)), ctl(std::move(c)), plant_state(*plant, NodeName::kPlant), ctl_state(*ctl, NodeName::kController),
-        vehicle(*plant), measurement(*plant), telemetry(*plant), command(*ctl), status(*ctl),
-        plant_events(*plant, "plant"), ctl_events(*ctl, "controller") {}
+      : plant(std::move(p)),
+        ctl(std::move(c)),
+        plant_state(*plant, NodeName::kPlant),
+        ctl_state(*ctl, NodeName::kController),
+        vehicle(*plant),
+        measurement(*plant),
+        telemetry(*plant),
+        command(*ctl),
+        status(*ctl),
+        plant_events(*plant, "plant"),
+        ctl_events(*ctl, "controller") {}
 
   // One control tick at `k` ms: every topic once.
   void tick(std::uint32_t k) {
@@ -170,9 +177,9 @@ TEST(GroundStation, RecordsTheTopicsTheWiringTableHasItTake) {
   node::Lifecycle lifecycle(ports, NodeName::kGroundStation);
   std::ostringstream log;
   ground_station::GroundStationNode gs(rc, wiring, ports, log);
-  EXPECT_EQ(gs.topics(), (std::vector<std::string>{"hil/vehicle_state", "hil/state_measurement", "hil/rotor_command",
-                                                   "hil/esc_telemetry", "hil/controller_status", "hil/run_event",
-                                                   "hil/node_state"}));
+  EXPECT_EQ(gs.topics(),
+            (std::vector<std::string>{"hil/vehicle_state", "hil/state_measurement", "hil/rotor_command", "hil/esc_telemetry",
+                                      "hil/controller_status", "hil/run_event", "hil/node_state"}));
   const std::string missing = node::unmatched(ports, wiring, NodeName::kGroundStation);
   EXPECT_NE(missing.find("hil/vehicle_state: 0 of 1 writers (plant)"), std::string::npos) << missing;
   EXPECT_NE(missing.find("hil/run_event: 0 of 2 writers (plant, controller)"), std::string::npos) << missing;
@@ -186,7 +193,8 @@ TEST(GroundStation, RecordsTheTopicsTheWiringTableHasItTake) {
   const auto topics = hil_gs.topics();
   EXPECT_EQ(topics.size(), 8u);
   EXPECT_NE(std::find(topics.begin(), topics.end(), "hil/can_frames"), topics.end());
-  EXPECT_NE(node::unmatched(hil_ports, node::Wiring::of(hil_rc), NodeName::kGroundStation).find("hil/can_frames: 0 of 1 writers (can_bridge)"),
+  EXPECT_NE(node::unmatched(hil_ports, node::Wiring::of(hil_rc), NodeName::kGroundStation)
+                .find("hil/can_frames: 0 of 1 writers (can_bridge)"),
             std::string::npos);
 }
 
@@ -231,8 +239,11 @@ TEST(GroundStation, TheLogHoldsEverySampleTopicByTopicInOrder) {
   EXPECT_TRUE(has_event(c, "plant", "start: hover"));
   EXPECT_TRUE(has_event(c, "controller", "saturated: rotor 2 at its limit"));
   using S = std::pair<std::string, msg::LifecycleState>;
-  EXPECT_EQ(states(c), (std::vector<S>{{"ground_station", msg::NODE_READY}, {"controller", msg::NODE_READY},
-                                       {"plant", msg::NODE_READY}, {"plant", msg::NODE_RUNNING}, {"plant", msg::NODE_ENDED}}));
+  EXPECT_EQ(states(c), (std::vector<S>{{"ground_station", msg::NODE_READY},
+                                       {"controller", msg::NODE_READY},
+                                       {"plant", msg::NODE_READY},
+                                       {"plant", msg::NODE_RUNNING},
+                                       {"plant", msg::NODE_ENDED}}));
   EXPECT_EQ(c.schemas.at("hil/node_state").type_name, "hil::msg::NodeState");
   EXPECT_NE(c.schemas.at("hil/node_state").definition.find("struct NodeState"), std::string::npos);
   EXPECT_NE(c.schemas.at("hil/vehicle_state").definition.find("struct VehicleState"), std::string::npos);
@@ -308,8 +319,9 @@ TEST(GroundStation, RunsUntilToldAndWritesItsStats) {
   const LogContents c = read_log(rc.run_dir + "/run.hlog");
   EXPECT_EQ(decoded<t::VehicleState>(c), peers.vehicle.sent);
   using S = std::pair<std::string, msg::LifecycleState>;
-  EXPECT_EQ(states(c), (std::vector<S>{{"plant", msg::NODE_ENDED}, {"ground_station", msg::NODE_READY},
-                                       {"ground_station", msg::NODE_RUNNING}}));
+  EXPECT_EQ(
+      states(c),
+      (std::vector<S>{{"plant", msg::NODE_ENDED}, {"ground_station", msg::NODE_READY}, {"ground_station", msg::NODE_RUNNING}}));
 }
 
 // On real DDS: the WaitSet wakes the node on data (samples gathering a few ms per wake-up)
@@ -350,7 +362,8 @@ TEST(GroundStationDds, RecordsEverySamplePublishedOverDds) {
   // The plant starts once the recorder is ready (every publisher matched its inputs) and
   // (as the framework has each node wait for its readers) the writers matched it too.
   const auto writers_matched = [](const node::Ports& p) {
-    return std::all_of(p.all().begin(), p.all().end(), [](const auto& port) { return !port->is_output() || port->matched() >= 1; });
+    return std::all_of(p.all().begin(), p.all().end(),
+                       [](const auto& port) { return !port->is_output() || port->matched() >= 1; });
   };
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while ((peers.plant_state.peer(NodeName::kGroundStation) != msg::NODE_RUNNING || !writers_matched(*peers.plant) ||

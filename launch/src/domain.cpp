@@ -93,8 +93,10 @@ bool remove_port_if_stale(long port, int& removed) {
   if (!any_lock && ((fs::exists(base) && young(base)) || (fs::exists(mutex) && young(mutex)))) return false;
   bool gone = true;
   for (const std::string& f : {base, base + "_el", base + "_sl", mutex}) {
-    if (unlink(f.c_str()) == 0) ++removed;
-    else if (errno != ENOENT) gone = false;  // another user's file in sticky /dev/shm
+    if (unlink(f.c_str()) == 0)
+      ++removed;
+    else if (errno != ENOENT)
+      gone = false;  // another user's file in sticky /dev/shm
   }
   return gone;
 }
@@ -244,16 +246,14 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     return fd;
   }
   error = "no free DDS domain id in " + std::to_string(kFirstDomain) + "-" + std::to_string(kLastDomain) + ": " +
-          std::to_string(in_use) + " in use by other hil runs, " + std::to_string(busy_shm) +
-          " with Fast DDS ports in " + kShmDir + " in use or not yours to remove, " + std::to_string(failed) +
-          " not claimable";
+          std::to_string(in_use) + " in use by other hil runs, " + std::to_string(busy_shm) + " with Fast DDS ports in " +
+          kShmDir + " in use or not yours to remove, " + std::to_string(failed) + " not claimable";
   if (!first_failure.empty()) error += " (first: " + first_failure + ")";
   if (failed > 0 && access(dir.c_str(), W_OK) != 0) {
     char mode[8];
     std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
-    error += "; you may not create lock files in " + dir + " (mode " + mode +
-             ", owner uid " + std::to_string(st.st_uid) + "): its owner can run chmod 1777 " + dir +
-             " (any hil run by its owner does)";
+    error += "; you may not create lock files in " + dir + " (mode " + mode + ", owner uid " + std::to_string(st.st_uid) +
+             "): its owner can run chmod 1777 " + dir + " (any hil run by its owner does)";
   }
   return -1;
 }

@@ -40,8 +40,8 @@ void FaultScheduler::start_fault(const config::Fault& f, double wall_s, std::vec
                      f.kind == config::FaultKind::kProcessFreeze};
   if (f.kind == config::FaultKind::kProcessKill && nodes_.count(f.node)) {
     down_.insert(f.node);
-    out.push_back({ActionKind::kKill, f.node,
-                   "process_kill " + f.node + (f.duration_s > 0 ? ", restart in " + outage_text(f) : "")});
+    out.push_back(
+        {ActionKind::kKill, f.node, "process_kill " + f.node + (f.duration_s > 0 ? ", restart in " + outage_text(f) : "")});
     if (f.duration_s > 0) pending_.push_back(back);  // 0: never restarted
   } else if (f.kind == config::FaultKind::kProcessFreeze && nodes_.count(f.node)) {
     down_.insert(f.node);

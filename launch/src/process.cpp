@@ -19,8 +19,8 @@ std::string Child::describe() const {
   return "exited with status " + std::to_string(exit_status);
 }
 
-Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args,
-            const std::string& log_path, bool pipe_stdout) {
+Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
+            bool pipe_stdout) {
   int out_pipe[2] = {-1, -1};
   if (pipe_stdout && pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(strerror(errno)));
   const int log_fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
@@ -29,8 +29,8 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork: " + std::string(strerror(errno)));
   if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGKILL);       // no orphan if the launcher dies
-    if (getppid() != parent) _exit(127);    // it died before prctl took effect
+    prctl(PR_SET_PDEATHSIG, SIGKILL);     // no orphan if the launcher dies
+    if (getppid() != parent) _exit(127);  // it died before prctl took effect
     dup2(pipe_stdout ? out_pipe[1] : log_fd, STDOUT_FILENO);
     dup2(log_fd, STDERR_FILENO);
     const int devnull = open("/dev/null", O_RDONLY);
@@ -62,8 +62,10 @@ bool poll(Child& c) {
   const pid_t r = waitpid(c.pid, &status, WNOHANG);
   if (r == c.pid) {
     c.running = false;
-    if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
-    else c.exit_status = WEXITSTATUS(status);
+    if (WIFSIGNALED(status))
+      c.signal = WTERMSIG(status);
+    else
+      c.exit_status = WEXITSTATUS(status);
   }
   return !c.running;
 }
@@ -84,8 +86,6 @@ void stop(Child& c, std::chrono::milliseconds grace) {
   c.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string executable_dir() {
-  return std::filesystem::canonical("/proc/self/exe").parent_path().string();
-}
+std::string executable_dir() { return std::filesystem::canonical("/proc/self/exe").parent_path().string(); }
 
 }  // namespace hil::launch

@@ -28,9 +28,7 @@ std::string strf(const char* format, Args... args) {
   return buf;
 }
 
-std::string seconds(std::int64_t ns) {
-  return ns == kNoTime ? std::string("-") : strf("%.3f", static_cast<double>(ns) * 1e-9);
-}
+std::string seconds(std::int64_t ns) { return ns == kNoTime ? std::string("-") : strf("%.3f", static_cast<double>(ns) * 1e-9); }
 
 std::string utc_time(std::int64_t wall_ns) {
   const std::time_t t = static_cast<std::time_t>(wall_ns / 1'000'000'000);
@@ -43,12 +41,13 @@ std::string utc_time(std::int64_t wall_ns) {
 
 std::string rate_hz(const TopicSummary& t) {
   if (t.count < 2 || t.last_source_time_ns <= t.first_source_time_ns) return "-";
-  return strf("%.1f", static_cast<double>(t.count - 1) / (static_cast<double>(t.last_source_time_ns - t.first_source_time_ns) * 1e-9));
+  return strf("%.1f",
+              static_cast<double>(t.count - 1) / (static_cast<double>(t.last_source_time_ns - t.first_source_time_ns) * 1e-9));
 }
 
 std::string event_line(const EventRecord& e, std::uint64_t count = 1) {
-  return strf("  src %10s s  %-8s %-16s ", seconds(e.source_time_ns).c_str(), to_string(e.severity),
-              e.source_node.c_str()) + e.text + (count > 1 ? " (x" + std::to_string(count) + ")" : std::string());
+  return strf("  src %10s s  %-8s %-16s ", seconds(e.source_time_ns).c_str(), to_string(e.severity), e.source_node.c_str()) +
+         e.text + (count > 1 ? " (x" + std::to_string(count) + ")" : std::string());
 }
 
 // Event listings fold repeats: an event identical to an earlier one (node, severity, text)
@@ -64,8 +63,8 @@ class EventFolder {
  public:
   // Returns true when `e` starts a new line, false when it was counted on an earlier one.
   bool add(const EventRecord& e) {
-    const auto [it, inserted] = first_.try_emplace(std::make_tuple(e.source_time_ns, e.severity, e.source_node, e.text),
-                                                    lines_.size());
+    const auto [it, inserted] =
+        first_.try_emplace(std::make_tuple(e.source_time_ns, e.severity, e.source_node, e.text), lines_.size());
     if (inserted) {
       lines_.push_back({e, 1});
     } else {
@@ -92,8 +91,7 @@ std::string session_line(const SessionSummary& s, const SessionSummary* previous
                static_cast<unsigned long long>(s.data_records), seconds(s.first_source_time_ns).c_str(),
                seconds(s.last_source_time_ns).c_str());
   if (previous != nullptr && previous->last_recv_time_ns != kNoTime && s.first_recv_time_ns != kNoTime) {
-    line += "\n       gap before it: " + seconds(s.first_recv_time_ns - previous->last_recv_time_ns) +
-            " s receive time";
+    line += "\n       gap before it: " + seconds(s.first_recv_time_ns - previous->last_recv_time_ns) + " s receive time";
     if (previous->last_source_time_ns != kNoTime && s.first_source_time_ns != kNoTime) {
       line += ", " + seconds(s.first_source_time_ns - previous->last_source_time_ns) + " s source time";
     }
@@ -127,9 +125,8 @@ void print_can_frames(std::ostream& out, const LogSummary& s) {
   if (c.frames_not_recorded == 0 && c.batches_missing == 0) {
     out << "; none missing\n";
   } else {
-    out << "; NOT RECORDED: " << c.frames_not_recorded
-        << " frames (counted by the bridge: failed DDS writes, socket overruns), " << c.batches_missing
-        << " batches missing (sequence gaps)\n";
+    out << "; NOT RECORDED: " << c.frames_not_recorded << " frames (counted by the bridge: failed DDS writes, socket overruns), "
+        << c.batches_missing << " batches missing (sequence gaps)\n";
   }
   if (c.undecodable_batches > 0) out << "  " << c.undecodable_batches << " batches did not decode\n";
   if (c.stamps_backwards > 0) out << "  " << c.stamps_backwards << " frames stamped before the frame before them\n";
@@ -158,13 +155,13 @@ int run_info(const LogOptions& o, std::ostream& out) {
 
   out << "\ntopics: " << s.topics.size() << "\n";
   if (!s.topics.empty()) {
-    out << strf("  %3s  %-24s %-28s %9s %12s %12s %9s\n", "id", "name", "type", "samples", "first src s",
-                "last src s", "mean Hz");
+    out << strf("  %3s  %-24s %-28s %9s %12s %12s %9s\n", "id", "name", "type", "samples", "first src s", "last src s",
+                "mean Hz");
   }
   for (const TopicSummary& t : s.topics) {
-    out << strf("  %3u  %-24s %-28s %9llu %12s %12s %9s\n", t.topic_id, t.name.c_str(),
-                t.schema_seen ? t.type_name.c_str() : "?", static_cast<unsigned long long>(t.count),
-                seconds(t.first_source_time_ns).c_str(), seconds(t.last_source_time_ns).c_str(), rate_hz(t).c_str());
+    out << strf("  %3u  %-24s %-28s %9llu %12s %12s %9s\n", t.topic_id, t.name.c_str(), t.schema_seen ? t.type_name.c_str() : "?",
+                static_cast<unsigned long long>(t.count), seconds(t.first_source_time_ns).c_str(),
+                seconds(t.last_source_time_ns).c_str(), rate_hz(t).c_str());
   }
 
   print_can_frames(out, s);
@@ -201,8 +198,8 @@ int run_events(const LogOptions& o, std::ostream& out) {
     if (const auto* session = std::get_if<SessionRecord>(&record.body)) {
       folder.restart();
       if (session->start != SessionStart::kNew) {
-        items.emplace_back("  --- session " + std::to_string(session->session_id) + ": " + to_string(session->start) +
-                           ", at " + utc_time(session->wall_time_ns));
+        items.emplace_back("  --- session " + std::to_string(session->session_id) + ": " + to_string(session->start) + ", at " +
+                           utc_time(session->wall_time_ns));
       }
     } else if (const auto* event = std::get_if<EventRecord>(&record.body)) {
       ++total;
@@ -234,7 +231,9 @@ int run_export(const LogOptions& o, std::ostream& out, std::ostream& err) {
     return 2;
   }
   const ExportPlan plan = plan_export(o.file, o.topic,
-                                      o.candump ? ExportFormat::kCandump : o.raw ? ExportFormat::kRawHex : ExportFormat::kCsv);
+                                      o.candump ? ExportFormat::kCandump
+                                      : o.raw   ? ExportFormat::kRawHex
+                                                : ExportFormat::kCsv);
   ExportResult result;
   if (o.out_path.empty()) {
     result = write_export(plan, out);
@@ -250,12 +249,12 @@ int run_export(const LogOptions& o, std::ostream& out, std::ostream& err) {
       err << "hil log export: error: writing '" << o.out_path << "' failed\n";
       return 2;
     }
-    err << "hil log export: " << result.rows << " rows of topic '" << o.topic << "' (" << plan.type_name
-        << ") written to " << o.out_path << "\n";
+    err << "hil log export: " << result.rows << " rows of topic '" << o.topic << "' (" << plan.type_name << ") written to "
+        << o.out_path << "\n";
   }
   if (result.undecodable_samples > 0) {
-    err << "hil log export: warning: " << result.undecodable_samples << " samples of '" << o.topic
-        << "' did not decode as " << plan.type_name << " and were skipped\n";
+    err << "hil log export: warning: " << result.undecodable_samples << " samples of '" << o.topic << "' did not decode as "
+        << plan.type_name << " and were skipped\n";
   }
   if (result.read.damaged_region_count > 0) {
     err << "hil log export: note: " << result.read.damaged_region_count << " damaged regions of '" << o.file

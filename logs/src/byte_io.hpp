@@ -30,9 +30,7 @@ inline void put_u64(Bytes& out, std::uint64_t v) {
 
 inline void put_i64(Bytes& out, std::int64_t v) { put_u64(out, static_cast<std::uint64_t>(v)); }
 
-inline void put_bytes(Bytes& out, std::span<const std::uint8_t> bytes) {
-  out.insert(out.end(), bytes.begin(), bytes.end());
-}
+inline void put_bytes(Bytes& out, std::span<const std::uint8_t> bytes) { out.insert(out.end(), bytes.begin(), bytes.end()); }
 
 inline void put_chars(Bytes& out, std::string_view s) {
   const auto* p = reinterpret_cast<const std::uint8_t*>(s.data());
@@ -54,9 +52,7 @@ inline void store_u32(std::uint8_t* p, std::uint32_t v) {
   for (int k = 0; k < 4; ++k) p[k] = static_cast<std::uint8_t>(v >> (8 * k));
 }
 
-inline std::uint16_t load_u16(const std::uint8_t* p) {
-  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
-}
+inline std::uint16_t load_u16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
 
 inline std::uint32_t load_u32(const std::uint8_t* p) {
   std::uint32_t v = 0;

@@ -73,8 +73,8 @@ ExportPlan plan_export(const std::string& log_path, const std::string& topic, Ex
   if (types.empty()) {
     std::set<std::string> names;
     for (const auto& [id, name] : schema_names) names.insert(name);
-    throw LogError("run log '" + log_path + "' has no topic '" + topic + "' (topics: " +
-                   (names.empty() ? std::string("none") : join({names.begin(), names.end()}, ", ")) + ")");
+    throw LogError("run log '" + log_path + "' has no topic '" + topic +
+                   "' (topics: " + (names.empty() ? std::string("none") : join({names.begin(), names.end()}, ", ")) + ")");
   }
   std::set<std::string> type_names;
   for (const auto& [id, type] : types) {
@@ -88,8 +88,8 @@ ExportPlan plan_export(const std::string& log_path, const std::string& topic, Ex
   }
   if (format == ExportFormat::kCandump) {
     if (plan.type_name != "hil::msg::CanFrameBatch") {
-      throw LogError("--candump needs a topic of type hil::msg::CanFrameBatch (hil/can_frames of a HIL run); topic '" +
-                     topic + "' in run log '" + log_path + "' is " + plan.type_name);
+      throw LogError("--candump needs a topic of type hil::msg::CanFrameBatch (hil/can_frames of a HIL run); topic '" + topic +
+                     "' in run log '" + log_path + "' is " + plan.type_name);
     }
     return plan;
   }
@@ -99,8 +99,8 @@ ExportPlan plan_export(const std::string& log_path, const std::string& topic, Ex
   }
   const Decoder* decoder = find_decoder(plan.type_name);
   if (decoder == nullptr) {
-    throw LogError("no CSV decoder for type '" + plan.type_name + "' of topic '" + topic + "' (decoders: " +
-                   join(decoder_type_names(), ", ") + "); use --raw for the serialized bytes");
+    throw LogError("no CSV decoder for type '" + plan.type_name + "' of topic '" + topic +
+                   "' (decoders: " + join(decoder_type_names(), ", ") + "); use --raw for the serialized bytes");
   }
   plan.columns = decoder->columns(width);
   return plan;
@@ -129,8 +129,7 @@ ExportResult write_candump(const ExportPlan& plan, std::ostream& out) {
     for (const hil::msg::CanFrame& f : batch.frames()) {
       std::snprintf(buf, sizeof buf, f.extended() ? "(%llu.%06llu) vcan0 %08X#" : "(%llu.%06llu) vcan0 %03X#",
                     static_cast<unsigned long long>(f.timestamp_us() / 1000000),
-                    static_cast<unsigned long long>(f.timestamp_us() % 1000000),
-                    f.id() & (f.extended() ? 0x1FFFFFFFu : 0x7FFu));
+                    static_cast<unsigned long long>(f.timestamp_us() % 1000000), f.id() & (f.extended() ? 0x1FFFFFFFu : 0x7FFu));
       std::string line = buf;
       for (int i = 0; i < f.len() && i < 8; ++i) {
         std::snprintf(buf, sizeof buf, "%02X", f.data()[static_cast<size_t>(i)]);
@@ -164,8 +163,7 @@ ExportResult write_export(const ExportPlan& plan, std::ostream& out) {
       continue;
     }
     line.clear();
-    line += std::to_string(data->recv_time_ns) + ',' + std::to_string(data->source_time_ns) + ',' +
-            std::to_string(data->seq);
+    line += std::to_string(data->recv_time_ns) + ',' + std::to_string(data->source_time_ns) + ',' + std::to_string(data->seq);
     if (decoder == nullptr) {
       line += ',';
       append_hex(line, data->payload);

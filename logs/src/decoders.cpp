@@ -9,8 +9,8 @@
 
 #include "ControllerStatusPubSubTypes.h"
 #include "EscTelemetryPubSubTypes.h"
-#include "StateMeasurementPubSubTypes.h"
 #include "RotorCommandPubSubTypes.h"
+#include "StateMeasurementPubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
 #include "hil/logs/cdr_payload.hpp"
 
@@ -64,9 +64,8 @@ bool decode_rotor_command(std::span<const std::uint8_t> sample, DecodedRow& row)
   thread_local hil::msg::RotorCommandPubSubType type;  // stateless in deserialize: reuse
   hil::msg::RotorCommand m;
   if (!deserialize_sample(type, sample, m) || m.omega_cmd_radps().size() > hil::msg::MAX_ROTORS) return false;
-  row.cells = {std::uint64_t{m.sim_time_ns()}, std::uint64_t{m.seq()},
-               static_cast<std::int64_t>(m.controller_mode()), std::uint64_t{m.disabled_rotors_mask()},
-               std::uint64_t{m.omega_cmd_radps().size()}};
+  row.cells = {std::uint64_t{m.sim_time_ns()}, std::uint64_t{m.seq()}, static_cast<std::int64_t>(m.controller_mode()),
+               std::uint64_t{m.disabled_rotors_mask()}, std::uint64_t{m.omega_cmd_radps().size()}};
   push_all(row.cells, m.omega_cmd_radps());
   row.width = m.omega_cmd_radps().size();
   return true;
@@ -76,8 +75,8 @@ bool decode_rotor_command(std::span<const std::uint8_t> sample, DecodedRow& row)
 Columns columns_esc_telemetry(std::size_t width) {
   Columns c = {"sim_time_ns", "seq", "n_rotors"};
   for (std::size_t i = 0; i < width; ++i) {
-    for (const char* field : {"node_id", "omega_radps", "failure_flags", "health", "error_count", "status_age_us",
-                              "online", "voltage_V", "current_A", "temperature_K", "power_rating_pct"}) {
+    for (const char* field : {"node_id", "omega_radps", "failure_flags", "health", "error_count", "status_age_us", "online",
+                              "voltage_V", "current_A", "temperature_K", "power_rating_pct"}) {
       c.push_back(rotor_prefix(i) + field);
     }
   }
@@ -90,11 +89,10 @@ bool decode_esc_telemetry(std::span<const std::uint8_t> sample, DecodedRow& row)
   if (!deserialize_sample(type, sample, m) || m.rotors().size() > hil::msg::MAX_ROTORS) return false;
   row.cells = {std::uint64_t{m.sim_time_ns()}, std::uint64_t{m.seq()}, std::uint64_t{m.rotors().size()}};
   for (const hil::msg::RotorTelemetry& r : m.rotors()) {
-    row.cells.insert(row.cells.end(),
-                     {std::uint64_t{r.node_id()}, r.omega_radps(), std::uint64_t{r.failure_flags()},
-                      static_cast<std::int64_t>(r.health()), std::uint64_t{r.error_count()},
-                      std::uint64_t{r.status_age_us()}, std::uint64_t{r.online() ? 1u : 0u}, r.voltage_V(),
-                      r.current_A(), r.temperature_K(), std::uint64_t{r.power_rating_pct()}});
+    row.cells.insert(row.cells.end(), {std::uint64_t{r.node_id()}, r.omega_radps(), std::uint64_t{r.failure_flags()},
+                                       static_cast<std::int64_t>(r.health()), std::uint64_t{r.error_count()},
+                                       std::uint64_t{r.status_age_us()}, std::uint64_t{r.online() ? 1u : 0u}, r.voltage_V(),
+                                       r.current_A(), r.temperature_K(), std::uint64_t{r.power_rating_pct()}});
   }
   row.width = m.rotors().size();
   return true;
@@ -125,7 +123,7 @@ bool decode_state_measurement(std::span<const std::uint8_t> sample, DecodedRow& 
 
 // ControllerStatus: the controller's view (thesis ch. 5 notation).
 Columns columns_controller_status(std::size_t) {
-  Columns c = {"sim_time_ns", "seq", "measurement_valid", "mode", "law", "failed_rotors_mask",
+  Columns c = {"sim_time_ns",           "seq",          "measurement_valid", "mode", "law", "failed_rotors_mask",
                "saturated_rotors_mask", "moment_scaled"};
   add_xyz(c, "d_star_B");
   add_xyz(c, "e_p_W_m");

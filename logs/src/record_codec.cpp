@@ -74,9 +74,8 @@ void put_schema_payload(Bytes& out, const SchemaRecord& schema) {
   put_str32(out, schema.definition);
 }
 
-void put_data_payload(Bytes& out, std::uint16_t topic_id, std::int64_t recv_time_ns,
-                      std::int64_t source_time_ns, std::uint32_t seq,
-                      std::span<const std::uint8_t> sample) {
+void put_data_payload(Bytes& out, std::uint16_t topic_id, std::int64_t recv_time_ns, std::int64_t source_time_ns,
+                      std::uint32_t seq, std::span<const std::uint8_t> sample) {
   put_u16(out, topic_id);
   put_i64(out, recv_time_ns);
   put_i64(out, source_time_ns);

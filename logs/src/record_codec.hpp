@@ -26,9 +26,8 @@ std::size_t begin_record(Bytes& out);
 void end_record(Bytes& out, std::size_t start, RecordType type);
 
 void put_schema_payload(Bytes& out, const SchemaRecord& schema);
-void put_data_payload(Bytes& out, std::uint16_t topic_id, std::int64_t recv_time_ns,
-                      std::int64_t source_time_ns, std::uint32_t seq,
-                      std::span<const std::uint8_t> sample);
+void put_data_payload(Bytes& out, std::uint16_t topic_id, std::int64_t recv_time_ns, std::int64_t source_time_ns,
+                      std::uint32_t seq, std::span<const std::uint8_t> sample);
 void put_event_payload(Bytes& out, const EventRecord& event);
 void put_sync_payload(Bytes& out, const SyncRecord& sync);
 void put_session_payload(Bytes& out, const SessionRecord& session);

@@ -105,8 +105,8 @@ struct RunLogReader::State {
   // Exact loss counting from SYNC markers (see FORMAT.md "Recovery").
   bool session_known = false;
   std::uint32_t session_id = 0;
-  std::uint64_t session_base_records = 0;  // stats.records before the SESSION record
-  std::uint64_t session_lost_records = 0;  // already attributed to regions of this session
+  std::uint64_t session_base_records = 0;       // stats.records before the SESSION record
+  std::uint64_t session_lost_records = 0;       // already attributed to regions of this session
   std::vector<std::size_t> regions_since_sync;  // indices into stats.damaged
   std::uint64_t valid_bytes = 0;
 
@@ -153,8 +153,7 @@ struct RunLogReader::State {
     region.offset = at;
     region_cause = cause;
     region_after_index = have_last_type && last_type == RecordType::kIndex;
-    region.reason = region_after_index ? "incomplete trailer after the INDEX (close was interrupted)"
-                                       : reason_text(cause);
+    region.reason = region_after_index ? "incomplete trailer after the INDEX (close was interrupted)" : reason_text(cause);
   }
 
   std::uint64_t estimate_records(std::uint64_t length_bytes) const {
@@ -276,20 +275,17 @@ void RunLogReader::open(const std::string& path) {
   if (head == nullptr) throw LogError("cannot read run log '" + path + "'");
   switch (detail::parse_file_header({head, head_bytes}, s.header)) {
     case detail::HeaderStatus::kTooShort:
-    case detail::HeaderStatus::kBadMagic:
-      throw LogError("'" + path + "' is not a run log (bad magic bytes)");
+    case detail::HeaderStatus::kBadMagic: throw LogError("'" + path + "' is not a run log (bad magic bytes)");
     case detail::HeaderStatus::kBadVersion:
       throw LogError("run log '" + path + "' has format version " + std::to_string(s.header.version_major) + "." +
-                     std::to_string(s.header.version_minor) + "; this reader reads version " +
-                     std::to_string(kVersionMajor) + ".x");
+                     std::to_string(s.header.version_minor) + "; this reader reads version " + std::to_string(kVersionMajor) +
+                     ".x");
     case detail::HeaderStatus::kDamaged:
       // Records after a damaged header are still worth reading: scan for them.
       s.stats.header_damaged = true;
       s.first_record_offset = kFileMagic.size();
       break;
-    case detail::HeaderStatus::kOk:
-      s.first_record_offset = s.header.header_bytes;
-      break;
+    case detail::HeaderStatus::kOk: s.first_record_offset = s.header.header_bytes; break;
   }
   s.scan_end = size;
   s.pos = s.first_record_offset;

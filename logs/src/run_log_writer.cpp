@@ -35,13 +35,11 @@ std::string errno_text(int err) { return std::strerror(err); }
 }  // namespace
 
 std::int64_t monotonic_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 std::int64_t wall_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 RunLogWriter::RunLogWriter(WriterConfig config) : config_(config) {}
@@ -158,8 +156,8 @@ void RunLogWriter::recover_for_append(std::uint64_t file_size, const std::string
     TopicState& state = topics_[t.topic_id];
     state.defined = t.schema_seen;
     state.schema = SchemaRecord{t.topic_id, t.name, t.type_name, t.definition};
-    state.totals = TopicIndexEntry{t.topic_id, t.count, t.first_source_time_ns, t.last_source_time_ns,
-                                   t.first_recv_time_ns, t.last_recv_time_ns};
+    state.totals = TopicIndexEntry{
+        t.topic_id, t.count, t.first_source_time_ns, t.last_source_time_ns, t.first_recv_time_ns, t.last_recv_time_ns};
   }
   event_count_ = prior.event_count;
   syncs_ = prior.syncs;
@@ -177,8 +175,8 @@ void RunLogWriter::recover_for_append(std::uint64_t file_size, const std::string
   info.previous_records = prior.read.records - prior.read.index_records;
   info.previous_damaged_regions = prior.read.damaged_region_count;
   info.session_id = session_id_;
-  start_session(prior.clean_close ? SessionStart::kAppendAfterCleanClose : SessionStart::kAppendAfterUncleanEnd,
-                label, info.truncated_bytes, info.previous_records);
+  start_session(prior.clean_close ? SessionStart::kAppendAfterCleanClose : SessionStart::kAppendAfterUncleanEnd, label,
+                info.truncated_bytes, info.previous_records);
 }
 
 void RunLogWriter::start_session(SessionStart start, const std::string& label, std::uint64_t truncated_bytes,
@@ -186,8 +184,14 @@ void RunLogWriter::start_session(SessionStart start, const std::string& label, s
   session_records_ = 0;
   records_since_sync_ = 0;
   bytes_since_sync_ = 0;
-  const SessionRecord session{session_id_,      start, wall_now_ns(), monotonic_now_ns(), truncated_bytes,
-                              previous_records, static_cast<std::uint32_t>(::getpid()), label};
+  const SessionRecord session{session_id_,
+                              start,
+                              wall_now_ns(),
+                              monotonic_now_ns(),
+                              truncated_bytes,
+                              previous_records,
+                              static_cast<std::uint32_t>(::getpid()),
+                              label};
   append_record_locked(RecordType::kSession, session_payload_bytes(session),
                        [&](Bytes& out) { detail::put_session_payload(out, session); });
   ++session_count_;
@@ -244,8 +248,7 @@ void RunLogWriter::emit_schema_locked(TopicState& topic) {
                                                  [&](Bytes& out) { detail::put_schema_payload(out, topic.schema); });
 }
 
-std::uint16_t RunLogWriter::add_topic(std::string_view topic_name, std::string_view type_name,
-                                      std::string_view definition) {
+std::uint16_t RunLogWriter::add_topic(std::string_view topic_name, std::string_view type_name, std::string_view definition) {
   std::lock_guard lock(mutex_);
   const SchemaRecord probe{0, std::string(topic_name), std::string(type_name), std::string(definition)};
   if (fd_ < 0 || topic_name.size() > kMaxStr16 || type_name.size() > kMaxStr16 ||
@@ -277,8 +280,8 @@ std::uint16_t RunLogWriter::add_topic(std::string_view topic_name, std::string_v
   return id;
 }
 
-bool RunLogWriter::write(std::uint16_t topic_id, std::int64_t recv_time_ns, std::int64_t source_time_ns,
-                         std::uint32_t seq, std::span<const std::uint8_t> sample) {
+bool RunLogWriter::write(std::uint16_t topic_id, std::int64_t recv_time_ns, std::int64_t source_time_ns, std::uint32_t seq,
+                         std::span<const std::uint8_t> sample) {
   bool flush_now = false;
   bool wake_flusher = false;
   {
@@ -323,8 +326,8 @@ bool RunLogWriter::write_event(std::int64_t recv_time_ns, std::int64_t source_ti
     maybe_sync_locked(now);
     const std::size_t size_before = buffer_.size();
     const bool ok = append_record_locked(RecordType::kEvent, payload_bytes, [&](Bytes& out) {
-      detail::put_event_payload(out, EventRecord{recv_time_ns, source_time_ns, severity, std::string(source_node),
-                                                 std::string(text)});
+      detail::put_event_payload(out,
+                                EventRecord{recv_time_ns, source_time_ns, severity, std::string(source_node), std::string(text)});
     });
     if (!ok) return false;
     ++event_count_;
@@ -419,11 +422,10 @@ bool RunLogWriter::close() {
     const IndexRecord index = build_index_locked();
     const std::uint64_t index_offset = buffer_file_offset_ + buffer_.size();
     const std::size_t index_bytes = index_payload_bytes(index);
-    ok = ok && append_record_locked(RecordType::kIndex, index_bytes,
-                                    [&](Bytes& out) { detail::put_index_payload(out, index); });
+    ok = ok && append_record_locked(RecordType::kIndex, index_bytes, [&](Bytes& out) { detail::put_index_payload(out, index); });
     if (ok) {
-      detail::put_bytes(buffer_, detail::encode_trailer(index_offset,
-                                                        static_cast<std::uint32_t>(index_bytes + kRecordOverheadBytes)));
+      detail::put_bytes(buffer_,
+                        detail::encode_trailer(index_offset, static_cast<std::uint32_t>(index_bytes + kRecordOverheadBytes)));
     }
     closing_ = true;  // concurrent write()s are rejected from here on
   }

@@ -111,8 +111,7 @@ LogSummary summarize_run_log(const std::string& path, std::size_t max_events) {
         break;
       }
       case RecordType::kSession:
-      case RecordType::kIndex:
-        break;
+      case RecordType::kIndex: break;
     }
   }
   for (auto& [id, t] : topics) {

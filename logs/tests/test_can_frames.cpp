@@ -16,8 +16,7 @@ namespace {
 
 using test::TempDir;
 
-hil::msg::CanFrame frame(std::uint64_t t_us, std::uint32_t id, std::vector<std::uint8_t> data, bool tx,
-                         bool extended = true) {
+hil::msg::CanFrame frame(std::uint64_t t_us, std::uint32_t id, std::vector<std::uint8_t> data, bool tx, bool extended = true) {
   hil::msg::CanFrame f;
   f.timestamp_us(t_us);
   f.id(id);

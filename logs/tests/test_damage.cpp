@@ -246,7 +246,9 @@ TEST(Damage, FuzzRandomAndMutatedFilesNeverCrash) {
             bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(rng() % bytes.size()), chunk.begin(), chunk.end());
             break;
           }
-          default: bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + len)); break;
+          default:
+            bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + len));
+            break;
         }
       }
     }

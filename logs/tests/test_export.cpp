@@ -79,10 +79,10 @@ TEST(Export, VehicleStateCsvMatchesTheValuesWritten) {
   EXPECT_EQ(result.rows, kSamples);
   EXPECT_EQ(result.undecodable_samples, 0u);
   ASSERT_EQ(rows.size(), kSamples + 1);
-  const std::vector<std::string> header = {
-      "recv_time_ns", "source_time_ns", "record_seq", "sim_time_ns", "seq", "p_W_m_x", "p_W_m_y", "p_W_m_z",
-      "v_W_mps_x", "v_W_mps_y", "v_W_mps_z", "q_WB_w", "q_WB_x", "q_WB_y", "q_WB_z", "omega_B_radps_x",
-      "omega_B_radps_y", "omega_B_radps_z"};
+  const std::vector<std::string> header = {"recv_time_ns",    "source_time_ns",  "record_seq",     "sim_time_ns", "seq",
+                                           "p_W_m_x",         "p_W_m_y",         "p_W_m_z",        "v_W_mps_x",   "v_W_mps_y",
+                                           "v_W_mps_z",       "q_WB_w",          "q_WB_x",         "q_WB_y",      "q_WB_z",
+                                           "omega_B_radps_x", "omega_B_radps_y", "omega_B_radps_z"};
   EXPECT_EQ(rows[0], header);
   for (std::uint32_t k = 0; k < kSamples; ++k) {
     const auto& row = rows[k + 1];
@@ -146,8 +146,8 @@ TEST(Export, SequencesGetColumnsForTheWidestSample) {
   ASSERT_EQ(cmd_rows[0].size(), 3u + 5u + 6u);
   EXPECT_EQ(cmd_rows[0].back(), "rotor5_omega_cmd_radps");
   ASSERT_EQ(cmd_rows[1].size(), cmd_rows[0].size());  // padded
-  EXPECT_EQ(cmd_rows[1][5], "1");                      // CONTROLLER_MODE_NOMINAL
-  EXPECT_EQ(cmd_rows[1][7], "4");                      // n_rotors
+  EXPECT_EQ(cmd_rows[1][5], "1");                     // CONTROLLER_MODE_NOMINAL
+  EXPECT_EQ(cmd_rows[1][7], "4");                     // n_rotors
   EXPECT_EQ(cmd_rows[1][8], "500.5");
   EXPECT_EQ(cmd_rows[1][12], "");
   EXPECT_EQ(cmd_rows[2][6], "9");

@@ -64,8 +64,7 @@ TEST(LogCommand, InfoPrintsTheSummary) {
   EXPECT_NE(run.out.find("clean close: yes (index present and consistent)"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("vehicle_state"), std::string::npos);
   EXPECT_NE(run.out.find("hil::msg::VehicleState"), std::string::npos);
-  EXPECT_NE(run.out.find("time span: source 0.000 .. 1.000 s (1.000 s), 101 samples, 3 events"), std::string::npos)
-      << run.out;
+  EXPECT_NE(run.out.find("time span: source 0.000 .. 1.000 s (1.000 s), 101 samples, 3 events"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("100.0"), std::string::npos);  // mean Hz
   EXPECT_NE(run.out.find("events: 3 (first 2 listed)"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("controller silent for 1.0 s"), std::string::npos);
@@ -161,7 +160,8 @@ TEST(LogCommand, RepeatedReadyEventsAreListedOnceWithTheirCount) {
     w.open(path, "hil drill");
     for (int k = 0; k < 20; ++k) {
       w.write_event(100 * k, 0, Severity::kInfo, "controller", "ready: controller matched the plant");
-      if (k < 12) w.write_event(100 * k + 1, 0, Severity::kInfo, "can_bridge", "ready: can bridge matched and every ESC answered");
+      if (k < 12)
+        w.write_event(100 * k + 1, 0, Severity::kInfo, "can_bridge", "ready: can bridge matched and every ESC answered");
       if (k < 3) w.write_event(100 * k + 2, 0, Severity::kInfo, "ground_station", "ready: ground station matched every writer");
     }
     w.write_event(5000, 0, Severity::kInfo, "plant", "start: lockstep");

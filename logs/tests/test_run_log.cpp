@@ -150,10 +150,10 @@ TEST(RunLog, FileStartsWithDocumentedBytes) {
   ASSERT_GT(b.size(), 60u);
   const std::vector<std::uint8_t> magic = {0x89, 'H', 'I', 'L', 'L', 'O', 'G', '\n'};
   EXPECT_EQ(std::vector<std::uint8_t>(b.begin(), b.begin() + 8), magic);
-  EXPECT_EQ(b[8], 1);   // major, LE
+  EXPECT_EQ(b[8], 1);  // major, LE
   EXPECT_EQ(b[9], 0);
-  EXPECT_EQ(b[10], 0);  // minor
-  EXPECT_EQ(b[12], 32); // header bytes = 30 + label
+  EXPECT_EQ(b[10], 0);   // minor
+  EXPECT_EQ(b[12], 32);  // header bytes = 30 + label
   EXPECT_EQ(b[13], 0);
   EXPECT_EQ(b[24], 2);  // label length
   EXPECT_EQ(b[26], 'a');
@@ -189,7 +189,7 @@ TEST(RunLogWriter, HotPathRejectsAndCountsInsteadOfThrowing) {
   EXPECT_FALSE(w.write(static_cast<std::uint16_t>(id + 1), 0, 0, 0, bytes));  // unknown topic
   EXPECT_FALSE(w.write(kInvalidTopicId, 0, 0, 0, bytes));
   const std::unique_ptr<std::uint8_t[]> huge(new std::uint8_t[kMaxPayloadBytes]);  // untouched pages: cheap
-  EXPECT_FALSE(w.write(id, 0, 0, 0, {huge.get(), kMaxPayloadBytes}));  // with the data header: too large
+  EXPECT_FALSE(w.write(id, 0, 0, 0, {huge.get(), kMaxPayloadBytes}));              // with the data header: too large
   EXPECT_FALSE(w.write_event(0, 0, Severity::kInfo, std::string(70000, 'n'), "text"));
   EXPECT_EQ(w.add_topic(std::string(70000, 'n'), "y", ""), kInvalidTopicId);
   EXPECT_TRUE(w.write(id, 0, 0, 0, bytes));

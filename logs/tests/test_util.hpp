@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <system_error>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "hil/logs/run_log_reader.hpp"
@@ -74,8 +74,8 @@ inline std::string fingerprint(const Record& r) {
            std::to_string(d->source_time_ns) + " " + std::to_string(d->seq) + " " + hex(d->payload);
   }
   if (const auto* e = std::get_if<EventRecord>(&r.body)) {
-    return "EVENT " + std::to_string(e->recv_time_ns) + " " + std::to_string(e->source_time_ns) + " " +
-           to_string(e->severity) + " " + e->source_node + " " + e->text;
+    return "EVENT " + std::to_string(e->recv_time_ns) + " " + std::to_string(e->source_time_ns) + " " + to_string(e->severity) +
+           " " + e->source_node + " " + e->text;
   }
   if (const auto* s = std::get_if<SyncRecord>(&r.body)) {
     return "SYNC " + std::to_string(s->session_id) + " " + std::to_string(s->session_record_count);

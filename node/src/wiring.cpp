@@ -36,12 +36,9 @@ Wiring Wiring::of(config::Wiring wiring, bool ground_station) {
   const NodeSet motors = hil ? bridge : plant;
   Wiring w;
   w.routes_ = {
-      {t::kVehicleState, plant, 0},
-      {t::kStateMeasurement, plant, ctl},
-      {t::kRotorCommand, ctl, motors},
-      {t::kEscTelemetry, motors, static_cast<NodeSet>(ctl | (hil ? plant : 0))},
-      {t::kControllerStatus, ctl, 0},
-      {t::kRunEvent, static_cast<NodeSet>(plant | ctl | bridge), 0},
+      {t::kVehicleState, plant, 0},    {t::kStateMeasurement, plant, ctl},
+      {t::kRotorCommand, ctl, motors}, {t::kEscTelemetry, motors, static_cast<NodeSet>(ctl | (hil ? plant : 0))},
+      {t::kControllerStatus, ctl, 0},  {t::kRunEvent, static_cast<NodeSet>(plant | ctl | bridge), 0},
       {t::kCanFrames, bridge, 0},
   };
   w.nodes_ = static_cast<NodeSet>(plant | ctl | bridge | (ground_station ? gs : 0));

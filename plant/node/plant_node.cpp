@@ -84,7 +84,8 @@ PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Life
   // Who the plant talks to is the wiring table's: SIL it runs and reports the motors and
   // takes the commands; HIL it takes the bridge's telemetry (the lockstep handshake).
   const node::Wiring wiring = node::Wiring::of(rc);
-  if (wiring.publishes(node::NodeName::kPlant, node::topic::EscTelemetry::name)) esc_out_ = &ports.output<node::topic::EscTelemetry>();
+  if (wiring.publishes(node::NodeName::kPlant, node::topic::EscTelemetry::name))
+    esc_out_ = &ports.output<node::topic::EscTelemetry>();
   if (wiring.takes(node::NodeName::kPlant, node::topic::EscTelemetry::name)) esc_in_ = &ports.input<node::topic::EscTelemetry>();
   if (wiring.takes(node::NodeName::kPlant, node::topic::RotorCommand::name)) cmd_in_ = &ports.input<node::topic::RotorCommand>();
   std::vector<core::MotorModel> motors = motor_models(af_.airframe, rc);
@@ -133,7 +134,7 @@ void PlantNode::publish_tick(std::uint32_t k, std::int64_t t_ns, const core::Rig
     const std::uint32_t flags = core::motor_failure_flags(m.state());
     r.omega_radps(m.output_speed_radps());
     r.failure_flags(flags);
-    r.health(flags & core::esc_flags::kMotorFailed ? msg::HEALTH_CRITICAL : flags ? msg::HEALTH_WARNING : msg::HEALTH_OK);
+    r.health(static_cast<msg::Health>(core::esc_health(flags)));
     r.online(true);
     r.status_age_us(0);
   }
@@ -267,8 +268,7 @@ void PlantNode::take_realtime_commands() {
   if (drill_outage(1e-9 * static_cast<double>(t))) in_outage_ = true;
   if (!late_answer) in_outage_ = false;
   if (late_answer) ++(in_outage_ ? outage_late_commands_ : late_commands_);
-  constexpr std::int64_t kCommandTimeoutNs = 200'000'000;
-  if (t - last_command_ns_ > kCommandTimeoutNs) std::fill(commanded_.begin(), commanded_.end(), 0.0);
+  if (t - last_command_ns_ > std::llround(core::kEscCommandTimeout_s * 1e9)) std::fill(commanded_.begin(), commanded_.end(), 0.0);
 }
 
 void PlantNode::finish_tick() {
@@ -299,8 +299,9 @@ node::Wake PlantNode::step(Clock::time_point) {
   if (!started_) {
     started_ = true;
     wall0_ = next_progress_ = now;
-    events_.info(0, "start", std::string("plant started: ") + af_.airframe.name + ", " + config::to_string(rc_.time_mode) + ", " +
-                                 std::to_string(rc_.duration_s) + " s");
+    events_.info(0, "start",
+                 std::string("plant started: ") + af_.airframe.name + ", " + config::to_string(rc_.time_mode) + ", " +
+                     std::to_string(rc_.duration_s) + " s");
   }
   if (phase_ == Phase::kSleep) {
     if (now < deadline_) return {nullptr, deadline_ - now};
@@ -375,8 +376,8 @@ int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, s
   o.lifecycle = &lifecycle;
   o.as = node::NodeName::kPlant;
   const int exit_code = node::run_node(plant, ports, o, stop, log);
-  log << "plant: " << 1e-9 * static_cast<double>(plant.body().time_ns()) << " s simulated in " << plant.wall_s() << " s wall, exit "
-      << exit_code << std::endl;
+  log << "plant: " << 1e-9 * static_cast<double>(plant.body().time_ns()) << " s simulated in " << plant.wall_s()
+      << " s wall, exit " << exit_code << std::endl;
   return exit_code;
 }
 

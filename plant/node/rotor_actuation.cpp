@@ -51,15 +51,16 @@ void WiredMotors::wait_in_lockstep(std::int64_t t_end_ns) {
     const MotorWiringServer::Rotor& r = wiring_.rotor(i);
     if ((late_ & bit) && r.has_sample && r.last.t_end_us >= t_end_us) {
       late_ &= ~bit;
-      events_.info(static_cast<std::uint64_t>(t_end_ns), "motor_wiring", "rotor " + std::to_string(i + 1) + ": its ESC drives the motor again");
+      events_.info(static_cast<std::uint64_t>(t_end_ns), "motor_wiring",
+                   "rotor " + std::to_string(i + 1) + ": its ESC drives the motor again");
     }
     if (missing & bit) {
       late_ |= bit;
       events_.warn(static_cast<std::uint64_t>(t_end_ns), "motor_wiring",
                    "rotor " + std::to_string(i + 1) + ": no motor sample from its ESC for " + std::to_string(late_after_ms_) +
                        " ms: the rotor coasts");
-      log_ << "plant: rotor " << i + 1 << ": no motor sample for " << late_after_ms_ << " ms at t = " << 1e-9 * static_cast<double>(t_end_ns)
-           << " s, coasting\n";
+      log_ << "plant: rotor " << i + 1 << ": no motor sample for " << late_after_ms_
+           << " ms at t = " << 1e-9 * static_cast<double>(t_end_ns) << " s, coasting\n";
     }
   }
 }
@@ -76,7 +77,8 @@ void WiredMotors::report_motor_faults(std::int64_t t_end_ns) {
                                    : (now & ~was & kStuck)     ? config::FaultKind::kRotorStuck
                                    : (now & ~was & kDegraded)  ? config::FaultKind::kRotorDegrade
                                                                : config::FaultKind::kRotorRestore;
-    events_.warn(static_cast<std::uint64_t>(t_end_ns), "fault", std::string(config::to_string(kind)) + " rotor " + std::to_string(i + 1));
+    events_.warn(static_cast<std::uint64_t>(t_end_ns), "fault",
+                 std::string(config::to_string(kind)) + " rotor " + std::to_string(i + 1));
   }
 }
 

@@ -15,9 +15,7 @@ namespace {
 btVector3 to_bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d to_eigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 btQuaternion to_bt(const Eigen::Quaterniond& q) { return btQuaternion(q.x(), q.y(), q.z(), q.w()); }
-Eigen::Quaterniond to_eigen(const btQuaternion& q) {
-  return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
-}
+Eigen::Quaterniond to_eigen(const btQuaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
 
 [[noreturn]] void bad(const std::string& field, double value, const std::string& why) {
   std::ostringstream os;
@@ -58,12 +56,10 @@ BulletPlant::BulletPlant(const core::Airframe& airframe, const BulletPlantConfig
     : airframe_(airframe), config_(config), impl_(std::make_unique<Impl>()) {
   // --- validation (construction may throw; step() never does) ---
   check_finite_positive("airframe.mass_kg", airframe_.mass_kg);
-  if (!std::isfinite(airframe_.gravity_mps2)) bad("airframe.gravity_mps2", airframe_.gravity_mps2,
-                                                  "must be finite");
+  if (!std::isfinite(airframe_.gravity_mps2)) bad("airframe.gravity_mps2", airframe_.gravity_mps2, "must be finite");
   if (!std::isfinite(config_.physics_rate_hz) || config_.physics_rate_hz < 1000.0)
     bad("physics_rate_hz", config_.physics_rate_hz, "must be >= 1000 (physics >= 1 kHz)");
-  if (!std::isfinite(config_.ground_height_m)) bad("ground_height_m", config_.ground_height_m,
-                                                   "must be finite");
+  if (!std::isfinite(config_.ground_height_m)) bad("ground_height_m", config_.ground_height_m, "must be finite");
   check_finite_positive("hub_half_extents_B_m.x", config_.hub_half_extents_B_m.x());
   check_finite_positive("hub_half_extents_B_m.y", config_.hub_half_extents_B_m.y());
   check_finite_positive("hub_half_extents_B_m.z", config_.hub_half_extents_B_m.z());
@@ -72,12 +68,10 @@ BulletPlant::BulletPlant(const core::Airframe& airframe, const BulletPlantConfig
   if (!J.allFinite() || (J - J.transpose()).cwiseAbs().maxCoeff() > 1e-12 * J.cwiseAbs().maxCoeff())
     bad("airframe.J_B_kgm2(0,1)", J(0, 1), "inertia must be finite and symmetric");
   const double q_norm = config_.initial_state.q_WB.norm();
-  if (!std::isfinite(q_norm) || q_norm < 1e-9) bad("initial_state.q_WB.norm", q_norm,
-                                                   "must be a non-zero quaternion");
+  if (!std::isfinite(q_norm) || q_norm < 1e-9) bad("initial_state.q_WB.norm", q_norm, "must be a non-zero quaternion");
   for (std::size_t i = 0; i < airframe_.rotors.size(); ++i) {
     const core::Rotor& r = airframe_.rotors[i];
-    if (!r.p_B_m.allFinite() || !r.z_B.allFinite() || !std::isfinite(r.c_f_Ns2) ||
-        !std::isfinite(r.c_tau_Nms2))
+    if (!r.p_B_m.allFinite() || !r.z_B.allFinite() || !std::isfinite(r.c_f_Ns2) || !std::isfinite(r.c_tau_Nms2))
       bad("airframe.rotors[" + std::to_string(i) + "]", r.c_f_Ns2, "non-finite rotor data");
   }
 
@@ -90,8 +84,7 @@ BulletPlant::BulletPlant(const core::Airframe& airframe, const BulletPlantConfig
     if (R_BP_.determinant() < 0.0) R_BP_.col(2) = -R_BP_.col(2);  // a proper rotation
     J_P = es.eigenvalues();
   }
-  if (!(J_P.minCoeff() > 0.0))
-    bad("airframe.J_B_kgm2 (smallest principal moment)", J_P.minCoeff(), "must be > 0");
+  if (!(J_P.minCoeff() > 0.0)) bad("airframe.J_B_kgm2 (smallest principal moment)", J_P.minCoeff(), "must be > 0");
   impl_->q_BP = Eigen::Quaterniond(R_BP_).normalized();
 
   substep_ns_ = std::max<std::int64_t>(1, std::llround(1e9 / config_.physics_rate_hz));
@@ -109,11 +102,9 @@ BulletPlant::BulletPlant(const core::Airframe& airframe, const BulletPlantConfig
   m.body_shape.addChildShape(btTransform(to_bt(q_PB), btVector3(0, 0, 0)), m.hub_shape.get());
   for (const core::Rotor& r : airframe_.rotors) {
     m.guard_shapes.push_back(std::make_unique<btSphereShape>(config_.rotor_guard_radius_m));
-    m.body_shape.addChildShape(btTransform(btQuaternion::getIdentity(), to_bt(R_PB * r.p_B_m)),
-                               m.guard_shapes.back().get());
+    m.body_shape.addChildShape(btTransform(btQuaternion::getIdentity(), to_bt(R_PB * r.p_B_m)), m.guard_shapes.back().get());
   }
-  btRigidBody::btRigidBodyConstructionInfo info(airframe_.mass_kg, nullptr, &m.body_shape,
-                                                to_bt(J_P));
+  btRigidBody::btRigidBodyConstructionInfo info(airframe_.mass_kg, nullptr, &m.body_shape, to_bt(J_P));
   info.m_linearDamping = 0.0;
   info.m_angularDamping = 0.0;
   info.m_friction = config_.friction;
@@ -131,8 +122,7 @@ BulletPlant::BulletPlant(const core::Airframe& airframe, const BulletPlantConfig
   m.body->setGravity(btVector3(0, 0, 0));
 
   if (config_.ground_enabled) {
-    m.ground_shape =
-        std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), config_.ground_height_m);
+    m.ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), config_.ground_height_m);
     btRigidBody::btRigidBodyConstructionInfo ginfo(0.0, nullptr, m.ground_shape.get());
     ginfo.m_friction = config_.friction;
     ginfo.m_restitution = config_.restitution;
@@ -156,8 +146,8 @@ void BulletPlant::reset(const core::RigidBodyState& s) {
   m.body->setInterpolationLinearVelocity(m.body->getLinearVelocity());
   m.body->setInterpolationAngularVelocity(m.body->getAngularVelocity());
   if (m.body->getBroadphaseHandle() != nullptr) {
-    m.world.getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
-        m.body->getBroadphaseHandle(), m.world.getDispatcher());
+    m.world.getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(m.body->getBroadphaseHandle(),
+                                                                            m.world.getDispatcher());
   }
   m.world.updateSingleAabb(m.body.get());
   pending_ns_ = 0;
@@ -215,8 +205,7 @@ void BulletPlant::substep() {
   }
   for (std::size_t i = 0; i < speeds_radps_.size(); ++i) {
     const core::Rotor& r = airframe_.rotors[i];
-    const double u = w_prev * prev_speeds_radps_[i] * prev_speeds_radps_[i] +
-                     w_cur * speeds_radps_[i] * speeds_radps_[i];
+    const double u = w_prev * prev_speeds_radps_[i] * prev_speeds_radps_[i] + w_cur * speeds_radps_[i] * speeds_radps_[i];
     if (u == 0.0) continue;
     const Eigen::Vector3d z_W = R_WB * r.z_B;
     // eq. 4: thrust c_f u_i z_i at p_i (offset from the CoM, in W); Bullet adds p x f.
@@ -247,8 +236,7 @@ core::RigidBodyState BulletPlant::state() const {
     // Bullet holds v(t - h/2), omega(t - h/2): add the last half step of eqs. 9-10.
     const double h2 = 0.5e-9 * static_cast<double>(substep_ns_);
     const core::BodyWrench w = core::body_wrench(airframe_, prev_speeds_radps_);
-    s.v_W_mps += h2 * (s.q_WB * w.f_B_N / airframe_.mass_kg -
-                       airframe_.gravity_mps2 * Eigen::Vector3d::UnitZ());
+    s.v_W_mps += h2 * (s.q_WB * w.f_B_N / airframe_.mass_kg - airframe_.gravity_mps2 * Eigen::Vector3d::UnitZ());
     const Eigen::Vector3d& om = s.omega_B_radps;
     const Eigen::Matrix3d& J = airframe_.J_B_kgm2;
     s.omega_B_radps += h2 * (J.ldlt().solve(w.tau_B_Nm - om.cross(J * om)));

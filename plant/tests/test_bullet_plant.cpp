@@ -30,8 +30,7 @@ Airframe tilt_hex() {
   af.J_B_kgm2 = Eigen::Vector3d(1.1549e-2, 1.1368e-2, 1.9444e-2).asDiagonal();
   af.gravity_mps2 = 9.81;
   const core::Propulsion prop{2.50821e-5, 4.80263e-7, 100.53, 691.69, 0.005};
-  af.rotors = core::make_hexarotor({35 * kDeg, 25 * kDeg, 0.0, 0.3726, 0.0, core::SpinDirection::kCw},
-                                   prop);
+  af.rotors = core::make_hexarotor({35 * kDeg, 25 * kDeg, 0.0, 0.3726, 0.0, core::SpinDirection::kCw}, prop);
   return af;
 }
 
@@ -43,16 +42,14 @@ Airframe tilted_quad() {
   af.J_B_kgm2 = Eigen::Vector3d(0.050, 0.052, 0.080).asDiagonal();
   af.gravity_mps2 = 9.81;
   const core::Propulsion prop{0.01, 0.002, 0.0, 38.730, 0.005};
-  af.rotors = core::make_tilted_multirotor(
-      {4, 0.0, 35 * kDeg, 25 * kDeg, 0.525, core::SpinDirection::kCcw}, prop);
+  af.rotors = core::make_tilted_multirotor({4, 0.0, 35 * kDeg, 25 * kDeg, 0.525, core::SpinDirection::kCcw}, prop);
   return af;
 }
 
 // The tilt-hex with a full (non-diagonal) inertia: the principal frame is not B.
 Airframe tilt_hex_full_inertia() {
   Airframe af = tilt_hex();
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(25 * kDeg, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(25 * kDeg, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
   af.J_B_kgm2 = R * Eigen::Vector3d(1.0e-2, 1.3e-2, 2.1e-2).asDiagonal() * R.transpose();
   af.name = "tilt-hex-full-J";
   return af;
@@ -98,8 +95,8 @@ struct Comparison {
   double max_omega_error_radps = 0.0;
   double final_position_error_m = 0.0;
   double final_attitude_error_rad = 0.0;
-  double max_tilt_rad = 0.0;       // largest angle between z_B and z_W
-  double max_rotation_rad = 0.0;   // largest rotation from the initial attitude
+  double max_tilt_rad = 0.0;      // largest angle between z_B and z_W
+  double max_rotation_rad = 0.0;  // largest rotation from the initial attitude
   double max_displacement_m = 0.0;
 };
 
@@ -131,8 +128,7 @@ Comparison compare(const Airframe& af, double amplitude, double duration_s) {
     c.max_position_error_m = std::max(c.max_position_error_m, ep);
     c.max_attitude_error_rad = std::max(c.max_attitude_error_rad, eR);
     c.max_velocity_error_mps = std::max(c.max_velocity_error_mps, (b.v_W_mps - ref.v_W_mps).norm());
-    c.max_omega_error_radps =
-        std::max(c.max_omega_error_radps, (b.omega_B_radps - ref.omega_B_radps).norm());
+    c.max_omega_error_radps = std::max(c.max_omega_error_radps, (b.omega_B_radps - ref.omega_B_radps).norm());
     c.final_position_error_m = ep;
     c.final_attitude_error_rad = eR;
     const Eigen::Vector3d z_B_W = ref.q_WB * Eigen::Vector3d::UnitZ();
@@ -152,12 +148,10 @@ void report(const std::string& name, const Comparison& c) {
             << ", max |dw| = " << c.max_omega_error_radps * 1e3 << " mrad/s"
             << ", final |dp| = " << c.final_position_error_m * 1e3 << " mm"
             << ", final dR = " << c.final_attitude_error_rad * 1e3 << " mrad"
-            << " | manoeuvre: max rotation " << c.max_rotation_rad / kDeg << " deg, max tilt "
-            << c.max_tilt_rad / kDeg << " deg, max displacement " << c.max_displacement_m
-            << " m\n";
+            << " | manoeuvre: max rotation " << c.max_rotation_rad / kDeg << " deg, max tilt " << c.max_tilt_rad / kDeg
+            << " deg, max displacement " << c.max_displacement_m << " m\n";
   ::testing::Test::RecordProperty(name + "_max_position_error_m", std::to_string(c.max_position_error_m));
-  ::testing::Test::RecordProperty(name + "_max_attitude_error_rad",
-                                  std::to_string(c.max_attitude_error_rad));
+  ::testing::Test::RecordProperty(name + "_max_attitude_error_rad", std::to_string(c.max_attitude_error_rad));
 }
 
 void expect_valid(const Comparison& c) {
@@ -266,9 +260,8 @@ TEST(BulletPlant, ZeroThrustComesToRestOnTheGround) {
   const RigidBodyState s = p.state();
   // Resting level: the hub box (half height 0.05) and the rotor guards (radius 0.05 at z = 0).
   const double rest_z = cfg.ground_height_m + cfg.hub_half_extents_B_m.z();
-  std::cout << "[ ground ] after 3 s: z - rest = " << (s.p_W_m.z() - rest_z) * 1e3
-            << " mm, |v| = " << s.v_W_mps.norm() << " m/s, |w| = " << s.omega_B_radps.norm()
-            << " rad/s\n";
+  std::cout << "[ ground ] after 3 s: z - rest = " << (s.p_W_m.z() - rest_z) * 1e3 << " mm, |v| = " << s.v_W_mps.norm()
+            << " m/s, |w| = " << s.omega_B_radps.norm() << " rad/s\n";
   EXPECT_TRUE(p.on_ground());
   EXPECT_NEAR(s.p_W_m.z(), rest_z, 2e-3);
   EXPECT_LT(s.v_W_mps.norm(), 1e-3);
@@ -299,8 +292,8 @@ TEST(BulletPlant, TakesOffFromTheGround) {
   EXPECT_NEAR(s.p_W_m.z() - z0, 0.5 * a, 1e-3);
   EXPECT_NEAR(s.v_W_mps.z(), a, 1e-3);
   // Bullet's sequential contact solver releases the contacts not quite symmetrically.
-  std::cout << "[ take-off ] after 1 s: dz error " << (s.p_W_m.z() - z0 - 0.5 * a) * 1e3
-            << " mm, lateral " << s.p_W_m.head<2>().norm() * 1e3 << " mm, tilt "
+  std::cout << "[ take-off ] after 1 s: dz error " << (s.p_W_m.z() - z0 - 0.5 * a) * 1e3 << " mm, lateral "
+            << s.p_W_m.head<2>().norm() * 1e3 << " mm, tilt "
             << core::attitude_error_rad(s.q_WB, Eigen::Quaterniond::Identity()) * 1e3 << " mrad\n";
   EXPECT_LT(s.p_W_m.head<2>().norm(), 1e-3);
   EXPECT_LT(core::attitude_error_rad(s.q_WB, Eigen::Quaterniond::Identity()), 1e-3);
@@ -320,8 +313,8 @@ TEST(BulletPlant, HoverEquilibriumOfTiltHex) {
     p.step(1.0);
     const RigidBodyState s = p.state();
     const double drift = (s.p_W_m - cfg.initial_state.p_W_m).norm();
-    std::cout << "[ hover ] drift over 1 s = " << drift << " m, rotation = "
-              << core::attitude_error_rad(s.q_WB, h.q_WB) << " rad\n";
+    std::cout << "[ hover ] drift over 1 s = " << drift << " m, rotation = " << core::attitude_error_rad(s.q_WB, h.q_WB)
+              << " rad\n";
     EXPECT_LT(drift, 1e-6);
     EXPECT_FALSE(p.on_ground());
   }
@@ -375,8 +368,7 @@ TEST(BulletPlant, CostPerStep) {
     if (k % 4 == 0) p.set_rotor_speeds(manoeuvre(h, 0.0005 * k, 0.02));
     p.step_ns(500'000);
   }
-  const double us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "[ cost ] " << us / kSteps << " us per 0.5 ms physics substep (airborne)\n";
   RecordProperty("us_per_substep", std::to_string(us / kSteps));
   // Resting on the ground (contacts active).
@@ -386,8 +378,7 @@ TEST(BulletPlant, CostPerStep) {
   q.step(0.5);
   const auto t1 = std::chrono::steady_clock::now();
   for (int k = 0; k < kSteps; ++k) q.step_ns(500'000);
-  const double us_g =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count();
+  const double us_g = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count();
   std::cout << "[ cost ] " << us_g / kSteps << " us per substep (resting, 5 contacts)\n";
   EXPECT_TRUE(q.on_ground());
 }

@@ -41,8 +41,8 @@ CampaignRow campaign_row(const launch::CampaignDrill& d, const nlohmann::json& r
   j["recovery_time_s"] = have_report ? report["recovery_time_s"] : nlohmann::json(nullptr);
   std::ostringstream csv;
   csv << d.airframe << "," << rotors_text(d.failed) << "," << d.seed << "," << rotors_text(row.off) << "," << row.verdict << ","
-      << d.predicted_hoverable << "," << d.single_loss_hoverable << "," << row.agrees << "," << core::to_string(d.limit_verdict) << ","
-      << row.agrees_limit_aware << "," << row.peak_position_error_m << ","
+      << d.predicted_hoverable << "," << d.single_loss_hoverable << "," << row.agrees << "," << core::to_string(d.limit_verdict)
+      << "," << row.agrees_limit_aware << "," << row.peak_position_error_m << ","
       << (j["recovery_time_s"].is_number() ? std::to_string(j["recovery_time_s"].get<double>()) : "") << "\n";
   row.csv = csv.str();
   return row;
@@ -54,7 +54,8 @@ const char* const kCampaignCsvHeader =
     "airframe,failed_rotors,seed,rotors_off,verdict,predicted_hoverable,table_ii_hoverable,agrees,limit_aware_prediction,"
     "agrees_limit_aware,peak_position_error_m,recovery_time_s\n";
 
-std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>& drills, const std::vector<nlohmann::json>& reports) {
+std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>& drills,
+                                       const std::vector<nlohmann::json>& reports) {
   std::vector<CampaignRow> rows;
   for (std::size_t i = 0; i < drills.size(); ++i) rows.push_back(campaign_row(drills[i], reports[i]));
   return rows;

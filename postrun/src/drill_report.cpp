@@ -96,11 +96,12 @@ Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
         tr.ctl_t.push_back(1e-9 * static_cast<double>(status.sim_time_ns()));
         tr.saturated.push_back(status.saturated_rotors_mask());
       } else if (topic == dds::topics::kRunEvent && logs::deserialize_sample(event_type, d->payload, ev)) {
-        tr.events.push_back({1e-9 * static_cast<double>(ev.sim_time_ns()), std::string(ev.node()), std::string(ev.kind()), std::string(ev.text()),
-                             static_cast<int>(ev.severity()), 1});
+        tr.events.push_back({1e-9 * static_cast<double>(ev.sim_time_ns()), std::string(ev.node()), std::string(ev.kind()),
+                             std::string(ev.text()), static_cast<int>(ev.severity()), 1});
       }
     }
-    log_info = {{"path", path}, {"clean_close", reader.stats().index_present}, {"damaged_regions", reader.stats().damaged_region_count}};
+    log_info = {
+        {"path", path}, {"clean_close", reader.stats().index_present}, {"damaged_regions", reader.stats().damaged_region_count}};
   } catch (const std::exception& e) {
     log_info = {{"path", path}, {"error", e.what()}};
   }
@@ -165,7 +166,9 @@ struct Figures {
   Verdict verdict;
 };
 
-nlohmann::json since_fault(double t_s, double t0) { return std::isfinite(t_s) ? nlohmann::json(t_s - t0) : nlohmann::json(nullptr); }
+nlohmann::json since_fault(double t_s, double t0) {
+  return std::isfinite(t_s) ? nlohmann::json(t_s - t0) : nlohmann::json(nullptr);
+}
 
 void add_fault_and_events(const config::RunConfig& rc, const launch::SessionResult& session, const Trace& tr, const Figures& fig,
                           nlohmann::json& r) {
@@ -188,8 +191,9 @@ void add_fault_and_events(const config::RunConfig& rc, const launch::SessionResu
   r["detection"] = fig.detection.text;
   r["peak_position_error_m"] = fig.recovery.peak_position_error_m;
   r["peak_after_fault_s"] = since_fault(fig.recovery.peak_at_s, fig.t0);
-  r["recovery_time_s"] = std::isfinite(fig.recovery.recovered_at_s) ? nlohmann::json(std::max(0.0, fig.recovery.recovered_at_s - fig.t0))
-                                                                    : nlohmann::json(nullptr);
+  r["recovery_time_s"] = std::isfinite(fig.recovery.recovered_at_s)
+                             ? nlohmann::json(std::max(0.0, fig.recovery.recovered_at_s - fig.t0))
+                             : nlohmann::json(nullptr);
 }
 
 void add_final_state(const Trace& tr, bool on_ground, nlohmann::json& r) {
@@ -238,7 +242,8 @@ void add_rotor_figures(const Trace& tr, const core::Airframe& airframe, nlohmann
 void add_bus_load(const config::RunConfig& rc, nlohmann::json& r) {
   const nlohmann::json bridge = read_json_file(rc.run_dir + "/bridge_stats.json");
   const bool hil_wiring = rc.wiring == config::Wiring::kHil;
-  r["can_vehicle_bus_load_per_sim_s"] = hil_wiring ? num_or_null(bridge.value("vehicle_bus_load_per_sim_s", kNaN)) : nlohmann::json(nullptr);
+  r["can_vehicle_bus_load_per_sim_s"] =
+      hil_wiring ? num_or_null(bridge.value("vehicle_bus_load_per_sim_s", kNaN)) : nlohmann::json(nullptr);
   r["can_bus_load_per_wall_s"] = hil_wiring ? num_or_null(bridge.value("bus_load_per_wall_s", kNaN)) : nlohmann::json(nullptr);
   if (hil_wiring) r["can"] = bridge;
 }
@@ -281,11 +286,13 @@ std::vector<std::pair<std::string, std::string>> html_summary(const config::RunC
 
 void add_plots(const Trace& tr, int n_rotors, HtmlReport& h) {
   h.plots.push_back({"Position error |p - p_r|", "m", {Series{"|e_p|", tr.t, tr.e_p}}});
-  h.plots.push_back({"Attitude", "deg", {Series{"roll", tr.t, tr.roll}, Series{"pitch", tr.t, tr.pitch}, Series{"yaw", tr.t, tr.yaw}}});
+  h.plots.push_back(
+      {"Attitude", "deg", {Series{"roll", tr.t, tr.roll}, Series{"pitch", tr.t, tr.pitch}, Series{"yaw", tr.t, tr.yaw}}});
   h.plots.push_back({"Angular rate |omega|", "rad/s", {Series{"|omega|", tr.t, tr.rate}}});
   Plot rotor_plot{"Rotor speeds (ESC telemetry)", "rad/s", {}};
   for (int i = 0; i < n_rotors; ++i) {
-    rotor_plot.series.push_back(Series{"rotor " + std::to_string(i + 1), tr.omega_t[static_cast<size_t>(i)], tr.omega[static_cast<size_t>(i)]});
+    rotor_plot.series.push_back(
+        Series{"rotor " + std::to_string(i + 1), tr.omega_t[static_cast<size_t>(i)], tr.omega[static_cast<size_t>(i)]});
   }
   h.plots.push_back(rotor_plot);
 }
@@ -296,9 +303,11 @@ void add_marks_and_events(const config::RunConfig& rc, const launch::SessionResu
   for (const launch::ExecutedFault& e : session.executed) h.marks.push_back({e.sim_s, e.what, "info"});
   for (const auto& e : tr.events) {
     if (e.kind == "loss_detected") h.marks.push_back({e.t_s, "detected: " + e.text, "detection"});
-    if (e.kind == "switched_to_failed" || e.kind == "switched_to_healthy" || e.kind == "no_static_hover") h.marks.push_back({e.t_s, e.kind, "info"});
+    if (e.kind == "switched_to_failed" || e.kind == "switched_to_healthy" || e.kind == "no_static_hover")
+      h.marks.push_back({e.t_s, e.kind, "info"});
   }
-  if (std::isfinite(fig.recovery.recovered_at_s)) h.marks.push_back({fig.recovery.recovered_at_s, "static hover recovered", "recovery"});
+  if (std::isfinite(fig.recovery.recovered_at_s))
+    h.marks.push_back({fig.recovery.recovered_at_s, "static hover recovered", "recovery"});
   for (const auto& e : tr.events) h.events.push_back(event_line(e));
 }
 
@@ -345,11 +354,14 @@ Verdict drill_verdict(const DrillOutcome& o) {
                                  : "position error " + fmt("%.2f", o.final_position_error_m) + " m"};
   }
   if (o.no_static_hover) return {"lost", "the remaining rotors cannot hover statically"};
-  if (std::isfinite(o.recovered_at_s)) return {"recovered", "static hover within " + fmt("%.2f", o.recovered_at_s - o.fault_s) + " s"};
-  return {"degraded", "airborne, but static hover not held for 2 s (final error " + fmt("%.3f", o.final_position_error_m) + " m)"};
+  if (std::isfinite(o.recovered_at_s))
+    return {"recovered", "static hover within " + fmt("%.2f", o.recovered_at_s - o.fault_s) + " s"};
+  return {"degraded",
+          "airborne, but static hover not held for 2 s (final error " + fmt("%.3f", o.final_position_error_m) + " m)"};
 }
 
-nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af, const launch::SessionResult& session) {
+nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af,
+                                  const launch::SessionResult& session) {
   const core::Airframe& airframe = af.airframe;
   nlohmann::json log_info;
   const Trace tr = read_trace(rc, airframe.n_rotors(), log_info);
@@ -382,15 +394,20 @@ std::string drill_report_text(const nlohmann::json& r) {
   auto num = [&](const char* key, const char* f) {
     return r.contains(key) && r[key].is_number() ? fmt(f, r[key].get<double>()) : std::string("-");
   };
-  o << "drill " << r.value("drill", "") << ": " << r["verdict"].get<std::string>() << " (" << r["verdict_reason"].get<std::string>() << ")\n";
-  o << "  fault               " << r.value("fault", "none") << (r["fault_time_s"].is_number() ? " at " + num("fault_time_s", "%.3f") + " s" : "") << "\n";
-  o << "  detection latency   " << num("detection_latency_s", "%.3f") << " s" << (r.value("detection", "").empty() ? "" : "  (" + r["detection"].get<std::string>() + ")") << "\n";
-  o << "  peak position error " << num("peak_position_error_m", "%.3f") << " m, " << num("peak_after_fault_s", "%.2f") << " s after the fault\n";
+  o << "drill " << r.value("drill", "") << ": " << r["verdict"].get<std::string>() << " ("
+    << r["verdict_reason"].get<std::string>() << ")\n";
+  o << "  fault               " << r.value("fault", "none")
+    << (r["fault_time_s"].is_number() ? " at " + num("fault_time_s", "%.3f") + " s" : "") << "\n";
+  o << "  detection latency   " << num("detection_latency_s", "%.3f") << " s"
+    << (r.value("detection", "").empty() ? "" : "  (" + r["detection"].get<std::string>() + ")") << "\n";
+  o << "  peak position error " << num("peak_position_error_m", "%.3f") << " m, " << num("peak_after_fault_s", "%.2f")
+    << " s after the fault\n";
   o << "  recovery time       " << num("recovery_time_s", "%.2f") << " s (|e_p| < 0.1 m and |omega| < 0.05 rad/s held 2 s)\n";
   if (r.contains("final_rpy_deg")) {
     const auto& a = r["final_rpy_deg"];
     o << "  final attitude      roll " << fmt("%.1f", a[0].get<double>()) << ", pitch " << fmt("%.1f", a[1].get<double>())
-      << ", yaw " << fmt("%.1f", a[2].get<double>()) << " deg; position error " << num("final_position_error_m", "%.3f") << " m\n";
+      << ", yaw " << fmt("%.1f", a[2].get<double>()) << " deg; position error " << num("final_position_error_m", "%.3f")
+      << " m\n";
   }
   o << "  rotor speeds        ";
   for (const auto& w : r["final_rotor_speeds_radps"]) o << (w.is_number() ? fmt("%.0f ", w.get<double>()) : std::string("- "));
@@ -400,7 +417,8 @@ std::string drill_report_text(const nlohmann::json& r) {
   if (r["can_vehicle_bus_load_per_sim_s"].is_number()) {
     o << "  CAN bus load        vehicle " << fmt("%.1f", 100 * r["can_vehicle_bus_load_per_sim_s"].get<double>())
       << " % of 1 Mbit/s per simulated s; whole bus "
-      << (r["can_bus_load_per_wall_s"].is_number() ? fmt("%.1f", 100 * r["can_bus_load_per_wall_s"].get<double>()) : std::string("-"))
+      << (r["can_bus_load_per_wall_s"].is_number() ? fmt("%.1f", 100 * r["can_bus_load_per_wall_s"].get<double>())
+                                                   : std::string("-"))
       << " % per wall s\n";
   }
   return o.str();

@@ -13,10 +13,9 @@ constexpr double kW = 900, kH = 260;
 constexpr double kLeft = 64, kRight = 16, kTop = 28, kBottom = 40;
 constexpr double kPlotW = kW - kLeft - kRight, kPlotH = kH - kTop - kBottom;
 constexpr std::size_t kMaxPoints = 1500;  // per series, for drawing
-constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
-                                    "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
 
-using Pt = std::pair<double, double>;  // (t, y)
+using Pt = std::pair<double, double>;       // (t, y)
 using Runs = std::vector<std::vector<Pt>>;  // one polyline per run of finite samples
 
 std::string esc(const std::string& s) {
@@ -135,35 +134,34 @@ Frame padded_frame(double xlo, double xhi, double ylo, double yhi, const std::ve
 
 // The <svg> element's opening, the frame, the legend along the top margin, the axis labels.
 void svg_head(std::string& o, const Plot& p) {
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kW, 0) + "\" height=\"" + num(kH, 0) +
-       "\" viewBox=\"0 0 " + num(kW, 0) + " " + num(kH, 0) +
-       "\" font-family=\"sans-serif\" font-size=\"11\">\n";
-  o += "<rect class=\"frame\" x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kPlotW) +
-       "\" height=\"" + num(kPlotH) + "\" fill=\"#fcfcfc\" stroke=\"#999\"/>\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kW, 0) + "\" height=\"" + num(kH, 0) + "\" viewBox=\"0 0 " +
+       num(kW, 0) + " " + num(kH, 0) + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+  o += "<rect class=\"frame\" x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kPlotW) + "\" height=\"" +
+       num(kPlotH) + "\" fill=\"#fcfcfc\" stroke=\"#999\"/>\n";
   double lx = kLeft;
   for (std::size_t i = 0; i < p.series.size(); ++i) {
     const std::string c = kPalette[i % std::size(kPalette)];
     o += "<line x1=\"" + num(lx) + "\" y1=\"14\" x2=\"" + num(lx + 18) + "\" y2=\"14\" stroke=\"" + c +
-         "\" stroke-width=\"2.5\"/><text class=\"legend\" x=\"" + num(lx + 22) + "\" y=\"18\">" +
-         esc(p.series[i].name) + "</text>\n";
+         "\" stroke-width=\"2.5\"/><text class=\"legend\" x=\"" + num(lx + 22) + "\" y=\"18\">" + esc(p.series[i].name) +
+         "</text>\n";
     lx += 40 + 6.5 * static_cast<double>(p.series[i].name.size());
   }
   o += "<text x=\"" + num(kLeft + kPlotW / 2) + "\" y=\"" + num(kH - 6) + "\" text-anchor=\"middle\">t [s]</text>\n";
-  o += "<text transform=\"translate(14," + num(kTop + kPlotH / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
-       esc(p.y_label) + "</text>\n";
+  o += "<text transform=\"translate(14," + num(kTop + kPlotH / 2) + ") rotate(-90)\" text-anchor=\"middle\">" + esc(p.y_label) +
+       "</text>\n";
 }
 
 // Grid lines and tick labels.
 void grid_svg(std::string& o, const Frame& f) {
   const Axis ax = make_axis(f.xlo, f.xhi), ay = make_axis(f.ylo, f.yhi);
   for (double t : ticks(ax))
-    o += "<line x1=\"" + num(f.px(t)) + "\" y1=\"" + num(kTop) + "\" x2=\"" + num(f.px(t)) + "\" y2=\"" +
-         num(kTop + kPlotH) + "\" stroke=\"#e4e4e4\"/><text class=\"xtick\" x=\"" + num(f.px(t)) + "\" y=\"" +
-         num(kTop + kPlotH + 14) + "\" text-anchor=\"middle\">" + num(t, ax.decimals) + "</text>\n";
+    o += "<line x1=\"" + num(f.px(t)) + "\" y1=\"" + num(kTop) + "\" x2=\"" + num(f.px(t)) + "\" y2=\"" + num(kTop + kPlotH) +
+         "\" stroke=\"#e4e4e4\"/><text class=\"xtick\" x=\"" + num(f.px(t)) + "\" y=\"" + num(kTop + kPlotH + 14) +
+         "\" text-anchor=\"middle\">" + num(t, ax.decimals) + "</text>\n";
   for (double y : ticks(ay))
-    o += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(f.py(y)) + "\" x2=\"" + num(kLeft + kPlotW) + "\" y2=\"" +
-         num(f.py(y)) + "\" stroke=\"#e4e4e4\"/><text class=\"ytick\" x=\"" + num(kLeft - 5) + "\" y=\"" +
-         num(f.py(y) + 4) + "\" text-anchor=\"end\">" + num(y, ay.decimals) + "</text>\n";
+    o += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(f.py(y)) + "\" x2=\"" + num(kLeft + kPlotW) + "\" y2=\"" + num(f.py(y)) +
+         "\" stroke=\"#e4e4e4\"/><text class=\"ytick\" x=\"" + num(kLeft - 5) + "\" y=\"" + num(f.py(y) + 4) +
+         "\" text-anchor=\"end\">" + num(y, ay.decimals) + "</text>\n";
 }
 
 void data_svg(std::string& o, const std::vector<Runs>& data, const Frame& f) {
@@ -171,8 +169,8 @@ void data_svg(std::string& o, const std::vector<Runs>& data, const Frame& f) {
     const std::string c = kPalette[i % std::size(kPalette)];
     for (const auto& run : data[i]) {
       if (run.size() == 1) {
-        o += "<circle cx=\"" + num(f.px(run[0].first)) + "\" cy=\"" + num(f.py(run[0].second)) +
-             "\" r=\"1.5\" fill=\"" + c + "\"/>\n";
+        o += "<circle cx=\"" + num(f.px(run[0].first)) + "\" cy=\"" + num(f.py(run[0].second)) + "\" r=\"1.5\" fill=\"" + c +
+             "\"/>\n";
         continue;
       }
       o += "<polyline fill=\"none\" stroke=\"" + c + "\" stroke-width=\"1.2\" points=\"";
@@ -189,11 +187,11 @@ void marks_svg(std::string& o, const std::vector<Mark>& marks, const Frame& f) {
     const Mark& m = marks[k];
     if (!std::isfinite(m.t_s)) continue;
     const double x = f.px(m.t_s);
-    o += std::string("<line class=\"mark ") + mark_kind(m.kind) + "\" x1=\"" + num(x) + "\" y1=\"" + num(kTop) +
-         "\" x2=\"" + num(x) + "\" y2=\"" + num(kTop + kPlotH) + "\" stroke=\"" + mark_colour(m.kind) +
+    o += std::string("<line class=\"mark ") + mark_kind(m.kind) + "\" x1=\"" + num(x) + "\" y1=\"" + num(kTop) + "\" x2=\"" +
+         num(x) + "\" y2=\"" + num(kTop + kPlotH) + "\" stroke=\"" + mark_colour(m.kind) +
          "\" stroke-width=\"1.2\" stroke-dasharray=\"5,3\"/><text x=\"" + num(x + 3) + "\" y=\"" +
-         num(kTop + 11 + 11 * static_cast<double>(k % 3)) + "\" font-size=\"10\" fill=\"" + mark_colour(m.kind) +
-         "\">" + esc(m.label) + "</text>\n";
+         num(kTop + 11 + 11 * static_cast<double>(k % 3)) + "\" font-size=\"10\" fill=\"" + mark_colour(m.kind) + "\">" +
+         esc(m.label) + "</text>\n";
   }
 }
 
@@ -233,8 +231,7 @@ svg{border:1px solid #eee;background:#fff}pre{background:#f6f6f6;padding:10px;ov
 }  // namespace
 
 std::string render_html(const HtmlReport& r) {
-  const std::string verdict = r.verdict == "recovered" || r.verdict == "degraded" || r.verdict == "lost"
-                                  ? r.verdict : "unknown";
+  const std::string verdict = r.verdict == "recovered" || r.verdict == "degraded" || r.verdict == "lost" ? r.verdict : "unknown";
   std::string o = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + esc(r.title) +
                   "</title>\n<style>\n" + kCss + "\n</style>\n</head>\n<body>\n";
   o += "<h1>" + esc(r.title) + " <span class=\"badge badge-" + verdict + "\">" + esc(r.verdict) + "</span></h1>\n";
@@ -257,8 +254,8 @@ std::string render_html(const HtmlReport& r) {
     std::stable_sort(sorted.begin(), sorted.end(), [](const Mark& a, const Mark& b) { return a.t_s < b.t_s; });
     o += "<table class=\"timeline\">\n<tr><th>t [s]</th><th>kind</th><th>label</th></tr>\n";
     for (const Mark& m : sorted)
-      o += "<tr><td>" + num(m.t_s, 3) + "</td><td><span class=\"dot\" style=\"background:" + mark_colour(m.kind) +
-           "\"></span>" + esc(m.kind) + "</td><td>" + esc(m.label) + "</td></tr>\n";
+      o += "<tr><td>" + num(m.t_s, 3) + "</td><td><span class=\"dot\" style=\"background:" + mark_colour(m.kind) + "\"></span>" +
+           esc(m.kind) + "</td><td>" + esc(m.label) + "</td></tr>\n";
     o += "</table>\n";
   }
   o += "<h2>Events</h2>\n<pre class=\"events\">";

@@ -39,7 +39,8 @@ std::string fmt(const char* f, double v) {
 constexpr double kMaxLateTickFraction = 0.05;
 constexpr double kMaxLateMs = 50.0;
 
-nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl, double sim_s) {
+nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl,
+                                double sim_s) {
   const double ticks = std::max(1.0, sim_s * rc.control_rate_hz);
   const double misses = plant.value("deadline_misses", 0.0), late_ms = plant.value("max_late_ms", 0.0);
   const double late_commands = plant.value("late_commands", 0.0);
@@ -58,11 +59,11 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
     why = "the plant reported no deadline figures";
   } else if (misses / ticks > kMaxLateTickFraction || late_ms > kMaxLateMs) {
     why = fmt("%.0f", misses) + " of " + fmt("%.0f", ticks) + " plant ticks late (" + fmt("%.1f", 100.0 * misses / ticks) +
-          " %, tolerance " + fmt("%.0f", 100.0 * kMaxLateTickFraction) + " %), worst by " + fmt("%.1f", late_ms) + " ms (tolerance " +
-          fmt("%.0f", kMaxLateMs) + " ms)";
+          " %, tolerance " + fmt("%.0f", 100.0 * kMaxLateTickFraction) + " %), worst by " + fmt("%.1f", late_ms) +
+          " ms (tolerance " + fmt("%.0f", kMaxLateMs) + " ms)";
   } else if (late_commands / ticks > kMaxLateTickFraction) {
-    why = fmt("%.0f", late_commands) + " of " + fmt("%.0f", ticks) + " ticks without the controller's answer to the previous one (" +
-          fmt("%.1f", 100.0 * late_commands / ticks) + " %)";
+    why = fmt("%.0f", late_commands) + " of " + fmt("%.0f", ticks) +
+          " ticks without the controller's answer to the previous one (" + fmt("%.1f", 100.0 * late_commands / ticks) + " %)";
   }
   r["held"] = why.empty();
   r["why"] = why;
@@ -125,8 +126,10 @@ LogFigures read_log_figures(const config::RunConfig& rc) {
         }
       }
     }
-    f.log = {{"path", log_path}, {"clean_close", reader.stats().index_present},
-             {"damaged_regions", reader.stats().damaged_region_count}, {"samples", f.counts}};
+    f.log = {{"path", log_path},
+             {"clean_close", reader.stats().index_present},
+             {"damaged_regions", reader.stats().damaged_region_count},
+             {"samples", f.counts}};
   } catch (const std::exception& e) {
     f.log = {{"path", log_path}, {"error", e.what()}};
   }
@@ -232,7 +235,8 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
   const nlohmann::json ctl = read_json_file(rc.run_dir + "/controller_stats.json");
   add_node_stats(rc, f.have_state, plant, ctl, launcher_wall_s, s);
   std::string incomplete;
-  s["log_kept"] = rc.ground_station && s["log"].contains("samples") ? log_kept(f, plant, ctl, incomplete) : nlohmann::json::object();
+  s["log_kept"] =
+      rc.ground_station && s["log"].contains("samples") ? log_kept(f, plant, ctl, incomplete) : nlohmann::json::object();
   if (rc.time_mode == config::TimeMode::kRealtime) s["realtime"] = realtime_verdict(rc, plant, ctl, s["sim_s"].get<double>());
   // A run that did not hold real time, or whose log lost most of a topic, is not "completed".
   if (exit_reason == "completed") {
@@ -253,10 +257,10 @@ std::string summary_text(const nlohmann::json& s) {
   };
   o << "run " << s["exit_reason"].get<std::string>() << ": " << s["airframe"].get<std::string>() << ", "
     << s["manoeuvre"].get<std::string>() << ", " << s["time_mode"].get<std::string>() << "\n";
-  o << "  final position error " << num("final_position_error_m", "%.4f") << " m, speed "
-    << num("final_speed_mps", "%.4f") << " m/s, converged: " << (s.value("converged", false) ? "yes" : "no") << "\n";
-  o << "  attitude error function Psi: initial " << num("initial_psi", "%.3f") << ", max " << num("max_psi", "%.3f")
-    << ", final " << num("final_psi", "%.2e") << "\n";
+  o << "  final position error " << num("final_position_error_m", "%.4f") << " m, speed " << num("final_speed_mps", "%.4f")
+    << " m/s, converged: " << (s.value("converged", false) ? "yes" : "no") << "\n";
+  o << "  attitude error function Psi: initial " << num("initial_psi", "%.3f") << ", max " << num("max_psi", "%.3f") << ", final "
+    << num("final_psi", "%.2e") << "\n";
   o << "  saturated " << fmt("%.1f", 100.0 * s.value("saturated_fraction", 0.0)) << " % of the control ticks\n";
   if (s.contains("can_vehicle_bus_load_per_sim_s")) {
     o << "  CAN bus load (of 1 Mbit/s): vehicle " << fmt("%.1f", 100.0 * s["can_vehicle_bus_load_per_sim_s"].get<double>())
@@ -271,20 +275,22 @@ std::string summary_text(const nlohmann::json& s) {
   if (s.contains("realtime")) {
     const auto& r = s["realtime"];
     o << "  real time " << (r["held"].get<bool>() ? "held" : "NOT HELD: " + r["why"].get<std::string>()) << " ("
-      << fmt("%.0f", r["deadline_misses"].get<double>()) << " late plant ticks, worst " << fmt("%.1f", r["max_late_ms"].get<double>())
-      << " ms; " << fmt("%.0f", r["late_commands"].get<double>()) << " late commands; " << fmt("%.0f", r["controller_deadline_misses"].get<double>())
-      << " skipped control cycles"
+      << fmt("%.0f", r["deadline_misses"].get<double>()) << " late plant ticks, worst "
+      << fmt("%.1f", r["max_late_ms"].get<double>()) << " ms; " << fmt("%.0f", r["late_commands"].get<double>())
+      << " late commands; " << fmt("%.0f", r["controller_deadline_misses"].get<double>()) << " skipped control cycles"
       << (r["override"].get<bool>() ? "; run with --realtime-anyway" : "") << ")\n";
   }
   for (const auto& [topic, k] : s["log_kept"].items()) {
     if (k["lost"].get<std::uint64_t>() > 0) {
-      o << "  run log lacks " << k["lost"].get<std::uint64_t>() << " of " << k["published"].get<std::uint64_t>() << " samples of " << topic << "\n";
+      o << "  run log lacks " << k["lost"].get<std::uint64_t>() << " of " << k["published"].get<std::uint64_t>() << " samples of "
+        << topic << "\n";
     }
   }
   if (s.contains("control_period_jitter_us")) {
     const auto& j = s["control_period_jitter_us"];
     o << "  control period p50 " << fmt("%.0f", j["p50"].get<double>()) << " us, p99 " << fmt("%.0f", j["p99"].get<double>())
-      << " us, max " << fmt("%.0f", j["max"].get<double>()) << " us (nominal " << fmt("%.0f", j["nominal"].get<double>()) << ")\n";
+      << " us, max " << fmt("%.0f", j["max"].get<double>()) << " us (nominal " << fmt("%.0f", j["nominal"].get<double>())
+      << ")\n";
   }
   return o.str();
 }

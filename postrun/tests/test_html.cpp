@@ -88,8 +88,8 @@ TEST(ReportHtml, CompleteDocumentWithOneSvgPerPlot) {
   EXPECT_EQ(count(html, "<table"), count(html, "</table>"));
   EXPECT_EQ(count(html, "<pre"), 1u);
   EXPECT_EQ(count(html, "t [s]</text>"), 3u);  // x label on every plot
-  for (const char* s : {"angle [deg]", "thrust [N]", ">roll<", ">pitch<", ">rotor1<", "tilt-hex", "12.3 deg",
-                        "badge-recovered", "t=1.0 fault injected\nt=1.2 detected\n"})
+  for (const char* s : {"angle [deg]", "thrust [N]", ">roll<", ">pitch<", ">rotor1<", "tilt-hex", "12.3 deg", "badge-recovered",
+                        "t=1.0 fault injected\nt=1.2 detected\n"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
   // Series get distinct colours.
   const std::regex stroke("<polyline fill=\"none\" stroke=\"(#[0-9a-f]{6})\"");
@@ -197,8 +197,8 @@ TEST(ReportHtml, EmptyPlotsRenderNoData) {
 TEST(ReportHtml, MarksDrawnOnEveryPlotAndListedInTimeline) {
   HtmlReport r;
   r.plots = {{"A", "a", {ramp("a", 1001, 0.01, 1)}}, {"B", "b", {ramp("b", 1001, 0.01, 2)}}};
-  r.marks = {{6.0, "recovered", "recovery"}, {2.5, "rotor 1 off", "fault"}, {3.0, "detected", "detection"},
-             {4.0, "note", "info"}};
+  r.marks = {
+      {6.0, "recovered", "recovery"}, {2.5, "rotor 1 off", "fault"}, {3.0, "detected", "detection"}, {4.0, "note", "info"}};
   const std::string html = render_html(r);
   for (const char* kind : {"fault", "detection", "recovery", "info"})
     EXPECT_EQ(count(html, std::string("<line class=\"mark ") + kind + "\""), 2u) << kind;

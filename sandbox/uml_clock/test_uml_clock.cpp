@@ -4,14 +4,14 @@
 
 #include <dlfcn.h>
 
-#include <chrono>
-#include <string>
-#include <cstdint>
-#include <ctime>
 #include <sys/syscall.h>
 #include <sys/time.h>
-#include <thread>
 #include <unistd.h>
+#include <chrono>
+#include <cstdint>
+#include <ctime>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace {

@@ -6,20 +6,20 @@
 // those reads were most of the sandbox's system calls. Here a read is rdtsc plus a multiply,
 // re-anchored on the kernel's clock every 20 ms (sooner while the rate estimate is young),
 // so the error stays within the drift of the TSC rate estimate over that interval (about a
-// microsecond once the estimate has a second of baseline). CLOCK_MONOTONIC never goes backwards (clamped to the last value returned); other
-// clock ids go to the kernel. Requires an invariant TSC (constant_tsc + nonstop_tsc); the
-// sandbox script preloads this only when the host CPU has both flags.
+// microsecond once the estimate has a second of baseline). CLOCK_MONOTONIC never goes backwards (clamped to the last value
+// returned); other clock ids go to the kernel. Requires an invariant TSC (constant_tsc + nonstop_tsc); the sandbox script
+// preloads this only when the host CPU has both flags.
 //
 // Lockstep runs do not depend on wall time, so this changes speed, never results.
 #include <x86intrin.h>
 
+#include <sys/syscall.h>
+#include <sys/time.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <ctime>
-#include <sys/syscall.h>
-#include <sys/time.h>
-#include <unistd.h>
 
 namespace {
 
@@ -38,13 +38,13 @@ struct Anchor {
   std::uint64_t tsc = 0;
   std::int64_t monotonic_ns = 0;
   std::int64_t realtime_minus_monotonic_ns = 0;
-  double ns_per_tick = 0;   // 0: not calibrated yet
+  double ns_per_tick = 0;      // 0: not calibrated yet
   std::int64_t resync_ns = 0;  // extrapolate this far from the anchor, then re-anchor
 };
 
 // One writer at a time (the thread that wins `writer`), readers retry on a changed sequence.
-Anchor first_anchor;                  // the first good anchor: the rate's baseline
-Anchor anchor;                        // guarded by `sequence` (odd while being written)
+Anchor first_anchor;  // the first good anchor: the rate's baseline
+Anchor anchor;        // guarded by `sequence` (odd while being written)
 std::atomic<std::uint32_t> sequence{0};
 std::atomic<bool> writer{false};
 std::atomic<std::int64_t> last_monotonic_ns{0};
@@ -117,7 +117,8 @@ bool tsc_now(bool realtime, std::int64_t& out_ns) {
   }
   std::int64_t v = v_mono;
   std::int64_t last = last_monotonic_ns.load(std::memory_order_relaxed);
-  while (v > last && !last_monotonic_ns.compare_exchange_weak(last, v, std::memory_order_relaxed)) {}
+  while (v > last && !last_monotonic_ns.compare_exchange_weak(last, v, std::memory_order_relaxed)) {
+  }
   out_ns = v > last ? v : last;
   return true;
 }

@@ -5,11 +5,12 @@
 #include <numbers>
 
 #include "hil/can/priorities.hpp"
+#include "hil/core/failsafe.hpp"
 
 namespace hil::can {
 
 namespace {
-constexpr double kRpmPerRadps = 60.0 / (2.0 * std::numbers::pi);
+using core::kRpmPerRadps;
 }
 
 Bridge::Bridge(const BridgeConfig& config) : cfg_(config), rx_(config.node_id) {
@@ -36,8 +37,8 @@ void Bridge::command(std::span<const double> omega_cmd_radps, TxFrames& out) {
     for (std::size_t i = 0; i < n; ++i) {
       const double w = std::isfinite(omega_cmd_radps[i]) ? std::max(0.0, omega_cmd_radps[i]) : 0.0;
       const double w_max = i < cfg_.max_speed_radps.size() ? cfg_.max_speed_radps[i] : 1.0;
-      c.cmd[i] = static_cast<std::int16_t>(std::clamp(std::lround(w / w_max * RawCommand::kCommandMax), 0l,
-                                                      static_cast<long>(RawCommand::kCommandMax)));
+      c.cmd[i] = static_cast<std::int16_t>(
+          std::clamp(std::lround(w / w_max * RawCommand::kCommandMax), 0l, static_cast<long>(RawCommand::kCommandMax)));
     }
     r = encode_frames(c, make_header<RawCommand>(priority::kEscCommand, cfg_.node_id, tid_command_), out);
   } else {
@@ -95,9 +96,8 @@ void Bridge::on_own_frame(const Frame& frame, std::uint64_t bus_time_us) {
   if (frame.len == 0) return;
   const CanIdFields id = parse_can_id(frame.id);
   const std::uint8_t tail = frame.data[frame.len - 1];
-  if (id.kind == TransferKind::kMessage && id.data_type_id == GlobalTimeSync::kDataTypeId &&
-      id.source_node_id == cfg_.node_id && tail_start_of_transfer(tail) && tail_end_of_transfer(tail) &&
-      tail_transfer_id(tail) == last_sync_tid_ && sync_sent_) {
+  if (id.kind == TransferKind::kMessage && id.data_type_id == GlobalTimeSync::kDataTypeId && id.source_node_id == cfg_.node_id &&
+      tail_start_of_transfer(tail) && tail_end_of_transfer(tail) && tail_transfer_id(tail) == last_sync_tid_ && sync_sent_) {
     prev_sync_bus_us_ = bus_time_us;
   }
 }
@@ -125,8 +125,10 @@ void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames&
 void Bridge::request_node_info(std::size_t rotor, TxFrames& out) {
   out.count = 0;
   if (rotor >= cfg_.esc_node_ids.size()) return;
-  if (encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, cfg_.node_id, tid_info_, cfg_.esc_node_ids[rotor]),
-                    out) != TxResult::kOk) {
+  if (encode_frames(
+          GetNodeInfoRequest{},
+          make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, cfg_.node_id, tid_info_, cfg_.esc_node_ids[rotor]),
+          out) != TxResult::kOk) {
     out.count = 0;
   }
   tid_info_ = static_cast<std::uint8_t>((tid_info_ + 1) & kTransferIdMask);

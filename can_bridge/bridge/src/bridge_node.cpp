@@ -353,9 +353,9 @@ void BridgeNode::end(Clock::time_point now) {
   wall_s_ = started_ ? 1e-6 * static_cast<double>(wall_us(now)) : 0.0;
   nlohmann::json j;
   stats(j);
-  log_ << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>() << " % per simulated second, bus "
-       << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, " << not_recorded_ << " frames not recorded, exit "
-       << exit_code_ << std::endl;
+  log_ << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>()
+       << " % per simulated second, bus " << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, "
+       << not_recorded_ << " frames not recorded, exit " << exit_code_ << std::endl;
 }
 
 // Bus load (docs/dronecan.md "Bus load"), as a fraction of a 1 Mbit/s classic CAN bus:

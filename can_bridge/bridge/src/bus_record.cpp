@@ -14,10 +14,8 @@ bool BusMonitor::is_vehicle_frame(const Frame& frame, bool own) const {
     case TransferKind::kMessage:
       return id.data_type_id == EscStatus::kDataTypeId || id.data_type_id == EscStatusExtended::kDataTypeId ||
              id.data_type_id == NodeStatus::kDataTypeId;
-    case TransferKind::kResponse:
-      return id.data_type_id == GetNodeInfoResponse::kDataTypeId && id.destination_node_id == bridge_;
-    case TransferKind::kRequest:
-      return false;
+    case TransferKind::kResponse: return id.data_type_id == GetNodeInfoResponse::kDataTypeId && id.destination_node_id == bridge_;
+    case TransferKind::kRequest: return false;
   }
   return false;
 }

@@ -189,11 +189,11 @@ TEST(Bridge, PrioritiesFollowCommonPractice) {
     prio[{static_cast<int>(id.kind), id.data_type_id}].insert(id.priority);
   }
   auto msg = [](int type) { return std::make_pair(static_cast<int>(TransferKind::kMessage), type); };
-  EXPECT_EQ(prio[msg(RPMCommand::kDataTypeId)], std::set<int>{7});     // ArduPilot esc_raw: HIGH - 1
+  EXPECT_EQ(prio[msg(RPMCommand::kDataTypeId)], std::set<int>{7});      // ArduPilot esc_raw: HIGH - 1
   EXPECT_EQ(prio[msg(GlobalTimeSync::kDataTypeId)], std::set<int>{8});  // lockstep: right after the command
-  EXPECT_EQ(prio[msg(EscStatus::kDataTypeId)], std::set<int>{24});     // AP_Periph: LOW
+  EXPECT_EQ(prio[msg(EscStatus::kDataTypeId)], std::set<int>{24});      // AP_Periph: LOW
   EXPECT_EQ(prio[msg(EscStatusExtended::kDataTypeId)], std::set<int>{24});
-  EXPECT_EQ(prio[msg(NodeStatus::kDataTypeId)], std::set<int>{31});    // ArduPilot: LOWEST
+  EXPECT_EQ(prio[msg(NodeStatus::kDataTypeId)], std::set<int>{31});  // ArduPilot: LOWEST
   // libuavcan NodeInfoRetriever: one above the lowest; the response at the request's priority.
   EXPECT_EQ((prio[{static_cast<int>(TransferKind::kRequest), 1}]), std::set<int>{30});
   EXPECT_EQ((prio[{static_cast<int>(TransferKind::kResponse), 1}]), std::set<int>{30});
@@ -258,7 +258,7 @@ TEST(Bridge, RealTimeSyncIsTheDsdlsTimeSync) {
   ASSERT_TRUE(rig.bridge.real_time_sync_due(0));
   TxFrames a;
   rig.bridge.real_time_sync(0, a);
-  EXPECT_EQ(value(a), 0u);  // the first one
+  EXPECT_EQ(value(a), 0u);                          // the first one
   rig.bridge.on_own_frame(a.frames[0], utc0 + 17);  // its echo
   const std::uint64_t period = BridgeConfig{}.time_sync_period_us;
   EXPECT_GE(period, 40'000u);
@@ -288,7 +288,7 @@ TEST(BusMonitor, TellsTheVehiclesTrafficFromForeignFrames) {
     f.len = 8;
     return f;
   };
-  EXPECT_TRUE(m.is_vehicle_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), true));   // our echo
+  EXPECT_TRUE(m.is_vehicle_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), true));    // our echo
   EXPECT_FALSE(m.is_vehicle_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), false));  // someone using our id
   EXPECT_TRUE(m.is_vehicle_frame(msg_frame(24, EscStatus::kDataTypeId, 23), false));
   EXPECT_TRUE(m.is_vehicle_frame(msg_frame(24, EscStatusExtended::kDataTypeId, 20), false));

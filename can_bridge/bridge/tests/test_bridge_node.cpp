@@ -38,7 +38,9 @@ config::RunConfig run_config() {
 class Driver final : public node::Node {
  public:
   explicit Driver(node::Ports& p)
-      : cmd_(p.output<node::topic::RotorCommand>()), tel_(p.input<node::topic::EscTelemetry>()), events_(p.input<node::topic::RunEvent>()) {}
+      : cmd_(p.output<node::topic::RotorCommand>()),
+        tel_(p.input<node::topic::EscTelemetry>()),
+        events_(p.input<node::topic::RunEvent>()) {}
   std::string name() const override { return "driver"; }
   node::Wake step(Clock::time_point) override {
     msg::EscTelemetry t;
@@ -79,7 +81,8 @@ class Driver final : public node::Node {
 // killed (its endpoint leaves the bus) and be restarted (a new ESC, --restarted).
 class EscSlot final : public node::Node {
  public:
-  EscSlot(const config::RunConfig& rc, int rotor, MemoryCanBus& bus, std::ostream& log) : rc_(rc), rotor_(rotor), bus_(bus), log_(log) {
+  EscSlot(const config::RunConfig& rc, int rotor, MemoryCanBus& bus, std::ostream& log)
+      : rc_(rc), rotor_(rotor), bus_(bus), log_(log) {
     start(false);
   }
   void start(bool restarted) {
@@ -115,7 +118,9 @@ struct Rig {
   std::ostringstream log;
   node::MemoryBus ports;
   node::testing::Harness h{ports};
-  MemoryCanBus can{[this] { return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(h.now().time_since_epoch()).count()); }};
+  MemoryCanBus can{[this] {
+    return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(h.now().time_since_epoch()).count());
+  }};
   MemoryCanEndpoint bridge_end{can, own_echo()};
   node::Ports bridge_ports{ports}, driver_ports{ports};
   BridgeNode bridge{rc, bridge_ports, bridge_end, log};
@@ -140,7 +145,9 @@ struct Rig {
     driver.ticks = ticks;
     return h.run([&] { return driver.telemetry.size() >= ticks; }, limit);
   }
-  std::uint32_t age_us(std::size_t tick, int rotor) const { return driver.telemetry[tick].rotors()[static_cast<size_t>(rotor)].status_age_us(); }
+  std::uint32_t age_us(std::size_t tick, int rotor) const {
+    return driver.telemetry[tick].rotors()[static_cast<size_t>(rotor)].status_age_us();
+  }
 };
 
 }  // namespace

@@ -157,7 +157,7 @@ TEST(BridgeOnBus, UnderFrameLossEveryStatusIsReceivedOrCountedLost) {
     EXPECT_GT(rig.status_sent[i], 95u) << i;  // 100 Hz for 1 s
     lost += rig.faults.status_lost(i);
     EXPECT_NEAR(rig.bridge.rotor(i).omega_radps, 400.0, 1.0) << i;  // the last command held
-    EXPECT_GT(rig.escs[i]->error_count(), 0u) << i;  // commands lost in part: counted by the ESC
+    EXPECT_GT(rig.escs[i]->error_count(), 0u) << i;                 // commands lost in part: counted by the ESC
   }
   // A 3-frame Status survives 10 % loss with probability 0.9^3: about 27 % are destroyed.
   const double sent = static_cast<double>(rig.status_sent[0]) * 6;

@@ -87,10 +87,10 @@ TEST(MemoryCanBus, FiltersAreTheKernels) {
   MemoryCanEndpointOptions esc;
   esc.filters = {Filter{10, 0x7F, true}};  // as hil-virtual-esc: frames of source node 10 only
   MemoryCanEndpoint tx(bus), rx(bus, esc);
-  tx.send(frame(0x07040F0A));              // RPMCommand from node 10
-  tx.send(frame(0x18040A14));              // a Status from node 20
-  tx.send(frame(0x00A, 0, false));         // standard id 10: not extended
-  tx.send(frame(0x1F00008A));              // a service frame from node 10 (low 7 bits 10)
+  tx.send(frame(0x07040F0A));       // RPMCommand from node 10
+  tx.send(frame(0x18040A14));       // a Status from node 20
+  tx.send(frame(0x00A, 0, false));  // standard id 10: not extended
+  tx.send(frame(0x1F00008A));       // a service frame from node 10 (low 7 bits 10)
   EXPECT_EQ(drain_ids(rx), (std::vector<std::uint32_t>{0x07040F0A, 0x1F00008A}));
   ASSERT_TRUE(rx.set_filters({}));  // an empty list receives nothing
   tx.send(frame(0x07040F0A));

@@ -23,9 +23,8 @@ namespace hil::can::fuzz {
 inline constexpr std::size_t kRecordBytes = 15;
 
 inline constexpr std::array<AcceptedType, 8> kTypes{
-    accepted_type_of<RawCommand>(),         accepted_type_of<RPMCommand>(),
-    accepted_type_of<EscStatus>(),          accepted_type_of<EscStatusExtended>(),
-    accepted_type_of<NodeStatus>(),         accepted_type_of<GlobalTimeSync>(),
+    accepted_type_of<RawCommand>(),         accepted_type_of<RPMCommand>(),         accepted_type_of<EscStatus>(),
+    accepted_type_of<EscStatusExtended>(),  accepted_type_of<NodeStatus>(),         accepted_type_of<GlobalTimeSync>(),
     accepted_type_of<GetNodeInfoRequest>(), accepted_type_of<GetNodeInfoResponse>()};
 
 inline Receiver make_receiver(std::uint8_t local_node_id) {
@@ -34,11 +33,10 @@ inline Receiver make_receiver(std::uint8_t local_node_id) {
   return rx;
 }
 
-inline std::uint32_t id_for(const AcceptedType& t, std::uint8_t priority, std::uint8_t source,
-                            std::uint8_t destination) {
+inline std::uint32_t id_for(const AcceptedType& t, std::uint8_t priority, std::uint8_t source, std::uint8_t destination) {
   if (t.kind == TransferKind::kMessage) return make_message_can_id(priority, t.data_type_id, source);
-  return make_service_can_id(priority, static_cast<std::uint8_t>(t.data_type_id), t.kind == TransferKind::kRequest,
-                             destination, source);
+  return make_service_can_id(priority, static_cast<std::uint8_t>(t.data_type_id), t.kind == TransferKind::kRequest, destination,
+                             source);
 }
 
 // Decodes a completed transfer as its type; returns false if the transfer itself is inconsistent
@@ -48,19 +46,43 @@ inline bool check_transfer(const Transfer& t) {
   for (const AcceptedType& a : kTypes) {
     if (a.kind == t.kind && a.data_type_id == t.data_type_id) type = &a;
   }
-  if (type == nullptr || t.payload_size > type->max_payload_bytes || t.source_node_id == 0 ||
-      t.source_node_id > kNodeIdMax || t.transfer_id > kTransferIdMask || t.priority > kPriorityMax) {
+  if (type == nullptr || t.payload_size > type->max_payload_bytes || t.source_node_id == 0 || t.source_node_id > kNodeIdMax ||
+      t.transfer_id > kTransferIdMask || t.priority > kPriorityMax) {
     return false;
   }
   if (t.kind != TransferKind::kMessage && (t.destination_node_id == 0 || t.destination_node_id > kNodeIdMax)) return false;
   const auto p = t.payload_view();
   switch (t.data_type_id) {
-    case RawCommand::kDataTypeId: { RawCommand v; (void)decode(p, v); break; }
-    case RPMCommand::kDataTypeId: { RPMCommand v; (void)decode(p, v); break; }
-    case EscStatus::kDataTypeId: { EscStatus v; (void)decode(p, v); break; }
-    case EscStatusExtended::kDataTypeId: { EscStatusExtended v; (void)decode(p, v); break; }
-    case NodeStatus::kDataTypeId: { NodeStatus v; (void)decode(p, v); break; }
-    case GlobalTimeSync::kDataTypeId: { GlobalTimeSync v; (void)decode(p, v); break; }
+    case RawCommand::kDataTypeId: {
+      RawCommand v;
+      (void)decode(p, v);
+      break;
+    }
+    case RPMCommand::kDataTypeId: {
+      RPMCommand v;
+      (void)decode(p, v);
+      break;
+    }
+    case EscStatus::kDataTypeId: {
+      EscStatus v;
+      (void)decode(p, v);
+      break;
+    }
+    case EscStatusExtended::kDataTypeId: {
+      EscStatusExtended v;
+      (void)decode(p, v);
+      break;
+    }
+    case NodeStatus::kDataTypeId: {
+      NodeStatus v;
+      (void)decode(p, v);
+      break;
+    }
+    case GlobalTimeSync::kDataTypeId: {
+      GlobalTimeSync v;
+      (void)decode(p, v);
+      break;
+    }
     case GetNodeInfoResponse::kDataTypeId:
       if (t.kind == TransferKind::kRequest) {
         GetNodeInfoRequest v;
@@ -96,8 +118,7 @@ class Harness {
       const std::uint8_t* r = input.data() + at;
       Frame f;
       if ((r[0] & 0x80u) != 0) {
-        f.id = static_cast<std::uint32_t>(r[0] | r[1] << 8 | r[2] << 16 | static_cast<std::uint32_t>(r[3]) << 24) &
-               kCanIdMask;
+        f.id = static_cast<std::uint32_t>(r[0] | r[1] << 8 | r[2] << 16 | static_cast<std::uint32_t>(r[3]) << 24) & kCanIdMask;
       } else {
         f.id = id_for(kTypes[r[1] % kTypes.size()], r[0] & 0x1Fu, r[2] & 0x7Fu, r[3] & 0x7Fu);
       }

@@ -22,9 +22,9 @@ std::uint16_t float16_from_float(float value) {
     // Half subnormal = round(|value| / 2^-24). 2^-25 and below round to zero (2^-25 is a tie
     // with even 0); float subnormals are far below that.
     if (magnitude <= 0x33000000u) return sign;
-    const std::uint32_t exponent = magnitude >> 23;                  // 102..112
+    const std::uint32_t exponent = magnitude >> 23;  // 102..112
     const std::uint32_t mantissa = (magnitude & 0x007FFFFFu) | 0x00800000u;
-    const std::uint32_t shift = 126u - exponent;                     // 14..24
+    const std::uint32_t shift = 126u - exponent;  // 14..24
     std::uint32_t q = mantissa >> shift;
     const std::uint32_t rest = mantissa & ((1u << shift) - 1u);
     const std::uint32_t half_ulp = 1u << (shift - 1u);

@@ -7,9 +7,7 @@ namespace {
 
 // Saturated signed/unsigned field writes (cast mode "saturated").
 void put_signed(BitWriter& w, std::int64_t value, unsigned bits) { w.write_signed(saturate_signed(value, bits), bits); }
-void put_unsigned(BitWriter& w, std::uint64_t value, unsigned bits) {
-  w.write_unsigned(saturate_unsigned(value, bits), bits);
-}
+void put_unsigned(BitWriter& w, std::uint64_t value, unsigned bits) { w.write_unsigned(saturate_unsigned(value, bits), bits); }
 void put_float16(BitWriter& w, float value) { w.write_float16_bits(float16_from_float(saturate_float16(value))); }
 float get_float16(BitReader& r) { return float_from_float16(r.read_float16_bits()); }
 
@@ -78,8 +76,7 @@ void read_hardware_version(BitReader& r, HardwareVersion& v) {
   v.major = static_cast<std::uint8_t>(r.read_unsigned(8));
   v.minor = static_cast<std::uint8_t>(r.read_unsigned(8));
   for (std::uint8_t& b : v.unique_id) b = static_cast<std::uint8_t>(r.read_unsigned(8));
-  const auto n = static_cast<std::uint8_t>(
-      r.read_unsigned(array_length_prefix_bits(HardwareVersion::kMaxCertificateBytes)));
+  const auto n = static_cast<std::uint8_t>(r.read_unsigned(array_length_prefix_bits(HardwareVersion::kMaxCertificateBytes)));
   v.certificate_of_authenticity_length = n;
   for (std::size_t i = 0; i < n; ++i) {
     v.certificate_of_authenticity[i] = static_cast<std::uint8_t>(r.read_unsigned(8));

@@ -27,8 +27,8 @@ const char* to_string(RxResult result) {
 }
 
 std::uint64_t RxCounters::dropped() const {
-  return missing_tail + bad_length + anonymous + bad_header + not_for_us + unknown_type + missing_start +
-         wrong_toggle + unexpected_transfer_id + timeout + short_first_frame + oversize + bad_crc + no_free_slot;
+  return missing_tail + bad_length + anonymous + bad_header + not_for_us + unknown_type + missing_start + wrong_toggle +
+         unexpected_transfer_id + timeout + short_first_frame + oversize + bad_crc + no_free_slot;
 }
 
 std::uint64_t RxCounters::errors() const {
@@ -209,8 +209,7 @@ RxResult Receiver::accept(const Frame& frame, std::uint64_t timestamp_us, Transf
     slot->last_frame_us = timestamp_us;
     for (std::size_t i = 0; i < payload_bytes; ++i) slot->payload[i] = frame.data[2 + i];
     slot->payload_size = static_cast<std::uint16_t>(payload_bytes);
-    slot->crc_running = crc16_add(crc16_add_signature(kCrc16Initial, type->data_type_signature),
-                                  {frame.data + 2, payload_bytes});
+    slot->crc_running = crc16_add(crc16_add_signature(kCrc16Initial, type->data_type_signature), {frame.data + 2, payload_bytes});
     ++counters_.frames_accepted;
     return RxResult::kFrameAccepted;
   }

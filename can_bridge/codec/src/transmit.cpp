@@ -17,8 +17,7 @@ TxResult build_frames(const TransferHeader& header, std::span<const std::uint8_t
     if (header.data_type_id > kServiceTypeIdMax) return TxResult::kBadDataTypeId;
     if (header.destination_node_id == 0 || header.destination_node_id > kNodeIdMax) return TxResult::kBadNodeId;
     can_id = make_service_can_id(header.priority, static_cast<std::uint8_t>(header.data_type_id),
-                                 header.kind == TransferKind::kRequest, header.destination_node_id,
-                                 header.source_node_id);
+                                 header.kind == TransferKind::kRequest, header.destination_node_id, header.source_node_id);
   }
   const std::uint8_t transfer_id = header.transfer_id & kTransferIdMask;
 

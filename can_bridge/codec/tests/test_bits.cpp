@@ -39,11 +39,9 @@ TEST(BitWriter, LittleEndianWithLeftAlignedTopByte) {
   // int14 1000 = 0x03E8: E8, then 000011 -- the first bits of the docs/dronecan.md RawCommand vector.
   EXPECT_EQ(pack([](BitWriter& w) { w.write_signed(1000, 14); }), (std::vector<std::uint8_t>{0xE8, 0x0C}));
   // uint32 is plain little endian.
-  EXPECT_EQ(pack([](BitWriter& w) { w.write_unsigned(0x12345678, 32); }),
-            (std::vector<std::uint8_t>{0x78, 0x56, 0x34, 0x12}));
+  EXPECT_EQ(pack([](BitWriter& w) { w.write_unsigned(0x12345678, 32); }), (std::vector<std::uint8_t>{0x78, 0x56, 0x34, 0x12}));
   // float16 1.0 = 0x3C00.
-  EXPECT_EQ(pack([](BitWriter& w) { w.write_float16_bits(float16_from_float(1.0f)); }),
-            (std::vector<std::uint8_t>{0x00, 0x3C}));
+  EXPECT_EQ(pack([](BitWriter& w) { w.write_float16_bits(float16_from_float(1.0f)); }), (std::vector<std::uint8_t>{0x00, 0x3C}));
 }
 
 TEST(BitWriter, OverflowIsRefused) {
@@ -137,19 +135,19 @@ TEST(Float16, EdgeCases) {
   EXPECT_EQ(nan & 0x7C00, 0x7C00);
   EXPECT_NE(nan & 0x03FF, 0);
   EXPECT_TRUE(std::isnan(f(nan)));
-  EXPECT_TRUE(std::isnan(f(0x7C01)));  // signalling half NaN stays NaN
+  EXPECT_TRUE(std::isnan(f(0x7C01)));                                                 // signalling half NaN stays NaN
   EXPECT_TRUE(std::isnan(f(float16_from_float(std::bit_cast<float>(0x7F800001u)))));  // float sNaN
   EXPECT_EQ(f(0x7C00), std::numeric_limits<float>::infinity());
   EXPECT_EQ(f(0xFC00), -std::numeric_limits<float>::infinity());
   // Subnormals: 2^-24 is the smallest, 2^-14 the smallest normal.
   EXPECT_EQ(float16_from_float(std::ldexp(1.0f, -14)), 0x0400);
   EXPECT_EQ(float16_from_float(std::ldexp(1.0f, -24)), 0x0001);
-  EXPECT_EQ(float16_from_float(std::ldexp(1.0f, -25)), 0x0000);               // tie -> even 0
-  EXPECT_EQ(float16_from_float(std::ldexp(1.0001f, -25)), 0x0001);            // above the tie
-  EXPECT_EQ(float16_from_float(std::ldexp(3.0f, -25)), 0x0002);               // 1.5 ulp: tie -> even 2
-  EXPECT_EQ(float16_from_float(-std::ldexp(1.0f, -26)), 0x8000);              // -> -0
-  EXPECT_EQ(float16_from_float(std::ldexp(1023.5f, -24)), 0x0400);            // tie -> carries to normal
-  EXPECT_EQ(float16_from_float(std::ldexp(1.0f, -130)), 0x0000);              // float subnormal
+  EXPECT_EQ(float16_from_float(std::ldexp(1.0f, -25)), 0x0000);     // tie -> even 0
+  EXPECT_EQ(float16_from_float(std::ldexp(1.0001f, -25)), 0x0001);  // above the tie
+  EXPECT_EQ(float16_from_float(std::ldexp(3.0f, -25)), 0x0002);     // 1.5 ulp: tie -> even 2
+  EXPECT_EQ(float16_from_float(-std::ldexp(1.0f, -26)), 0x8000);    // -> -0
+  EXPECT_EQ(float16_from_float(std::ldexp(1023.5f, -24)), 0x0400);  // tie -> carries to normal
+  EXPECT_EQ(float16_from_float(std::ldexp(1.0f, -130)), 0x0000);    // float subnormal
   EXPECT_EQ(f(0x0001), std::ldexp(1.0f, -24));
   EXPECT_EQ(f(0x03FF), std::ldexp(1023.0f, -24));
   // Ties to even in the normal range.

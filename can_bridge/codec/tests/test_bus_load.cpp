@@ -11,8 +11,8 @@ TEST(BusLoad, FrameBits) {
   EXPECT_EQ(extended_frame_bits_worst_case(0), 77u);        // 64 + floor(53 / 4)
   EXPECT_EQ(extended_frame_bits_worst_case(1), 87u);
   EXPECT_EQ(extended_frame_bits_worst_case(7), 147u);
-  EXPECT_EQ(extended_frame_bits_worst_case(12), 157u);      // classic CAN: clamped to 8
-  EXPECT_EQ(extended_frame_bus_bits_worst_case(8), 160u);   // + 3-bit interframe space
+  EXPECT_EQ(extended_frame_bits_worst_case(12), 157u);     // classic CAN: clamped to 8
+  EXPECT_EQ(extended_frame_bus_bits_worst_case(8), 160u);  // + 3-bit interframe space
   for (std::size_t n = 0; n <= 8; ++n) {
     EXPECT_EQ(extended_frame_bits_worst_case(n), 8 * n + 64 + (54 + 8 * n - 1) / 4);
   }

@@ -19,9 +19,7 @@
 namespace hil::can {
 namespace {
 
-std::span<const std::uint8_t> ascii(std::string_view s) {
-  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
-}
+std::span<const std::uint8_t> ascii(std::string_view s) { return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}; }
 
 TEST(Crc, CheckValues) {
   EXPECT_EQ(crc16_add(kCrc16Initial, ascii("123456789")), 0x29B1u);  // CRC-16/CCITT-FALSE check
@@ -73,7 +71,8 @@ struct Dsdl {
   }
   static bool is_primitive(const std::string& base) {
     for (const char* p : {"bool", "uint", "int", "float", "void"}) {
-      if (base.rfind(p, 0) == 0 && (base == "bool" || base.find_first_not_of("0123456789", std::strlen(p)) == std::string::npos)) {
+      if (base.rfind(p, 0) == 0 &&
+          (base == "bool" || base.find_first_not_of("0123456789", std::strlen(p)) == std::string::npos)) {
         return true;
       }
     }
@@ -91,8 +90,7 @@ struct Dsdl {
     const std::string short_name = full_name.substr(dot + 1);
     for (const auto& e : std::filesystem::directory_iterator(dir)) {
       const std::string fn = e.path().filename().string();
-      if (fn == short_name + ".uavcan" || (fn.size() > short_name.size() + 8 &&
-                                           fn.ends_with("." + short_name + ".uavcan"))) {
+      if (fn == short_name + ".uavcan" || (fn.size() > short_name.size() + 8 && fn.ends_with("." + short_name + ".uavcan"))) {
         return e.path();
       }
     }

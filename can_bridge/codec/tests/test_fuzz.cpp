@@ -120,8 +120,9 @@ TEST(Fuzz, DamagedTrafficKeepsCountersConsistent) {
       std::vector<std::uint8_t> payload;
       AcceptedType type;
       const auto src = static_cast<std::uint8_t>(rng() % 8 == 0 ? 0 : 1 + rng() % 60);  // few sources: collisions
-      const TxFrames f = random_transfer(rng, src == 0 ? 1 : src, static_cast<std::uint8_t>(rng() % 4 == 0 ? 42 : 1 + rng() % 127),
-                                         static_cast<std::uint8_t>(rng() % 32), payload, type);
+      const TxFrames f =
+          random_transfer(rng, src == 0 ? 1 : src, static_cast<std::uint8_t>(rng() % 4 == 0 ? 42 : 1 + rng() % 127),
+                          static_cast<std::uint8_t>(rng() % 32), payload, type);
       for (std::size_t j = 0; j < f.count; ++j) pool.push_back(f.frames[j]);
     }
     // Interleave: random adjacent swaps keep most of the order.
@@ -131,15 +132,19 @@ TEST(Fuzz, DamagedTrafficKeepsCountersConsistent) {
     }
     for (Frame f : pool) {
       switch (rng() % 24) {
-        case 0: continue;                                                          // lost
+        case 0: continue;                                                                  // lost
         case 1: f.data[rng() % 8] ^= static_cast<std::uint8_t>(1u << (rng() % 8)); break;  // bit flip
-        case 2: f.len = static_cast<std::uint8_t>(rng() % 12); break;              // length (incl. > 8)
-        case 3: if (f.len > 0) f.data[f.len - 1] = static_cast<std::uint8_t>(rng()); break;  // tail
-        case 4: f.id = static_cast<std::uint32_t>(rng()); break;                   // any id, incl. > 29 bits
-        case 5: f.id &= ~0x7Fu; break;                                             // anonymous
-        case 6: now += kTransferTimeoutUs + rng() % 1000; break;                   // timeout
-        case 7: f.id = fuzz::id_for(fuzz::kTypes[rng() % 8], 3, static_cast<std::uint8_t>(rng() % 128),
-                                    static_cast<std::uint8_t>(rng() % 128)); break;  // other accepted id
+        case 2: f.len = static_cast<std::uint8_t>(rng() % 12); break;                      // length (incl. > 8)
+        case 3:
+          if (f.len > 0) f.data[f.len - 1] = static_cast<std::uint8_t>(rng());
+          break;                                                  // tail
+        case 4: f.id = static_cast<std::uint32_t>(rng()); break;  // any id, incl. > 29 bits
+        case 5: f.id &= ~0x7Fu; break;                            // anonymous
+        case 6: now += kTransferTimeoutUs + rng() % 1000; break;  // timeout
+        case 7:
+          f.id = fuzz::id_for(fuzz::kTypes[rng() % 8], 3, static_cast<std::uint8_t>(rng() % 128),
+                              static_cast<std::uint8_t>(rng() % 128));
+          break;  // other accepted id
         case 8: f.len = 0; break;
         default: break;
       }

@@ -118,8 +118,7 @@ TEST(Transmit, ToggleAlternatesAndLengths) {
 
 TEST(Transmit, EmptyPayloadIsOneTailByte) {
   TxFrames frames;
-  ASSERT_EQ(encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(kPriorityLow, 10, 5, 42), frames),
-            TxResult::kOk);
+  ASSERT_EQ(encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(kPriorityLow, 10, 5, 42), frames), TxResult::kOk);
   ASSERT_EQ(frames.count, 1u);
   EXPECT_EQ(frames.frames[0].len, 1);
   EXPECT_EQ(frames.frames[0].data[0], 0xC5);

@@ -24,14 +24,12 @@ std::string errno_label(int e) {
 }
 
 [[noreturn]] void fail(const std::string& iface, int e, const std::string& what) {
-  throw SocketCanError(iface, e,
-                       "hil::can: cannot open CAN interface '" + iface + "': " + what + " [" +
-                           errno_label(e) + "]");
+  throw SocketCanError(iface, e, "hil::can: cannot open CAN interface '" + iface + "': " + what + " [" + errno_label(e) + "]");
 }
 
 std::string sandbox_hint(const std::string& iface) {
-  return "run inside the vcan sandbox (sandbox/run-in-vcan-sandbox" +
-         (iface == "vcan0" ? std::string() : " --iface " + iface) + " -- COMMAND)";
+  return "run inside the vcan sandbox (sandbox/run-in-vcan-sandbox" + (iface == "vcan0" ? std::string() : " --iface " + iface) +
+         " -- COMMAND)";
 }
 
 int64_t monotonic_ms() noexcept {
@@ -104,8 +102,7 @@ void fill_frame(Frame& frame, const can_frame& cf, uint64_t stamp_us, bool own) 
 }  // namespace
 
 SocketCanError::SocketCanError(std::string interface_name, int errno_value, const std::string& message)
-    : std::system_error(errno_value, std::generic_category(), message),
-      interface_name_(std::move(interface_name)) {}
+    : std::system_error(errno_value, std::generic_category(), message), interface_name_(std::move(interface_name)) {}
 
 bool socketcan_available() noexcept {
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
@@ -114,8 +111,7 @@ bool socketcan_available() noexcept {
   return true;
 }
 
-SocketCan::SocketCan(std::string_view interface_name, const SocketCanOptions& options)
-    : interface_name_(interface_name) {
+SocketCan::SocketCan(std::string_view interface_name, const SocketCanOptions& options) : interface_name_(interface_name) {
   const std::string& name = interface_name_;
   if (name.empty() || name.size() >= IFNAMSIZ || name.find('/') != std::string::npos) {
     fail(name, EINVAL, "not a valid interface name (1 to " + std::to_string(IFNAMSIZ - 1) + " characters)");
@@ -128,8 +124,7 @@ SocketCan::SocketCan(std::string_view interface_name, const SocketCanOptions& op
       fail(name, e, "this kernel has no SocketCAN (AF_CAN): " + sandbox_hint(name));
     }
     if (e == EPROTONOSUPPORT) {
-      fail(name, e, "this kernel has AF_CAN but no CAN_RAW (module can-raw): 'modprobe can-raw' or " +
-                        sandbox_hint(name));
+      fail(name, e, "this kernel has AF_CAN but no CAN_RAW (module can-raw): 'modprobe can-raw' or " + sandbox_hint(name));
     }
     fail(name, e, "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed");
   }
@@ -141,8 +136,9 @@ SocketCan::SocketCan(std::string_view interface_name, const SocketCanOptions& op
     if (::ioctl(fd_, SIOCGIFINDEX, &ifr) < 0) {
       const int e = errno;
       if (e == ENODEV) {
-        fail(name, e, "no such interface: create it ('ip link add dev " + name + " type vcan && ip link set up " +
-                          name + "') or " + sandbox_hint(name));
+        fail(name, e,
+             "no such interface: create it ('ip link add dev " + name + " type vcan && ip link set up " + name + "') or " +
+                 sandbox_hint(name));
       }
       fail(name, e, "SIOCGIFINDEX failed");
     }
@@ -161,18 +157,15 @@ SocketCan::SocketCan(std::string_view interface_name, const SocketCanOptions& op
     }
     // Kernel drop counter (best effort: older kernels lack it).
     (void)::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on);
-    if (options.receive_own_messages &&
-        ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof on) < 0) {
+    if (options.receive_own_messages && ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof on) < 0) {
       fail(name, errno, "setsockopt(CAN_RAW_RECV_OWN_MSGS) failed");
     }
     if (options.receive_buffer_bytes > 0 &&
-        ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
-                     sizeof options.receive_buffer_bytes) < 0) {
+        ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes, sizeof options.receive_buffer_bytes) < 0) {
       fail(name, errno, "setsockopt(SO_RCVBUF, " + std::to_string(options.receive_buffer_bytes) + ") failed");
     }
     if (!options.filters.empty() && !set_filters(options.filters)) {
-      fail(name, last_errno_, "setsockopt(CAN_RAW_FILTER) refused " + std::to_string(options.filters.size()) +
-                                  " filters");
+      fail(name, last_errno_, "setsockopt(CAN_RAW_FILTER) refused " + std::to_string(options.filters.size()) + " filters");
     }
 
     sockaddr_can addr{};
@@ -290,8 +283,7 @@ bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
         ++counters_.rx_errors;
         return false;
       }
-    } else if (n != static_cast<ssize_t>(sizeof cf) || cf.len > 8 ||
-               (cf.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) {
+    } else if (n != static_cast<ssize_t>(sizeof cf) || cf.len > 8 || (cf.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) {
       ++counters_.rx_ignored;
       retry = true;
     } else {

@@ -66,8 +66,7 @@ Frame make_frame(uint32_t id, std::initializer_list<uint8_t> bytes, bool extende
 
 TEST(SocketCanFormat, CandumpNotation) {
   EXPECT_EQ(format_frame(make_frame(0x12345678, {0xDE, 0xAD, 0xBE, 0xEF})), "12345678#DEADBEEF");
-  EXPECT_EQ(format_frame(make_frame(0x0804060A, {0xE8, 0x0F, 0x40, 0x7B, 0x82, 0xE8, 0x0F, 0xC3})),
-            "0804060A#E80F407B82E80FC3");
+  EXPECT_EQ(format_frame(make_frame(0x0804060A, {0xE8, 0x0F, 0x40, 0x7B, 0x82, 0xE8, 0x0F, 0xC3})), "0804060A#E80F407B82E80FC3");
   EXPECT_EQ(format_frame(make_frame(0x123, {0x01}, false)), "123#01");
   EXPECT_EQ(format_frame(make_frame(0x1, {})), "00000001#");
 }
@@ -256,8 +255,8 @@ TEST_F(SocketCanBus, InvalidFramesAreCountedNotSent) {
   too_long.len = 9;
   EXPECT_FALSE(tx.send(too_long));
   EXPECT_EQ(tx.last_errno(), EINVAL);
-  EXPECT_FALSE(tx.send(make_frame(0x20000000, {1})));       // > 29 bits
-  EXPECT_FALSE(tx.send(make_frame(0x800, {1}, false)));     // > 11 bits
+  EXPECT_FALSE(tx.send(make_frame(0x20000000, {1})));    // > 29 bits
+  EXPECT_FALSE(tx.send(make_frame(0x800, {1}, false)));  // > 11 bits
   EXPECT_EQ(tx.tx_errors(), 3u);
   EXPECT_EQ(tx.counters().tx_frames, 0u);
   Frame got;
@@ -380,8 +379,8 @@ TEST_F(SocketCanBus, MeasureRoundTrip) {
   std::sort(rtt_us.begin(), rtt_us.end());
   const double median = rtt_us[rtt_us.size() / 2];
   const double p90 = rtt_us[rtt_us.size() * 9 / 10];
-  std::printf("measure: frame round trip (2 sockets, echo thread) over %d: median %.1f us, p90 %.1f us, max %.1f us\n",
-              n, median, p90, rtt_us.back());
+  std::printf("measure: frame round trip (2 sockets, echo thread) over %d: median %.1f us, p90 %.1f us, max %.1f us\n", n, median,
+              p90, rtt_us.back());
   RecordProperty("rtt_median_us", std::to_string(median));
   EXPECT_LT(median, 100000.0);
 }

@@ -70,8 +70,9 @@ void EscNode::schedule_faults() {
                    : f.kind == config::FaultKind::kRotorStuck   ? K::kStuck
                                                                 : K::kRestore;
     if (!esc_.schedule({static_cast<std::uint64_t>(std::llround(f.t_s * 1e6)), kind, f.value})) {
-      config_error_ = me_ + ": more rotor faults than an ESC holds (16), or out of time order: " +
-                      std::string(config::to_string(f.kind)) + " at " + std::to_string(f.t_s) + " s not scheduled";
+      config_error_ =
+          me_ + ": more rotor faults than an ESC holds (16), or out of time order: " + std::string(config::to_string(f.kind)) +
+          " at " + std::to_string(f.t_s) + " s not scheduled";
       return;
     }
   }
@@ -112,8 +113,8 @@ void EscNode::follow_time_sync(Clock::time_point now) {
     own_clock_ = true;
     own_clock_since_ = now;
     own_clock_from_us_ = esc_.time_us();
-    log_ << me_ << ": no time sync for " << 0.75 * rc_.peer_timeout_s << " s at t = " << 1e-6 * static_cast<double>(own_clock_from_us_)
-         << " s: running on its own clock" << std::endl;
+    log_ << me_ << ": no time sync for " << 0.75 * rc_.peer_timeout_s
+         << " s at t = " << 1e-6 * static_cast<double>(own_clock_from_us_) << " s: running on its own clock" << std::endl;
   }
 }
 
@@ -121,8 +122,8 @@ void EscNode::follow_time_sync(Clock::time_point now) {
 void EscNode::log_changes() {
   for (; faults_logged_ < esc_.faults_applied(); ++faults_logged_) {
     static constexpr const char* kNames[] = {"rotor_fail", "rotor_degrade", "rotor_stuck", "rotor_restore"};
-    log_ << me_ << ": " << kNames[static_cast<int>(esc_.fault(faults_logged_).kind)] << " at t = "
-         << 1e-6 * static_cast<double>(esc_.fault(faults_logged_).t_us) << " s" << std::endl;
+    log_ << me_ << ": " << kNames[static_cast<int>(esc_.fault(faults_logged_).kind)]
+         << " at t = " << 1e-6 * static_cast<double>(esc_.fault(faults_logged_).t_us) << " s" << std::endl;
   }
   const bool now_timed_out = (esc_.status_flags() & esc_flags::kCommandTimeout) != 0;
   if (now_timed_out && !timed_out_) {

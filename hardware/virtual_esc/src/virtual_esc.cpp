@@ -8,7 +8,7 @@
 namespace hil::can {
 
 namespace {
-constexpr double kRadpsPerRpm = 2.0 * std::numbers::pi / 60.0;
+using core::kRadpsPerRpm;
 
 std::uint64_t period_us(double rate_hz) { return rate_hz > 0 ? static_cast<std::uint64_t>(std::llround(1e6 / rate_hz)) : 0; }
 }  // namespace
@@ -51,7 +51,7 @@ void VirtualEsc::send(const T& msg, std::uint8_t& transfer_id, std::uint8_t dest
   const bool response = T::kKind == TransferKind::kResponse;
   const std::uint8_t tid = response ? response_tid : transfer_id;
   // Priorities (hil/can/priorities.hpp): a response goes at its request's priority.
-  const std::uint8_t prio = response ? response_priority
+  const std::uint8_t prio = response                        ? response_priority
                             : std::is_same_v<T, NodeStatus> ? cfg_.node_status_priority
                                                             : cfg_.status_priority;
   if (encode_frames(msg, make_header<T>(prio, cfg_.node_id, tid, destination), frames) == TxResult::kOk) {
@@ -83,8 +83,8 @@ void VirtualEsc::handle(const Transfer& t) {
     const std::int16_t raw = cmd.cmd[cfg_.esc_index];
     if (raw < 0) ++invalid_commands_;
     // RawCommand: 0..8191 is 0..100 % of the speed range.
-    const double w = std::max<std::int16_t>(0, raw) / static_cast<double>(RawCommand::kCommandMax) *
-                     motor_.rotor().max_speed_radps;
+    const double w =
+        std::max<std::int16_t>(0, raw) / static_cast<double>(RawCommand::kCommandMax) * motor_.rotor().max_speed_radps;
     speed_limited_ = false;
     motor_.command(w);
   } else if (t.kind == TransferKind::kMessage && t.data_type_id == GlobalTimeSync::kDataTypeId) {
@@ -108,7 +108,7 @@ void VirtualEsc::handle(const Transfer& t) {
   } else if (t.kind == TransferKind::kRequest && t.data_type_id == GetNodeInfoRequest::kDataTypeId) {
     GetNodeInfoResponse r;
     r.status.uptime_sec = static_cast<std::uint32_t>(t_us_ / 1'000'000);
-    r.status.health = (status_flags() & esc_flags::kMotorFailed) ? NodeStatus::kHealthCritical : NodeStatus::kHealthOk;
+    r.status.health = core::esc_health(status_flags());
     r.software_version.major = 0;
     r.software_version.minor = 1;
     r.set_name("org.hil.virtual_esc");
@@ -203,9 +203,7 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
     NodeStatus n;
     n.uptime_sec = static_cast<std::uint32_t>(t_us_ / 1'000'000);
     const std::uint32_t f = status_flags();
-    n.health = (f & esc_flags::kMotorFailed)                                     ? NodeStatus::kHealthCritical
-               : (f & (esc_flags::kCommandTimeout | esc_flags::kDegraded | esc_flags::kStuck)) ? NodeStatus::kHealthWarning
-                                                                                           : NodeStatus::kHealthOk;
+    n.health = core::esc_health(f);
     n.mode = NodeStatus::kModeOperational;
     send(n, tid_node_status_);
   }
@@ -213,16 +211,15 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
   // controller that flew on single noisy samples held for 10 ms would shake the frame).
   const double measured_radps = speed_integral_s_ > 0 ? speed_integral_rad_ / speed_integral_s_ : last_speed_radps_;
   speed_integral_rad_ = speed_integral_s_ = 0;
-  const core::BldcOutput e =
-      core::bldc_electrical(cfg_.bldc, measured_radps, speed_rate_radps2_, motor_.rotor().c_tau_Nms2);
+  const core::BldcOutput e = core::bldc_electrical(cfg_.bldc, measured_radps, speed_rate_radps2_, motor_.rotor().c_tau_Nms2);
   EscStatus s;
   s.error_count = error_count();
   s.voltage_v = static_cast<float>(cfg_.bldc.supply_V - cfg_.bldc.R_ohm * e.current_A);
   s.current_a = static_cast<float>(e.current_A);
   s.temperature_k = 298.15f;
   s.rpm = static_cast<std::int32_t>(std::lround(measured_radps / kRadpsPerRpm));
-  s.power_rating_pct = static_cast<std::uint8_t>(
-      std::clamp(std::lround(100.0 * measured_radps / motor_.rotor().max_speed_radps), 0l, 127l));
+  s.power_rating_pct =
+      static_cast<std::uint8_t>(std::clamp(std::lround(100.0 * measured_radps / motor_.rotor().max_speed_radps), 0l, 127l));
   s.esc_index = cfg_.esc_index;
   send(s, tid_status_);
 }

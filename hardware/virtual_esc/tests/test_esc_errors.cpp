@@ -49,8 +49,7 @@ struct Sender {
     GlobalTimeSync s;
     s.previous_transmission_timestamp_usec = t_us;
     TxFrames f;
-    EXPECT_EQ(encode_frames(s, make_header<GlobalTimeSync>(priority::kLockstepTimeSync, kBridge, tid_sync++), f),
-              TxResult::kOk);
+    EXPECT_EQ(encode_frames(s, make_header<GlobalTimeSync>(priority::kLockstepTimeSync, kBridge, tid_sync++), f), TxResult::kOk);
     return f;
   }
   TxFrames node_status() {
@@ -61,7 +60,8 @@ struct Sender {
   }
   TxFrames node_info_request(std::uint8_t to) {
     TxFrames f;
-    EXPECT_EQ(encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, kBridge, tid_info++, to), f),
+    EXPECT_EQ(encode_frames(GetNodeInfoRequest{},
+                            make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, kBridge, tid_info++, to), f),
               TxResult::kOk);
     return f;
   }
@@ -197,8 +197,8 @@ TEST(EscRealTime, TimeSyncIsNoClock) {
     Sender s;
     esc.advance_to(5000);
     deliver(esc, s.command(400.0), 5000);
-    deliver(esc, s.sync(0), 5000);                            // the first sync of a master
-    deliver(esc, s.sync(1'765'000'000'000'000ull), 6000);     // then a UTC time
+    deliver(esc, s.sync(0), 5000);                         // the first sync of a master
+    deliver(esc, s.sync(1'765'000'000'000'000ull), 6000);  // then a UTC time
     EXPECT_EQ(esc.time_us(), 5000u) << restarted;
     EXPECT_EQ(esc.last_sync_us(), 0u) << restarted;
     EXPECT_EQ(esc.time_syncs_ignored(), 2u) << restarted;

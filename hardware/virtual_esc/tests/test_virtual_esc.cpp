@@ -127,7 +127,7 @@ TEST(VirtualEsc, OutputsGoToZero200msAfterTheLastCommand) {
   bus.sync(esc, 300'000);
   EXPECT_TRUE(esc.status_flags() & esc_flags::kCommandTimeout);
   EXPECT_LT(esc.motor().output_speed_radps(), 1.0);  // 100 ms = 20 time constants after 200 ms
-  bus.sync(esc, 1'200'000);  // NodeStatus is 1 Hz
+  bus.sync(esc, 1'200'000);                          // NodeStatus is 1 Hz
   EXPECT_EQ(bus.node_status.back().health, NodeStatus::kHealthWarning);
 }
 
@@ -150,8 +150,7 @@ TEST(VirtualEsc, AnswersGetNodeInfo) {
   VirtualEsc esc(tilt_hex_rotor(), no_noise(), config(), 1);
   Bus bus;
   TxFrames f;
-  ASSERT_EQ(encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(kPriorityLow, kBridge, 7, 22), f),
-            TxResult::kOk);
+  ASSERT_EQ(encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(kPriorityLow, kBridge, 7, 22), f), TxResult::kOk);
   for (const Frame& fr : f.view()) esc.on_frame(fr, 0);
   bus.collect(esc, 0);
   ASSERT_EQ(bus.node_info.size(), 1u);
@@ -199,7 +198,8 @@ std::uint64_t first_failed_report_us(std::uint64_t fail_at_us) {
     GlobalTimeSync s;
     s.previous_transmission_timestamp_usec = t_end;
     TxFrames f;
-    EXPECT_EQ(encode_frames(s, make_header<GlobalTimeSync>(kPriorityHigh, kBridge, static_cast<std::uint8_t>(tick & 31)), f), TxResult::kOk);
+    EXPECT_EQ(encode_frames(s, make_header<GlobalTimeSync>(kPriorityHigh, kBridge, static_cast<std::uint8_t>(tick & 31)), f),
+              TxResult::kOk);
     for (const Frame& fr : f.view()) esc.on_frame(fr, t_end);
     const auto out = esc.outgoing();
     if (t_end % 10'000 != 0 && tick > 0) {  // (the first Status goes out at the first sync)

@@ -19,8 +19,7 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-using Geometry = std::variant<core::HexarotorGeometry, core::TiltedMultirotorGeometry,
-                              core::DualTiltHexarotorGeometry>;
+using Geometry = std::variant<core::HexarotorGeometry, core::TiltedMultirotorGeometry, core::DualTiltHexarotorGeometry>;
 
 // A generator: the family geometry plus the propulsion shared by its rotors.
 struct Generator {

@@ -15,7 +15,7 @@ struct DrillFile {
   std::string source;
   std::string name;
   std::string description;
-  std::string airframe;       // resolved path
+  std::string airframe;  // resolved path
   Wiring wiring = Wiring::kHil;
   TimeMode time_mode = TimeMode::kLockstep;
   double duration_s = 20.0;

@@ -35,12 +35,12 @@ enum class FaultKind {
 const char* to_string(FaultKind k);  // as written in drill files: "rotor_fail", ...
 
 struct Fault {
-  double t_s = 0.0;               // simulation time
+  double t_s = 0.0;  // simulation time
   FaultKind kind = FaultKind::kRotorFail;
-  std::vector<int> rotors;        // 0-based (files are 1-based)
-  std::string node;               // process faults: controller, can_bridge, ground_station, escN (1-based)
+  std::vector<int> rotors;  // 0-based (files are 1-based)
+  std::string node;         // process faults: controller, can_bridge, ground_station, escN (1-based)
   double value = 0.0;
-  double duration_s = 0.0;        // 0: until the end of the run (process kill: no restart)
+  double duration_s = 0.0;  // 0: until the end of the run (process kill: no restart)
   bool is_rotor() const { return kind <= FaultKind::kRotorRestore; }
   bool is_sensor() const { return kind >= FaultKind::kSensorDropout && kind <= FaultKind::kSensorNoise; }
   bool is_bridge() const { return kind >= FaultKind::kCanLoss && kind <= FaultKind::kCanCorrupt; }

@@ -18,8 +18,8 @@ inline const char* to_string(SpinDirection s) { return s == SpinDirection::kCcw 
 struct Rotor {
   Eigen::Vector3d p_B_m = Eigen::Vector3d::Zero();  // rotor centre in B
   Eigen::Vector3d z_B = Eigen::Vector3d::UnitZ();   // unit spin axis (thrust direction) in B
-  double c_f_Ns2 = 0.0;      // thrust coefficient: |f| = c_f w^2   [N/(rad/s)^2]
-  double c_tau_Nms2 = 0.0;   // drag coefficient c_tau^+ > 0: |tau_d| = c_tau w^2 [N m/(rad/s)^2]
+  double c_f_Ns2 = 0.0;                             // thrust coefficient: |f| = c_f w^2   [N/(rad/s)^2]
+  double c_tau_Nms2 = 0.0;                          // drag coefficient c_tau^+ > 0: |tau_d| = c_tau w^2 [N m/(rad/s)^2]
   SpinDirection spin = SpinDirection::kCcw;
   double min_speed_radps = 0.0;
   double max_speed_radps = 0.0;

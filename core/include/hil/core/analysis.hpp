@@ -41,8 +41,8 @@ struct StaticHover {
   // Largest t such that some u in ker F2 with sum(u) = 1 has u_i >= t for all i.
   // -infinity when ker F2 holds no u with sum(u) = 1. (26) holds iff hover_margin > 0.
   double hover_margin = -std::numeric_limits<double>::infinity();
-  bool positive_kernel = false;  // (26): exists u > 0 in ker F2
-  bool force_in_kernel = false;  // (28): exists u >= 0 in ker F2 with F1 u != 0
+  bool positive_kernel = false;       // (26): exists u > 0 in ker F2
+  bool force_in_kernel = false;       // (28): exists u >= 0 in ker F2 with F1 u != 0
   bool statically_hoverable = false;  // Def. 6: (11), (26) and (28)
   // A hover input direction: the leximin point of {u >= 0 in ker F2, sum u = 1} (largest
   // smallest entry, i.e. the max-margin input when (26) holds, then the largest second
@@ -62,8 +62,7 @@ struct HoverInput {
   Eigen::VectorXd percent_of_max;  // 100 w / w_max
   bool within_limits = false;      // w_min <= w <= w_max for every rotor
 };
-HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors,
-                       double weight_N);
+HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors, double weight_N);
 
 // Limit-aware authority around the hover (issue 13, docs/analyze-json.md "Authority"):
 // Def. 6 ignores the rotor speed limits. With the rotors' inputs u_i = w_i^2 confined to
@@ -75,8 +74,8 @@ HoverInput hover_input(const StaticHover& h, const Allocation& a, const std::vec
 // moment inside M is exact: the smallest distance to those planes. Measured as angular
 // acceleration J^-1 tau, so that the axes compare.
 struct HoverAuthority {
-  bool defined = false;         // Def. 6 holds and d* is defined
-  bool within_limits = false;   // zero moment with thrust W along d* is inside the limits
+  bool defined = false;        // Def. 6 holds and d* is defined
+  bool within_limits = false;  // zero moment with thrust W along d* is inside the limits
   // Radius of the largest ball of angular accelerations J^-1 tau around 0 that the rotors can
   // produce with the thrust along d* at the weight; < 0 when the hover itself is outside the
   // limits (the distance by which it is outside), -inf when M is empty.
@@ -84,8 +83,8 @@ struct HoverAuthority {
   Eigen::Vector3d weakest_direction_B = Eigen::Vector3d::Zero();  // unit J^-1 tau of that margin
   // Angular acceleration reachable about the rotation that takes the body from level flight
   // (e3 up) to the hover attitude (d* up), e3 x d* in B: the transient's first need.
-  double tilt_rad = 0.0;                         // angle between e3 and d*
-  double tilt_axis_acceleration_radps2 = 0.0;    // largest |J^-1 tau| along +-(e3 x d*) in M
+  double tilt_rad = 0.0;                          // angle between e3 and d*
+  double tilt_axis_acceleration_radps2 = 0.0;     // largest |J^-1 tau| along +-(e3 x d*) in M
   double thrust_min_N = 0.0, thrust_max_N = 0.0;  // along d* with zero moment, in the limits
 };
 HoverAuthority hover_authority(const StaticHover& h, const Allocation& a, const std::vector<Rotor>& rotors,
@@ -115,8 +114,7 @@ inline constexpr double kMinAuthorityRadps2 = 0.1;
 // the tilt axis, bang-bang at the tilt-axis acceleration: t = 2 sqrt(tilt / a)) before it
 // falls `height_m` under the vertical thrust deficit at that tilt (g - T_max cos(tilt) / m;
 // none when the thrust headroom makes up for the tilt).
-LimitVerdict limit_verdict(const StaticHover& h, const HoverAuthority& a, double mass_kg, double gravity_mps2,
-                           double height_m);
+LimitVerdict limit_verdict(const StaticHover& h, const HoverAuthority& a, double mass_kg, double gravity_mps2, double height_m);
 
 struct AirframeAnalysis {
   std::vector<int> failed;  // 0-based rotors removed before the analysis (sorted)
@@ -126,16 +124,15 @@ struct AirframeAnalysis {
   StaticHover hover;
   HoverInput hover_input;
   HoverAuthority authority;
-  std::vector<LossCase> single_losses;  // one further healthy rotor lost (Def. 8)
+  std::vector<LossCase> single_losses;                   // one further healthy rotor lost (Def. 8)
   Robustness robustness = Robustness::kFullyVulnerable;  // Def. 9
-  std::vector<LossCase> pair_losses;    // two further rotors lost (only when asked)
+  std::vector<LossCase> pair_losses;                     // two further rotors lost (only when asked)
 };
 
 // `failed` holds 0-based rotor indices; throws std::invalid_argument when one is out of range.
 AirframeAnalysis analyze_airframe(const Airframe& af, const std::vector<int>& failed, bool pairs);
 
 // A per-active-rotor vector laid out over all rotors (failed ones get `fill`).
-Eigen::VectorXd expand_to_all(const Eigen::VectorXd& v_active, const std::vector<int>& active,
-                              int n_rotors, double fill = 0.0);
+Eigen::VectorXd expand_to_all(const Eigen::VectorXd& v_active, const std::vector<int>& active, int n_rotors, double fill = 0.0);
 
 }  // namespace hil::core

@@ -12,10 +12,10 @@ namespace hil::core {
 struct BldcParams {
   double K_T_NmpA = 9.5493 / 760.0;  // K_E = 9.5493 / K_V [V s/rad], K_V = 760 rpm/V; K_T = K_E
   double R_ohm = 0.07;
-  double T_f_Nm = 4e-2;              // motor friction torque
-  double D_f_Nmsprad = 2e-4;         // viscous damping
+  double T_f_Nm = 4e-2;                                                               // motor friction torque
+  double D_f_Nmsprad = 2e-4;                                                          // viscous damping
   double J_kgm2 = 1.531e-5 + 0.25 * 2 * 0.007 * (0.1524 - 0.004) * (0.1524 - 0.004);  // J_m + J_L (Table I)
-  double supply_V = 14.8;            // 4S LiPo (Sec. IV)
+  double supply_V = 14.8;                                                             // 4S LiPo (Sec. IV)
 };
 
 struct BldcOutput {
@@ -29,8 +29,8 @@ inline BldcOutput bldc_electrical(const BldcParams& p, double w_radps, double w_
   BldcOutput o;
   if (w_radps <= 0.0 && w_dot_radps2 <= 0.0) return o;  // stopped: no current
   const double torque = p.T_f_Nm + c_tau_Nms2 * w_radps * w_radps + p.D_f_Nmsprad * w_radps + p.J_kgm2 * w_dot_radps2;
-  o.current_A = torque > 0.0 ? torque / p.K_T_NmpA : 0.0;                      // eq. 12
-  o.voltage_V = p.R_ohm * o.current_A + p.K_T_NmpA * w_radps;                  // eq. 14
+  o.current_A = torque > 0.0 ? torque / p.K_T_NmpA : 0.0;      // eq. 12
+  o.voltage_V = p.R_ohm * o.current_A + p.K_T_NmpA * w_radps;  // eq. 14
   o.power_W = o.voltage_V * o.current_A;
   return o;
 }

@@ -80,10 +80,10 @@ struct ControllerOutput {
   ControlLaw law = ControlLaw::kStaticHover;
   Eigen::Matrix3d R_WD = Eigen::Matrix3d::Identity();  // desired attitude R_d
   Eigen::Vector3d e_p_W_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d e_R = Eigen::Vector3d::Zero();        // (5.9)
-  double psi = 0.0;                                     // (5.8)
-  Eigen::Vector3d f_r_W_N = Eigen::Vector3d::Zero();    // (5.4)
-  Eigen::Vector3d tau_r_B_Nm = Eigen::Vector3d::Zero(); // (5.10), as implemented
+  Eigen::Vector3d e_R = Eigen::Vector3d::Zero();                 // (5.9)
+  double psi = 0.0;                                              // (5.8)
+  Eigen::Vector3d f_r_W_N = Eigen::Vector3d::Zero();             // (5.4)
+  Eigen::Vector3d tau_r_B_Nm = Eigen::Vector3d::Zero();          // (5.10), as implemented
   Eigen::Vector3d spurious_force_W_N = Eigen::Vector3d::Zero();  // (5.21)
   uint32_t saturated_mask = 0;
   bool moment_scaled = false;
@@ -95,8 +95,7 @@ class GeometricController {
   // rotors of `failed_mask` removed, is not statically hoverable.
   GeometricController(const Airframe& af, const ControllerConfig& cfg, uint32_t failed_mask = 0);
 
-  void update(const MeasuredState& x, const ControllerReference& ref, double dt_s,
-              ControllerOutput& out) noexcept;
+  void update(const MeasuredState& x, const ControllerReference& ref, double dt_s, ControllerOutput& out) noexcept;
 
   // kLimits: the next update() starts the turn from the measured attitude to the hover
   // attitude (called by the failsafe at the switch); no effect with the thesis allocation.
@@ -120,8 +119,8 @@ class GeometricController {
   using MatN6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxRotors, 6>;
 
   // Static-hover wrench mapper with saturation (5.14-5.17); returns u of the active rotors.
-  void map_static_hover(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R,
-                        RotorVector& u, ControllerOutput& out) const noexcept;
+  void map_static_hover(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R, RotorVector& u,
+                        ControllerOutput& out) const noexcept;
   bool within_limits(const RotorVector& u, double margin) const noexcept;
   // kLimits: the programs of limit_allocator.hpp for (tau_r, f_r . R d*).
   void map_limits(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R, RotorVector& u,
@@ -138,8 +137,8 @@ class GeometricController {
   Mat3N F1_, F2_;
   MatN3 F2_pinv_;
   MatN6 F_pinv_;
-  RotorVector b_;       // unit vector in ker F2, all entries > 0
-  double F1b_norm_;     // |F1 b|
+  RotorVector b_;    // unit vector in ker F2, all entries > 0
+  double F1b_norm_;  // |F1 b|
   RotorVector u_min_, u_max_;
   StaticHover hover_;
   HoverAuthority authority_;

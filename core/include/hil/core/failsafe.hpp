@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -33,13 +34,26 @@ namespace hil::core {
 // Failure-flag bits of an ESC, as carried in DroneCAN esc.StatusExtended.status_flags
 // (docs/dronecan.md). Shared by the virtual ESC, the SIL plant and the detector.
 namespace esc_flags {
-inline constexpr std::uint32_t kMotorFailed = 1u << 0;    // motor stopped by a failure
-inline constexpr std::uint32_t kDegraded = 1u << 1;       // thrust efficiency below 100 %
-inline constexpr std::uint32_t kStuck = 1u << 2;          // speed frozen, commands ignored
-inline constexpr std::uint32_t kCommandTimeout = 1u << 3; // no command for 200 ms: output zeroed
-inline constexpr std::uint32_t kSpeedLimited = 1u << 4;   // command outside [w_min, w_max]
+inline constexpr std::uint32_t kMotorFailed = 1u << 0;     // motor stopped by a failure
+inline constexpr std::uint32_t kDegraded = 1u << 1;        // thrust efficiency below 100 %
+inline constexpr std::uint32_t kStuck = 1u << 2;           // speed frozen, commands ignored
+inline constexpr std::uint32_t kCommandTimeout = 1u << 3;  // no command for 200 ms: output zeroed
+inline constexpr std::uint32_t kSpeedLimited = 1u << 4;    // command outside [w_min, w_max]
 inline constexpr std::uint32_t kLoss = kMotorFailed | kStuck;
 }  // namespace esc_flags
+
+// What an ESC does and reports, stated once for the virtual ESC, the SIL plant and the bridge.
+// No command this long and the output goes to zero (AP_Periph's ESC timeout).
+inline constexpr double kEscCommandTimeout_s = 0.2;
+inline constexpr double kRadpsPerRpm = 2.0 * std::numbers::pi / 60.0;
+inline constexpr double kRpmPerRadps = 60.0 / (2.0 * std::numbers::pi);
+// Node health from the failure flags, as DroneCAN NodeStatus.health and EscTelemetry's
+// Health carry it (0 OK, 1 WARNING, 2 ERROR, 3 CRITICAL).
+inline std::uint8_t esc_health(std::uint32_t flags) {
+  using namespace esc_flags;
+  if (flags & kMotorFailed) return 3;
+  return (flags & (kCommandTimeout | kDegraded | kStuck)) ? 1 : 0;  // speed limiting is saturation, not a fault
+}
 
 // The flags a motor's own state raises (the ESC adds command timeout and speed limiting).
 inline std::uint32_t motor_failure_flags(const MotorState& s) {
@@ -54,7 +68,7 @@ enum class StopOpposite { kAuto, kAlways, kNever };
 const char* to_string(StopOpposite s);
 
 struct FailsafeConfig {
-  double check_period_s = 0.010;   // flags polled every 10 ms (Sec. VI-A)
+  double check_period_s = 0.010;  // flags polled every 10 ms (Sec. VI-A)
   // No ESC status this long = lost: ten 100 Hz Status periods, which 10 % frame loss never
   // drops in a row (the bridge's own "offline" after 300 ms follows AP_Periph and PX4 ESCs).
   double silence_timeout_s = 0.1;
@@ -71,7 +85,7 @@ struct FailsafeConfig {
   // Seed 000 Sec. VII: "the actual current position in the moment of failure is used as new
   // reference position".
   bool hold_position_on_failure = false;
-  double descent_rate_mps = 0.5;   // no static hover left: descend at this rate
+  double descent_rate_mps = 0.5;  // no static hover left: descend at this rate
   // The failed controller's allocation (issue 13): `thesis`, the wrench mapper of orelli2025
   // (5.12)-(5.17) with its saturation; `limits`, the limit-respecting programs of
   // limit_allocator.hpp and a turn to the hover attitude paced by the authority left.
@@ -87,20 +101,27 @@ struct RotorReport {
 };
 
 enum class FailsafeMode : std::uint8_t {
-  kNominal,       // HC, every rotor in use
-  kFailed,        // FC on the remaining rotors
-  kRestarting,    // FC; the stopped rotors spin up
-  kNoStaticHover, // the remaining rotors cannot hover statically: descending
+  kNominal,        // HC, every rotor in use
+  kFailed,         // FC on the remaining rotors
+  kRestarting,     // FC; the stopped rotors spin up
+  kNoStaticHover,  // the remaining rotors cannot hover statically: descending
 };
 const char* to_string(FailsafeMode m);
 
 struct FailsafeEvent {
-  enum class Kind : std::uint8_t { kLossDetected, kSwitchedToFailed, kNoStaticHover, kRotorDegraded, kRestarting, kSwitchedToHealthy };
+  enum class Kind : std::uint8_t {
+    kLossDetected,
+    kSwitchedToFailed,
+    kNoStaticHover,
+    kRotorDegraded,
+    kRestarting,
+    kSwitchedToHealthy
+  };
   Kind kind;
   double t_s;
-  int rotor;             // -1 when not about one rotor
-  std::uint32_t mask;    // failed (detections) or disabled (switches) rotors
-  const char* reason;    // static text
+  int rotor;           // -1 when not about one rotor
+  std::uint32_t mask;  // failed (detections) or disabled (switches) rotors
+  const char* reason;  // static text
 };
 const char* to_string(FailsafeEvent::Kind k);
 

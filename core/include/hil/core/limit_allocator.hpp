@@ -41,14 +41,14 @@ class LimitAllocator {
   using Matrix3N = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxAllocatorRotors>;
 
   struct Result {
-    double moment_scale = 0.0;   // s*
-    double thrust_N = 0.0;       // T* = d*^T F1 u
-    double thrust_lo_N = 0.0;    // thrust range at the moment s* tau
+    double moment_scale = 0.0;  // s*
+    double thrust_N = 0.0;      // T* = d*^T F1 u
+    double thrust_lo_N = 0.0;   // thrust range at the moment s* tau
     double thrust_hi_N = 0.0;
-    int iterations = 0;          // Newton steps of the projection (0: least-norm input fitted)
-    bool exact = false;          // |A u - y| within tolerance
-    bool decomposed = false;     // stage 3 by the facet decomposition (the projection had not converged)
-    bool feasible = true;        // zero moment is attainable at some thrust
+    int iterations = 0;       // Newton steps of the projection (0: least-norm input fitted)
+    bool exact = false;       // |A u - y| within tolerance
+    bool decomposed = false;  // stage 3 by the facet decomposition (the projection had not converged)
+    bool feasible = true;     // zero moment is attainable at some thrust
   };
 
   static constexpr int kMaxIterations = 12;

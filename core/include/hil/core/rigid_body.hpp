@@ -13,10 +13,10 @@
 namespace hil::core {
 
 struct RigidBodyState {
-  Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();          // CoM position in W
-  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();        // CoM velocity in W
+  Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();           // CoM position in W
+  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();         // CoM velocity in W
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  // attitude R_WB
-  Eigen::Vector3d omega_B_radps = Eigen::Vector3d::Zero();  // angular velocity of B in B
+  Eigen::Vector3d omega_B_radps = Eigen::Vector3d::Zero();   // angular velocity of B in B
 };
 
 // Total rotor force and moment about the CoM in B for speeds w (eqs. 4-8: f = F1 u, tau = F2 u).
@@ -34,15 +34,12 @@ struct RigidBodyDerivative {
   Eigen::Vector4d q_dot_WB = Eigen::Vector4d::Zero();  // (x, y, z, w) like Quaterniond::coeffs()
   Eigen::Vector3d omega_dot_B_radps2 = Eigen::Vector3d::Zero();
 };
-RigidBodyDerivative rigid_body_derivative(const Airframe& af, const RigidBodyState& x,
-                                          const BodyWrench& w);
+RigidBodyDerivative rigid_body_derivative(const Airframe& af, const RigidBodyState& x, const BodyWrench& w);
 
 // One RK4 step of dt_s with the rotor speeds held constant; q_WB renormalised after the step.
-RigidBodyState rk4_step(const Airframe& af, const RigidBodyState& x,
-                        std::span<const double> speeds_radps, double dt_s);
+RigidBodyState rk4_step(const Airframe& af, const RigidBodyState& x, std::span<const double> speeds_radps, double dt_s);
 // The same with a precomputed wrench (constant in B while u is held).
-RigidBodyState rk4_step(const Airframe& af, const RigidBodyState& x, const BodyWrench& w,
-                        double dt_s);
+RigidBodyState rk4_step(const Airframe& af, const RigidBodyState& x, const BodyWrench& w, double dt_s);
 
 // Geodesic distance |log(R_a^T R_b)| between two attitudes [rad].
 double attitude_error_rad(const Eigen::Quaterniond& q_a, const Eigen::Quaterniond& q_b);

@@ -16,14 +16,14 @@
 namespace hil::core {
 
 struct StateSensorConfig {
-  double sample_rate_hz = 100.0;         // pose feedback rate (Sec. VII)
-  std::int64_t delay_ns = 12'000'000;    // t_f = 12 ms (Sec. VII)
-  double noise_scale = 1.0;              // multiplies every std below; 0 = perfect sensor
-  double position_std_m = 6.4e-4;        // Table III, p
-  double velocity_std_mps = 1.4e-3;      // Table III, p'
-  double attitude_std_rad = 1.2e-3;      // Table III, R (per axis of the rotation vector)
+  double sample_rate_hz = 100.0;               // pose feedback rate (Sec. VII)
+  std::int64_t delay_ns = 12'000'000;          // t_f = 12 ms (Sec. VII)
+  double noise_scale = 1.0;                    // multiplies every std below; 0 = perfect sensor
+  double position_std_m = 6.4e-4;              // Table III, p
+  double velocity_std_mps = 1.4e-3;            // Table III, p'
+  double attitude_std_rad = 1.2e-3;            // Table III, R (per axis of the rotation vector)
   double angular_velocity_std_radps = 2.7e-3;  // Table III, omega
-  std::uint64_t seed = 1;                // seed of the sensor's own std::mt19937_64
+  std::uint64_t seed = 1;                      // seed of the sensor's own std::mt19937_64
 };
 
 struct Measurement {

@@ -81,8 +81,7 @@ class Writer {
   using Msg = typename PubSubType::type;
 
   Writer(Participant& p, const std::string& topic_name, Delivery d) : publisher_(p.publisher()) {
-    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())),
-                                            writer_qos(d));
+    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d));
     if (writer_ == nullptr) throw Error("cannot create a DDS writer for topic '" + topic_name + "'");
   }
   ~Writer() { publisher_->delete_datawriter(writer_); }
@@ -121,8 +120,7 @@ class Reader {
   using Msg = typename PubSubType::type;
 
   Reader(Participant& p, const std::string& topic_name, Delivery d) : subscriber_(p.subscriber()) {
-    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())),
-                                             reader_qos(d));
+    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d));
     if (reader_ == nullptr) throw Error("cannot create a DDS reader for topic '" + topic_name + "'");
   }
   ~Reader() { subscriber_->delete_datareader(reader_); }
@@ -138,9 +136,7 @@ class Reader {
     return false;
   }
   // Blocks until an unread sample is available or the timeout passes.
-  bool wait(std::chrono::nanoseconds timeout) noexcept {
-    return reader_->wait_for_unread_message(to_duration(timeout));
-  }
+  bool wait(std::chrono::nanoseconds timeout) noexcept { return reader_->wait_for_unread_message(to_duration(timeout)); }
   int matched_writers() const {
     fdds::SubscriptionMatchedStatus s;
     reader_->get_subscription_matched_status(s);

@@ -18,8 +18,8 @@ struct CampaignDrill {
   std::vector<int> failed;  // 0-based
   std::uint64_t seed = 1;
   std::string name, drill_path, run_dir;
-  bool predicted_hoverable = false;    // Def. 6, with the rotors the controller will have left
-  bool single_loss_hoverable = false;  // Table II: the failed rotors alone removed
+  bool predicted_hoverable = false;                                      // Def. 6, with the rotors the controller will have left
+  bool single_loss_hoverable = false;                                    // Table II: the failed rotors alone removed
   core::LimitVerdict limit_verdict = core::LimitVerdict::kNotHoverable;  // limit-aware, rotors left
   std::uint32_t disabled = 0;  // rotors off (failed, and stopped opposite ones), bit i = rotor i
 };

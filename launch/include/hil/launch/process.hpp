@@ -13,7 +13,7 @@ namespace hil::launch {
 struct Child {
   std::string name;
   pid_t pid = -1;
-  int stdout_fd = -1;   // read end of the child's stdout when piped, else -1
+  int stdout_fd = -1;  // read end of the child's stdout when piped, else -1
   bool running = false;
   int exit_status = -1;  // valid when !running and signal == 0
   int signal = 0;        // the signal that ended it, 0 if it exited
@@ -22,8 +22,8 @@ struct Child {
 };
 
 // Starts `exe args...`; stderr (and stdout unless piped) go to log_path.
-Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args,
-            const std::string& log_path, bool pipe_stdout);
+Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
+            bool pipe_stdout);
 
 // Non-blocking: updates `c` if it has ended. Returns true when it is no longer running.
 bool poll(Child& c);

@@ -9,7 +9,7 @@
 namespace hil::logs {
 
 struct CanFramesSummary {
-  bool present = false;             // the log has CAN frame batches
+  bool present = false;  // the log has CAN frame batches
   std::uint64_t batches = 0;
   std::uint64_t frames = 0;
   std::uint64_t undecodable_batches = 0;

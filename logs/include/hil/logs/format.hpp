@@ -27,8 +27,8 @@ inline constexpr std::size_t kRecordOverheadBytes = kRecordHeaderBytes + kRecord
 inline constexpr std::uint32_t kMaxPayloadBytes = 64u << 20;
 
 // First 16 payload bytes of every SYNC record.
-inline constexpr std::array<std::uint8_t, 16> kSyncPattern = {
-    'H', 'I', 'L', 'S', 'Y', 'N', 'C', 0x00, 0xFF, 0x5A, 0xA5, 0xC3, 0x3C, 0x96, 0x69, 0x7E};
+inline constexpr std::array<std::uint8_t, 16> kSyncPattern = {'H',  'I',  'L',  'S',  'Y',  'N',  'C',  0x00,
+                                                              0xFF, 0x5A, 0xA5, 0xC3, 0x3C, 0x96, 0x69, 0x7E};
 
 // Fixed trailer after the INDEX record of a cleanly closed log.
 inline constexpr std::array<std::uint8_t, 8> kTrailerMagic = {0x89, 'H', 'I', 'L', 'E', 'N', 'D', '\n'};
@@ -62,8 +62,8 @@ const char* to_string(SessionStart start);
 struct FileHeader {
   std::uint16_t version_major = 0;
   std::uint16_t version_minor = 0;
-  std::uint32_t header_bytes = 0;          // total size of the header on disk
-  std::int64_t created_wall_time_ns = 0;   // Unix epoch
+  std::uint32_t header_bytes = 0;         // total size of the header on disk
+  std::int64_t created_wall_time_ns = 0;  // Unix epoch
   std::string label;
 };
 
@@ -93,7 +93,7 @@ struct EventRecord {
 
 struct SyncRecord {
   std::uint32_t session_id = 0;
-  std::uint64_t session_record_count = 0;  // records of this session before this marker
+  std::uint64_t session_record_count = 0;     // records of this session before this marker
   std::int64_t max_source_time_ns = kNoTime;  // largest source time written so far in the file
   std::int64_t wall_time_ns = 0;
 };
@@ -130,8 +130,7 @@ struct IndexRecord {
   std::vector<SyncIndexEntry> syncs;
 };
 
-using RecordBody =
-    std::variant<SchemaRecord, DataRecord, EventRecord, SyncRecord, SessionRecord, IndexRecord>;
+using RecordBody = std::variant<SchemaRecord, DataRecord, EventRecord, SyncRecord, SessionRecord, IndexRecord>;
 
 struct Record {
   RecordType type = RecordType::kData;

@@ -16,7 +16,7 @@
 namespace hil::logs {
 
 struct DamagedRegion {
-  std::uint64_t offset = 0;        // first skipped byte
+  std::uint64_t offset = 0;  // first skipped byte
   std::uint64_t length_bytes = 0;
   std::uint64_t approx_records_lost = 0;
   bool records_lost_exact = false;  // counted from the record counts of the next SYNC marker
@@ -36,9 +36,9 @@ struct ReadStats {
   std::uint64_t damaged_region_count = 0;
   std::uint64_t approx_records_lost = 0;
   std::vector<DamagedRegion> damaged;  // the first kMaxStoredRegions regions
-  bool header_damaged = false;  // magic fine, rest of the file header unusable
-  bool truncated_tail = false;  // the last damaged region runs to the end of the file
-  bool index_present = false;   // intact INDEX + trailer at the end: the log was closed cleanly
+  bool header_damaged = false;         // magic fine, rest of the file header unusable
+  bool truncated_tail = false;         // the last damaged region runs to the end of the file
+  bool index_present = false;          // intact INDEX + trailer at the end: the log was closed cleanly
 };
 
 class RunLogReader {

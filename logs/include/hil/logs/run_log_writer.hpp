@@ -27,13 +27,13 @@ namespace hil::logs {
 
 struct WriterConfig {
   std::chrono::milliseconds flush_interval{100};  // max age of buffered data
-  std::size_t flush_bytes = 64 * 1024;             // flush when this much is buffered
-  std::size_t sync_interval_bytes = 64 * 1024;     // SYNC marker at least this often...
-  std::chrono::milliseconds sync_interval{100};    // ...and this often while data flows
-  std::size_t max_buffer_bytes = 64u << 20;        // beyond this (disk stalled) records are dropped
-  bool background_flush = true;  // false: write() itself flushes when due (no thread)
-  bool fsync_on_flush = false;   // survive power loss too, not only a crash (slower)
-  bool fsync_on_close = true;    // make the clean close (index + trailer) durable
+  std::size_t flush_bytes = 64 * 1024;            // flush when this much is buffered
+  std::size_t sync_interval_bytes = 64 * 1024;    // SYNC marker at least this often...
+  std::chrono::milliseconds sync_interval{100};   // ...and this often while data flows
+  std::size_t max_buffer_bytes = 64u << 20;       // beyond this (disk stalled) records are dropped
+  bool background_flush = true;                   // false: write() itself flushes when due (no thread)
+  bool fsync_on_flush = false;                    // survive power loss too, not only a crash (slower)
+  bool fsync_on_close = true;                     // make the clean close (index + trailer) durable
 };
 
 enum class OpenMode {
@@ -43,8 +43,8 @@ enum class OpenMode {
 };
 
 struct WriterStats {
-  std::uint64_t records_written = 0;   // accepted into the buffer
-  std::uint64_t bytes_written = 0;     // reached the file
+  std::uint64_t records_written = 0;  // accepted into the buffer
+  std::uint64_t bytes_written = 0;    // reached the file
   std::uint64_t flushes = 0;
   std::uint64_t sync_markers = 0;
   std::uint64_t rejected_records = 0;  // bad topic id, too large, writer not open
@@ -55,10 +55,10 @@ struct WriterStats {
 
 // What open() found when it appended to an existing log.
 struct AppendInfo {
-  bool appended = false;           // false: a new file was started
+  bool appended = false;  // false: a new file was started
   bool previous_clean_close = false;
-  std::uint64_t truncated_bytes = 0;      // partial tail cut off before appending
-  std::uint64_t previous_records = 0;     // intact records already in the file
+  std::uint64_t truncated_bytes = 0;   // partial tail cut off before appending
+  std::uint64_t previous_records = 0;  // intact records already in the file
   std::uint64_t previous_damaged_regions = 0;
   std::uint32_t session_id = 0;
 };
@@ -82,8 +82,8 @@ class RunLogWriter {
   // Hot path. `sample` is the serialized sample (encapsulation + CDR).
   bool write(std::uint16_t topic_id, std::int64_t recv_time_ns, std::int64_t source_time_ns, std::uint32_t seq,
              std::span<const std::uint8_t> sample);
-  bool write_event(std::int64_t recv_time_ns, std::int64_t source_time_ns, Severity severity,
-                   std::string_view source_node, std::string_view text);
+  bool write_event(std::int64_t recv_time_ns, std::int64_t source_time_ns, Severity severity, std::string_view source_node,
+                   std::string_view text);
 
   bool flush();
   // Writes INDEX + trailer and closes. False if anything could not be written.
@@ -104,8 +104,7 @@ class RunLogWriter {
 
   void open_file(const std::string& path, OpenMode mode);
   void recover_for_append(std::uint64_t file_size, const std::string& label, AppendInfo& info);
-  void start_session(SessionStart start, const std::string& label, std::uint64_t truncated_bytes,
-                     std::uint64_t previous_records);
+  void start_session(SessionStart start, const std::string& label, std::uint64_t truncated_bytes, std::uint64_t previous_records);
   template <typename PutPayload>
   bool append_record_locked(RecordType type, std::size_t payload_bytes, PutPayload put_payload);
   void maybe_sync_locked(Clock::time_point now);

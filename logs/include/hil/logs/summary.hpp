@@ -48,7 +48,7 @@ struct LogSummary {
   std::vector<TopicSummary> topics;  // ascending topic id
   std::uint64_t data_count = 0;
   std::uint64_t event_count = 0;
-  std::vector<EventRecord> events;   // the first max_events, in file order
+  std::vector<EventRecord> events;  // the first max_events, in file order
   std::vector<SessionSummary> sessions;
   std::vector<SyncIndexEntry> syncs;
   std::int64_t min_source_time_ns = kNoTime;  // over all data records

@@ -140,7 +140,9 @@ class Ports {
     auto p = participant_ ? std::make_unique<Output<Topic>>(*participant_) : std::make_unique<Output<Topic>>(*bus_);
     Output<Topic>& ref = *p;
     outputs_.push_back({Topic::name, Topic::delivery, [&ref](std::chrono::nanoseconds t) { return ref.wait_acknowledged(t); },
-                        [&ref] { return std::pair{ref.written(), ref.failed_writes()}; }});
+                        [&ref] {
+                          return std::pair{ref.written(), ref.failed_writes()};
+                        }});
     ports_.push_back(std::move(p));
     return ref;
   }

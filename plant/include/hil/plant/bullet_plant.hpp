@@ -99,8 +99,8 @@ class BulletPlant {
   Eigen::Matrix3d R_BP_ = Eigen::Matrix3d::Identity();
   std::vector<double> speeds_radps_;
   std::vector<double> prev_speeds_radps_;  // input of the last substep
-  bool staggered_ = false;   // Bullet holds half-step velocities (in flight)
-  bool in_contact_ = false;  // ground contact after the last substep
+  bool staggered_ = false;                 // Bullet holds half-step velocities (in flight)
+  bool in_contact_ = false;                // ground contact after the last substep
   std::int64_t substep_ns_ = 500'000;
   std::int64_t pending_ns_ = 0;
   std::int64_t substeps_ = 0;

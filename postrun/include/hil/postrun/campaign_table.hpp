@@ -13,9 +13,9 @@ namespace hil::postrun {
 
 struct CampaignRow {
   const launch::CampaignDrill* drill = nullptr;
-  std::vector<int> off;           // rotors off, 0-based
-  std::string verdict = "none";   // the drill's, "none" without a report
-  bool agrees = false;            // Def. 6 predicted hover exactly when it recovered
+  std::vector<int> off;          // rotors off, 0-based
+  std::string verdict = "none";  // the drill's, "none" without a report
+  bool agrees = false;           // Def. 6 predicted hover exactly when it recovered
   bool agrees_limit_aware = false;
   double peak_position_error_m = -1.0;  // -1 without a report
   nlohmann::json json;                  // the row of campaign.json
@@ -23,7 +23,8 @@ struct CampaignRow {
 };
 
 // `reports[i]`: drill i's report.json content (empty when it wrote none).
-std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>& drills, const std::vector<nlohmann::json>& reports);
+std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>& drills,
+                                       const std::vector<nlohmann::json>& reports);
 
 extern const char* const kCampaignCsvHeader;
 

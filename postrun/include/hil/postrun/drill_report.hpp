@@ -56,7 +56,8 @@ Verdict drill_verdict(const DrillOutcome& o);
 
 // Reads RUN/run.hlog and the node stats; writes RUN/report.json and RUN/report.html and
 // returns report.json's content.
-nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af, const launch::SessionResult& session);
+nlohmann::json write_drill_report(const config::RunConfig& rc, const config::AirframeFile& af,
+                                  const launch::SessionResult& session);
 
 // The short table printed after a drill.
 std::string drill_report_text(const nlohmann::json& r);

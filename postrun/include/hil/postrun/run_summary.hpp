@@ -19,7 +19,8 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
 
 // Whether a real-time run held real time (summary.json's "realtime"), from the plant's and
 // the controller's stats over `sim_s` simulated seconds.
-nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl, double sim_s);
+nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl,
+                                double sim_s);
 
 // The one-screen text version of it.
 std::string summary_text(const nlohmann::json& s);

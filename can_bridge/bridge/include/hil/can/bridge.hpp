@@ -20,9 +20,9 @@ namespace hil::can {
 
 struct BridgeConfig {
   std::uint8_t node_id = 10;
-  std::vector<std::uint8_t> esc_node_ids;  // index = rotor; default 20 + i
-  bool raw_command = false;                // RawCommand (int14, % of max speed) instead of RPMCommand
-  std::vector<double> max_speed_radps;     // per rotor, for RawCommand scaling
+  std::vector<std::uint8_t> esc_node_ids;      // index = rotor; default 20 + i
+  bool raw_command = false;                    // RawCommand (int14, % of max speed) instead of RPMCommand
+  std::vector<double> max_speed_radps;         // per rotor, for RawCommand scaling
   std::uint64_t offline_timeout_us = 300'000;  // an ESC whose Status stops this long is offline
   double node_status_rate_hz = 1.0;            // NodeStatus (DSDL: at least every 1000 ms)
   // Real time: GlobalTimeSync period (DSDL: between MIN_BROADCASTING_PERIOD_MS 40 and
@@ -31,9 +31,9 @@ struct BridgeConfig {
 };
 
 struct RotorLink {
-  double omega_radps = 0.0;      // from the last esc.Status
+  double omega_radps = 0.0;         // from the last esc.Status
   std::uint32_t failure_flags = 0;  // from the last esc.StatusExtended
-  std::uint8_t health = 0;       // NodeStatus health (0 OK .. 3 CRITICAL)
+  std::uint8_t health = 0;          // NodeStatus health (0 OK .. 3 CRITICAL)
   std::uint32_t error_count = 0;
   float voltage_v = 0.0f, current_a = 0.0f, temperature_k = 0.0f;
   std::uint8_t power_rating_pct = 0;
@@ -108,7 +108,7 @@ class Bridge {
   std::uint8_t tid_command_ = 0, tid_sync_ = 0, tid_info_ = 0, tid_node_status_ = 0;
   std::uint8_t mode_ = NodeStatus::kModeInitialization;
   std::uint64_t next_node_status_us_ = 0;
-  bool sync_sent_ = false;           // real time: a GlobalTimeSync went out before
+  bool sync_sent_ = false;  // real time: a GlobalTimeSync went out before
   std::uint64_t last_sync_mono_us_ = 0;
   std::uint8_t last_sync_tid_ = 0;
   std::uint64_t prev_sync_bus_us_ = 0;  // bus time of the last sync's echo (0: not seen)

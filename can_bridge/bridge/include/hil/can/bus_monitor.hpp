@@ -37,8 +37,8 @@ class BusMonitor {
     ++foreign_;
   }
 
-  const BusLoadMeter& bus() const { return bus_; }          // every frame
-  const BusLoadMeter& vehicle() const { return vehicle_; }  // the vehicle's own traffic
+  const BusLoadMeter& bus() const { return bus_; }           // every frame
+  const BusLoadMeter& vehicle() const { return vehicle_; }   // the vehicle's own traffic
   std::uint64_t foreign_frames() const { return foreign_; }  // every frame that is not the vehicle's
   // The vehicle meter starts again (lockstep: at the first tick, so that it covers exactly
   // the simulated time it is divided by); the bus meter and the foreign count go on.

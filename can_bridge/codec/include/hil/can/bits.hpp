@@ -27,7 +27,7 @@ constexpr std::uint64_t unsigned_max(unsigned bit_length) {
   return bit_length >= 64 ? UINT64_MAX : (std::uint64_t{1} << bit_length) - 1;
 }
 constexpr std::int64_t saturate_signed(std::int64_t value, unsigned bit_length) {
-  return value < signed_min(bit_length) ? signed_min(bit_length)
+  return value < signed_min(bit_length)   ? signed_min(bit_length)
          : value > signed_max(bit_length) ? signed_max(bit_length)
                                           : value;
 }
@@ -56,9 +56,7 @@ class BitWriter {
 
   // Low `bit_length` (1..64) bits of `value` (truncating; saturate first).
   void write_unsigned(std::uint64_t value, unsigned bit_length);
-  void write_signed(std::int64_t value, unsigned bit_length) {
-    write_unsigned(static_cast<std::uint64_t>(value), bit_length);
-  }
+  void write_signed(std::int64_t value, unsigned bit_length) { write_unsigned(static_cast<std::uint64_t>(value), bit_length); }
   void write_float16_bits(std::uint16_t half) { write_unsigned(half, 16); }
 
   bool ok() const { return ok_; }
@@ -84,9 +82,7 @@ class BitReader {
 
   bool ok() const { return ok_; }
   std::size_t bit_offset() const { return bit_offset_; }
-  std::size_t remaining_bits() const {
-    return buffer_.size() * 8 > bit_offset_ ? buffer_.size() * 8 - bit_offset_ : 0;
-  }
+  std::size_t remaining_bits() const { return buffer_.size() * 8 > bit_offset_ ? buffer_.size() * 8 - bit_offset_ : 0; }
 
  private:
   std::uint8_t read_chunk(unsigned width);

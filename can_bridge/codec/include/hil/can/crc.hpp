@@ -28,8 +28,7 @@ inline constexpr std::uint16_t kCrc16Initial = 0xFFFFu;
 constexpr std::uint16_t crc16_add_byte(std::uint16_t crc, std::uint8_t byte) {
   crc = static_cast<std::uint16_t>(crc ^ static_cast<std::uint16_t>(byte << 8));
   for (int bit = 0; bit < 8; ++bit) {
-    crc = (crc & 0x8000u) != 0 ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u)
-                               : static_cast<std::uint16_t>(crc << 1);
+    crc = (crc & 0x8000u) != 0 ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u) : static_cast<std::uint16_t>(crc << 1);
   }
   return crc;
 }

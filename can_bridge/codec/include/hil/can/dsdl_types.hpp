@@ -74,9 +74,9 @@ struct EscStatus {
   float voltage_v = 0.0f;
   float current_a = 0.0f;
   float temperature_k = 0.0f;
-  std::int32_t rpm = 0;                 // int18
-  std::uint8_t power_rating_pct = 0;    // uint7, 0..127
-  std::uint8_t esc_index = 0;           // uint5, 0..31
+  std::int32_t rpm = 0;               // int18
+  std::uint8_t power_rating_pct = 0;  // uint7, 0..127
+  std::uint8_t esc_index = 0;         // uint5, 0..31
 };
 
 // uavcan.equipment.esc.StatusExtended (1036), the current layout (its signature
@@ -118,9 +118,9 @@ struct NodeStatus {
   static constexpr std::uint8_t kModeOffline = 7;
 
   std::uint32_t uptime_sec = 0;
-  std::uint8_t health = kHealthOk;      // uint2
-  std::uint8_t mode = kModeOperational; // uint3
-  std::uint8_t sub_mode = 0;            // uint3
+  std::uint8_t health = kHealthOk;       // uint2
+  std::uint8_t mode = kModeOperational;  // uint3
+  std::uint8_t sub_mode = 0;             // uint3
   std::uint16_t vendor_specific_status_code = 0;
 };
 
@@ -194,9 +194,7 @@ struct GetNodeInfoResponse {
     name_length = static_cast<std::uint8_t>(std::min(text.size(), kMaxNameLength));
     std::copy_n(text.data(), name_length, name.begin());
   }
-  std::string_view name_view() const {
-    return {name.data(), std::min<std::size_t>(name_length, kMaxNameLength)};
-  }
+  std::string_view name_view() const { return {name.data(), std::min<std::size_t>(name_length, kMaxNameLength)}; }
 };
 
 // Largest payload of any type above: the receiver's and the transmitter's buffer size.

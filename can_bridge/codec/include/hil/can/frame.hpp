@@ -15,12 +15,12 @@
 
 namespace hil::can {
 
-inline constexpr std::size_t kFrameMaxDataBytes = 8;           // classic CAN
-inline constexpr std::uint32_t kCanIdMask = 0x1FFFFFFFu;       // 29-bit extended id
-inline constexpr std::uint8_t kNodeIdMax = 127;                // 7-bit node id; 0 = anonymous
-inline constexpr std::uint8_t kPriorityMax = 31;               // 5 bits, 0 = highest
-inline constexpr std::uint8_t kTransferIdMask = 31;            // 5-bit transfer id, wraps
-inline constexpr std::uint16_t kServiceTypeIdMax = 255;        // 8-bit service type id
+inline constexpr std::size_t kFrameMaxDataBytes = 8;      // classic CAN
+inline constexpr std::uint32_t kCanIdMask = 0x1FFFFFFFu;  // 29-bit extended id
+inline constexpr std::uint8_t kNodeIdMax = 127;           // 7-bit node id; 0 = anonymous
+inline constexpr std::uint8_t kPriorityMax = 31;          // 5 bits, 0 = highest
+inline constexpr std::uint8_t kTransferIdMask = 31;       // 5-bit transfer id, wraps
+inline constexpr std::uint16_t kServiceTypeIdMax = 255;   // 8-bit service type id
 
 // libcanard v0 names (CANARD_TRANSFER_PRIORITY_*).
 inline constexpr std::uint8_t kPriorityHighest = 0;
@@ -29,7 +29,7 @@ inline constexpr std::uint8_t kPriorityMedium = 16;
 inline constexpr std::uint8_t kPriorityLow = 24;
 inline constexpr std::uint8_t kPriorityLowest = 31;
 
-inline constexpr std::uint32_t kStandardCanIdMask = 0x7FFu;    // 11-bit standard id
+inline constexpr std::uint32_t kStandardCanIdMask = 0x7FFu;  // 11-bit standard id
 
 // One classic CAN data frame, the one shape a frame has from the codec to the bus and into
 // the run log's recorder (only the DDS message hil::msg::CanFrame is another). `id` is the
@@ -51,18 +51,14 @@ struct Frame {
 
 enum class TransferKind : std::uint8_t { kMessage, kRequest, kResponse };
 
-constexpr std::uint32_t make_message_can_id(std::uint8_t priority, std::uint16_t message_type_id,
-                                            std::uint8_t source_node_id) {
-  return (std::uint32_t{priority} & 0x1Fu) << 24 | std::uint32_t{message_type_id} << 8 |
-         (std::uint32_t{source_node_id} & 0x7Fu);
+constexpr std::uint32_t make_message_can_id(std::uint8_t priority, std::uint16_t message_type_id, std::uint8_t source_node_id) {
+  return (std::uint32_t{priority} & 0x1Fu) << 24 | std::uint32_t{message_type_id} << 8 | (std::uint32_t{source_node_id} & 0x7Fu);
 }
 
-constexpr std::uint32_t make_service_can_id(std::uint8_t priority, std::uint8_t service_type_id,
-                                            bool request_not_response, std::uint8_t destination_node_id,
-                                            std::uint8_t source_node_id) {
-  return (std::uint32_t{priority} & 0x1Fu) << 24 | std::uint32_t{service_type_id} << 16 |
-         (request_not_response ? 1u : 0u) << 15 | (std::uint32_t{destination_node_id} & 0x7Fu) << 8 |
-         1u << 7 | (std::uint32_t{source_node_id} & 0x7Fu);
+constexpr std::uint32_t make_service_can_id(std::uint8_t priority, std::uint8_t service_type_id, bool request_not_response,
+                                            std::uint8_t destination_node_id, std::uint8_t source_node_id) {
+  return (std::uint32_t{priority} & 0x1Fu) << 24 | std::uint32_t{service_type_id} << 16 | (request_not_response ? 1u : 0u) << 15 |
+         (std::uint32_t{destination_node_id} & 0x7Fu) << 8 | 1u << 7 | (std::uint32_t{source_node_id} & 0x7Fu);
 }
 
 // The header fields of a CAN id. For messages destination_node_id is 0; for an anonymous
@@ -91,10 +87,9 @@ constexpr CanIdFields parse_can_id(std::uint32_t can_id) {
   return f;
 }
 
-constexpr std::uint8_t make_tail_byte(bool start_of_transfer, bool end_of_transfer, bool toggle,
-                                      std::uint8_t transfer_id) {
-  return static_cast<std::uint8_t>((start_of_transfer ? 0x80u : 0u) | (end_of_transfer ? 0x40u : 0u) |
-                                   (toggle ? 0x20u : 0u) | (transfer_id & kTransferIdMask));
+constexpr std::uint8_t make_tail_byte(bool start_of_transfer, bool end_of_transfer, bool toggle, std::uint8_t transfer_id) {
+  return static_cast<std::uint8_t>((start_of_transfer ? 0x80u : 0u) | (end_of_transfer ? 0x40u : 0u) | (toggle ? 0x20u : 0u) |
+                                   (transfer_id & kTransferIdMask));
 }
 constexpr bool tail_start_of_transfer(std::uint8_t tail) { return (tail & 0x80u) != 0; }
 constexpr bool tail_end_of_transfer(std::uint8_t tail) { return (tail & 0x40u) != 0; }

@@ -14,14 +14,14 @@
 
 namespace hil::can::priority {
 
-inline constexpr std::uint8_t kEscCommand = kPriorityHigh - 1;           // 7: RPMCommand / RawCommand
+inline constexpr std::uint8_t kEscCommand = kPriorityHigh - 1;  // 7: RPMCommand / RawCommand
 // Lockstep's per-tick GlobalTimeSync follows the command of its tick: one level below it, so
 // that arbitration could never deliver it first.
-inline constexpr std::uint8_t kLockstepTimeSync = kEscCommand + 1;       // 8
-inline constexpr std::uint8_t kTimeSync = kPriorityHighest + 1;          // 1: real-time GlobalTimeSync
-inline constexpr std::uint8_t kEscStatus = kPriorityLow;                 // 24: esc.Status, esc.StatusExtended
-inline constexpr std::uint8_t kNodeInfoRequest = kPriorityLowest - 1;    // 30: GetNodeInfo requests
-inline constexpr std::uint8_t kNodeStatus = kPriorityLowest;             // 31: NodeStatus
+inline constexpr std::uint8_t kLockstepTimeSync = kEscCommand + 1;     // 8
+inline constexpr std::uint8_t kTimeSync = kPriorityHighest + 1;        // 1: real-time GlobalTimeSync
+inline constexpr std::uint8_t kEscStatus = kPriorityLow;               // 24: esc.Status, esc.StatusExtended
+inline constexpr std::uint8_t kNodeInfoRequest = kPriorityLowest - 1;  // 30: GetNodeInfo requests
+inline constexpr std::uint8_t kNodeStatus = kPriorityLowest;           // 31: NodeStatus
 
 static_assert(kTimeSync < kEscCommand && kEscCommand < kLockstepTimeSync && kLockstepTimeSync < kEscStatus &&
               kEscStatus < kNodeInfoRequest && kNodeInfoRequest < kNodeStatus);

@@ -55,15 +55,15 @@ struct Transfer {
   std::uint8_t destination_node_id = 0;  // 0 for messages
   std::uint8_t priority = 0;             // of the first frame
   std::uint8_t transfer_id = 0;
-  std::uint64_t timestamp_us = 0;        // of the first frame
+  std::uint64_t timestamp_us = 0;  // of the first frame
   std::uint16_t payload_size = 0;
   std::array<std::uint8_t, kMaxPayloadBytes> payload{};
   std::span<const std::uint8_t> payload_view() const { return {payload.data(), payload_size}; }
 };
 
 enum class RxResult : std::uint8_t {
-  kTransferComplete,      // `out` holds a transfer
-  kFrameAccepted,         // part of a transfer in progress
+  kTransferComplete,  // `out` holds a transfer
+  kFrameAccepted,     // part of a transfer in progress
   // Drops (one counter each):
   kMissingTail,           // len 0: no tail byte
   kBadLength,             // len > 8
@@ -92,10 +92,8 @@ constexpr bool is_receive_error(RxResult result) {
     case RxResult::kFrameAccepted:
     case RxResult::kNotForUs:
     case RxResult::kUnknownType:
-    case RxResult::kAnonymous:
-      return false;
-    default:
-      return true;
+    case RxResult::kAnonymous: return false;
+    default: return true;
   }
 }
 

@@ -41,10 +41,10 @@ struct TxFrames {
 
 enum class TxResult : std::uint8_t {
   kOk,
-  kBadPriority,       // > 31
-  kBadNodeId,         // source 0 (anonymous: not supported) or > 127; service destination 0 or > 127
-  kBadDataTypeId,     // service type id > 255
-  kPayloadTooLarge,   // > kMaxPayloadBytes
+  kBadPriority,      // > 31
+  kBadNodeId,        // source 0 (anonymous: not supported) or > 127; service destination 0 or > 127
+  kBadDataTypeId,    // service type id > 255
+  kPayloadTooLarge,  // > kMaxPayloadBytes
 };
 
 // Fills `out` (count 0 on error).

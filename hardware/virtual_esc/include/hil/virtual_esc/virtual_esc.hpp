@@ -23,18 +23,18 @@ namespace esc_flags = core::esc_flags;
 
 struct VirtualEscConfig {
   std::uint8_t node_id = 20;
-  std::uint8_t esc_index = 0;           // rotor index: element of the command arrays
+  std::uint8_t esc_index = 0;  // rotor index: element of the command arrays
   // Lockstep: a GlobalTimeSync carries the simulation time to advance to (the product's
   // convention). Real time: it is a real time-sync master's message and the ESC runs on its
   // monotonic clock (advance_to), whatever the sync says.
   bool lockstep = true;
   std::uint8_t status_priority = priority::kEscStatus;        // esc.Status, StatusExtended
   std::uint8_t node_status_priority = priority::kNodeStatus;  // GetNodeInfo: the request's
-  double status_rate_hz = 100.0;        // esc.Status
+  double status_rate_hz = 100.0;                              // esc.Status
   double status_extended_rate_hz = 10.0;
   double node_status_rate_hz = 1.0;
-  std::uint64_t command_timeout_us = 200'000;  // outputs to zero, as AP_Periph ESCs
-  double physics_rate_hz = 2000.0;      // motor model substeps
+  std::uint64_t command_timeout_us = static_cast<std::uint64_t>(core::kEscCommandTimeout_s * 1e6);  // outputs to zero
+  double physics_rate_hz = 2000.0;                                                                  // motor model substeps
   core::BldcParams bldc;
 };
 
@@ -51,8 +51,7 @@ struct ScheduledMotorFault {
 
 class VirtualEsc {
  public:
-  VirtualEsc(const core::Rotor& rotor, const core::MotorConfig& motor, const VirtualEscConfig& config,
-             std::uint64_t seed);
+  VirtualEsc(const core::Rotor& rotor, const core::MotorConfig& motor, const VirtualEscConfig& config, std::uint64_t seed);
 
   // A frame from the bus at (simulation or monotonic) time now_us: commands, time sync,
   // GetNodeInfo requests. Lockstep: a GlobalTimeSync advances the motor to its time.
@@ -117,9 +116,9 @@ class VirtualEsc {
   double speed_rate_radps2_ = 0.0;
   double speed_integral_rad_ = 0.0;  // since the last Status: its rpm is the mean over the period
   double speed_integral_s_ = 0.0;
-  bool heard_transfer_ = false;       // a first transfer completed
-  std::uint64_t rx_errors_ = 0;       // reception errors (see error_count())
-  std::uint32_t malformed_ = 0;       // transfers whose payload did not decode
+  bool heard_transfer_ = false;  // a first transfer completed
+  std::uint64_t rx_errors_ = 0;  // reception errors (see error_count())
+  std::uint32_t malformed_ = 0;  // transfers whose payload did not decode
   std::uint64_t syncs_ignored_ = 0;
   std::uint32_t invalid_commands_ = 0;
   std::uint32_t dropped_tx_ = 0;

@@ -20,9 +20,9 @@ namespace hil::plant {
 struct MotorWiringSample {
   static constexpr int kMaxSubsteps = 16;
   std::uint32_t magic = kMagic;
-  std::uint8_t rotor = 0;   // 0-based rotor index (users read 1-based: rotor 1 = index 0)
-  std::uint8_t count = 0;   // substeps in this sample (0: a clock jump, e.g. a restarted ESC)
-  std::uint8_t hello = 0;   // 1: the connection's first message, names the rotor
+  std::uint8_t rotor = 0;  // 0-based rotor index (users read 1-based: rotor 1 = index 0)
+  std::uint8_t count = 0;  // substeps in this sample (0: a clock jump, e.g. a restarted ESC)
+  std::uint8_t hello = 0;  // 1: the connection's first message, names the rotor
   std::uint8_t reserved = 0;
   std::uint32_t motor_flags = 0;  // core::motor_failure_flags of the motor at t_end_us
   std::uint64_t t_end_us = 0;     // the ESC's clock (lockstep: simulation time)
@@ -95,7 +95,7 @@ class WiredRotors {
 
  private:
   int n_, substeps_;
-  double coast_factor_;  // per substep
+  double coast_factor_;         // per substep
   std::vector<double> speeds_;  // [substep][rotor]
   std::vector<double> last_radps_;
   std::vector<char> coasting_;
