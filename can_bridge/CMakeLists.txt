@@ -15,6 +15,7 @@ target_link_libraries(hil_can_bridge_core PUBLIC hil_can_codec PRIVATE hil_core 
 # The bridge against the virtual ESCs (hardware/virtual_esc) in one process.
 add_executable(test_can_bridge bridge/tests/test_bridge.cpp bridge/tests/test_bridge_on_bus.cpp)
 target_link_libraries(test_can_bridge PRIVATE hil_can_bridge_core hil_can_bus hil_virtual_esc hil_warnings GTest::gtest_main)
+target_include_directories(test_can_bridge PRIVATE ${PROJECT_SOURCE_DIR}/core/tests)  # tilt_hex_rotor.hpp
 hil_gtest(test_can_bridge quick can)
 
 # The node process' logic (main in nodes/).

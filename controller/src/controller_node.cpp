@@ -221,17 +221,10 @@ void ControllerNode::stats(nlohmann::json& j) const {
 }
 
 int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  node::Ports ports(rc.domain_id, "controller");
-  node::Lifecycle lifecycle(ports, node::NodeName::kController);
-  ControllerNode controller(rc, ports, log);
-  const node::Wiring wiring = node::Wiring::of(rc);
-  node::RunOptions o;
-  o.run_dir = rc.run_dir;
-  o.wiring = &wiring;
-  o.lifecycle = &lifecycle;
-  o.as = node::NodeName::kController;
-  const int exit_code = node::run_node(controller, ports, o, stop, log);
-  log << "controller: " << controller.stats_cycles() << " cycles, exit " << exit_code << "\n";
+  node::DdsProcess process(rc, node::NodeName::kController);
+  ControllerNode controller(rc, process.ports, log);
+  const int exit_code = process.run(controller, stop, log);
+  log << "controller: " << controller.stats_cycles() << " cycles, exit " << exit_code << std::endl;
   return exit_code;
 }
 

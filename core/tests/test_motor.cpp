@@ -6,21 +6,14 @@
 #include <random>
 
 #include "hil/core/motor.hpp"
+#include "tilt_hex_rotor.hpp"
 
 using namespace hil::core;
 
 namespace {
 
 // A Tilt-Hex rotor (airframes/tilt-hex.yaml).
-Rotor tilt_hex_rotor() {
-  Rotor r;
-  r.c_f_Ns2 = 2.50821e-5;
-  r.c_tau_Nms2 = 4.80263e-7;
-  r.min_speed_radps = 100.53;
-  r.max_speed_radps = 691.69;
-  r.time_constant_s = 0.005;
-  return r;
-}
+using hil::core::testing::tilt_hex_rotor;
 
 MotorConfig no_quantisation() {
   MotorConfig c;

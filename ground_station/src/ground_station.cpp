@@ -212,19 +212,12 @@ void GroundStationNode::stats(nlohmann::json& j) const {
 }
 
 int run_ground_station(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  node::Ports ports(rc.domain_id, "ground_station");
-  node::Lifecycle lifecycle(ports, node::NodeName::kGroundStation);
-  const node::Wiring wiring = node::Wiring::of(rc);
-  GroundStationNode gs(rc, wiring, ports, log);
-  node::RunOptions o;
-  o.run_dir = rc.run_dir;
-  o.wiring = &wiring;
-  o.lifecycle = &lifecycle;
-  o.as = node::NodeName::kGroundStation;
-  o.ends_with_plant = false;  // it records what the others flush at their end
-  const int exit_code = node::run_node(gs, ports, o, stop, log);
+  node::DdsProcess process(rc, node::NodeName::kGroundStation);
+  GroundStationNode gs(rc, process.wiring(), process.ports, log);
+  process.options.ends_with_plant = false;  // it records what the others flush at their end
+  const int exit_code = process.run(gs, stop, log);
   gs.close_log();  // also when the run never got to run (not ready, stopped before)
-  log << "ground station: recorded " << gs.recorded() << " samples into " << gs.path() << "\n";
+  log << "ground station: recorded " << gs.recorded() << " samples into " << gs.path() << std::endl;
   return exit_code;
 }
 

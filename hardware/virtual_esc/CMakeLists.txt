@@ -6,6 +6,7 @@ target_link_libraries(hil_virtual_esc PUBLIC hil_can_codec hil_core PRIVATE hil_
 
 add_executable(test_virtual_esc tests/test_virtual_esc.cpp tests/test_esc_errors.cpp)
 target_link_libraries(test_virtual_esc PRIVATE hil_virtual_esc hil_warnings GTest::gtest_main)
+target_include_directories(test_virtual_esc PRIVATE ${PROJECT_SOURCE_DIR}/core/tests)  # tilt_hex_rotor.hpp
 hil_gtest(test_virtual_esc quick can)
 
 add_library(hil_esc_node src/esc_node.cpp)

@@ -1,6 +1,11 @@
 #include "hil/node/node.hpp"
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 namespace hil::node {
@@ -60,6 +65,34 @@ bool Lifecycle::ready(NodeSet nodes, std::string& not_ready) const {
 bool Lifecycle::plant_done() const {
   const auto s = peers_[static_cast<int>(NodeName::kPlant)];
   return s && (*s == msg::NODE_ENDED || *s == msg::NODE_ABORTED);
+}
+
+DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
+    : ports(rc.domain_id, to_string(as)), lifecycle(ports, as), wiring_(Wiring::of(rc)) {
+  options.run_dir = rc.run_dir;
+  options.wiring = &wiring_;
+  options.lifecycle = &lifecycle;
+  options.as = as;
+}
+
+namespace {
+volatile std::sig_atomic_t g_exit_code = 0;
+}  // namespace
+
+int DdsProcess::run(Node& node, const std::atomic<bool>& stop, std::ostream& log) {
+  const int exit_code = run_node(node, ports, options, stop, log);
+  g_exit_code = exit_code;
+  return exit_code;
+}
+
+// The members (the participant and its endpoints) are deleted after this body: the teardown.
+DdsProcess::~DdsProcess() {
+  std::cout.flush();
+  std::cerr.flush();
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { _exit(g_exit_code); };
+  sigaction(SIGALRM, &sa, nullptr);
+  alarm(5);
 }
 
 std::string unmatched(const Ports& ports, const Wiring& wiring, NodeName me) {

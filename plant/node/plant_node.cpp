@@ -366,16 +366,9 @@ void PlantNode::stats(nlohmann::json& j) const {
 }
 
 int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  node::Ports ports(rc.domain_id, "plant");
-  node::Lifecycle lifecycle(ports, node::NodeName::kPlant);
-  PlantNode plant(rc, ports, lifecycle, log);
-  const node::Wiring wiring = node::Wiring::of(rc);
-  node::RunOptions o;
-  o.run_dir = rc.run_dir;
-  o.wiring = &wiring;
-  o.lifecycle = &lifecycle;
-  o.as = node::NodeName::kPlant;
-  const int exit_code = node::run_node(plant, ports, o, stop, log);
+  node::DdsProcess process(rc, node::NodeName::kPlant);
+  PlantNode plant(rc, process.ports, process.lifecycle, log);
+  const int exit_code = process.run(plant, stop, log);
   log << "plant: " << 1e-9 * static_cast<double>(plant.body().time_ns()) << " s simulated in " << plant.wall_s()
       << " s wall, exit " << exit_code << std::endl;
   return exit_code;

@@ -404,16 +404,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   SocketCanOptions bus_options;
   bus_options.receive_own_messages = true;
   SocketCan bus(rc.can_iface, bus_options);
-  node::Ports ports(rc.domain_id, "can_bridge");
-  node::Lifecycle lifecycle(ports, node::NodeName::kCanBridge);
-  BridgeNode bridge(rc, ports, bus, log);
-  const node::Wiring wiring = node::Wiring::of(rc);
-  node::RunOptions o;
-  o.run_dir = rc.run_dir;
-  o.wiring = &wiring;
-  o.lifecycle = &lifecycle;
-  o.as = node::NodeName::kCanBridge;
-  return node::run_node(bridge, ports, o, stop, log);
+  node::DdsProcess process(rc, node::NodeName::kCanBridge);
+  BridgeNode bridge(rc, process.ports, bus, log);
+  return process.run(bridge, stop, log);
 }
 
 }  // namespace hil::can

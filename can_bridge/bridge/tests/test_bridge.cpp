@@ -12,21 +12,14 @@
 #include "hil/can/frame_recorder.hpp"
 #include "hil/can/priorities.hpp"
 #include "hil/virtual_esc/virtual_esc.hpp"
+#include "tilt_hex_rotor.hpp"
 
 using namespace hil;
 using namespace hil::can;
 
 namespace {
 
-core::Rotor rotor() {
-  core::Rotor r;
-  r.c_f_Ns2 = 2.50821e-5;
-  r.c_tau_Nms2 = 4.80263e-7;
-  r.min_speed_radps = 100.53;
-  r.max_speed_radps = 691.69;
-  r.time_constant_s = 0.005;
-  return r;
-}
+using hil::core::testing::tilt_hex_rotor;
 
 std::vector<std::uint8_t> esc_ids() {
   std::vector<std::uint8_t> ids;
@@ -48,7 +41,7 @@ struct Rig {
       VirtualEscConfig c;
       c.node_id = static_cast<std::uint8_t>(20 + i);
       c.esc_index = i;
-      escs.emplace_back(rotor(), m, c, i + 1);
+      escs.emplace_back(tilt_hex_rotor(), m, c, i + 1);
       silent.push_back(false);
     }
   }

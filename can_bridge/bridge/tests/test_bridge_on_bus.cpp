@@ -14,6 +14,7 @@
 #include "hil/can/frame_recorder.hpp"
 #include "hil/can/memory_can_bus.hpp"
 #include "hil/virtual_esc/virtual_esc.hpp"
+#include "tilt_hex_rotor.hpp"
 
 using namespace hil;
 using namespace hil::can;
@@ -23,15 +24,7 @@ namespace {
 constexpr std::uint8_t kBridgeNode = 10;
 constexpr std::uint64_t kTickUs = 2000;
 
-core::Rotor rotor() {
-  core::Rotor r;
-  r.c_f_Ns2 = 2.50821e-5;
-  r.c_tau_Nms2 = 4.80263e-7;
-  r.min_speed_radps = 100.53;
-  r.max_speed_radps = 691.69;
-  r.time_constant_s = 0.005;
-  return r;
-}
+using hil::core::testing::tilt_hex_rotor;
 
 MemoryCanEndpointOptions bridge_options() {
   MemoryCanEndpointOptions o;
@@ -67,7 +60,7 @@ struct BusRig {
       VirtualEscConfig c;
       c.node_id = static_cast<std::uint8_t>(20 + i);
       c.esc_index = i;
-      escs.push_back(std::make_unique<VirtualEsc>(rotor(), m, c, i + 1));
+      escs.push_back(std::make_unique<VirtualEsc>(tilt_hex_rotor(), m, c, i + 1));
       esc_ends.push_back(std::make_unique<MemoryCanEndpoint>(bus, esc_options()));
     }
     tap_rx.add_type<EscStatus>();

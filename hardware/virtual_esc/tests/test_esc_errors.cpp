@@ -9,6 +9,7 @@
 
 #include "hil/can/priorities.hpp"
 #include "hil/virtual_esc/virtual_esc.hpp"
+#include "tilt_hex_rotor.hpp"
 
 using namespace hil;
 using namespace hil::can;
@@ -17,15 +18,7 @@ namespace {
 constexpr std::uint8_t kBridge = 10;
 constexpr double kRpmPerRadps = 60.0 / (2.0 * std::numbers::pi);
 
-core::Rotor rotor() {
-  core::Rotor r;
-  r.c_f_Ns2 = 2.50821e-5;
-  r.c_tau_Nms2 = 4.80263e-7;
-  r.min_speed_radps = 100.53;
-  r.max_speed_radps = 691.69;
-  r.time_constant_s = 0.005;
-  return r;
-}
+using hil::core::testing::tilt_hex_rotor;
 
 VirtualEscConfig esc_config(bool lockstep = true) {
   VirtualEscConfig c;
@@ -107,7 +100,7 @@ void fault_free_second(VirtualEsc& esc, Sender& s, std::vector<std::uint32_t>& c
 }  // namespace
 
 TEST(EscErrorCount, ZeroOnAFaultFreeBus) {
-  VirtualEsc esc(rotor(), core::MotorConfig{}, esc_config(), 1);
+  VirtualEsc esc(tilt_hex_rotor(), core::MotorConfig{}, esc_config(), 1);
   Sender s;
   std::vector<std::uint32_t> counts;
   fault_free_second(esc, s, counts);
@@ -124,7 +117,7 @@ TEST(EscErrorCount, ZeroOnAFaultFreeBus) {
 // transfer then abandoned by the next one), a continuation without its start, a reverse
 // command, a payload that does not decode.
 TEST(EscErrorCount, CountsTheEscsOwnErrors) {
-  VirtualEsc esc(rotor(), core::MotorConfig{}, esc_config(), 1);
+  VirtualEsc esc(tilt_hex_rotor(), core::MotorConfig{}, esc_config(), 1);
   Sender s;
   deliver(esc, s.command(400.0), 0);  // heard: from here a missing start is an error
   ASSERT_EQ(esc.error_count(), 0u);
@@ -176,7 +169,7 @@ TEST(EscErrorCount, CountsTheEscsOwnErrors) {
 // An ESC that starts listening in the middle of a transfer sees its tail without a start:
 // that is not an error of the ESC (a restarted ESC joins a running bus).
 TEST(EscErrorCount, TheTailOfATransferBeforeTheFirstIsNoError) {
-  VirtualEsc esc(rotor(), core::MotorConfig{}, esc_config(), 1);
+  VirtualEsc esc(tilt_hex_rotor(), core::MotorConfig{}, esc_config(), 1);
   Sender s;
   const TxFrames cmd = s.command(400.0);
   esc.on_frame(cmd.frames[1], 0);
@@ -192,7 +185,7 @@ TEST(EscErrorCount, TheTailOfATransferBeforeTheFirstIsNoError) {
 // the ESC runs on its own monotonic clock and does not jump to it, restarted or not.
 TEST(EscRealTime, TimeSyncIsNoClock) {
   for (bool restarted : {false, true}) {
-    VirtualEsc esc(rotor(), core::MotorConfig{}, esc_config(/*lockstep=*/false), 1);
+    VirtualEsc esc(tilt_hex_rotor(), core::MotorConfig{}, esc_config(/*lockstep=*/false), 1);
     if (restarted) esc.join_at_first_sync();
     Sender s;
     esc.advance_to(5000);
@@ -208,7 +201,7 @@ TEST(EscRealTime, TimeSyncIsNoClock) {
     EXPECT_EQ(esc.error_count(), 0u);
   }
   // The same frames in lockstep do move the clock.
-  VirtualEsc lockstep(rotor(), core::MotorConfig{}, esc_config(), 1);
+  VirtualEsc lockstep(tilt_hex_rotor(), core::MotorConfig{}, esc_config(), 1);
   Sender s;
   deliver(lockstep, s.sync(20'000), 0);
   EXPECT_EQ(lockstep.time_us(), 20'000u);
@@ -217,7 +210,7 @@ TEST(EscRealTime, TimeSyncIsNoClock) {
 // The ESC sends Status and StatusExtended at AP_Periph's priority (LOW, 24), NodeStatus at
 // the lowest (31) and a response at its request's priority.
 TEST(EscPriorities, FollowCommonPractice) {
-  VirtualEsc esc(rotor(), core::MotorConfig{}, esc_config(), 1);
+  VirtualEsc esc(tilt_hex_rotor(), core::MotorConfig{}, esc_config(), 1);
   Sender s;
   deliver(esc, s.command(400.0), 0);
   deliver(esc, s.sync(2000), 0);

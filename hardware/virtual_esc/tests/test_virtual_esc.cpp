@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "hil/virtual_esc/virtual_esc.hpp"
+#include "tilt_hex_rotor.hpp"
 
 using namespace hil;
 using namespace hil::can;
@@ -15,15 +16,7 @@ namespace {
 constexpr double kRpmPerRadps = 60.0 / (2.0 * std::numbers::pi);
 constexpr std::uint8_t kBridge = 10;
 
-core::Rotor tilt_hex_rotor() {
-  core::Rotor r;
-  r.c_f_Ns2 = 2.50821e-5;
-  r.c_tau_Nms2 = 4.80263e-7;
-  r.min_speed_radps = 100.53;
-  r.max_speed_radps = 691.69;
-  r.time_constant_s = 0.005;
-  return r;
-}
+using hil::core::testing::tilt_hex_rotor;
 
 core::MotorConfig no_noise() {
   core::MotorConfig m;

@@ -98,6 +98,30 @@ struct RunOptions {
 // match within the timeout).
 int run_node(Node& node, Ports& ports, const RunOptions& options, const std::atomic<bool>& stop, std::ostream& log);
 
+// One node process on DDS: the participant's ports, the node's lifecycle and the run
+// options of the run configuration (stats into the run directory, the run's wiring table).
+// A node process' main builds its node on `ports` (and `lifecycle`) and calls run().
+class DdsProcess {
+ public:
+  DdsProcess(const config::RunConfig& rc, NodeName as);
+  ~DdsProcess();
+  DdsProcess(const DdsProcess&) = delete;
+  DdsProcess& operator=(const DdsProcess&) = delete;
+  // Runs the node. The DDS teardown that follows (the destructor) is bounded: Fast DDS 2.9
+  // can livelock deleting a writer whose history still holds samples for a reader that died
+  // without unmatching (a node killed in a drill, seen in the controller-kill drill); after
+  // 5 s the process exits with the node's exit code, its stats and log already written.
+  int run(Node& node, const std::atomic<bool>& stop, std::ostream& log);
+  const Wiring& wiring() const { return wiring_; }
+
+  Ports ports;
+  Lifecycle lifecycle;
+  RunOptions options;
+
+ private:
+  Wiring wiring_;
+};
+
 // The wiring table's peers this node's ports still miss, e.g.
 // "hil/rotor_command: 1 of 2 readers (can_bridge, ground_station)"; "" when all matched.
 std::string unmatched(const Ports& ports, const Wiring& wiring, NodeName me);

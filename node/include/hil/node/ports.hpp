@@ -3,6 +3,7 @@
 // (node logic in unit tests, milliseconds a test): the node's code is the same.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -148,8 +149,14 @@ class Ports {
   }
   const std::vector<std::unique_ptr<PortBase>>& all() const { return ports_; }
   // Lets every matched reader receive everything written (at the end of a run).
-  void flush(std::chrono::nanoseconds timeout_each) {
-    for (auto& o : outputs_) o.flush(timeout_each);
+  void flush(std::chrono::nanoseconds timeout) {
+    // One deadline for all, each output at least 0.5 s: a reader that died without
+    // unmatching (until its participant's lease ends) would otherwise cost the whole timeout
+    // on every output it had matched, while a live reader acknowledges in milliseconds.
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (auto& o : outputs_) {
+      o.flush(std::max(std::chrono::nanoseconds(std::chrono::milliseconds(500)), deadline - std::chrono::steady_clock::now()));
+    }
   }
   // Samples written per recorded output topic (the run summary compares them with the log).
   nlohmann::json published() const;
