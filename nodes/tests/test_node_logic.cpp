@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
+#include <tuple>
 
 #include "hil/controller/controller_node.hpp"
 #include "hil/node/testing.hpp"
@@ -38,20 +39,29 @@ std::vector<typename Topic::Msg> drain(node::Input<Topic>& in) {
   return out;
 }
 
+// A controller on the bus, and the test as its plant: what the plant would write and read.
+struct ControllerOnBus {
+  const config::RunConfig rc = sil_config(1.0);
+  node::MemoryBus bus;
+  Peer plant{bus};
+  node::Output<node::topic::StateMeasurement>& meas = plant.ports.output<node::topic::StateMeasurement>();
+  node::Output<node::topic::EscTelemetry>& tel = plant.ports.output<node::topic::EscTelemetry>();
+  node::Input<node::topic::RotorCommand>& commands = plant.ports.input<node::topic::RotorCommand>();
+  node::Input<node::topic::RunEvent>& events = plant.ports.input<node::topic::RunEvent>();
+  node::Ports ports{bus};
+  std::ostringstream log;
+  controller::ControllerNode ctl{rc, ports, log};
+  node::testing::Harness h{bus};
+  ControllerOnBus() { h.add(ctl); }
+};
+
 }  // namespace
 
 // The plant re-sends a measurement it got no answer to (its reader may have been matching):
 // the controller answers each tick once.
 TEST(ControllerNode, AResentMeasurementIsAnsweredOnce) {
-  const config::RunConfig rc = sil_config(1.0);
-  node::MemoryBus bus;
-  Peer plant(bus);
-  auto& meas = plant.ports.output<node::topic::StateMeasurement>();
-  auto& tel = plant.ports.output<node::topic::EscTelemetry>();
-  auto& commands = plant.ports.input<node::topic::RotorCommand>();
-  node::Ports ports(bus);
-  std::ostringstream log;
-  controller::ControllerNode ctl(rc, ports, log);
+  ControllerOnBus b;
+  auto [meas, tel, commands, events, ctl, h] = std::tie(b.meas, b.tel, b.commands, b.events, b.ctl, b.h);
   msg::EscTelemetry t;
   t.rotors().resize(6);
   tel.write(t);
@@ -59,8 +69,6 @@ TEST(ControllerNode, AResentMeasurementIsAnsweredOnce) {
   m.seq(0);
   meas.write(m);
   meas.write(m);  // the re-send
-  node::testing::Harness h(bus);
-  h.add(ctl);
   h.run([] { return false; }, 20ms);
   const auto answers = drain(commands);
   ASSERT_EQ(answers.size(), 1u);
@@ -72,18 +80,9 @@ TEST(ControllerNode, AResentMeasurementIsAnsweredOnce) {
 // source that does not deliver it is waited for once (a quarter of the peer timeout), and
 // the answer then goes out with a telemetry_silent event.
 TEST(ControllerNode, WaitsForTheTicksTelemetryOnceThenGoesOn) {
-  const config::RunConfig rc = sil_config(1.0);
-  node::MemoryBus bus;
-  Peer plant(bus);
-  auto& meas = plant.ports.output<node::topic::StateMeasurement>();
-  auto& tel = plant.ports.output<node::topic::EscTelemetry>();
-  auto& commands = plant.ports.input<node::topic::RotorCommand>();
-  auto& events = plant.ports.input<node::topic::RunEvent>();
-  node::Ports ports(bus);
-  std::ostringstream log;
-  controller::ControllerNode ctl(rc, ports, log);
-  node::testing::Harness h(bus);
-  h.add(ctl);
+  ControllerOnBus b;
+  auto [meas, tel, commands, events, ctl, h] = std::tie(b.meas, b.tel, b.commands, b.events, b.ctl, b.h);
+  const config::RunConfig& rc = b.rc;
   msg::EscTelemetry t;
   t.rotors().resize(6);
   t.sim_time_ns(0);
@@ -110,16 +109,9 @@ TEST(ControllerNode, WaitsForTheTicksTelemetryOnceThenGoesOn) {
 }
 
 TEST(ControllerNode, ASilentPlantEndsTheRunWithStatusThree) {
-  const config::RunConfig rc = sil_config(1.0);
-  node::MemoryBus bus;
-  Peer plant(bus);
-  auto& meas = plant.ports.output<node::topic::StateMeasurement>();
-  auto& events = plant.ports.input<node::topic::RunEvent>();
-  node::Ports ports(bus);
-  std::ostringstream log;
-  controller::ControllerNode ctl(rc, ports, log);
-  node::testing::Harness h(bus);
-  h.add(ctl);
+  ControllerOnBus b;
+  auto [meas, tel, commands, events, ctl, h] = std::tie(b.meas, b.tel, b.commands, b.events, b.ctl, b.h);
+  const config::RunConfig& rc = b.rc;
   std::string why;
   ctl.ready(h.now(), why);
   msg::StateMeasurement m;
