@@ -30,7 +30,6 @@ Lifecycle::Lifecycle(Ports& ports, NodeName me)
     : me_(me), out_(ports.output<topic::NodeState>()), in_(ports.input<topic::NodeState>()) {}
 
 void Lifecycle::set(msg::LifecycleState s, std::uint64_t sim_time_ns, const std::string& detail) {
-  state_ = s;
   msg::NodeState m;
   m.sim_time_ns(sim_time_ns);
   m.seq(seq_++);

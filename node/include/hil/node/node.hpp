@@ -63,7 +63,6 @@ class Lifecycle {
  public:
   Lifecycle(Ports& ports, NodeName me);
   void set(msg::LifecycleState s, std::uint64_t sim_time_ns, const std::string& detail = "");
-  msg::LifecycleState state() const { return state_; }
   // Takes the peers' state changes.
   void poll();
   std::optional<msg::LifecycleState> peer(NodeName n) const;
@@ -75,7 +74,6 @@ class Lifecycle {
   NodeName me_;
   Output<topic::NodeState>& out_;
   Input<topic::NodeState>& in_;
-  msg::LifecycleState state_ = msg::NODE_CONFIGURING;
   std::uint32_t seq_ = 0;
   std::optional<msg::LifecycleState> peers_[kNodeNames];
   msg::NodeState sample_;

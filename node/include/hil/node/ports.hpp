@@ -161,7 +161,6 @@ class Ports {
   // Samples written per recorded output topic (the run summary compares them with the log).
   nlohmann::json published() const;
   std::uint64_t failed_writes() const;
-  bool in_memory() const { return bus_ != nullptr; }
 
  private:
   std::unique_ptr<dds::Participant> participant_;
