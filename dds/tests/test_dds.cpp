@@ -18,7 +18,7 @@ using hil::dds::Delivery;
 
 namespace {
 // Each test process gets its own domain so parallel tests never cross-talk.
-uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 100); }
+uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 40); }  // 100-139; other tests use 140-199
 
 }  // namespace
 

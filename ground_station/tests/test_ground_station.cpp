@@ -333,7 +333,7 @@ TEST(GroundStationDds, RecordsEverySamplePublishedOverDds) {
   eprosima::fastrtps::LibrarySettingsAttributes library;
   library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
-  const std::uint32_t domain = 100 + static_cast<std::uint32_t>(getpid() % 50);
+  const std::uint32_t domain = 140 + static_cast<std::uint32_t>(getpid() % 30);  // 140-169: apart from test_dds and test_node
   const auto rc = run_config(fresh_dir("dds"), config::Wiring::kSil);
   const auto wiring = node::Wiring::of(rc);
   node::Ports ports(domain, "ground_station");

@@ -191,7 +191,8 @@ TEST(Runner, RunsToDoneAndWritesStats) {
 // On real DDS: the node state is TRANSIENT_LOCAL, so a participant that comes later still
 // gets the last state of one that published before it existed.
 TEST(LifecycleDds, ALateParticipantGetsTheLastState) {
-  const std::uint32_t domain = 150 + static_cast<std::uint32_t>(getpid() % 50);
+  const std::uint32_t domain =
+      170 + static_cast<std::uint32_t>(getpid() % 30);  // 170-199: apart from test_dds and test_ground_station
   node::Ports p(domain, "plant");
   node::Lifecycle plant(p, NodeName::kPlant);
   plant.set(msg::NODE_READY, 0);
