@@ -95,7 +95,7 @@ config::RunConfig drill_run_config(const DrillOptions& o, const config::DrillFil
   rc.stop_opposite = d.stop_opposite;
   rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
   rc.can_iface = o.can_iface;
-  if (std::getenv("HIL_SANDBOX") != nullptr) rc.peer_timeout_s = 10.0;
+  launch::allow_for_the_sandbox(rc);
   return rc;
 }
 

@@ -138,8 +138,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   }
   rc.ground_station = !o.no_record;
   rc.wiring = o.hil ? config::Wiring::kHil : config::Wiring::kSil;
-  // In the sandbox one CPU runs every node with ~40 us syscalls: allow slower peers.
-  if (std::getenv("HIL_SANDBOX") != nullptr) rc.peer_timeout_s = 10.0;
+  launch::allow_for_the_sandbox(rc);
   rc.can_iface = o.can_iface;
   if (o.ideal_sensor) rc.sensor_noise_scale = 0.0;
   if (o.ideal_motors) {

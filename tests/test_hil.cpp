@@ -176,7 +176,7 @@ TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {
   const auto r = run_drill("tilt-hex-bridge-kill --quiet", dir);
   EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
   EXPECT_NE(r["verdict_reason"].get<std::string>().find("no ESC telemetry from the CAN bridge"), std::string::npos)
-      << r["verdict_reason"];
+      << r["verdict_reason"] << "\n" << hil::test::node_logs(dir);
   for (int rotor = 1; rotor <= 6; ++rotor) {  // esc1..esc6, as the node logs
     const auto s = read_json(dir / ("esc" + std::to_string(rotor) + "_stats.json"));
     EXPECT_GE(s["command_timeouts"].get<int>(), 1) << "ESC of rotor " << rotor << ": " << s.dump();
@@ -324,7 +324,7 @@ TEST(Hil, RealTimeBusCarriesTheDsdlsTimeSync) {
     syncs.push_back({us, v, static_cast<unsigned>(std::stoul(data.substr(14, 2), nullptr, 16) & 31u)});
   }
   EXPECT_EQ(lockstep_syncs, 0);
-  ASSERT_GE(syncs.size(), 3u) << r.out << stats.dump(1);
+  ASSERT_GE(syncs.size(), 3u) << r.out << stats.dump(1) << hil::test::node_logs(dir);
   EXPECT_EQ(syncs[0].value, 0u);
   int carried = 0;
   for (std::size_t k = 1; k < syncs.size(); ++k) {

@@ -110,7 +110,8 @@ TEST(Realtime, RealTimeHilInTheSandboxWithTheOverrideEndsWithRealTimeNotHeld) {
       run_hil("fly tilt-hex --manoeuvre hover --duration 1 --realtime --hil --realtime-anyway --quiet --run-dir " + dir.string());
   EXPECT_EQ(r.exit_code, 3) << r.out;
   const auto s = read_json(dir / "summary.json");
-  EXPECT_EQ(s["exit_reason"].get<std::string>().rfind("real time not held", 0), 0u) << s.dump(2);
+  EXPECT_EQ(s["exit_reason"].get<std::string>().rfind("real time not held", 0), 0u)
+      << s["exit_reason"] << "\n" << hil::test::node_logs(dir);
   EXPECT_TRUE(s["realtime"]["override"].get<bool>());
   EXPECT_FALSE(s["realtime"]["held"].get<bool>());
 }

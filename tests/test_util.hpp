@@ -9,8 +9,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <set>
 #include <string>
 
 namespace hil::test {
@@ -82,6 +85,28 @@ inline Result run_hil(const std::string& args, const std::string& cwd = "") {
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// The last lines of every node log (*.log) of a run directory: what a failed test prints, so
+// that a failure seen only on CI says which node stopped and why.
+inline std::string node_logs(const std::filesystem::path& run_dir, std::size_t lines = 12) {
+  std::set<std::filesystem::path> logs;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(run_dir, ec)) {
+    if (e.path().extension() == ".log") logs.insert(e.path());
+  }
+  std::string out;
+  for (const auto& p : logs) {
+    std::deque<std::string> tail;
+    std::ifstream in(p);
+    for (std::string line; std::getline(in, line);) {
+      tail.push_back(line);
+      if (tail.size() > lines) tail.pop_front();
+    }
+    out += "--- " + p.filename().string() + "\n";
+    for (const auto& l : tail) out += l + "\n";
+  }
+  return out;
 }
 
 }  // namespace hil::test

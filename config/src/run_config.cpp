@@ -70,6 +70,7 @@ RunConfig load_run_config(const std::string& path) {
                "motor_quantization_bits",
                "motor_noise",
                "peer_timeout_s",
+               "ready_timeout_s",
                "ground_station",
                "can_iface",
                "bridge_node_id",
@@ -150,6 +151,8 @@ RunConfig load_run_config(const std::string& path) {
           "must be > 0 and at most control_rate_hz");
   c.peer_timeout_s = m.number_or("peer_timeout_s", c.peer_timeout_s);
   require(c.peer_timeout_s > 0 && c.peer_timeout_s <= 600, m.where("peer_timeout_s"), "must be in (0, 600] s");
+  c.ready_timeout_s = m.number_or("ready_timeout_s", c.ready_timeout_s);
+  require(c.ready_timeout_s >= 1 && c.ready_timeout_s <= 3600, m.where("ready_timeout_s"), "must be in [1, 3600] s");
   if (m.has("ground_station")) c.ground_station = m.get("ground_station").as<bool>();
   if (m.has("drill")) c.drill = m.text("drill");
   if (m.has("faults")) {
@@ -205,6 +208,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "raw_command" << YAML::Value << c.raw_command;
   e << YAML::Key << "esc_status_rate_hz" << YAML::Value << c.esc_status_rate_hz;
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
+  e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
   e << YAML::Key << "ground_station" << YAML::Value << c.ground_station;
   if (!c.drill.empty()) e << YAML::Key << "drill" << YAML::Value << c.drill;
   if (!c.stop_opposite.empty()) e << YAML::Key << "stop_opposite" << YAML::Value << c.stop_opposite;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -67,6 +68,12 @@ std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
   return "real time over HIL needs SocketCAN on this kernel: the user-mode-Linux vcan sandbox this machine would use runs at "
          "about 0.1 x real time, so every deadline would be missed. Use lockstep (the default), a machine with vcan or a real "
          "CAN interface, or --realtime-anyway to run it and see real time not held";
+}
+
+void allow_for_the_sandbox(config::RunConfig& rc) {
+  if (std::getenv("HIL_SANDBOX") == nullptr) return;
+  rc.peer_timeout_s = std::max(rc.peer_timeout_s, 10.0);
+  rc.ready_timeout_s = std::max(rc.ready_timeout_s, 120.0);
 }
 
 }  // namespace hil::launch

@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <iostream>
@@ -72,6 +73,7 @@ DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
   options.wiring = &wiring_;
   options.lifecycle = &lifecycle;
   options.as = as;
+  options.match_timeout = std::chrono::seconds(static_cast<long>(std::ceil(rc.ready_timeout_s)));
 }
 
 namespace {

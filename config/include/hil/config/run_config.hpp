@@ -97,7 +97,8 @@ struct RunConfig {
   bool hold_position_on_failure = false;
   std::string failsafe_allocation;  // empty: the airframe file's; else thesis, limits (issue 13)
 
-  double peer_timeout_s = 2.0;  // a peer silent this long is reported and the node exits
+  double peer_timeout_s = 2.0;   // a peer silent this long is reported and the node exits
+  double ready_timeout_s = 30.0;  // every node ready (matched, peers found) within this, or exit 3
   bool ground_station = true;   // the plant waits for the recorder before it starts
 };
 

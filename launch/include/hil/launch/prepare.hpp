@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hil/config/airframe_file.hpp"
+#include "hil/config/run_config.hpp"
 
 namespace hil::launch {
 
@@ -24,5 +25,10 @@ bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::str
 // Real time over HIL where the kernel has no SocketCAN means the vcan sandbox, which runs at
 // about 0.1 x real time: refused (the reason; empty when fine) unless `anyway`.
 std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
+
+// Inside the sandbox one CPU runs every node with ~40 us syscalls: peers may be slower to
+// answer (peer_timeout_s 10 s) and to start (ready_timeout_s 120 s: a real-time HIL start,
+// six ESCs sending Status from the first moment, took 28 s of the default 30 here).
+void allow_for_the_sandbox(config::RunConfig& rc);
 
 }  // namespace hil::launch

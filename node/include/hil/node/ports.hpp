@@ -150,12 +150,15 @@ class Ports {
   const std::vector<std::unique_ptr<PortBase>>& all() const { return ports_; }
   // Lets every matched reader receive everything written (at the end of a run).
   void flush(std::chrono::nanoseconds timeout) {
-    // One deadline for all, each output at least 0.5 s: a reader that died without
-    // unmatching (until its participant's lease ends) would otherwise cost the whole timeout
-    // on every output it had matched, while a live reader acknowledges in milliseconds.
+    // One deadline for all, the outputs in turn with short waits: a reader that died without
+    // unmatching (until its participant's lease ends) never acknowledges, and must not keep
+    // the outputs after it from their live readers, which acknowledge in milliseconds.
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    for (auto& o : outputs_) {
-      o.flush(std::max(std::chrono::nanoseconds(std::chrono::milliseconds(500)), deadline - std::chrono::steady_clock::now()));
+    std::vector<OutputInfo*> pending;
+    for (auto& o : outputs_) pending.push_back(&o);
+    while (!pending.empty()) {
+      std::erase_if(pending, [](OutputInfo* o) { return o->flush(std::chrono::milliseconds(20)); });
+      if (std::chrono::steady_clock::now() >= deadline) break;
     }
   }
   // Samples written per recorded output topic (the run summary compares them with the log).
