@@ -27,7 +27,13 @@ hil_fastddsgen(hil_idl_generated
   OUTPUT_DIR ${HIL_IDL_GEN_DIR}
   IDL_FILES ${HIL_IDL_FILES})
 
-add_library(hil_idl STATIC ${hil_idl_generated})
+# The replay clock (hil replay, docs/replay.md) is generated on its own: adding it to the
+# list above would regenerate, and so recompile, every user of the other types.
+hil_fastddsgen(hil_idl_clock_generated
+  OUTPUT_DIR ${HIL_IDL_GEN_DIR}
+  IDL_FILES Clock.idl)
+
+add_library(hil_idl STATIC ${hil_idl_generated} ${hil_idl_clock_generated})
 # SYSTEM: consumers compiled with hil_warnings (-Werror) are not held
 # responsible for warnings in generated headers.
 target_include_directories(hil_idl SYSTEM PUBLIC ${HIL_IDL_GEN_DIR})

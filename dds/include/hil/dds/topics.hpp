@@ -18,5 +18,6 @@ inline constexpr const char* kControllerStatus = "hil/controller_status";  // co
 inline constexpr const char* kRunEvent = "hil/run_event";                  // every node
 inline constexpr const char* kCanFrames = "hil/can_frames";                // bridge (HIL): raw bus traffic
 inline constexpr const char* kNodeState = "hil/node_state";                // every node: its lifecycle state
+inline constexpr const char* kClock = "hil/clock";                          // hil replay: the replay's simulated time
 
 }  // namespace hil::dds::topics

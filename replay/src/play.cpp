@@ -1,0 +1,466 @@
+// `hil replay RUN` (play): every recorded DATA sample republished on DDS with its recorded
+// topic and type name, byte for byte, in simulated-time order, paced by simulated time x
+// --rate, with the replay's clock on hil/clock (docs/replay.md "Play").
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <unistd.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <ostream>
+#include <set>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "ClockPubSubTypes.h"
+#include "hil/dds/dds.hpp"
+#include "hil/dds/topics.hpp"
+#include "hil/launch/domain.hpp"
+#include "hil/logs/run_log_reader.hpp"
+#include "hil/replay/replay.hpp"
+
+namespace hil::replay {
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace fs = std::filesystem;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+constexpr std::int64_t kClockPeriodNs = 10'000'000;  // hil/clock at least every 10 ms of simulated time
+constexpr auto kDiscoveryWait = 5s;                  // for the readers of every topic before the first sample
+
+std::atomic<bool> g_stop{false};
+
+// One recorded sample as DDS carried it: SerializedPayload_t bytes (encapsulation + CDR).
+struct RawSample {
+  const std::uint8_t* bytes = nullptr;
+  std::uint32_t size = 0;
+};
+
+// A type that publishes recorded bytes as they are: its name is the recorded type name, so
+// a typed reader of that type (the ground station, a user's tool) matches and decodes the
+// samples. Writer side only: nothing in the replay reads with it.
+class PassThroughType final : public fdds::TopicDataType {
+ public:
+  PassThroughType(const std::string& type_name, std::uint32_t max_bytes) {
+    setName(type_name.c_str());
+    m_typeSize = max_bytes;
+    m_isGetKeyDefined = false;  // no hil type has a key
+    auto_fill_type_object(false);
+    auto_fill_type_information(false);
+  }
+  bool serialize(void* data, SerializedPayload_t* payload) override {
+    const auto* s = static_cast<const RawSample*>(data);
+    if (s->size > payload->max_size || s->size < 4) return false;
+    std::memcpy(payload->data, s->bytes, s->size);
+    payload->length = s->size;
+    // The encapsulation header's representation id: 0x0001 CDR little-endian, 0x0000 big.
+    payload->encapsulation = s->bytes[1] == 0 ? CDR_BE : CDR_LE;
+    return true;
+  }
+  bool deserialize(SerializedPayload_t*, void*) override { return false; }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
+    const std::uint32_t size = static_cast<const RawSample*>(data)->size;
+    return [size] { return size; };
+  }
+  void* createData() override { return new RawSample(); }
+  void deleteData(void* data) override { delete static_cast<RawSample*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+struct Sample {
+  std::int64_t source_time_ns = 0;
+  std::size_t offset = 0;  // into Recording::bytes
+  std::uint32_t size = 0;
+  int topic = 0;  // index into Recording::topics
+};
+
+struct PlayedTopic {
+  std::string name, type;
+  std::uint32_t max_bytes = 0;
+  std::uint64_t recorded = 0, in_window = 0, published = 0, failed = 0;
+  bool selected = true;
+  fdds::DataWriter* writer = nullptr;
+  int readers = 0;
+};
+
+struct Recording {
+  std::string path;
+  std::vector<PlayedTopic> topics;
+  std::vector<std::uint8_t> bytes;  // every sample's payload, back to back
+  std::vector<Sample> samples;      // the samples to play, in play order
+  std::uint64_t no_schema = 0;      // DATA of a topic id without a SCHEMA (lost to damage)
+  std::uint64_t type_conflict = 0;  // DATA of a topic name recorded again with another type
+  std::uint64_t filtered = 0, outside_window = 0;
+  logs::ReadStats read;
+};
+
+std::string log_path_of(const std::string& run) {
+  std::error_code ec;
+  if (fs::is_directory(run, ec)) return (fs::path(run) / "run.hlog").string();
+  return run;
+}
+
+// Reads every intact DATA record; the payloads are copied, the play order is computed here.
+bool load(const ReplayOptions& o, Recording& rec, std::ostream& err) {
+  rec.path = log_path_of(o.run);
+  logs::RunLogReader reader;
+  try {
+    reader.open(rec.path);
+  } catch (const std::exception& e) {
+    err << "hil replay: " << e.what() << "\n";
+    return false;
+  }
+  std::map<std::uint16_t, int> topic_of_id;  // -1: conflicting type
+  std::map<std::string, int> topic_of_name;
+  std::vector<Sample> all;
+  logs::Record record;
+  while (reader.next(record)) {
+    if (const auto* schema = std::get_if<logs::SchemaRecord>(&record.body)) {
+      const auto it = topic_of_name.find(schema->topic_name);
+      if (it == topic_of_name.end()) {
+        topic_of_name[schema->topic_name] = static_cast<int>(rec.topics.size());
+        topic_of_id[schema->topic_id] = static_cast<int>(rec.topics.size());
+        rec.topics.push_back({schema->topic_name, schema->type_name});
+      } else {
+        // One DDS topic has one type: a name recorded again with another type is not played.
+        topic_of_id[schema->topic_id] = rec.topics[static_cast<size_t>(it->second)].type == schema->type_name ? it->second : -1;
+      }
+    } else if (const auto* data = std::get_if<logs::DataRecord>(&record.body)) {
+      const auto it = topic_of_id.find(data->topic_id);
+      if (it == topic_of_id.end()) {
+        ++rec.no_schema;
+        continue;
+      }
+      if (it->second < 0) {
+        ++rec.type_conflict;
+        continue;
+      }
+      PlayedTopic& t = rec.topics[static_cast<size_t>(it->second)];
+      ++t.recorded;
+      all.push_back({data->source_time_ns, rec.bytes.size(), static_cast<std::uint32_t>(data->payload.size()), it->second});
+      rec.bytes.insert(rec.bytes.end(), data->payload.begin(), data->payload.end());
+    }
+  }
+  rec.read = reader.stats();
+
+  // --topics: every name must be recorded.
+  if (!o.topics.empty()) {
+    std::set<std::string> wanted(o.topics.begin(), o.topics.end());
+    for (const std::string& name : wanted) {
+      if (topic_of_name.count(name) == 0) {
+        std::string names;
+        for (const PlayedTopic& t : rec.topics) names += (names.empty() ? "" : ", ") + t.name;
+        err << "hil replay: --topics: no topic '" << name << "' in " << rec.path
+            << " (recorded: " << (names.empty() ? "none" : names) << ")\n";
+        return false;
+      }
+    }
+    for (PlayedTopic& t : rec.topics) t.selected = wanted.count(t.name) != 0;
+  }
+  const auto from_ns = static_cast<std::int64_t>(o.from_s * 1e9);
+  const auto to_ns = o.to_s < 0 ? INT64_MAX : static_cast<std::int64_t>(o.to_s * 1e9);
+  for (const Sample& s : all) {
+    PlayedTopic& t = rec.topics[static_cast<size_t>(s.topic)];
+    if (!t.selected) {
+      ++rec.filtered;
+    } else if (s.source_time_ns < from_ns || s.source_time_ns > to_ns) {
+      ++rec.outside_window;
+    } else {
+      ++t.in_window;
+      t.max_bytes = std::max(t.max_bytes, s.size);
+      rec.samples.push_back(s);
+    }
+  }
+  // By simulated time; equal times keep the file order.
+  std::stable_sort(rec.samples.begin(), rec.samples.end(),
+                   [](const Sample& a, const Sample& b) { return a.source_time_ns < b.source_time_ns; });
+  return true;
+}
+
+// The live system's QoS for the topic (dds/topics.hpp); at --rate 0 every topic keeps every
+// sample until each reader has it (KEEP_ALL, the writer blocks), the node state included.
+fdds::DataWriterQos qos_for(const std::string& topic, double rate) {
+  const dds::Delivery d = topic == dds::topics::kNodeState ? dds::Delivery::kState : dds::Delivery::kEverySample;
+  fdds::DataWriterQos q = dds::writer_qos(d);
+  if (rate == 0.0) {
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = 8192;
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples_per_instance = 8192;
+    q.reliability().max_blocking_time = dds::to_duration(1s);
+  }
+  return q;
+}
+
+std::string seconds(std::int64_t ns, int decimals = 3) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, static_cast<double>(ns) * 1e-9);
+  return buf;
+}
+
+class Progress {
+ public:
+  Progress(bool quiet, std::ostream& err) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0), err_(err) {}
+  void show(std::int64_t sim_ns, std::int64_t end_ns, double rate, bool force = false) {
+    if (quiet_) return;
+    const auto now = Clock::now();
+    if (!force && now - last_ < (tty_ ? 200ms : 1s)) return;
+    last_ = now;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "  sim %7.3f / %.3f s  rate %s", static_cast<double>(sim_ns) * 1e-9,
+                  static_cast<double>(end_ns) * 1e-9,
+                  rate == 0.0 ? "0 (as fast as the readers take them)" : std::to_string(rate).c_str());
+    err_ << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
+    shown_ = true;
+  }
+  void finish() {
+    if (shown_ && tty_) err_ << "\n";
+    shown_ = false;
+  }
+
+ private:
+  bool quiet_, tty_, shown_ = false;
+  std::ostream& err_;
+  Clock::time_point last_{};
+};
+
+// Restores the previous SIGINT/SIGTERM handlers when the play ends.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    g_stop = false;
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { g_stop = true; };
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
+int matched_readers(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus s;
+  w->get_publication_matched_status(s);
+  return s.current_count;
+}
+
+}  // namespace
+
+int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
+  if (o.rate < 0.0) {
+    err << "hil replay: --rate " << o.rate << ": must be >= 0 (0: as fast as the readers take them)\n";
+    return 2;
+  }
+  if (o.to_s >= 0 && o.to_s < o.from_s) {
+    err << "hil replay: --to " << o.to_s << " is before --from " << o.from_s << "\n";
+    return 2;
+  }
+  Recording rec;
+  if (!load(o, rec, err)) return 2;
+
+  std::uint32_t domain = 0;
+  int domain_lock = -1;
+  if (o.domain >= 0) {
+    domain = static_cast<std::uint32_t>(o.domain);
+  } else {
+    std::string why;
+    if ((domain_lock = launch::claim_domain(domain, why)) < 0) {
+      err << "hil replay: " << why << "\n";
+      return 3;
+    }
+  }
+  const StopOnSignals signals;
+  int status = 0;
+  {
+    std::unique_ptr<dds::Participant> participant;
+    std::unique_ptr<dds::Writer<msg::ClockPubSubType>> clock;
+    try {
+      participant = std::make_unique<dds::Participant>(domain, "replay");
+      // One registered type per type name, sized for its largest sample.
+      std::map<std::string, std::uint32_t> type_bytes;
+      for (const PlayedTopic& t : rec.topics) {
+        if (t.selected) type_bytes[t.type] = std::max(type_bytes[t.type], t.max_bytes);
+      }
+      std::map<std::string, fdds::TypeSupport> types;
+      for (const auto& [name, bytes] : type_bytes)
+        types.emplace(name, fdds::TypeSupport(new PassThroughType(name, std::max(bytes, 4u))));
+      for (PlayedTopic& t : rec.topics) {
+        if (!t.selected) continue;
+        t.writer =
+            participant->publisher()->create_datawriter(participant->topic(t.name, types.at(t.type)), qos_for(t.name, o.rate));
+        if (t.writer == nullptr) throw dds::Error("cannot create a DDS writer for topic '" + t.name + "' of type " + t.type);
+      }
+      clock = std::make_unique<dds::Writer<msg::ClockPubSubType>>(*participant, dds::topics::kClock, dds::Delivery::kLatest);
+    } catch (const std::exception& e) {
+      err << "hil replay: " << e.what() << "\n";
+      if (domain_lock >= 0) close(domain_lock);
+      return 3;
+    }
+
+    // Samples written before a reader has matched would be lost to it: wait (a few seconds at
+    // most) until every topic has a reader, then say who listens.
+    const auto discovery_end = Clock::now() + kDiscoveryWait;
+    while (!g_stop && Clock::now() < discovery_end) {
+      bool all = true;
+      for (const PlayedTopic& t : rec.topics) all = all && (t.writer == nullptr || matched_readers(t.writer) > 0);
+      if (all) break;
+      std::this_thread::sleep_for(10ms);
+    }
+    if (!o.quiet) {
+      err << "hil replay: playing " << rec.path << " on DDS domain " << domain << " (" << rec.samples.size()
+          << " samples); readers matched:";
+      for (const PlayedTopic& t : rec.topics) {
+        if (t.writer != nullptr) err << " " << t.name << " " << matched_readers(t.writer) << ";";
+      }
+      err << "\n";
+    }
+
+    const std::int64_t begin_ns =
+        rec.samples.empty() ? 0 : std::max(rec.samples.front().source_time_ns, static_cast<std::int64_t>(o.from_s * 1e9));
+    const std::int64_t end_ns = rec.samples.empty() ? begin_ns : rec.samples.back().source_time_ns;
+    msg::Clock tick;
+    tick.rate(o.rate);
+    auto publish_clock = [&](std::int64_t sim_ns, bool playing) {
+      tick.sim_time_ns(static_cast<std::uint64_t>(sim_ns));
+      tick.playing(playing);
+      clock->write(tick);
+      tick.seq(tick.seq() + 1);
+    };
+    Progress progress(o.quiet, err);
+    const auto wall_start = Clock::now();
+    std::int64_t sim_ns = begin_ns;
+    int passes = 0;
+    do {
+      ++passes;
+      const auto pass_start = Clock::now();
+      // When simulated time `t` is due on the wall clock at this pass' pace.
+      auto pace = [&](std::int64_t t) {
+        if (o.rate == 0.0) return;
+        const auto due =
+            pass_start + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t - begin_ns) / o.rate));
+        while (!g_stop && Clock::now() < due) std::this_thread::sleep_until(std::min(due, Clock::now() + 100ms));
+      };
+      std::int64_t next_tick = begin_ns;
+      for (std::size_t i = 0; i < rec.samples.size() && !g_stop;) {
+        const std::int64_t t = rec.samples[i].source_time_ns;
+        for (; next_tick < t && !g_stop; next_tick += kClockPeriodNs) {
+          pace(next_tick);
+          publish_clock(next_tick, true);
+        }
+        pace(t);
+        if (g_stop) break;
+        publish_clock(t, true);  // the batch's time, then its samples
+        next_tick = t + kClockPeriodNs;
+        sim_ns = t;
+        for (; i < rec.samples.size() && rec.samples[i].source_time_ns == t; ++i) {
+          const Sample& s = rec.samples[i];
+          PlayedTopic& topic = rec.topics[static_cast<size_t>(s.topic)];
+          RawSample raw{rec.bytes.data() + s.offset, s.size};
+          dds::ReturnCode rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
+          // A reader lags and the history is full: --rate 0 waits for it, a paced play counts it.
+          while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !g_stop)
+            rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
+          ++(rc == dds::ReturnCode::RETCODE_OK ? topic.published : topic.failed);
+        }
+        progress.show(sim_ns, end_ns, o.rate);
+      }
+      progress.show(sim_ns, end_ns, o.rate, true);
+    } while (o.loop && !g_stop);
+    progress.finish();
+    publish_clock(sim_ns, false);
+    const double play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+
+    // Every reader gets every sample before the writers go (at --rate 0 that is the point).
+    const auto ack_timeout = o.rate == 0.0 ? 30s : 5s;
+    std::vector<std::string> unacknowledged;
+    for (PlayedTopic& t : rec.topics) {
+      if (t.writer == nullptr) continue;
+      t.readers = matched_readers(t.writer);
+      if (t.writer->wait_for_acknowledgments(dds::to_duration(ack_timeout)) != dds::ReturnCode::RETCODE_OK) {
+        unacknowledged.push_back(t.name);
+      }
+    }
+
+    // The summary: per topic, what was published and why anything was not.
+    std::uint64_t published = 0, failed = 0;
+    for (const PlayedTopic& t : rec.topics) {
+      published += t.published;
+      failed += t.failed;
+    }
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%.3f", play_s);
+    out << "hil replay: played " << rec.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
+    if (play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / play_s) << " samples/s)";
+    out << ", sim " << seconds(begin_ns) << " .. " << seconds(end_ns) << " s, rate "
+        << (o.rate == 0.0 ? std::string("0 (as fast as the readers take them)") : std::to_string(o.rate));
+    if (passes > 1) out << ", " << passes << " passes";
+    out << (g_stop ? ", interrupted" : "") << "\n";
+    std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",
+                  "failed");
+    out << buf;
+    for (const PlayedTopic& t : rec.topics) {
+      std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10llu %10llu %8llu\n", t.name.c_str(), t.type.c_str(),
+                    t.writer == nullptr ? "-" : std::to_string(t.readers).c_str(), static_cast<unsigned long long>(t.recorded),
+                    static_cast<unsigned long long>(t.published), static_cast<unsigned long long>(t.failed));
+      out << buf;
+    }
+    out << "  skipped: " << rec.filtered << " not in --topics, " << rec.outside_window << " outside --from/--to";
+    if (rec.no_schema > 0) out << ", " << rec.no_schema << " of a topic whose SCHEMA record was lost";
+    if (rec.type_conflict > 0) out << ", " << rec.type_conflict << " of a topic recorded again with another type";
+    out << "\n";
+    if (rec.read.damaged_region_count == 0 && !rec.read.header_damaged) {
+      out << "  log damage: none\n";
+    } else {
+      out << "  log damage: " << rec.read.damaged_region_count << " region(s), " << rec.read.bytes_skipped
+          << " bytes skipped, about " << rec.read.approx_records_lost << " record(s) lost"
+          << (rec.read.header_damaged ? "; file header damaged" : "") << "\n";
+      for (const logs::DamagedRegion& d : rec.read.damaged) {
+        out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << " ("
+            << (d.records_lost_exact ? "" : "about ") << d.approx_records_lost << " record(s) lost)\n";
+      }
+    }
+    if (failed > 0) {
+      out << "  " << failed << " sample(s) could not be published (a reader too slow for --rate; --rate 0 waits for it)\n";
+      status = 3;
+    }
+    if (!unacknowledged.empty()) {
+      out << "  not acknowledged by every reader within " << std::chrono::duration_cast<std::chrono::seconds>(ack_timeout).count()
+          << " s:";
+      for (const std::string& n : unacknowledged) out << " " << n;
+      out << "\n";
+      status = 3;
+    }
+    for (PlayedTopic& t : rec.topics) {
+      if (t.writer != nullptr) participant->publisher()->delete_datawriter(t.writer);
+      t.writer = nullptr;
+    }
+    clock.reset();
+  }
+  if (domain_lock >= 0) close(domain_lock);
+  return status;
+}
+
+}  // namespace hil::replay
