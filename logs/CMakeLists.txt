@@ -31,7 +31,8 @@ add_executable(test_logs
   tests/test_crash_append.cpp
   tests/test_export.cpp
   tests/test_log_command.cpp
-  tests/test_can_frames.cpp)
+  tests/test_can_frames.cpp
+  tests/test_attachments.cpp)
 # src/: the tests also poke at the byte-level format.
 target_include_directories(test_logs PRIVATE src)
 target_link_libraries(test_logs PRIVATE hil_log_command hil_logs_export ZLIB::ZLIB hil_warnings GTest::gtest_main)

@@ -166,6 +166,13 @@ int run_info(const LogOptions& o, std::ostream& out) {
 
   print_can_frames(out, s);
 
+  // Format 1.1: the documents a re-run needs (docs/replay.md).
+  out << "\nattachments: " << s.attachments.size()
+      << (s.attachments.empty() ? " (a re-run needs config.yaml and airframe.yaml)" : "") << "\n";
+  for (const AttachmentSummary& a : s.attachments) {
+    out << strf("  %-24s %9llu bytes\n", a.name.c_str(), static_cast<unsigned long long>(a.bytes));
+  }
+
   out << "\nsessions: " << s.sessions.size() << (s.sessions.size() > 1 ? " (the recorder was restarted)" : "") << "\n";
   for (std::size_t k = 0; k < s.sessions.size(); ++k) {
     out << session_line(s.sessions[k], k > 0 ? &s.sessions[k - 1] : nullptr) << "\n";

@@ -14,6 +14,7 @@ const char* to_string(RecordType type) {
     case RecordType::kSync: return "SYNC";
     case RecordType::kSession: return "SESSION";
     case RecordType::kIndex: return "INDEX";
+    case RecordType::kAttachment: return "ATTACHMENT";
   }
   return "UNKNOWN";
 }
@@ -129,6 +130,11 @@ void put_index_payload(Bytes& out, const IndexRecord& index) {
   }
 }
 
+void put_attachment_payload(Bytes& out, const AttachmentRecord& attachment) {
+  put_str16(out, attachment.name);
+  put_str32(out, attachment.content);
+}
+
 bool parse_record_header(const std::uint8_t* p, RecordHeader& header) {
   if (p[0] != kRecordMagic[0] || p[1] != kRecordMagic[1]) return false;
   if (load_u32(p + 8) != crc32_of(p, 8)) return false;
@@ -217,6 +223,12 @@ bool decode_index(ByteReader& in, IndexRecord& index) {
   return in.ok();
 }
 
+bool decode_attachment(ByteReader& in, AttachmentRecord& a) {
+  a.name = in.str16();
+  a.content = in.str32();
+  return in.ok();
+}
+
 // Decodes one record type into a fresh body. Bytes after the known fields are ignored
 // (a later minor version may append fields), except in DATA where they are the sample.
 template <typename T, typename Decode>
@@ -238,6 +250,7 @@ bool decode_payload(std::uint8_t type, std::span<const std::uint8_t> payload, Re
     case RecordType::kSync: return decode_into<SyncRecord>(payload, body, decode_sync);
     case RecordType::kSession: return decode_into<SessionRecord>(payload, body, decode_session);
     case RecordType::kIndex: return decode_into<IndexRecord>(payload, body, decode_index);
+    case RecordType::kAttachment: return decode_into<AttachmentRecord>(payload, body, decode_attachment);
   }
   return false;
 }

@@ -32,6 +32,7 @@ void put_event_payload(Bytes& out, const EventRecord& event);
 void put_sync_payload(Bytes& out, const SyncRecord& sync);
 void put_session_payload(Bytes& out, const SessionRecord& session);
 void put_index_payload(Bytes& out, const IndexRecord& index);
+void put_attachment_payload(Bytes& out, const AttachmentRecord& attachment);
 
 struct RecordHeader {
   std::uint8_t type = 0;  // raw: unknown types are framed but not decoded

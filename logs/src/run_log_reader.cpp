@@ -214,6 +214,7 @@ struct RunLogReader::State {
       case RecordType::kData: ++stats.data_records; break;
       case RecordType::kEvent: ++stats.event_records; break;
       case RecordType::kIndex: ++stats.index_records; break;
+      case RecordType::kAttachment: ++stats.attachment_records; break;
       case RecordType::kSync:
         ++stats.sync_records;
         reconcile(std::get<SyncRecord>(record.body), records_before);

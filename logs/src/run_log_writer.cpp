@@ -175,6 +175,7 @@ void RunLogWriter::recover_for_append(std::uint64_t file_size, const std::string
   info.previous_records = prior.read.records - prior.read.index_records;
   info.previous_damaged_regions = prior.read.damaged_region_count;
   info.session_id = session_id_;
+  for (const AttachmentSummary& a : prior.attachments) info.attachments.push_back(a.name);
   start_session(prior.clean_close ? SessionStart::kAppendAfterCleanClose : SessionStart::kAppendAfterUncleanEnd, label,
                 info.truncated_bytes, info.previous_records);
 }
@@ -308,6 +309,28 @@ bool RunLogWriter::write(std::uint16_t topic_id, std::int64_t recv_time_ns, std:
     wake_flusher = config_.background_flush && size_before < config_.flush_bytes && buffer_.size() >= config_.flush_bytes;
   }
   after_append(flush_now, wake_flusher);
+  return true;
+}
+
+bool RunLogWriter::attach(std::string_view name, std::string_view content) {
+  bool flush_now = false;
+  {
+    std::lock_guard lock(mutex_);
+    const std::size_t payload_bytes = 2 + name.size() + 4 + content.size();
+    if (fd_ < 0 || name.size() > kMaxStr16 || payload_bytes > kMaxPayloadBytes) {
+      ++stats_.rejected_records;
+      return false;
+    }
+    const auto now = Clock::now();
+    maybe_sync_locked(now);
+    const bool ok = append_record_locked(RecordType::kAttachment, payload_bytes, [&](Bytes& out) {
+      detail::put_attachment_payload(out, AttachmentRecord{std::string(name), std::string(content)});
+    });
+    if (!ok) return false;
+    flush_now = !config_.background_flush && flush_due_locked(now);
+  }
+  // Rare and possibly large: the flusher takes it with the next batch.
+  after_append(flush_now, config_.background_flush);
   return true;
 }
 

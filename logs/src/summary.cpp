@@ -110,6 +110,11 @@ LogSummary summarize_run_log(const std::string& path, std::size_t max_events) {
         s.syncs.push_back({record.offset, sync.max_source_time_ns});
         break;
       }
+      case RecordType::kAttachment: {
+        const auto& a = std::get<AttachmentRecord>(record.body);
+        s.attachments.push_back({a.name, a.content.size(), record.offset});
+        break;
+      }
       case RecordType::kSession:
       case RecordType::kIndex: break;
     }

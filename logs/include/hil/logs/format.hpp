@@ -16,7 +16,7 @@ namespace hil::logs {
 // "\x89HILLOG\n": the high byte and the newline catch 7-bit and text-mode mangling (as PNG).
 inline constexpr std::array<std::uint8_t, 8> kFileMagic = {0x89, 'H', 'I', 'L', 'L', 'O', 'G', '\n'};
 inline constexpr std::uint16_t kVersionMajor = 1;  // readers refuse another major version
-inline constexpr std::uint16_t kVersionMinor = 0;  // readers accept any minor version
+inline constexpr std::uint16_t kVersionMinor = 1;  // readers accept any minor version (1.1: ATTACHMENT)
 
 // Record framing: header (12 bytes) | payload | CRC-32 (4 bytes).
 inline constexpr std::array<std::uint8_t, 2> kRecordMagic = {0xD7, 0x4C};
@@ -45,6 +45,7 @@ enum class RecordType : std::uint8_t {
   kSync = 4,
   kSession = 5,
   kIndex = 6,
+  kAttachment = 7,  // format 1.1: a file the run needs for replay (config.yaml, airframe.yaml, ...)
 };
 const char* to_string(RecordType type);
 
@@ -130,7 +131,13 @@ struct IndexRecord {
   std::vector<SyncIndexEntry> syncs;
 };
 
-using RecordBody = std::variant<SchemaRecord, DataRecord, EventRecord, SyncRecord, SessionRecord, IndexRecord>;
+// A named document carried in the log (format 1.1), e.g. "config.yaml" with its text.
+struct AttachmentRecord {
+  std::string name;
+  std::string content;
+};
+
+using RecordBody = std::variant<SchemaRecord, DataRecord, EventRecord, SyncRecord, SessionRecord, IndexRecord, AttachmentRecord>;
 
 struct Record {
   RecordType type = RecordType::kData;

@@ -31,6 +31,7 @@ struct ReadStats {
   std::uint64_t sync_records = 0;
   std::uint64_t session_records = 0;
   std::uint64_t index_records = 0;
+  std::uint64_t attachment_records = 0;
   std::uint64_t unknown_records = 0;  // intact but of an unknown type (newer writer): skipped
   std::uint64_t bytes_skipped = 0;
   std::uint64_t damaged_region_count = 0;

@@ -61,6 +61,7 @@ struct AppendInfo {
   std::uint64_t previous_records = 0;  // intact records already in the file
   std::uint64_t previous_damaged_regions = 0;
   std::uint32_t session_id = 0;
+  std::vector<std::string> attachments;  // names of the ATTACHMENT records already in the file
 };
 
 class RunLogWriter {
@@ -84,6 +85,10 @@ class RunLogWriter {
              std::span<const std::uint8_t> sample);
   bool write_event(std::int64_t recv_time_ns, std::int64_t source_time_ns, Severity severity, std::string_view source_node,
                    std::string_view text);
+
+  // Carries a named document in the log (format 1.1 ATTACHMENT), e.g. the run's config.yaml.
+  // False (and counted as rejected) if the writer is not open or name/content are too long.
+  bool attach(std::string_view name, std::string_view content);
 
   bool flush();
   // Writes INDEX + trailer and closes. False if anything could not be written.

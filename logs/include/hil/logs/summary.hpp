@@ -41,6 +41,13 @@ struct SessionSummary {
   std::int64_t last_source_time_ns = kNoTime;
 };
 
+// A document the log carries (format 1.1 ATTACHMENT record).
+struct AttachmentSummary {
+  std::string name;
+  std::uint64_t bytes = 0;   // content length
+  std::uint64_t offset = 0;  // file offset of the record
+};
+
 struct LogSummary {
   std::string path;
   std::uint64_t file_size_bytes = 0;
@@ -51,7 +58,8 @@ struct LogSummary {
   std::vector<EventRecord> events;  // the first max_events, in file order
   std::vector<SessionSummary> sessions;
   std::vector<SyncIndexEntry> syncs;
-  std::int64_t min_source_time_ns = kNoTime;  // over all data records
+  std::vector<AttachmentSummary> attachments;  // in file order
+  std::int64_t min_source_time_ns = kNoTime;   // over all data records
   std::int64_t max_source_time_ns = kNoTime;
   ReadStats read;
   bool clean_close = false;       // INDEX + trailer present at the end
