@@ -1,0 +1,294 @@
+// Node replay in-process (node_replay.hpp): a run recorded here by flying the plant and the
+// controller closed loop on a MemoryBus, then one node replayed against that log. The
+// expected figures are computed here from the two command streams, independently of the
+// replay's comparison.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "hil/controller/controller_node.hpp"
+#include "hil/logs/cdr_payload.hpp"
+#include "hil/logs/run_log_writer.hpp"
+#include "hil/node/testing.hpp"
+#include "hil/replay/node_replay.hpp"
+#include "plant_node.hpp"
+
+using namespace hil;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+// $TMPDIR/hil-node-replay-<pid>, removed when the test process ends.
+struct ScratchDir {
+  fs::path path = fs::temp_directory_path() / ("hil-node-replay-" + std::to_string(getpid()));
+  ScratchDir() { fs::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+fs::path scratch(const std::string& name) {
+  static const ScratchDir dir;
+  return dir.path / name;
+}
+
+config::RunConfig sil_config(double duration_s) {
+  config::RunConfig rc;
+  rc.airframe_path = std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml";
+  rc.duration_s = duration_s;
+  rc.ground_station = false;
+  rc.p0_W_m = Eigen::Vector3d(0.1, 0.0, 0.0);  // 10 cm off the reference
+  return rc;
+}
+
+template <class Topic>
+std::vector<typename Topic::Msg> drain(node::Input<Topic>& in) {
+  std::vector<typename Topic::Msg> out;
+  typename Topic::Msg m;
+  while (in.take(m)) out.push_back(m);
+  return out;
+}
+
+// What the recorder heard of a closed-loop run, per topic.
+struct Recording {
+  std::vector<msg::VehicleState> truth;
+  std::vector<msg::StateMeasurement> meas;
+  std::vector<msg::RotorCommand> commands;
+  std::vector<msg::EscTelemetry> tel;
+  std::vector<msg::ControllerStatus> status;
+  std::vector<msg::RunEvent> events;
+};
+
+Recording fly(const config::RunConfig& rc) {
+  node::MemoryBus bus;
+  node::Ports rec(bus);
+  auto& truth = rec.input<node::topic::VehicleState>();
+  auto& meas = rec.input<node::topic::StateMeasurement>();
+  auto& commands = rec.input<node::topic::RotorCommand>();
+  auto& tel = rec.input<node::topic::EscTelemetry>();
+  auto& status = rec.input<node::topic::ControllerStatus>();
+  auto& events = rec.input<node::topic::RunEvent>();
+  node::Ports pp(bus), cp(bus);
+  node::Lifecycle lifecycle(pp, node::NodeName::kPlant);
+  std::ostringstream log;
+  node::testing::Harness h(bus);
+  plant::PlantNode plant(rc, pp, lifecycle, log, [&] { return h.now(); });
+  controller::ControllerNode ctl(rc, cp, log);
+  h.add(plant);
+  h.add(ctl);
+  EXPECT_TRUE(h.run([&] { return plant.done(); }, 600s)) << log.str();
+  plant.end(h.now());
+  return {drain(truth), drain(meas), drain(commands), drain(tel), drain(status), drain(events)};
+}
+
+template <class Topic>
+void write_topic(logs::RunLogWriter& w, const std::vector<typename Topic::Msg>& samples, std::int64_t& recv_ns) {
+  typename Topic::PubSub type;
+  const std::uint16_t id = w.add_topic(Topic::name, type.getName(), "");
+  for (auto m : samples)
+    w.write(id, recv_ns++, static_cast<std::int64_t>(m.sim_time_ns()), m.seq(), logs::serialize_sample(type, m));
+}
+
+// The log a ground station would have written (topic by topic: the replay must not depend on
+// the interleaving of the topics in the file).
+void write_log(const Recording& r, const fs::path& path) {
+  fs::remove(path);
+  logs::RunLogWriter w;
+  w.open(path.string(), "test");
+  std::int64_t recv_ns = 1;
+  write_topic<node::topic::VehicleState>(w, r.truth, recv_ns);
+  write_topic<node::topic::EscTelemetry>(w, r.tel, recv_ns);
+  write_topic<node::topic::RotorCommand>(w, r.commands, recv_ns);
+  write_topic<node::topic::StateMeasurement>(w, r.meas, recv_ns);
+  write_topic<node::topic::ControllerStatus>(w, r.status, recv_ns);
+  write_topic<node::topic::RunEvent>(w, r.events, recv_ns);
+  ASSERT_TRUE(w.close());
+}
+
+// One recorded 2 s run for the whole suite (a closed loop costs about a second).
+struct Recorded {
+  config::RunConfig rc = sil_config(2.0);
+  Recording r = fly(rc);
+  fs::path log = scratch("closed-loop.hlog");
+  Recorded() { write_log(r, log); }
+};
+const Recorded& recorded() {
+  static const Recorded rec;
+  return rec;
+}
+
+// The airframe of `rc` with one more line in a `controller:` section.
+std::string airframe_with_controller(const config::RunConfig& rc, const std::string& line, const std::string& name) {
+  std::ifstream in(rc.airframe_path);
+  std::stringstream text;
+  text << in.rdbuf() << "controller:\n  " << line << "\n";
+  const fs::path p = scratch(name);
+  std::ofstream(p) << text.str();
+  return p.string();
+}
+
+// A controller under `rc` fed tick by tick, independently of the replay: the telemetry of the
+// tick, then its measurement, one step each.
+std::vector<msg::RotorCommand> commands_of(const config::RunConfig& rc, const Recording& r) {
+  node::MemoryBus bus;
+  node::Ports feeder(bus);
+  auto& meas = feeder.output<node::topic::StateMeasurement>();
+  auto& tel = feeder.output<node::topic::EscTelemetry>();
+  auto& commands = feeder.input<node::topic::RotorCommand>();
+  node::Ports ports(bus);
+  std::ostringstream log;
+  controller::ControllerNode ctl(rc, ports, log);
+  auto now = node::Clock::time_point{} + 1h;
+  for (std::size_t k = 0; k < r.meas.size(); ++k) {
+    tel.write(r.tel[k]);
+    meas.write(r.meas[k]);
+    now += 2ms;
+    ctl.step(now);
+  }
+  return drain(commands);
+}
+
+TEST(NodeReplay, TheControllerOfARecordedRunReplaysBitForBit) {
+  const Recorded& rec = recorded();
+  ASSERT_EQ(rec.r.commands.size(), 1000u);  // t = 0, 2 ms, ..., 1.998 s
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, rec.log.string(), log, res, error)) << error;
+  EXPECT_FALSE(res.diverged());
+  ASSERT_EQ(res.streams.size(), 3u);
+  const replay::StreamDiff& cmd = res.streams[0];
+  EXPECT_EQ(cmd.topic, "hil/rotor_command");
+  EXPECT_EQ(cmd.compared, rec.r.commands.size());
+  EXPECT_EQ(cmd.identical, rec.r.commands.size());
+  EXPECT_EQ(res.streams[1].identical, rec.r.status.size());
+  EXPECT_FALSE(cmd.has_first);
+  EXPECT_EQ(res.inputs_fed, rec.r.meas.size() + rec.r.tel.size() - 1) << "the final telemetry (t = 2 s) answers nothing";
+  std::ostringstream text;
+  replay::print_node_replay(res, text);
+  EXPECT_NE(text.str().find("identical: 1000 rotor commands"), std::string::npos) << text.str();
+}
+
+// A changed position gain changes nothing while the controller holds the hover input (no valid
+// measurement yet: the sensor's 12 ms delay) and every command from the first valid one on.
+TEST(NodeReplay, AChangedGainDivergesFromTheFirstValidMeasurement) {
+  const Recorded& rec = recorded();
+  config::RunConfig rc = rec.rc;
+  rc.airframe_path = airframe_with_controller(rc, "k_p: 6.0", "k_p.yaml");
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("controller", rc, rec.log.string(), log, res, error)) << error;
+  ASSERT_TRUE(res.diverged());
+  const replay::StreamDiff& d = res.streams[0];
+
+  // Expected: the recorded commands against a controller with the new gain, fed here.
+  const std::vector<msg::RotorCommand> changed = commands_of(rc, rec.r);
+  ASSERT_EQ(changed.size(), rec.r.commands.size());
+  const auto first_valid = std::find_if(rec.r.meas.begin(), rec.r.meas.end(), [](const auto& m) { return m.valid(); });
+  ASSERT_NE(first_valid, rec.r.meas.end());
+  std::vector<double> max_abs(6, 0.0);
+  std::map<int, double> max_per_second;
+  std::size_t differ = 0;
+  long first = -1;
+  int first_rotor = -1;
+  for (std::size_t k = 0; k < changed.size(); ++k) {
+    const auto& a = rec.r.commands[k].omega_cmd_radps();
+    const auto& b = changed[k].omega_cmd_radps();
+    bool any = false;
+    for (int i = 0; i < 6; ++i) {
+      const double dw = std::abs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]);
+      max_abs[static_cast<size_t>(i)] = std::max(max_abs[static_cast<size_t>(i)], dw);
+      const int second = static_cast<int>(rec.r.commands[k].sim_time_ns() / 1'000'000'000);
+      max_per_second[second] = std::max(max_per_second[second], dw);
+      if (a[static_cast<size_t>(i)] != b[static_cast<size_t>(i)] && !any) {
+        any = true;
+        if (first < 0) {
+          first = static_cast<long>(k);
+          first_rotor = i;
+        }
+      }
+    }
+    differ += any;
+  }
+  ASSERT_GE(first, 0);
+  EXPECT_EQ(rec.r.commands[static_cast<size_t>(first)].seq(), first_valid->seq()) << "the first tick the gain acts on";
+  ASSERT_TRUE(d.has_first);
+  EXPECT_EQ(d.first_seq, first_valid->seq());
+  EXPECT_EQ(d.first_t_ns, static_cast<std::int64_t>(first_valid->sim_time_ns()));
+  EXPECT_EQ(d.first_channel, first_rotor);
+  EXPECT_EQ(d.first_recorded, rec.r.commands[static_cast<size_t>(first)].omega_cmd_radps()[static_cast<size_t>(first_rotor)]);
+  EXPECT_EQ(d.first_replayed, changed[static_cast<size_t>(first)].omega_cmd_radps()[static_cast<size_t>(first_rotor)]);
+  EXPECT_EQ(d.compared - d.identical, differ);
+  ASSERT_EQ(d.max_abs.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(d.max_abs[static_cast<size_t>(i)], max_abs[static_cast<size_t>(i)]) << "rotor " << i + 1;
+  EXPECT_GT(*std::max_element(d.max_abs.begin(), d.max_abs.end()), 0.0);
+  ASSERT_EQ(d.bin_max.size(), max_per_second.size());
+  for (const auto& [second, v] : max_per_second)
+    EXPECT_EQ(*std::max_element(d.bin_max[static_cast<size_t>(second)].begin(), d.bin_max[static_cast<size_t>(second)].end()), v);
+}
+
+// The plant fed the recorded commands reproduces the recorded states; more sensor noise
+// changes the measurements only (open loop: the commands stay the recorded ones).
+TEST(NodeReplay, ThePlantReplaysBitForBitAndSensorNoiseChangesOnlyTheMeasurement) {
+  const Recorded& rec = recorded();
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("plant", rec.rc, rec.log.string(), log, res, error)) << error;
+  EXPECT_FALSE(res.diverged());
+  ASSERT_EQ(res.streams.size(), 4u);
+  EXPECT_EQ(res.streams[0].topic, "hil/vehicle_state");
+  EXPECT_EQ(res.streams[0].identical, rec.r.truth.size());
+  EXPECT_EQ(res.streams[1].identical, rec.r.meas.size());
+  EXPECT_EQ(res.streams[2].identical, rec.r.tel.size());
+
+  config::RunConfig noisy = rec.rc;
+  noisy.sensor_noise_scale = 2.0;
+  ASSERT_TRUE(replay::replay_node_log("plant", noisy, rec.log.string(), log, res, error)) << error;
+  EXPECT_FALSE(res.streams[0].diverged()) << "the vehicle state does not depend on the sensor";
+  const replay::StreamDiff& m = res.streams[1];
+  ASSERT_TRUE(m.diverged());
+  const auto first_valid = std::find_if(rec.r.meas.begin(), rec.r.meas.end(), [](const auto& x) { return x.valid(); });
+  EXPECT_EQ(m.first_seq, first_valid->seq());
+  EXPECT_GT(m.max_abs[0], 0.0);  // p_W_m
+}
+
+TEST(NodeReplay, TheHilPlantIsRefusedWithTheReason) {
+  const Recorded& rec = recorded();
+  config::RunConfig rc = rec.rc;
+  rc.wiring = config::Wiring::kHil;
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  EXPECT_FALSE(replay::replay_node_log("plant", rc, rec.log.string(), log, res, error));
+  EXPECT_NE(error.find("motor wiring"), std::string::npos) << error;
+}
+
+// Measurements the log lost (a recorder restart) are not the controller's divergence: the
+// comparison ends before the gap and says why.
+TEST(NodeReplay, AGapInTheRecordedInputsEndsTheComparisonThere) {
+  const Recorded& rec = recorded();
+  Recording gap = rec.r;
+  gap.meas.erase(gap.meas.begin() + 500, gap.meas.begin() + 510);
+  const fs::path path = scratch("gap.hlog");
+  write_log(gap, path);
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, path.string(), log, res, error)) << error;
+  EXPECT_FALSE(res.diverged());
+  EXPECT_NEAR(res.compared_until_s, 1e-9 * static_cast<double>(rec.r.meas[499].sim_time_ns()), 1e-6);
+  EXPECT_EQ(res.streams[0].compared, 500u);
+  ASSERT_FALSE(res.notes.empty());
+  EXPECT_NE(res.notes[0].find("misses state measurements 500 to 509"), std::string::npos) << res.notes[0];
+}
+
+}  // namespace
