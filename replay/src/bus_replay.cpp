@@ -168,12 +168,14 @@ int bus_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
   const double wall_s = static_cast<double>(end.tv_sec - start.tv_sec) + 1e-9 * static_cast<double>(end.tv_nsec - start.tv_nsec);
   const double span_s = rec.frames.empty() ? 0.0 : 1e-6 * static_cast<double>(rec.frames.back().timestamp_us - first_us);
 
+  char rate_buf[32];
+  std::snprintf(rate_buf, sizeof rate_buf, "%g", o.rate);
   char buf[200];
   std::snprintf(buf, sizeof buf, "recorded span %.3f s, sent in %.3f s", span_s, wall_s);
   out << "hil replay --can: " << rec.path << " on " << o.can_iface << ": " << sent << " frames sent, " << failed << " failed ("
       << bus->would_block() << " times the transmit queue was full, " << bus->tx_errors() << " errors"
       << (bus->tx_errors() > 0 ? ", last errno " + std::to_string(bus->last_errno()) : "") << "); " << buf << ", rate "
-      << (o.rate == 0.0 ? std::string("0 (as fast as the bus takes them)") : std::to_string(o.rate)) << "\n";
+      << (o.rate == 0.0 ? std::string("0 (as fast as the bus takes them)") : std::string(rate_buf)) << "\n";
   out << "  " << rec.batches << " frame batches in the log";
   if (rec.undecodable > 0) out << ", " << rec.undecodable << " undecodable (their frames are not sent)";
   if (rec.outside_window > 0) out << ", " << rec.outside_window << " frames outside --from/--to";

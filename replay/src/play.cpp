@@ -206,6 +206,13 @@ fdds::DataWriterQos qos_for(const std::string& topic, double rate) {
   return q;
 }
 
+std::string rate_text(double rate) {
+  if (rate == 0.0) return "0 (as fast as the readers take them)";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", rate);
+  return buf;
+}
+
 std::string seconds(std::int64_t ns, int decimals = 3) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, static_cast<double>(ns) * 1e-9);
@@ -222,8 +229,7 @@ class Progress {
     last_ = now;
     char buf[160];
     std::snprintf(buf, sizeof buf, "  sim %7.3f / %.3f s  rate %s", static_cast<double>(sim_ns) * 1e-9,
-                  static_cast<double>(end_ns) * 1e-9,
-                  rate == 0.0 ? "0 (as fast as the readers take them)" : std::to_string(rate).c_str());
+                  static_cast<double>(end_ns) * 1e-9, rate_text(rate).c_str());
     err_ << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
     shown_ = true;
   }
@@ -391,7 +397,6 @@ int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
     } while (o.loop && !g_stop);
     progress.finish();
     publish_clock(sim_ns, false);
-    const double play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
 
     // Every reader gets every sample before the writers go (at --rate 0 that is the point).
     const auto ack_timeout = o.rate == 0.0 ? 30s : 5s;
@@ -403,6 +408,8 @@ int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
         unacknowledged.push_back(t.name);
       }
     }
+    // Until every reader has every sample: what the readers took, not what was queued.
+    const double play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
 
     // The summary: per topic, what was published and why anything was not.
     std::uint64_t published = 0, failed = 0;
@@ -414,8 +421,7 @@ int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
     std::snprintf(buf, sizeof buf, "%.3f", play_s);
     out << "hil replay: played " << rec.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
     if (play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / play_s) << " samples/s)";
-    out << ", sim " << seconds(begin_ns) << " .. " << seconds(end_ns) << " s, rate "
-        << (o.rate == 0.0 ? std::string("0 (as fast as the readers take them)") : std::to_string(o.rate));
+    out << ", sim " << seconds(begin_ns) << " .. " << seconds(end_ns) << " s, rate " << rate_text(o.rate);
     if (passes > 1) out << ", " << passes << " passes";
     out << (g_stop ? ", interrupted" : "") << "\n";
     std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 #include <regex>
 #include <string>
@@ -19,7 +20,11 @@
 #include <variant>
 #include <vector>
 
+#include "ClockPubSubTypes.h"
 #include "NodeStatePubSubTypes.h"
+#include "VehicleStatePubSubTypes.h"
+#include "hil/dds/dds.hpp"
+#include "hil/dds/topics.hpp"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "test_util.hpp"
@@ -241,4 +246,43 @@ TEST(ReplayPlay, TruncatedLogPlaysItsIntactRecordsAndSaysWhatItSkipped) {
   EXPECT_EQ(number_after(r.out, R"(log damage: (\d+) region)"), stats.damaged_region_count) << r.out;
   EXPECT_NE(r.out.find(stats.damaged.front().reason), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("at offset " + std::to_string(stats.damaged.front().offset)), std::string::npos) << r.out;
+}
+
+// A user's tool: typed readers in this process decode the played samples, and the clock
+// follows simulated time at --rate 1, every 10 ms at least, and says when the play ended.
+TEST(ReplayPlay, TypedReadersDecodeThePlayAndTheClockFollowsIt) {
+  const Samples recorded = read_samples(recorded_run() / "run.hlog");
+  hil::dds::Participant p(kDomainFull, "replay_test");
+  hil::dds::Reader<hil::msg::ClockPubSubType> clock(p, hil::dds::topics::kClock, hil::dds::Delivery::kEverySample);
+  hil::dds::Reader<hil::msg::VehicleStatePubSubType> states(p, hil::dds::topics::kVehicleState, hil::dds::Delivery::kEverySample);
+  auto play = std::async(std::launch::async, [] {
+    return hil::test::run_hil("replay " + recorded_run().string() + " --rate 1 --quiet --topics hil/vehicle_state --domain " +
+                              std::to_string(kDomainFull));
+  });
+  std::vector<hil::msg::Clock> ticks;
+  std::vector<std::int64_t> state_times;
+  hil::msg::Clock tick;
+  hil::msg::VehicleState state;
+  const auto give_up = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < give_up && (ticks.empty() || ticks.back().playing())) {
+    clock.wait(10ms);
+    while (clock.take(tick)) ticks.push_back(tick);
+    while (states.take(state)) state_times.push_back(static_cast<std::int64_t>(state.sim_time_ns()));
+  }
+  const auto r = play.get();
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  while (states.take(state)) state_times.push_back(static_cast<std::int64_t>(state.sim_time_ns()));
+
+  std::vector<std::int64_t> expected;
+  for (const Sample& s : recorded.at("hil/vehicle_state")) expected.push_back(s.source_time_ns);
+  std::stable_sort(expected.begin(), expected.end());
+  EXPECT_EQ(state_times, expected);
+
+  ASSERT_GT(ticks.size(), 50u);  // 1 s of simulated time: at least 100 ticks (reliable, keep-last 1 here)
+  EXPECT_FALSE(ticks.back().playing());
+  EXPECT_EQ(static_cast<std::int64_t>(ticks.back().sim_time_ns()), expected.back());
+  for (std::size_t i = 1; i < ticks.size(); ++i) {
+    EXPECT_GE(ticks[i].sim_time_ns(), ticks[i - 1].sim_time_ns()) << "tick " << i;
+    EXPECT_EQ(ticks[i].rate(), 1.0);
+  }
 }
