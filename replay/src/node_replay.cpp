@@ -3,6 +3,7 @@
 // compared byte for byte with the recorded ones (node_replay.hpp).
 #include "hil/replay/node_replay.hpp"
 
+#include <yaml-cpp/yaml.h>
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <sstream>
 
 #include "hil/config/airframe_file.hpp"
+#include "hil/config/drill_file.hpp"
 #include "hil/controller/controller_node.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/logs/cdr_payload.hpp"
@@ -586,37 +588,103 @@ bool write_text(const fs::path& p, const std::string& text, std::string& error) 
   return static_cast<bool>(f);
 }
 
-// The run's configuration for the replay, with the --set changes. PLACEHOLDER until the
-// log's attachments (run_source.hpp) land: RUN/config.yaml and the airframe file it names.
+// A log without attachments (format 1.0): the files beside it, RUN/config.yaml and the
+// airframe file it names (and RUN/drill.yaml), stand in for them.
+void attach_run_dir_files(const std::string& log_path, RunSource& src, std::vector<std::string>& notes) {
+  const fs::path dir = fs::path(log_path).parent_path();
+  std::vector<std::string> used;
+  if (!src.has("config.yaml") && fs::exists(dir / "config.yaml")) {
+    src.attached["config.yaml"] = read_text(dir / "config.yaml");
+    used.push_back((dir / "config.yaml").string());
+  }
+  if (!src.has("airframe.yaml") && src.has("config.yaml")) {
+    const fs::path config_file = dir / "config.yaml";
+    try {
+      // The loader resolves the airframe path; only a file that is there stands in.
+      const std::string path = fs::exists(config_file) ? config::load_run_config(config_file.string()).airframe_path : "";
+      if (!path.empty() && fs::exists(path)) {
+        src.attached["airframe.yaml"] = read_text(path);
+        used.push_back(path);
+      }
+    } catch (const std::exception&) {
+      // Named below as missing; the attached config's loader reports its own error later.
+    }
+  }
+  if (!src.has("drill.yaml") && fs::exists(dir / "drill.yaml")) {
+    src.attached["drill.yaml"] = read_text(dir / "drill.yaml");
+    used.push_back((dir / "drill.yaml").string());
+  }
+  if (used.empty()) return;
+  std::string list;
+  for (const auto& u : used) list += (list.empty() ? "" : ", ") + u;
+  notes.push_back("the log does not carry the run's configuration; taken from the files beside it: " + list);
+}
+
+// What a drill.* --set may change for a node replay: the drill-owned fields the nodes read.
+// The others (start, duration, seed) are config.yaml's: config.KEY changes them.
+bool apply_drill_sets(const std::vector<std::string>& sets, const RunSource& src, const fs::path& out_dir, config::RunConfig& rc,
+                      std::string& error) {
+  bool any = false;
+  for (const std::string& set : sets) {
+    if (set.rfind("drill.", 0) != 0) continue;
+    const std::string field = set.substr(6, set.find_first_of(".=", 6) - 6);
+    if (field != "faults" && field != "stop_opposite" && field != "hold_position_on_failure") {
+      error = "--set " + set +
+              ": a node replay takes faults, stop_opposite and hold_position_on_failure from the drill; "
+              "set the run's own field instead (config." +
+              field + ")";
+      return false;
+    }
+    any = true;
+  }
+  if (!any) return true;
+  if (!src.has("drill.yaml")) {
+    error = "--set drill.*: the log carries no drill.yaml (not a drill)";
+    return false;
+  }
+  // The drill names its airframe by name or path: point it at the replay's copy.
+  YAML::Node drill = YAML::Load(src.attached.at("drill.yaml"));
+  drill["airframe"] = rc.airframe_path;
+  YAML::Emitter e;
+  e << drill;
+  const fs::path drill_path = out_dir / "drill.yaml";
+  if (!write_text(drill_path, std::string(e.c_str()) + "\n", error)) return false;
+  const config::DrillFile d = config::load_drill_file(drill_path.string(), out_dir.string());
+  rc.faults = d.faults;
+  rc.stop_opposite = d.stop_opposite;
+  if (d.hold_position_given) rc.hold_position_on_failure = d.hold_position_on_failure;
+  return true;
+}
+
+// The run's configuration for the replay, with the --set changes: the log's attachments
+// (run_source.hpp), written into the output directory (the nodes load files), so that it
+// says what was replayed.
 bool load_run_setup(const ReplayOptions& o, const fs::path& out_dir, config::RunConfig& rc, std::string& log_path,
-                    std::string& error) {
-  const fs::path run(o.run);
-  const fs::path dir = fs::is_directory(run) ? run : run.parent_path();
-  log_path = fs::is_directory(run) ? (run / "run.hlog").string() : run.string();
-  if (!fs::exists(log_path)) {
-    error = log_path + ": no such run log";
+                    std::vector<std::string>& notes, std::string& error) {
+  RunSource src;
+  if (!open_run(o.run, src, error)) return false;
+  log_path = src.log_path;
+  attach_run_dir_files(log_path, src, notes);
+  for (const char* name : {"config.yaml", "airframe.yaml"}) {
+    if (src.has(name)) continue;
+    error = log_path + ": the log carries no " + std::string(name) +
+            " and there is none beside it: " + (src.missing.empty() ? "cannot configure the node" : src.missing);
     return false;
   }
-  const fs::path config = dir / "config.yaml";
-  if (!fs::exists(config)) {
-    error = config.string() + ": no run configuration beside the log";
-    return false;
-  }
-  if (!o.sets.empty()) {
-    error = "--set needs the log's attachments (not built yet)";
-    return false;
-  }
+  if (!o.sets.empty() && !apply_sets(o.sets, src, error)) return false;
   try {
-    rc = config::load_run_config(config.string());
-    // The replay's own copy: the output directory says what was replayed.
-    if (!write_text(out_dir / "airframe.yaml", read_text(rc.airframe_path), error)) return false;
-  } catch (const std::exception& e) {
+    if (!write_text(out_dir / "config.yaml", src.attached.at("config.yaml"), error) ||
+        !write_text(out_dir / "airframe.yaml", src.attached.at("airframe.yaml"), error))
+      return false;
+    rc = config::load_run_config((out_dir / "config.yaml").string());
+    rc.airframe_path = (out_dir / "airframe.yaml").string();
+    rc.run_dir = out_dir.string();
+    if (!apply_drill_sets(o.sets, src, out_dir, rc, error)) return false;
+  } catch (const std::exception& e) {  // ConfigError names the file and the field
     error = e.what();
     return false;
   }
-  rc.airframe_path = (out_dir / "airframe.yaml").string();
-  rc.run_dir = out_dir.string();
-  config::save_run_config(rc, (out_dir / "config.yaml").string());
+  for (const std::string& set : o.sets) notes.push_back("what-if: --set " + set);
   return true;
 }
 
@@ -631,7 +699,8 @@ int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
   }
   config::RunConfig rc;
   std::string log_path, error;
-  if (!load_run_setup(o, out_dir, rc, log_path, error)) {
+  std::vector<std::string> notes;
+  if (!load_run_setup(o, out_dir, rc, log_path, notes, error)) {
     err << "hil replay: " << error << "\n";
     return 2;
   }
@@ -641,6 +710,7 @@ int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
     err << "hil replay: " << error << "\n";
     return 2;
   }
+  r.notes.insert(r.notes.begin(), notes.begin(), notes.end());
   print_node_replay(r, out);
   if (!write_text(fs::path(out_dir) / "node_replay.json", node_replay_json(r), error) ||
       !write_text(fs::path(out_dir) / "node_replay.html", node_replay_html(r), error)) {

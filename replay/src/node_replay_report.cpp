@@ -44,7 +44,7 @@ std::string first_text(const StreamDiff& s) {
     t += s.first_field;
   if (s.first_field != "serialized bytes" && s.first_field != "number of fields")
     t += ": recorded " + num(s.first_recorded, 17) + ", replayed " + num(s.first_replayed, 17) +
-         (s.unit.empty() ? "" : " " + s.unit);
+         (s.unit.empty() || s.first_channel < 0 ? "" : " " + s.unit);
   return t;
 }
 
