@@ -7,9 +7,12 @@
 #include <charconv>
 #include <string>
 
+#include "CanFramesPubSubTypes.h"
 #include "ControllerStatusPubSubTypes.h"
 #include "EscTelemetryPubSubTypes.h"
+#include "NodeStatePubSubTypes.h"
 #include "RotorCommandPubSubTypes.h"
+#include "RunEventPubSubTypes.h"
 #include "StateMeasurementPubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
 #include "hil/logs/cdr_payload.hpp"
@@ -157,12 +160,70 @@ bool decode_controller_status(std::span<const std::uint8_t> sample, DecodedRow& 
   return true;
 }
 
+// --- hil::msg::NodeState ---
+Columns columns_node_state(std::size_t) { return {"sim_time_ns", "seq", "node", "state", "detail"}; }
+
+bool decode_node_state(std::span<const std::uint8_t> sample, DecodedRow& row) {
+  thread_local hil::msg::NodeStatePubSubType type;
+  hil::msg::NodeState m;
+  if (!deserialize_sample(type, sample, m)) return false;
+  row.cells = {std::uint64_t{m.sim_time_ns()}, std::uint64_t{m.seq()}, std::string(m.node()),
+               static_cast<std::int64_t>(m.state()), std::string(m.detail())};
+  return true;
+}
+
+// --- hil::msg::RunEvent ---
+Columns columns_run_event(std::size_t) { return {"sim_time_ns", "seq", "node", "severity", "kind", "text"}; }
+
+bool decode_run_event(std::span<const std::uint8_t> sample, DecodedRow& row) {
+  thread_local hil::msg::RunEventPubSubType type;
+  hil::msg::RunEvent m;
+  if (!deserialize_sample(type, sample, m)) return false;
+  row.cells = {std::uint64_t{m.sim_time_ns()},          std::uint64_t{m.seq()}, std::string(m.node()),
+               static_cast<std::int64_t>(m.severity()), std::string(m.kind()),  std::string(m.text())};
+  return true;
+}
+
+// --- hil::msg::CanFrameBatch --- (frames as frame<i>_ groups; data as hex of its len bytes)
+Columns columns_can_frame_batch(std::size_t width) {
+  Columns c = {"sim_time_ns", "seq", "frames_not_recorded", "n_frames"};
+  for (std::size_t i = 0; i < width; ++i) {
+    for (const char* field : {"timestamp_us", "id", "len", "data", "tx", "extended"}) {
+      c.push_back("frame" + std::to_string(i) + "_" + field);
+    }
+  }
+  return c;
+}
+
+bool decode_can_frame_batch(std::span<const std::uint8_t> sample, DecodedRow& row) {
+  thread_local hil::msg::CanFrameBatchPubSubType type;
+  hil::msg::CanFrameBatch m;
+  if (!deserialize_sample(type, sample, m) || m.frames().size() > 256) return false;
+  row.cells = {std::uint64_t{m.sim_time_ns()}, std::uint64_t{m.seq()}, std::uint64_t{m.frames_not_recorded()},
+               std::uint64_t{m.frames().size()}};
+  static constexpr char kHex[] = "0123456789abcdef";
+  for (const hil::msg::CanFrame& f : m.frames()) {
+    std::string data;
+    for (std::size_t k = 0; k < f.len() && k < f.data().size(); ++k) {
+      data += kHex[f.data()[k] >> 4];
+      data += kHex[f.data()[k] & 0xF];
+    }
+    row.cells.insert(row.cells.end(), {std::uint64_t{f.timestamp_us()}, std::uint64_t{f.id()}, std::uint64_t{f.len()}, data,
+                                       std::uint64_t{f.tx()}, std::uint64_t{f.extended()}});
+  }
+  row.width = m.frames().size();
+  return true;
+}
+
 constexpr Decoder kDecoders[] = {
     {"hil::msg::StateMeasurement", columns_state_measurement, decode_state_measurement},
     {"hil::msg::ControllerStatus", columns_controller_status, decode_controller_status},
     {"hil::msg::VehicleState", columns_vehicle_state, decode_vehicle_state},
     {"hil::msg::RotorCommand", columns_rotor_command, decode_rotor_command},
     {"hil::msg::EscTelemetry", columns_esc_telemetry, decode_esc_telemetry},
+    {"hil::msg::NodeState", columns_node_state, decode_node_state},
+    {"hil::msg::RunEvent", columns_run_event, decode_run_event},
+    {"hil::msg::CanFrameBatch", columns_can_frame_batch, decode_can_frame_batch},
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "CanFramesPubSubTypes.h"
 #include "EscTelemetryPubSubTypes.h"
 #include "RotorCommandPubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
@@ -213,9 +214,39 @@ TEST(Export, RawHexWorksForAnyTypeAndBadSamplesAreCounted) {
   }
 }
 
+TEST(Decoders, CanFrameBatchDecodesEveryFrameField) {
+  hil::msg::CanFrameBatchPubSubType type;
+  hil::msg::CanFrameBatch m;
+  m.sim_time_ns(2'000'000);
+  m.seq(4);
+  m.frames_not_recorded(1);
+  hil::msg::CanFrame f;
+  f.timestamp_us(1765812345000001ull);
+  f.id(0x1234);
+  f.len(2);
+  f.data({0xAB, 0x01, 0, 0, 0, 0, 0, 0});
+  f.tx(true);
+  m.frames({f});
+  const Decoder* d = find_decoder(type.getName());
+  ASSERT_NE(d, nullptr);
+  DecodedRow row;
+  ASSERT_TRUE(d->decode(serialize_sample(type, m), row));
+  ASSERT_EQ(row.width, 1u);
+  const std::vector<std::string> columns = d->columns(row.width);
+  const std::vector<std::string> expect_columns = {
+      "sim_time_ns", "seq",        "frames_not_recorded", "n_frames",  "frame0_timestamp_us",
+      "frame0_id",   "frame0_len", "frame0_data",         "frame0_tx", "frame0_extended"};
+  EXPECT_EQ(columns, expect_columns);
+  std::vector<std::string> values;
+  for (const Cell& c : row.cells) values.push_back(format_cell(c));
+  const std::vector<std::string> expect_values = {"2000000", "4", "1", "1", "1765812345000001", "4660", "2", "ab01", "1", "0"};
+  EXPECT_EQ(values, expect_values);
+}
+
 TEST(Decoders, RegistryCoversTheIdlTypesAndSurvivesGarbage) {
-  for (const char* type : {"hil::msg::VehicleState", "hil::msg::RotorCommand", "hil::msg::EscTelemetry",
-                           "hil::msg::StateMeasurement", "hil::msg::ControllerStatus"}) {
+  for (const char* type :
+       {"hil::msg::VehicleState", "hil::msg::RotorCommand", "hil::msg::EscTelemetry", "hil::msg::StateMeasurement",
+        "hil::msg::ControllerStatus", "hil::msg::NodeState", "hil::msg::RunEvent", "hil::msg::CanFrameBatch"}) {
     const Decoder* d = find_decoder(type);
     ASSERT_NE(d, nullptr) << type;
     EXPECT_FALSE(d->columns(3).empty());
@@ -230,7 +261,7 @@ TEST(Decoders, RegistryCoversTheIdlTypesAndSurvivesGarbage) {
     }
   }
   EXPECT_EQ(find_decoder("hil::msg::Nope"), nullptr);
-  EXPECT_EQ(decoder_type_names().size(), 5u);
+  EXPECT_EQ(decoder_type_names().size(), 8u);
 }
 
 }  // namespace
