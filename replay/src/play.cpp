@@ -222,14 +222,15 @@ std::string seconds(std::int64_t ns, int decimals = 3) {
 class Progress {
  public:
   Progress(bool quiet, std::ostream& err) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0), err_(err) {}
-  void show(std::int64_t sim_ns, std::int64_t end_ns, double rate, bool force = false) {
+  void show(std::int64_t sim_ns, std::int64_t end_ns, double rate, int pass, bool force = false) {
     if (quiet_) return;
     const auto now = Clock::now();
     if (!force && now - last_ < (tty_ ? 200ms : 1s)) return;
     last_ = now;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "  sim %7.3f / %.3f s  rate %s", static_cast<double>(sim_ns) * 1e-9,
-                  static_cast<double>(end_ns) * 1e-9, rate_text(rate).c_str());
+    std::snprintf(buf, sizeof buf, "  sim %7.3f / %.3f s  rate %s%s", static_cast<double>(sim_ns) * 1e-9,
+                  static_cast<double>(end_ns) * 1e-9, rate_text(rate).c_str(),
+                  pass > 1 ? ("  pass " + std::to_string(pass)).c_str() : "");
     err_ << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
     shown_ = true;
   }
@@ -391,9 +392,9 @@ int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
             rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
           ++(rc == dds::ReturnCode::RETCODE_OK ? topic.published : topic.failed);
         }
-        progress.show(sim_ns, end_ns, o.rate);
+        progress.show(sim_ns, end_ns, o.rate, passes);
       }
-      progress.show(sim_ns, end_ns, o.rate, true);
+      progress.show(sim_ns, end_ns, o.rate, passes, true);
     } while (o.loop && !g_stop);
     progress.finish();
     publish_clock(sim_ns, false);
