@@ -89,3 +89,15 @@ TEST(ReplayBus, CandumpSeesTheRecordedFramesInOrder) {
   EXPECT_EQ(slurp(dir / "canplayer.status"), "0\n") << slurp(dir / "canplayer.out");
   EXPECT_EQ(frames_of(dir / "canplayer.candump"), recorded);
 }
+
+// A SIL run has no bus: refused before any sandbox boot, saying why.
+TEST(ReplayBus, SilRunHasNoBusToReplay) {
+  const fs::path run = hil::test::fresh_dir("hil-replay-bus", "sil");
+  const auto fly =
+      sh(std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 0.2 --quiet --run-dir " + run.string());
+  ASSERT_EQ(fly.exit_code, 0) << fly.out;
+  const auto r = sh(std::string(HIL_BINARY) + " replay " + run.string() + " --can");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("has no topic hil/can_frames"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("sandbox"), std::string::npos) << "no sandbox for bad input: " << r.out;
+}
