@@ -96,9 +96,15 @@ void write_topic(logs::RunLogWriter& w, const std::vector<typename Topic::Msg>& 
     w.write(id, recv_ns++, static_cast<std::int64_t>(m.sim_time_ns()), m.seq(), logs::serialize_sample(type, m));
 }
 
+// A node state recorded when the recorder had just received measurement `after_measurement`.
+struct StateAt {
+  msg::NodeState state;
+  std::size_t after_measurement;
+};
+
 // The log a ground station would have written (topic by topic: the replay must not depend on
 // the interleaving of the topics in the file).
-void write_log(const Recording& r, const fs::path& path) {
+void write_log(const Recording& r, const fs::path& path, const std::vector<StateAt>& states = {}) {
   fs::remove(path);
   logs::RunLogWriter w;
   w.open(path.string(), "test");
@@ -106,9 +112,16 @@ void write_log(const Recording& r, const fs::path& path) {
   write_topic<node::topic::VehicleState>(w, r.truth, recv_ns);
   write_topic<node::topic::EscTelemetry>(w, r.tel, recv_ns);
   write_topic<node::topic::RotorCommand>(w, r.commands, recv_ns);
+  const std::int64_t meas_recv_ns = recv_ns;  // measurement k was received at meas_recv_ns + k
   write_topic<node::topic::StateMeasurement>(w, r.meas, recv_ns);
   write_topic<node::topic::ControllerStatus>(w, r.status, recv_ns);
   write_topic<node::topic::RunEvent>(w, r.events, recv_ns);
+  msg::NodeStatePubSubType type;
+  const std::uint16_t id = w.add_topic(node::topic::NodeState::name, type.getName(), "");
+  for (auto s : states) {
+    w.write(id, meas_recv_ns + static_cast<std::int64_t>(s.after_measurement), static_cast<std::int64_t>(s.state.sim_time_ns()),
+            s.state.seq(), logs::serialize_sample(type, s.state));
+  }
   ASSERT_TRUE(w.close());
 }
 
@@ -289,6 +302,43 @@ TEST(NodeReplay, AGapInTheRecordedInputsEndsTheComparisonThere) {
   EXPECT_EQ(res.streams[0].compared, 500u);
   ASSERT_FALSE(res.notes.empty());
   EXPECT_NE(res.notes[0].find("misses state measurements 500 to 509"), std::string::npos) << res.notes[0];
+}
+
+// A controller restarted mid-run (its lifecycle back to configuring after running) starts
+// afresh from whatever it heard first: compared up to the restart, said so, not a divergence.
+TEST(NodeReplay, AControllerRestartSeenInTheLogEndsTheComparisonThere) {
+  const Recorded& rec = recorded();
+  std::vector<StateAt> states;
+  std::uint32_t seq = 0;
+  for (auto [state, after] : {std::pair{msg::NODE_CONFIGURING, 0},
+                              {msg::NODE_READY, 0},
+                              {msg::NODE_RUNNING, 1},
+                              {msg::NODE_CONFIGURING, 700},
+                              {msg::NODE_READY, 702}}) {
+    msg::NodeState s;
+    s.node("controller");
+    s.state(state);
+    s.seq(after == 700 ? seq = 0 : seq++);  // the restarted process counts from 0 again
+    states.push_back({s, static_cast<std::size_t>(after)});
+  }
+  const fs::path path = scratch("restart.hlog");
+  write_log(rec.r, path, states);
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, path.string(), log, res, error)) << error;
+  EXPECT_FALSE(res.diverged());
+  EXPECT_EQ(res.compared_until_s, 1e-9 * static_cast<double>(rec.r.meas[700].sim_time_ns()));
+  EXPECT_EQ(res.streams[0].compared, 700u);
+  ASSERT_EQ(res.notes.size(), 1u);
+  EXPECT_NE(res.notes[0].find("controller restarted"), std::string::npos) << res.notes[0];
+
+  // A restarted recorder re-delivers the last state (running): not a restart.
+  const fs::path redelivered = scratch("redelivered.hlog");
+  write_log(rec.r, redelivered, {states[0], states[1], states[2], {states[2].state, 800}});
+  ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, redelivered.string(), log, res, error)) << error;
+  EXPECT_LT(res.compared_until_s, 0.0);
+  EXPECT_EQ(res.streams[0].compared, rec.r.commands.size());
 }
 
 }  // namespace
