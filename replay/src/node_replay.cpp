@@ -691,7 +691,11 @@ bool load_run_setup(const ReplayOptions& o, const fs::path& out_dir, config::Run
 }  // namespace
 
 int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
-  const std::string stem = "node-replay-" + fs::path(o.run).filename().replace_extension().string();
+  // The output directory is named after the run: its directory, or the log file's stem.
+  fs::path run = fs::path(o.run).lexically_normal();
+  if (run.filename().empty()) run = run.parent_path();  // "RUN/"
+  if (run.extension() == ".hlog") run = run.filename() == "run.hlog" ? fs::absolute(run).parent_path() : run.replace_extension();
+  const std::string stem = "node-replay-" + run.filename().string();
   std::string out_dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, out_dir); !e.empty()) {
     err << "hil replay: " << e << "\n";
