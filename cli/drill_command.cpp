@@ -15,6 +15,7 @@
 #include "hil/launch/prepare.hpp"
 #include "hil/launch/session.hpp"
 #include "hil/postrun/drill_report.hpp"
+#include "hil/postrun/fly_run.hpp"
 #include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
@@ -105,23 +106,20 @@ int fly_drill(const DrillOptions& o, const config::RunConfig& rc, const config::
             << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode) << ", "
             << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
             << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "") << "\n";
-  const launch::SessionResult session = launch::run_session(rc, af.airframe.n_rotors(), o.quiet);
-  const nlohmann::json summary = postrun::summarize_run(rc, session.exit_reason, session.wall_s);
-  std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
-  // The summary's verdict: real time not held, or a log that lost most of a topic, is not a
-  // completed run (the report says so and the exit status is 3).
-  launch::SessionResult judged = session;
-  judged.exit_reason = summary["exit_reason"].get<std::string>();
-  const nlohmann::json report = postrun::write_drill_report(rc, af, judged);
+  // The summary's verdict judges the report: real time not held, or a log that lost most of
+  // a topic, is not a completed run (the report says so and the exit status is 3).
+  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
+  const launch::SessionResult& session = run.session;
+  const nlohmann::json& report = run.report;
   if (!o.quiet) {
     std::cerr << postrun::drill_report_text(report);
-    std::cerr << "  " << summary.value("sim_s", 0.0) << " s simulated in " << summary.value("wall_s", 0.0)
+    std::cerr << "  " << run.summary.value("sim_s", 0.0) << " s simulated in " << run.summary.value("wall_s", 0.0)
               << " s wall; report: " << rc.run_dir << "/report.html\n";
   }
   std::cout << rc.run_dir << "\n";
   if (session.exit_reason == "interrupted") return 130;
-  if (judged.exit_reason != session.exit_reason) {
-    std::cerr << "hil drill: " << judged.exit_reason << "\n";
+  if (run.verdict != session.exit_reason) {
+    std::cerr << "hil drill: " << run.verdict << "\n";
     return 3;
   }
   if (!o.expect.empty() && report["verdict"] != o.expect) {

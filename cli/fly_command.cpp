@@ -14,6 +14,7 @@
 #include "hil/launch/domain.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/launch/session.hpp"
+#include "hil/postrun/fly_run.hpp"
 #include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
@@ -159,15 +160,11 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
             << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain "
             << rc.domain_id << "\n";
 
-  const launch::SessionResult session = launch::run_session(rc, af.airframe.n_rotors(), o.quiet);
-  const std::string& exit_reason = session.exit_reason;  // of the processes
-  const double wall_s = session.wall_s;
-
-  const nlohmann::json summary = postrun::summarize_run(rc, exit_reason, wall_s);
-  std::ofstream(rc.run_dir + "/summary.json") << summary.dump(2) << "\n";
-  if (!o.quiet) std::cerr << postrun::summary_text(summary);
+  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
+  const std::string& exit_reason = run.session.exit_reason;  // of the processes
+  if (!o.quiet) std::cerr << postrun::summary_text(run.summary);
   // The summary's verdict: a run that did not hold real time or lost its log is not completed.
-  const std::string verdict = summary["exit_reason"].get<std::string>();
+  const std::string& verdict = run.verdict;
   if (o.quiet && verdict != exit_reason) std::cerr << "hil fly: " << verdict << "\n";
   std::cout << rc.run_dir << "\n";
   if (domain_lock >= 0) close(domain_lock);

@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -117,6 +118,28 @@ std::vector<std::unique_ptr<Channel>> channels_for(const node::Wiring& wiring, n
   return out;
 }
 
+// The documents a re-run needs (logs/FORMAT.md, ATTACHMENT): attached to a new log, and on
+// append only those the file lacks. A file that cannot be read is named in a WARNING event.
+void attach_run_documents(const config::RunConfig& rc, const logs::AppendInfo& append, logs::RunLogWriter& w) {
+  std::vector<std::pair<std::string, std::string>> files = {{"config.yaml", rc.run_dir + "/config.yaml"},
+                                                            {"airframe.yaml", rc.airframe_path}};
+  if (!rc.drill.empty()) files.emplace_back("drill.yaml", rc.run_dir + "/drill.yaml");  // copied there by `hil drill`
+  const auto attached = [&](const std::string& name) {
+    return std::find(append.attachments.begin(), append.attachments.end(), name) != append.attachments.end();
+  };
+  for (const auto& [name, path] : files) {
+    if (attached(name)) continue;
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    if (in.is_open()) text << in.rdbuf();
+    if (!in.is_open() || in.bad() || !w.attach(name, text.str())) {
+      w.write_event(logs::monotonic_now_ns(), logs::kNoTime, logs::Severity::kWarning, "ground_station",
+                    name + " not attached: '" + path + "' cannot be read (a re-run of this log needs it)");
+    }
+  }
+  if (!attached("version")) w.attach("version", std::string("hil ") + HIL_VERSION + "\ngit " + HIL_GIT_DESCRIBE + "\n");
+}
+
 }  // namespace
 
 // Wakes on any recorded topic's data. On DDS: a WaitSet on the readers' status conditions,
@@ -163,6 +186,7 @@ GroundStationNode::GroundStationNode(const config::RunConfig& rc, const node::Wi
   namespace t = node::topic;
   channels_ = channels_for<t::VehicleState, t::StateMeasurement, t::RotorCommand, t::EscTelemetry, t::ControllerStatus,
                            t::RunEvent, t::CanFrames, t::NodeState>(wiring, ports, writer_);
+  attach_run_documents(rc, append, writer_);
   if (append.appended) {
     writer_.write_event(logs::monotonic_now_ns(), logs::kNoTime, logs::Severity::kWarning, "ground_station",
                         "ground station restarted: samples published while it was down are missing");

@@ -1,0 +1,198 @@
+#include "log_compare.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <map>
+
+#include "hil/logs/decoders.hpp"
+#include "hil/logs/run_log_reader.hpp"
+
+namespace hil::replay {
+
+// Measured: two SIL lockstep flights of the same configuration (hil fly tilt-hex --manoeuvre
+// hover --duration 2, twice) give byte-identical samples on every topic; the record's receive
+// time is the recorder's clock. HIL adds the kernel's receive stamps of the CAN frames.
+const std::vector<WallClockField> kWallClockFields = {
+    {"*", "recv_time_ns", "the recorder's CLOCK_MONOTONIC receive time (not compared at all)"},
+    {"hil::msg::CanFrameBatch", "frame<i>_timestamp_us", "the kernel's CLOCK_REALTIME receive stamp of the frame"},
+};
+
+namespace {
+
+struct Sample {
+  std::int64_t source_time_ns = 0;
+  std::uint32_t seq = 0;
+  std::vector<std::uint8_t> bytes;
+};
+
+struct Topic {
+  std::string name;
+  std::string type_name;
+  std::vector<Sample> samples;
+};
+
+// Topics by name, in the order of their first SCHEMA record. A sample delivered twice (same
+// seq, time and bytes as the topic's previous one: a DDS redelivery the recorder kept, seen
+// once in a 20 s SIL drill) is the recorder's, not the simulation's: skipped and counted.
+std::vector<Topic> read_topics(const std::string& path, std::uint64_t& duplicates) {
+  logs::RunLogReader reader;
+  reader.open(path);
+  std::vector<Topic> topics;
+  std::map<std::uint16_t, std::size_t> by_id;
+  logs::Record r;
+  while (reader.next(r)) {
+    if (const auto* s = std::get_if<logs::SchemaRecord>(&r.body)) {
+      const auto it = std::find_if(topics.begin(), topics.end(), [&](const Topic& t) { return t.name == s->topic_name; });
+      if (it == topics.end()) {
+        topics.push_back({s->topic_name, s->type_name, {}});
+        by_id[s->topic_id] = topics.size() - 1;
+      } else {
+        by_id[s->topic_id] = static_cast<std::size_t>(it - topics.begin());
+      }
+    } else if (const auto* d = std::get_if<logs::DataRecord>(&r.body)) {
+      auto it = by_id.find(d->topic_id);
+      if (it == by_id.end()) {  // its SCHEMA was damaged: still compared, by id
+        topics.push_back({"<topic " + std::to_string(d->topic_id) + ">", "", {}});
+        it = by_id.emplace(d->topic_id, topics.size() - 1).first;
+      }
+      std::vector<Sample>& samples = topics[it->second].samples;
+      if (!samples.empty() && samples.back().seq == d->seq && samples.back().source_time_ns == d->source_time_ns &&
+          std::equal(samples.back().bytes.begin(), samples.back().bytes.end(), d->payload.begin(), d->payload.end())) {
+        ++duplicates;
+        continue;
+      }
+      samples.push_back({d->source_time_ns, d->seq, {d->payload.begin(), d->payload.end()}});
+    }
+  }
+  return topics;
+}
+
+bool matches(const std::string& pattern, const std::string& column) {
+  const std::size_t at = pattern.find("<i>");
+  if (at == std::string::npos) return pattern == column;
+  const std::string before = pattern.substr(0, at);
+  const std::string after = pattern.substr(at + 3);
+  if (column.size() <= before.size() + after.size()) return false;
+  if (column.compare(0, before.size(), before) != 0) return false;
+  if (column.compare(column.size() - after.size(), after.size(), after) != 0) return false;
+  const std::string middle = column.substr(before.size(), column.size() - before.size() - after.size());
+  return middle.find_first_not_of("0123456789") == std::string::npos;
+}
+
+bool is_wall_clock(const std::string& type_name, const std::string& column) {
+  for (const WallClockField& f : kWallClockFields) {
+    if (f.type_name == type_name && matches(f.field, column)) return true;
+  }
+  return false;
+}
+
+std::string hex_byte(std::uint8_t b) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "0x%02x", b);
+  return buf;
+}
+
+// The first field in which two samples of one topic differ; nullopt when they agree (in
+// every field that is not wall-clock time). `wall_clock` counts the excluded differences.
+std::optional<Divergence> compare_samples(const Topic& topic, std::size_t k, const Sample& a, const Sample& b,
+                                          std::uint64_t& wall_clock) {
+  Divergence d{topic.name, a.source_time_ns, a.seq, k, "", "", ""};
+  if (a.source_time_ns != b.source_time_ns) {
+    d.field = "source_time_ns";
+    d.old_value = std::to_string(a.source_time_ns);
+    d.new_value = std::to_string(b.source_time_ns);
+    return d;
+  }
+  if (a.seq != b.seq) {
+    d.field = "seq";
+    d.old_value = std::to_string(a.seq);
+    d.new_value = std::to_string(b.seq);
+    return d;
+  }
+  if (a.bytes == b.bytes) return std::nullopt;
+  const logs::Decoder* decoder = logs::find_decoder(topic.type_name);
+  logs::DecodedRow ra, rb;
+  if (decoder != nullptr && decoder->decode(a.bytes, ra) && decoder->decode(b.bytes, rb)) {
+    const std::vector<std::string> columns = decoder->columns(std::max(ra.width, rb.width));
+    bool excluded_differs = false;
+    const std::size_t n = std::max(ra.cells.size(), rb.cells.size());
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::string va = c < ra.cells.size() ? logs::format_cell(ra.cells[c]) : "(none)";
+      const std::string vb = c < rb.cells.size() ? logs::format_cell(rb.cells[c]) : "(none)";
+      if (va == vb) continue;
+      const std::string column = c < columns.size() ? columns[c] : "field " + std::to_string(c);
+      if (is_wall_clock(topic.type_name, column)) {
+        excluded_differs = true;
+        continue;
+      }
+      d.field = column;
+      d.old_value = va;
+      d.new_value = vb;
+      return d;
+    }
+    if (excluded_differs) {
+      ++wall_clock;
+      return std::nullopt;
+    }
+    // Every decoded field agrees, yet the bytes differ (padding?): the byte is the divergence.
+  }
+  const std::size_t n = std::min(a.bytes.size(), b.bytes.size());
+  std::size_t i = 0;
+  while (i < n && a.bytes[i] == b.bytes[i]) ++i;
+  d.field = "sample byte " + std::to_string(i);
+  d.old_value = i < a.bytes.size() ? hex_byte(a.bytes[i]) : "(end, " + std::to_string(a.bytes.size()) + " bytes)";
+  d.new_value = i < b.bytes.size() ? hex_byte(b.bytes[i]) : "(end, " + std::to_string(b.bytes.size()) + " bytes)";
+  return d;
+}
+
+}  // namespace
+
+LogComparison compare_run_logs(const std::string& old_log, const std::string& new_log) {
+  LogComparison result;
+  const std::vector<Topic> old_topics = read_topics(old_log, result.old_duplicates);
+  const std::vector<Topic> new_topics = read_topics(new_log, result.new_duplicates);
+  const Topic kNone;
+  std::vector<std::string> names;
+  for (const Topic& t : old_topics) names.push_back(t.name);
+  for (const Topic& t : new_topics) {
+    if (std::find(names.begin(), names.end(), t.name) == names.end()) names.push_back(t.name);
+  }
+  const auto find = [&](const std::vector<Topic>& ts, const std::string& name) -> const Topic& {
+    const auto it = std::find_if(ts.begin(), ts.end(), [&](const Topic& t) { return t.name == name; });
+    return it == ts.end() ? kNone : *it;
+  };
+  for (const std::string& name : names) {
+    const Topic& a = find(old_topics, name);
+    const Topic& b = find(new_topics, name);
+    ++result.topics;
+    std::optional<Divergence> first;
+    const std::size_t n = std::min(a.samples.size(), b.samples.size());
+    const Topic& typed = a.name.empty() ? b : a;  // (name and type; a topic may be in one log only)
+    for (std::size_t k = 0; k < n && !first; ++k) {
+      ++result.samples_compared;
+      first = compare_samples(typed, k, a.samples[k], b.samples[k], result.wall_clock_differences);
+    }
+    if (!first && a.samples.size() != b.samples.size()) {
+      const Sample& extra = a.samples.size() > n ? a.samples[n] : b.samples[n];
+      first = Divergence{name,
+                         extra.source_time_ns,
+                         extra.seq,
+                         n,
+                         "samples",
+                         std::to_string(a.samples.size()) + " samples",
+                         std::to_string(b.samples.size()) + " samples"};
+    }
+    if (first && (!result.first || first->sim_time_ns < result.first->sim_time_ns)) result.first = first;
+  }
+  return result;
+}
+
+std::string divergence_text(const Divergence& d) {
+  char t[64];
+  std::snprintf(t, sizeof t, "%.6f", static_cast<double>(d.sim_time_ns) * 1e-9);
+  return d.topic + " at t = " + t + " s (seq " + std::to_string(d.seq) + ", sample " + std::to_string(d.sample) +
+         "): " + d.field + " " + d.old_value + " (recorded) vs " + d.new_value + " (re-run)";
+}
+
+}  // namespace hil::replay

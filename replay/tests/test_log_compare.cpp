@@ -1,0 +1,153 @@
+// compare_run_logs on logs written here with known differences.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "../src/log_compare.hpp"
+#include "CanFramesPubSubTypes.h"
+#include "VehicleStatePubSubTypes.h"
+#include "hil/logs/cdr_payload.hpp"
+#include "hil/logs/run_log_writer.hpp"
+
+namespace hil::replay {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Tweak {
+  std::size_t state_sample = SIZE_MAX;  // this vehicle state's p_W_m z gets +0.25
+  std::size_t frame_sample = SIZE_MAX;  // this CAN batch's first frame id gets +1
+  bool shift_can_stamps = false;        // every CAN frame stamped 1 s later (wall clock)
+  std::size_t states = 10;
+  std::uint64_t recv_offset_ns = 0;
+  std::size_t duplicate_state = SIZE_MAX;  // this vehicle state is recorded twice
+};
+
+// 10 vehicle states at 2 ms (z = 1 + 0.01 k), 5 CAN batches at 4 ms, one frame each.
+void write_log(const std::string& path, const Tweak& tw) {
+  logs::WriterConfig wc;
+  wc.background_flush = false;
+  wc.fsync_on_close = false;
+  logs::RunLogWriter w(wc);
+  w.open(path, "compare", logs::OpenMode::kOverwrite);
+  hil::msg::VehicleStatePubSubType vs_type;
+  hil::msg::CanFrameBatchPubSubType can_type;
+  const auto vs = w.add_topic("hil/vehicle_state", vs_type.getName(), "");
+  const auto can = w.add_topic("hil/can_frames", can_type.getName(), "");
+  for (std::uint32_t k = 0; k < tw.states; ++k) {
+    hil::msg::VehicleState m;
+    m.sim_time_ns(2'000'000ull * k);
+    m.seq(k);
+    m.p_W_m({0.0, 0.0, 1.0 + 0.01 * k + (k == tw.state_sample ? 0.25 : 0.0)});
+    w.write(vs, tw.recv_offset_ns + 10 * k, static_cast<std::int64_t>(m.sim_time_ns()), k, logs::serialize_sample(vs_type, m));
+    if (k == tw.duplicate_state) {
+      w.write(vs, tw.recv_offset_ns + 10 * k + 5, static_cast<std::int64_t>(m.sim_time_ns()), k,
+              logs::serialize_sample(vs_type, m));
+    }
+    if (k % 2 == 0) {
+      const std::uint32_t b = k / 2;
+      hil::msg::CanFrameBatch batch;
+      batch.sim_time_ns(m.sim_time_ns());
+      batch.seq(b);
+      hil::msg::CanFrame f;
+      f.timestamp_us(1'765'800'000'000'000ull + 4000 * b + (tw.shift_can_stamps ? 1'000'000 : 0));
+      f.id(0x100 + b + (b == tw.frame_sample ? 1 : 0));
+      f.len(1);
+      batch.frames({f});
+      w.write(can, tw.recv_offset_ns + 10 * k + 1, static_cast<std::int64_t>(m.sim_time_ns()), b,
+              logs::serialize_sample(can_type, batch));
+    }
+  }
+  w.close();
+}
+
+class LogCompare : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hil_log_compare_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const char* name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(LogCompare, SameSamplesAreIdenticalWhateverTheReceiveTimes) {
+  write_log(path("a.hlog"), {});
+  Tweak later;
+  later.recv_offset_ns = 123'456'789;
+  write_log(path("b.hlog"), later);
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
+  EXPECT_EQ(c.topics, 2u);
+  EXPECT_EQ(c.samples_compared, 15u);
+}
+
+TEST_F(LogCompare, TheEarliestDivergenceInSimulatedTimeIsReportedWithTheField) {
+  write_log(path("a.hlog"), {});
+  Tweak tw;
+  tw.state_sample = 7;  // t = 14 ms
+  tw.frame_sample = 2;  // t = 8 ms: earlier, though in a topic compared later
+  write_log(path("b.hlog"), tw);
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  ASSERT_TRUE(c.first.has_value());
+  EXPECT_EQ(c.first->topic, "hil/can_frames");
+  EXPECT_EQ(c.first->sim_time_ns, 8'000'000);
+  EXPECT_EQ(c.first->seq, 2u);
+  EXPECT_EQ(c.first->field, "frame0_id");
+  EXPECT_EQ(c.first->old_value, "258");  // 0x100 + 2
+  EXPECT_EQ(c.first->new_value, "259");
+  EXPECT_EQ(divergence_text(*c.first),
+            "hil/can_frames at t = 0.008000 s (seq 2, sample 2): frame0_id 258 (recorded) vs 259 (re-run)");
+
+  Tweak only_state;
+  only_state.state_sample = 7;
+  write_log(path("c.hlog"), only_state);
+  const LogComparison s = compare_run_logs(path("a.hlog"), path("c.hlog"));
+  ASSERT_TRUE(s.first.has_value());
+  EXPECT_EQ(s.first->topic, "hil/vehicle_state");
+  EXPECT_EQ(s.first->sim_time_ns, 14'000'000);
+  EXPECT_EQ(s.first->field, "p_W_m_z");
+  EXPECT_EQ(s.first->old_value, "1.07");
+  EXPECT_EQ(s.first->new_value, "1.32");
+}
+
+TEST_F(LogCompare, CanFrameKernelStampsAreWallClockAndExcluded) {
+  write_log(path("a.hlog"), {});
+  Tweak tw;
+  tw.shift_can_stamps = true;
+  write_log(path("b.hlog"), tw);
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
+  EXPECT_EQ(c.wall_clock_differences, 5u);  // every batch's stamp differed
+}
+
+TEST_F(LogCompare, AShorterRunDivergesAtItsFirstMissingSample) {
+  write_log(path("a.hlog"), {});
+  Tweak tw;
+  tw.states = 6;  // vehicle states 0..5, CAN batches 0..2
+  write_log(path("b.hlog"), tw);
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  ASSERT_TRUE(c.first.has_value());
+  // State 6 and batch 3 are both missing at 12 ms: a tie goes to the topic recorded first.
+  EXPECT_EQ(c.first->topic, "hil/vehicle_state");
+  EXPECT_EQ(c.first->sim_time_ns, 12'000'000);
+  EXPECT_EQ(c.first->seq, 6u);
+  EXPECT_EQ(c.first->field, "samples");
+  EXPECT_EQ(c.first->old_value, "10 samples");
+  EXPECT_EQ(c.first->new_value, "6 samples");
+}
+
+TEST_F(LogCompare, ASampleRecordedTwiceInARowIsSkippedAndCounted) {
+  Tweak twice;
+  twice.duplicate_state = 4;
+  write_log(path("a.hlog"), twice);
+  write_log(path("b.hlog"), {});
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
+  EXPECT_EQ(c.old_duplicates, 1u);
+  EXPECT_EQ(c.new_duplicates, 0u);
+}
+
+}  // namespace
+}  // namespace hil::replay
