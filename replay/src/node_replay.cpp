@@ -350,8 +350,10 @@ void find_input_gaps(const std::vector<msg::StateMeasurement>& meas, const LogCo
     break;
   }
   if (!lockstep || log.telemetry.msg.empty()) return;
-  // Lockstep: each measurement is answered with the telemetry of its time; a tick without it
-  // in the log is a gap unless the controller said it went on without it.
+  // Lockstep: the controller answers a measurement of t > 0 with the telemetry of t (SIL: the
+  // plant's of tick t; HIL: the bridge's of the tick ending at t), or, when that source stopped,
+  // says telemetry_silent once and goes on without it until it is heard again (as
+  // ControllerNode::telemetry_due). A tick without it otherwise is a gap in the log.
   std::vector<std::int64_t> tel_t;
   for (const auto& t : log.telemetry.msg) tel_t.push_back(static_cast<std::int64_t>(t.sim_time_ns()));
   std::sort(tel_t.begin(), tel_t.end());
@@ -359,11 +361,17 @@ void find_input_gaps(const std::vector<msg::StateMeasurement>& meas, const LogCo
   for (const auto& e : log.events.msg)
     if (std::string(e.node()) == "controller" && std::string(e.kind()) == "telemetry_silent")
       silent_t.push_back(static_cast<std::int64_t>(e.sim_time_ns()));
+  bool live = true;
   for (const auto& m : meas) {
     const auto t = static_cast<std::int64_t>(m.sim_time_ns());
     if (t >= until_ns) break;
-    if (std::binary_search(tel_t.begin(), tel_t.end(), t)) continue;
-    if (std::find(silent_t.begin(), silent_t.end(), t) != silent_t.end()) continue;
+    const bool heard = std::binary_search(tel_t.begin(), tel_t.end(), t);
+    if (!live && heard) live = true;
+    if (t == 0 || heard || !live) continue;
+    if (std::find(silent_t.begin(), silent_t.end(), t) != silent_t.end()) {
+      live = false;
+      continue;
+    }
     until_ns = t;
     r.notes.push_back("the log has no ESC telemetry of t = " + seconds_text(1e-9 * static_cast<double>(t)) + " (tick " +
                       std::to_string(m.seq()) + "), which the controller answered with: compared up to then");
