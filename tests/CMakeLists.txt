@@ -22,3 +22,6 @@ hil_binary_test(test_drill sim multiprocess drill)
 hil_binary_test(test_shared_machine sim multiprocess cli)
 # Real time that tells the truth: deadline misses, a CPU hog, the ground, the sandbox refusal.
 hil_binary_test(test_realtime sim multiprocess)
+# `hil replay --rerun`: recorded runs flown again from their logs and compared (label "sim").
+hil_binary_test(test_replay sim multiprocess replay)
+target_link_libraries(test_replay PRIVATE hil_logs)

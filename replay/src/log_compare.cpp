@@ -10,12 +10,20 @@
 
 namespace hil::replay {
 
-// Measured: two SIL lockstep flights of the same configuration (hil fly tilt-hex --manoeuvre
-// hover --duration 2, twice) give byte-identical samples on every topic; the record's receive
-// time is the recorder's clock. HIL adds the kernel's receive stamps of the CAN frames.
+// Measured on SIL lockstep flights of one configuration (hil fly tilt-hex --manoeuvre hover
+// --duration 2, twice; the 20 s tilt-hex-rotor1 drill and its re-runs): every sample is
+// byte-identical except that the lifecycle states the recorder holds differ (it missed a
+// node's READY in about one re-run in three). HIL adds the kernel's stamps of the CAN frames.
 const std::vector<WallClockField> kWallClockFields = {
     {"*", "recv_time_ns", "the recorder's CLOCK_MONOTONIC receive time (not compared at all)"},
     {"hil::msg::CanFrameBatch", "frame<i>_timestamp_us", "the kernel's CLOCK_REALTIME receive stamp of the frame"},
+    {"hil::msg::NodeState", "*",
+     "lifecycle states are a KEEP_LAST 1 state: which of them the recorder receives depends on when DDS discovery "
+     "matched it (the whole topic is not compared; its samples are counted)"},
+};
+
+const std::vector<MultiWriterTopic> kMultiWriterTopics = {
+    {"hil::msg::RunEvent", "node"},
 };
 
 namespace {
@@ -32,29 +40,44 @@ struct Topic {
   std::vector<Sample> samples;
 };
 
-// Topics by name, in the order of their first SCHEMA record. A sample delivered twice (same
+// The writer of a sample on a multi-writer topic ("" on the others, or when it does not decode).
+std::string writer_of(const std::string& type_name, std::span<const std::uint8_t> bytes) {
+  for (const MultiWriterTopic& m : kMultiWriterTopics) {
+    if (type_name != m.type_name) continue;
+    const logs::Decoder* decoder = logs::find_decoder(type_name);
+    logs::DecodedRow row;
+    if (decoder == nullptr || !decoder->decode(bytes, row)) return "";
+    const std::vector<std::string> columns = decoder->columns(row.width);
+    for (std::size_t c = 0; c < columns.size() && c < row.cells.size(); ++c) {
+      if (columns[c] == m.field) return logs::format_cell(row.cells[c]);
+    }
+  }
+  return "";
+}
+
+// Topics by name (a multi-writer topic: one per writer), in the order of their first sample. A sample delivered twice (same
 // seq, time and bytes as the topic's previous one: a DDS redelivery the recorder kept, seen
 // once in a 20 s SIL drill) is the recorder's, not the simulation's: skipped and counted.
 std::vector<Topic> read_topics(const std::string& path, std::uint64_t& duplicates) {
   logs::RunLogReader reader;
   reader.open(path);
   std::vector<Topic> topics;
-  std::map<std::uint16_t, std::size_t> by_id;
+  std::map<std::string, std::size_t> by_name;
+  std::map<std::uint16_t, std::pair<std::string, std::string>> schemas;  // id -> name, type
   logs::Record r;
   while (reader.next(r)) {
     if (const auto* s = std::get_if<logs::SchemaRecord>(&r.body)) {
-      const auto it = std::find_if(topics.begin(), topics.end(), [&](const Topic& t) { return t.name == s->topic_name; });
-      if (it == topics.end()) {
-        topics.push_back({s->topic_name, s->type_name, {}});
-        by_id[s->topic_id] = topics.size() - 1;
-      } else {
-        by_id[s->topic_id] = static_cast<std::size_t>(it - topics.begin());
-      }
+      schemas[s->topic_id] = {s->topic_name, s->type_name};
     } else if (const auto* d = std::get_if<logs::DataRecord>(&r.body)) {
-      auto it = by_id.find(d->topic_id);
-      if (it == by_id.end()) {  // its SCHEMA was damaged: still compared, by id
-        topics.push_back({"<topic " + std::to_string(d->topic_id) + ">", "", {}});
-        it = by_id.emplace(d->topic_id, topics.size() - 1).first;
+      const auto schema = schemas.find(d->topic_id);
+      // A topic whose SCHEMA was damaged is still compared, by id.
+      std::string name = schema != schemas.end() ? schema->second.first : "<topic " + std::to_string(d->topic_id) + ">";
+      const std::string type_name = schema != schemas.end() ? schema->second.second : "";
+      if (const std::string writer = writer_of(type_name, d->payload); !writer.empty()) name += "[" + writer + "]";
+      auto it = by_name.find(name);
+      if (it == by_name.end()) {
+        topics.push_back({name, type_name, {}});
+        it = by_name.emplace(name, topics.size() - 1).first;
       }
       std::vector<Sample>& samples = topics[it->second].samples;
       if (!samples.empty() && samples.back().seq == d->seq && samples.back().source_time_ns == d->source_time_ns &&
@@ -78,6 +101,14 @@ bool matches(const std::string& pattern, const std::string& column) {
   if (column.compare(column.size() - after.size(), after.size(), after) != 0) return false;
   const std::string middle = column.substr(before.size(), column.size() - before.size() - after.size());
   return middle.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// Topics left out as a whole (field "*").
+bool is_wall_clock_topic(const std::string& type_name) {
+  for (const WallClockField& f : kWallClockFields) {
+    if (f.type_name == type_name && std::string(f.field) == "*") return true;
+  }
+  return false;
 }
 
 bool is_wall_clock(const std::string& type_name, const std::string& column) {
@@ -165,6 +196,11 @@ LogComparison compare_run_logs(const std::string& old_log, const std::string& ne
   for (const std::string& name : names) {
     const Topic& a = find(old_topics, name);
     const Topic& b = find(new_topics, name);
+    if (is_wall_clock_topic(a.name.empty() ? b.type_name : a.type_name)) {
+      result.excluded_samples += a.samples.size() + b.samples.size();
+      result.excluded_topics.push_back(name);
+      continue;
+    }
     ++result.topics;
     std::optional<Divergence> first;
     const std::size_t n = std::min(a.samples.size(), b.samples.size());

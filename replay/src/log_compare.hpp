@@ -13,10 +13,19 @@ namespace hil::replay {
 // A field that legitimately differs between two runs of the same lockstep configuration.
 struct WallClockField {
   const char* type_name;  // DDS type, or "*" for the record header
-  const char* field;      // decoder column; "<i>" stands for a frame/rotor number
+  const char* field;      // decoder column; "<i>" stands for a frame/rotor number; "*": the whole topic
   const char* why;
 };
 extern const std::vector<WallClockField> kWallClockFields;
+
+// Topics every node publishes on: their samples interleave in the order they reached the
+// recorder (wall-clock timing), so each writer's samples are compared as a stream of their
+// own, "hil/node_state[controller]". `field` is the decoder column naming the writer.
+struct MultiWriterTopic {
+  const char* type_name;
+  const char* field;
+};
+extern const std::vector<MultiWriterTopic> kMultiWriterTopics;
 
 struct Divergence {
   std::string topic;
@@ -32,6 +41,8 @@ struct LogComparison {
   std::uint64_t samples_compared = 0;  // sample pairs looked at
   std::uint64_t topics = 0;
   std::uint64_t wall_clock_differences = 0;  // excluded fields that did differ (expected)
+  std::vector<std::string> excluded_topics;  // left out as a whole (kWallClockFields "*")
+  std::uint64_t excluded_samples = 0;        // their samples, both logs
   // Samples recorded twice in a row (same seq, time, bytes): DDS redeliveries, not compared.
   std::uint64_t old_duplicates = 0;
   std::uint64_t new_duplicates = 0;

@@ -196,6 +196,8 @@ int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream
   }
   err << "  " << c.samples_compared << " samples of " << c.topics << " topics compared";
   if (c.wall_clock_differences > 0) err << ", " << c.wall_clock_differences << " differing only in wall-clock fields";
+  for (const std::string& t : c.excluded_topics) err << ", " << t;
+  if (!c.excluded_topics.empty()) err << " not compared (" << c.excluded_samples << " samples; see kWallClockFields)";
   if (c.old_duplicates + c.new_duplicates > 0) {
     err << ", samples recorded twice (DDS redelivery, skipped): " << c.old_duplicates << " recorded, " << c.new_duplicates
         << " re-run";

@@ -5,6 +5,7 @@
 
 #include "../src/log_compare.hpp"
 #include "CanFramesPubSubTypes.h"
+#include "NodeStatePubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_writer.hpp"
@@ -129,7 +130,7 @@ TEST_F(LogCompare, AShorterRunDivergesAtItsFirstMissingSample) {
   write_log(path("b.hlog"), tw);
   const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
   ASSERT_TRUE(c.first.has_value());
-  // State 6 and batch 3 are both missing at 12 ms: a tie goes to the topic recorded first.
+  // State 6 and batch 3 are both missing at 12 ms: a tie goes to the topic whose first sample came first.
   EXPECT_EQ(c.first->topic, "hil/vehicle_state");
   EXPECT_EQ(c.first->sim_time_ns, 12'000'000);
   EXPECT_EQ(c.first->seq, 6u);
@@ -147,6 +148,34 @@ TEST_F(LogCompare, ASampleRecordedTwiceInARowIsSkippedAndCounted) {
   EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
   EXPECT_EQ(c.old_duplicates, 1u);
   EXPECT_EQ(c.new_duplicates, 0u);
+}
+
+// Lifecycle states depend on discovery timing: left out, counted.
+TEST_F(LogCompare, NodeStatesAreNotComparedButCounted) {
+  hil::msg::NodeStatePubSubType type;
+  const auto write = [&](const std::string& path, const std::vector<std::string>& order, const std::string& plant_detail) {
+    logs::WriterConfig wc;
+    wc.background_flush = false;
+    wc.fsync_on_close = false;
+    logs::RunLogWriter w(wc);
+    w.open(path, "", logs::OpenMode::kOverwrite);
+    const auto id = w.add_topic("hil/node_state", type.getName(), "");
+    for (const std::string& node : order) {
+      hil::msg::NodeState m;
+      m.node(node);
+      m.state(hil::msg::NODE_RUNNING);
+      m.detail(node == "plant" ? plant_detail : "");
+      w.write(id, 0, 0, 0, logs::serialize_sample(type, m));
+    }
+    w.close();
+  };
+  write(path("a.hlog"), {"controller", "plant"}, "");
+  write(path("b.hlog"), {"plant", "controller", "plant"}, "late");
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
+  EXPECT_EQ(c.topics, 0u);
+  EXPECT_EQ(c.excluded_topics, std::vector<std::string>{"hil/node_state"});
+  EXPECT_EQ(c.excluded_samples, 5u);
 }
 
 }  // namespace
