@@ -304,6 +304,25 @@ TEST(NodeReplay, AGapInTheRecordedInputsEndsTheComparisonThere) {
   EXPECT_NE(res.notes[0].find("misses state measurements 500 to 509"), std::string::npos) << res.notes[0];
 }
 
+// Lockstep: a tick's telemetry the log lost (the controller answered with it) is a gap too.
+TEST(NodeReplay, AMissingTelemetrySampleEndsTheComparisonThere) {
+  const Recorded& rec = recorded();
+  Recording gap = rec.r;
+  const std::uint64_t t_ns = gap.tel[300].sim_time_ns();
+  gap.tel.erase(gap.tel.begin() + 300);
+  const fs::path path = scratch("telemetry-gap.hlog");
+  write_log(gap, path);
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, path.string(), log, res, error)) << error;
+  EXPECT_FALSE(res.diverged());
+  EXPECT_EQ(res.compared_until_s, 1e-9 * static_cast<double>(t_ns));
+  EXPECT_EQ(res.streams[0].compared, 300u);
+  ASSERT_EQ(res.notes.size(), 1u);
+  EXPECT_NE(res.notes[0].find("no ESC telemetry of t = 0.6 s (tick 300)"), std::string::npos) << res.notes[0];
+}
+
 // A controller restarted mid-run (its lifecycle back to configuring after running) starts
 // afresh from whatever it heard first: compared up to the restart, said so, not a divergence.
 TEST(NodeReplay, AControllerRestartSeenInTheLogEndsTheComparisonThere) {
