@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -205,7 +206,10 @@ class Session {
   void shut_down() {
     for (const std::string& name : faults_.still_frozen()) kill(nodes_[name].pid, SIGCONT);
     stop(babbler_, std::chrono::milliseconds(500));
-    const auto grace = std::chrono::milliseconds(result_.exit_reason == "completed" ? 8000 : 3000);
+    // At least two peer timeouts: in the sandbox (peer timeout 10 s) a real-time HIL bridge
+    // still publishing its recorded frames needed more than the native 3 s.
+    const auto grace = std::max(std::chrono::milliseconds(result_.exit_reason == "completed" ? 8000 : 3000),
+                                std::chrono::milliseconds(static_cast<long>(2000 * rc_.peer_timeout_s)));
     std::vector<Child*> order = {&plant_};
     for (const char* name : {"controller", "can_bridge"}) {
       if (nodes_.count(name)) order.push_back(&nodes_[name]);

@@ -130,7 +130,9 @@ bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomi
       log << node.name() << ": not ready within " << o.match_timeout.count() << " s: " << why << std::endl;
       return false;
     }
-    std::this_thread::sleep_for(2ms);
+    // 20 ms: readiness is not latency-critical, and in the sandbox (one CPU, ~100 us a
+    // context switch) ten nodes polling every 2 ms took half the CPU their discovery needed.
+    std::this_thread::sleep_for(20ms);
   }
   return false;
 }
@@ -180,8 +182,10 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
   // A node that ends only when told (the ground station) ends normally on a stop.
   const bool normal = exit_code == 0 && (!stop || !o.ends_with_plant);
   if (o.lifecycle) o.lifecycle->set(normal ? msg::NODE_ENDED : msg::NODE_ABORTED, node.sim_time_ns());
-  ports.flush(5s);
+  // The stats before the flush: a flush held up by a dead reader may outlast the launcher's
+  // grace, and the stats (what was published) are known already.
   write_stats(node, ports, o, exit_code);
+  ports.flush(5s);
   return exit_code;
 }
 

@@ -98,7 +98,12 @@ node::Wake EscNode::step(Clock::time_point now) {
   // One frame a step (each GlobalTimeSync its own motor wiring sample); at once while
   // frames are queued.
   if (got) return {nullptr, Clock::duration::zero()};
-  return {&readable_, lockstep_ ? Clock::duration(100ms) : Clock::duration(1ms)};
+  if (lockstep_) return {&readable_, 100ms};
+  // Real time: a command frame wakes the ESC; otherwise its next Status is due. (Waking
+  // every millisecond, six idle ESCs alone filled the sandbox's one CPU, and a real-time HIL
+  // start missed its 30 s readiness timeout.)
+  const std::uint64_t t_us = now_us(now), due_us = esc_.next_status_us();
+  return {&readable_, std::chrono::microseconds(std::clamp<std::uint64_t>(due_us > t_us ? due_us - t_us : 0, 1000, 10000))};
 }
 
 // Lockstep: the clock is the bridge's GlobalTimeSync, or the ESC's own once it stopped.

@@ -80,6 +80,7 @@ class VirtualEsc {
   std::uint32_t status_flags() const;
   const RxCounters& rx_counters() const { return rx_.counters(); }
   std::uint64_t time_us() const { return t_us_; }
+  std::uint64_t next_status_us() const { return next_status_us_; }  // the next Status grid point
   std::uint64_t last_sync_us() const { return last_sync_us_; }
   std::uint32_t invalid_commands() const { return invalid_commands_; }
   // esc.Status.error_count: this ESC's own errors since it started (DSDL: "resets when the
