@@ -3,7 +3,6 @@
 // compared byte for byte with the recorded ones (node_replay.hpp).
 #include "hil/replay/node_replay.hpp"
 
-#include <yaml-cpp/yaml.h>
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -15,7 +14,6 @@
 #include <sstream>
 
 #include "hil/config/airframe_file.hpp"
-#include "hil/config/drill_file.hpp"
 #include "hil/controller/controller_node.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/logs/cdr_payload.hpp"
@@ -628,42 +626,6 @@ void attach_run_dir_files(const std::string& log_path, RunSource& src, std::vect
   notes.push_back("the log does not carry the run's configuration; taken from the files beside it: " + list);
 }
 
-// What a drill.* --set may change for a node replay: the drill-owned fields the nodes read.
-// The others (start, duration, seed) are config.yaml's: config.KEY changes them.
-bool apply_drill_sets(const std::vector<std::string>& sets, const RunSource& src, const fs::path& out_dir, config::RunConfig& rc,
-                      std::string& error) {
-  bool any = false;
-  for (const std::string& set : sets) {
-    if (set.rfind("drill.", 0) != 0) continue;
-    const std::string field = set.substr(6, set.find_first_of(".=", 6) - 6);
-    if (field != "faults" && field != "stop_opposite" && field != "hold_position_on_failure") {
-      error = "--set " + set +
-              ": a node replay takes faults, stop_opposite and hold_position_on_failure from the drill; "
-              "set the run's own field instead (config." +
-              field + ")";
-      return false;
-    }
-    any = true;
-  }
-  if (!any) return true;
-  if (!src.has("drill.yaml")) {
-    error = "--set drill.*: the log carries no drill.yaml (not a drill)";
-    return false;
-  }
-  // The drill names its airframe by name or path: point it at the replay's copy.
-  YAML::Node drill = YAML::Load(src.attached.at("drill.yaml"));
-  drill["airframe"] = rc.airframe_path;
-  YAML::Emitter e;
-  e << drill;
-  const fs::path drill_path = out_dir / "drill.yaml";
-  if (!write_text(drill_path, std::string(e.c_str()) + "\n", error)) return false;
-  const config::DrillFile d = config::load_drill_file(drill_path.string(), out_dir.string());
-  rc.faults = d.faults;
-  rc.stop_opposite = d.stop_opposite;
-  if (d.hold_position_given) rc.hold_position_on_failure = d.hold_position_on_failure;
-  return true;
-}
-
 // The run's configuration for the replay, with the --set changes: the log's attachments
 // (run_source.hpp), written into the output directory (the nodes load files), so that it
 // says what was replayed.
@@ -679,6 +641,15 @@ bool load_run_setup(const ReplayOptions& o, const fs::path& out_dir, config::Run
             " and there is none beside it: " + (src.missing.empty() ? "cannot configure the node" : src.missing);
     return false;
   }
+  for (const std::string& set : o.sets) {
+    // The nodes read the run configuration made from the drill, not the drill file (as --rerun).
+    if (set.rfind("drill.", 0) == 0) {
+      error = "--set " + set +
+              ": the replayed node reads the run configuration made from the drill; change that instead "
+              "(config.faults.<i>.at_s, config.stop_opposite, config.hold_position_on_failure)";
+      return false;
+    }
+  }
   if (!o.sets.empty() && !apply_sets(o.sets, src, error)) return false;
   try {
     if (!write_text(out_dir / "config.yaml", src.attached.at("config.yaml"), error) ||
@@ -687,7 +658,6 @@ bool load_run_setup(const ReplayOptions& o, const fs::path& out_dir, config::Run
     rc = config::load_run_config((out_dir / "config.yaml").string());
     rc.airframe_path = (out_dir / "airframe.yaml").string();
     rc.run_dir = out_dir.string();
-    if (!apply_drill_sets(o.sets, src, out_dir, rc, error)) return false;
   } catch (const std::exception& e) {  // ConfigError names the file and the field
     error = e.what();
     return false;
