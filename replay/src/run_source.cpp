@@ -125,10 +125,22 @@ std::string set_path(YAML::Node root, const std::vector<std::string>& path, cons
 }
 
 // Loads the changed document with its normal validated loader; the loader's message, or "".
+// `text` with every `from` replaced by `to`.
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); !from.empty() && at != std::string::npos; at = text.find(from, at + to.size())) {
+    text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+// Loads the changed document with its normal validated loader; the loader's message (with the
+// temporary files named as the documents they hold), or "".
 std::string validate(const std::string& prefix, const RunSource& src, const std::string& text) {
+  std::vector<std::pair<std::string, std::string>> names;  // temporary path -> document name
   try {
     if (prefix == "config") {
       TempFile f("config", text);
+      names.emplace_back(f.path(), "config.yaml");
       config::load_run_config(f.path());
     } else if (prefix == "airframe") {
       config::load_airframe_text(text, "airframe.yaml");
@@ -142,14 +154,14 @@ std::string validate(const std::string& prefix, const RunSource& src, const std:
       YAML::Emitter e;
       e << drill;
       TempFile f("drill", e.c_str());
+      names.emplace_back(f.path(), "drill.yaml");
+      names.emplace_back(af.path(), "airframe.yaml");
       config::load_drill_file(f.path(), fs::path(af.path()).parent_path().string());
     }
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  } catch (const YAML::Exception& e) {
-    return std::string("malformed YAML: ") + e.what();
   } catch (const std::exception& e) {
-    return e.what();
+    std::string msg = dynamic_cast<const YAML::Exception*>(&e) != nullptr ? std::string("malformed YAML: ") + e.what() : e.what();
+    for (const auto& [path, name] : names) msg = replace_all(msg, path, name);
+    return msg;
   }
   return "";
 }

@@ -143,7 +143,8 @@ TEST_F(RunSourceTest, SetErrorsNameTheKeyAndTheValue) {
   const std::vector<Case> cases = {
       {"config.seed", {"--set 'config.seed': expected KEY=VALUE"}},
       {"seed=3", {"--set seed=3", "must start with config., airframe. or drill."}},
-      {"config.seed=-4", {"--set config.seed=-4", "config.yaml does not load", "seed", "whole number >= 0"}},
+      {"config.seed=-4",
+       {"--set config.seed=-4: the changed config.yaml does not load: config.yaml:", "field 'seed'", "whole number >= 0"}},
       {"config.sed=4", {"--set config.sed=4", "config.yaml does not load", "sed"}},
       {"config.faults.3.at_s=1", {"--set config.faults.3.at_s=1", "index 3 is past the end of a list of 1"}},
       {"config.seed.x=1", {"--set config.seed.x=1", "'seed' is a value, not a section"}},
@@ -153,6 +154,7 @@ TEST_F(RunSourceTest, SetErrorsNameTheKeyAndTheValue) {
   };
   for (const Case& c : cases) {
     EXPECT_FALSE(apply_sets({c.set}, src, error)) << c.set;
+    EXPECT_EQ(error.find("hil_replay_"), std::string::npos) << "names a temporary file: " << error;
     for (const std::string& piece : c.expect) EXPECT_NE(error.find(piece), std::string::npos) << c.set << ": " << error;
   }
   EXPECT_EQ(src.attached.at("config.yaml"), before);  // a refused set changes nothing
