@@ -280,6 +280,40 @@ TEST(GroundStation, ARestartAppendsToTheLogWithAWarning) {
   EXPECT_TRUE(has_event(c, "ground_station", "ground station restarted: samples published while it was down are missing"));
 }
 
+// The documents a re-run needs go into a new log (format 1.1 ATTACHMENT); an unreadable one is
+// named in a WARNING; a restarted station adds only what the log lacks.
+TEST(GroundStation, AttachesTheRunDocumentsOnceAndNamesAMissingOne) {
+  auto rc = run_config(fresh_dir("attach"), config::Wiring::kSil);
+  rc.airframe_path = rc.run_dir + "/my-airframe.yaml";
+  std::ofstream(rc.airframe_path) << "name: x\n";
+  // Session 0: no config.yaml yet. Session 1 (a restart): it exists now.
+  for (int session = 0; session < 2; ++session) {
+    if (session == 1) std::ofstream(rc.run_dir + "/config.yaml") << "seed: 5\n";
+    node::MemoryBus bus;
+    node::Ports ports(bus);
+    std::ostringstream log;
+    ground_station::GroundStationNode gs(rc, node::Wiring::of(rc), ports, log);
+    gs.close_log();
+  }
+  logs::RunLogReader r;
+  r.open(rc.run_dir + "/run.hlog");
+  std::vector<std::pair<std::string, std::string>> attached;
+  logs::Record rec;
+  while (r.next(rec)) {
+    if (const auto* a = std::get_if<logs::AttachmentRecord>(&rec.body)) attached.emplace_back(a->name, a->content);
+  }
+  ASSERT_EQ(attached.size(), 3u);
+  EXPECT_EQ(attached[0], (std::pair<std::string, std::string>{"airframe.yaml", "name: x\n"}));
+  EXPECT_EQ(attached[1].first, "version");
+  EXPECT_EQ(attached[1].second.rfind("hil ", 0), 0u) << attached[1].second;
+  EXPECT_NE(attached[1].second.find("\ngit "), std::string::npos) << attached[1].second;
+  EXPECT_EQ(attached[2], (std::pair<std::string, std::string>{"config.yaml", "seed: 5\n"}));  // on the restart
+  const LogContents c = read_log(rc.run_dir + "/run.hlog");
+  EXPECT_TRUE(
+      has_event(c, "ground_station",
+                "config.yaml not attached: '" + rc.run_dir + "/config.yaml' cannot be read (a re-run of this log needs it)"));
+}
+
 // Through the framework's runner: ready once the peers matched, still recording after the
 // plant ended (it ends only when told), then the stats file and the log.
 TEST(GroundStation, RunsUntilToldAndWritesItsStats) {
