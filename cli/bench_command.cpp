@@ -23,6 +23,7 @@ void add_bench_command(CLI::App& app, BenchOptions& o) {
   loop->add_option("--airframe", o.airframe, "Airframe to hover (default tilt-hex)");
   loop->add_option("--duration", o.duration_s, "Simulated seconds (default 10)");
   loop->add_option("--dds-samples", o.dds_samples, "Round trips for the latency measurement (default 2000)");
+  loop->add_option("--json", o.json_path, "Also write the figures as one JSON object to this file");
   loop->callback([&o] { o.what = "loop"; });
   CLI::App* can =
       bench->add_subcommand("can",
@@ -31,10 +32,21 @@ void add_bench_command(CLI::App& app, BenchOptions& o) {
                             "bridge sustains, bus load of the default configuration, and the real-time factor.");
   can->add_option("--airframe", o.airframe, "Airframe to hover (default tilt-hex)");
   can->add_option("--duration", o.duration_s, "Simulated seconds (default 10; 2 is plenty in the sandbox)");
+  can->add_option("--json", o.json_path, "Also write the figures as one JSON object to this file");
   can->callback([&o] { o.what = "can"; });
 }
 
 namespace {
+
+// --json FILE: the figures as one JSON object; false (after saying why) when it cannot be written.
+bool write_json(const BenchOptions& o, const nlohmann::json& j) {
+  if (o.json_path.empty()) return true;
+  std::ofstream out(o.json_path);
+  out << j.dump(2) << "\n";
+  if (out) return true;
+  std::cerr << "hil bench: error: cannot write " << o.json_path << "\n";
+  return false;
+}
 
 // A quiet lockstep hover of `o.airframe` in a scratch run directory; its summary.json.
 bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hil, bool record, nlohmann::json& summary) {
@@ -76,8 +88,18 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("  frames per wall second on the bus      %8.0f\n", c.value("bus_frames_per_wall_s", 0.0));
   std::printf("  vehicle bus load, default configuration %7.1f %% of 1 Mbit/s (%.0f frames per simulated s)\n",
               100.0 * c.value("vehicle_bus_load_per_sim_s", 0.0), c.value("vehicle_frames_per_sim_s", 0.0));
-  std::printf("  real-time factor                       %8.3f  (sandbox target >= 0.25)\n", s["realtime_factor"].get<double>());
-  return 0;
+  std::printf("  real-time factor                       %8.3f  (sandbox target >= 0.5)\n", s["realtime_factor"].get<double>());
+  const nlohmann::json j = {{"benchmark", "can"},
+                            {"airframe", o.airframe},
+                            {"sandbox", sandbox},
+                            {"realtime_factor", s["realtime_factor"]},
+                            {"wall_s", s["wall_s"]},
+                            {"sim_s", s["sim_s"]},
+                            {"command_to_telemetry_us_p50", c.value("command_to_telemetry_us_p50", 0.0)},
+                            {"command_to_telemetry_us_p99", c.value("command_to_telemetry_us_p99", 0.0)},
+                            {"bus_frames_per_wall_s", c.value("bus_frames_per_wall_s", 0.0)},
+                            {"vehicle_bus_load_per_sim_s", c.value("vehicle_bus_load_per_sim_s", 0.0)}};
+  return write_json(o, j) ? 0 : 3;
 }
 
 }  // namespace
@@ -105,7 +127,7 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
 
   std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics\n", o.airframe.c_str(),
               sim);
-  std::printf("  real-time factor             %8.2f  (target >= 10)\n", s["realtime_factor"].get<double>());
+  std::printf("  real-time factor             %8.2f  (target >= 20, recording every topic)\n", s["realtime_factor"].get<double>());
   std::printf("    without the ground station %8.2f  (no run log: what recording costs)\n",
               bare["realtime_factor"].get<double>());
   std::printf("  control cycles per second    %8.0f\n", ticks / wall);
@@ -115,7 +137,19 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("    plant CPU per tick         %8.1f us  (motors, Bullet, sensor, 3 publishes)\n", plant_us);
   std::printf("    controller CPU per cycle   %8.1f us  (control law + 2 publishes)\n", ctl_us);
   std::printf("    rest: DDS delivery, wake-ups, ground station %6.1f us\n", std::max(0.0, wall_us_per_tick - plant_us - ctl_us));
-  return 0;
+  const nlohmann::json j = {{"benchmark", "loop"},
+                            {"airframe", o.airframe},
+                            {"realtime_factor", s["realtime_factor"]},
+                            {"realtime_factor_without_ground_station", bare["realtime_factor"]},
+                            {"wall_s", wall},
+                            {"sim_s", sim},
+                            {"control_cycles_per_s", ticks / wall},
+                            {"dds_one_hop_latency_us_p50", pct(0.5) / 2},
+                            {"dds_one_hop_latency_us_p99", pct(0.99) / 2},
+                            {"wall_us_per_tick", wall_us_per_tick},
+                            {"plant_cpu_us_per_tick", plant_us},
+                            {"controller_cpu_us_per_cycle", ctl_us}};
+  return write_json(o, j) ? 0 : 3;
 }
 
 }  // namespace hil::cli

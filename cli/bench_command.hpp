@@ -1,4 +1,5 @@
-// `hil bench loop`: speed of the lockstep SIL chain on this machine, with where the time goes.
+// `hil bench loop` and `hil bench can`: speed of the lockstep SIL chain and of HIL over
+// DroneCAN on this machine, with where the time goes; `--json FILE` writes the figures.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,7 @@ struct BenchOptions {
   std::string airframe = "tilt-hex";
   double duration_s = 10.0;
   int dds_samples = 2000;
+  std::string json_path;          // --json FILE: the figures as one JSON object
   std::vector<std::string> argv;  // to re-run `bench can` inside the vcan sandbox
 };
 

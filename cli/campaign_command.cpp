@@ -33,8 +33,9 @@ std::string rotors_text(const std::vector<int>& r) {
 }
 
 // The table on stdout, campaign.csv and campaign.json; the exit status.
-int report_campaign(const config::CampaignFile& c, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
-                    const std::vector<nlohmann::json>& reports) {
+int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, const std::string& dir,
+                    const std::vector<launch::CampaignDrill>& drills, const std::vector<nlohmann::json>& reports, int parallel,
+                    double wall_s) {
   const std::vector<postrun::CampaignRow> rows = postrun::campaign_rows(drills, reports);
   std::ofstream csv(dir + "/campaign.csv");
   csv << postrun::kCampaignCsvHeader;
@@ -48,12 +49,23 @@ int report_campaign(const config::CampaignFile& c, const std::string& dir, const
                 d.predicted_hoverable ? "hoverable" : "not hoverable", row.agrees ? "yes" : "NO",
                 core::to_string(d.limit_verdict), row.agrees_limit_aware ? "yes" : "NO", row.peak_position_error_m);
   }
-  const nlohmann::json out = postrun::campaign_json(c, rows);
+  nlohmann::json out = postrun::campaign_json(c, rows);
+  const double per_hour = wall_s > 0 ? 3600.0 * static_cast<double>(drills.size()) / wall_s : 0.0;
+  const nlohmann::json speed = {{"drills", drills.size()},
+                                {"parallel", parallel},
+                                {"wall_s", wall_s},
+                                {"sim_s", c.duration_s * static_cast<double>(drills.size())},
+                                {"drills_per_hour", per_hour}};
+  out["speed"] = speed;
   std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
+  if (!o.json_path.empty() && !(std::ofstream(o.json_path) << speed.dump(2) << "\n")) {
+    std::cerr << "hil campaign: error: cannot write " << o.json_path << "\n";
+  }
   const int disagreements = out["disagreements"].get<int>();
   std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
               out["def6_disagreements"].get<int>(),
               disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
+  std::printf("%.0f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
   std::cout << dir << "\n";
   return disagreements == 0 ? 0 : 1;
 }
@@ -70,6 +82,7 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_option("file", o.file, "Campaign YAML (docs/drills.md), e.g. campaigns/hexarotors-single.yaml")->required();
   cmd->add_option("--run-dir", o.run_dir, "Campaign directory (default runs/<time>-campaign-<name>)");
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
+  cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
 }
 
 int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
@@ -101,7 +114,8 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
                  core::to_string(d.limit_verdict), wall);
   });
   if (!failed.empty()) return error(failed);
-  return report_campaign(c, dir, drills, reports);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report_campaign(o, c, dir, drills, reports, parallel, wall_s);
 }
 
 }  // namespace hil::cli

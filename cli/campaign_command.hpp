@@ -12,7 +12,8 @@ struct CampaignOptions {
   std::string file;
   std::string run_dir;
   std::string runs_root = "runs";
-  int parallel = 0;  // 0: the file's
+  int parallel = 0;       // 0: the file's
+  std::string json_path;  // --json FILE: the speed figures as one JSON object
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);
