@@ -10,6 +10,7 @@
 #include "drill_command.hpp"
 #include "fly_command.hpp"
 #include "log_command.hpp"
+#include "replay_command.hpp"
 
 namespace {
 
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "hil: hardware-in-the-loop testbed for tilted multirotors.\n"
       "Analyze airframes (actuation, static hoverability, rotor-loss robustness), fly them in\n"
-      "closed loop over DDS, run fault drills, inspect run logs.",
+      "closed loop over DDS, run fault drills, inspect and replay run logs.",
       "hil"};
   app.set_version_flag("--version", std::string("hil ") + HIL_VERSION);
   app.require_subcommand(0, 1);
@@ -42,10 +43,13 @@ int main(int argc, char** argv) {
   hil::cli::add_bench_command(app, bench);
   hil::logs::LogOptions log;
   hil::logs::add_log_command(app, log);
+  hil::replay::ReplayOptions replay;
+  hil::cli::add_replay_command(app, replay);
 
   fly.argv.assign(argv, argv + argc);
   bench.argv.assign(argv, argv + argc);
   drill.argv.assign(argv, argv + argc);
+  replay.argv.assign(argv, argv + argc);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -58,6 +62,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
   if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes);
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
+  if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, airframes);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);
   std::cout << app.help();
   return 0;

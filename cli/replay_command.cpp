@@ -1,0 +1,52 @@
+#include "replay_command.hpp"
+
+#include <iostream>
+
+namespace hil::cli {
+
+void add_replay_command(CLI::App& app, replay::ReplayOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "replay",
+      "Replay a recorded run (docs/replay.md). RUN is a run directory or a .hlog file.\n"
+      "  play (default)   republish every recorded sample on DDS with its recorded type, in\n"
+      "                   simulated-time order, paced by simulated time x --rate, with a clock topic\n"
+      "  --rerun          fly the run again from what the log holds (configuration, drill,\n"
+      "                   airframe, seeds) in lockstep and compare the new log with the old one:\n"
+      "                   `identical` (exit 0) or the first divergence (exit 1); with --set a what-if\n"
+      "  --node NAME      feed one node (controller, plant) its recorded inputs, open loop, and\n"
+      "                   compare its outputs with the recorded ones\n"
+      "  --can            put the recorded CAN frames back on a bus at their recorded pace");
+  cmd->add_option("run", o.run, "Run directory or .hlog file")->required();
+  cmd->add_option("--rate", o.rate, "Play: simulated seconds per wall second (default 1; 0: as fast as the readers take them)")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--from", o.from_s, "Play: start at this simulated time, s");
+  cmd->add_option("--to", o.to_s, "Play: stop at this simulated time, s (default: the end)");
+  cmd->add_option("--topics", o.topics, "Play: only these topics (comma-separated, e.g. hil/vehicle_state)")->delimiter(',');
+  cmd->add_flag("--loop", o.loop, "Play: start again at the end until interrupted");
+  cmd->add_option("--domain", o.domain, "Play: DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
+  cmd->add_flag("--rerun", o.rerun, "Fly the run again in lockstep and compare record by record");
+  cmd->add_option("--set", o.sets, "Rerun what-if: KEY=VALUE (repeatable): gains, failsafe policy, airframe fields, fault times");
+  cmd->add_option("--node", o.node, "Replay one node against its recorded inputs")->check(CLI::IsMember({"controller", "plant"}));
+  cmd->add_flag("--can", o.can, "Put the recorded CAN frames back on a bus");
+  cmd->add_option("--iface", o.can_iface, "Bus replay: SocketCAN interface (default vcan0)");
+  cmd->add_option("--run-dir", o.run_dir, "Where a rerun or node replay writes its own run (default runs/<time>-replay-...)");
+  cmd->add_flag("--quiet", o.quiet, "No progress line");
+}
+
+int run_replay(const replay::ReplayOptions& o, const std::string& airframes_dir) {
+  const int modes = int(o.rerun) + int(!o.node.empty()) + int(o.can);
+  if (modes > 1) {
+    std::cerr << "hil replay: --rerun, --node and --can are different modes: give one\n";
+    return 2;
+  }
+  if (!o.sets.empty() && !o.rerun && o.node.empty()) {
+    std::cerr << "hil replay: --set changes a --rerun or a --node replay\n";
+    return 2;
+  }
+  if (o.rerun) return replay::rerun(o, airframes_dir, std::cout, std::cerr);
+  if (!o.node.empty()) return replay::node_replay(o, std::cout, std::cerr);
+  if (o.can) return replay::bus_replay(o, std::cout, std::cerr);
+  return replay::play(o, std::cout, std::cerr);
+}
+
+}  // namespace hil::cli

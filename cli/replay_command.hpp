@@ -1,0 +1,13 @@
+// `hil replay RUN`: options of the four replay modes (hil/replay/replay.hpp, docs/replay.md).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "hil/replay/replay.hpp"
+
+namespace hil::cli {
+
+void add_replay_command(CLI::App& app, replay::ReplayOptions& opts);
+int run_replay(const replay::ReplayOptions& opts, const std::string& airframes_dir);
+
+}  // namespace hil::cli
