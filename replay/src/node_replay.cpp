@@ -550,6 +550,7 @@ bool replay_node_log(const std::string& node, const config::RunConfig& rc, const
   out.run_log = log_path;
   out.wiring = rc.wiring;
   out.time_mode = rc.time_mode;
+  out.faults = rc.faults;
   LogContents log;
   if (!read_log(log_path, log, error)) return false;
   if (log.malformed != 0)

@@ -181,6 +181,8 @@ std::string node_replay_html(const NodeReplayResult& r) {
     h.plots.push_back(std::move(p));
   }
   if (r.compared_until_s >= 0) h.marks.push_back({r.compared_until_s, "compared up to here", "info"});
+  for (const config::Fault& f : r.faults) h.marks.push_back({f.t_s, std::string("fault: ") + config::to_string(f.kind), "fault"});
+  std::sort(h.marks.begin(), h.marks.end(), [](const postrun::Mark& a, const postrun::Mark& b) { return a.t_s < b.t_s; });
   h.events = r.notes;
   return postrun::render_html(h);
 }

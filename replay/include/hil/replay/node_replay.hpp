@@ -51,7 +51,8 @@ struct NodeReplayResult {
   std::string run_log;
   config::Wiring wiring = config::Wiring::kSil;
   config::TimeMode time_mode = config::TimeMode::kLockstep;
-  std::vector<StreamDiff> streams;  // streams[0] is the headline: rotor commands / vehicle state
+  std::vector<config::Fault> faults;  // the run's fault schedule (marked on the plots)
+  std::vector<StreamDiff> streams;    // streams[0] is the headline: rotor commands / vehicle state
   // What the replay could not reproduce and why (a restart, a gap in the log, real time).
   std::vector<std::string> notes;
   // When the log cannot be reproduced after some simulated time (the controller restarted in a
