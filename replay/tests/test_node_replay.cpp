@@ -17,6 +17,7 @@
 #include "hil/logs/run_log_writer.hpp"
 #include "hil/node/testing.hpp"
 #include "hil/replay/node_replay.hpp"
+#include "hil/replay/replay.hpp"
 #include "plant_node.hpp"
 
 using namespace hil;
@@ -358,6 +359,33 @@ TEST(NodeReplay, AControllerRestartSeenInTheLogEndsTheComparisonThere) {
   ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, redelivered.string(), log, res, error)) << error;
   EXPECT_LT(res.compared_until_s, 0.0);
   EXPECT_EQ(res.streams[0].compared, rec.r.commands.size());
+}
+
+// The CLI mode on a log without attachments (format 1.0): the run directory's config.yaml
+// and the airframe it names stand in, and say so. A code or configuration change that was
+// not asked for (no --set) is an unexpected divergence: exit status 1, the report written.
+TEST(NodeReplay, TheCommandOnARunDirectoryExitsZeroIdenticalAndOneOnADivergence) {
+  const Recorded& rec = recorded();
+  for (const bool changed : {false, true}) {
+    const fs::path run = scratch(changed ? "run-changed" : "run-same");
+    fs::create_directories(run);
+    fs::copy_file(rec.log, run / "run.hlog", fs::copy_options::overwrite_existing);
+    config::RunConfig rc = rec.rc;
+    if (changed) rc.airframe_path = airframe_with_controller(rc, "k_p: 6.0", "k_p-cli.yaml");
+    config::save_run_config(rc, (run / "config.yaml").string());
+    replay::ReplayOptions o;
+    o.run = run.string();
+    o.node = "controller";
+    o.run_dir = (run.string() + "-replay");
+    std::ostringstream out, err;
+    const int status = replay::node_replay(o, out, err);
+    EXPECT_EQ(status, changed ? 1 : 0) << out.str() << err.str();
+    EXPECT_EQ(out.str().find("identical: 1000 rotor commands") != std::string::npos, !changed) << out.str();
+    EXPECT_NE(out.str().find("taken from the files beside it"), std::string::npos) << out.str();
+    EXPECT_EQ(out.str().find("divergence over time") != std::string::npos, changed) << out.str();
+    EXPECT_TRUE(fs::exists(fs::path(o.run_dir) / "node_replay.json"));
+    EXPECT_TRUE(fs::exists(fs::path(o.run_dir) / "node_replay.html"));
+  }
 }
 
 }  // namespace
