@@ -10,13 +10,17 @@
 
 namespace hil::replay {
 
-// Measured on SIL lockstep flights of one configuration (hil fly tilt-hex --manoeuvre hover
-// --duration 2, twice; the 20 s tilt-hex-rotor1 drill and its re-runs): every sample is
-// byte-identical except that the lifecycle states the recorder holds differ (it missed a
-// node's READY in about one re-run in three). HIL adds the kernel's stamps of the CAN frames.
+// Measured on lockstep runs of one configuration (SIL: hil fly tilt-hex --manoeuvre hover
+// --duration 2 twice, the 20 s tilt-hex-rotor1 drill and four re-runs; HIL: a 4 s drill and
+// two re-runs in the vcan sandbox): every simulation topic is byte-identical; what differs is
+// listed here (docs/replay.md "Re-run" has the numbers).
 const std::vector<WallClockField> kWallClockFields = {
     {"*", "recv_time_ns", "the recorder's CLOCK_MONOTONIC receive time (not compared at all)"},
     {"hil::msg::CanFrameBatch", "frame<i>_timestamp_us", "the kernel's CLOCK_REALTIME receive stamp of the frame"},
+    {"hil::msg::CanFrameBatch", "(frame order, batch boundaries)",
+     "which batch a frame lands in and the order of the ESCs' frames within a tick follow the processes' scheduling "
+     "(measured, HIL lockstep 4 s drill: 6 of 2001 batches split differently, 407 in another order; every other topic "
+     "identical): the frames are compared as the multiset the bus carried, ignoring batches and order"},
     {"hil::msg::NodeState", "*",
      "lifecycle states are a KEEP_LAST 1 state: which of them the recorder receives depends on when DDS discovery "
      "matched it (the whole topic is not compared; its samples are counted)"},
@@ -177,6 +181,69 @@ std::optional<Divergence> compare_samples(const Topic& topic, std::size_t k, con
   return d;
 }
 
+// One CAN frame as compared: everything but the kernel's stamp.
+struct FrameKey {
+  std::string key;  // "id len data tx extended"
+  std::int64_t batch_time_ns = 0;
+  std::uint32_t batch_seq = 0;
+  std::size_t batch = 0;
+  std::size_t index = 0;
+};
+
+std::vector<FrameKey> frames_of(const Topic& t) {
+  std::vector<FrameKey> frames;
+  const logs::Decoder* decoder = logs::find_decoder(t.type_name);
+  for (std::size_t b = 0; b < t.samples.size(); ++b) {
+    logs::DecodedRow row;
+    if (decoder == nullptr || !decoder->decode(t.samples[b].bytes, row)) {
+      frames.push_back({"undecodable batch", t.samples[b].source_time_ns, t.samples[b].seq, b, 0});
+      continue;
+    }
+    const std::vector<std::string> columns = decoder->columns(row.width);
+    for (std::size_t i = 0; i < row.width; ++i) {
+      std::string key;
+      for (const char* f : {"id", "len", "data", "tx", "extended"}) {
+        const std::string column = "frame" + std::to_string(i) + "_" + f;
+        const auto at = std::find(columns.begin(), columns.end(), column);
+        const std::size_t c = static_cast<std::size_t>(at - columns.begin());
+        key += std::string(key.empty() ? "" : " ") + f + "=" + (c < row.cells.size() ? logs::format_cell(row.cells[c]) : "?");
+      }
+      frames.push_back({key, t.samples[b].source_time_ns, t.samples[b].seq, b, i});
+    }
+  }
+  return frames;
+}
+
+// The first frame of `from` (in its order) that `other` does not carry as often.
+std::optional<FrameKey> first_unmatched(const std::vector<FrameKey>& from, const std::vector<FrameKey>& other) {
+  std::map<std::string, std::int64_t> count;
+  for (const FrameKey& f : other) ++count[f.key];
+  for (const FrameKey& f : from) {
+    if (--count[f.key] < 0) return f;
+  }
+  return std::nullopt;
+}
+
+// CAN frames compared as the multiset the bus carried (kWallClockFields says why).
+std::optional<Divergence> compare_can_frames(const Topic& a, const Topic& b, std::uint64_t& frames_compared) {
+  const std::vector<FrameKey> fa = frames_of(a);
+  const std::vector<FrameKey> fb = frames_of(b);
+  frames_compared += std::min(fa.size(), fb.size());
+  const std::optional<FrameKey> lost = first_unmatched(fa, fb);
+  const std::optional<FrameKey> added = first_unmatched(fb, fa);
+  if (!lost && !added) return std::nullopt;
+  const bool report_lost = lost && (!added || lost->batch_time_ns <= added->batch_time_ns);
+  const FrameKey& f = report_lost ? *lost : *added;
+  const std::string name = "frame" + std::to_string(f.index);
+  return Divergence{a.name.empty() ? b.name : a.name,
+                    f.batch_time_ns,
+                    f.batch_seq,
+                    f.batch,
+                    name,
+                    report_lost ? f.key : "(not on the bus)",
+                    report_lost ? "(not on the bus)" : f.key};
+}
+
 }  // namespace
 
 LogComparison compare_run_logs(const std::string& old_log, const std::string& new_log) {
@@ -205,6 +272,11 @@ LogComparison compare_run_logs(const std::string& old_log, const std::string& ne
     std::optional<Divergence> first;
     const std::size_t n = std::min(a.samples.size(), b.samples.size());
     const Topic& typed = a.name.empty() ? b : a;  // (name and type; a topic may be in one log only)
+    if (typed.type_name == "hil::msg::CanFrameBatch") {
+      first = compare_can_frames(a, b, result.can_frames_compared);
+      if (first && (!result.first || first->sim_time_ns < result.first->sim_time_ns)) result.first = first;
+      continue;
+    }
     for (std::size_t k = 0; k < n && !first; ++k) {
       ++result.samples_compared;
       first = compare_samples(typed, k, a.samples[k], b.samples[k], result.wall_clock_differences);

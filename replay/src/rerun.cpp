@@ -195,6 +195,7 @@ int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream
     out << "diverged: " << divergence_text(*c.first) << "\n";
   }
   err << "  " << c.samples_compared << " samples of " << c.topics << " topics compared";
+  if (c.can_frames_compared > 0) err << ", " << c.can_frames_compared << " CAN frames (as a multiset)";
   if (c.wall_clock_differences > 0) err << ", " << c.wall_clock_differences << " differing only in wall-clock fields";
   for (const std::string& t : c.excluded_topics) err << ", " << t;
   if (!c.excluded_topics.empty()) err << " not compared (" << c.excluded_samples << " samples; see kWallClockFields)";

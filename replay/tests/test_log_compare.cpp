@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 struct Tweak {
   std::size_t state_sample = SIZE_MAX;  // this vehicle state's p_W_m z gets +0.25
-  std::size_t frame_sample = SIZE_MAX;  // this CAN batch's first frame id gets +1
+  std::size_t frame_sample = SIZE_MAX;  // this CAN batch's frame id gets +0x10
   bool shift_can_stamps = false;        // every CAN frame stamped 1 s later (wall clock)
   std::size_t states = 10;
   std::uint64_t recv_offset_ns = 0;
@@ -52,7 +52,7 @@ void write_log(const std::string& path, const Tweak& tw) {
       batch.seq(b);
       hil::msg::CanFrame f;
       f.timestamp_us(1'765'800'000'000'000ull + 4000 * b + (tw.shift_can_stamps ? 1'000'000 : 0));
-      f.id(0x100 + b + (b == tw.frame_sample ? 1 : 0));
+      f.id(0x100 + b + (b == tw.frame_sample ? 0x10 : 0));
       f.len(1);
       batch.frames({f});
       w.write(can, tw.recv_offset_ns + 10 * k + 1, static_cast<std::int64_t>(m.sim_time_ns()), b,
@@ -81,7 +81,8 @@ TEST_F(LogCompare, SameSamplesAreIdenticalWhateverTheReceiveTimes) {
   const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
   EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
   EXPECT_EQ(c.topics, 2u);
-  EXPECT_EQ(c.samples_compared, 15u);
+  EXPECT_EQ(c.samples_compared, 10u);    // vehicle states
+  EXPECT_EQ(c.can_frames_compared, 5u);  // one per batch
 }
 
 TEST_F(LogCompare, TheEarliestDivergenceInSimulatedTimeIsReportedWithTheField) {
@@ -95,11 +96,13 @@ TEST_F(LogCompare, TheEarliestDivergenceInSimulatedTimeIsReportedWithTheField) {
   EXPECT_EQ(c.first->topic, "hil/can_frames");
   EXPECT_EQ(c.first->sim_time_ns, 8'000'000);
   EXPECT_EQ(c.first->seq, 2u);
-  EXPECT_EQ(c.first->field, "frame0_id");
-  EXPECT_EQ(c.first->old_value, "258");  // 0x100 + 2
-  EXPECT_EQ(c.first->new_value, "259");
+  // The bus lost frame 0x102 (258) and carried 0x112 instead: the recorded one is named.
+  EXPECT_EQ(c.first->field, "frame0");
+  EXPECT_EQ(c.first->old_value, "id=258 len=1 data=00 tx=0 extended=0");
+  EXPECT_EQ(c.first->new_value, "(not on the bus)");
   EXPECT_EQ(divergence_text(*c.first),
-            "hil/can_frames at t = 0.008000 s (seq 2, sample 2): frame0_id 258 (recorded) vs 259 (re-run)");
+            "hil/can_frames at t = 0.008000 s (seq 2, sample 2): frame0 id=258 len=1 data=00 tx=0 extended=0 (recorded) vs "
+            "(not on the bus) (re-run)");
 
   Tweak only_state;
   only_state.state_sample = 7;
@@ -120,7 +123,47 @@ TEST_F(LogCompare, CanFrameKernelStampsAreWallClockAndExcluded) {
   write_log(path("b.hlog"), tw);
   const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
   EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
-  EXPECT_EQ(c.wall_clock_differences, 5u);  // every batch's stamp differed
+  EXPECT_EQ(c.can_frames_compared, 5u);
+}
+
+// Which batch a frame lands in and the order within a tick follow the scheduling.
+TEST_F(LogCompare, CanFramesAreTheMultisetTheBusCarried) {
+  hil::msg::CanFrameBatchPubSubType type;
+  const auto write = [&](const std::string& path, const std::vector<std::vector<std::uint32_t>>& batches) {
+    logs::WriterConfig wc;
+    wc.background_flush = false;
+    wc.fsync_on_close = false;
+    logs::RunLogWriter w(wc);
+    w.open(path, "", logs::OpenMode::kOverwrite);
+    const auto id = w.add_topic("hil/can_frames", type.getName(), "");
+    for (std::uint32_t b = 0; b < batches.size(); ++b) {
+      hil::msg::CanFrameBatch batch;
+      batch.sim_time_ns(2'000'000ull * b);
+      batch.seq(b);
+      std::vector<hil::msg::CanFrame> frames;
+      for (std::uint32_t can_id : batches[b]) {
+        hil::msg::CanFrame f;
+        f.id(can_id);
+        frames.push_back(f);
+      }
+      batch.frames(frames);
+      w.write(id, 0, static_cast<std::int64_t>(batch.sim_time_ns()), b, logs::serialize_sample(type, batch));
+    }
+    w.close();
+  };
+  write(path("a.hlog"), {{1, 2, 3}, {4, 5}, {6}});
+  write(path("b.hlog"), {{3, 1}, {2, 5, 4}, {6}});
+  const LogComparison same = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  EXPECT_FALSE(same.first.has_value()) << divergence_text(*same.first);
+  EXPECT_EQ(same.can_frames_compared, 6u);
+
+  write(path("c.hlog"), {{3, 1}, {2, 5, 4}, {6, 7}});  // one frame more
+  const LogComparison more = compare_run_logs(path("a.hlog"), path("c.hlog"));
+  ASSERT_TRUE(more.first.has_value());
+  EXPECT_EQ(more.first->sim_time_ns, 4'000'000);
+  EXPECT_EQ(more.first->field, "frame1");
+  EXPECT_EQ(more.first->old_value, "(not on the bus)");
+  EXPECT_EQ(more.first->new_value, "id=7 len=0 data= tx=0 extended=0");
 }
 
 TEST_F(LogCompare, AShorterRunDivergesAtItsFirstMissingSample) {
