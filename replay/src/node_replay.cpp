@@ -336,6 +336,13 @@ void find_controller_restart(const config::RunConfig& rc, const LogContents& log
 // would miss it and diverge for a reason that is not the node's. Compared up to the first gap.
 void find_input_gaps(const std::vector<msg::StateMeasurement>& meas, const LogContents& log, bool lockstep, NodeReplayResult& r,
                      std::int64_t& until_ns) {
+  if (!meas.empty() && meas[0].seq() != 0) {
+    until_ns = 0;
+    r.notes.push_back("the log starts at state measurement " + std::to_string(meas[0].seq()) +
+                      ", not 0 (the recorder started late): the controller's state at that tick is not in the log, "
+                      "nothing compared");
+    return;
+  }
   for (std::size_t k = 1; k < meas.size(); ++k) {
     if (meas[k].seq() <= meas[k - 1].seq() + 1) continue;
     const auto t = static_cast<std::int64_t>(meas[k - 1].sim_time_ns());
@@ -701,6 +708,7 @@ int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
     return 3;
   }
   out << "report: " << (fs::path(out_dir) / "node_replay.html").string() << "\n";
+  if (!r.streams.empty() && r.streams[0].compared == 0 && !r.diverged()) return 2;  // said why in the notes
   if (!r.diverged() || !r.reproducible) return 0;
   return o.sets.empty() ? 1 : 0;  // with --set the divergence is the answer
 }

@@ -96,7 +96,10 @@ void print_node_replay(const NodeReplayResult& r, std::ostream& out) {
       << config::to_string(r.time_mode) << "), " << r.inputs_fed << " recorded inputs fed in " << num(r.wall_s, 3) << " s wall\n";
   if (r.compared_until_s >= 0) out << "compared up to t = " << num(r.compared_until_s, 9) << " s (see the notes)\n";
   if (r.streams.empty()) return;
-  if (!r.diverged()) {
+  if (r.streams[0].compared == 0 && !r.diverged()) {
+    out << "nothing compared: no recorded " << sample_words(r.streams[0].topic)
+        << " the replay could reproduce (see the notes)\n";
+  } else if (!r.diverged()) {
     const StreamDiff& h = r.streams[0];
     out << "identical: " << h.compared << " " << sample_words(h.topic);
     for (std::size_t i = 1; i < r.streams.size(); ++i)

@@ -305,6 +305,27 @@ TEST(NodeReplay, AGapInTheRecordedInputsEndsTheComparisonThere) {
   EXPECT_NE(res.notes[0].find("misses state measurements 500 to 509"), std::string::npos) << res.notes[0];
 }
 
+// A recorder that started late: the controller's state at the first recorded tick is unknown.
+TEST(NodeReplay, ALogStartingAfterTickZeroComparesNothingAndSaysWhy) {
+  const Recorded& rec = recorded();
+  Recording late = rec.r;
+  late.meas.erase(late.meas.begin(), late.meas.begin() + 5);
+  const fs::path path = scratch("late.hlog");
+  write_log(late, path);
+  std::ostringstream log;
+  replay::NodeReplayResult res;
+  std::string error;
+  ASSERT_TRUE(replay::replay_node_log("controller", rec.rc, path.string(), log, res, error)) << error;
+  EXPECT_EQ(res.streams[0].compared, 0u);
+  EXPECT_EQ(res.compared_until_s, 0.0);
+  ASSERT_EQ(res.notes.size(), 1u);
+  EXPECT_NE(res.notes[0].find("starts at state measurement 5"), std::string::npos) << res.notes[0];
+  std::ostringstream text;
+  replay::print_node_replay(res, text);
+  EXPECT_NE(text.str().find("nothing compared"), std::string::npos) << text.str();
+  EXPECT_EQ(text.str().find("identical"), std::string::npos) << text.str();
+}
+
 // Lockstep: a tick's telemetry the log lost (the controller answered with it) is a gap too.
 TEST(NodeReplay, AMissingTelemetrySampleEndsTheComparisonThere) {
   const Recorded& rec = recorded();
