@@ -72,6 +72,7 @@ RunConfig load_run_config(const std::string& path) {
                "peer_timeout_s",
                "ready_timeout_s",
                "ground_station",
+               "replay",
                "can_iface",
                "bridge_node_id",
                "esc_node_id_base",
@@ -154,6 +155,7 @@ RunConfig load_run_config(const std::string& path) {
   c.ready_timeout_s = m.number_or("ready_timeout_s", c.ready_timeout_s);
   require(c.ready_timeout_s >= 1 && c.ready_timeout_s <= 3600, m.where("ready_timeout_s"), "must be in [1, 3600] s");
   if (m.has("ground_station")) c.ground_station = m.get("ground_station").as<bool>();
+  if (m.has("replay")) c.replay = m.get("replay").as<bool>();
   if (m.has("drill")) c.drill = m.text("drill");
   if (m.has("faults")) {
     const YAML::Node f = m.get("faults");
@@ -210,6 +212,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
   e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
   e << YAML::Key << "ground_station" << YAML::Value << c.ground_station;
+  if (c.replay) e << YAML::Key << "replay" << YAML::Value << true;
   if (!c.drill.empty()) e << YAML::Key << "drill" << YAML::Value << c.drill;
   if (!c.stop_opposite.empty()) e << YAML::Key << "stop_opposite" << YAML::Value << c.stop_opposite;
   if (!c.failsafe_allocation.empty()) e << YAML::Key << "failsafe_allocation" << YAML::Value << c.failsafe_allocation;

@@ -25,7 +25,7 @@ std::string names(NodeSet s) {
   return out.empty() ? "none" : out;
 }
 
-Wiring Wiring::of(config::Wiring wiring, bool ground_station) {
+Wiring Wiring::of(config::Wiring wiring, bool ground_station, bool replay) {
   namespace t = dds::topics;
   const NodeSet plant = bit(NodeName::kPlant), ctl = bit(NodeName::kController), gs = bit(NodeName::kGroundStation);
   const bool hil = wiring == config::Wiring::kHil;
@@ -44,6 +44,15 @@ Wiring Wiring::of(config::Wiring wiring, bool ground_station) {
   w.nodes_ = static_cast<NodeSet>(plant | ctl | bridge | (ground_station ? gs : 0));
   for (Route& r : w.routes_) {
     if (ground_station && r.publishers != 0) r.takers |= gs;
+  }
+  if (replay) {
+    const NodeSet recorder = ground_station ? gs : 0;
+    for (Route& r : w.routes_) {
+      if (r.publishers == 0) continue;
+      r.publishers = 0;
+      r.takers &= recorder;
+    }
+    w.nodes_ = recorder;
   }
   // Every node says where it is in its lifecycle, and hears every other.
   w.routes_.push_back({t::kNodeState, w.nodes_, w.nodes_});

@@ -54,6 +54,21 @@ TEST(Wiring, SilAndHilTablesAreTheDesignFlows) {
   EXPECT_EQ(node::names(set({kController, kGroundStation})), "controller, ground_station");
 }
 
+// Recording a replay: the ground station alone, taking every topic the run had, from
+// whoever plays it (no publisher awaited: a play may hold only some topics).
+TEST(Wiring, AReplaysGroundStationTakesTheRunsTopicsAndWaitsForNoPublisher) {
+  using enum NodeName;
+  const auto replay = node::Wiring::of(config::Wiring::kHil, true, true);
+  EXPECT_EQ(replay.nodes(), set({kGroundStation}));
+  for (const char* topic : {"hil/vehicle_state", "hil/rotor_command", "hil/esc_telemetry", "hil/can_frames", "hil/run_event"}) {
+    EXPECT_TRUE(replay.takes(kGroundStation, topic)) << topic;
+    EXPECT_EQ(replay.publishers(topic), 0) << topic;
+    EXPECT_EQ(replay.takers(topic), 1) << topic << ": only the recorder";
+  }
+  EXPECT_FALSE(node::Wiring::of(config::Wiring::kSil, true, true).takes(kGroundStation, "hil/can_frames"))
+      << "a SIL run has no CAN frames to record";
+}
+
 TEST(Ports, InMemoryOutputsReachEveryInputOfTheirTopic) {
   node::MemoryBus bus;
   node::Ports a(bus), b(bus), c(bus);

@@ -78,8 +78,8 @@ const fs::path& recorded_run() {
   return dir;
 }
 
-// A real hil-ground-station on `domain`, recording into its own run directory. Its wiring
-// (HIL with the ground station) makes it take every topic a run can have.
+// A real hil-ground-station on `domain`, recording a replay into its own run directory. Its
+// wiring (HIL with the ground station, a replay) makes it take every topic a run can have.
 class GroundStation {
  public:
   GroundStation(const std::string& name, int domain) : dir_(hil::test::fresh_dir("hil-replay-play", name)) {
@@ -90,9 +90,9 @@ class GroundStation {
       if (line.rfind("run_dir:", 0) == 0) line = "run_dir: " + dir_.string();
       if (line.rfind("domain_id:", 0) == 0) line = "domain_id: " + std::to_string(domain);
       if (line.rfind("wiring:", 0) == 0) line = "wiring: hil";
-      if (line.rfind("ready_timeout_s:", 0) == 0) line = "ready_timeout_s: 120";  // no full run comes: it records until stopped
       cfg << line << "\n";
     }
+    cfg << "replay: true\n";  // records what is played, from whoever plays it
     cfg.close();
     const std::string bin = fs::path(HIL_BINARY).parent_path() / "hil-ground-station";
     const std::string config = (dir_ / "config.yaml").string(), log = (dir_ / "ground_station.log").string();

@@ -100,6 +100,9 @@ struct RunConfig {
   double peer_timeout_s = 2.0;   // a peer silent this long is reported and the node exits
   double ready_timeout_s = 30.0;  // every node ready (matched, peers found) within this, or exit 3
   bool ground_station = true;   // the plant waits for the recorder before it starts
+  // The ground station records `hil replay` (docs/replay.md), not a live run: the run's
+  // topics (of `wiring`) each come from the play alone.
+  bool replay = false;
 };
 
 // Applies a rotor fault to the motor model of one of its rotors (SIL plant, virtual ESC).

@@ -27,9 +27,11 @@ struct Route {
 
 class Wiring {
  public:
-  // The table of a run: SIL or HIL, with or without the ground station.
-  static Wiring of(config::Wiring wiring, bool ground_station);
-  static Wiring of(const config::RunConfig& rc) { return of(rc.wiring, rc.ground_station); }
+  // The table of a run: SIL or HIL, with or without the ground station. A replay (the
+  // ground station recording `hil replay`): it takes the run's topics from whoever plays
+  // them, waiting for no publisher (a play may hold only some topics).
+  static Wiring of(config::Wiring wiring, bool ground_station, bool replay = false);
+  static Wiring of(const config::RunConfig& rc) { return of(rc.wiring, rc.ground_station, rc.replay); }
 
   const std::vector<Route>& routes() const { return routes_; }
   NodeSet nodes() const { return nodes_; }  // every participant of the run
