@@ -25,3 +25,5 @@ hil_binary_test(test_realtime sim multiprocess)
 # `hil replay --rerun`: recorded runs flown again from their logs and compared (label "sim").
 hil_binary_test(test_replay sim multiprocess replay)
 target_link_libraries(test_replay PRIVATE hil_logs)
+# The same for a HIL drill, in the vcan sandbox (label "sandbox": two sandbox sessions, 3.4 min here).
+hil_binary_test(test_replay_hil sim sandbox can replay)
