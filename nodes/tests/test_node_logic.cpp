@@ -31,14 +31,6 @@ struct Peer {
   node::Ports ports;
 };
 
-template <class Topic>
-std::vector<typename Topic::Msg> drain(node::Input<Topic>& in) {
-  std::vector<typename Topic::Msg> out;
-  typename Topic::Msg m;
-  while (in.take(m)) out.push_back(m);
-  return out;
-}
-
 // A controller on the bus, and the test as its plant: what the plant would write and read.
 struct ControllerOnBus {
   const config::RunConfig rc = sil_config(1.0);
@@ -70,7 +62,7 @@ TEST(ControllerNode, AResentMeasurementIsAnsweredOnce) {
   meas.write(m);
   meas.write(m);  // the re-send
   h.run([] { return false; }, 20ms);
-  const auto answers = drain(commands);
+  const auto answers = commands.take_all();
   ASSERT_EQ(answers.size(), 1u);
   EXPECT_EQ(answers[0].seq(), 0u);
   EXPECT_EQ(answers[0].omega_cmd_radps().size(), 6u);
@@ -92,11 +84,11 @@ TEST(ControllerNode, WaitsForTheTicksTelemetryOnceThenGoesOn) {
   m.sim_time_ns(2'000'000);
   meas.write(m);
   h.run([] { return false; }, 100ms);
-  EXPECT_TRUE(drain(commands).empty()) << "no answer before the telemetry of t = 2 ms";
+  EXPECT_TRUE(commands.take_all().empty()) << "no answer before the telemetry of t = 2 ms";
   t.sim_time_ns(2'000'000);
   tel.write(t);
   h.run([] { return false; }, 1ms);
-  EXPECT_EQ(drain(commands).size(), 1u);
+  EXPECT_EQ(commands.take_all().size(), 1u);
   m.seq(2);
   m.sim_time_ns(4'000'000);
   meas.write(m);
@@ -104,7 +96,7 @@ TEST(ControllerNode, WaitsForTheTicksTelemetryOnceThenGoesOn) {
   ASSERT_TRUE(h.run([&] { return commands.wait(0ns); }, 2s));
   EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s / 4, 0.01);
   bool silent = false;
-  for (const auto& e : drain(events)) silent |= std::string(e.kind()) == "telemetry_silent";
+  for (const auto& e : events.take_all()) silent |= std::string(e.kind()) == "telemetry_silent";
   EXPECT_TRUE(silent);
 }
 
@@ -120,7 +112,7 @@ TEST(ControllerNode, ASilentPlantEndsTheRunWithStatusThree) {
   ASSERT_TRUE(h.run([&] { return ctl.done(); }, 10s));
   EXPECT_EQ(ctl.exit_code(), 3);
   EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s, 0.06);
-  const auto e = drain(events);
+  const auto e = events.take_all();
   ASSERT_FALSE(e.empty());
   EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
 }
@@ -162,10 +154,10 @@ TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
   ASSERT_TRUE(h.run([&] { return plant.done(); }, 10s));
   EXPECT_EQ(plant.exit_code(), 3);
   EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s, 0.11);
-  const auto sent = drain(meas);
+  const auto sent = meas.take_all();
   EXPECT_EQ(sent.size(), 1u + static_cast<size_t>(rc.peer_timeout_s / 0.1)) << "the first and one re-send per 100 ms";
   for (const auto& m : sent) EXPECT_EQ(m.seq(), 0u);
-  const auto e = drain(events);
+  const auto e = events.take_all();
   ASSERT_FALSE(e.empty());
   EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
   EXPECT_NE(log.str().find("rotor command from the controller silent for 2 s"), std::string::npos) << log.str();
@@ -192,7 +184,7 @@ TEST(ClosedLoop, PlantAndControllerInProcessConvergeAndRepeat) {
     ASSERT_TRUE(h.run([&] { return plant.done(); }, 60s)) << log.str();
     plant.end(h.now());
     EXPECT_EQ(plant.exit_code(), 0);
-    states = drain(truth);
+    states = truth.take_all();
   }
   ASSERT_EQ(runs[0].size(), 1001u);  // t = 0, 2 ms, ..., 2 s
   const auto& last = runs[0].back();

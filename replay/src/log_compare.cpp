@@ -59,9 +59,11 @@ std::string writer_of(const std::string& type_name, std::span<const std::uint8_t
   return "";
 }
 
-// Topics by name (a multi-writer topic: one per writer), in the order of their first sample. A sample delivered twice (same
-// seq, time and bytes as the topic's previous one: a DDS redelivery the recorder kept, seen
-// once in a 20 s SIL drill) is the recorder's, not the simulation's: skipped and counted.
+// Topics by name (a multi-writer topic: one per writer), in the order of their first sample. A
+// sample recorded twice (same seq, time and bytes as the topic's previous one: the plant
+// sends a measurement again when its answer is 100 ms late, in case its reader missed it;
+// seen once in a 20 s SIL drill, dozens of times in the sandbox) depends on the processes'
+// timing, not on the simulation: skipped and counted.
 std::vector<Topic> read_topics(const std::string& path, std::uint64_t& duplicates) {
   logs::RunLogReader reader;
   reader.open(path);

@@ -44,7 +44,7 @@ struct LogComparison {
   std::uint64_t wall_clock_differences = 0;  // excluded fields that did differ (expected)
   std::vector<std::string> excluded_topics;  // left out as a whole (kWallClockFields "*")
   std::uint64_t excluded_samples = 0;        // their samples, both logs
-  // Samples recorded twice in a row (same seq, time, bytes): DDS redeliveries, not compared.
+  // Samples recorded twice in a row (same seq, time, bytes): re-sent measurements, not compared.
   std::uint64_t old_duplicates = 0;
   std::uint64_t new_duplicates = 0;
   std::optional<Divergence> first;  // earliest in simulated time; none: identical

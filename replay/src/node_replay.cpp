@@ -263,14 +263,6 @@ std::vector<std::string> rotor_channels(int n) {
 
 const std::vector<std::string> kStateChannels = {"p_W_m", "v_W_mps", "q_WB", "omega_B_radps"};
 
-template <class Topic>
-std::vector<typename Topic::Msg> drain(node::Input<Topic>& in) {
-  std::vector<typename Topic::Msg> out;
-  typename Topic::Msg m;
-  while (in.take(m)) out.push_back(m);
-  return out;
-}
-
 template <class T>
 void append(std::vector<T>& to, std::vector<T>&& from) {
   to.insert(to.end(), std::make_move_iterator(from.begin()), std::make_move_iterator(from.end()));
@@ -449,15 +441,15 @@ bool replay_controller(const config::RunConfig& rc, const LogContents& log, std:
     last_seq = m.seq();
     now = std::max(now + 1us, base + std::chrono::nanoseconds(m.sim_time_ns()));
     node::Wake w = ctl.step(now);
-    append(commands, drain(cmd_in));
+    append(commands, cmd_in.take_all());
     // Waiting for the tick's telemetry (the log has none: the controller timed out live too).
     for (int guard = 0; commands.size() < answers_due && !ctl.done() && guard < 1000; ++guard) {
       now += std::max<Clock::duration>(w.within, 1us);
       w = ctl.step(now);
-      append(commands, drain(cmd_in));
+      append(commands, cmd_in.take_all());
     }
-    append(status, drain(status_in));
-    append(events, drain(events_in));
+    append(status, status_in.take_all());
+    append(events, events_in.take_all());
     if (ctl.done()) {
       r.notes.push_back("the replayed controller stopped with exit status " + std::to_string(ctl.exit_code()) +
                         " at t = " + seconds_text(1e-9 * static_cast<double>(m.sim_time_ns())));
@@ -514,9 +506,9 @@ bool replay_plant(const config::RunConfig& rc, const LogContents& log, std::ostr
   while (!plant.done()) {
     plant.step(now);
     now += 1us;
-    append(truth, drain(truth_in));
-    append(meas, drain(meas_in));
-    append(tel, drain(tel_in));
+    append(truth, truth_in.take_all());
+    append(meas, meas_in.take_all());
+    append(tel, tel_in.take_all());
     if (answered == meas.size()) continue;  // a tick in progress: the plant has its answer
     const msg::StateMeasurement& m = meas[answered++];
     const auto it = command_of.find(m.seq());
@@ -530,9 +522,9 @@ bool replay_plant(const config::RunConfig& rc, const LogContents& log, std::ostr
     ++r.inputs_fed;
   }
   if (plant.done()) plant.end(now);
-  append(truth, drain(truth_in));
-  append(tel, drain(tel_in));
-  append(events, drain(events_in));
+  append(truth, truth_in.take_all());
+  append(tel, tel_in.take_all());
+  append(events, events_in.take_all());
   if (plant.exit_code() != 0) r.notes.push_back("the replayed plant ended with exit status " + std::to_string(plant.exit_code()));
   r.compared_until_s = until_ns == std::numeric_limits<std::int64_t>::max() ? -1.0 : 1e-9 * static_cast<double>(until_ns);
   const int n = static_cast<int>(config::load_airframe_file(rc.airframe_path).airframe.n_rotors());

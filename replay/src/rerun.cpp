@@ -200,8 +200,8 @@ int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream
   for (const std::string& t : c.excluded_topics) err << ", " << t;
   if (!c.excluded_topics.empty()) err << " not compared (" << c.excluded_samples << " samples; see kWallClockFields)";
   if (c.old_duplicates + c.new_duplicates > 0) {
-    err << ", samples recorded twice (DDS redelivery, skipped): " << c.old_duplicates << " recorded, " << c.new_duplicates
-        << " re-run";
+    err << ", samples recorded twice (re-sent while an answer was late, skipped): " << c.old_duplicates << " recorded, "
+        << c.new_duplicates << " re-run";
   }
   err << "; re-run took " << std::lround(wall_s * 10) / 10.0 << " s wall\n";
   if (!o.sets.empty() && !rc.drill.empty()) {

@@ -49,14 +49,6 @@ config::RunConfig sil_config(double duration_s) {
   return rc;
 }
 
-template <class Topic>
-std::vector<typename Topic::Msg> drain(node::Input<Topic>& in) {
-  std::vector<typename Topic::Msg> out;
-  typename Topic::Msg m;
-  while (in.take(m)) out.push_back(m);
-  return out;
-}
-
 // What the recorder heard of a closed-loop run, per topic.
 struct Recording {
   std::vector<msg::VehicleState> truth;
@@ -86,7 +78,7 @@ Recording fly(const config::RunConfig& rc) {
   h.add(ctl);
   EXPECT_TRUE(h.run([&] { return plant.done(); }, 600s)) << log.str();
   plant.end(h.now());
-  return {drain(truth), drain(meas), drain(commands), drain(tel), drain(status), drain(events)};
+  return {truth.take_all(), meas.take_all(), commands.take_all(), tel.take_all(), status.take_all(), events.take_all()};
 }
 
 template <class Topic>
@@ -166,7 +158,7 @@ std::vector<msg::RotorCommand> commands_of(const config::RunConfig& rc, const Re
     now += 2ms;
     ctl.step(now);
   }
-  return drain(commands);
+  return commands.take_all();
 }
 
 TEST(NodeReplay, TheControllerOfARecordedRunReplaysBitForBit) {

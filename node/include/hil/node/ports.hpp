@@ -78,6 +78,13 @@ class Input final : public PortBase, public Waitable {
     queue_->pop_front();
     return true;
   }
+  // Takes every unread sample, oldest first (tests and replays; a node's step takes one at a time).
+  std::vector<Msg> take_all() {
+    std::vector<Msg> out;
+    Msg m;
+    while (take(m)) out.push_back(m);
+    return out;
+  }
   bool wait(std::chrono::nanoseconds timeout) override { return dds_ ? dds_->wait(timeout) : !queue_->empty(); }
   const char* topic() const override { return Topic::name; }
   bool is_output() const override { return false; }
