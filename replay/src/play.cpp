@@ -274,6 +274,192 @@ int matched_readers(fdds::DataWriter* w) {
   return s.current_count;
 }
 
+// The play's DDS side: one pass-through writer per selected topic (in rec.topics) and the clock.
+struct Writers {
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Writer<msg::ClockPubSubType>> clock;
+};
+
+bool open_writers(const ReplayOptions& o, std::uint32_t domain, Recording& rec, Writers& w, std::ostream& err) {
+  try {
+    w.participant = std::make_unique<dds::Participant>(domain, "replay");
+    // One registered type per type name, sized for its largest sample.
+    std::map<std::string, std::uint32_t> type_bytes;
+    for (const PlayedTopic& t : rec.topics) {
+      if (t.selected) type_bytes[t.type] = std::max(type_bytes[t.type], t.max_bytes);
+    }
+    std::map<std::string, fdds::TypeSupport> types;
+    for (const auto& [name, bytes] : type_bytes)
+      types.emplace(name, fdds::TypeSupport(new PassThroughType(name, std::max(bytes, 4u))));
+    for (PlayedTopic& t : rec.topics) {
+      if (!t.selected) continue;
+      t.writer =
+          w.participant->publisher()->create_datawriter(w.participant->topic(t.name, types.at(t.type)), qos_for(t.name, o.rate));
+      if (t.writer == nullptr) throw dds::Error("cannot create a DDS writer for topic '" + t.name + "' of type " + t.type);
+    }
+    w.clock = std::make_unique<dds::Writer<msg::ClockPubSubType>>(*w.participant, dds::topics::kClock, dds::Delivery::kLatest);
+    return true;
+  } catch (const std::exception& e) {
+    err << "hil replay: " << e.what() << "\n";
+    return false;
+  }
+}
+
+void close_writers(Recording& rec, Writers& w) {
+  for (PlayedTopic& t : rec.topics) {
+    if (t.writer != nullptr) w.participant->publisher()->delete_datawriter(t.writer);
+    t.writer = nullptr;
+  }
+  w.clock.reset();
+}
+
+// Samples written before a reader has matched would be lost to it: wait (a few seconds at
+// most) until every topic has a reader, then say who listens.
+void wait_for_readers(const ReplayOptions& o, const Recording& rec, std::uint32_t domain, std::ostream& err) {
+  const auto discovery_end = Clock::now() + kDiscoveryWait;
+  while (!g_stop && Clock::now() < discovery_end) {
+    bool all = true;
+    for (const PlayedTopic& t : rec.topics) all = all && (t.writer == nullptr || matched_readers(t.writer) > 0);
+    if (all) break;
+    std::this_thread::sleep_for(10ms);
+  }
+  if (o.quiet) return;
+  err << "hil replay: playing " << rec.path << " on DDS domain " << domain << " (" << rec.samples.size()
+      << " samples); readers matched:";
+  for (const PlayedTopic& t : rec.topics) {
+    if (t.writer != nullptr) err << " " << t.name << " " << matched_readers(t.writer) << ";";
+  }
+  err << "\n";
+}
+
+struct PlayOutcome {
+  std::int64_t begin_ns = 0, end_ns = 0, sim_ns = 0;  // the window played, the last time reached
+  int passes = 0;
+  double play_s = 0.0;  // until every reader acknowledged
+  std::chrono::seconds ack_timeout{5};
+  std::vector<std::string> unacknowledged;
+};
+
+// The samples in simulated-time order, each batch of one time after its clock sample, paced
+// by --rate; again with --loop until stopped.
+void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockPubSubType>& clock, PlayOutcome& p,
+                 std::ostream& err) {
+  p.begin_ns = rec.samples.empty() ? 0 : std::max(rec.samples.front().source_time_ns, static_cast<std::int64_t>(o.from_s * 1e9));
+  p.end_ns = rec.samples.empty() ? p.begin_ns : rec.samples.back().source_time_ns;
+  p.sim_ns = p.begin_ns;
+  msg::Clock tick;
+  tick.rate(o.rate);
+  auto publish_clock = [&](std::int64_t sim_ns, bool playing) {
+    tick.sim_time_ns(static_cast<std::uint64_t>(sim_ns));
+    tick.playing(playing);
+    clock.write(tick);
+    tick.seq(tick.seq() + 1);
+  };
+  Progress progress(o.quiet, err);
+  do {
+    ++p.passes;
+    const auto pass_start = Clock::now();
+    // When simulated time `t` is due on the wall clock at this pass' pace.
+    auto pace = [&](std::int64_t t) {
+      if (o.rate == 0.0) return;
+      const auto due =
+          pass_start + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t - p.begin_ns) / o.rate));
+      while (!g_stop && Clock::now() < due) std::this_thread::sleep_until(std::min(due, Clock::now() + 100ms));
+    };
+    std::int64_t next_tick = p.begin_ns;
+    for (std::size_t i = 0; i < rec.samples.size() && !g_stop;) {
+      const std::int64_t t = rec.samples[i].source_time_ns;
+      for (; next_tick < t && !g_stop; next_tick += kClockPeriodNs) {
+        pace(next_tick);
+        publish_clock(next_tick, true);
+      }
+      pace(t);
+      if (g_stop) break;
+      publish_clock(t, true);  // the batch's time, then its samples
+      next_tick = t + kClockPeriodNs;
+      p.sim_ns = t;
+      for (; i < rec.samples.size() && rec.samples[i].source_time_ns == t; ++i) {
+        const Sample& s = rec.samples[i];
+        PlayedTopic& topic = rec.topics[static_cast<size_t>(s.topic)];
+        RawSample raw{rec.bytes.data() + s.offset, s.size};
+        dds::ReturnCode rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
+        // A reader lags and the history is full: --rate 0 waits for it, a paced play counts it.
+        while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !g_stop)
+          rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
+        ++(rc == dds::ReturnCode::RETCODE_OK ? topic.published : topic.failed);
+      }
+      progress.show(p.sim_ns, p.end_ns, o.rate, p.passes);
+    }
+    progress.show(p.sim_ns, p.end_ns, o.rate, p.passes, true);
+  } while (o.loop && !g_stop);
+  progress.finish();
+  publish_clock(p.sim_ns, false);
+}
+
+// Every reader gets every sample before the writers go (at --rate 0 that is the point).
+void await_acknowledgments(const ReplayOptions& o, Recording& rec, PlayOutcome& p) {
+  p.ack_timeout = o.rate == 0.0 ? 30s : 5s;
+  for (PlayedTopic& t : rec.topics) {
+    if (t.writer == nullptr) continue;
+    t.readers = matched_readers(t.writer);
+    if (t.writer->wait_for_acknowledgments(dds::to_duration(p.ack_timeout)) != dds::ReturnCode::RETCODE_OK) {
+      p.unacknowledged.push_back(t.name);
+    }
+  }
+}
+
+// The summary: per topic, what was published and why anything was not; the exit status.
+int print_summary(const ReplayOptions& o, const Recording& rec, std::uint32_t domain, const PlayOutcome& p, std::ostream& out) {
+  std::uint64_t published = 0, failed = 0;
+  for (const PlayedTopic& t : rec.topics) {
+    published += t.published;
+    failed += t.failed;
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.3f", p.play_s);
+  out << "hil replay: played " << rec.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
+  if (p.play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / p.play_s) << " samples/s)";
+  out << ", sim " << seconds(p.begin_ns) << " .. " << seconds(p.end_ns) << " s, rate " << rate_text(o.rate);
+  if (p.passes > 1) out << ", " << p.passes << " passes";
+  out << (g_stop ? ", interrupted" : "") << "\n";
+  std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",
+                "failed");
+  out << buf;
+  for (const PlayedTopic& t : rec.topics) {
+    std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10llu %10llu %8llu\n", t.name.c_str(), t.type.c_str(),
+                  t.writer == nullptr ? "-" : std::to_string(t.readers).c_str(), static_cast<unsigned long long>(t.recorded),
+                  static_cast<unsigned long long>(t.published), static_cast<unsigned long long>(t.failed));
+    out << buf;
+  }
+  out << "  skipped: " << rec.filtered << " not in --topics, " << rec.outside_window << " outside --from/--to";
+  if (rec.no_schema > 0) out << ", " << rec.no_schema << " of a topic whose SCHEMA record was lost";
+  if (rec.type_conflict > 0) out << ", " << rec.type_conflict << " of a topic recorded again with another type";
+  out << "\n";
+  if (rec.read.damaged_region_count == 0 && !rec.read.header_damaged) {
+    out << "  log damage: none\n";
+  } else {
+    out << "  log damage: " << rec.read.damaged_region_count << " region(s), " << rec.read.bytes_skipped
+        << " bytes skipped, about " << rec.read.approx_records_lost << " record(s) lost"
+        << (rec.read.header_damaged ? "; file header damaged" : "") << "\n";
+    for (const logs::DamagedRegion& d : rec.read.damaged) {
+      out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << " ("
+          << (d.records_lost_exact ? "" : "about ") << d.approx_records_lost << " record(s) lost)\n";
+    }
+  }
+  int status = 0;
+  if (failed > 0) {
+    out << "  " << failed << " sample(s) could not be published (a reader too slow for --rate; --rate 0 waits for it)\n";
+    status = 3;
+  }
+  if (!p.unacknowledged.empty()) {
+    out << "  not acknowledged by every reader within " << p.ack_timeout.count() << " s:";
+    for (const std::string& n : p.unacknowledged) out << " " << n;
+    out << "\n";
+    status = 3;
+  }
+  return status;
+}
+
 }  // namespace
 
 int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
@@ -300,172 +486,18 @@ int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
     }
   }
   const StopOnSignals signals;
-  int status = 0;
-  {
-    std::unique_ptr<dds::Participant> participant;
-    std::unique_ptr<dds::Writer<msg::ClockPubSubType>> clock;
-    try {
-      participant = std::make_unique<dds::Participant>(domain, "replay");
-      // One registered type per type name, sized for its largest sample.
-      std::map<std::string, std::uint32_t> type_bytes;
-      for (const PlayedTopic& t : rec.topics) {
-        if (t.selected) type_bytes[t.type] = std::max(type_bytes[t.type], t.max_bytes);
-      }
-      std::map<std::string, fdds::TypeSupport> types;
-      for (const auto& [name, bytes] : type_bytes)
-        types.emplace(name, fdds::TypeSupport(new PassThroughType(name, std::max(bytes, 4u))));
-      for (PlayedTopic& t : rec.topics) {
-        if (!t.selected) continue;
-        t.writer =
-            participant->publisher()->create_datawriter(participant->topic(t.name, types.at(t.type)), qos_for(t.name, o.rate));
-        if (t.writer == nullptr) throw dds::Error("cannot create a DDS writer for topic '" + t.name + "' of type " + t.type);
-      }
-      clock = std::make_unique<dds::Writer<msg::ClockPubSubType>>(*participant, dds::topics::kClock, dds::Delivery::kLatest);
-    } catch (const std::exception& e) {
-      err << "hil replay: " << e.what() << "\n";
-      if (domain_lock >= 0) close(domain_lock);
-      return 3;
-    }
-
-    // Samples written before a reader has matched would be lost to it: wait (a few seconds at
-    // most) until every topic has a reader, then say who listens.
-    const auto discovery_end = Clock::now() + kDiscoveryWait;
-    while (!g_stop && Clock::now() < discovery_end) {
-      bool all = true;
-      for (const PlayedTopic& t : rec.topics) all = all && (t.writer == nullptr || matched_readers(t.writer) > 0);
-      if (all) break;
-      std::this_thread::sleep_for(10ms);
-    }
-    if (!o.quiet) {
-      err << "hil replay: playing " << rec.path << " on DDS domain " << domain << " (" << rec.samples.size()
-          << " samples); readers matched:";
-      for (const PlayedTopic& t : rec.topics) {
-        if (t.writer != nullptr) err << " " << t.name << " " << matched_readers(t.writer) << ";";
-      }
-      err << "\n";
-    }
-
-    const std::int64_t begin_ns =
-        rec.samples.empty() ? 0 : std::max(rec.samples.front().source_time_ns, static_cast<std::int64_t>(o.from_s * 1e9));
-    const std::int64_t end_ns = rec.samples.empty() ? begin_ns : rec.samples.back().source_time_ns;
-    msg::Clock tick;
-    tick.rate(o.rate);
-    auto publish_clock = [&](std::int64_t sim_ns, bool playing) {
-      tick.sim_time_ns(static_cast<std::uint64_t>(sim_ns));
-      tick.playing(playing);
-      clock->write(tick);
-      tick.seq(tick.seq() + 1);
-    };
-    Progress progress(o.quiet, err);
+  int status = 3;
+  Writers w;
+  if (open_writers(o, domain, rec, w, err)) {
+    wait_for_readers(o, rec, domain, err);
+    PlayOutcome p;
     const auto wall_start = Clock::now();
-    std::int64_t sim_ns = begin_ns;
-    int passes = 0;
-    do {
-      ++passes;
-      const auto pass_start = Clock::now();
-      // When simulated time `t` is due on the wall clock at this pass' pace.
-      auto pace = [&](std::int64_t t) {
-        if (o.rate == 0.0) return;
-        const auto due =
-            pass_start + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t - begin_ns) / o.rate));
-        while (!g_stop && Clock::now() < due) std::this_thread::sleep_until(std::min(due, Clock::now() + 100ms));
-      };
-      std::int64_t next_tick = begin_ns;
-      for (std::size_t i = 0; i < rec.samples.size() && !g_stop;) {
-        const std::int64_t t = rec.samples[i].source_time_ns;
-        for (; next_tick < t && !g_stop; next_tick += kClockPeriodNs) {
-          pace(next_tick);
-          publish_clock(next_tick, true);
-        }
-        pace(t);
-        if (g_stop) break;
-        publish_clock(t, true);  // the batch's time, then its samples
-        next_tick = t + kClockPeriodNs;
-        sim_ns = t;
-        for (; i < rec.samples.size() && rec.samples[i].source_time_ns == t; ++i) {
-          const Sample& s = rec.samples[i];
-          PlayedTopic& topic = rec.topics[static_cast<size_t>(s.topic)];
-          RawSample raw{rec.bytes.data() + s.offset, s.size};
-          dds::ReturnCode rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
-          // A reader lags and the history is full: --rate 0 waits for it, a paced play counts it.
-          while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !g_stop)
-            rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
-          ++(rc == dds::ReturnCode::RETCODE_OK ? topic.published : topic.failed);
-        }
-        progress.show(sim_ns, end_ns, o.rate, passes);
-      }
-      progress.show(sim_ns, end_ns, o.rate, passes, true);
-    } while (o.loop && !g_stop);
-    progress.finish();
-    publish_clock(sim_ns, false);
-
-    // Every reader gets every sample before the writers go (at --rate 0 that is the point).
-    const auto ack_timeout = o.rate == 0.0 ? 30s : 5s;
-    std::vector<std::string> unacknowledged;
-    for (PlayedTopic& t : rec.topics) {
-      if (t.writer == nullptr) continue;
-      t.readers = matched_readers(t.writer);
-      if (t.writer->wait_for_acknowledgments(dds::to_duration(ack_timeout)) != dds::ReturnCode::RETCODE_OK) {
-        unacknowledged.push_back(t.name);
-      }
-    }
-    // Until every reader has every sample: what the readers took, not what was queued.
-    const double play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-
-    // The summary: per topic, what was published and why anything was not.
-    std::uint64_t published = 0, failed = 0;
-    for (const PlayedTopic& t : rec.topics) {
-      published += t.published;
-      failed += t.failed;
-    }
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%.3f", play_s);
-    out << "hil replay: played " << rec.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
-    if (play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / play_s) << " samples/s)";
-    out << ", sim " << seconds(begin_ns) << " .. " << seconds(end_ns) << " s, rate " << rate_text(o.rate);
-    if (passes > 1) out << ", " << passes << " passes";
-    out << (g_stop ? ", interrupted" : "") << "\n";
-    std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",
-                  "failed");
-    out << buf;
-    for (const PlayedTopic& t : rec.topics) {
-      std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10llu %10llu %8llu\n", t.name.c_str(), t.type.c_str(),
-                    t.writer == nullptr ? "-" : std::to_string(t.readers).c_str(), static_cast<unsigned long long>(t.recorded),
-                    static_cast<unsigned long long>(t.published), static_cast<unsigned long long>(t.failed));
-      out << buf;
-    }
-    out << "  skipped: " << rec.filtered << " not in --topics, " << rec.outside_window << " outside --from/--to";
-    if (rec.no_schema > 0) out << ", " << rec.no_schema << " of a topic whose SCHEMA record was lost";
-    if (rec.type_conflict > 0) out << ", " << rec.type_conflict << " of a topic recorded again with another type";
-    out << "\n";
-    if (rec.read.damaged_region_count == 0 && !rec.read.header_damaged) {
-      out << "  log damage: none\n";
-    } else {
-      out << "  log damage: " << rec.read.damaged_region_count << " region(s), " << rec.read.bytes_skipped
-          << " bytes skipped, about " << rec.read.approx_records_lost << " record(s) lost"
-          << (rec.read.header_damaged ? "; file header damaged" : "") << "\n";
-      for (const logs::DamagedRegion& d : rec.read.damaged) {
-        out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << " ("
-            << (d.records_lost_exact ? "" : "about ") << d.approx_records_lost << " record(s) lost)\n";
-      }
-    }
-    if (failed > 0) {
-      out << "  " << failed << " sample(s) could not be published (a reader too slow for --rate; --rate 0 waits for it)\n";
-      status = 3;
-    }
-    if (!unacknowledged.empty()) {
-      out << "  not acknowledged by every reader within " << std::chrono::duration_cast<std::chrono::seconds>(ack_timeout).count()
-          << " s:";
-      for (const std::string& n : unacknowledged) out << " " << n;
-      out << "\n";
-      status = 3;
-    }
-    for (PlayedTopic& t : rec.topics) {
-      if (t.writer != nullptr) participant->publisher()->delete_datawriter(t.writer);
-      t.writer = nullptr;
-    }
-    clock.reset();
+    play_passes(o, rec, *w.clock, p, err);
+    await_acknowledgments(o, rec, p);
+    p.play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();  // what the readers took, not what was queued
+    status = print_summary(o, rec, domain, p, out);
   }
+  if (w.participant) close_writers(rec, w);
   if (domain_lock >= 0) close(domain_lock);
   return status;
 }

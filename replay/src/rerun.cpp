@@ -92,11 +92,9 @@ std::string run_stem(const std::string& run, const std::string& log_path) {
   return fs::path(log_path).stem().string();
 }
 
-}  // namespace
-
-int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream& out, std::ostream& err) {
-  (void)airframes_dir;  // the log carries the airframe: the airframes directory of today is not used
-  RunSource src;
+// The run configuration the log carries, with the --set changes, through its validated
+// loader; a real-time run is refused. 0, or the exit status.
+int load_config(const ReplayOptions& o, RunSource& src, config::RunConfig& rc, std::ostream& err) {
   std::string error;
   if (!open_run(o.run, src, error)) return fail(err, error);
   if (!src.missing.empty()) return fail(err, src.log_path + ": " + src.missing);
@@ -109,73 +107,51 @@ int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream
     }
   }
   if (!apply_sets(o.sets, src, error)) return fail(err, error);
-
-  // The run configuration as recorded (and changed): loaded through its validated loader.
-  config::RunConfig rc;
+  char templ[] = "/tmp/hil_rerun_config_XXXXXX";
+  const int fd = ::mkstemp(templ);
+  if (fd < 0) return fail(err, "cannot create a temporary file in /tmp");
+  ::close(fd);
+  write_text(templ, src.attached.at("config.yaml"));
   try {
-    char templ[] = "/tmp/hil_rerun_config_XXXXXX";
-    const int fd = ::mkstemp(templ);
-    if (fd < 0) return fail(err, "cannot create a temporary file in /tmp");
-    ::close(fd);
-    write_text(templ, src.attached.at("config.yaml"));
-    try {
-      rc = config::load_run_config(templ);
-    } catch (...) {
-      fs::remove(templ);
-      throw;
-    }
-    fs::remove(templ);
+    rc = config::load_run_config(templ);
   } catch (const config::ConfigError& e) {
+    fs::remove(templ);
     return fail(err, src.log_path + ": the attached config.yaml does not load: " + e.what());
   }
+  fs::remove(templ);
   if (rc.time_mode == config::TimeMode::kRealtime) {
     return fail(err, src.log_path +
                          ": a real-time run cannot be re-run bit for bit: its timing came from the wall clock and the "
                          "scheduler, not from the plant (re-run lockstep runs; --set config.time_mode=lockstep for a "
                          "lockstep what-if of this one)");
   }
-  const bool hil = rc.wiring == config::Wiring::kHil;
-  if (hil && launch::reexec_in_vcan_sandbox(o.argv, rc.can_iface)) return 2;
+  return 0;
+}
 
-  std::string claim_error;
-  const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);
-  if (domain_lock < 0) return fail(err, claim_error);
+// The new run directory with the documents as the log carries them (and --set changed
+// them): its own config.yaml, airframe.yaml and drill.yaml. 0, or the exit status.
+int prepare_run_dir(const ReplayOptions& o, const RunSource& src, config::RunConfig& rc, config::AirframeFile& af,
+                    std::ostream& err) {
   const std::string stem = "rerun-" + run_stem(o.run, src.log_path);
-  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) {
-    close(domain_lock);
-    return fail(err, e);
-  }
-  // The documents as the log carries them (and --set changed them): the new run's own.
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) return fail(err, e);
   rc.airframe_path = rc.run_dir + "/airframe.yaml";
   write_text(rc.airframe_path, src.attached.at("airframe.yaml"));
   if (src.has("drill.yaml")) write_text(rc.run_dir + "/drill.yaml", src.attached.at("drill.yaml"));
-  config::AirframeFile af;
   try {
     af = config::load_airframe_file(rc.airframe_path);
   } catch (const config::ConfigError& e) {
-    close(domain_lock);
     return fail(err, e.what());
   }
-  if (const std::string why = launch::cannot_hover(af, rc.airframe_path); !why.empty()) {
-    close(domain_lock);
-    return fail(err, why);
-  }
-  if (hil) launch::allow_for_the_sandbox(rc);
+  if (const std::string why = launch::cannot_hover(af, rc.airframe_path); !why.empty()) return fail(err, why);
+  if (rc.wiring == config::Wiring::kHil) launch::allow_for_the_sandbox(rc);
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
+  return 0;
+}
 
-  err << "hil replay --rerun: " << src.log_path << ": " << af.airframe.name << ", " << config::to_string(rc.wiring) << ", "
-      << config::to_string(rc.time_mode) << ", " << rc.duration_s << " s, seed " << rc.seed
-      << (rc.drill.empty() ? "" : ", drill " + rc.drill)
-      << (o.sets.empty() ? "" : ", " + std::to_string(o.sets.size()) + " change(s)") << " -> " << rc.run_dir << "\n";
-  const auto t0 = std::chrono::steady_clock::now();
-  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
-  close(domain_lock);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (run.verdict != "completed") {
-    out << rc.run_dir << "\n";
-    return fail(err, "the re-run did not complete: " + run.verdict, run.verdict == "interrupted" ? 130 : 3);
-  }
-
+// The new log against the recorded one: `identical` or the first divergence on stdout, what
+// was compared on stderr, and for a drill what-if both reports. The exit status.
+int report_comparison(const ReplayOptions& o, const RunSource& src, const config::RunConfig& rc, const postrun::FlownRun& run,
+                      double wall_s, std::ostream& out, std::ostream& err) {
   const std::string new_log = rc.run_dir + "/run.hlog";
   const std::string old_version = one_line(src.has("version") ? src.attached.at("version") : "");
   const std::string new_version = one_line(attached_version(new_log));
@@ -216,6 +192,38 @@ int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream
   out << rc.run_dir << "\n";
   if (!c.first) return 0;
   return o.sets.empty() ? 1 : 0;  // a what-if is expected to diverge
+}
+
+}  // namespace
+
+int rerun(const ReplayOptions& o, const std::string&, std::ostream& out, std::ostream& err) {
+  // (The log carries the airframe: the airframes directory of today is not used.)
+  RunSource src;
+  config::RunConfig rc;
+  if (const int status = load_config(o, src, rc, err); status != 0) return status;
+  if (rc.wiring == config::Wiring::kHil && launch::reexec_in_vcan_sandbox(o.argv, rc.can_iface)) return 2;
+
+  std::string claim_error;
+  const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);
+  if (domain_lock < 0) return fail(err, claim_error);
+  config::AirframeFile af;
+  if (const int status = prepare_run_dir(o, src, rc, af, err); status != 0) {
+    close(domain_lock);
+    return status;
+  }
+  err << "hil replay --rerun: " << src.log_path << ": " << af.airframe.name << ", " << config::to_string(rc.wiring) << ", "
+      << config::to_string(rc.time_mode) << ", " << rc.duration_s << " s, seed " << rc.seed
+      << (rc.drill.empty() ? "" : ", drill " + rc.drill)
+      << (o.sets.empty() ? "" : ", " + std::to_string(o.sets.size()) + " change(s)") << " -> " << rc.run_dir << "\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
+  close(domain_lock);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (run.verdict != "completed") {
+    out << rc.run_dir << "\n";
+    return fail(err, "the re-run did not complete: " + run.verdict, run.verdict == "interrupted" ? 130 : 3);
+  }
+  return report_comparison(o, src, rc, run, wall_s, out, err);
 }
 
 }  // namespace hil::replay
