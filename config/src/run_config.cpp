@@ -71,6 +71,7 @@ RunConfig load_run_config(const std::string& path) {
                "motor_noise",
                "peer_timeout_s",
                "ready_timeout_s",
+               "discovery_announcement_s",
                "ground_station",
                "replay",
                "can_iface",
@@ -154,6 +155,9 @@ RunConfig load_run_config(const std::string& path) {
   require(c.peer_timeout_s > 0 && c.peer_timeout_s <= 600, m.where("peer_timeout_s"), "must be in (0, 600] s");
   c.ready_timeout_s = m.number_or("ready_timeout_s", c.ready_timeout_s);
   require(c.ready_timeout_s >= 1 && c.ready_timeout_s <= 3600, m.where("ready_timeout_s"), "must be in [1, 3600] s");
+  c.discovery_announcement_s = m.number_or("discovery_announcement_s", c.discovery_announcement_s);
+  require(c.discovery_announcement_s >= 0.05 && c.discovery_announcement_s <= 60, m.where("discovery_announcement_s"),
+          "must be in [0.05, 60] s");
   if (m.has("ground_station")) c.ground_station = m.get("ground_station").as<bool>();
   if (m.has("replay")) c.replay = m.get("replay").as<bool>();
   if (m.has("drill")) c.drill = m.text("drill");
@@ -211,6 +215,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "esc_status_rate_hz" << YAML::Value << c.esc_status_rate_hz;
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
   e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
+  e << YAML::Key << "discovery_announcement_s" << YAML::Value << c.discovery_announcement_s;
   e << YAML::Key << "ground_station" << YAML::Value << c.ground_station;
   if (c.replay) e << YAML::Key << "replay" << YAML::Value << true;
   if (!c.drill.empty()) e << YAML::Key << "drill" << YAML::Value << c.drill;

@@ -39,7 +39,8 @@ const char* participant_profile() {
 
 }  // namespace
 
-Participant::Participant(uint32_t domain_id, const std::string& node_name) : domain_id_(domain_id), node_name_(node_name) {
+Participant::Participant(uint32_t domain_id, const std::string& node_name, std::chrono::nanoseconds announcement_period)
+    : domain_id_(domain_id), node_name_(node_name) {
   if (domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + " is out of range (0-232)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const char* profile = participant_profile();
@@ -47,6 +48,9 @@ Participant::Participant(uint32_t domain_id, const std::string& node_name) : dom
     fdds::DomainParticipantQos qos;
     factory->get_participant_qos_from_profile(profile, qos);
     qos.name(node_name);
+    if (announcement_period > std::chrono::nanoseconds::zero()) {
+      qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = to_duration(announcement_period);
+    }
     participant_ = factory->create_participant(domain_id, qos);
   } else {
     fdds::DomainParticipantQos qos = factory->get_default_participant_qos();

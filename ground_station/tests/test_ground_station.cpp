@@ -418,7 +418,10 @@ TEST(GroundStationDds, RecordsEverySamplePublishedOverDds) {
   stop = true;
   runner.join();
   EXPECT_EQ(exit_code, 0);
-  EXPECT_EQ(log.str(), "");
+  // Nothing to report but the readiness.
+  const std::string said = log.str();
+  EXPECT_EQ(said.rfind("ground_station: ready after ", 0), 0u) << said;
+  EXPECT_EQ(std::count(said.begin(), said.end(), '\n'), 1) << said;
   const LogContents c = read_log(rc.run_dir + "/run.hlog");
   EXPECT_TRUE(c.closed);
   EXPECT_EQ(decoded<t::VehicleState>(c), peers.vehicle.sent);

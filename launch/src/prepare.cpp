@@ -74,6 +74,7 @@ void allow_for_the_sandbox(config::RunConfig& rc) {
   if (std::getenv("HIL_SANDBOX") == nullptr) return;
   rc.peer_timeout_s = std::max(rc.peer_timeout_s, 10.0);
   rc.ready_timeout_s = std::max(rc.ready_timeout_s, 120.0);
+  rc.discovery_announcement_s = std::max(rc.discovery_announcement_s, 1.0);
 }
 
 }  // namespace hil::launch

@@ -68,7 +68,10 @@ bool Lifecycle::plant_done() const {
 }
 
 DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
-    : ports(rc.domain_id, to_string(as)), lifecycle(ports, as), wiring_(Wiring::of(rc)) {
+    : ports(rc.domain_id, to_string(as),
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(rc.discovery_announcement_s))),
+      lifecycle(ports, as),
+      wiring_(Wiring::of(rc)) {
   options.run_dir = rc.run_dir;
   options.wiring = &wiring_;
   options.lifecycle = &lifecycle;
@@ -117,13 +120,15 @@ namespace {
 
 // configure -> ready: every port matched and the node's own condition holds.
 bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bool>& stop, std::ostream& log) {
-  const auto deadline = Clock::now() + o.match_timeout;
+  const auto start = Clock::now();
+  const auto deadline = start + o.match_timeout;
   std::string why;
   while (!stop) {
     if (o.lifecycle) o.lifecycle->poll();
     why = o.wiring ? unmatched(ports, *o.wiring, o.as) : "";
     if (why.empty() && node.ready(Clock::now(), why)) {
       if (o.lifecycle) o.lifecycle->set(msg::NODE_READY, 0);
+      log << node.name() << ": ready after " << std::chrono::duration<double>(Clock::now() - start).count() << " s" << std::endl;
       return true;
     }
     if (Clock::now() > deadline) {

@@ -115,13 +115,14 @@ void BridgeNode::send_node_status(std::uint64_t clock_us, std::uint32_t uptime_s
   send_all(ns);
 }
 
-// Every frame the bus brought: into the recorder and the load meters; its own frames to the
-// time sync; the others through the fault link into the bridge's logic at stamp_us.
-bool BridgeNode::pump(std::uint64_t stamp_us) {
+// Every frame the bus brought, up to max_frames: into the recorder and the load meters; its
+// own frames to the time sync; the others through the fault link into the bridge's logic at
+// stamp_us. Bounded: where frames come faster than the bridge reads them (the sandbox's one
+// CPU shared by ten processes), an unbounded read never returned to the step.
+std::size_t BridgeNode::pump(std::uint64_t stamp_us, std::size_t max_frames) {
   Frame f;
-  bool any = false;
-  while (bus_.receive(f, 0)) {
-    any = true;
+  std::size_t n = 0;
+  for (; n < max_frames && bus_.receive(f, 0); ++n) {
     recorder_.record(f);
     if (!f.extended) {  // not DroneCAN
       monitor_.on_standard_frame(f.len);
@@ -135,7 +136,7 @@ bool BridgeNode::pump(std::uint64_t stamp_us) {
     if (faults_.receive(f)) bridge_.on_frame(f, stamp_us);
   }
   publish_full_batches(stamp_us);
-  return any;
+  return n;
 }
 
 // Drill CAN faults (docs/drills.md) in force at t_s. They act on command and ESC traffic;
@@ -169,7 +170,7 @@ void BridgeNode::real_time_housekeeping(Clock::time_point now) {
 node::Wake BridgeNode::step(Clock::time_point now) {
   std::string why;
   if (!discovered_ && !ready(now, why)) return {&readable_, 2ms};  // stepped without the runner (tests)
-  if (!lockstep_) real_time_housekeeping(now);
+  if (!lockstep_) return real_time_step(now);
   // Lockstep: one tick per command, each closed once every Status due by its end is in.
   while (true) {
     if (tick_.open) {
@@ -178,15 +179,36 @@ node::Wake BridgeNode::step(Clock::time_point now) {
     }
     if (!commands_.take(cmd_)) break;
     // A repeated answer to the same tick is ignored.
-    if (lockstep_ && commanded_ && cmd_.seq() == last_seq_) continue;
+    if (commanded_ && cmd_.seq() == last_seq_) continue;
     start_tick(cmd_, now);
   }
-  if (!lockstep_) pump(wall_us(now));
+  check_commands_alive(now);
+  return {&commands_, 50ms};
+}
+
+// Real time: the newest command goes on the bus; the ones it superseded while the bridge
+// was not scheduled are stale and are counted, not sent (taking them one by one, a bridge
+// slower than the controller never left the loop, and never sent its NodeStatus or time sync).
+node::Wake BridgeNode::real_time_step(Clock::time_point now) {
+  real_time_housekeeping(now);
+  bool any = false;
+  while (commands_.take(cmd_)) {
+    if (any) ++superseded_commands_;
+    any = true;
+  }
+  if (any) start_tick(cmd_, now);
+  const bool behind = pump(wall_us(now)) == kFramesPerPump;
+  check_commands_alive(now);
+  // Behind the bus: read on at once (the time sync learns its transmission time from the
+  // echo, which waits behind every frame queued before it).
+  return {&commands_, behind ? 0ms : 1ms};
+}
+
+void BridgeNode::check_commands_alive(Clock::time_point now) {
   if (commanded_ && now - last_command_ > peer_timeout_) {
     events_.error(sim_end_us_ * 1000, "peer_silent", "no rotor command for " + std::to_string(rc_.peer_timeout_s) + " s");
     exit_code_ = 3;
   }
-  return {&commands_, lockstep_ ? 50ms : 1ms};
 }
 
 void BridgeNode::start_tick(const msg::RotorCommand& cmd, Clock::time_point now) {
@@ -337,7 +359,7 @@ std::uint64_t BridgeNode::frames_not_recorded() const {
 
 // The last frames (echoes of the last tick) and the final count of what the log lacks.
 void BridgeNode::end(Clock::time_point now) {
-  pump(sim_end_us_);
+  pump(sim_end_us_, kFramesAtEnd);
   if (recording_) {
     publish_full_batches(sim_end_us_);
     recorder_.pop_current(chunk_);
@@ -391,6 +413,7 @@ void BridgeNode::stats(nlohmann::json& j) const {
   j["frames_not_recorded"] = not_recorded_;
   j["frame_stamps_raised"] = recorder_.stamps_raised();
   j["late_status"] = late_status_;
+  j["superseded_commands"] = superseded_commands_;
   j["injected_lost_frames"] = faults_.counters().lost_frames;
   j["injected_corrupted_frames"] = faults_.counters().corrupted_frames;
   j["injected_delayed_frames"] = faults_.counters().delayed_frames;
@@ -403,6 +426,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   // frame once, as the bus carried it, and the real-time time sync learns when it went out.
   SocketCanOptions bus_options;
   bus_options.receive_own_messages = true;
+  // The kernel's receive buffer (a few hundred frames): in real time a deeper one only
+  // delays what the bridge reads (in the sandbox, by seconds: the time sync's echoes came
+  // too late to carry). What overflows is counted (socket_rx_dropped).
   SocketCan bus(rc.can_iface, bus_options);
   node::DdsProcess process(rc, node::NodeName::kCanBridge);
   BridgeNode bridge(rc, process.ports, bus, log);

@@ -25,11 +25,11 @@ namespace {
 
 constexpr std::uint64_t kTickNs = 2'000'000;  // 500 Hz
 
-config::RunConfig run_config() {
+config::RunConfig run_config(config::TimeMode mode = config::TimeMode::kLockstep) {
   config::RunConfig rc;
   rc.airframe_path = std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml";
   rc.wiring = config::Wiring::kHil;
-  rc.time_mode = config::TimeMode::kLockstep;
+  rc.time_mode = mode;
   return rc;
 }
 
@@ -63,6 +63,16 @@ class Driver final : public node::Node {
   }
   bool done() const override { return false; }
   std::uint32_t sent() const { return seq_; }
+  // n commands at once, as a controller's while the bridge was not scheduled.
+  void burst(std::uint32_t n, double omega_radps) {
+    for (std::uint32_t k = 0; k < n; ++k, ++seq_) {
+      msg::RotorCommand c;
+      c.seq(seq_);
+      c.sim_time_ns(seq_ * kTickNs);
+      c.omega_cmd_radps(std::vector<double>(6, omega_radps + k));
+      cmd_.write(c);
+    }
+  }
 
   bool go = false;
   std::uint32_t ticks = 0;  // commands to send (a silent source stops there)
@@ -114,7 +124,7 @@ class EscSlot final : public node::Node {
 };
 
 struct Rig {
-  config::RunConfig rc = run_config();
+  config::RunConfig rc;
   std::ostringstream log;
   node::MemoryBus ports;
   node::testing::Harness h{ports};
@@ -132,7 +142,7 @@ struct Rig {
     o.receive_own_messages = true;
     return o;
   }
-  Rig() {
+  explicit Rig(config::TimeMode mode = config::TimeMode::kLockstep) : rc(run_config(mode)) {
     for (int i = 0; i < 6; ++i) escs.push_back(std::make_unique<EscSlot>(rc, i, can, log));
     h.add(bridge);
     for (auto& e : escs) h.add(*e);
@@ -243,4 +253,42 @@ TEST(BridgeNode, ASilentCommandSourceEndsTheBridgeWithExitStatus3) {
   EXPECT_EQ(j["late_status"], 0);
   EXPECT_EQ(j["rx_errors"], 0);
   EXPECT_EQ(j["frames_not_recorded"], 0);
+}
+
+// Real time: commands that queued while the bridge was not scheduled (the sandbox's one
+// CPU) are stale. The bridge sends the newest, counts the others, and its NodeStatus and
+// GlobalTimeSync keep their pace (taking the queue one by one, a bridge slower than its
+// controller never left the loop, and the bus carried no time sync for seconds).
+TEST(BridgeNode, RealTimeSendsTheNewestOfQueuedCommandsAndKeepsItsHousekeeping) {
+  Rig rig(config::TimeMode::kRealtime);
+  std::vector<Frame> bus;
+  MemoryCanEndpointOptions all;
+  all.receive_own_messages = true;
+  MemoryCanEndpoint tap(rig.can, all);
+  rig.driver.go = false;  // the test writes the commands
+  for (int burst = 0; burst < 20; ++burst) {
+    rig.driver.burst(10, 300.0 + 20 * burst);
+    rig.h.run([] { return false; }, 100ms);
+  }
+  Frame f;
+  int commands = 0, syncs = 0, node_status = 0;
+  while (tap.receive(f, 0)) {
+    const CanIdFields id = parse_can_id(f.id);
+    if (id.source_node_id != 10 || id.kind != TransferKind::kMessage) continue;
+    const std::uint8_t tail = f.data[f.len - 1];
+    if (!tail_start_of_transfer(tail)) continue;  // one per transfer
+    commands += id.data_type_id == RPMCommand::kDataTypeId;
+    syncs += id.data_type_id == GlobalTimeSync::kDataTypeId;
+    node_status += id.data_type_id == NodeStatus::kDataTypeId;
+  }
+  nlohmann::json j;
+  rig.bridge.stats(j);
+  EXPECT_EQ(commands, 20) << "one per burst, the newest";
+  EXPECT_EQ(j["superseded_commands"], 20 * 9);
+  EXPECT_GE(syncs, 3) << "2 s of real time: one every 0.5 s";
+  EXPECT_GE(node_status, 2) << "1 Hz";
+  // Each burst's telemetry answers its newest command (the driver takes it on its next step).
+  rig.h.run([] { return false; }, 1ms);
+  ASSERT_EQ(rig.driver.telemetry.size(), 20u);
+  for (std::uint32_t b = 0; b < 20; ++b) EXPECT_EQ(rig.driver.telemetry[b].seq(), 10 * b + 9) << b;
 }

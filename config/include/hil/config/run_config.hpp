@@ -99,6 +99,11 @@ struct RunConfig {
 
   double peer_timeout_s = 2.0;   // a peer silent this long is reported and the node exits
   double ready_timeout_s = 30.0;  // every node ready (matched, peers found) within this, or exit 3
+  // DDS participant announcement period. A participant that starts while the others are
+  // busy (a restarted node on a loaded machine) can miss part of the endpoint exchange; the
+  // next announcement repairs it (Fast DDS's default is 3 s). 250 ms brings a controller
+  // killed for 200 ms back inside the fall the vehicle recovers from.
+  double discovery_announcement_s = 0.25;
   bool ground_station = true;   // the plant waits for the recorder before it starts
   // The ground station records `hil replay` (docs/replay.md), not a live run: the run's
   // topics (of `wiring`) each come from the play alone.

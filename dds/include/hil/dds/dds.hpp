@@ -48,10 +48,12 @@ std::string shipped_profile_path();
 Duration to_duration(std::chrono::nanoseconds d);
 
 // One DomainParticipant with one publisher and one subscriber. Uses the user's profile
-// when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile.
+// when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile with
+// `announcement_period` (zero: the profile's) between the participant's announcements.
 class Participant {
  public:
-  Participant(uint32_t domain_id, const std::string& node_name);
+  Participant(uint32_t domain_id, const std::string& node_name,
+              std::chrono::nanoseconds announcement_period = std::chrono::nanoseconds::zero());
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -28,7 +28,10 @@ std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
 
 // Inside the sandbox one CPU runs every node with ~40 us syscalls: peers may be slower to
 // answer (peer_timeout_s 10 s) and to start (ready_timeout_s 120 s: a real-time HIL start,
-// six ESCs sending Status from the first moment, took 28 s of the default 30 here).
+// six ESCs sending Status from the first moment, took 28 s of the default 30 here), and
+// announce less often (discovery_announcement_s 1 s: each announcement goes to 32 ports,
+// and at 250 ms ten participants took the sandbox's `hil bench can` from 0.091-0.099 x real
+// time to 0.089).
 void allow_for_the_sandbox(config::RunConfig& rc);
 
 }  // namespace hil::launch

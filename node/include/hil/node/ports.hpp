@@ -132,7 +132,9 @@ class Output final : public PortBase {
 // The ports of one node, on DDS or on a MemoryBus. Ports live as long as this object.
 class Ports {
  public:
-  Ports(std::uint32_t domain_id, const std::string& node) : participant_(std::make_unique<dds::Participant>(domain_id, node)) {}
+  Ports(std::uint32_t domain_id, const std::string& node,
+        std::chrono::nanoseconds announcement_period = std::chrono::nanoseconds::zero())
+      : participant_(std::make_unique<dds::Participant>(domain_id, node, announcement_period)) {}
   explicit Ports(MemoryBus& bus) : bus_(&bus) {}
   Ports() = default;  // a node outside DDS (a virtual ESC): no ports
 

@@ -58,11 +58,15 @@ class BridgeNode final : public node::Node {
   };
 
   std::uint64_t wall_us(node::Clock::time_point now) const;
-  bool pump(std::uint64_t stamp_us);
+  static constexpr std::size_t kFramesPerPump = 256;  // about 25 ms of reading in the sandbox
+  static constexpr std::size_t kFramesAtEnd = 65536;  // the last echoes, and what queued behind them
+  std::size_t pump(std::uint64_t stamp_us, std::size_t max_frames = kFramesPerPump);  // frames read
   void send_all(const TxFrames& frames);
   void send_node_status(std::uint64_t clock_us, std::uint32_t uptime_s);
   void update_can_faults(double t_s);
   void real_time_housekeeping(node::Clock::time_point now);
+  node::Wake real_time_step(node::Clock::time_point now);
+  void check_commands_alive(node::Clock::time_point now);
   void start_tick(const msg::RotorCommand& cmd, node::Clock::time_point now);
   void open_status_wait(node::Clock::time_point now);
   bool status_wait_over(node::Clock::time_point now);
@@ -108,6 +112,7 @@ class BridgeNode final : public node::Node {
   std::vector<std::uint64_t> next_due_us_, wanted_, late_count_;
   std::vector<bool> late_, due_;
   std::uint64_t sim_end_us_ = 0, late_status_ = 0, not_recorded_ = 0;
+  std::uint64_t superseded_commands_ = 0;  // real time: stale commands not sent
   double wall_s_ = 0.0;
   std::vector<double> bus_latency_us_;  // command frames out -> every due Status back (wall)
   int exit_code_ = 0;
