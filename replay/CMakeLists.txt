@@ -4,7 +4,7 @@
 add_library(hil_replay src/run_source.cpp src/log_compare.cpp src/play.cpp src/rerun.cpp src/node_replay.cpp src/node_replay_report.cpp
             src/bus_replay.cpp)
 target_include_directories(hil_replay PUBLIC include)
-target_link_libraries(hil_replay PUBLIC hil_config PRIVATE hil_core hil_logs hil_logs_export hil_idl hil_dds hil_node hil_launch hil_postrun hil_socketcan
+target_link_libraries(hil_replay PUBLIC hil_config hil_logs PRIVATE hil_core hil_logs_export hil_idl hil_dds hil_node hil_launch hil_postrun hil_socketcan
                       hil_controller_node hil_plant_node yaml-cpp
                       nlohmann_json::nlohmann_json hil_warnings)
 target_compile_definitions(hil_replay PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}" HIL_VERSION="${PROJECT_VERSION}")

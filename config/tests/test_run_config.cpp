@@ -45,6 +45,7 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
   c.p_ref_W_m = {15, 10, 20};
   c.sensor_noise_scale = 0.0;
   c.ground_station = false;
+  c.discovery_announcement_s = 0.5;
   const std::string path = temp_file("rc.yaml");
   save_run_config(c, path);
   const RunConfig r = load_run_config(path);
@@ -60,6 +61,7 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
   EXPECT_EQ(r.p_ref_W_m, c.p_ref_W_m);
   EXPECT_EQ(r.sensor_noise_scale, 0.0);
   EXPECT_FALSE(r.ground_station);
+  EXPECT_EQ(r.discovery_announcement_s, 0.5);
 }
 
 TEST(RunConfig, BadValuesNameTheFieldAndLine) {
@@ -76,6 +78,10 @@ TEST(RunConfig, BadValuesNameTheFieldAndLine) {
   EXPECT_NE(error_of(std::string(kMinimal) + "q0_WB: [2, 0, 0, 0]\n").find("unit norm"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "colour: red\n").find("field 'colour': unknown key"), std::string::npos);
   EXPECT_NE(error_of("airframe: [\n").find("malformed YAML"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "discovery_announcement_s: 0\n")
+                .find(":6: field 'discovery_announcement_s': must be in [0.05, 60] s"),
+            std::string::npos)
+      << error_of(std::string(kMinimal) + "discovery_announcement_s: 0\n");
 }
 
 TEST(RunConfig, ControllerSectionOfTheAirframeFile) {

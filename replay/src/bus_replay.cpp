@@ -24,6 +24,7 @@
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/replay/replay.hpp"
+#include "hil/replay/run_source.hpp"
 
 namespace hil::replay {
 
@@ -181,15 +182,7 @@ int bus_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
   if (rec.outside_window > 0) out << ", " << rec.outside_window << " frames outside --from/--to";
   if (rec.frames_not_recorded > 0) out << "; the bridge could not record " << rec.frames_not_recorded << " frames of the run";
   out << "\n";
-  if (rec.read.damaged_region_count == 0 && !rec.read.header_damaged) {
-    out << "  log damage: none\n";
-  } else {
-    out << "  log damage: " << rec.read.damaged_region_count << " region(s), " << rec.read.bytes_skipped
-        << " bytes skipped, about " << rec.read.approx_records_lost << " record(s) lost\n";
-    for (const logs::DamagedRegion& d : rec.read.damaged) {
-      out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << "\n";
-    }
-  }
+  print_log_damage(rec.read, out);
   return failed > 0 ? 3 : 0;
 }
 

@@ -28,6 +28,7 @@
 #include "hil/launch/domain.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/replay/replay.hpp"
+#include "hil/replay/run_source.hpp"
 
 namespace hil::replay {
 
@@ -435,17 +436,7 @@ int print_summary(const ReplayOptions& o, const Recording& rec, std::uint32_t do
   if (rec.no_schema > 0) out << ", " << rec.no_schema << " of a topic whose SCHEMA record was lost";
   if (rec.type_conflict > 0) out << ", " << rec.type_conflict << " of a topic recorded again with another type";
   out << "\n";
-  if (rec.read.damaged_region_count == 0 && !rec.read.header_damaged) {
-    out << "  log damage: none\n";
-  } else {
-    out << "  log damage: " << rec.read.damaged_region_count << " region(s), " << rec.read.bytes_skipped
-        << " bytes skipped, about " << rec.read.approx_records_lost << " record(s) lost"
-        << (rec.read.header_damaged ? "; file header damaged" : "") << "\n";
-    for (const logs::DamagedRegion& d : rec.read.damaged) {
-      out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << " ("
-          << (d.records_lost_exact ? "" : "about ") << d.approx_records_lost << " record(s) lost)\n";
-    }
-  }
+  print_log_damage(rec.read, out);
   int status = 0;
   if (failed > 0) {
     out << "  " << failed << " sample(s) could not be published (a reader too slow for --rate; --rate 0 waits for it)\n";

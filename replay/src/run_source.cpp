@@ -254,4 +254,17 @@ bool apply_sets(const std::vector<std::string>& sets, RunSource& src, std::strin
   return true;
 }
 
+void print_log_damage(const logs::ReadStats& read, std::ostream& out) {
+  if (read.damaged_region_count == 0 && !read.header_damaged) {
+    out << "  log damage: none\n";
+    return;
+  }
+  out << "  log damage: " << read.damaged_region_count << " region(s), " << read.bytes_skipped << " bytes skipped, about "
+      << read.approx_records_lost << " record(s) lost" << (read.header_damaged ? "; file header damaged" : "") << "\n";
+  for (const logs::DamagedRegion& d : read.damaged) {
+    out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << " ("
+        << (d.records_lost_exact ? "" : "about ") << d.approx_records_lost << " record(s) lost)\n";
+  }
+}
+
 }  // namespace hil::replay

@@ -4,8 +4,11 @@
 #pragma once
 
 #include <map>
+#include <ostream>
 #include <string>
 #include <vector>
+
+#include "hil/logs/run_log_reader.hpp"
 
 namespace hil::replay {
 
@@ -24,5 +27,8 @@ bool open_run(const std::string& run, RunSource& out, std::string& error);
 // (run configuration, airframe, drill). False with `error` naming the key and the value
 // when a key is unknown or the changed document does not validate.
 bool apply_sets(const std::vector<std::string>& sets, RunSource& src, std::string& error);
+
+// The summary's "log damage" line: none, or the damaged regions and what each lost.
+void print_log_damage(const logs::ReadStats& read, std::ostream& out);
 
 }  // namespace hil::replay
