@@ -20,8 +20,12 @@ inline nlohmann::json read_json(const std::filesystem::path& p) {
 
 // `hil drill ARGS --run-dir DIR`: the exit status, the run directory as the last line, and
 // DIR/report.json.
-inline nlohmann::json run_drill(const std::string& args, const std::filesystem::path& dir, int expect_exit = 0) {
-  const Result r = run_hil("drill " + args + " --run-dir " + dir.string());
+// A real-time drill is flown again when the machine did not hold real time
+// (run_hil_in_real_time).
+inline nlohmann::json run_drill(const std::string& args, const std::filesystem::path& dir, int expect_exit = 0,
+                                bool real_time = false) {
+  const std::string cmd = "drill " + args + " --run-dir " + dir.string();
+  const Result r = real_time ? run_hil_in_real_time(cmd, dir) : run_hil(cmd);
   EXPECT_EQ(r.exit_code, expect_exit) << r.out;
   EXPECT_NE(r.out.find(dir.string() + "\n"), std::string::npos) << r.out;
   return read_json(dir / "report.json");

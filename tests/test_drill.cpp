@@ -108,7 +108,7 @@ TEST(Drill, RestoredRotorRestartsAndTheHealthyControllerTakesOver) {
 
 TEST(Drill, ControllerKilledFor200msKeepsTheTiltHexAirborne) {
   const fs::path dir = fresh_dir("controller-kill");
-  const auto r = run_drill("tilt-hex-controller-kill", dir);
+  const auto r = run_drill("tilt-hex-controller-kill", dir, 0, /*real_time=*/true);
   EXPECT_NE(r["verdict"], "lost") << r.dump(2);
   EXPECT_FALSE(r["on_ground"].get<bool>());
   bool restarted = false;
@@ -118,7 +118,7 @@ TEST(Drill, ControllerKilledFor200msKeepsTheTiltHexAirborne) {
 
 TEST(Drill, KilledGroundStationRestartsAndNothingAfterTheGapIsLost) {
   const fs::path dir = fresh_dir("gs-kill");
-  const auto r = run_drill("tilt-hex-ground-station-kill", dir);
+  const auto r = run_drill("tilt-hex-ground-station-kill", dir, 0, /*real_time=*/true);
   EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
   // The log reads to the end of the run: the last state is at t = 6 s, recorded after the gap.
   EXPECT_NEAR(r["sim_s"].get<double>(), 6.0, 1e-6);

@@ -229,7 +229,8 @@ TEST(Fly, LogOfAKilledGroundStationStillReads) {
 
 TEST(Fly, RealtimeRunReportsControlJitter) {
   const fs::path dir = fresh_dir("realtime");
-  const Result r = run("fly tilt-hex --manoeuvre hover --duration 2 --realtime --quiet --run-dir " + dir.string());
+  const Result r =
+      hil::test::run_hil_in_real_time("fly tilt-hex --manoeuvre hover --duration 2 --realtime --quiet --run-dir " + dir.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto s = summary(dir);
   EXPECT_NEAR(s["realtime_factor"].get<double>(), 1.0, 0.1);

@@ -87,6 +87,26 @@ inline Result run_hil(const std::string& args, const std::string& cwd = "") {
   return r;
 }
 
+// A real-time run (`hil fly/drill ... --realtime --run-dir DIR`) whose test is about
+// something else than the machine's pace (a drill's kill and restart, the jitter figures).
+// On a shared machine (CI) a stall outside the run can cost it real time; the run then says
+// "real time not held" with exit 3, which is the product telling the truth (test_realtime
+// checks that). Such a run is flown again, in a fresh DIR, up to `attempts` times, and each
+// repeat is printed; any other outcome is returned as it is.
+inline Result run_hil_in_real_time(const std::string& args, const std::filesystem::path& dir, int attempts = 3) {
+  Result r;
+  for (int attempt = 1; attempt <= attempts; ++attempt) {
+    std::filesystem::remove_all(dir);
+    r = run_hil(args);
+    const bool machine_fell_behind = r.exit_code == 3 && r.out.find("real time not held") != std::string::npos;
+    if (!machine_fell_behind || attempt == attempts) break;
+    const std::size_t at = r.out.rfind("real time not held");
+    std::cout << "attempt " << attempt << " of " << attempts << ": " << r.out.substr(at, r.out.find('\n', at) - at)
+              << "; flying again\n";
+  }
+  return r;
+}
+
 // The last lines of every node log (*.log) of a run directory: what a failed test prints, so
 // that a failure seen only on CI says which node stopped and why.
 inline std::string node_logs(const std::filesystem::path& run_dir, std::size_t lines = 12) {

@@ -43,7 +43,9 @@ void Lifecycle::set(msg::LifecycleState s, std::uint64_t sim_time_ns, const std:
 void Lifecycle::poll() {
   while (in_.take(sample_)) {
     for (int k = 0; k < kNodeNames; ++k) {
-      if (std::string(sample_.node()) == to_string(static_cast<NodeName>(k))) peers_[k] = sample_.state();
+      if (std::string(sample_.node()) != to_string(static_cast<NodeName>(k))) continue;
+      peers_[k] = sample_.state();
+      ++samples_[k];
     }
   }
 }

@@ -17,6 +17,13 @@ const char* to_string(NodeName n) {
   return "?";
 }
 
+std::optional<NodeName> node_named(const std::string& name) {
+  for (int k = 0; k < kNodeNames; ++k) {
+    if (name == to_string(static_cast<NodeName>(k))) return static_cast<NodeName>(k);
+  }
+  return std::nullopt;
+}
+
 std::string names(NodeSet s) {
   std::string out;
   for (int k = 0; k < kNodeNames; ++k) {

@@ -163,6 +163,80 @@ TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
   EXPECT_NE(log.str().find("rotor command from the controller silent for 2 s"), std::string::npos) << log.str();
 }
 
+// Real time, a drill that kills the ground station at 0.2 s and restarts it 0.1 s later: the
+// plant's late ticks are the drill's doing (counted apart) from the kill until the restarted
+// node runs, however long its start-up takes, and the machine's again from then on.
+TEST(PlantNode, RealTimeLateTicksAreTheDrillsUntilTheRestartedNodeRuns) {
+  config::RunConfig rc = sil_config(1.0);
+  rc.time_mode = config::TimeMode::kRealtime;
+  config::Fault kill;
+  kill.t_s = 0.2;
+  kill.kind = config::FaultKind::kProcessKill;
+  kill.node = "ground_station";
+  kill.duration_s = 0.1;
+  rc.faults = {kill};
+  node::MemoryBus bus;
+  node::Ports ports(bus);
+  node::Lifecycle lifecycle(ports, NodeName::kPlant);
+  std::ostringstream log;
+  node::testing::Harness h(bus);
+  plant::PlantNode plant(rc, ports, lifecycle, log, [&] { return h.now(); });
+  h.add(plant);
+  node::Ports gs_ports(bus);
+  node::Lifecycle gs(gs_ports, NodeName::kGroundStation);
+  gs.set(msg::NODE_RUNNING, 0);
+  // The test is the controller: it answers every measurement at once.
+  Peer ctl(bus);
+  auto& meas = ctl.ports.input<node::topic::StateMeasurement>();
+  auto& cmd_out = ctl.ports.output<node::topic::RotorCommand>();
+  msg::StateMeasurement m;
+  msg::RotorCommand cmd;
+  cmd.omega_cmd_radps(std::vector<double>(6, 400.0));
+  auto run_to = [&](double t_s) {
+    ASSERT_TRUE(h.run(
+        [&] {
+          lifecycle.poll();
+          while (meas.take(m)) {
+            cmd.seq(m.seq());
+            cmd_out.write(cmd);
+          }
+          return plant.sim_time_ns() >= static_cast<std::uint64_t>(t_s * 1e9);
+        },
+        2s));
+  };
+  // The machine stalls the plant for 20 ms: the next 10 ticks are late.
+  auto stall_then_run_to = [&](double t_s) {
+    h.advance(20ms);
+    run_to(t_s);
+  };
+  auto misses = [&] {
+    nlohmann::json j;
+    plant.stats(j);
+    return std::pair{j["deadline_misses"].get<int>(), j["deadline_misses_in_drill_outages"].get<int>()};
+  };
+  run_to(0.1);
+  stall_then_run_to(0.15);  // before the kill: the machine's
+  run_to(0.25);
+  stall_then_run_to(0.28);  // killed: the drill's
+  run_to(0.4);
+  stall_then_run_to(0.45);  // past the 0.1 s, the restart not running yet: still the drill's
+  const auto [machine, drill] = misses();
+  EXPECT_GE(machine, 9);
+  EXPECT_LE(machine, 11);
+  EXPECT_GE(drill, 18);
+  EXPECT_LE(drill, 22);
+  node::Ports restarted_ports(bus);
+  node::Lifecycle restarted(restarted_ports, NodeName::kGroundStation);
+  restarted.set(msg::NODE_READY, 0);
+  restarted.set(msg::NODE_RUNNING, 0);
+  run_to(0.5);
+  stall_then_run_to(0.6);  // the restart runs: the machine's again
+  const auto [machine_after, drill_after] = misses();
+  EXPECT_EQ(drill_after, drill);
+  EXPECT_GE(machine_after - machine, 9);
+  EXPECT_LE(machine_after - machine, 11);
+}
+
 // The closed loop in one process: plant and controller on the bus, lockstep, 2 s. The vehicle
 // flies to the reference (started 10 cm off; thesis Prop. 5.1: exponentially stable), and two
 // runs give the same samples (lockstep is deterministic whatever the stepping order).

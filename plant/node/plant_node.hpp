@@ -50,7 +50,7 @@ class PlantNode final : public node::Node {
   void finish_tick();
   void keep_pace(node::Clock::time_point now);
   void silent(const std::string& what);
-  bool drill_outage(double t_s) const;
+  bool drill_outage(double t_s);
 
   const config::RunConfig& rc_;
   node::Lifecycle& lifecycle_;
@@ -93,6 +93,11 @@ class PlantNode final : public node::Node {
   std::int64_t last_command_ns_ = 0;
   std::uint32_t newest_command_seq_ = 0;
   bool in_outage_ = false;
+  // Per fault of rc_.faults: a killed DDS node's state samples at the kill, and whether its
+  // restart is running (drill_outage).
+  static constexpr std::uint64_t kNotKilled = ~std::uint64_t{0};
+  std::vector<std::uint64_t> samples_at_kill_;
+  std::vector<char> restarted_;
   double wall_s_ = 0.0;
 };
 

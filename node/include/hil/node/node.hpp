@@ -66,6 +66,8 @@ class Lifecycle {
   // Takes the peers' state changes.
   void poll();
   std::optional<msg::LifecycleState> peer(NodeName n) const;
+  // How many state samples the peer has published so far (a restarted peer's count goes on).
+  std::uint64_t peer_samples(NodeName n) const { return samples_[static_cast<int>(n)]; }
   // Every node of `nodes` (but this one) is ready or running; else the ones that are not.
   bool ready(NodeSet nodes, std::string& not_ready) const;
   bool plant_done() const;  // the run's clock has ended (ended or aborted)
@@ -76,6 +78,7 @@ class Lifecycle {
   Input<topic::NodeState>& in_;
   std::uint32_t seq_ = 0;
   std::optional<msg::LifecycleState> peers_[kNodeNames];
+  std::uint64_t samples_[kNodeNames] = {};
   msg::NodeState sample_;
 };
 

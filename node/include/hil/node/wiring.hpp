@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@ namespace hil::node {
 enum class NodeName : std::uint8_t { kPlant, kController, kCanBridge, kGroundStation };
 inline constexpr int kNodeNames = 4;
 const char* to_string(NodeName n);  // "plant", "controller", "can_bridge", "ground_station"
+std::optional<NodeName> node_named(const std::string& name);  // nullopt: not a DDS node (e.g. "esc3")
 
 using NodeSet = std::uint8_t;  // bit k: NodeName k
 inline constexpr NodeSet bit(NodeName n) { return static_cast<NodeSet>(1u << static_cast<unsigned>(n)); }
