@@ -47,6 +47,18 @@ struct ControllerOnBus {
   ControllerOnBus() { h.add(ctl); }
 };
 
+// A plant on the bus, on the harness' clock; the test plays its peers.
+struct PlantOnBus {
+  explicit PlantOnBus(config::RunConfig c) : rc(std::move(c)) { h.add(plant); }
+  const config::RunConfig rc;
+  node::MemoryBus bus;
+  node::Ports ports{bus};
+  node::Lifecycle lifecycle{ports, NodeName::kPlant};
+  std::ostringstream log;
+  node::testing::Harness h{bus};
+  plant::PlantNode plant{rc, ports, lifecycle, log, [this] { return h.now(); }};
+};
+
 }  // namespace
 
 // The plant re-sends a measurement it got no answer to (its reader may have been matching):
@@ -139,17 +151,13 @@ TEST(PlantNode, StartsOnlyWhenEveryPeerIsReady) {
 // Lockstep: no command for the tick, the measurement goes out again every 100 ms, and after
 // the peer timeout the run ends with exit status 3 and a peer_silent event.
 TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
-  const config::RunConfig rc = sil_config(1.0);
-  node::MemoryBus bus;
-  Peer ctl(bus);
+  PlantOnBus p(sil_config(1.0));
+  const config::RunConfig& rc = p.rc;
+  node::testing::Harness& h = p.h;
+  plant::PlantNode& plant = p.plant;
+  Peer ctl(p.bus);
   auto& meas = ctl.ports.input<node::topic::StateMeasurement>();
   auto& events = ctl.ports.input<node::topic::RunEvent>();
-  node::Ports ports(bus);
-  node::Lifecycle lifecycle(ports, NodeName::kPlant);
-  std::ostringstream log;
-  node::testing::Harness h(bus);
-  plant::PlantNode plant(rc, ports, lifecycle, log, [&] { return h.now(); });
-  h.add(plant);
   const auto t0 = h.now();
   ASSERT_TRUE(h.run([&] { return plant.done(); }, 10s));
   EXPECT_EQ(plant.exit_code(), 3);
@@ -160,7 +168,7 @@ TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
   const auto e = events.take_all();
   ASSERT_FALSE(e.empty());
   EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
-  EXPECT_NE(log.str().find("rotor command from the controller silent for 2 s"), std::string::npos) << log.str();
+  EXPECT_NE(p.log.str().find("rotor command from the controller silent for 2 s"), std::string::npos) << p.log.str();
 }
 
 // Real time, a drill that kills the ground station at 0.2 s and restarts it 0.1 s later: the
@@ -175,13 +183,10 @@ TEST(PlantNode, RealTimeLateTicksAreTheDrillsUntilTheRestartedNodeRuns) {
   kill.node = "ground_station";
   kill.duration_s = 0.1;
   rc.faults = {kill};
-  node::MemoryBus bus;
-  node::Ports ports(bus);
-  node::Lifecycle lifecycle(ports, NodeName::kPlant);
-  std::ostringstream log;
-  node::testing::Harness h(bus);
-  plant::PlantNode plant(rc, ports, lifecycle, log, [&] { return h.now(); });
-  h.add(plant);
+  PlantOnBus p(rc);
+  node::MemoryBus& bus = p.bus;
+  node::testing::Harness& h = p.h;
+  plant::PlantNode& plant = p.plant;
   node::Ports gs_ports(bus);
   node::Lifecycle gs(gs_ports, NodeName::kGroundStation);
   gs.set(msg::NODE_RUNNING, 0);
@@ -195,7 +200,7 @@ TEST(PlantNode, RealTimeLateTicksAreTheDrillsUntilTheRestartedNodeRuns) {
   auto run_to = [&](double t_s) {
     ASSERT_TRUE(h.run(
         [&] {
-          lifecycle.poll();
+          p.lifecycle.poll();
           while (meas.take(m)) {
             cmd.seq(m.seq());
             cmd_out.write(cmd);
