@@ -56,18 +56,78 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
                                 {"wall_s", wall_s},
                                 {"sim_s", c.duration_s * static_cast<double>(drills.size())},
                                 {"drills_per_hour", per_hour}};
-  out["speed"] = speed;
+  if (wall_s > 0) out["speed"] = speed;  // a merge does not know how the drills were run
   std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
-  if (!o.json_path.empty() && !(std::ofstream(o.json_path) << speed.dump(2) << "\n")) {
+  if (wall_s > 0 && !o.json_path.empty() && !(std::ofstream(o.json_path) << speed.dump(2) << "\n")) {
     std::cerr << "hil campaign: error: cannot write " << o.json_path << "\n";
   }
   const int disagreements = out["disagreements"].get<int>();
   std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
               out["def6_disagreements"].get<int>(),
               disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
-  std::printf("%.0f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
+  if (wall_s > 0) std::printf("%.0f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
   std::cout << dir << "\n";
   return disagreements == 0 ? 0 : 1;
+}
+
+// Shell words: 'text' with every ' closed, escaped and reopened.
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+// --list: the plan (DIR/drills/*.yaml, DIR/campaign.yaml) and one self-contained command a
+// drill on stdout, for a job runner (GNU parallel, a Slurm array, a CI matrix); then
+// `hil campaign merge DIR` builds the table.
+int list_campaign(const std::string& file, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
+                  const std::string& data_root) {
+  std::error_code ec;
+  fs::copy_file(file, dir + "/campaign.yaml", fs::copy_options::overwrite_existing, ec);
+  if (ec) return error("cannot copy " + file + " to " + dir + "/campaign.yaml: " + ec.message());
+  const std::string self = fs::canonical("/proc/self/exe").string();
+  for (const launch::CampaignDrill& d : drills) {
+    std::cout << "HIL_HOME=" << quoted(data_root) << " " << quoted(self) << " drill " << quoted(d.drill_path) << " --run-dir "
+              << quoted(d.run_dir) << " --quiet\n";
+  }
+  std::cerr << "hil campaign: " << drills.size() << " drill commands; when they have run: hil campaign merge " << dir << "\n";
+  return 0;
+}
+
+// `merge DIR [DIR...]`: the plan of the first DIR (its campaign.yaml, as --list left it), each
+// drill's report.json from whichever DIR holds DIR/<drill>/report.json.
+int merge_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
+  const std::string dir = o.merge_dirs.front();
+  config::CampaignFile c;
+  try {
+    c = config::load_campaign_file(dir + "/campaign.yaml", airframes_dir);
+  } catch (const config::ConfigError& e) {
+    return error(std::string(e.what()) + " (merge takes the directory `hil campaign FILE --list --run-dir DIR` made)");
+  }
+  std::vector<launch::CampaignDrill> drills;
+  if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
+  std::vector<nlohmann::json> reports(drills.size());
+  std::vector<std::string> missing;
+  for (std::size_t i = 0; i < drills.size(); ++i) {
+    for (const std::string& d : o.merge_dirs) {
+      const fs::path report = fs::path(d) / drills[i].name / "report.json";
+      if (!fs::exists(report)) continue;
+      reports[i] = postrun::read_json_file(report.string());
+      drills[i].run_dir = report.parent_path().string();
+      break;
+    }
+    if (reports[i].empty()) missing.push_back(drills[i].name);
+  }
+  if (!missing.empty()) {
+    std::string names;
+    for (std::size_t k = 0; k < missing.size() && k < 5; ++k) names += (k ? ", " : "") + missing[k];
+    return error(std::to_string(missing.size()) + " of " + std::to_string(drills.size()) +
+                 " drills have no readable <drill>/report.json in the directories given: " + names +
+                 (missing.size() > 5 ? ", ..." : ""));
+  }
+  std::cerr << "hil campaign: " << c.name << ": merged " << drills.size() << " drills from " << o.merge_dirs.size()
+            << " director" << (o.merge_dirs.size() == 1 ? "y" : "ies") << "\n";
+  return report_campaign(o, c, dir, drills, reports, 0, 0.0);
 }
 
 }  // namespace
@@ -79,13 +139,22 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
                          "and compare each verdict with the analysis' two predictions for the rotors left: seed 000 Def. 6,\n"
                          "and the limit-aware one (hover within the speed limits, authority for the transient). Writes "
                          "campaign.json and campaign.csv; prints the run directory last.");
-  cmd->add_option("file", o.file, "Campaign YAML (docs/drills.md), e.g. campaigns/hexarotors-single.yaml")->required();
+  cmd->add_option("file", o.file, "Campaign YAML (docs/drills.md), e.g. campaigns/hexarotors-single.yaml");
+  cmd->add_flag("--list", o.list,
+                "Run nothing: plan the drills into the run directory and print one self-contained `hil drill` command\n"
+                "per drill (for GNU parallel, a Slurm job array or a CI matrix); then `hil campaign merge DIR`");
+  CLI::App* merge = cmd->add_subcommand(
+      "merge", "The campaign table (campaign.csv, campaign.json) from drills run by `--list`'s commands: the plan of the\n"
+               "first DIR, each drill's report from whichever DIR holds DIR/<drill>/report.json");
+  merge->add_option("dirs", o.merge_dirs, "Run directories (the first is the one --list made)")->required();
   cmd->add_option("--run-dir", o.run_dir, "Campaign directory (default runs/<time>-campaign-<name>)");
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
 }
 
-int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
+int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, const std::string& data_root) {
+  if (!o.merge_dirs.empty()) return merge_campaign(o, airframes_dir);
+  if (o.file.empty()) return error("a campaign file is needed, e.g. hil campaign campaigns/hexarotors-single.yaml");
   config::CampaignFile c;
   try {
     c = config::load_campaign_file(o.file, airframes_dir);
@@ -96,6 +165,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
   std::vector<launch::CampaignDrill> drills;
   if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
+  if (o.list) return list_campaign(o.file, dir, drills, data_root);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;
   std::cerr << "hil campaign: " << c.name << ": " << drills.size() << " drills, " << parallel << " at a time, "

@@ -5,11 +5,14 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace hil::cli {
 
 struct CampaignOptions {
   std::string file;
+  bool list = false;                   // --list: print one `hil drill` command per drill, run none
+  std::vector<std::string> merge_dirs;  // `campaign merge DIR...`: the table from drills run elsewhere
   std::string run_dir;
   std::string runs_root = "runs";
   int parallel = 0;       // 0: the file's
@@ -17,6 +20,7 @@ struct CampaignOptions {
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);
-int run_campaign(const CampaignOptions& opts, const std::string& airframes_dir);
+// data_root: where airframes/ and drills/ live (HIL_HOME), for --list's commands.
+int run_campaign(const CampaignOptions& opts, const std::string& airframes_dir, const std::string& data_root);
 
 }  // namespace hil::cli

@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("fly")) return hil::cli::run_fly(fly, airframes);
   const std::string drills = (std::filesystem::path(data_root()) / "drills").string();
   if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
-  if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes);
+  if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes, data_root());
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
   if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, airframes);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);

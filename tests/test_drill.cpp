@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "drill_util.hpp"
 
@@ -222,4 +223,60 @@ TEST(Campaign, ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss) {
     EXPECT_TRUE(row["agrees"].get<bool>()) << row.dump();
   }
   EXPECT_EQ(r.exit_code, 0) << r.out;
+}
+
+// Campaigns beyond one machine go through an existing job runner (issue 16): `--list` prints
+// one self-contained `hil drill` command a drill, GNU parallel runs them (from another working
+// directory), and `merge` builds the table `hil campaign` builds when it runs the drills
+// itself (SIL lockstep drills repeat bit for bit). A drill without its report is named.
+TEST(Campaign, ListedDrillsRunByGnuParallelMergeToTheCampaignsOwnTable) {
+  const fs::path dir = fresh_dir("campaign-list");
+  fs::create_directories(dir);
+  const fs::path file = dir / "small.yaml";
+  std::ofstream(file) << "name: small\nairframes: [tilt-hex]\nlosses: single\nseeds: [1]\nwiring: sil\nduration_s: 5\n"
+                         "fault_at_s: 1\nparallel: 2\n";
+  const fs::path listed = dir / "listed";
+  const auto list = hil::test::run_hil("campaign " + file.string() + " --list --run-dir " + listed.string());
+  ASSERT_EQ(list.exit_code, 0) << list.out;
+  EXPECT_TRUE(fs::exists(listed / "campaign.yaml"));
+  std::ofstream commands(dir / "commands.txt");
+  int n = 0;
+  std::istringstream lines(list.out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(" drill '") == std::string::npos) continue;
+    commands << line << "\n";
+    ++n;
+  }
+  commands.close();
+  EXPECT_EQ(n, 6) << list.out;
+  const std::string parallel = "cd / && parallel --will-cite -j 2 < '" + (dir / "commands.txt").string() + "' > '" +
+                               (dir / "parallel.log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(parallel.c_str()), 0) << "GNU parallel (Debian package parallel): see " << dir / "parallel.log";
+  const auto merged = hil::test::run_hil("campaign merge " + listed.string());
+  const fs::path own = dir / "own";
+  const auto direct = hil::test::run_hil("campaign " + file.string() + " --run-dir " + own.string());
+  EXPECT_EQ(merged.exit_code, direct.exit_code) << merged.out << direct.out;
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(text(listed / "campaign.csv"), text(own / "campaign.csv"));
+  // The printed table too (the header and a row a drill).
+  auto table = [](const std::string& out) {
+    std::string rows;
+    std::istringstream in(out);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("airframe ", 0) == 0 || line.rfind("tilt-hex ", 0) == 0) rows += line + "\n";
+    }
+    return rows;
+  };
+  const std::string merged_table = table(merged.out);
+  EXPECT_EQ(std::count(merged_table.begin(), merged_table.end(), '\n'), 7) << merged.out;
+  EXPECT_EQ(merged_table, table(direct.out));
+  fs::remove(listed / "tilt-hex-r3-s1" / "report.json");
+  const auto incomplete = hil::test::run_hil("campaign merge " + listed.string());
+  EXPECT_EQ(incomplete.exit_code, 2);
+  EXPECT_NE(incomplete.out.find("1 of 6 drills have no readable <drill>/report.json in the directories given: tilt-hex-r3-s1"),
+            std::string::npos)
+      << incomplete.out;
 }
