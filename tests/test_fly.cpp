@@ -257,3 +257,33 @@ TEST(Fly, InterruptStopsEveryNode) {
   EXPECT_EQ(summary(dir)["exit_reason"], "interrupted");
   for (const char* node : {"hil-plant", "hil-controller", "hil-ground-station"}) EXPECT_EQ(find_node(node, dir), -1) << node;
 }
+
+// An intruder on the run's domain (issue 16, without DDS Security): a second hil-controller
+// started by hand on a running hover's domain. The plant names it (the topic, its owner, the
+// intruder's participant) as an "intruder" event and ends the run with exit status 3, and
+// the summary says why; the run does not report `completed`.
+TEST(Fly, ASecondControllerOnTheRunsDomainStopsTheRunAndIsNamed) {
+  const fs::path dir = fresh_dir("intruder");
+  Result fly;
+  std::thread flight([&] { fly = run("fly tilt-hex --manoeuvre hover --duration 60 --run-dir " + dir.string()); });
+  auto file_has = [](const fs::path& p, const std::string& what) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {}).find(what) != std::string::npos;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (!file_has(dir / "plant.log", "ready after") && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  const std::string controller = (fs::path(HIL_BINARY).parent_path() / "hil-controller").string();
+  const std::string rogue = "timeout 60 '" + controller + "' --run-config '" + (dir / "config.yaml").string() + "' > '" +
+                            (dir / "rogue.log").string() + "' 2>&1";
+  const int rogue_status = std::system(rogue.c_str());  // it ends with the plant
+  flight.join();
+  EXPECT_EQ(fly.exit_code, 3) << fly.out;
+  const std::string named = "intruder: hil/rotor_command (owner: controller): a second participant named 'controller' (GUID prefix ";
+  EXPECT_NE(fly.out.find("stopped because plant: " + named), std::string::npos) << fly.out;
+  const auto s = summary(dir);
+  EXPECT_LT(s["sim_s"].get<double>(), 60.0) << s.dump(2);
+  EXPECT_NE(s["stopped_because"].get<std::string>().find(named), std::string::npos) << s.dump(2);
+  const Result ev = run("log events " + (dir / "run.hlog").string());
+  EXPECT_NE(ev.out.find("intruder"), std::string::npos) << ev.out;
+  EXPECT_NE(WEXITSTATUS(rogue_status), 124) << "the rogue controller did not end with the run";
+}

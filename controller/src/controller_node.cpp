@@ -145,6 +145,12 @@ node::Wake ControllerNode::step(Clock::time_point now) {
   return {&measurements_, 50ms};
 }
 
+void ControllerNode::intruded(Clock::time_point, const std::string& who) {
+  events_.error(m_.sim_time_ns(), "intruder", who);
+  log_ << "controller: intruder, stopping\n";
+  exit_code_ = 3;
+}
+
 void ControllerNode::publish_failsafe_events() {
   for (const core::FailsafeEvent& e : controller_.events()) {
     std::string text = e.reason;

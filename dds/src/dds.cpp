@@ -1,9 +1,14 @@
 #include "hil/dds/dds.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <mutex>
 #include <type_traits>
 
@@ -39,8 +44,77 @@ const char* participant_profile() {
 
 }  // namespace
 
+void DiscoveredWriters::participant(const std::string& prefix, const std::string& name, bool gone) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (gone) {
+    names_.erase(prefix);
+    std::erase_if(writers_, [&](const auto& w) { return w.second.first == prefix; });
+  } else {
+    names_[prefix] = name;
+  }
+  changes_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void DiscoveredWriters::writer(const std::string& guid, const std::string& prefix, const std::string& topic, bool gone) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (gone) {
+    writers_.erase(guid);
+  } else {
+    writers_[guid] = {prefix, topic};
+  }
+  changes_.fetch_add(1, std::memory_order_relaxed);
+}
+
+std::vector<RemoteWriter> DiscoveredWriters::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<RemoteWriter> out;
+  for (const auto& [guid, w] : writers_) {
+    const auto name = names_.find(w.first);
+    out.push_back({w.second, name != names_.end() ? name->second : "", w.first});
+  }
+  return out;
+}
+
+namespace {
+std::string prefix_text(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+  std::string s;
+  char b[4];
+  for (unsigned i = 0; i < p.size; ++i) {
+    std::snprintf(b, sizeof b, i ? ".%02x" : "%02x", p.value[i]);
+    s += b;
+  }
+  return s;
+}
+}  // namespace
+
+// Discovery's callbacks (Fast DDS's threads): what the node framework checks for intruders.
+// Registered with no status mask, so the entities' own statuses stay with them.
+class Participant::Listener final : public fdds::DomainParticipantListener {
+ public:
+  explicit Listener(DiscoveredWriters& d) : d_(d) {}
+  void on_participant_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const auto& prefix = info.info.m_guid.guidPrefix;
+    if (prefix == self->guid().guidPrefix) return;
+    const bool gone = info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT;
+    d_.participant(prefix_text(prefix), info.info.m_participantName.to_string(), gone);
+  }
+  void on_publisher_discovery(fdds::DomainParticipant* self, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    const auto& guid = info.info.guid();
+    if (guid.guidPrefix == self->guid().guidPrefix) return;
+    const bool gone = info.status == S::REMOVED_WRITER;
+    std::ostringstream id;
+    id << guid;
+    d_.writer(id.str(), prefix_text(guid.guidPrefix), info.info.topicName().to_string(), gone);
+  }
+
+ private:
+  DiscoveredWriters& d_;
+};
+
 Participant::Participant(uint32_t domain_id, const std::string& node_name, std::chrono::nanoseconds announcement_period)
-    : domain_id_(domain_id), node_name_(node_name) {
+    : domain_id_(domain_id), node_name_(node_name), listener_(std::make_unique<Listener>(discovered_)) {
   if (domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + " is out of range (0-232)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const char* profile = participant_profile();
@@ -51,11 +125,11 @@ Participant::Participant(uint32_t domain_id, const std::string& node_name, std::
     if (announcement_period > std::chrono::nanoseconds::zero()) {
       qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = to_duration(announcement_period);
     }
-    participant_ = factory->create_participant(domain_id, qos);
+    participant_ = factory->create_participant(domain_id, qos, listener_.get(), fdds::StatusMask::none());
   } else {
     fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
     qos.name(node_name);
-    participant_ = factory->create_participant(domain_id, qos);
+    participant_ = factory->create_participant(domain_id, qos, listener_.get(), fdds::StatusMask::none());
   }
   if (participant_ == nullptr) {
     throw Error("cannot create the DDS participant '" + node_name + "' on domain " + std::to_string(domain_id));

@@ -211,6 +211,11 @@ node::Wake GroundStationNode::step(node::Clock::time_point) {
 
 void GroundStationNode::end(node::Clock::time_point) { close_log(); }
 
+void GroundStationNode::intruded(node::Clock::time_point, const std::string& who) {
+  writer_.write_event(logs::monotonic_now_ns(), logs::kNoTime, logs::Severity::kError, "ground_station", "intruder: " + who);
+  ++intruders_;
+}
+
 void GroundStationNode::close_log() {
   if (closed_) return;
   drain();  // whatever the inputs still hold is part of the run
@@ -226,6 +231,7 @@ std::vector<std::string> GroundStationNode::topics() const {
 
 void GroundStationNode::stats(nlohmann::json& j) const {
   j["recorded"] = recorded_;
+  j["intruders"] = intruders_;
   nlohmann::json per_topic = nlohmann::json::object();
   for (const auto& c : channels_) per_topic[c->topic()] = c->recorded;
   j["recorded_per_topic"] = per_topic;

@@ -3,6 +3,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <csignal>
 #include <fstream>
@@ -79,6 +81,10 @@ DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
   options.lifecycle = &lifecycle;
   options.as = as;
   options.match_timeout = std::chrono::seconds(static_cast<long>(std::ceil(rc.ready_timeout_s)));
+  for (const config::Fault& f : rc.faults) {
+    const auto n = node_named(f.node);
+    if (f.kind == config::FaultKind::kProcessKill && f.duration_s > 0.0 && n) options.restarted |= bit(*n);
+  }
 }
 
 namespace {
@@ -118,7 +124,58 @@ std::string unmatched(const Ports& ports, const Wiring& wiring, NodeName me) {
   return out;
 }
 
+std::string intruders(const std::vector<dds::RemoteWriter>& writers, const std::vector<std::string>& inputs, const Wiring& wiring,
+                      NodeSet restarted) {
+  std::string out;
+  for (const Route& r : wiring.routes()) {
+    if (std::popcount(r.publishers) != 1 || std::find(inputs.begin(), inputs.end(), r.topic) == inputs.end()) continue;
+    const auto owner = static_cast<NodeName>(std::countr_zero(r.publishers));
+    std::vector<std::string> owner_prefixes;
+    for (const dds::RemoteWriter& w : writers) {
+      if (w.topic != r.topic || w.participant.empty()) continue;  // unnamed: its participant is still being discovered
+      std::string why;
+      if (w.participant != to_string(owner)) {
+        why = "a writer of participant '" + w.participant + "'";
+      } else if (std::find(owner_prefixes.begin(), owner_prefixes.end(), w.guid_prefix) == owner_prefixes.end()) {
+        owner_prefixes.push_back(w.guid_prefix);
+        if (owner_prefixes.size() > 1 && !(restarted & bit(owner))) why = "a second participant named '" + w.participant + "'";
+      }
+      if (!why.empty()) {
+        out += (out.empty() ? "" : "; ") + std::string(r.topic) + " (owner: " + to_string(owner) + "): " + why +
+               " (GUID prefix " + w.guid_prefix + ")";
+      }
+    }
+  }
+  return out;
+}
+
 namespace {
+
+// The intruders on the node's inputs, looked for when discovery changed (at most every
+// 100 ms); the node is told of each new finding once.
+class IntruderWatch {
+ public:
+  void check(Node& node, const Ports& ports, const RunOptions& o, Clock::time_point now, std::ostream& log) {
+    const dds::DiscoveredWriters* d = ports.discovered();
+    if (d == nullptr || o.wiring == nullptr || now < next_ || d->changes() == seen_) return;
+    next_ = now + 100ms;
+    seen_ = d->changes();
+    std::vector<std::string> inputs;
+    for (const auto& p : ports.all()) {
+      if (!p->is_output()) inputs.emplace_back(p->topic());
+    }
+    const std::string who = intruders(d->snapshot(), inputs, *o.wiring, o.restarted);
+    if (who.empty() || who == reported_) return;
+    reported_ = who;
+    log << node.name() << ": intruder: " << who << std::endl;
+    node.intruded(now, who);
+  }
+
+ private:
+  Clock::time_point next_{};
+  std::uint64_t seen_ = 0;
+  std::string reported_;
+};
 
 // configure -> ready: every port matched and the node's own condition holds.
 bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bool>& stop, std::ostream& log) {
@@ -165,11 +222,14 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
     return stop ? 0 : 3;
   }
   bool running = false;
+  IntruderWatch watch;
   while (!stop && !node.done()) {
     if (o.lifecycle) {
       o.lifecycle->poll();
       if (o.ends_with_plant && o.as != NodeName::kPlant && o.lifecycle->plant_done()) break;
     }
+    watch.check(node, ports, o, Clock::now(), log);
+    if (node.done()) break;
     const Wake w = node.step(Clock::now());
     if (!running && o.lifecycle) {
       o.lifecycle->set(msg::NODE_RUNNING, node.sim_time_ns());

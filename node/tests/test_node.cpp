@@ -224,3 +224,45 @@ TEST(LifecycleDds, ALateParticipantGetsTheLastState) {
   // counts every node, itself included, as a taker of hil/node_state).
   EXPECT_EQ(p.all()[0]->matched(), 2);
 }
+
+// Intruders (issue 16): on a topic the wiring gives one publisher, a writer of another
+// participant name, or of a second participant with the owner's name, is named; a restart
+// the run makes on purpose, topics with several publishers, topics the node does not take
+// and participants still being discovered are not intruders.
+TEST(Intruders, ASecondWriterOfAOneOwnerTopicIsNamed) {
+  const node::Wiring w = node::Wiring::of(config::Wiring::kSil, true);
+  const std::vector<std::string> plant_inputs = {"hil/rotor_command", "hil/node_state"};
+  std::vector<hil::dds::RemoteWriter> writers = {{"hil/rotor_command", "controller", "aa"},
+                                            {"hil/controller_status", "controller", "aa"},
+                                            {"hil/node_state", "controller", "aa"},
+                                            {"hil/node_state", "ground_station", "bb"}};
+  EXPECT_EQ(node::intruders(writers, plant_inputs, w, 0), "");
+  writers.push_back({"hil/rotor_command", "controller", "cc"});
+  writers.push_back({"hil/node_state", "controller", "cc"});
+  EXPECT_EQ(node::intruders(writers, plant_inputs, w, 0),
+            "hil/rotor_command (owner: controller): a second participant named 'controller' (GUID prefix cc)");
+  EXPECT_EQ(node::intruders(writers, plant_inputs, w, set({NodeName::kController})), "") << "a drill's restart";
+  writers.push_back({"hil/rotor_command", "rogue", "dd"});
+  writers.push_back({"hil/rotor_command", "", "ee"});  // its participant not discovered yet
+  EXPECT_EQ(node::intruders(writers, plant_inputs, w, set({NodeName::kController})),
+            "hil/rotor_command (owner: controller): a writer of participant 'rogue' (GUID prefix dd)");
+  EXPECT_EQ(node::intruders(writers, {"hil/state_measurement"}, w, 0), "") << "not a topic the node takes";
+}
+
+// On real DDS, discovery tells each participant who else writes what, by participant name.
+TEST(IntrudersDds, DiscoveryNamesTheOtherParticipantsWriters) {
+  const std::uint32_t domain = 170 + static_cast<std::uint32_t>((getpid() + 15) % 30);  // as LifecycleDds
+  node::Ports plant(domain, "plant");
+  node::Ports rogue(domain, "rogue");
+  rogue.output<node::topic::RotorCommand>();
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  auto rogue_writer = [&] {
+    for (const hil::dds::RemoteWriter& w : plant.discovered()->snapshot()) {
+      if (w.topic == "hil/rotor_command" && w.participant == "rogue") return true;
+    }
+    return false;
+  };
+  while (!rogue_writer() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  EXPECT_TRUE(rogue_writer());
+  for (const hil::dds::RemoteWriter& w : rogue.discovered()->snapshot()) EXPECT_NE(w.participant, "rogue") << "its own writers";
+}

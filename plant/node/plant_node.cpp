@@ -201,6 +201,13 @@ void PlantNode::start_tick(Clock::time_point now) {
   phase_ = Phase::kAwaitAnswer;
 }
 
+void PlantNode::intruded(Clock::time_point, const std::string& who) {
+  events_.error(static_cast<uint64_t>(t_ns()), "intruder", who);
+  log_ << "plant: intruder at t = " << 1e-9 * static_cast<double>(t_ns()) << " s, stopping\n";
+  exit_code_ = 3;
+  done_ = true;
+}
+
 void PlantNode::silent(const std::string& what) {
   events_.error(static_cast<uint64_t>(t_ns()), "peer_silent", "no " + what + " for " + std::to_string(rc_.peer_timeout_s) + " s");
   log_ << "plant: " << what << " silent for " << rc_.peer_timeout_s << " s at t = " << 1e-9 * static_cast<double>(t_ns())

@@ -34,6 +34,7 @@ class PlantNode final : public node::Node {
   int exit_code() const override { return exit_code_; }
   std::uint64_t sim_time_ns() const override { return static_cast<std::uint64_t>(t_ns()); }
   void stats(nlohmann::json& j) const override;
+  void intruded(node::Clock::time_point now, const std::string& who) override;
   const BulletPlant& body() const { return plant_; }
   double wall_s() const { return wall_s_; }
 

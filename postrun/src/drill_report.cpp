@@ -140,7 +140,7 @@ struct Detection {
   double t_s = kNaN;  // NaN: not detected
   std::string text;
   bool no_static_hover = false;
-  std::string stopped_because;  // " (node: text)" of the first peer_silent event, or ""
+  std::string stopped_because;  // " (node: text)" of the first peer_silent or intruder event, or ""
 };
 
 Detection find_detection(const std::vector<RunEvent>& events, double fault_s) {
@@ -151,7 +151,9 @@ Detection find_detection(const std::vector<RunEvent>& events, double fault_s) {
       d.text = e.text;
     }
     d.no_static_hover |= e.kind == "no_static_hover";
-    if (e.kind == "peer_silent" && d.stopped_because.empty()) d.stopped_because = " (" + e.node + ": " + e.text + ")";
+    if ((e.kind == "peer_silent" || e.kind == "intruder") && d.stopped_because.empty()) {
+      d.stopped_because = " (" + e.node + ": " + (e.kind == "intruder" ? "intruder: " : "") + e.text + ")";
+    }
   }
   return d;
 }

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "ControllerStatusPubSubTypes.h"
+#include "RunEventPubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
@@ -81,6 +82,7 @@ struct LogFigures {
   std::uint64_t saturated_ticks = 0, scaled_ticks = 0, status_count = 0;
   std::map<std::string, std::uint64_t> counts;  // samples per topic
   nlohmann::json log;                           // summary.json's "log"
+  std::string stopped_because;                  // "node: kind: text" of the first event that ends a run
 };
 
 void take_status(const msg::ControllerStatus& status, LogFigures& f) {
@@ -104,6 +106,8 @@ LogFigures read_log_figures(const config::RunConfig& rc) {
   msg::ControllerStatusPubSubType status_type;
   msg::VehicleState state;
   msg::ControllerStatus status;
+  msg::RunEventPubSubType event_type;
+  msg::RunEvent event;
   std::map<std::uint16_t, std::string> topic_of;
   try {
     logs::RunLogReader reader;
@@ -123,6 +127,10 @@ LogFigures read_log_figures(const config::RunConfig& rc) {
         } else if (topic == "hil/controller_status" && logs::deserialize_sample(status_type, d->payload, status) &&
                    status.measurement_valid()) {
           take_status(status, f);
+        } else if (topic == "hil/run_event" && f.stopped_because.empty() &&
+                   logs::deserialize_sample(event_type, d->payload, event) &&
+                   (event.kind() == "peer_silent" || event.kind() == "intruder")) {
+          f.stopped_because = std::string(event.node()) + ": " + std::string(event.kind()) + ": " + std::string(event.text());
         }
       }
     }
@@ -247,6 +255,7 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
     }
   }
   s["converged"] = f.have_state && s["final_position_error_m"].get<double>() < 0.1 && s["final_speed_mps"].get<double>() < 0.05;
+  if (!f.stopped_because.empty()) s["stopped_because"] = f.stopped_because;
   return s;
 }
 
@@ -257,6 +266,7 @@ std::string summary_text(const nlohmann::json& s) {
   };
   o << "run " << s["exit_reason"].get<std::string>() << ": " << s["airframe"].get<std::string>() << ", "
     << s["manoeuvre"].get<std::string>() << ", " << s["time_mode"].get<std::string>() << "\n";
+  if (s.contains("stopped_because")) o << "  stopped because " << s["stopped_because"].get<std::string>() << "\n";
   o << "  final position error " << num("final_position_error_m", "%.4f") << " m, speed " << num("final_speed_mps", "%.4f")
     << " m/s, converged: " << (s.value("converged", false) ? "yes" : "no") << "\n";
   o << "  attitude error function Psi: initial " << num("initial_psi", "%.3f") << ", max " << num("max_psi", "%.3f") << ", final "

@@ -23,6 +23,7 @@ class ControllerNode final : public node::Node {
   node::Wake step(node::Clock::time_point now) override;
   bool done() const override { return exit_code_ != 0; }
   int exit_code() const override { return exit_code_; }
+  void intruded(node::Clock::time_point now, const std::string& who) override;
   std::uint64_t sim_time_ns() const override { return m_.sim_time_ns(); }
   void stats(nlohmann::json& j) const override;
   std::size_t stats_cycles() const { return cpu_us_.size(); }

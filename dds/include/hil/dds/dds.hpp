@@ -12,11 +12,15 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace hil::dds {
 
@@ -47,6 +51,29 @@ std::string shipped_profile_path();
 
 Duration to_duration(std::chrono::nanoseconds d);
 
+// A writer of another participant, as discovery announced it.
+struct RemoteWriter {
+  std::string topic;
+  std::string participant;  // its participant's name ("plant", ...); "" while that is not discovered yet
+  std::string guid_prefix;  // the participant's GUID prefix, e.g. "01.0f.78.fd.9b.10.a8.17.00.00.00.00"
+};
+
+// Who else is on the domain: remote participants and their writers, kept up to date by
+// discovery (its callbacks run on Fast DDS's threads).
+class DiscoveredWriters {
+ public:
+  void participant(const std::string& prefix, const std::string& name, bool gone);
+  void writer(const std::string& guid, const std::string& prefix, const std::string& topic, bool gone);
+  std::vector<RemoteWriter> snapshot() const;
+  std::uint64_t changes() const { return changes_.load(std::memory_order_relaxed); }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::string> names_;                              // prefix -> name
+  std::map<std::string, std::pair<std::string, std::string>> writers_;  // guid -> (prefix, topic)
+  std::atomic<std::uint64_t> changes_{0};
+};
+
 // One DomainParticipant with one publisher and one subscriber. Uses the user's profile
 // when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile with
 // `announcement_period` (zero: the profile's) between the participant's announcements.
@@ -63,10 +90,15 @@ class Participant {
   fdds::Subscriber* subscriber() { return subscriber_; }
   const std::string& node_name() const { return node_name_; }
   uint32_t domain_id() const { return domain_id_; }
+  // The other participants' writers (this one's own are not in it).
+  const DiscoveredWriters& discovered() const { return discovered_; }
 
  private:
+  class Listener;
   uint32_t domain_id_;
   std::string node_name_;
+  DiscoveredWriters discovered_;
+  std::unique_ptr<Listener> listener_;  // outlives participant_
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

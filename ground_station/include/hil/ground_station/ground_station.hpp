@@ -33,6 +33,8 @@ class GroundStationNode final : public node::Node {
   // Records what the inputs still hold and closes the log (with its index).
   void end(node::Clock::time_point now) override;
   void stats(nlohmann::json& j) const override;
+  // Recorded as an error event of its own; the recorder goes on (the run decides).
+  void intruded(node::Clock::time_point now, const std::string& who) override;
 
   // Idempotent: end() without a clock (also when the run never got to run).
   void close_log();
@@ -46,6 +48,7 @@ class GroundStationNode final : public node::Node {
 
   const std::string path_;
   logs::RunLogWriter writer_;
+  std::uint64_t intruders_ = 0;  // findings recorded (intruded)
   std::vector<std::unique_ptr<Channel>> channels_;
   std::unique_ptr<Arrivals> arrivals_;
   std::uint64_t recorded_ = 0;

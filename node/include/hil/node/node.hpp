@@ -56,6 +56,13 @@ class Node {
   virtual std::uint64_t sim_time_ns() const { return 0; }
   // Node-specific fields of RUN/<node>_stats.json (the framework adds "published").
   virtual void stats(nlohmann::json& j) const { (void)j; }
+  // Another participant writes a topic this node takes that has one owner (intruders();
+  // the framework has logged it). A node that acts on its inputs raises an "intruder" event
+  // and ends with exit status 3; the recorder records it and goes on.
+  virtual void intruded(Clock::time_point now, const std::string& who) {
+    (void)now;
+    (void)who;
+  }
 };
 
 // The node-state topic of one node: its own state, and the latest state of every peer.
@@ -93,7 +100,17 @@ struct RunOptions {
   // Followers (controller, bridge) end when the plant has ended; the ground station ends
   // only when told (it records what the others flush).
   bool ends_with_plant = true;
+  // Nodes the run restarts on purpose (a drill's process_kill with a restart): for a while
+  // two participants carry such a node's name, the killed one until its lease ends.
+  NodeSet restarted = 0;
 };
+
+// The intruders among `writers` on the topics `me` takes (`inputs`): on a topic the wiring
+// gives one publisher, a writer of a participant with another name, or of a second
+// participant with the owner's name (unless the run restarts the owner). E.g. "hil/rotor_command:
+// a second participant named 'controller' (GUID prefix 01.0f...)"; "" when there are none.
+std::string intruders(const std::vector<dds::RemoteWriter>& writers, const std::vector<std::string>& inputs, const Wiring& wiring,
+                      NodeSet restarted);
 
 // Runs `node` through its lifecycle. Returns the node's exit code (3 when a peer did not
 // match within the timeout).

@@ -157,6 +157,8 @@ class Ports {
     return ref;
   }
   const std::vector<std::unique_ptr<PortBase>>& all() const { return ports_; }
+  // The other participants' writers on the domain (nullptr on a MemoryBus).
+  const dds::DiscoveredWriters* discovered() const { return participant_ ? &participant_->discovered() : nullptr; }
   // Lets every matched reader receive everything written (at the end of a run).
   void flush(std::chrono::nanoseconds timeout) {
     // One deadline for all, the outputs in turn with short waits: a reader that died without

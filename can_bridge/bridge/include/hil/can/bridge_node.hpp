@@ -39,6 +39,7 @@ class BridgeNode final : public node::Node {
   bool done() const override { return exit_code_ != 0; }
   void end(node::Clock::time_point now) override;
   int exit_code() const override { return exit_code_; }
+  void intruded(node::Clock::time_point now, const std::string& who) override;
   std::uint64_t sim_time_ns() const override { return sim_end_us_ * 1000; }
   void stats(nlohmann::json& j) const override;
 
