@@ -129,6 +129,8 @@ std::string intruders(const std::vector<dds::RemoteWriter>& writers, const std::
   std::string out;
   for (const Route& r : wiring.routes()) {
     if (std::popcount(r.publishers) != 1 || std::find(inputs.begin(), inputs.end(), r.topic) == inputs.end()) continue;
+    // Every node's own state, whoever is on the run (a replay's player too): never one owner.
+    if (std::string(r.topic) == topic::kNodeStateName) continue;
     const auto owner = static_cast<NodeName>(std::countr_zero(r.publishers));
     std::vector<std::string> owner_prefixes;
     for (const dds::RemoteWriter& w : writers) {

@@ -247,6 +247,11 @@ TEST(Intruders, ASecondWriterOfAOneOwnerTopicIsNamed) {
   EXPECT_EQ(node::intruders(writers, plant_inputs, w, set({NodeName::kController})),
             "hil/rotor_command (owner: controller): a writer of participant 'rogue' (GUID prefix dd)");
   EXPECT_EQ(node::intruders(writers, {"hil/state_measurement"}, w, 0), "") << "not a topic the node takes";
+  // A replay's recorder: the player's topics have no owner, and neither has the node state.
+  const node::Wiring replay = node::Wiring::of(config::Wiring::kSil, true, true);
+  EXPECT_EQ(node::intruders({{"hil/rotor_command", "replay", "ff"}, {"hil/node_state", "replay", "ff"}},
+                            {"hil/rotor_command", "hil/node_state"}, replay, 0),
+            "");
 }
 
 // On real DDS, discovery tells each participant who else writes what, by participant name.
