@@ -154,7 +154,7 @@ TEST(Hil, CandumpSeesTheBusAndForeignTrafficIsRejected) {
 TEST(HilDrill, KilledEscIsALossDetectedWithin300msAndRecovered) {
   const fs::path dir = fresh_dir("esc-kill");
   const auto r = run_drill("tilt-hex-esc-kill --quiet", dir);
-  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2) << hil::test::node_logs(dir);
   ASSERT_TRUE(r["detection_latency_s"].is_number()) << r.dump(2);
   EXPECT_LE(r["detection_latency_s"].get<double>(), 0.3);
   EXPECT_NE(r["detection"].get<std::string>().find("rotor 1"), std::string::npos) << r["detection"];
@@ -188,7 +188,7 @@ TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {
 TEST(HilDrill, BabblingNodeIsSurvived) {
   const fs::path dir = fresh_dir("babble");
   const auto r = run_drill("tilt-hex-babble --quiet", dir);
-  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2) << hil::test::node_logs(dir);
   EXPECT_GT(r["can"]["foreign_frames"].get<int>(), 100) << r["can"].dump();
   EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.1);
   // Bus load, each named (docs/dronecan.md): the vehicle's own traffic per simulated second
@@ -216,7 +216,7 @@ TEST(HilDrill, BabblingNodeIsSurvived) {
 TEST(HilDrill, TenPercentFrameLossIsSurvived) {
   const fs::path dir = fresh_dir("can-loss");
   const auto r = run_drill("tilt-hex-can-loss --quiet", dir);
-  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2) << hil::test::node_logs(dir);
   const double lost = r["can"]["injected_lost_frames"].get<double>();
   const double frames = r["can"]["tx_frames"].get<double>() + r["can"]["rx_frames"].get<double>();
   EXPECT_GT(lost, 0.05 * frames * 3.0 / 7.0) << r["can"].dump();  // ~10 % over 3 s of the 7 s

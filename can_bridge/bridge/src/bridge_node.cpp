@@ -357,13 +357,13 @@ std::uint64_t BridgeNode::frames_not_recorded() const {
   return frames_write_failed_ + recorder_.frames_dropped() + bus_.counters().rx_dropped;
 }
 
-// The last frames (echoes of the last tick) and the final count of what the log lacks.
 void BridgeNode::intruded(node::Clock::time_point, const std::string& who) {
   events_.error(sim_end_us_ * 1000, "intruder", who);
   log_ << "can bridge: intruder, stopping\n";
   exit_code_ = 3;
 }
 
+// The last frames (echoes of the last tick) and the final count of what the log lacks.
 void BridgeNode::end(Clock::time_point now) {
   pump(sim_end_us_, kFramesAtEnd);
   if (recording_) {
