@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../../tests/scratch_dir.hpp"
 #include "hil/ground_station/ground_station.hpp"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_reader.hpp"
@@ -25,8 +26,7 @@ namespace t = node::topic;
 namespace {
 
 std::string fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(::testing::TempDir()) / ("ground_station_" + name);
-  std::filesystem::remove_all(dir);
+  const auto dir = hil::test::fresh_dir("hil-ground-station-test", name);
   std::filesystem::create_directories(dir);
   return dir.string();
 }

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../../tests/scratch_dir.hpp"
 #include "hil/node/node.hpp"
 #include "hil/node/testing.hpp"
 
@@ -192,7 +193,7 @@ TEST(Runner, RunsToDoneAndWritesStats) {
   bool gate = true;
   Counter c(p, 3, gate);
   node::RunOptions o;
-  o.run_dir = ::testing::TempDir();
+  o.run_dir = hil::test::scratch_dir("hil-node-test").string();
   std::atomic<bool> stop{false};
   std::ostringstream log;
   EXPECT_EQ(node::run_node(c, p, o, stop, log), 0);

@@ -106,8 +106,14 @@ PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Life
     rotors_ = std::move(s);
   }
   esc_.rotors().resize(static_cast<size_t>(n_));
-  samples_at_kill_.assign(rc.faults.size(), kNotKilled);
-  restarted_.assign(rc.faults.size(), 0);
+  for (const config::Fault& f : rc.faults) {
+    if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
+    ProcessOutage o;
+    o.from_s = f.t_s;
+    o.to_s = f.duration_s > 0.0 ? f.t_s + f.duration_s : 1e300;  // no restart: to the end
+    if (f.kind == config::FaultKind::kProcessKill && f.duration_s > 0.0) o.restarting = node::node_named(f.node);
+    outages_.push_back(o);
+  }
   for (int i = 0; i < n_; ++i) esc_.rotors()[static_cast<size_t>(i)].node_id(static_cast<uint8_t>(i));
 }
 
@@ -252,20 +258,17 @@ bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
 // running (its start-up, a process and a participant from scratch, is a CPU burst the drill
 // causes). A killed virtual ESC (no DDS node) for its configured time.
 bool PlantNode::drill_outage(double t_s) {
-  for (std::size_t i = 0; i < rc_.faults.size(); ++i) {
-    const config::Fault& f = rc_.faults[i];
-    if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
-    if (t_s < f.t_s || restarted_[i]) continue;
-    const std::optional<node::NodeName> dds_node = f.kind == config::FaultKind::kProcessKill ? node::node_named(f.node) : std::nullopt;
-    if (f.duration_s <= 0.0 || !dds_node) {
-      if (f.duration_s <= 0.0 || t_s < f.t_s + f.duration_s) return true;
+  for (ProcessOutage& o : outages_) {
+    if (t_s < o.from_s || o.over) continue;
+    if (!o.restarting) {
+      if (t_s < o.to_s) return true;
       continue;
     }
-    // The states the killed node published are counted from the kill on: the restart's
-    // "ready" and "running" come after it.
-    if (samples_at_kill_[i] == kNotKilled) samples_at_kill_[i] = lifecycle_.peer_samples(*dds_node);
-    restarted_[i] = lifecycle_.peer_samples(*dds_node) > samples_at_kill_[i] && lifecycle_.peer(*dds_node) == msg::NODE_RUNNING;
-    if (!restarted_[i]) return true;
+    // The killed node's states are counted from the kill on: the restart's "ready" and
+    // "running" come after it.
+    if (o.samples_at_kill == kNotKilled) o.samples_at_kill = lifecycle_.peer_samples(*o.restarting);
+    o.over = lifecycle_.peer_samples(*o.restarting) > o.samples_at_kill && lifecycle_.peer(*o.restarting) == msg::NODE_RUNNING;
+    if (!o.over) return true;
   }
   return false;
 }

@@ -9,6 +9,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "hil/config/airframe_file.hpp"
@@ -94,11 +95,16 @@ class PlantNode final : public node::Node {
   std::int64_t last_command_ns_ = 0;
   std::uint32_t newest_command_seq_ = 0;
   bool in_outage_ = false;
-  // Per fault of rc_.faults: a killed DDS node's state samples at the kill, and whether its
-  // restart is running (drill_outage).
+  // The drill's process faults (drill_outage): from the fault until `to_s`, or for a killed
+  // DDS node that restarts, until the restart runs (its state samples after the kill).
   static constexpr std::uint64_t kNotKilled = ~std::uint64_t{0};
-  std::vector<std::uint64_t> samples_at_kill_;
-  std::vector<char> restarted_;
+  struct ProcessOutage {
+    double from_s = 0.0, to_s = 0.0;
+    std::optional<node::NodeName> restarting;
+    std::uint64_t samples_at_kill = kNotKilled;
+    bool over = false;
+  };
+  std::vector<ProcessOutage> outages_;
   double wall_s_ = 0.0;
 };
 
