@@ -24,6 +24,8 @@ void add_bench_command(CLI::App& app, BenchOptions& o) {
   loop->add_option("--duration", o.duration_s, "Simulated seconds (default 10)");
   loop->add_option("--dds-samples", o.dds_samples, "Round trips for the latency measurement (default 2000)");
   loop->add_option("--json", o.json_path, "Also write the figures as one JSON object to this file");
+  loop->add_option("--view", o.view_port,
+                   "Serve the live view of the recorded run on this port (0: any), to measure it with a browser attached");
   loop->callback([&o] { o.what = "loop"; });
   CLI::App* can =
       bench->add_subcommand("can",
@@ -62,6 +64,7 @@ bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hi
   fly.quiet = true;
   fly.hil = hil;
   fly.no_record = !record;
+  if (record && o.view_port >= 0) fly.view = {true, o.view_port, /*linger=*/false};
   std::streambuf* saved = std::cout.rdbuf(nullptr);  // fly prints its run dir on stdout
   const int code = run_fly(fly, airframes_dir);
   std::cout.rdbuf(saved);

@@ -14,6 +14,7 @@ struct BenchOptions {
   double duration_s = 10.0;
   int dds_samples = 2000;
   std::string json_path;          // --json FILE: the figures as one JSON object
+  int view_port = -1;             // --view PORT (loop): the recorded run served live; -1: none
   std::vector<std::string> argv;  // to re-run `bench can` inside the vcan sandbox
 };
 

@@ -52,6 +52,7 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
   cmd->add_flag("--quiet", o.quiet, "No progress line and no table");
   cmd->add_flag("--realtime-anyway", o.realtime_anyway,
                 "A real-time HIL drill in the vcan sandbox (about 0.1 x real time): run anyway (refused otherwise)");
+  add_view_option(cmd, o.view);
 }
 
 namespace {
@@ -146,8 +147,13 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
       !why.empty()) {
     return error(why);
   }
-  if (d.wiring == config::Wiring::kHil && launch::reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
   if (const std::string why = launch::cannot_hover(af, d.airframe); !why.empty()) return error(why);
+  if (d.wiring == config::Wiring::kHil && launch::needs_vcan_sandbox()) {
+    if (!o.view.on) return launch::reexec_in_vcan_sandbox(o.argv, o.can_iface) ? 2 : 0;
+    std::string run_dir;  // made here: the view follows it from outside the sandbox
+    if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, run_dir); !e.empty()) return error(e);
+    return run_in_sandbox_with_view(o.view, o.argv, o.can_iface, run_dir, "hil drill");
+  }
 
   config::RunConfig rc = drill_run_config(o, d, af);
   std::string claim_error;
@@ -155,10 +161,16 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   if (domain_lock < 0) return error(claim_error);
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty())
     return error(e);
-  config::save_run_config(rc, rc.run_dir + "/config.yaml");
+  std::unique_ptr<view::ViewServer> view;
+  if (o.view.on && !(view = start_live_view(o.view, rc.run_dir, "hil drill"))) {
+    close(domain_lock);
+    return 2;
+  }
   std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);
+  config::save_run_config(rc, rc.run_dir + "/config.yaml");  // last: the view starts on it
   const int status = fly_drill(o, rc, af);
   close(domain_lock);
+  if (view && o.view.linger && status != 130) serve_until_interrupted(*view, "hil drill");
   return status;
 }
 

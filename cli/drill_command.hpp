@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "view_command.hpp"
+
 namespace hil::cli {
 
 struct DrillOptions {
@@ -18,6 +20,7 @@ struct DrillOptions {
   bool quiet = false;
   bool realtime_anyway = false;  // a real-time HIL drill in the vcan sandbox: run anyway
   std::string can_iface = "vcan0";
+  ViewRequest view;  // --view [PORT]
   std::vector<std::string> argv;
 };
 

@@ -97,6 +97,7 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   cmd->add_flag("--sil", o.sil, "SIL wiring (default): the plant runs the motor models itself");
   cmd->add_option("--can-iface", o.can_iface, "SocketCAN interface for --hil (default vcan0; a real can0 drives real ESCs)");
   cmd->add_flag("--no-record", o.no_record, "Run without the ground station (no run log; for benchmarks)");
+  add_view_option(cmd, o.view);
 }
 
 int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
@@ -111,7 +112,6 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (o.realtime && o.lockstep) return error("--lockstep and --realtime exclude each other");
   if (o.hil && o.sil) return error("--hil and --sil exclude each other");
   if (const std::string why = launch::realtime_hil_refusal(o.realtime, o.hil, o.realtime_anyway); !why.empty()) return error(why);
-  if (o.hil && launch::reexec_in_vcan_sandbox(o.argv, o.can_iface)) return 2;
   if (o.manoeuvre.empty() == o.to.empty()) return error("give one of --manoeuvre NAME or --to x,y,z");
   if (!o.manoeuvre.empty()) {
     if (!apply_manoeuvre(o.manoeuvre, rc))
@@ -130,6 +130,14 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   rc.realtime_override = o.realtime && o.realtime_anyway;
   rc.seed = o.seed;
   if (o.domain > 232) return error("--domain " + std::to_string(o.domain) + ": DDS domain ids are 0-232");
+  if (o.view.on && o.no_record) return error("--view shows what the ground station records: not with --no-record");
+  const std::string stem = af.airframe.name + "-" + rc.manoeuvre;
+  if (o.hil && launch::needs_vcan_sandbox()) {
+    if (!o.view.on) return launch::reexec_in_vcan_sandbox(o.argv, o.can_iface) ? 2 : 0;
+    std::string run_dir;  // made here: the view follows it from outside the sandbox
+    if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, run_dir); !e.empty()) return error(e);
+    return run_in_sandbox_with_view(o.view, o.argv, o.can_iface, run_dir, "hil fly");
+  }
   int domain_lock = -1;
   std::string claim_error;
   if (o.domain >= 0) {
@@ -149,12 +157,10 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
 
   if (const std::string why = launch::cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
-  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, af.airframe.name + "-" + rc.manoeuvre, rc.run_dir);
-      !e.empty()) {
-    return error(e);
-  }
-  const std::string config_path = rc.run_dir + "/config.yaml";
-  config::save_run_config(rc, config_path);
+  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) return error(e);
+  std::unique_ptr<view::ViewServer> view;
+  if (o.view.on && !(view = start_live_view(o.view, rc.run_dir, "hil fly"))) return 2;
+  config::save_run_config(rc, rc.run_dir + "/config.yaml");
 
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)
             << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain "
@@ -168,6 +174,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (o.quiet && verdict != exit_reason) std::cerr << "hil fly: " << verdict << "\n";
   std::cout << rc.run_dir << "\n";
   if (domain_lock >= 0) close(domain_lock);
+  if (view && o.view.linger && verdict != "interrupted") serve_until_interrupted(*view, "hil fly");
   if (verdict == "completed") return 0;
   return verdict == "interrupted" ? 130 : 3;
 }

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "view_command.hpp"
+
 namespace hil::cli {
 
 struct FlyOptions {
@@ -28,6 +30,7 @@ struct FlyOptions {
   bool hil = false;        // DroneCAN over SocketCAN: bridge + one virtual ESC per rotor
   bool sil = false;
   std::string can_iface = "vcan0";
+  ViewRequest view;               // --view [PORT]
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 

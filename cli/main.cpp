@@ -11,6 +11,7 @@
 #include "fly_command.hpp"
 #include "log_command.hpp"
 #include "replay_command.hpp"
+#include "view_command.hpp"
 
 namespace {
 
@@ -45,6 +46,8 @@ int main(int argc, char** argv) {
   hil::logs::add_log_command(app, log);
   hil::replay::ReplayOptions replay;
   hil::cli::add_replay_command(app, replay);
+  hil::cli::ViewOptions view;
+  hil::cli::add_view_command(app, view);
 
   fly.argv.assign(argv, argv + argc);
   bench.argv.assign(argv, argv + argc);
@@ -64,6 +67,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
   if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, airframes);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);
+  if (app.got_subcommand("view")) return hil::cli::run_view(view);
   std::cout << app.help();
   return 0;
 }

@@ -4,9 +4,9 @@
 function(hil_gtest target)
   set(labels ${ARGN})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 30)
-  # Multi-process flights run alone: on 2 cores they must not compete with each other.
+  # Multi-process flights and browser tests run alone: on 2 cores they must not compete.
   set(serial FALSE)
-  if("sim" IN_LIST labels)
+  if("sim" IN_LIST labels OR "browser" IN_LIST labels)
     set(serial TRUE)
   endif()
   set(file ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)

@@ -27,3 +27,13 @@ hil_binary_test(test_replay sim multiprocess replay)
 target_link_libraries(test_replay PRIVATE hil_logs)
 # The same for a HIL drill, in the vcan sandbox (label "sandbox": two sandbox sessions, 3.4 min here).
 hil_binary_test(test_replay_hil sim sandbox can replay)
+
+# The WebDriver client for tests that look at a page (tests/webdriver.hpp: chromedriver and a
+# headless Chromium, Debian's chromium and chromium-driver, which ./hil installs), and its own
+# test against a page this test serves. Label "browser", run alone: each test starts Chromium.
+add_library(hil_webdriver STATIC webdriver.cpp)
+target_link_libraries(hil_webdriver PUBLIC nlohmann_json::nlohmann_json PRIVATE hil_warnings)
+target_include_directories(hil_webdriver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+add_executable(test_webdriver test_webdriver.cpp)
+target_link_libraries(test_webdriver PRIVATE hil_webdriver hil_warnings GTest::gtest_main)
+hil_gtest(test_webdriver browser)

@@ -1,5 +1,6 @@
 #include "hil/launch/prepare.hpp"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -47,19 +48,47 @@ std::string make_run_dir(const std::string& requested, const std::string& root, 
   return "";
 }
 
-bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface) {
-  if (can::socketcan_available() || std::getenv("HIL_SANDBOX") != nullptr) return false;
+bool needs_vcan_sandbox() { return !can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr; }
+
+namespace {
+
+// The sandbox script's command line that runs `argv` (this program's) inside it.
+std::vector<std::string> sandbox_command(const std::vector<std::string>& argv, const std::string& iface) {
   const char* home = std::getenv("HIL_HOME");
   const std::string script = std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
   std::vector<std::string> args = {script, "--iface", iface, "--", fs::canonical("/proc/self/exe").string()};
   args.insert(args.end(), argv.begin() + (argv.empty() ? 0 : 1), argv.end());
+  return args;
+}
+
+void exec(std::vector<std::string> args) {
   std::vector<char*> c_args;
   for (auto& a : args) c_args.push_back(a.data());
   c_args.push_back(nullptr);
+  execv(c_args[0], c_args.data());
+  std::cerr << "hil: error: cannot run " << args[0] << ": " << std::strerror(errno) << "\n";
+}
+
+}  // namespace
+
+bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface) {
+  if (!needs_vcan_sandbox()) return false;
   std::cout.flush();
-  execv(script.c_str(), c_args.data());
-  std::cerr << "hil: error: cannot run " << script << ": " << std::strerror(errno) << "\n";
+  exec(sandbox_command(argv, iface));
   return true;
+}
+
+int run_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface) {
+  const std::vector<std::string> args = sandbox_command(argv, iface);
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    exec(args);
+    _exit(2);
+  }
+  int status = 0;
+  if (pid < 0 || waitpid(pid, &status, 0) != pid) return 2;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {

@@ -17,10 +17,16 @@ std::string cannot_hover(const config::AirframeFile& af, const std::string& give
 // Sets `run_dir` to its absolute path; returns an error message, empty on success.
 std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir);
 
+// HIL needs the sandbox: this kernel has no SocketCAN and this process is not inside it.
+bool needs_vcan_sandbox();
+
 // Without SocketCAN on this kernel (and not already inside the sandbox): replaces this
 // process by the same command line inside the user-mode-Linux vcan sandbox. Returns only
 // when that is not needed (false) or failed (true, after printing why).
 bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface);
+// The same inside the sandbox, as a child: returns its exit status (2 when it could not
+// start), for a parent that goes on working meanwhile (the live view).
+int run_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface);
 
 // Real time over HIL where the kernel has no SocketCAN means the vcan sandbox, which runs at
 // about 0.1 x real time: refused (the reason; empty when fine) unless `anyway`.
