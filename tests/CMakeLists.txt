@@ -37,3 +37,6 @@ target_include_directories(hil_webdriver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(test_webdriver test_webdriver.cpp)
 target_link_libraries(test_webdriver PRIVATE hil_webdriver hil_warnings GTest::gtest_main)
 hil_gtest(test_webdriver browser)
+# The live view in headless Chromium: a SIL drill watched live, a recorded run sought.
+hil_binary_test(test_view sim browser view)
+target_link_libraries(test_view PRIVATE hil_webdriver)

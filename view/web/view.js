@@ -116,18 +116,15 @@
     }
   }
 
-  // The report appears some time after the run ended (and never for `hil fly`): try a while.
-  async function pullReport(tries) {
-    $('report-body').textContent = 'waiting for the report…';
-    for (let i = 0; i < tries && !S.report; i++) {
-      try {
-        const r = await getJSON('/api/report', true);
-        noteOk('report');
-        if (r) { showReport(r); return; }
-      } catch (e) { noteError('report', e); }
-      await sleep(1000);
-    }
-    if (!S.report) $('report-body').textContent = 'no report for this run';
+  // A drill's report: the server says "ended" once it is written. `hil fly` has none.
+  async function pullReport() {
+    if (!S.run || !S.run.drill) { $('report-body').textContent = 'no report: not a drill'; return; }
+    try {
+      const r = await getJSON('/api/report', true);
+      noteOk('report');
+      if (r) { showReport(r); return; }
+    } catch (e) { noteError('report', e); }
+    $('report-body').textContent = 'no report for this run';
   }
 
   // ---------------------------------------------------------------- data
@@ -290,6 +287,8 @@
   }
   function showReadouts(f) {
     for (const [name, , get] of READOUTS) readoutCells[name].textContent = f ? get(f) : '–';
+    // The shown frame's position as numbers, for scripts and the browser tests.
+    $('readout-table').dataset.p = f ? f.p_W_m.join(',') : '';
     const rows = $('rotor-table').tBodies[0];
     if (!rows) return;
     for (let i = 0; i < rows.rows.length; i++) {
@@ -774,7 +773,7 @@
       await pullEvents(true);
     });
     showConnection();
-    await pullReport(60);
+    await pullReport();
   }
 
   async function startRecorded() {
@@ -791,7 +790,7 @@
     renderPlots();
     seek(0);
     showConnection();
-    await pullReport(5);
+    await pullReport();
   }
 
   async function start() {
