@@ -1,5 +1,6 @@
 #include "hil/view/run_feed.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -123,8 +124,16 @@ void RunFeed::on_data(const std::string& topic, const logs::DataRecord& d) {
     const bool cmd = !x.command_bytes.empty() && logs::deserialize_sample(x.command_type, x.command_bytes, x.command);
     const bool tel = !x.telemetry_bytes.empty() && logs::deserialize_sample(x.telemetry_type, x.telemetry_bytes, x.telemetry);
     const bool sts = !x.status_bytes.empty() && logs::deserialize_sample(x.status_type, x.status_bytes, x.status);
-    const double window_s = frames_.next() == 0 ? 0.0 : frame_period_s_;  // bus time per simulated second
-    const double load = rc_.wiring == config::Wiring::kHil && window_s > 0.0 ? can::bus_load_fraction(can_bits_, window_s) : NAN;
+    // Bus time per simulated second over the last kCanWindowFrames frames: the bridge sends
+    // its frames in batches, so one frame period alone would swing with where a batch fell.
+    double load = NAN;
+    if (rc_.wiring == config::Wiring::kHil && frames_.next() > 0) {
+      can_window_bits_[(frames_.next() - 1) % kCanWindowFrames] = can_bits_;
+      const std::uint64_t n = std::min<std::uint64_t>(frames_.next(), kCanWindowFrames);
+      std::uint64_t bits = 0;
+      for (std::uint64_t k = 0; k < n; ++k) bits += can_window_bits_[k];
+      load = can::bus_load_fraction(bits, static_cast<double>(n) * frame_period_s_);
+    }
     frames_.push(frame_json(frames_.next(), x.state, rc_.p_ref_W_m, cmd ? &x.command : nullptr, tel ? &x.telemetry : nullptr,
                             sts ? &x.status : nullptr, load));
     can_bits_ = 0;
@@ -146,9 +155,11 @@ void RunFeed::on_data(const std::string& topic, const logs::DataRecord& d) {
 void RunFeed::on_event(const logs::EventRecord& e) {
   const nlohmann::json t = e.source_time_ns == logs::kNoTime ? nlohmann::json(nullptr)
                                                              : nlohmann::json(1e-9 * static_cast<double>(e.source_time_ns));
+  std::string severity = logs::to_string(e.severity);  // "WARNING" -> "warning", as the page and docs have it
+  for (char& c : severity) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   events_.push(nlohmann::json{{"seq", events_.next()},
                               {"t", t},
-                              {"severity", logs::to_string(e.severity)},
+                              {"severity", severity},
                               {"node", e.source_node},
                               {"text", e.text}}
                    .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));

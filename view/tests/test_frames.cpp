@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "CanFramesPubSubTypes.h"
 #include "ControllerStatusPubSubTypes.h"
 #include "RotorCommandPubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
@@ -32,13 +33,14 @@ test::ScratchDir& scratch() {
 Eigen::Vector3d p_at(double t) { return {0.1 * t, 0.0, 1.0 + 0.05 * t}; }
 
 // A run directory with config.yaml (a drill of `duration_s` on the shipped Tilt-Hex).
-std::string make_run(const std::string& name, double duration_s) {
+std::string make_run(const std::string& name, double duration_s, config::Wiring wiring = config::Wiring::kSil) {
   const fs::path dir = scratch().path() / name;
   fs::create_directories(dir);
   config::RunConfig rc;
   rc.airframe_path = std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml";
   rc.drill = "test-drill";
   rc.duration_s = duration_s;
+  rc.wiring = wiring;
   rc.p_ref_W_m = {0.0, 0.0, 1.0};
   config::Fault f;
   f.t_s = 0.5;
@@ -57,6 +59,20 @@ class LogMaker {
     state_id_ = w_.add_topic("hil/vehicle_state", state_type_.getName(), "");
     command_id_ = w_.add_topic("hil/rotor_command", command_type_.getName(), "");
     status_id_ = w_.add_topic("hil/controller_status", status_type_.getName(), "");
+    can_id_ = w_.add_topic("hil/can_frames", can_type_.getName(), "");
+  }
+  // A batch of `frames` CAN frames of 8 data bytes every 2 ms (the bridge's, in HIL).
+  void write_can(int from_ms, int to_ms, int frames) {
+    for (int ms = from_ms; ms < to_ms; ms += 2) {
+      const auto ns = static_cast<std::int64_t>(ms) * 1'000'000;
+      msg::CanFrameBatch b;
+      b.sim_time_ns(static_cast<std::uint64_t>(ns));
+      msg::CanFrame f;
+      f.len(8);
+      b.frames(std::vector<msg::CanFrame>(static_cast<std::size_t>(frames), f));
+      w_.write(can_id_, ns, ns, seq_, logs::serialize_sample(can_type_, b));
+      write(ms, ms + 2);
+    }
   }
   void write(int from_ms, int to_ms) {
     for (int ms = from_ms; ms < to_ms; ms += 2) {
@@ -89,7 +105,8 @@ class LogMaker {
   msg::VehicleStatePubSubType state_type_;
   msg::RotorCommandPubSubType command_type_;
   msg::ControllerStatusPubSubType status_type_;
-  std::uint16_t state_id_ = 0, command_id_ = 0, status_id_ = 0;
+  msg::CanFrameBatchPubSubType can_type_;
+  std::uint16_t state_id_ = 0, command_id_ = 0, status_id_ = 0, can_id_ = 0;
   std::uint32_t seq_ = 0;
 };
 
@@ -129,7 +146,7 @@ TEST(ViewFrames, OneFramePer20msWithTheNewestSamplesAndTheErrorToTheReference) {
   EXPECT_EQ(status["log_damaged_regions"], 0);
   const nlohmann::json events = nlohmann::json::parse(feed.events_json(0));
   ASSERT_EQ(events["events"].size(), 1u);
-  EXPECT_EQ(events["events"][0]["severity"], "WARNING");
+  EXPECT_EQ(events["events"][0]["severity"], "warning");
   EXPECT_NEAR(events["events"][0]["t"].get<double>(), 0.5, 1e-9);
   EXPECT_EQ(events["events"][0]["text"], "fault: rotor 1 failed");
   // Paging: since and max.
@@ -198,6 +215,21 @@ TEST(ViewFrames, AHalfWrittenTailIsReadOnceCompleteAndDamageIsCounted) {
   recorded.poll();
   EXPECT_EQ(nlohmann::json::parse(recorded.status_json())["log_damaged_regions"], 1);
   EXPECT_GE(frames(recorded)["frames"].size(), 49u);
+}
+
+TEST(ViewFrames, TheCanBusLoadIsTheWorstCaseBusTimeOfTheRecordedFramesPerSimulatedSecond) {
+  const std::string dir = make_run("can", 1.0, config::Wiring::kHil);
+  LogMaker log(dir);
+  log.write_can(0, 1000, 6);
+  log.close();
+  RunFeed feed(dir, FeedMode::kRecorded);
+  feed.poll();
+  const nlohmann::json f = frames(feed)["frames"];
+  ASSERT_EQ(f.size(), 50u);
+  EXPECT_TRUE(f[0]["can_bus_load"].is_null());  // no window before the first frame
+  // An 8-byte extended frame takes at worst 157 bits + 3 of interframe space (Davis et al.
+  // 2007): 6 frames every 2 ms are 6 * 160 / 0.002 = 480 kbit/s, 48 % of 1 Mbit/s.
+  for (std::size_t k = 1; k < f.size(); ++k) EXPECT_NEAR(f[k]["can_bus_load"].get<double>(), 0.48, 1e-9) << "frame " << k;
 }
 
 TEST(ViewFrames, TheRingHoldsAtMostItsCapacityAndCountsWhatItEvicted) {

@@ -64,6 +64,8 @@ class RunFeed {
   std::string log_error_;              // the log cannot be read (named in /api/status)
   std::uint64_t damaged_regions_ = 0;  // before intact records (a live log's unwritten tail is not damage)
   std::uint64_t can_bits_ = 0;         // CAN bus time since the last frame (worst case, bits)
+  static constexpr std::size_t kCanWindowFrames = 10;
+  std::uint64_t can_window_bits_[kCanWindowFrames] = {};  // of the last frames, for the load
 
   JsonRing frames_{kMaxFrames};
   JsonRing events_{kMaxEvents};
