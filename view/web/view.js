@@ -417,7 +417,7 @@
       axes: { x: { valueFormatter: (t) => 't ' + t.toFixed(2) + ' s', pixelsPerLabel: 40 } },
       underlayCallback: drawMarks, drawCallback: () => placeCursor(p),
     }, p.opts || {});
-    p.chart = new Dygraph(el, p.rows, opts);
+    p.chart = new Dygraph(el, decimated(p.rows), opts);
     p.cursor = document.createElement('div');
     p.cursor.className = 'cursor-line hidden';
     el.appendChild(p.cursor);
@@ -447,11 +447,22 @@
       if (!wanted || p.rows.length === 0) continue;
       try {
         if (!p.chart) createChart(p);
-        else p.chart.updateOptions({ file: p.rows });
+        else p.chart.updateOptions({ file: decimated(p.rows) });
       } catch (e) {
         console.error('plot ' + p.id, e);
       }
     }
+  }
+
+  // At most PLOT_POINTS_MAX rows a plot (every k-th, the last always): a plot is a few hundred
+  // pixels wide, and redrawing 30 000 rows six times costs the browser a core.
+  const PLOT_POINTS_MAX = 1000;
+  function decimated(rows) {
+    const k = Math.ceil(rows.length / PLOT_POINTS_MAX);
+    if (k <= 1) return rows;
+    const out = [];
+    for (let i = (rows.length - 1) % k; i < rows.length; i += k) out.push(rows[i]);
+    return out;
   }
 
   // Recorded mode: a cheap DOM line at the cursor instead of redrawing every chart per frame.
@@ -492,10 +503,12 @@
       orbit.az -= (e.clientX - drag.x) * 0.01;
       orbit.el = Math.max(-0.2, Math.min(1.5, orbit.el + (e.clientY - drag.y) * 0.01));
       drag = { x: e.clientX, y: e.clientY };
+      orbit.moved = true;
     });
     el.addEventListener('wheel', (e) => {
       e.preventDefault();
       orbit.dist = Math.max(0.5, Math.min(50, orbit.dist * (e.deltaY > 0 ? 1.1 : 1 / 1.1)));
+      orbit.moved = true;
     }, { passive: false });
   }
 
@@ -743,11 +756,20 @@
   // ---------------------------------------------------------------- start
 
   let scene = null;
-  function animate() {
+  // Drawn only when the shown frame or the camera changed, at most 10 times a second: the
+  // browser often shares the machine's cores with the run (software WebGL costs CPU).
+  const DRAW_INTERVAL_MS = 100;
+  const drawn = { index: -1, at: 0 };
+  function animate(now) {
     requestAnimationFrame(animate);
+    const i = shownIndex();
+    if ((i === drawn.index && !orbit.moved) || now - drawn.at < DRAW_INTERVAL_MS) return;
+    drawn.index = i;
+    drawn.at = now;
+    orbit.moved = false;
     try {
       showFrame();
-      if (scene) scene.draw(S.frames, shownIndex());
+      if (scene) scene.draw(S.frames, i);
     } catch (e) {
       // One bad frame must not stop the loop; log it once.
       if (!animate.logged) { animate.logged = true; console.error('view: draw failed', e); }
@@ -800,7 +822,7 @@
     // Playback runs on a timer, not in requestAnimationFrame: animation frames are rare or
     // irregular in hidden tabs and headless browsers, timers keep simulated time honest.
     setInterval(() => { try { advancePlayback(performance.now()); } catch (e) { console.error(e); } }, 20);
-    setInterval(renderPlots, 250);  // plots update at most 4 times a second
+    setInterval(renderPlots, 1000);  // plots update once a second: redrawing them is the page's largest cost
     // Status answers even before the run is configured; /api/run then answers 503 for a while.
     const run = await retry('init', async () => {
       showStatus(await getJSON('/api/status'));
