@@ -112,6 +112,11 @@ int run_view(const ViewOptions& o) {
     std::cerr << "hil view: error: " << o.run << ": no such run directory\n";
     return 2;
   }
+  if (!fs::exists(fs::path(dir) / "config.yaml")) {
+    std::cerr << "hil view: error: " << dir << " has no config.yaml: hil view needs the run directory (a lone run.hlog: "
+              << "hil replay LOG --rerun flies it again into a run directory)\n";
+    return 2;
+  }
   if (!fs::exists(fs::path(dir) / "run.hlog")) {
     std::cerr << "hil view: error: " << dir << " has no run.hlog (a run flown with --no-record has no log to view)\n";
     return 2;
