@@ -163,6 +163,7 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return error(e);
   std::unique_ptr<view::ViewServer> view;
   if (o.view.on && !(view = start_live_view(o.view, rc.run_dir, "hil drill"))) {
+    std::filesystem::remove(rc.run_dir);  // still empty
     close(domain_lock);
     return 2;
   }

@@ -159,7 +159,10 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
 
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) return error(e);
   std::unique_ptr<view::ViewServer> view;
-  if (o.view.on && !(view = start_live_view(o.view, rc.run_dir, "hil fly"))) return 2;
+  if (o.view.on && !(view = start_live_view(o.view, rc.run_dir, "hil fly"))) {
+    fs::remove(rc.run_dir);  // still empty
+    return 2;
+  }
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
 
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)

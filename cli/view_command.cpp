@@ -54,16 +54,23 @@ std::vector<std::string> without_view(const std::vector<std::string>& argv, cons
 }  // namespace
 
 void add_view_option(CLI::App* cmd, ViewRequest& v) {
-  cmd->add_option_function<std::vector<int>>(
+  // Given alone, CLI11 passes one empty value: the default port.
+  cmd->add_option_function<std::vector<std::string>>(
          "--view",
-         [&v](const std::vector<int>& port) {
+         [&v](const std::vector<std::string>& port) {
            v.on = true;
-           if (!port.empty()) v.port = port.front();
+           if (!port.empty() && !port.front().empty()) v.port = std::stoi(port.front());
          },
          "Watch the run live in the browser: serves a page on http://127.0.0.1:PORT/ (default " +
              std::to_string(kDefaultViewPort) + "; 0: any free port) and keeps it up after the run until Ctrl-C (docs/view.md)")
       ->expected(0, 1)
-      ->check(CLI::Range(0, 65535));
+      ->check(CLI::Validator(
+          [](std::string& port) {
+            if (port.empty()) return std::string();
+            const bool digits = port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+            return digits && std::stoi(port) <= 65535 ? std::string() : "a port 0-65535 (0: any free one), not '" + port + "'";
+          },
+          "PORT"));
 }
 
 std::unique_ptr<view::ViewServer> start_live_view(const ViewRequest& v, const std::string& run_dir, const char* who) {
@@ -85,7 +92,10 @@ void serve_until_interrupted(view::ViewServer& server, const char* who) {
 int run_in_sandbox_with_view(const ViewRequest& v, const std::vector<std::string>& argv, const std::string& iface,
                              const std::string& run_dir, const char* who) {
   const std::unique_ptr<view::ViewServer> server = start_live_view(v, run_dir, who);
-  if (!server) return 2;
+  if (!server) {
+    fs::remove(run_dir);  // still empty
+    return 2;
+  }
   g_stop_serving = false;
   on_stop_signal();  // Ctrl-C ends the sandboxed run (its process group) and then the view, not this process at once
   const int status = launch::run_in_vcan_sandbox(without_view(argv, run_dir), iface);
