@@ -472,8 +472,14 @@ bool WebDriver::reap_if_exited() {
 }
 
 std::string WebDriver::died_or_tail() {
-  const std::string state = reap_if_exited() ? "chromedriver exited with " + status_text(exit_status_)
-                                             : "chromedriver is still running";
+  // A killed chromedriver's sockets close before it is a zombie: a failed request may come
+  // first, so give it a moment (1 s at most) to be seen as exited.
+  bool exited = reap_if_exited();
+  for (int i = 0; i < 50 && !exited; ++i) {
+    std::this_thread::sleep_for(milliseconds(20));
+    exited = reap_if_exited();
+  }
+  const std::string state = exited ? "chromedriver exited with " + status_text(exit_status_) : "chromedriver is still running";
   return "\n" + state + "; its output (" + log_.string() + "):\n" + tail_of(log_);
 }
 
