@@ -149,7 +149,6 @@ void HttpServer::read_from(Connection& c, const Handler& handler) {
   } else if (req.method != "GET" && req.method != "HEAD") {
     response = plain(405, "only GET");
   } else {
-    ++requests_;
     response = handler(req);
     if (req.method == "HEAD") response.body.clear();
   }

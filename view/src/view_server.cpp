@@ -89,7 +89,6 @@ ViewServer::ViewServer(const std::string& run_dir, FeedMode mode, int port)
   if (mode_ == FeedMode::kRecorded) {
     feed_ = std::make_unique<RunFeed>(run_dir_, mode_);
     feed_->poll();
-    ended_ = true;
   }
   thread_ = std::thread([this] { serve(); });
 }
@@ -113,10 +112,7 @@ void ViewServer::serve() {
         feed_error_ = e.what();  // a config.yaml still being written: again at the next poll
       }
     }
-    if (feed_) {
-      feed_->poll();
-      ended_ = feed_->ended();
-    }
+    if (feed_) feed_->poll();
   }
 }
 

@@ -45,7 +45,6 @@ class HttpServer {
   int port() const { return port_; }
   // Accepts, reads, answers and writes for at most `timeout` (returns earlier after activity).
   void poll(std::chrono::milliseconds timeout, const Handler& handler);
-  std::uint64_t requests() const { return requests_; }
 
  private:
   struct Connection {
@@ -63,7 +62,6 @@ class HttpServer {
   int listen_fd_ = -1;
   int port_ = 0;
   std::vector<Connection> connections_;
-  std::uint64_t requests_ = 0;
 };
 
 }  // namespace hil::view

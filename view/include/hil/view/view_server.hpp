@@ -34,8 +34,6 @@ class ViewServer {
   ViewServer& operator=(const ViewServer&) = delete;
 
   std::string url() const { return "http://127.0.0.1:" + std::to_string(http_.port()) + "/"; }
-  // The run has ended and the feed has read all of it.
-  bool ended() const { return ended_; }
 
  private:
   void serve();
@@ -46,7 +44,6 @@ class ViewServer {
   HttpServer http_;
   std::unique_ptr<RunFeed> feed_;  // owned by the thread once it runs
   std::string feed_error_;         // why the feed could not start (live: retried)
-  std::atomic<bool> ended_{false};
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
