@@ -148,12 +148,8 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return error(why);
   }
   if (const std::string why = launch::cannot_hover(af, d.airframe); !why.empty()) return error(why);
-  if (d.wiring == config::Wiring::kHil && launch::needs_vcan_sandbox()) {
-    if (!o.view.on) return launch::reexec_in_vcan_sandbox(o.argv, o.can_iface) ? 2 : 0;
-    std::string run_dir;  // made here: the view follows it from outside the sandbox
-    if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, run_dir); !e.empty()) return error(e);
-    return run_in_sandbox_with_view(o.view, o.argv, o.can_iface, run_dir, "hil drill");
-  }
+  if (d.wiring == config::Wiring::kHil && launch::needs_vcan_sandbox())
+    return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, "drill-" + d.name, "hil drill");
 
   config::RunConfig rc = drill_run_config(o, d, af);
   std::string claim_error;

@@ -132,12 +132,8 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (o.domain > 232) return error("--domain " + std::to_string(o.domain) + ": DDS domain ids are 0-232");
   if (o.view.on && o.no_record) return error("--view shows what the ground station records: not with --no-record");
   const std::string stem = af.airframe.name + "-" + rc.manoeuvre;
-  if (o.hil && launch::needs_vcan_sandbox()) {
-    if (!o.view.on) return launch::reexec_in_vcan_sandbox(o.argv, o.can_iface) ? 2 : 0;
-    std::string run_dir;  // made here: the view follows it from outside the sandbox
-    if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, run_dir); !e.empty()) return error(e);
-    return run_in_sandbox_with_view(o.view, o.argv, o.can_iface, run_dir, "hil fly");
-  }
+  if (o.hil && launch::needs_vcan_sandbox())
+    return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, stem, "hil fly");
   int domain_lock = -1;
   std::string claim_error;
   if (o.domain >= 0) {

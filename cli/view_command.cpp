@@ -89,8 +89,14 @@ void serve_until_interrupted(view::ViewServer& server, const char* who) {
   wait_for_interrupt();
 }
 
-int run_in_sandbox_with_view(const ViewRequest& v, const std::vector<std::string>& argv, const std::string& iface,
-                             const std::string& run_dir, const char* who) {
+int run_in_vcan_sandbox(const ViewRequest& v, const std::vector<std::string>& argv, const std::string& iface,
+                        const std::string& requested, const std::string& root, const std::string& stem, const char* who) {
+  if (!v.on) return launch::reexec_in_vcan_sandbox(argv, iface) ? 2 : 0;
+  std::string run_dir;
+  if (const std::string e = launch::make_run_dir(requested, root, stem, run_dir); !e.empty()) {
+    std::cerr << who << ": error: " << e << "\n";
+    return 2;
+  }
   const std::unique_ptr<view::ViewServer> server = start_live_view(v, run_dir, who);
   if (!server) {
     fs::remove(run_dir);  // still empty

@@ -27,11 +27,13 @@ std::unique_ptr<view::ViewServer> start_live_view(const ViewRequest& v, const st
 // After the run: the page stays up (with the verdict) until Ctrl-C or SIGTERM.
 void serve_until_interrupted(view::ViewServer& server, const char* who);
 
-// A HIL run with --view where HIL needs the vcan sandbox: the run flies inside it (`argv`
-// without --view, with --run-dir `run_dir`, made by the caller), and the view is served from
-// here, following the run directory the sandbox writes. Returns the run's exit status.
-int run_in_sandbox_with_view(const ViewRequest& v, const std::vector<std::string>& argv, const std::string& iface,
-                             const std::string& run_dir, const char* who);
+// A HIL run where this kernel has no SocketCAN: the same command line inside the vcan
+// sandbox. Without --view this process is replaced by it. With --view the run directory is
+// made here (`requested`, or ROOT/<time>-<stem>), the run flies inside the sandbox (`argv`
+// without --view, with --run-dir) and the view is served from here, following the run
+// directory the sandbox writes. Returns the run's exit status (2 when it could not start).
+int run_in_vcan_sandbox(const ViewRequest& v, const std::vector<std::string>& argv, const std::string& iface,
+                        const std::string& requested, const std::string& root, const std::string& stem, const char* who);
 
 struct ViewOptions {
   std::string run;  // run directory (or its run.hlog)

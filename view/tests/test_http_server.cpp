@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -120,7 +121,13 @@ TEST(ViewHttp, AClientThatStopsReadingHoldsUpNobodyElse) {
   std::this_thread::sleep_for(100ms);
   // Each answer comes (get() gives up after 5 s of silence).
   for (int i = 0; i < 20; ++i) EXPECT_NE(get(s.server.port(), "/small").find("\r\n\r\nsmall"), std::string::npos);
-  for (const int fd : stalled) ::close(fd);
+  // The big answers were indeed still pending (the clients' queues hold less than one).
+  for (const int fd : stalled) {
+    int queued = 0;
+    ::ioctl(fd, FIONREAD, &queued);
+    EXPECT_LT(static_cast<std::size_t>(queued), big.size());
+    ::close(fd);
+  }
 }
 
 }  // namespace

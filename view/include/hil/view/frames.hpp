@@ -35,11 +35,9 @@ class JsonRing {
   explicit JsonRing(std::size_t capacity) : capacity_(capacity) {}
   void push(std::string json);
   std::uint64_t next() const { return first_ + items_.size(); }  // sequence number of the next push
-  std::uint64_t first_held() const { return first_; }
-  std::uint64_t evicted() const { return first_; }
+  std::uint64_t evicted() const { return first_; }  // also the sequence number of the oldest held
   // `{"next": N, "first_held": F, "<key>": [items with seq >= since, at most max]}`.
   std::string page(const char* key, std::uint64_t since, std::size_t max) const;
-  const std::string* newest() const { return items_.empty() ? nullptr : &items_.back(); }
 
  private:
   std::size_t capacity_;
