@@ -6,4 +6,4 @@ target_link_libraries(hil PRIVATE hil_config hil_core hil_dds hil_log_command hi
                       nlohmann_json::nlohmann_json hil_warnings)
 target_compile_definitions(hil PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}" HIL_VERSION="${PROJECT_VERSION}")
 # The node binaries sit beside `hil`; building hil builds them.
-add_dependencies(hil hil-plant hil-controller hil-ground-station hil-can-bridge hil-virtual-esc)
+add_dependencies(hil hil-plant hil-controller hil-ground-station hil-can-bridge hil-virtual-esc hil-segment-agent)

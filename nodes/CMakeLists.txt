@@ -11,6 +11,9 @@ target_link_libraries(hil-ground-station PRIVATE hil_ground_station hil_config C
 add_executable(hil-virtual-esc virtual_esc_main.cpp)
 target_link_libraries(hil-virtual-esc PRIVATE hil_esc_node hil_config CLI11::CLI11 hil_warnings)
 
+add_executable(hil-segment-agent segment_agent_main.cpp)
+target_link_libraries(hil-segment-agent PRIVATE hil_launch CLI11::CLI11 hil_warnings)
+
 add_executable(hil-can-bridge can_bridge_main.cpp)
 target_link_libraries(hil-can-bridge PRIVATE hil_bridge_node hil_config CLI11::CLI11 hil_warnings)
 

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
+#include <regex>
 
 #include "fault_yaml.hpp"
 #include "yaml_fields.hpp"
@@ -79,6 +80,7 @@ RunConfig load_run_config(const std::string& path) {
                "esc_node_id_base",
                "raw_command",
                "esc_status_rate_hz",
+               "motor_wiring",
                "drill",
                "faults",
                "stop_opposite",
@@ -148,6 +150,9 @@ RunConfig load_run_config(const std::string& path) {
   require(c.esc_node_id_base >= 1 && c.esc_node_id_base + 15 <= 127, m.where("esc_node_id_base"),
           "ESC node ids base..base+15 must be within 1-127");
   if (m.has("raw_command")) c.raw_command = m.get("raw_command").as<bool>();
+  if (m.has("motor_wiring")) c.motor_wiring = m.text("motor_wiring");
+  require(c.motor_wiring.empty() || std::regex_match(c.motor_wiring, std::regex(R"(tcp:\d{1,3}(\.\d{1,3}){3}:\d{1,5})")),
+          m.where("motor_wiring"), "must be tcp:ADDR:PORT (an IPv4 address), or absent for the run's Unix socket");
   c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
   require(c.esc_status_rate_hz > 0 && c.esc_status_rate_hz <= c.control_rate_hz, m.where("esc_status_rate_hz"),
           "must be > 0 and at most control_rate_hz");
@@ -213,6 +218,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "esc_node_id_base" << YAML::Value << c.esc_node_id_base;
   e << YAML::Key << "raw_command" << YAML::Value << c.raw_command;
   e << YAML::Key << "esc_status_rate_hz" << YAML::Value << c.esc_status_rate_hz;
+  if (!c.motor_wiring.empty()) e << YAML::Key << "motor_wiring" << YAML::Value << c.motor_wiring;  // SIL logs unchanged
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
   e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
   e << YAML::Key << "discovery_announcement_s" << YAML::Value << c.discovery_announcement_s;

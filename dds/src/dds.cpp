@@ -118,19 +118,13 @@ Participant::Participant(uint32_t domain_id, const std::string& node_name, std::
   if (domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + " is out of range (0-232)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const char* profile = participant_profile();
-  if (profile != nullptr) {
-    fdds::DomainParticipantQos qos;
-    factory->get_participant_qos_from_profile(profile, qos);
-    qos.name(node_name);
-    if (announcement_period > std::chrono::nanoseconds::zero()) {
-      qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = to_duration(announcement_period);
-    }
-    participant_ = factory->create_participant(domain_id, qos, listener_.get(), fdds::StatusMask::none());
-  } else {
-    fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-    qos.name(node_name);
-    participant_ = factory->create_participant(domain_id, qos, listener_.get(), fdds::StatusMask::none());
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();  // a user's file's default
+  if (profile != nullptr) factory->get_participant_qos_from_profile(profile, qos);
+  qos.name(node_name);
+  if (announcement_period > std::chrono::nanoseconds::zero()) {
+    qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = to_duration(announcement_period);
   }
+  participant_ = factory->create_participant(domain_id, qos, listener_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw Error("cannot create the DDS participant '" + node_name + "' on domain " + std::to_string(domain_id));
   }
@@ -156,6 +150,14 @@ fdds::Topic* Participant::topic(const std::string& name, fdds::TypeSupport type)
 }
 
 namespace {
+// Inside the vcan sandbox /dev/shm is the sandbox's own: a host peer that took it for the
+// same machine (the sandbox shares the host's files, /etc/machine-id too) must not try
+// data-sharing delivery, whose segments it would never see.
+template <class Qos>
+void no_data_sharing_in_the_sandbox(Qos& q) {
+  if (std::getenv("HIL_SANDBOX") != nullptr) q.data_sharing().off();
+}
+
 // History and resources are the same policy types for writers and readers.
 template <class Qos>
 void set_history(Qos& q, Delivery d) {
@@ -184,6 +186,7 @@ fdds::DataWriterQos writer_qos(Delivery d) {
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
   set_history(q, d);
+  no_data_sharing_in_the_sandbox(q);
   return q;
 }
 
@@ -194,6 +197,7 @@ fdds::DataReaderQos reader_qos(Delivery d) {
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   set_history(q, d);
+  no_data_sharing_in_the_sandbox(q);
   return q;
 }
 

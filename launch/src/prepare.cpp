@@ -12,6 +12,7 @@
 #include <iostream>
 
 #include "hil/can/socketcan.hpp"
+#include "hil/launch/can_segment.hpp"
 #include "hil/core/analysis.hpp"
 
 namespace hil::launch {
@@ -48,15 +49,25 @@ std::string make_run_dir(const std::string& requested, const std::string& root, 
   return "";
 }
 
-bool needs_vcan_sandbox() { return !can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr; }
+std::string sandbox_script() {
+  const char* home = std::getenv("HIL_HOME");
+  return std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
+}
+
+HilPlacement hil_placement() {
+  if (can::socketcan_available() || std::getenv("HIL_SANDBOX") != nullptr) return HilPlacement::kNative;
+  const char* segment = std::getenv("HIL_CAN_SEGMENT");
+  if (segment != nullptr && std::string(segment) == "off") return HilPlacement::kWholeSandbox;
+  return can_make_run_netns() ? HilPlacement::kCanSegment : HilPlacement::kWholeSandbox;
+}
+
+bool needs_vcan_sandbox() { return hil_placement() == HilPlacement::kWholeSandbox; }
 
 namespace {
 
 // The sandbox script's command line that runs `argv` (this program's) inside it.
 std::vector<std::string> sandbox_command(const std::vector<std::string>& argv, const std::string& iface) {
-  const char* home = std::getenv("HIL_HOME");
-  const std::string script = std::string(home != nullptr && *home ? home : HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
-  std::vector<std::string> args = {script, "--iface", iface, "--", fs::canonical("/proc/self/exe").string()};
+  std::vector<std::string> args = {sandbox_script(), "--iface", iface, "--", fs::canonical("/proc/self/exe").string()};
   args.insert(args.end(), argv.begin() + (argv.empty() ? 0 : 1), argv.end());
   return args;
 }
@@ -100,7 +111,9 @@ std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
 }
 
 void allow_for_the_sandbox(config::RunConfig& rc) {
-  if (std::getenv("HIL_SANDBOX") == nullptr) return;
+  const bool segment = rc.wiring == config::Wiring::kHil && hil_placement() == HilPlacement::kCanSegment;
+  if (segment) rc.motor_wiring = "tcp:" + std::string(RunNetns::kHostAddr) + ":" + std::to_string(RunNetns::kMotorWiringPort);
+  if (std::getenv("HIL_SANDBOX") == nullptr && !segment) return;
   rc.peer_timeout_s = std::max(rc.peer_timeout_s, 10.0);
   rc.ready_timeout_s = std::max(rc.ready_timeout_s, 120.0);
   rc.discovery_announcement_s = std::max(rc.discovery_announcement_s, 1.0);

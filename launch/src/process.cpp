@@ -1,12 +1,15 @@
 #include "hil/launch/process.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
+#include <string_view>
 #include <filesystem>
 #include <stdexcept>
 #include <thread>
@@ -20,7 +23,22 @@ std::string Child::describe() const {
 }
 
 Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
-            bool pipe_stdout) {
+            bool pipe_stdout, const SpawnOptions& where) {
+  // Built before fork(): the child of a threaded launcher must not allocate.
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view var(*e);
+    const bool replaced = std::any_of(where.env.begin(), where.env.end(), [&](const std::string& x) {
+      return var.substr(0, var.find('=') + 1) == std::string_view(x).substr(0, x.find('=') + 1);
+    });
+    if (!replaced) envp.push_back(*e);
+  }
+  for (const auto& e : where.env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   int out_pipe[2] = {-1, -1};
   if (pipe_stdout && pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(strerror(errno)));
   const int log_fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
@@ -35,11 +53,11 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
     dup2(log_fd, STDERR_FILENO);
     const int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
+    if (where.netns_fd >= 0 && setns(where.netns_fd, CLONE_NEWNET) != 0) {
+      dprintf(STDERR_FILENO, "cannot enter the run's network namespace: %s\n", strerror(errno));
+      _exit(127);
+    }
+    execve(exe.c_str(), argv.data(), envp.data());
     dprintf(STDERR_FILENO, "cannot start %s: %s\n", exe.c_str(), strerror(errno));
     _exit(127);
   }

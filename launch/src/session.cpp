@@ -13,8 +13,10 @@
 #include <set>
 #include <thread>
 
+#include "hil/launch/can_segment.hpp"
 #include "hil/launch/domain.hpp"
 #include "hil/launch/fault_scheduler.hpp"
+#include "hil/launch/prepare.hpp"
 #include "hil/launch/process.hpp"
 
 namespace hil::launch {
@@ -112,26 +114,48 @@ class Session {
   // Starts (or restarts) one node by name; throws when it cannot.
   void start(const std::string& name, bool restart) {
     if (name == "ground_station") {
-      nodes_[name] = spawn(name, bin_ + "/hil-ground-station", args_, rc_.run_dir + "/ground_station.log", false);
+      nodes_[name] = spawn_node(name, "hil-ground-station", args_);
     } else if (name == "can_bridge") {
-      nodes_[name] = spawn(name, bin_ + "/hil-can-bridge", args_, rc_.run_dir + "/can_bridge.log", false);
+      nodes_[name] = spawn_node(name, "hil-can-bridge", args_);
     } else if (name == "controller") {
-      nodes_[name] = spawn(name, bin_ + "/hil-controller", args_, rc_.run_dir + "/controller.log", false);
+      nodes_[name] = spawn_node(name, "hil-controller", args_);
     } else {  // escN, 1-based
       std::vector<std::string> a = args_;
       a.insert(a.end(), {"--rotor", std::to_string(std::stoi(name.substr(3)) - 1)});
       if (restart) a.push_back("--restarted");
-      nodes_[name] = spawn(name, bin_ + "/hil-virtual-esc", a, rc_.run_dir + "/" + name + ".log", false);
+      nodes_[name] = spawn_node(name, "hil-virtual-esc", a);
     }
   }
+
+  // The CAN segment's nodes run in the sandbox when it is split off, the rest here.
+  static bool on_the_bus(const std::string& name) { return name == "can_bridge" || name.rfind("esc", 0) == 0; }
+  Child spawn_node(const std::string& name, const std::string& exe, const std::vector<std::string>& args) {
+    const std::string log = rc_.run_dir + "/" + name + ".log";
+    if (segment_ && on_the_bus(name)) return segment_->spawn(name, bin_ + "/" + exe, args, log);
+    return spawn(name, bin_ + "/" + exe, args, log, false, segment_ ? segment_->host_side() : SpawnOptions{});
+  }
+  void signal_node(Child& c, int sig) {
+    if (c.in_sandbox) {
+      segment_->signal(c, sig);
+    } else if (c.running) {
+      kill(c.pid, sig);
+    }
+  }
+  bool poll_node(Child& c) { return c.in_sandbox ? segment_->poll(c) : poll(c); }
+  void stop_node(Child& c, std::chrono::milliseconds grace) { c.in_sandbox ? segment_->stop(c, grace) : stop(c, grace); }
 
   // Every node, the plant last (its clock starts the run); on failure stops those started.
   std::string start_all() {
     try {
+      if (rc_.wiring == config::Wiring::kHil && hil_placement() == HilPlacement::kCanSegment) {
+        if (!quiet_) std::cerr << "  CAN segment (bridge, ESCs) in the user-mode-Linux vcan sandbox, the rest on this host\n";
+        segment_.emplace(rc_.run_dir, rc_.can_iface, std::chrono::seconds(static_cast<long>(rc_.ready_timeout_s)));
+      }
       for (const std::string& name : names_) start(name, false);
-      plant_ = spawn("plant", bin_ + "/hil-plant", args_, rc_.run_dir + "/plant.log", true);
+      plant_ = spawn("plant", bin_ + "/hil-plant", args_, rc_.run_dir + "/plant.log", true,
+                     segment_ ? segment_->host_side() : SpawnOptions{});
     } catch (const std::exception& e) {
-      for (auto& [name, c] : nodes_) stop(c, std::chrono::milliseconds(2000));
+      for (auto& [name, c] : nodes_) stop_node(c, std::chrono::milliseconds(2000));
       return e.what();
     }
     return "";
@@ -142,7 +166,7 @@ class Session {
     while (true) {
       progress_->pump(plant_.stdout_fd);
       poll(plant_);
-      for (auto& [name, c] : nodes_) poll(c);
+      for (auto& [name, c] : nodes_) poll_node(c);
       if (g_interrupted) {
         result_.exit_reason = "interrupted";
         return;
@@ -163,11 +187,11 @@ class Session {
 
   void carry_out(const ProcessAction& a) {
     switch (a.kind) {
-      case ActionKind::kKill: kill(nodes_[a.node].pid, SIGKILL); break;
-      case ActionKind::kFreeze: kill(nodes_[a.node].pid, SIGSTOP); break;
-      case ActionKind::kResume: kill(nodes_[a.node].pid, SIGCONT); break;
+      case ActionKind::kKill: signal_node(nodes_[a.node], SIGKILL); break;
+      case ActionKind::kFreeze: signal_node(nodes_[a.node], SIGSTOP); break;
+      case ActionKind::kResume: signal_node(nodes_[a.node], SIGCONT); break;
       case ActionKind::kRestart:
-        poll(nodes_[a.node]);
+        poll_node(nodes_[a.node]);
         try {
           start(a.node, true);
         } catch (const std::exception& e) {
@@ -177,12 +201,17 @@ class Session {
         break;
       case ActionKind::kBabbleStart:
         // A foreign node floods the bus with random extended frames (can-utils' cangen).
-        babbler_ = spawn("babbler", "/usr/bin/cangen", {rc_.can_iface, "-e", "-g", "0", "-I", "r", "-L", "8", "-D", "r"},
-                         rc_.run_dir + "/babbler.log", false);
+        babbler_ = babbler();
         break;
-      case ActionKind::kBabbleStop: stop(babbler_, std::chrono::milliseconds(500)); break;
+      case ActionKind::kBabbleStop: stop_node(babbler_, std::chrono::milliseconds(500)); break;
     }
     note(a.note);
+  }
+
+  Child babbler() {
+    const std::vector<std::string> args = {rc_.can_iface, "-e", "-g", "0", "-I", "r", "-L", "8", "-D", "r"};
+    const std::string log = rc_.run_dir + "/babbler.log";
+    return segment_ ? segment_->spawn("babbler", "/usr/bin/cangen", args, log) : spawn("babbler", "/usr/bin/cangen", args, log, false);
   }
 
   void note(const std::string& what) {
@@ -204,8 +233,8 @@ class Session {
   // Stop order: plant and controller first (they wait for the recorder to acknowledge),
   // the ground station last so that it records everything they sent.
   void shut_down() {
-    for (const std::string& name : faults_.still_frozen()) kill(nodes_[name].pid, SIGCONT);
-    stop(babbler_, std::chrono::milliseconds(500));
+    for (const std::string& name : faults_.still_frozen()) signal_node(nodes_[name], SIGCONT);
+    stop_node(babbler_, std::chrono::milliseconds(500));
     // At least two peer timeouts: in the sandbox (peer timeout 10 s) a real-time HIL bridge
     // still publishing its recorded frames needed more than the native 3 s.
     const auto grace = std::max(std::chrono::milliseconds(result_.exit_reason == "completed" ? 8000 : 3000),
@@ -216,15 +245,16 @@ class Session {
     }
     for (Child* c : order) {
       wait_for_end(*c, grace);
-      stop(*c, std::chrono::milliseconds(2000));
+      stop_node(*c, std::chrono::milliseconds(2000));
     }
     if (result_.exit_reason == "completed" && nodes_.count("controller") && nodes_["controller"].exit_status != 0 &&
         !faults_.down("controller")) {
       result_.exit_reason = "controller " + nodes_["controller"].describe();
     }
     for (auto& [name, c] : nodes_) {
-      if (name.rfind("esc", 0) == 0) stop(c, std::chrono::milliseconds(2000));  // ESCs run until told
+      if (name.rfind("esc", 0) == 0) stop_node(c, std::chrono::milliseconds(2000));  // ESCs run until told
     }
+    if (segment_) segment_->shut_down();
     if (nodes_.count("ground_station")) stop(nodes_["ground_station"], std::chrono::milliseconds(10000));
     progress_->pump(plant_.stdout_fd);
     progress_->finish();
@@ -238,7 +268,7 @@ class Session {
   void wait_for_end(Child& c, std::chrono::milliseconds grace) {
     const auto deadline = Clock::now() + grace;
     while (c.running && Clock::now() < deadline && !g_interrupted) {
-      poll(c);
+      poll_node(c);
       progress_->pump(plant_.stdout_fd);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -250,6 +280,7 @@ class Session {
   const std::vector<std::string> args_;
   const std::vector<std::string> names_;
   FaultScheduler faults_;
+  std::optional<CanSegment> segment_;  // HIL with the CAN segment in the vcan sandbox
   std::map<std::string, Child> nodes_;  // every node but the plant, by name
   Child plant_, babbler_;
   std::optional<Progress> progress_;  // opened once the plant runs

@@ -25,7 +25,7 @@ WiredMotors::WiredMotors(const config::RunConfig& rc, int n_rotors, int substeps
     : n_(n_rotors),
       lockstep_(rc.time_mode == config::TimeMode::kLockstep),
       late_after_ms_(static_cast<int>(500 * rc.peer_timeout_s)),
-      wiring_(motor_wiring_name(rc.domain_id), n_rotors),
+      wiring_(motor_wiring_address(rc.domain_id, rc.motor_wiring), n_rotors),
       wired_(n_rotors, substeps, substep_s, core::MotorConfig{}.failure_thrust_half_life_s),
       events_(events),
       log_(log),

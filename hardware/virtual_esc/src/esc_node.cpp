@@ -193,7 +193,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   SocketCanOptions options;
   options.filters.push_back(Filter{static_cast<std::uint32_t>(rc.bridge_node_id), 0x7Fu, true});
   SocketCan bus(rc.can_iface, options);
-  plant::MotorWiringClient wiring(plant::motor_wiring_name(rc.domain_id), rotor_index);
+  plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotor_index);
   EscNode esc(rc, rotor_index, restarted, bus, &wiring, log);
   if (!esc.configuration_error().empty()) {
     log << esc.configuration_error() << "\n";

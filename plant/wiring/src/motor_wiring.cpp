@@ -4,11 +4,15 @@
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <system_error>
 
@@ -25,23 +29,53 @@ socklen_t make_address(const std::string& name, sockaddr_un& addr) {
   return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + len);
 }
 
+// "tcp:ADDR:PORT" as an IPv4 socket address; false when `address` is not one.
+bool tcp_address(const std::string& address, sockaddr_in& addr) {
+  if (address.rfind("tcp:", 0) != 0) return false;
+  const std::size_t colon = address.rfind(':');
+  std::memset(&addr, 0, sizeof addr);
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(std::atoi(address.c_str() + colon + 1)));
+  return inet_pton(AF_INET, address.substr(4, colon - 4).c_str(), &addr.sin_addr) == 1;
+}
+
+// A socket of the wiring bound (server) or connected (client) to `address`; -1 with errno.
+int open_wiring(const std::string& address, bool server) {
+  sockaddr_in in{};
+  sockaddr_un un{};
+  const bool tcp = tcp_address(address, in);
+  const socklen_t len = tcp ? sizeof in : make_address(address, un);
+  const sockaddr* a = tcp ? reinterpret_cast<const sockaddr*>(&in) : reinterpret_cast<const sockaddr*>(&un);
+  const int fd = ::socket(tcp ? AF_INET : AF_UNIX, (tcp ? SOCK_STREAM : SOCK_SEQPACKET) | SOCK_CLOEXEC | (server ? SOCK_NONBLOCK : 0), 0);
+  if (fd < 0) return -1;
+  const int one = 1;
+  if (tcp && server) ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  if (tcp && !server) ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);  // one sample per tick, now
+  if (server ? (::bind(fd, a, len) == 0 && ::listen(fd, 64) == 0) : ::connect(fd, a, len) == 0) return fd;
+  const int e = errno;
+  ::close(fd);
+  errno = e;
+  return -1;
+}
+
 }  // namespace
 
-std::string motor_wiring_name(std::uint32_t dds_domain_id) { return "hil-motor-wiring-" + std::to_string(dds_domain_id); }
+std::string motor_wiring_address(std::uint32_t dds_domain_id, const std::string& configured) {
+  return configured.empty() ? "hil-motor-wiring-" + std::to_string(dds_domain_id) : configured;
+}
 
-MotorWiringServer::MotorWiringServer(const std::string& name, int n_rotors) : rotors_(static_cast<std::size_t>(n_rotors)) {
-  listen_fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (listen_fd_ < 0) throw std::system_error(errno, std::generic_category(), "motor wiring: socket");
-  sockaddr_un addr;
-  const socklen_t len = make_address(name, addr);
-  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&addr), len) != 0 || ::listen(listen_fd_, 64) != 0) {
-    const int e = errno;
-    ::close(listen_fd_);
-    throw std::system_error(e, std::generic_category(), "motor wiring: cannot listen on @" + name);
+MotorWiringServer::MotorWiringServer(const std::string& address, int n_rotors) : rotors_(static_cast<std::size_t>(n_rotors)) {
+  sockaddr_in unused;
+  stream_ = tcp_address(address, unused);
+  listen_fd_ = open_wiring(address, true);
+  if (listen_fd_ < 0) {
+    throw std::system_error(errno, std::generic_category(),
+                            "motor wiring: cannot listen on " + (stream_ ? address : "@" + address));
   }
   // Every ESC, and each restart of one: room for all without growing in the loop.
   fds_.reserve(static_cast<std::size_t>(4 * n_rotors + 8));
   rotor_of_slot_.reserve(fds_.capacity());
+  partial_of_slot_.reserve(fds_.capacity());
 }
 
 MotorWiringServer::~MotorWiringServer() {
@@ -65,18 +99,28 @@ void MotorWiringServer::close_slot(std::size_t slot) {
   ::close(fds_[slot]);
   fds_.erase(fds_.begin() + static_cast<std::ptrdiff_t>(slot));
   rotor_of_slot_.erase(rotor_of_slot_.begin() + static_cast<std::ptrdiff_t>(slot));
+  partial_of_slot_.erase(partial_of_slot_.begin() + static_cast<std::ptrdiff_t>(slot));
 }
 
 void MotorWiringServer::read_connection(std::size_t slot) {
   MotorWiringSample s;
   while (true) {
-    const ssize_t got = ::recv(fds_[slot], &s, sizeof s, MSG_DONTWAIT);
+    // A stream fills the slot's partial message; a seqpacket gives whole messages.
+    Partial& part = partial_of_slot_[slot];
+    char* into = stream_ ? reinterpret_cast<char*>(&part.sample) + part.have : reinterpret_cast<char*>(&s);
+    const ssize_t got = ::recv(fds_[slot], into, stream_ ? sizeof s - part.have : sizeof s, MSG_DONTWAIT);
     if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return;
     if (got <= 0) {  // closed by the ESC (or it died): the motor is unpowered
       close_slot(slot);
       return;
     }
-    if (got != static_cast<ssize_t>(sizeof s) || s.magic != MotorWiringSample::kMagic || s.rotor >= rotors_.size() ||
+    if (stream_) {
+      part.have += static_cast<std::size_t>(got);
+      if (part.have < sizeof s) continue;
+      s = part.sample;
+      part.have = 0;
+    }
+    if ((!stream_ && got != static_cast<ssize_t>(sizeof s)) || s.magic != MotorWiringSample::kMagic || s.rotor >= rotors_.size() ||
         s.count > MotorWiringSample::kMaxSubsteps) {
       ++bad_messages_;
       continue;
@@ -136,6 +180,7 @@ bool MotorWiringServer::poll(int timeout_ms) {
       }
       fds_.push_back(fd);
       rotor_of_slot_.push_back(-1);
+      partial_of_slot_.push_back({});
       read_connection(fds_.size() - 1);  // the hello is usually there already
     }
   }
@@ -194,7 +239,7 @@ void WiredRotors::tick(const MotorWiringServer& wiring, std::uint64_t t_end_us, 
   }
 }
 
-MotorWiringClient::MotorWiringClient(const std::string& name, int rotor) : name_(name), rotor_(rotor) {}
+MotorWiringClient::MotorWiringClient(const std::string& address, int rotor) : address_(address), rotor_(rotor) {}
 
 MotorWiringClient::~MotorWiringClient() {
   if (fd_ >= 0) ::close(fd_);
@@ -202,15 +247,8 @@ MotorWiringClient::~MotorWiringClient() {
 
 bool MotorWiringClient::connect() {
   if (fd_ >= 0) return true;
-  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-  if (fd < 0) return false;
-  sockaddr_un addr;
-  const socklen_t len = make_address(name_, addr);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), len) != 0) {
-    ::close(fd);
-    return false;
-  }
-  fd_ = fd;
+  fd_ = open_wiring(address_, false);
+  if (fd_ < 0) return false;
   MotorWiringSample hello;
   hello.rotor = static_cast<std::uint8_t>(rotor_);
   hello.hello = 1;
@@ -224,7 +262,8 @@ bool MotorWiringClient::send(MotorWiringSample sample) {
   const ssize_t sent = ::send(fd_, &sample, sizeof sample, MSG_NOSIGNAL | MSG_DONTWAIT);
   if (sent == static_cast<ssize_t>(sizeof sample)) return true;
   ++send_failures_;
-  if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return false;  // plant busy: this sample is lost, counted
+  // Plant busy: this sample is lost, counted. (Part of one on TCP would break the stream.)
+  if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return false;
   ::close(fd_);
   fd_ = -1;
   return false;

@@ -1,10 +1,17 @@
 // The motor wiring over real sockets, in one process: connection, samples, an ESC that dies
-// (its rotor coasts with the seed 000 Sec. VII decay) and one that restarts.
+// (its rotor coasts with the seed 000 Sec. VII decay) and one that restarts; each over the
+// abstract Unix socket and over TCP (the vcan sandbox's CAN segment), on 127.0.0.1 here.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <cmath>
+#include <map>
+#include <thread>
 #include <memory>
 #include <string>
 
@@ -14,7 +21,28 @@ using namespace hil::plant;
 
 namespace {
 
-std::string unique_name(const char* what) { return std::string("hil-test-wiring-") + what + "-" + std::to_string(::getpid()); }
+// An address of the parameter's kind, the same for the same `what` within the process.
+std::string address(const char* what, const std::string& kind) {
+  if (kind == "unix") return std::string("hil-test-wiring-") + what + "-" + std::to_string(::getpid());
+  static std::map<std::string, int> ports;
+  if (!ports.count(what)) {  // a port free now (the kernel's pick), for this test
+    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
+    ::close(s);
+    ports[what] = ntohs(a.sin_port);
+  }
+  return "tcp:127.0.0.1:" + std::to_string(ports[what]);
+}
+
+class MotorWiring : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::string unique_name(const char* what) const { return address(what, GetParam()); }
+};
 
 MotorWiringSample sample(std::uint64_t t_end_us, std::initializer_list<double> speeds) {
   MotorWiringSample s;
@@ -30,7 +58,7 @@ void wait_connected(MotorWiringServer& server, int n) {
 
 }  // namespace
 
-TEST(MotorWiring, SamplesReachTheirRotorAndTheTickUsesTheirSubsteps) {
+TEST_P(MotorWiring, SamplesReachTheirRotorAndTheTickUsesTheirSubsteps) {
   MotorWiringServer server(unique_name("samples"), 2);
   MotorWiringClient esc0(unique_name("samples"), 0), esc1(unique_name("samples"), 1);
   ASSERT_TRUE(esc0.connect());
@@ -53,7 +81,7 @@ TEST(MotorWiring, SamplesReachTheirRotorAndTheTickUsesTheirSubsteps) {
   EXPECT_EQ(server.wait_for(4000, 0, 1u), 0u);  // skipping rotor 0 (known late)
 }
 
-TEST(MotorWiring, ADeadEscsRotorCoastsWithTheFailureHalfLifeAndARestartedOneDrivesAgain) {
+TEST_P(MotorWiring, ADeadEscsRotorCoastsWithTheFailureHalfLifeAndARestartedOneDrivesAgain) {
   const std::string name = unique_name("dead");
   MotorWiringServer server(name, 1);
   auto esc = std::make_unique<MotorWiringClient>(name, 0);
@@ -90,7 +118,7 @@ TEST(MotorWiring, ADeadEscsRotorCoastsWithTheFailureHalfLifeAndARestartedOneDriv
   EXPECT_TRUE(rotors.coasting(0));
 }
 
-TEST(MotorWiring, MalformedMessagesAreCountedAndIgnored) {
+TEST_P(MotorWiring, MalformedMessagesAreCountedAndIgnored) {
   const std::string name = unique_name("bad");
   MotorWiringServer server(name, 2);
   MotorWiringClient wrong(name, 7);  // no such rotor
@@ -100,7 +128,7 @@ TEST(MotorWiring, MalformedMessagesAreCountedAndIgnored) {
   EXPECT_GE(server.bad_messages(), 1u);
 }
 
-TEST(MotorWiring, ASecondServerOnTheSameNameIsRefusedWithTheName) {
+TEST_P(MotorWiring, ASecondServerOnTheSameNameIsRefusedWithTheName) {
   const std::string name = unique_name("twice");
   MotorWiringServer first(name, 1);
   try {
@@ -113,7 +141,7 @@ TEST(MotorWiring, ASecondServerOnTheSameNameIsRefusedWithTheName) {
 
 // A restarted ESC can connect before the kernel has closed its old connection: the new one
 // replaces the old, and samples on it reach the right rotor.
-TEST(MotorWiring, ARestartedEscReplacesItsStaleConnection) {
+TEST_P(MotorWiring, ARestartedEscReplacesItsStaleConnection) {
   const std::string name = unique_name("replace");
   MotorWiringServer server(name, 2);
   MotorWiringClient old0(name, 0), esc1(name, 1);
@@ -130,4 +158,38 @@ TEST(MotorWiring, ARestartedEscReplacesItsStaleConnection) {
   EXPECT_EQ(server.rotor(0).last.effective_speed_radps[3], 8.0);
   EXPECT_EQ(server.rotor(1).last.effective_speed_radps[0], 9.0);
   EXPECT_TRUE(server.rotor(1).connected);
+}
+
+INSTANTIATE_TEST_SUITE_P(UnixAndTcp, MotorWiring, ::testing::Values("unix", "tcp"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+// TCP is a stream: a sample that arrives in two pieces is one sample, not two bad ones.
+TEST(MotorWiringTcp, ASampleInPiecesIsOneSample) {
+  const std::string name = address("pieces", "tcp");
+  MotorWiringServer server(name, 1);
+  MotorWiringClient esc(name, 0);
+  ASSERT_TRUE(esc.connect());
+  wait_connected(server, 1);
+  // The same bytes as a client's, written by hand in two parts.
+  const int raw = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(std::stoi(name.substr(name.rfind(':') + 1))));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(raw, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  MotorWiringSample hello;
+  hello.rotor = 0;
+  hello.hello = 1;
+  ASSERT_EQ(::send(raw, &hello, sizeof hello, 0), static_cast<ssize_t>(sizeof hello));  // replaces esc's connection
+  for (int k = 0; k < 50 && server.rotor(0).connects < 2; ++k) server.poll(10);
+  MotorWiringSample s = sample(2000, {1, 2, 3, 4});
+  const auto* bytes = reinterpret_cast<const char*>(&s);
+  ASSERT_EQ(::send(raw, bytes, 50, 0), 50);
+  for (int k = 0; k < 5; ++k) server.poll(10);
+  EXPECT_FALSE(server.rotor(0).has_sample);
+  ASSERT_EQ(::send(raw, bytes + 50, sizeof s - 50, 0), static_cast<ssize_t>(sizeof s - 50));
+  EXPECT_EQ(server.wait_for(2000, 1000, 0), 0u);
+  EXPECT_EQ(server.rotor(0).last.effective_speed_radps[3], 4.0);
+  EXPECT_EQ(server.bad_messages(), 0u);
+  ::close(raw);
 }

@@ -89,6 +89,9 @@ struct RunConfig {
   int esc_node_id_base = 20;  // ESC i is node base + i
   bool raw_command = false;   // esc.RawCommand instead of esc.RPMCommand
   double esc_status_rate_hz = 100.0;
+  // The motor wiring between plant and ESCs (plant/wiring): "" for the abstract Unix socket
+  // of the run's domain; "tcp:ADDR:PORT" when the ESCs run in the vcan sandbox's CAN segment.
+  std::string motor_wiring;
 
   // Fault drill: the schedule, and the failsafe policy (the airframe's, unless the drill overrides).
   std::string drill;  // drill name; empty for `hil fly`

@@ -17,8 +17,20 @@ std::string cannot_hover(const config::AirframeFile& af, const std::string& give
 // Sets `run_dir` to its absolute path; returns an error message, empty on success.
 std::string make_run_dir(const std::string& requested, const std::string& root, const std::string& stem, std::string& run_dir);
 
-// HIL needs the sandbox: this kernel has no SocketCAN and this process is not inside it.
+// Where the processes of a HIL run go on this machine.
+enum class HilPlacement {
+  kNative,        // this kernel has SocketCAN, or this process already runs in the sandbox
+  kCanSegment,    // bridge and ESCs in the vcan sandbox, the rest on the host (can_segment.hpp)
+  kWholeSandbox,  // every process in the sandbox: this user may not make network namespaces,
+                  // or HIL_CAN_SEGMENT=off asks for it
+};
+HilPlacement hil_placement();
+
+// HIL needs the whole command in the sandbox (hil_placement() is kWholeSandbox).
 bool needs_vcan_sandbox();
+
+// The vcan sandbox script (sandbox/run-in-vcan-sandbox; $HIL_HOME overrides the source tree).
+std::string sandbox_script();
 
 // Without SocketCAN on this kernel (and not already inside the sandbox): replaces this
 // process by the same command line inside the user-mode-Linux vcan sandbox. Returns only
@@ -38,6 +50,7 @@ std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
 // announce less often (discovery_announcement_s 1 s: each announcement goes to 32 ports,
 // and at 250 ms ten participants took the sandbox's `hil bench can` from 0.091-0.099 x real
 // time to 0.089).
+// Applies inside the sandbox, and to a HIL run whose CAN segment runs there.
 void allow_for_the_sandbox(config::RunConfig& rc);
 
 }  // namespace hil::launch

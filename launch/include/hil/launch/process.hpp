@@ -17,13 +17,21 @@ struct Child {
   bool running = false;
   int exit_status = -1;  // valid when !running and signal == 0
   int signal = 0;        // the signal that ended it, 0 if it exited
+  bool in_sandbox = false;  // runs in the vcan sandbox's CAN segment (pid -1 here)
 
   std::string describe() const;  // "exited with status 3", "killed by signal 9 (Killed)"
 };
 
+// Where a child runs beyond its command line: variables added to this process's environment
+// (NAME=VALUE) and the network namespace it enters (an open /proc/.../ns/net, or -1: ours).
+struct SpawnOptions {
+  std::vector<std::string> env;
+  int netns_fd = -1;
+};
+
 // Starts `exe args...`; stderr (and stdout unless piped) go to log_path.
 Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
-            bool pipe_stdout);
+            bool pipe_stdout, const SpawnOptions& where = {});
 
 // Non-blocking: updates `c` if it has ended. Returns true when it is no longer running.
 bool poll(Child& c);

@@ -4,9 +4,11 @@
 // what a flight controller sees (esc.Status at 100 Hz), the plant flies on the motor itself.
 //
 // One SOCK_SEQPACKET connection per ESC on an abstract Unix socket named after the run's DDS
-// domain (no file to clean up, unique per run as the domain is). A killed ESC's connection
-// closes: its motor is then unpowered and the plant lets it coast. Non-blocking, no
-// allocation after construction.
+// domain (no file to clean up, unique per run as the domain is); or, when the ESCs run in the
+// vcan sandbox's CAN segment and the plant on the host, one TCP connection per ESC (address
+// "tcp:ADDR:PORT", in the run's own network namespace), fixed-size messages back to back. A
+// killed ESC's connection closes: its motor is then unpowered and the plant lets it coast.
+// Non-blocking, no allocation after construction.
 #pragma once
 
 #include <array>
@@ -33,8 +35,9 @@ struct MotorWiringSample {
   static constexpr std::uint32_t kMagic = 0x31574D48;  // "HMW1"
 };
 
-// The run's socket name (abstract namespace; the leading NUL is added by the library).
-std::string motor_wiring_name(std::uint32_t dds_domain_id);
+// The run's wiring address: `configured` (RunConfig::motor_wiring, "tcp:ADDR:PORT") or, when
+// empty, the abstract socket name of the domain (the leading NUL is added by the library).
+std::string motor_wiring_address(std::uint32_t dds_domain_id, const std::string& configured);
 
 // Plant side: accepts the ESCs' connections and keeps each rotor's newest sample.
 class MotorWiringServer {
@@ -46,8 +49,8 @@ class MotorWiringServer {
     std::uint64_t samples = 0, connects = 0, disconnects = 0;
   };
 
-  // Throws std::system_error naming the socket when it cannot listen.
-  MotorWiringServer(const std::string& name, int n_rotors);
+  // Throws std::system_error naming the address when it cannot listen.
+  MotorWiringServer(const std::string& address, int n_rotors);
   ~MotorWiringServer();
   MotorWiringServer(const MotorWiringServer&) = delete;
   MotorWiringServer& operator=(const MotorWiringServer&) = delete;
@@ -69,10 +72,16 @@ class MotorWiringServer {
   void close_slot(std::size_t slot);
 
   int listen_fd_ = -1;
+  bool stream_ = false;  // TCP: a message may arrive in pieces
   std::vector<Rotor> rotors_;
   // Connections, by slot: the rotor each one named in its hello (-1 before the hello).
   std::vector<int> fds_;
   std::vector<int> rotor_of_slot_;
+  struct Partial {  // TCP: the bytes of a message not complete yet
+    MotorWiringSample sample;
+    std::size_t have = 0;
+  };
+  std::vector<Partial> partial_of_slot_;
   std::uint64_t bad_messages_ = 0;
 };
 
@@ -104,7 +113,7 @@ class WiredRotors {
 // ESC side: one connection to the plant; connect() is cheap to retry.
 class MotorWiringClient {
  public:
-  MotorWiringClient(const std::string& name, int rotor);
+  MotorWiringClient(const std::string& address, int rotor);
   ~MotorWiringClient();
   MotorWiringClient(const MotorWiringClient&) = delete;
   MotorWiringClient& operator=(const MotorWiringClient&) = delete;
@@ -116,7 +125,7 @@ class MotorWiringClient {
   std::uint64_t send_failures() const { return send_failures_; }
 
  private:
-  std::string name_;
+  std::string address_;
   int rotor_;
   int fd_ = -1;
   std::uint64_t send_failures_ = 0;
