@@ -10,18 +10,27 @@ int main(int argc, char** argv) {
   std::string config_path;
   int rotor = -1;
   app.add_option("--run-config", config_path, "The run's config.yaml (written by hil fly)")->required();
-  app.add_option("--rotor", rotor, "0-based rotor index served by this ESC")->required();
+  bool all_rotors = false;
+  auto* one = app.add_option("--rotor", rotor, "0-based rotor index served by this ESC");
+  auto* all = app.add_flag("--all-rotors", all_rotors,
+                           "Serve every rotor in this one process (own node id, socket and motor wiring each)");
+  one->excludes(all);
+  all->excludes(one);
   bool restarted = false;
   app.add_flag("--restarted", restarted, "Restarted during a run (drills): the motor starts at rest, not at hover speed");
   try {
     app.parse(argc, argv);
+    if (!all_rotors && rotor < 0) throw CLI::RequiredError("--rotor or --all-rotors");
+    if (all_rotors && restarted) throw CLI::ValidationError("--restarted", "restarts one ESC: give --rotor");
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   std::signal(SIGINT, [](int) { hil::nodes::g_stop = true; });
   std::signal(SIGTERM, [](int) { hil::nodes::g_stop = true; });
   try {
-    return hil::can::run_esc_node(hil::config::load_run_config(config_path), rotor, restarted, hil::nodes::g_stop, std::cout);
+    const hil::config::RunConfig rc = hil::config::load_run_config(config_path);
+    if (all_rotors) return hil::can::run_esc_group(rc, hil::nodes::g_stop, std::cout);
+    return hil::can::run_esc_node(rc, rotor, restarted, hil::nodes::g_stop, std::cout);
   } catch (const std::exception& e) {
     std::cerr << "hil-virtual-esc: error: " << e.what() << "\n";
     return 2;

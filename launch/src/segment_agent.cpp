@@ -49,7 +49,9 @@ class Agent {
     bool quit = false;
     while (!quit) {
       pollfd p{sock_, POLLIN, 0};
-      if (::poll(&p, 1, 10) == 1) {
+      // 50 ms: the launcher's requests wake it at once; only the report of a child that
+      // ended waits that long (in the sandbox each idle wake-up costs CPU the bus needs).
+      if (::poll(&p, 1, 50) == 1) {
         char buf[4096];
         const ssize_t got = recv(sock_, buf, sizeof buf, 0);
         if (got <= 0) {

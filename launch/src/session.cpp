@@ -73,13 +73,20 @@ class Progress {
   double sim_s_ = 0.0;
 };
 
+// HIL: one process for every ESC ("escs", EscGroupNode), unless a drill's process fault
+// kills, freezes or restarts one of them, which then needs its own process (escN, 1-based).
+bool one_process_per_esc(const config::RunConfig& rc) {
+  return std::any_of(rc.faults.begin(), rc.faults.end(), [](const config::Fault& f) { return f.node.rfind("esc", 0) == 0; });
+}
+
 // Every node but the plant, in start order: the ground station first (it records from the
-// start), in HIL the ESCs (escN, 1-based) and the bridge, the controller last.
+// start), in HIL the ESCs and the bridge, the controller last.
 std::vector<std::string> node_names(const config::RunConfig& rc, int n_rotors) {
   std::vector<std::string> names;
   if (rc.ground_station) names.push_back("ground_station");
   if (rc.wiring == config::Wiring::kHil) {
-    for (int i = 0; i < n_rotors; ++i) names.push_back("esc" + std::to_string(i + 1));
+    if (!one_process_per_esc(rc)) names.push_back("escs");
+    for (int i = 0; one_process_per_esc(rc) && i < n_rotors; ++i) names.push_back("esc" + std::to_string(i + 1));
     names.push_back("can_bridge");
   }
   names.push_back("controller");
@@ -119,6 +126,10 @@ class Session {
       nodes_[name] = spawn_node(name, "hil-can-bridge", args_);
     } else if (name == "controller") {
       nodes_[name] = spawn_node(name, "hil-controller", args_);
+    } else if (name == "escs") {
+      std::vector<std::string> a = args_;
+      a.push_back("--all-rotors");
+      nodes_[name] = spawn_node(name, "hil-virtual-esc", a);
     } else {  // escN, 1-based
       std::vector<std::string> a = args_;
       a.insert(a.end(), {"--rotor", std::to_string(std::stoi(name.substr(3)) - 1)});
@@ -252,7 +263,7 @@ class Session {
       result_.exit_reason = "controller " + nodes_["controller"].describe();
     }
     for (auto& [name, c] : nodes_) {
-      if (name.rfind("esc", 0) == 0) stop_node(c, std::chrono::milliseconds(2000));  // ESCs run until told
+      if (name.rfind("esc", 0) == 0) stop_node(c, std::chrono::milliseconds(2000));  // escs, escN: run until told
     }
     if (segment_) segment_->shut_down();
     if (nodes_.count("ground_station")) stop(nodes_["ground_station"], std::chrono::milliseconds(10000));

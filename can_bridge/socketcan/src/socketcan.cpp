@@ -10,6 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -188,7 +189,10 @@ SocketCan::SocketCan(SocketCan&& other) noexcept
       last_errno_(other.last_errno_),
       last_drop_count_(other.last_drop_count_),
       interface_name_(std::move(other.interface_name_)),
-      counters_(other.counters_) {}
+      counters_(other.counters_),
+      ahead_(other.ahead_),
+      ahead_next_(other.ahead_next_),
+      ahead_count_(other.ahead_count_) {}
 
 SocketCan& SocketCan::operator=(SocketCan&& other) noexcept {
   if (this != &other) {
@@ -199,6 +203,9 @@ SocketCan& SocketCan::operator=(SocketCan&& other) noexcept {
     last_drop_count_ = other.last_drop_count_;
     interface_name_ = std::move(other.interface_name_);
     counters_ = other.counters_;
+    ahead_ = other.ahead_;
+    ahead_next_ = other.ahead_next_;
+    ahead_count_ = other.ahead_count_;
   }
   return *this;
 }
@@ -237,7 +244,46 @@ bool SocketCan::send(const Frame& frame) noexcept {
   }
 }
 
+int SocketCan::read_ahead() noexcept {
+  std::array<can_frame, kReadAhead> cf{};
+  std::array<iovec, kReadAhead> iov{};
+  struct alignas(cmsghdr) Control {
+    char bytes[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
+  };
+  std::array<Control, kReadAhead> control{};
+  std::array<mmsghdr, kReadAhead> msgs{};
+  for (std::size_t i = 0; i < msgs.size(); ++i) {
+    iov[i] = {&cf[i], sizeof(can_frame)};
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1;
+    msgs[i].msg_hdr.msg_control = control[i].bytes;
+    msgs[i].msg_hdr.msg_controllen = sizeof control[i].bytes;
+  }
+  const int n = ::recvmmsg(fd_, msgs.data(), kReadAhead, MSG_DONTWAIT, nullptr);
+  ahead_next_ = ahead_count_ = 0;
+  if (n < 0) return -1;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    const can_frame& f = cf[i];
+    if (msgs[i].msg_len != sizeof f || f.len > 8 || (f.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) {
+      ++counters_.rx_ignored;
+      continue;
+    }
+    const RxMeta meta = read_meta(msgs[i].msg_hdr);
+    if (meta.have_drops) {
+      counters_.rx_dropped += static_cast<uint32_t>(meta.drops - last_drop_count_);  // wraps correctly
+      last_drop_count_ = meta.drops;
+    }
+    fill_frame(ahead_[static_cast<std::size_t>(ahead_count_++)], f, meta.stamp_us, (msgs[i].msg_hdr.msg_flags & MSG_CONFIRM) != 0);
+  }
+  return ahead_count_;
+}
+
 bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
+  if (pending()) {
+    frame = ahead_[static_cast<std::size_t>(ahead_next_++)];
+    ++counters_.rx_frames;
+    return true;
+  }
   if (fd_ < 0) {
     last_errno_ = EBADF;
     ++counters_.rx_errors;
@@ -264,37 +310,19 @@ bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
       // r > 0 (readable, or an error recvmsg will report) or EINTR (recvmsg finds nothing).
     }
 
-    can_frame cf{};
-    iovec iov{&cf, sizeof cf};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof control;
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-
+    const int got = read_ahead();
     bool retry = false;
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) {
-        retry = true;
-      } else {
-        last_errno_ = errno;
-        ++counters_.rx_errors;
-        return false;
-      }
-    } else if (n != static_cast<ssize_t>(sizeof cf) || cf.len > 8 || (cf.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) {
-      ++counters_.rx_ignored;
-      retry = true;
-    } else {
-      const RxMeta meta = read_meta(msg);
-      if (meta.have_drops) {
-        counters_.rx_dropped += static_cast<uint32_t>(meta.drops - last_drop_count_);  // wraps correctly
-        last_drop_count_ = meta.drops;
-      }
-      fill_frame(frame, cf, meta.stamp_us, (msg.msg_flags & MSG_CONFIRM) != 0);
+    if (got > 0) {
+      frame = ahead_[static_cast<std::size_t>(ahead_next_++)];
       ++counters_.rx_frames;
       return true;
+    }
+    if (got == 0 || errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) {  // 0: only skipped frames
+      retry = true;
+    } else {
+      last_errno_ = errno;
+      ++counters_.rx_errors;
+      return false;
     }
 
     if (!retry) return false;
@@ -316,6 +344,7 @@ bool SocketCan::receive(Frame& frame, int timeout_ms) noexcept {
 }
 
 bool SocketCan::wait_readable(int timeout_ms) noexcept {
+  if (pending()) return true;
   if (fd_ < 0) return false;
   pollfd p{fd_, POLLIN, 0};
   return ::poll(&p, 1, timeout_ms) > 0;

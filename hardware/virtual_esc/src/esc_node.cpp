@@ -1,6 +1,11 @@
 #include "hil/virtual_esc/esc_node.hpp"
 
+#include <poll.h>
+
 #include <algorithm>
+#include <array>
+#include <fstream>
+#include <memory>
 #include <chrono>
 #include <ostream>
 
@@ -181,6 +186,16 @@ void EscNode::stats(nlohmann::json& j) const {
   j["wiring_substeps_lost"] = esc_.motor_substeps_lost();
 }
 
+namespace {
+// Only the bridge's frames concern an ESC: filtering in the kernel spares a wake-up for
+// every Status the other ESCs send (the 7-bit source node id is the id's low bits).
+SocketCanOptions bridge_frames_only(const config::RunConfig& rc) {
+  SocketCanOptions options;
+  options.filters.push_back(Filter{static_cast<std::uint32_t>(rc.bridge_node_id), 0x7Fu, true});
+  return options;
+}
+}  // namespace
+
 int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, const std::atomic<bool>& stop, std::ostream& log) {
   const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
   if (rotor_index < 0 || rotor_index >= af.airframe.n_rotors()) {
@@ -188,11 +203,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
         << af.airframe.n_rotors() - 1 << "\n";
     return 2;
   }
-  // Only the bridge's frames concern an ESC: filtering in the kernel spares a wake-up for
-  // every Status the other ESCs send (the 7-bit source node id is the id's low bits).
-  SocketCanOptions options;
-  options.filters.push_back(Filter{static_cast<std::uint32_t>(rc.bridge_node_id), 0x7Fu, true});
-  SocketCan bus(rc.can_iface, options);
+  SocketCan bus(rc.can_iface, bridge_frames_only(rc));
   plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotor_index);
   EscNode esc(rc, rotor_index, restarted, bus, &wiring, log);
   if (!esc.configuration_error().empty()) {
@@ -203,6 +214,84 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   node::RunOptions o;
   o.run_dir = rc.run_dir;
   return node::run_node(esc, none, o, stop, log);
+}
+
+EscGroupNode::EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, std::string run_dir)
+    : escs_(std::move(escs)),
+      readable_(std::move(fds)),
+      again_(escs_.size(), 1),
+      due_(escs_.size(), Clock::time_point::min()),
+      run_dir_(std::move(run_dir)) {}
+
+bool EscGroupNode::AnyReadable::wait(std::chrono::nanoseconds timeout) {
+  std::array<pollfd, 16> p{};  // an airframe has at most 16 rotors
+  const std::size_t n = std::min(fds_.size(), p.size());
+  for (std::size_t i = 0; i < n; ++i) p[i] = {fds_[i], POLLIN, 0};
+  const auto ms = std::chrono::ceil<std::chrono::milliseconds>(timeout).count();  // 0.3 ms is not a busy poll
+  const int ready = ::poll(p.data(), n, static_cast<int>(std::clamp<long long>(ms, 0, 1000)));
+  for (std::size_t i = 0; i < n; ++i) readable_[i] = (p[i].revents & POLLIN) != 0;
+  return ready > 0;
+}
+
+// The ESCs with something to do step (one frame each); the group steps again at once while
+// any had a frame, else waits for the first socket with one, at most until the soonest due.
+node::Wake EscGroupNode::step(node::Clock::time_point now) {
+  ++steps_;
+  bool again = false;
+  Clock::time_point next = Clock::time_point::max();
+  for (std::size_t i = 0; i < escs_.size(); ++i) {
+    if (readable_.take(i) || again_[i] || now >= due_[i]) {
+      ++esc_steps_;
+      const node::Wake w = escs_[i]->step(now);
+      again_[i] = w.on == nullptr && w.within == Clock::duration::zero();
+      due_[i] = now + w.within;
+    }
+    again |= again_[i] != 0;
+    next = std::min(next, due_[i]);
+  }
+  if (again) return {nullptr, Clock::duration::zero()};
+  return {&readable_, std::max(next - now, Clock::duration::zero())};
+}
+
+void EscGroupNode::end(node::Clock::time_point) {
+  for (const EscNode* e : escs_) {
+    nlohmann::json j = nlohmann::json::object();
+    e->stats(j);
+    j["exit_code"] = 0;
+    std::ofstream(run_dir_ + "/" + e->name() + "_stats.json") << j.dump(2) << "\n";
+  }
+}
+
+void EscGroupNode::stats(nlohmann::json& j) const {
+  j["escs"] = escs_.size();
+  j["steps"] = steps_;          // wake-ups of the group
+  j["esc_steps"] = esc_steps_;  // steps of its ESCs
+}
+
+int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
+  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
+  const int n = af.airframe.n_rotors();
+  std::vector<std::unique_ptr<SocketCan>> buses;
+  std::vector<std::unique_ptr<plant::MotorWiringClient>> wirings;
+  std::vector<std::unique_ptr<EscNode>> escs;
+  std::vector<EscNode*> members;
+  std::vector<int> fds;
+  for (int i = 0; i < n; ++i) {
+    buses.push_back(std::make_unique<SocketCan>(rc.can_iface, bridge_frames_only(rc)));
+    wirings.push_back(std::make_unique<plant::MotorWiringClient>(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), i));
+    escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), wirings.back().get(), log));
+    if (!escs.back()->configuration_error().empty()) {
+      log << escs.back()->configuration_error() << "\n";
+      return 2;
+    }
+    members.push_back(escs.back().get());
+    fds.push_back(buses.back()->fd());
+  }
+  EscGroupNode group(members, fds, rc.run_dir);
+  node::Ports none;  // ESCs have no DDS ports
+  node::RunOptions o;
+  o.run_dir = rc.run_dir;
+  return node::run_node(group, none, o, stop, log);
 }
 
 }  // namespace hil::can

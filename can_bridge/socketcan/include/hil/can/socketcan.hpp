@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -58,8 +59,10 @@ class SocketCan final : public CanBus {
 
   // CanBus. Failures set last_errno(); the kernel's refusal of filters too.
   bool send(const Frame& frame) noexcept override;
+  // Takes the kernel's queue up to kReadAhead frames per system call (recvmmsg) and hands
+  // them out one per call: in the vcan sandbox each system call costs ~40 us.
   bool receive(Frame& frame, int timeout_ms) noexcept override;
-  bool wait_readable(int timeout_ms) noexcept override;  // poll(POLLIN)
+  bool wait_readable(int timeout_ms) noexcept override;  // frames read ahead, or poll(POLLIN)
   bool set_filters(std::span<const Filter> filters) noexcept override;
   bool clear_filters() noexcept override;
   const CanBusCounters& counters() const noexcept override { return counters_; }
@@ -70,10 +73,18 @@ class SocketCan final : public CanBus {
 
   const std::string& interface_name() const noexcept { return interface_name_; }
   int interface_index() const noexcept { return ifindex_; }
-  int fd() const noexcept { return fd_; }  // for an external poll()/epoll loop (POLLIN)
+  // For an external poll()/epoll loop (POLLIN); frames already read ahead (pending()) are
+  // not in the kernel's queue any more.
+  int fd() const noexcept { return fd_; }
+  bool pending() const noexcept { return ahead_next_ < ahead_count_; }
+
+  static constexpr int kReadAhead = 16;
 
  private:
   void close_fd() noexcept;
+  // One recvmmsg(MSG_DONTWAIT) into ahead_: the number of valid frames, or -1 with errno
+  // (EAGAIN: nothing queued).
+  int read_ahead() noexcept;
 
   int fd_ = -1;
   int ifindex_ = 0;
@@ -81,6 +92,8 @@ class SocketCan final : public CanBus {
   uint32_t last_drop_count_ = 0;
   std::string interface_name_;
   CanBusCounters counters_;
+  std::array<Frame, kReadAhead> ahead_{};
+  int ahead_next_ = 0, ahead_count_ = 0;
 };
 
 }  // namespace hil::can

@@ -10,6 +10,8 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hil/can/can_bus.hpp"
 #include "hil/can/can_readable.hpp"
@@ -65,9 +67,50 @@ class EscNode final : public node::Node {
   std::uint64_t tx_failed_ = 0, command_timeouts_ = 0;
 };
 
+// Every virtual ESC of a run in one process (issue 15). Each keeps its own node id, SocketCAN
+// socket and motor wiring connection, so the bus and the plant see the same ESCs as with one
+// process each; but one wake-up serves every socket that has frames, where each process woke
+// for every frame (in the vcan sandbox a context switch costs about 100 us). The launcher
+// uses it unless a drill kills, freezes or restarts an ESC process.
+class EscGroupNode final : public node::Node {
+ public:
+  // `fds`: the ESCs' sockets, in the order of `escs`, polled together.
+  EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, std::string run_dir);
+  std::string name() const override { return "escs"; }
+  node::Wake step(node::Clock::time_point now) override;
+  bool done() const override { return false; }  // until stopped
+  std::uint64_t sim_time_ns() const override { return escs_.front()->sim_time_ns(); }
+  // Each ESC's RUN/escN_stats.json, as its own process writes it (the framework writes the
+  // group's RUN/escs_stats.json).
+  void end(node::Clock::time_point now) override;
+  void stats(nlohmann::json& j) const override;
+
+ private:
+  // Waits for any of the sockets; remembers which had frames.
+  class AnyReadable final : public node::Waitable {
+   public:
+    explicit AnyReadable(std::vector<int> fds) : fds_(std::move(fds)), readable_(fds_.size(), 1) {}
+    bool wait(std::chrono::nanoseconds timeout) override;
+    bool take(std::size_t i) { return std::exchange(readable_[i], 0) != 0; }
+
+   private:
+    std::vector<int> fds_;
+    std::vector<char> readable_;
+  };
+  std::vector<EscNode*> escs_;
+  AnyReadable readable_;
+  // An ESC steps when its socket had frames, it asked to step again, or its wait is over.
+  std::vector<char> again_;
+  std::vector<node::Clock::time_point> due_;
+  std::string run_dir_;
+  std::uint64_t steps_ = 0, esc_steps_ = 0;
+};
+
 // The hil-virtual-esc process: serves rotor `rotor_index` of the run's airframe as DroneCAN
 // node esc_node_id_base + index on rc.can_iface until `stop`. Returns 0, or 2 for a bad
 // configuration or a missing interface.
 int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, const std::atomic<bool>& stop, std::ostream& log);
+// `hil-virtual-esc --all-rotors`: every rotor of the airframe in one EscGroupNode.
+int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
 
 }  // namespace hil::can
