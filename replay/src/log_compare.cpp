@@ -1,6 +1,7 @@
 #include "log_compare.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cinttypes>
 #include <cstdio>
 #include <map>
@@ -21,6 +22,10 @@ const std::vector<WallClockField> kWallClockFields = {
      "which batch a frame lands in and the order of the ESCs' frames within a tick follow the processes' scheduling "
      "(measured, HIL lockstep 4 s drill: 6 of 2001 batches split differently, 407 in another order; every other topic "
      "identical): the frames are compared as the multiset the bus carried, ignoring batches and order"},
+    {"hil::msg::CanFrameBatch", "(frames before the first GlobalTimeSync)",
+     "the bridge's discovery before the run starts (GetNodeInfo asked again every 200 ms of wall time until each ESC "
+     "answered, the NodeStatus of that wait): how many requests an ESC answered depends on when its process started "
+     "(measured, HIL 4 s drill re-run: 3 responses of one ESC in one run, 2 in the other); counted, not compared"},
     {"hil::msg::NodeState", "*",
      "lifecycle states are a KEEP_LAST 1 state: which of them the recorder receives depends on when DDS discovery "
      "matched it (the whole topic is not compared; its samples are counted)"},
@@ -192,8 +197,17 @@ struct FrameKey {
   std::size_t index = 0;
 };
 
-std::vector<FrameKey> frames_of(const Topic& t) {
+// A DroneCAN GlobalTimeSync (message, data type id 4): the first one starts the run's bus.
+bool is_time_sync(const std::string& id_cell) {
+  const std::uint64_t id = std::strtoull(id_cell.c_str(), nullptr, 10);
+  return (id & 0x80u) == 0 && ((id >> 8) & 0xFFFFu) == 4u;
+}
+
+// The frames of the run, from the first GlobalTimeSync on (all of them when there is none);
+// those before it (the bridge's discovery) are counted in `discovery`.
+std::vector<FrameKey> frames_of(const Topic& t, std::uint64_t& discovery) {
   std::vector<FrameKey> frames;
+  std::size_t first_sync = SIZE_MAX;
   const logs::Decoder* decoder = logs::find_decoder(t.type_name);
   for (std::size_t b = 0; b < t.samples.size(); ++b) {
     logs::DecodedRow row;
@@ -203,15 +217,22 @@ std::vector<FrameKey> frames_of(const Topic& t) {
     }
     const std::vector<std::string> columns = decoder->columns(row.width);
     for (std::size_t i = 0; i < row.width; ++i) {
-      std::string key;
+      std::string key, id;
       for (const char* f : {"id", "len", "data", "tx", "extended"}) {
         const std::string column = "frame" + std::to_string(i) + "_" + f;
         const auto at = std::find(columns.begin(), columns.end(), column);
         const std::size_t c = static_cast<std::size_t>(at - columns.begin());
-        key += std::string(key.empty() ? "" : " ") + f + "=" + (c < row.cells.size() ? logs::format_cell(row.cells[c]) : "?");
+        const std::string cell = c < row.cells.size() ? logs::format_cell(row.cells[c]) : "?";
+        if (std::string(f) == "id") id = cell;
+        key += std::string(key.empty() ? "" : " ") + f + "=" + cell;
       }
+      if (first_sync == SIZE_MAX && is_time_sync(id)) first_sync = frames.size();
       frames.push_back({key, t.samples[b].source_time_ns, t.samples[b].seq, b, i});
     }
+  }
+  if (first_sync != SIZE_MAX) {
+    discovery += first_sync;
+    frames.erase(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(first_sync));
   }
   return frames;
 }
@@ -227,9 +248,10 @@ std::optional<FrameKey> first_unmatched(const std::vector<FrameKey>& from, const
 }
 
 // CAN frames compared as the multiset the bus carried (kWallClockFields says why).
-std::optional<Divergence> compare_can_frames(const Topic& a, const Topic& b, std::uint64_t& frames_compared) {
-  const std::vector<FrameKey> fa = frames_of(a);
-  const std::vector<FrameKey> fb = frames_of(b);
+std::optional<Divergence> compare_can_frames(const Topic& a, const Topic& b, LogComparison& result) {
+  const std::vector<FrameKey> fa = frames_of(a, result.discovery_frames);
+  const std::vector<FrameKey> fb = frames_of(b, result.discovery_frames);
+  std::uint64_t& frames_compared = result.can_frames_compared;
   frames_compared += std::min(fa.size(), fb.size());
   const std::optional<FrameKey> lost = first_unmatched(fa, fb);
   const std::optional<FrameKey> added = first_unmatched(fb, fa);
@@ -275,7 +297,7 @@ LogComparison compare_run_logs(const std::string& old_log, const std::string& ne
     const std::size_t n = std::min(a.samples.size(), b.samples.size());
     const Topic& typed = a.name.empty() ? b : a;  // (name and type; a topic may be in one log only)
     if (typed.type_name == "hil::msg::CanFrameBatch") {
-      first = compare_can_frames(a, b, result.can_frames_compared);
+      first = compare_can_frames(a, b, result);
       if (first && (!result.first || first->sim_time_ns < result.first->sim_time_ns)) result.first = first;
       continue;
     }

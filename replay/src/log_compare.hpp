@@ -40,6 +40,7 @@ struct Divergence {
 struct LogComparison {
   std::uint64_t samples_compared = 0;     // sample pairs looked at
   std::uint64_t can_frames_compared = 0;  // CAN frames (compared as a multiset, not per batch)
+  std::uint64_t discovery_frames = 0;     // the bridge's discovery before the run (not compared, both logs)
   std::uint64_t topics = 0;
   std::uint64_t wall_clock_differences = 0;  // excluded fields that did differ (expected)
   std::vector<std::string> excluded_topics;  // left out as a whole (kWallClockFields "*")

@@ -172,6 +172,7 @@ int report_comparison(const ReplayOptions& o, const RunSource& src, const config
   }
   err << "  " << c.samples_compared << " samples of " << c.topics << " topics compared";
   if (c.can_frames_compared > 0) err << ", " << c.can_frames_compared << " CAN frames (as a multiset)";
+  if (c.discovery_frames > 0) err << ", " << c.discovery_frames << " frames of the bridge's discovery not compared";
   if (c.wall_clock_differences > 0) err << ", " << c.wall_clock_differences << " differing only in wall-clock fields";
   for (const std::string& t : c.excluded_topics) err << ", " << t;
   if (!c.excluded_topics.empty()) err << " not compared (" << c.excluded_samples << " samples; see kWallClockFields)";

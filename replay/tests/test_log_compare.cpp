@@ -166,6 +166,44 @@ TEST_F(LogCompare, CanFramesAreTheMultisetTheBusCarried) {
   EXPECT_EQ(more.first->new_value, "id=7 len=0 data= tx=0 extended=0");
 }
 
+// The bridge's discovery before the first GlobalTimeSync follows wall-clock retries: its
+// frames are counted, not compared; what follows the sync is.
+TEST_F(LogCompare, TheBridgesDiscoveryBeforeTheFirstTimeSyncIsCountedNotCompared) {
+  hil::msg::CanFrameBatchPubSubType type;
+  const auto write = [&](const std::string& path, const std::vector<std::uint32_t>& ids) {
+    logs::WriterConfig wc;
+    wc.background_flush = false;
+    wc.fsync_on_close = false;
+    logs::RunLogWriter w(wc);
+    w.open(path, "", logs::OpenMode::kOverwrite);
+    const auto id = w.add_topic("hil/can_frames", type.getName(), "");
+    hil::msg::CanFrameBatch batch;
+    std::vector<hil::msg::CanFrame> frames;
+    for (std::uint32_t can_id : ids) {
+      hil::msg::CanFrame f;
+      f.id(can_id);
+      f.extended(true);
+      frames.push_back(f);
+    }
+    batch.frames(frames);
+    w.write(id, 0, 0, 0, logs::serialize_sample(type, batch));
+    w.close();
+  };
+  // DroneCAN ids: GetNodeInfo response of node 22 to node 10 (service 1), NodeStatus (341)
+  // of node 20, GlobalTimeSync (4) of node 10 at priority 8, RPMCommand (1031) of node 10.
+  const std::uint32_t info = 0x1E010A96, status = 0x18015514, sync = 0x0800040A, command = 0x1004070A;
+  write(path("a.hlog"), {info, info, info, status, sync, command});
+  write(path("b.hlog"), {info, status, info, sync, command});
+  const LogComparison c = compare_run_logs(path("a.hlog"), path("b.hlog"));
+  EXPECT_FALSE(c.first.has_value()) << divergence_text(*c.first);
+  EXPECT_EQ(c.discovery_frames, 4u + 3u);
+  EXPECT_EQ(c.can_frames_compared, 2u);
+  write(path("c.hlog"), {info, sync, command, command});  // after the sync, a frame more
+  const LogComparison more = compare_run_logs(path("a.hlog"), path("c.hlog"));
+  ASSERT_TRUE(more.first.has_value());
+  EXPECT_EQ(more.first->field, "frame3");
+}
+
 TEST_F(LogCompare, AShorterRunDivergesAtItsFirstMissingSample) {
   write_log(path("a.hlog"), {});
   Tweak tw;
