@@ -105,9 +105,10 @@ int run_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string&
 std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
   if (!realtime || !hil || anyway) return "";
   if (can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr) return "";
-  return "real time over HIL needs SocketCAN on this kernel: the user-mode-Linux vcan sandbox this machine would use runs at "
-         "about 0.1 x real time, so every deadline would be missed. Use lockstep (the default), a machine with vcan or a real "
-         "CAN interface, or --realtime-anyway to run it and see real time not held";
+  return "real time over HIL needs SocketCAN on this kernel: the bridge and the ESCs would run in the user-mode-Linux vcan "
+         "sandbox, which carries the bus at about 0.4 x real time, so the bridge would fall behind the controller's commands. "
+         "Use lockstep (the default), a machine with vcan or a real CAN interface, or --realtime-anyway to run it and see "
+         "real time not held";
 }
 
 void allow_for_the_sandbox(config::RunConfig& rc) {

@@ -34,17 +34,21 @@ std::string fmt(const char* f, double v) {
 
 // Real time is held when the plant (the clock) finished at most 5 % of its ticks late and
 // none by more than 50 ms (25 control periods at 500 Hz), and (SIL) at most 5 % of its ticks
-// had no answer yet to the previous tick's measurement. A busy 2-core machine holds that
-// (a hover there: 2 % late, worst 2.3 ms); the vcan sandbox (0.1 x) and CPU hogs beside the
-// run do not. README "Real time".
+// had no answer yet to the previous tick's measurement, and (HIL) the CAN bridge put at least
+// 95 % of the controller's commands on the bus (the rest it superseded by a newer one while
+// it was behind). A busy 2-core machine holds that (a hover there: 2 % late, worst 2.3 ms);
+// CPU hogs beside the run do not, nor the vcan sandbox: with only the CAN segment inside it
+// the host's plant keeps its ticks, but the bridge superseded 25-31 % of the commands in 1 s
+// hovers (and the ESCs' Status came at 40 % of its rate). README "Real time".
 constexpr double kMaxLateTickFraction = 0.05;
 constexpr double kMaxLateMs = 50.0;
 
 nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl,
-                                double sim_s) {
+                                const nlohmann::json& bridge, double sim_s) {
   const double ticks = std::max(1.0, sim_s * rc.control_rate_hz);
   const double misses = plant.value("deadline_misses", 0.0), late_ms = plant.value("max_late_ms", 0.0);
   const double late_commands = plant.value("late_commands", 0.0);
+  const double superseded = bridge.value("superseded_commands", 0.0);
   nlohmann::json r = {{"ticks", ticks},
                       {"deadline_misses", misses},
                       {"deadline_miss_fraction", misses / ticks},
@@ -55,6 +59,7 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
                       {"deadline_misses_in_drill_outages", plant.value("deadline_misses_in_drill_outages", 0.0)},
                       {"tolerance", {{"max_late_tick_fraction", kMaxLateTickFraction}, {"max_late_ms", kMaxLateMs}}},
                       {"override", rc.realtime_override}};
+  if (rc.wiring == config::Wiring::kHil) r["superseded_commands"] = superseded;
   std::string why;
   if (!plant.contains("deadline_misses")) {
     why = "the plant reported no deadline figures";
@@ -65,6 +70,10 @@ nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::jso
   } else if (late_commands / ticks > kMaxLateTickFraction) {
     why = fmt("%.0f", late_commands) + " of " + fmt("%.0f", ticks) +
           " ticks without the controller's answer to the previous one (" + fmt("%.1f", 100.0 * late_commands / ticks) + " %)";
+  } else if (superseded / ticks > kMaxLateTickFraction) {
+    why = fmt("%.0f", superseded) + " of " + fmt("%.0f", ticks) +
+          " rotor commands superseded in the CAN bridge before they reached the bus (" +
+          fmt("%.1f", 100.0 * superseded / ticks) + " %, tolerance " + fmt("%.0f", 100.0 * kMaxLateTickFraction) + " %)";
   }
   r["held"] = why.empty();
   r["why"] = why;
@@ -245,7 +254,9 @@ nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exi
   std::string incomplete;
   s["log_kept"] =
       rc.ground_station && s["log"].contains("samples") ? log_kept(f, plant, ctl, incomplete) : nlohmann::json::object();
-  if (rc.time_mode == config::TimeMode::kRealtime) s["realtime"] = realtime_verdict(rc, plant, ctl, s["sim_s"].get<double>());
+  if (rc.time_mode == config::TimeMode::kRealtime) {
+    s["realtime"] = realtime_verdict(rc, plant, ctl, s.value("can", nlohmann::json::object()), s["sim_s"].get<double>());
+  }
   // A run that did not hold real time, or whose log lost most of a topic, is not "completed".
   if (exit_reason == "completed") {
     if (s.contains("realtime") && !s["realtime"]["held"].get<bool>()) {

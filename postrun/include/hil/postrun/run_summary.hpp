@@ -17,10 +17,10 @@ std::string fmt(const char* format, double v);
 // Reads RUN/run.hlog (+ the nodes' *_stats.json) and returns summary.json's content.
 nlohmann::json summarize_run(const config::RunConfig& rc, const std::string& exit_reason, double launcher_wall_s);
 
-// Whether a real-time run held real time (summary.json's "realtime"), from the plant's and
-// the controller's stats over `sim_s` simulated seconds.
+// Whether a real-time run held real time (summary.json's "realtime"), from the plant's, the
+// controller's and (HIL) the CAN bridge's stats over `sim_s` simulated seconds.
 nlohmann::json realtime_verdict(const config::RunConfig& rc, const nlohmann::json& plant, const nlohmann::json& ctl,
-                                double sim_s);
+                                const nlohmann::json& bridge, double sim_s);
 
 // The one-screen text version of it.
 std::string summary_text(const nlohmann::json& s);
