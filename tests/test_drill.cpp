@@ -120,7 +120,9 @@ TEST(Drill, ControllerKilledFor200msKeepsTheTiltHexAirborne) {
 TEST(Drill, KilledGroundStationRestartsAndNothingAfterTheGapIsLost) {
   const fs::path dir = fresh_dir("gs-kill");
   const auto r = run_drill("tilt-hex-ground-station-kill", dir, 0, /*real_time=*/true);
-  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  // (Once in about 20 runs here the plant was killed by SIGABRT, or the restarted recorder got
+  // no ESC telemetry: the node logs say which, next time.)
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2) << hil::test::node_logs(dir);
   // The log reads to the end of the run: the last state is at t = 6 s, recorded after the gap.
   EXPECT_NEAR(r["sim_s"].get<double>(), 6.0, 1e-6);
   const auto ev = hil::test::run_hil("log events " + (dir / "run.hlog").string());

@@ -6,6 +6,7 @@
 #include <array>
 #include <fstream>
 #include <memory>
+#include <numeric>
 #include <chrono>
 #include <ostream>
 
@@ -160,6 +161,7 @@ void EscNode::wire(Clock::time_point now) {
     const std::span<const double> sub = esc_.motor_substeps();
     sample.count = static_cast<std::uint8_t>(std::min<std::size_t>(sub.size(), plant::MotorWiringSample::kMaxSubsteps));
     std::copy(sub.end() - sample.count, sub.end(), sample.effective_speed_radps.begin());
+    sample.rotor = static_cast<std::uint8_t>(rotor_);
     sample.t_end_us = esc_.time_us();
     sample.motor_flags = core::motor_failure_flags(esc_.motor().state());
     if (wiring_->send(sample)) {
@@ -216,8 +218,10 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   return node::run_node(esc, none, o, stop, log);
 }
 
-EscGroupNode::EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, std::string run_dir)
+EscGroupNode::EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, plant::MotorWiringClient* wiring,
+                           std::string run_dir)
     : escs_(std::move(escs)),
+      wiring_(wiring),
       readable_(std::move(fds)),
       again_(escs_.size(), 1),
       due_(escs_.size(), Clock::time_point::min()),
@@ -249,6 +253,7 @@ node::Wake EscGroupNode::step(node::Clock::time_point now) {
     again |= again_[i] != 0;
     next = std::min(next, due_[i]);
   }
+  if (wiring_ != nullptr) wiring_->flush();
   if (again) return {nullptr, Clock::duration::zero()};
   return {&readable_, std::max(next - now, Clock::duration::zero())};
 }
@@ -271,15 +276,17 @@ void EscGroupNode::stats(nlohmann::json& j) const {
 int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
   const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
   const int n = af.airframe.n_rotors();
+  std::vector<int> rotors(static_cast<std::size_t>(n));
+  std::iota(rotors.begin(), rotors.end(), 0);
+  // One motor wiring connection for all: a flush after each step sends every ESC's sample.
+  plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotors);
   std::vector<std::unique_ptr<SocketCan>> buses;
-  std::vector<std::unique_ptr<plant::MotorWiringClient>> wirings;
   std::vector<std::unique_ptr<EscNode>> escs;
   std::vector<EscNode*> members;
   std::vector<int> fds;
   for (int i = 0; i < n; ++i) {
     buses.push_back(std::make_unique<SocketCan>(rc.can_iface, bridge_frames_only(rc)));
-    wirings.push_back(std::make_unique<plant::MotorWiringClient>(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), i));
-    escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), wirings.back().get(), log));
+    escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), &wiring, log));
     if (!escs.back()->configuration_error().empty()) {
       log << escs.back()->configuration_error() << "\n";
       return 2;
@@ -287,7 +294,7 @@ int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, st
     members.push_back(escs.back().get());
     fds.push_back(buses.back()->fd());
   }
-  EscGroupNode group(members, fds, rc.run_dir);
+  EscGroupNode group(members, fds, &wiring, rc.run_dir);
   node::Ports none;  // ESCs have no DDS ports
   node::RunOptions o;
   o.run_dir = rc.run_dir;

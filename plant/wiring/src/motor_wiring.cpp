@@ -74,7 +74,7 @@ MotorWiringServer::MotorWiringServer(const std::string& address, int n_rotors) :
   }
   // Every ESC, and each restart of one: room for all without growing in the loop.
   fds_.reserve(static_cast<std::size_t>(4 * n_rotors + 8));
-  rotor_of_slot_.reserve(fds_.capacity());
+  rotors_of_slot_.reserve(fds_.capacity());
   partial_of_slot_.reserve(fds_.capacity());
 }
 
@@ -90,72 +90,79 @@ int MotorWiringServer::connected_count() const {
 }
 
 void MotorWiringServer::close_slot(std::size_t slot) {
-  const int r = rotor_of_slot_[slot];
-  if (r >= 0) {
-    rotors_[static_cast<std::size_t>(r)].connected = false;
-    rotors_[static_cast<std::size_t>(r)].has_sample = false;
-    ++rotors_[static_cast<std::size_t>(r)].disconnects;
+  for (std::size_t r = 0; r < rotors_.size(); ++r) {
+    if (((rotors_of_slot_[slot] >> r) & 1u) == 0) continue;
+    rotors_[r].connected = false;
+    rotors_[r].has_sample = false;
+    ++rotors_[r].disconnects;
   }
   ::close(fds_[slot]);
   fds_.erase(fds_.begin() + static_cast<std::ptrdiff_t>(slot));
-  rotor_of_slot_.erase(rotor_of_slot_.begin() + static_cast<std::ptrdiff_t>(slot));
+  rotors_of_slot_.erase(rotors_of_slot_.begin() + static_cast<std::ptrdiff_t>(slot));
   partial_of_slot_.erase(partial_of_slot_.begin() + static_cast<std::ptrdiff_t>(slot));
 }
 
 void MotorWiringServer::read_connection(std::size_t slot) {
-  MotorWiringSample s;
+  // A seqpacket record holds whole samples (several from a process of ESCs); a stream fills
+  // the slot's partial sample.
+  std::array<MotorWiringSample, 2 * MotorWiringSample::kMaxSubsteps> in;
   while (true) {
-    // A stream fills the slot's partial message; a seqpacket gives whole messages.
     Partial& part = partial_of_slot_[slot];
-    char* into = stream_ ? reinterpret_cast<char*>(&part.sample) + part.have : reinterpret_cast<char*>(&s);
-    const ssize_t got = ::recv(fds_[slot], into, stream_ ? sizeof s - part.have : sizeof s, MSG_DONTWAIT);
+    char* into = stream_ ? reinterpret_cast<char*>(&part.sample) + part.have : reinterpret_cast<char*>(in.data());
+    const ssize_t got = ::recv(fds_[slot], into, stream_ ? sizeof(MotorWiringSample) - part.have : sizeof in, MSG_DONTWAIT);
     if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return;
     if (got <= 0) {  // closed by the ESC (or it died): the motor is unpowered
       close_slot(slot);
       return;
     }
+    std::size_t n = 0;
     if (stream_) {
       part.have += static_cast<std::size_t>(got);
-      if (part.have < sizeof s) continue;
-      s = part.sample;
+      if (part.have < sizeof(MotorWiringSample)) continue;
+      in[n++] = part.sample;
       part.have = 0;
-    }
-    if ((!stream_ && got != static_cast<ssize_t>(sizeof s)) || s.magic != MotorWiringSample::kMagic || s.rotor >= rotors_.size() ||
-        s.count > MotorWiringSample::kMaxSubsteps) {
+    } else if (got % static_cast<ssize_t>(sizeof(MotorWiringSample)) != 0) {
       ++bad_messages_;
       continue;
+    } else {
+      n = static_cast<std::size_t>(got) / sizeof(MotorWiringSample);
     }
-    const int r = rotor_of_slot_[slot];
-    if (r < 0) {
-      if (!s.hello) {
-        ++bad_messages_;
-        continue;
-      }
-      // A restarted ESC whose old connection the kernel has not closed yet replaces it
-      // (closing shifts the later slots: index, never a reference into the vector).
-      for (std::size_t o = 0; o < fds_.size(); ++o) {
-        if (o != slot && rotor_of_slot_[o] == s.rotor) {
-          close_slot(o);
-          if (o < slot) --slot;
-          break;
-        }
-      }
-      rotor_of_slot_[slot] = s.rotor;
-      Rotor& rot = rotors_[s.rotor];
-      rot.connected = true;
-      rot.has_sample = false;
-      ++rot.connects;
-      continue;
-    }
-    if (s.rotor != r || s.hello) {
-      ++bad_messages_;
-      continue;
-    }
-    Rotor& rot = rotors_[static_cast<std::size_t>(r)];
-    rot.last = s;
-    rot.has_sample = true;
-    ++rot.samples;
+    for (std::size_t k = 0; k < n; ++k) take(slot, in[k]);
   }
+}
+
+void MotorWiringServer::take(std::size_t& slot, const MotorWiringSample& s) {
+  if (s.magic != MotorWiringSample::kMagic || s.rotor >= rotors_.size() || s.count > MotorWiringSample::kMaxSubsteps) {
+    ++bad_messages_;
+    return;
+  }
+  const std::uint32_t bit = 1u << s.rotor;
+  if (s.hello) {
+    // A rotor's ESC on this connection (the ESCs of one process share one). A restarted ESC
+    // whose old connection the kernel has not closed yet replaces it (closing shifts the
+    // later slots: index, never a reference into the vector).
+    for (std::size_t o = 0; o < fds_.size(); ++o) {
+      if (o != slot && (rotors_of_slot_[o] & bit) != 0) {
+        close_slot(o);
+        if (o < slot) --slot;
+        break;
+      }
+    }
+    rotors_of_slot_[slot] |= bit;
+    Rotor& rot = rotors_[s.rotor];
+    rot.connected = true;
+    rot.has_sample = false;
+    ++rot.connects;
+    return;
+  }
+  if ((rotors_of_slot_[slot] & bit) == 0) {  // a sample before its hello, or another connection's rotor
+    ++bad_messages_;
+    return;
+  }
+  Rotor& rot = rotors_[s.rotor];
+  rot.last = s;
+  rot.has_sample = true;
+  ++rot.samples;
 }
 
 bool MotorWiringServer::poll(int timeout_ms) {
@@ -179,7 +186,7 @@ bool MotorWiringServer::poll(int timeout_ms) {
         continue;
       }
       fds_.push_back(fd);
-      rotor_of_slot_.push_back(-1);
+      rotors_of_slot_.push_back(0);
       partial_of_slot_.push_back({});
       read_connection(fds_.size() - 1);  // the hello is usually there already
     }
@@ -239,7 +246,10 @@ void WiredRotors::tick(const MotorWiringServer& wiring, std::uint64_t t_end_us, 
   }
 }
 
-MotorWiringClient::MotorWiringClient(const std::string& address, int rotor) : address_(address), rotor_(rotor) {}
+MotorWiringClient::MotorWiringClient(const std::string& address, int rotor) : MotorWiringClient(address, std::vector<int>{rotor}) {}
+
+MotorWiringClient::MotorWiringClient(const std::string& address, std::vector<int> rotors)
+    : address_(address), rotors_(std::move(rotors)) {}
 
 MotorWiringClient::~MotorWiringClient() {
   if (fd_ >= 0) ::close(fd_);
@@ -249,20 +259,37 @@ bool MotorWiringClient::connect() {
   if (fd_ >= 0) return true;
   fd_ = open_wiring(address_, false);
   if (fd_ < 0) return false;
-  MotorWiringSample hello;
-  hello.rotor = static_cast<std::uint8_t>(rotor_);
-  hello.hello = 1;
-  return send(hello);
+  queued_ = 0;
+  for (int r : rotors_) {
+    MotorWiringSample hello;
+    hello.rotor = static_cast<std::uint8_t>(r);
+    hello.hello = 1;
+    queue_[queued_++] = hello;
+  }
+  return flush();
 }
 
 bool MotorWiringClient::send(MotorWiringSample sample) {
   if (fd_ < 0) return false;
+  if (rotors_.size() == 1) sample.rotor = static_cast<std::uint8_t>(rotors_.front());
   sample.magic = MotorWiringSample::kMagic;
-  sample.rotor = static_cast<std::uint8_t>(rotor_);
-  const ssize_t sent = ::send(fd_, &sample, sizeof sample, MSG_NOSIGNAL | MSG_DONTWAIT);
-  if (sent == static_cast<ssize_t>(sizeof sample)) return true;
-  ++send_failures_;
-  // Plant busy: this sample is lost, counted. (Part of one on TCP would break the stream.)
+  if (queued_ == queue_.size()) {
+    ++send_failures_;
+    return false;
+  }
+  queue_[queued_++] = sample;
+  return rotors_.size() > 1 || flush();  // one ESC: at once; several: at their process' flush()
+}
+
+bool MotorWiringClient::flush() {
+  if (fd_ < 0 || queued_ == 0) return fd_ >= 0;
+  const std::size_t bytes = queued_ * sizeof(MotorWiringSample);
+  const std::size_t samples = queued_;
+  queued_ = 0;
+  const ssize_t sent = ::send(fd_, queue_.data(), bytes, MSG_NOSIGNAL | MSG_DONTWAIT);
+  if (sent == static_cast<ssize_t>(bytes)) return true;
+  send_failures_ += samples;
+  // Plant busy: these samples are lost, counted. (Part of them would break the stream.)
   if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return false;
   ::close(fd_);
   fd_ = -1;

@@ -160,6 +160,35 @@ TEST_P(MotorWiring, ARestartedEscReplacesItsStaleConnection) {
   EXPECT_TRUE(server.rotor(1).connected);
 }
 
+// The ESCs of one process share a connection: their samples go in one flush, each reaches
+// its rotor, and the connection's end unpowers them all.
+TEST_P(MotorWiring, OneConnectionCarriesTheEscsOfOneProcess) {
+  const std::string name = unique_name("shared");
+  MotorWiringServer server(name, 3);
+  auto escs = std::make_unique<MotorWiringClient>(name, std::vector<int>{0, 2});
+  MotorWiringClient esc1(name, 1);
+  ASSERT_TRUE(escs->connect());
+  ASSERT_TRUE(esc1.connect());
+  wait_connected(server, 3);
+  MotorWiringSample a = sample(2000, {1, 2, 3, 4}), c = sample(2000, {7, 8, 9, 10});
+  a.rotor = 0;
+  c.rotor = 2;
+  ASSERT_TRUE(escs->send(a));
+  ASSERT_TRUE(escs->send(c));
+  EXPECT_EQ(server.wait_for(2000, 50, 1u << 1), 0b101u) << "queued until the flush";
+  ASSERT_TRUE(escs->flush());
+  ASSERT_TRUE(esc1.send(sample(2000, {4, 5, 6, 7})));
+  EXPECT_EQ(server.wait_for(2000, 1000, 0), 0u);
+  EXPECT_EQ(server.rotor(0).last.effective_speed_radps[3], 4.0);
+  EXPECT_EQ(server.rotor(2).last.effective_speed_radps[0], 7.0);
+  EXPECT_EQ(server.bad_messages(), 0u);
+  escs.reset();
+  for (int k = 0; k < 100 && server.connected_count() > 1; ++k) server.poll(10);
+  EXPECT_FALSE(server.rotor(0).connected);
+  EXPECT_FALSE(server.rotor(2).connected);
+  EXPECT_TRUE(server.rotor(1).connected);
+}
+
 INSTANTIATE_TEST_SUITE_P(UnixAndTcp, MotorWiring, ::testing::Values("unix", "tcp"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 

@@ -74,8 +74,9 @@ class EscNode final : public node::Node {
 // uses it unless a drill kills, freezes or restarts an ESC process.
 class EscGroupNode final : public node::Node {
  public:
-  // `fds`: the ESCs' sockets, in the order of `escs`, polled together.
-  EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, std::string run_dir);
+  // `fds`: the ESCs' sockets, in the order of `escs`, polled together; `wiring` (may be
+  // null): the motor wiring connection they share, flushed after each step.
+  EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, plant::MotorWiringClient* wiring, std::string run_dir);
   std::string name() const override { return "escs"; }
   node::Wake step(node::Clock::time_point now) override;
   bool done() const override { return false; }  // until stopped
@@ -98,6 +99,7 @@ class EscGroupNode final : public node::Node {
     std::vector<char> readable_;
   };
   std::vector<EscNode*> escs_;
+  plant::MotorWiringClient* wiring_;
   AnyReadable readable_;
   // An ESC steps when its socket had frames, it asked to step again, or its wait is over.
   std::vector<char> again_;

@@ -69,14 +69,15 @@ class MotorWiringServer {
 
  private:
   void read_connection(std::size_t slot);
+  void take(std::size_t& slot, const MotorWiringSample& s);  // may close another slot: `slot` follows
   void close_slot(std::size_t slot);
 
   int listen_fd_ = -1;
   bool stream_ = false;  // TCP: a message may arrive in pieces
   std::vector<Rotor> rotors_;
-  // Connections, by slot: the rotor each one named in its hello (-1 before the hello).
+  // Connections, by slot, and the rotors each one named in its hellos.
   std::vector<int> fds_;
-  std::vector<int> rotor_of_slot_;
+  std::vector<std::uint32_t> rotors_of_slot_;  // bit r: rotor r's hello came on that connection
   struct Partial {  // TCP: the bytes of a message not complete yet
     MotorWiringSample sample;
     std::size_t have = 0;
@@ -110,24 +111,31 @@ class WiredRotors {
   std::vector<char> coasting_;
 };
 
-// ESC side: one connection to the plant; connect() is cheap to retry.
+// ESC side: one connection to the plant; connect() is cheap to retry. The ESCs of one
+// process (EscGroupNode) share one: each send() queues its sample, and flush() sends them all
+// in one system call (in the vcan sandbox each costs ~40 us, and each packet more).
 class MotorWiringClient {
  public:
   MotorWiringClient(const std::string& address, int rotor);
+  MotorWiringClient(const std::string& address, std::vector<int> rotors);  // rotors.size() <= 16
   ~MotorWiringClient();
   MotorWiringClient(const MotorWiringClient&) = delete;
   MotorWiringClient& operator=(const MotorWiringClient&) = delete;
 
   bool connect();  // true when connected (now or already)
   bool connected() const { return fd_ >= 0; }
-  // Sends one sample; a failure closes the connection (counted), to be re-connected.
+  // One rotor: sends `sample` (as that rotor's). Several: queues it (sample.rotor says
+  // whose) until flush(). A failure closes the connection (counted), to be re-connected.
   bool send(MotorWiringSample sample);
+  bool flush();
   std::uint64_t send_failures() const { return send_failures_; }
 
  private:
   std::string address_;
-  int rotor_;
+  std::vector<int> rotors_;
   int fd_ = -1;
+  std::array<MotorWiringSample, 2 * MotorWiringSample::kMaxSubsteps> queue_{};  // room for a hello and a sample each
+  std::size_t queued_ = 0;
   std::uint64_t send_failures_ = 0;
 };
 
