@@ -34,8 +34,9 @@ int error(const std::string& msg) {
 void add_drill_command(CLI::App& app, DrillOptions& o) {
   CLI::App* cmd =
       app.add_subcommand("drill",
-                         "Run a fault drill: fly the drill's airframe (HIL by default: bridge, one virtual ESC per rotor\n"
-                         "on vcan; in the user-mode-Linux sandbox where the kernel has no SocketCAN), carry out its\n"
+                         "Run a fault drill: fly the drill's airframe (HIL by default: the bridge and a virtual ESC per\n"
+                         "rotor on vcan; where the kernel has no SocketCAN they run in the user-mode-Linux sandbox and\n"
+                         "the rest on this host), carry out its\n"
                          "fault schedule (rotor, ESC, CAN, process and sensor faults) and report detection latency,\n"
                          "peak position error, recovery time and the verdict (recovered / degraded / lost).\n"
                          "Writes report.json and report.html into the run directory, whose path is the last line.\n"
