@@ -82,9 +82,13 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
   nlohmann::json s;
   if (!hover_once(o, airframes_dir, true, true, s)) return 3;
   const nlohmann::json& c = s["can"];
-  const bool sandbox = std::getenv("HIL_SANDBOX") != nullptr;
-  std::printf("hil bench can: %s hover, lockstep HIL over DroneCAN on vcan0 (%s), %.0f s simulated\n", o.airframe.c_str(),
-              sandbox ? "in the user-mode-Linux sandbox: one CPU, ~40 us syscalls" : "native", s["sim_s"].get<double>());
+  const bool inside = std::getenv("HIL_SANDBOX") != nullptr;  // the whole session in the sandbox
+  const bool segment = !inside && launch::hil_placement() == launch::HilPlacement::kCanSegment;
+  const char* where = inside    ? "every node in the user-mode-Linux sandbox: one CPU, ~40 us syscalls"
+                      : segment ? "bridge and ESCs in the user-mode-Linux sandbox, the rest on this host"
+                                : "native";
+  std::printf("hil bench can: %s hover, lockstep HIL over DroneCAN on vcan0 (%s), %.0f s simulated\n", o.airframe.c_str(), where,
+              s["sim_s"].get<double>());
   std::printf("  command -> telemetry over the bus p50  %8.0f us  (bridge -> ESCs -> bridge, ticks with Status due)\n",
               c.value("command_to_telemetry_us_p50", 0.0));
   std::printf("  command -> telemetry over the bus p99  %8.0f us\n", c.value("command_to_telemetry_us_p99", 0.0));
@@ -94,7 +98,8 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("  real-time factor                       %8.3f  (sandbox target >= 0.5)\n", s["realtime_factor"].get<double>());
   const nlohmann::json j = {{"benchmark", "can"},
                             {"airframe", o.airframe},
-                            {"sandbox", sandbox},
+                            {"sandbox", inside || segment},
+                            {"placement", where},
                             {"realtime_factor", s["realtime_factor"]},
                             {"wall_s", s["wall_s"]},
                             {"sim_s", s["sim_s"]},
