@@ -52,7 +52,7 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
       ->check(CLI::IsMember({"recovered", "degraded", "lost"}));
   cmd->add_flag("--quiet", o.quiet, "No progress line and no table");
   cmd->add_flag("--realtime-anyway", o.realtime_anyway,
-                "A real-time HIL drill in the vcan sandbox (the bus there at about 0.4 x real time): run anyway (refused otherwise)");
+                "A real-time HIL drill in the vcan sandbox (the bus there at about half of real time): run anyway (refused otherwise)");
   add_view_option(cmd, o.view);
 }
 

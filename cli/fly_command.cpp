@@ -83,7 +83,7 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
                 "Run at wall-clock pace; every late tick is counted, and a run past the tolerance (README\n"
                 "'Real time') ends with exit status 3, 'real time not held'");
   cmd->add_flag("--realtime-anyway", o.realtime_anyway,
-                "With --realtime --hil in the vcan sandbox (the bus there at about 0.4 x real time): run anyway (refused otherwise)");
+                "With --realtime --hil in the vcan sandbox (the bus there at about half of real time): run anyway (refused otherwise)");
   cmd->add_option("--seed", o.seed, "Seed of the sensor and motor noise (default 1)");
   cmd->add_option("--domain", o.domain, "DDS domain id 0-232 (default: a free id, claimed for the run)");
   cmd->add_option("--run-dir", o.run_dir, "Run directory (default runs/<time>-<airframe>-<manoeuvre>)");

@@ -12,8 +12,8 @@
 #include <iostream>
 
 #include "hil/can/socketcan.hpp"
-#include "hil/launch/can_segment.hpp"
 #include "hil/core/analysis.hpp"
+#include "hil/launch/can_segment.hpp"
 
 namespace hil::launch {
 
@@ -106,7 +106,7 @@ std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway) {
   if (!realtime || !hil || anyway) return "";
   if (can::socketcan_available() && std::getenv("HIL_SANDBOX") == nullptr) return "";
   return "real time over HIL needs SocketCAN on this kernel: the bridge and the ESCs would run in the user-mode-Linux vcan "
-         "sandbox, which carries the bus at about 0.4 x real time, so the bridge would fall behind the controller's commands. "
+         "sandbox, which carries the bus at about half of real time, so the bridge would fall behind the controller's commands. "
          "Use lockstep (the default), a machine with vcan or a real CAN interface, or --realtime-anyway to run it and see "
          "real time not held";
 }

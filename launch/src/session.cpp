@@ -85,8 +85,11 @@ std::vector<std::string> node_names(const config::RunConfig& rc, int n_rotors) {
   std::vector<std::string> names;
   if (rc.ground_station) names.push_back("ground_station");
   if (rc.wiring == config::Wiring::kHil) {
-    if (!one_process_per_esc(rc)) names.push_back("escs");
-    for (int i = 0; one_process_per_esc(rc) && i < n_rotors; ++i) names.push_back("esc" + std::to_string(i + 1));
+    if (one_process_per_esc(rc)) {
+      for (int i = 0; i < n_rotors; ++i) names.push_back("esc" + std::to_string(i + 1));
+    } else {
+      names.push_back("escs");
+    }
     names.push_back("can_bridge");
   }
   names.push_back("controller");

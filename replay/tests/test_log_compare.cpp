@@ -62,6 +62,32 @@ void write_log(const std::string& path, const Tweak& tw) {
   w.close();
 }
 
+// hil/can_frames alone: one batch of frames with these ids per entry, 2 ms apart.
+void write_can_log(const std::string& path, const std::vector<std::vector<std::uint32_t>>& batches, bool extended) {
+  hil::msg::CanFrameBatchPubSubType type;
+  logs::WriterConfig wc;
+  wc.background_flush = false;
+  wc.fsync_on_close = false;
+  logs::RunLogWriter w(wc);
+  w.open(path, "", logs::OpenMode::kOverwrite);
+  const auto id = w.add_topic("hil/can_frames", type.getName(), "");
+  for (std::uint32_t b = 0; b < batches.size(); ++b) {
+    hil::msg::CanFrameBatch batch;
+    batch.sim_time_ns(2'000'000ull * b);
+    batch.seq(b);
+    std::vector<hil::msg::CanFrame> frames;
+    for (std::uint32_t can_id : batches[b]) {
+      hil::msg::CanFrame f;
+      f.id(can_id);
+      f.extended(extended);
+      frames.push_back(f);
+    }
+    batch.frames(frames);
+    w.write(id, 0, static_cast<std::int64_t>(batch.sim_time_ns()), b, logs::serialize_sample(type, batch));
+  }
+  w.close();
+}
+
 class LogCompare : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -128,28 +154,8 @@ TEST_F(LogCompare, CanFrameKernelStampsAreWallClockAndExcluded) {
 
 // Which batch a frame lands in and the order within a tick follow the scheduling.
 TEST_F(LogCompare, CanFramesAreTheMultisetTheBusCarried) {
-  hil::msg::CanFrameBatchPubSubType type;
-  const auto write = [&](const std::string& path, const std::vector<std::vector<std::uint32_t>>& batches) {
-    logs::WriterConfig wc;
-    wc.background_flush = false;
-    wc.fsync_on_close = false;
-    logs::RunLogWriter w(wc);
-    w.open(path, "", logs::OpenMode::kOverwrite);
-    const auto id = w.add_topic("hil/can_frames", type.getName(), "");
-    for (std::uint32_t b = 0; b < batches.size(); ++b) {
-      hil::msg::CanFrameBatch batch;
-      batch.sim_time_ns(2'000'000ull * b);
-      batch.seq(b);
-      std::vector<hil::msg::CanFrame> frames;
-      for (std::uint32_t can_id : batches[b]) {
-        hil::msg::CanFrame f;
-        f.id(can_id);
-        frames.push_back(f);
-      }
-      batch.frames(frames);
-      w.write(id, 0, static_cast<std::int64_t>(batch.sim_time_ns()), b, logs::serialize_sample(type, batch));
-    }
-    w.close();
+  const auto write = [](const std::string& path, const std::vector<std::vector<std::uint32_t>>& batches) {
+    write_can_log(path, batches, false);
   };
   write(path("a.hlog"), {{1, 2, 3}, {4, 5}, {6}});
   write(path("b.hlog"), {{3, 1}, {2, 5, 4}, {6}});
@@ -169,26 +175,7 @@ TEST_F(LogCompare, CanFramesAreTheMultisetTheBusCarried) {
 // The bridge's discovery before the first GlobalTimeSync follows wall-clock retries: its
 // frames are counted, not compared; what follows the sync is.
 TEST_F(LogCompare, TheBridgesDiscoveryBeforeTheFirstTimeSyncIsCountedNotCompared) {
-  hil::msg::CanFrameBatchPubSubType type;
-  const auto write = [&](const std::string& path, const std::vector<std::uint32_t>& ids) {
-    logs::WriterConfig wc;
-    wc.background_flush = false;
-    wc.fsync_on_close = false;
-    logs::RunLogWriter w(wc);
-    w.open(path, "", logs::OpenMode::kOverwrite);
-    const auto id = w.add_topic("hil/can_frames", type.getName(), "");
-    hil::msg::CanFrameBatch batch;
-    std::vector<hil::msg::CanFrame> frames;
-    for (std::uint32_t can_id : ids) {
-      hil::msg::CanFrame f;
-      f.id(can_id);
-      f.extended(true);
-      frames.push_back(f);
-    }
-    batch.frames(frames);
-    w.write(id, 0, 0, 0, logs::serialize_sample(type, batch));
-    w.close();
-  };
+  const auto write = [](const std::string& path, const std::vector<std::uint32_t>& ids) { write_can_log(path, {ids}, true); };
   // DroneCAN ids: GetNodeInfo response of node 22 to node 10 (service 1), NodeStatus (341)
   // of node 20, GlobalTimeSync (4) of node 10 at priority 8, RPMCommand (1031) of node 10.
   const std::uint32_t info = 0x1E010A96, status = 0x18015514, sync = 0x0800040A, command = 0x1004070A;

@@ -41,7 +41,7 @@ bool reexec_in_vcan_sandbox(const std::vector<std::string>& argv, const std::str
 int run_in_vcan_sandbox(const std::vector<std::string>& argv, const std::string& iface);
 
 // Real time over HIL where the kernel has no SocketCAN means the vcan sandbox, which runs at
-// about 0.4 x real time: refused (the reason; empty when fine) unless `anyway`.
+// about half of real time: refused (the reason; empty when fine) unless `anyway`.
 std::string realtime_hil_refusal(bool realtime, bool hil, bool anyway);
 
 // Inside the sandbox one CPU runs every node with ~40 us syscalls: peers may be slower to
