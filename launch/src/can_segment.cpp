@@ -150,13 +150,20 @@ int RunNetns::listen_on_host_addr(std::uint16_t& port) const {
 }
 
 bool can_make_run_netns() {
-  if (geteuid() == 0) return true;
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("CapEff:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> 12 & 1) != 0;  // CAP_NET_ADMIN
-  }
-  return false;
+  // Tried once, in a child: unshare(CLONE_NEWNET) needs CAP_SYS_ADMIN, which root in a
+  // container may lack; the veth pair then needs ip(8).
+  static const bool can = [] {
+    try {
+      ip_tool();
+    } catch (const std::exception&) {
+      return false;
+    }
+    const pid_t pid = fork();
+    if (pid == 0) _exit(unshare(CLONE_NEWNET) == 0 ? 0 : 1);
+    int status = 0;
+    return pid > 0 && waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  }();
+  return can;
 }
 
 std::string segment_dds_profile(const std::string& own_addr, bool shm) {

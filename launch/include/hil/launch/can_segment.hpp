@@ -41,8 +41,8 @@ class RunNetns {
   int fd_ = -1;
 };
 
-// Whether this process may make network namespaces and veth pairs (root or CAP_NET_ADMIN),
-// which the split sandbox needs; else HIL runs wholly inside the sandbox, as before.
+// Whether this process may make a network namespace (tried once) and has ip(8) for the veth
+// pair, which the CAN segment needs; else HIL runs wholly inside the sandbox, as before.
 bool can_make_run_netns();
 
 // The Fast DDS profile of one side: UDPv4 on `own_addr` only (and shared memory between the
