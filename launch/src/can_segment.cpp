@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "hil/launch/prepare.hpp"
+#include "segment_protocol.hpp"
 
 namespace hil::launch {
 
@@ -77,14 +78,6 @@ auto inside(int netns_fd, F f) {
   close(own);
   if (!back) throw std::runtime_error("cannot return from the run's network namespace: " + errno_text());
   return result;
-}
-
-std::vector<std::string> split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, sep)) out.push_back(field);
-  return out;
 }
 
 void write_file(const std::string& path, const std::string& text) {
@@ -258,7 +251,7 @@ bool CanSegment::receive(std::chrono::milliseconds wait) {
 }
 
 void CanSegment::on_line(const std::string& line) {
-  const auto f = split(line, '\t');
+  const auto f = protocol_fields(line);
   if (f.size() >= 3 && f[0] == "spawned") {
     remote_[f[1]] = {std::stoi(f[2]), true, -1, 0, ""};
   } else if (f.size() >= 3 && f[0] == "error") {

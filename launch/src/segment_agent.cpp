@@ -12,10 +12,10 @@
 #include <cstring>
 #include <map>
 #include <ostream>
-#include <sstream>
 #include <thread>
 
 #include "hil/launch/can_segment.hpp"
+#include "segment_protocol.hpp"
 
 namespace hil::launch {
 
@@ -74,9 +74,7 @@ class Agent {
  private:
   // False on `quit`.
   bool on_line(const std::string& line) {
-    std::vector<std::string> f;
-    std::istringstream in(line);
-    for (std::string field; std::getline(in, field, '\t');) f.push_back(field);
+    const std::vector<std::string> f = protocol_fields(line);
     if (f.size() == 1 && f[0] == "quit") return false;
     if (f.size() >= 4 && f[0] == "spawn") {
       try {
