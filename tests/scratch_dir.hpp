@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -17,9 +18,11 @@ namespace hil::test {
 // removed with everything in it when the process ends, whether its tests passed or failed
 // (HIL_KEEP_TEST_DIRS=1 keeps it and prints where). A test process killed before it could
 // clean up (a crash, a ctest timeout) leaves its directory to the next one with the same
-// prefix, which removes the directories of processes that no longer exist.
+// prefix, which removes the directories of processes that no longer exist (but not the ones
+// HIL_KEEP_TEST_DIRS=1 kept, marked by a file KEPT: a loop over a flaky test keeps them all).
 class ScratchDir {
  public:
+  static constexpr const char* kKeptMarker = "KEPT";
   explicit ScratchDir(const std::string& prefix) {
     namespace fs = std::filesystem;
     const fs::path tmp = fs::temp_directory_path();
@@ -29,6 +32,7 @@ class ScratchDir {
       if (name.rfind(prefix + "-", 0) != 0) continue;
       const std::string pid = name.substr(prefix.size() + 1);
       if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      if (fs::exists(e.path() / kKeptMarker, ec)) continue;  // HIL_KEEP_TEST_DIRS=1 kept it for a person
       if (kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
     }
     path_ = tmp / (prefix + "-" + std::to_string(getpid()));
@@ -36,6 +40,7 @@ class ScratchDir {
   }
   ~ScratchDir() {
     if (const char* keep = std::getenv("HIL_KEEP_TEST_DIRS"); keep != nullptr && std::string(keep) == "1") {
+      std::ofstream(path_ / kKeptMarker) << "kept by HIL_KEEP_TEST_DIRS=1; remove the directory when done\n";
       std::cerr << "HIL_KEEP_TEST_DIRS=1: kept " << path_ << "\n";
       return;
     }
