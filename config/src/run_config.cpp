@@ -151,8 +151,11 @@ RunConfig load_run_config(const std::string& path) {
           "ESC node ids base..base+15 must be within 1-127");
   if (m.has("raw_command")) c.raw_command = m.get("raw_command").as<bool>();
   if (m.has("motor_wiring")) c.motor_wiring = m.text("motor_wiring");
-  require(c.motor_wiring.empty() || std::regex_match(c.motor_wiring, std::regex(R"(tcp:\d{1,3}(\.\d{1,3}){3}:\d{1,5})")),
-          m.where("motor_wiring"), "must be tcp:ADDR:PORT (an IPv4 address), or absent for the run's Unix socket");
+  const auto wiring_port = [](const std::string& w) { return std::stoi(w.substr(w.rfind(':') + 1)); };
+  require(c.motor_wiring.empty() || (std::regex_match(c.motor_wiring, std::regex(R"(tcp:\d{1,3}(\.\d{1,3}){3}:\d{1,5})")) &&
+                                     wiring_port(c.motor_wiring) >= 1 && wiring_port(c.motor_wiring) <= 65535),
+          m.where("motor_wiring"), "must be tcp:ADDR:PORT (an IPv4 address, port 1-65535), or absent for the run's Unix socket, got '" +
+              c.motor_wiring + "'");
   c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
   require(c.esc_status_rate_hz > 0 && c.esc_status_rate_hz <= c.control_rate_hz, m.where("esc_status_rate_hz"),
           "must be > 0 and at most control_rate_hz");

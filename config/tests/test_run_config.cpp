@@ -82,6 +82,14 @@ TEST(RunConfig, BadValuesNameTheFieldAndLine) {
                 .find(":6: field 'discovery_announcement_s': must be in [0.05, 60] s"),
             std::string::npos)
       << error_of(std::string(kMinimal) + "discovery_announcement_s: 0\n");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "motor_wiring: tcp:10.200.0.1:7390\n"), "");
+  for (const char* bad : {"tcp:10.200.0.1:0", "tcp:10.200.0.1:70000", "unix", "tcp:host:7390"}) {
+    EXPECT_NE(error_of(std::string(kMinimal) + "motor_wiring: " + bad + "\n")
+                  .find("field 'motor_wiring': must be tcp:ADDR:PORT (an IPv4 address, port 1-65535), or absent for the "
+                        "run's Unix socket, got '" + std::string(bad) + "'"),
+              std::string::npos)
+        << error_of(std::string(kMinimal) + "motor_wiring: " + bad + "\n");
+  }
 }
 
 TEST(RunConfig, ControllerSectionOfTheAirframeFile) {

@@ -12,6 +12,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -250,7 +251,7 @@ bool CanSegment::receive(std::chrono::milliseconds wait) {
   return true;
 }
 
-void CanSegment::on_line(const std::string& line) {
+void CanSegment::on_line(const std::string& line) try {
   const auto f = protocol_fields(line);
   if (f.size() >= 3 && f[0] == "spawned") {
     remote_[f[1]] = {std::stoi(f[2]), true, -1, 0, ""};
@@ -262,6 +263,8 @@ void CanSegment::on_line(const std::string& line) {
     r.exit_status = std::stoi(f[3]);
     r.signal = std::stoi(f[4]);
   }
+} catch (const std::exception&) {  // not a number where one belongs: said, and left out
+  std::cerr << "hil: the vcan sandbox's agent sent a malformed line, ignored: '" << line << "'\n";
 }
 
 Child CanSegment::spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args,

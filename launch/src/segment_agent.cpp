@@ -84,9 +84,10 @@ class Agent {
       } catch (const std::exception& e) {
         send("error\t" + f[1] + "\t" + e.what());
       }
-    } else if (f.size() == 3 && f[0] == "signal" && children_.count(f[1]) && children_[f[1]].running) {
-      kill(children_[f[1]].pid, std::stoi(f[2]));
-    } else if (f[0] != "signal") {
+    } else if (f.size() == 3 && f[0] == "signal" && !f[2].empty() && f[2].size() < 4 &&
+               f[2].find_first_not_of("0123456789") == std::string::npos) {
+      if (children_.count(f[1]) && children_[f[1]].running) kill(children_[f[1]].pid, std::stoi(f[2]));
+    } else {
       log_ << "hil-segment-agent: ignored a message it does not know: '" << line << "'\n";
     }
     return true;

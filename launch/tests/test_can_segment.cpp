@@ -147,6 +147,27 @@ TEST(SegmentAgent, AGoneLauncherStopsEverything) {
   EXPECT_NE(kill(std::stoi(f[2]), 0), 0) << "the process must not outlive the agent's launcher";
 }
 
+TEST(SegmentAgent, MalformedMessagesAreLoggedAndIgnored) {
+  const fs::path dir = scratch("malformed");
+  FakeLauncher launcher;
+  std::ostringstream agent_log;
+  std::thread agent([&] { run_segment_agent("127.0.0.1", launcher.port(), agent_log); });
+  launcher.accept_agent();
+  launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\t/bin/sleep\t60");
+  const auto f = fields(launcher.line());
+  ASSERT_EQ(f.at(0), "spawned");
+  launcher.send("");
+  launcher.send("signal\tsleeper\tnine");
+  launcher.send("explode");
+  launcher.send("signal\tsleeper\t9");  // still heard
+  EXPECT_EQ(fields(launcher.line()), (std::vector<std::string>{"exited", "sleeper", f[2], "-1", "9"}));
+  launcher.send("quit");
+  agent.join();
+  const std::string said = agent_log.str();
+  for (const char* line : {"''", "'signal\tsleeper\tnine'", "'explode'"})
+    EXPECT_NE(said.find(std::string("ignored a message it does not know: ") + line), std::string::npos) << said;
+}
+
 TEST(SegmentAgent, NoLauncherIsAnErrorThatNamesTheAddress) {
   std::ostringstream log;
   EXPECT_EQ(run_segment_agent("not-an-address", 1, log), 2);

@@ -87,7 +87,9 @@ class EscGroupNode final : public node::Node {
   void stats(nlohmann::json& j) const override;
 
  private:
-  // Waits for any of the sockets; remembers which had frames.
+  // Waits for any of the sockets; remembers which had frames. Raw fds suffice though
+  // SocketCan reads ahead: an ESC steps again while its receive gives a frame, so when the
+  // group waits, no ESC holds frames read ahead.
   class AnyReadable final : public node::Waitable {
    public:
     explicit AnyReadable(std::vector<int> fds) : fds_(std::move(fds)), readable_(fds_.size(), 1) {}
