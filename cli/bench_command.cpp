@@ -26,6 +26,7 @@ void add_bench_command(CLI::App& app, BenchOptions& o) {
   loop->add_option("--json", o.json_path, "Also write the figures as one JSON object to this file");
   loop->add_option("--view", o.view_port,
                    "Serve the live view of the recorded run on this port (0: any), to measure it with a browser attached");
+  add_secure_options(loop, o.secure);
   loop->callback([&o] { o.what = "loop"; });
   CLI::App* can =
       bench->add_subcommand("can",
@@ -64,6 +65,7 @@ bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hi
   fly.quiet = true;
   fly.hil = hil;
   fly.no_record = !record;
+  fly.secure = o.secure;
   if (record && o.view_port >= 0) fly.view = {true, o.view_port, /*linger=*/false};
   std::streambuf* saved = std::cout.rdbuf(nullptr);  // fly prints its run dir on stdout
   const int code = run_fly(fly, airframes_dir);
@@ -133,8 +135,8 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   const double plant_us = s["plant_cpu_us_per_tick"].get<double>();
   const double ctl_us = s["controller_cpu_us_per_cycle"].get<double>();
 
-  std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics\n", o.airframe.c_str(),
-              sim);
+  std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics%s\n", o.airframe.c_str(),
+              sim, o.secure.on ? ", DDS Security (authenticated, encrypted)" : "");
   std::printf("  real-time factor             %8.2f  (target >= 20, recording every topic)\n", s["realtime_factor"].get<double>());
   std::printf("    without the ground station %8.2f  (no run log: what recording costs)\n",
               bare["realtime_factor"].get<double>());
@@ -147,6 +149,7 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("    rest: DDS delivery, wake-ups, ground station %6.1f us\n", std::max(0.0, wall_us_per_tick - plant_us - ctl_us));
   const nlohmann::json j = {{"benchmark", "loop"},
                             {"airframe", o.airframe},
+                            {"secure", o.secure.on},
                             {"realtime_factor", s["realtime_factor"]},
                             {"realtime_factor_without_ground_station", bare["realtime_factor"]},
                             {"wall_s", wall},

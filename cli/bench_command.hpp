@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "security_command.hpp"
+
 namespace hil::cli {
 
 struct BenchOptions {
@@ -15,6 +17,7 @@ struct BenchOptions {
   int dds_samples = 2000;
   std::string json_path;          // --json FILE: the figures as one JSON object
   int view_port = -1;             // --view PORT (loop): the recorded run served live; -1: none
+  SecureRun secure;               // --secure (loop): what DDS Security costs
   std::vector<std::string> argv;  // to re-run `bench can` inside the vcan sandbox
 };
 

@@ -81,14 +81,16 @@ std::string quoted(const std::string& s) {
 // drill on stdout, for a job runner (GNU parallel, a Slurm array, a CI matrix); then
 // `hil campaign merge DIR` builds the table.
 int list_campaign(const std::string& file, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
-                  const std::string& data_root) {
+                  const std::string& data_root, const SecureRun& secure) {
   std::error_code ec;
   fs::copy_file(file, dir + "/campaign.yaml", fs::copy_options::overwrite_existing, ec);
   if (ec) return error("cannot copy " + file + " to " + dir + "/campaign.yaml: " + ec.message());
   const std::string self = fs::canonical("/proc/self/exe").string();
   for (const launch::CampaignDrill& d : drills) {
     std::cout << "HIL_HOME=" << quoted(data_root) << " " << quoted(self) << " drill " << quoted(d.drill_path) << " --run-dir "
-              << quoted(d.run_dir) << " --quiet\n";
+              << quoted(d.run_dir) << " --quiet";
+    for (const std::string& a : secure.drill_args()) std::cout << " " << quoted(a);
+    std::cout << "\n";
   }
   std::cerr << "hil campaign: " << drills.size() << " drill commands; when they have run: hil campaign merge " << dir << "\n";
   return 0;
@@ -149,6 +151,7 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   merge->add_option("dirs", o.merge_dirs, "Run directories (the first is the one --list made)")->required();
   cmd->add_option("--run-dir", o.run_dir, "Campaign directory (default runs/<time>-campaign-<name>)");
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
+  add_secure_options(cmd, o.secure);
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
 }
 
@@ -165,7 +168,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
   std::vector<launch::CampaignDrill> drills;
   if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
-  if (o.list) return list_campaign(o.file, dir, drills, data_root);
+  if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;
   std::cerr << "hil campaign: " << c.name << ": " << drills.size() << " drills, " << parallel << " at a time, "
@@ -173,7 +176,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   std::vector<nlohmann::json> reports(drills.size());
   std::size_t done = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, [&](std::size_t i, const launch::Child& child) {
+  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, o.secure.drill_args(), [&](std::size_t i, const launch::Child& child) {
     const launch::CampaignDrill& d = drills[i];
     reports[i] = postrun::read_json_file(d.run_dir + "/report.json");
     ++done;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "security_command.hpp"
+
 namespace hil::cli {
 
 struct CampaignOptions {
@@ -17,6 +19,7 @@ struct CampaignOptions {
   std::string runs_root = "runs";
   int parallel = 0;       // 0: the file's
   std::string json_path;  // --json FILE: the speed figures as one JSON object
+  SecureRun secure;       // --secure: every drill with it
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);

@@ -54,6 +54,7 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
   cmd->add_flag("--realtime-anyway", o.realtime_anyway,
                 "A real-time HIL drill in the vcan sandbox (the bus there at about half of real time): run anyway (refused otherwise)");
   add_view_option(cmd, o.view);
+  add_secure_options(cmd, o.secure);
 }
 
 namespace {
@@ -153,6 +154,7 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, "drill-" + d.name, "hil drill");
 
   config::RunConfig rc = drill_run_config(o, d, af);
+  if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return error(why);
   std::string claim_error;
   const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);
   if (domain_lock < 0) return error(claim_error);

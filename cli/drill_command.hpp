@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "security_command.hpp"
 #include "view_command.hpp"
 
 namespace hil::cli {
@@ -21,6 +22,7 @@ struct DrillOptions {
   bool realtime_anyway = false;  // a real-time HIL drill in the vcan sandbox: run anyway
   std::string can_iface = "vcan0";
   ViewRequest view;  // --view [PORT]
+  SecureRun secure;  // --secure
   std::vector<std::string> argv;
 };
 

@@ -98,6 +98,16 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   cmd->add_option("--can-iface", o.can_iface, "SocketCAN interface for --hil (default vcan0; a real can0 drives real ESCs)");
   cmd->add_flag("--no-record", o.no_record, "Run without the ground station (no run log; for benchmarks)");
   add_view_option(cmd, o.view);
+  add_secure_options(cmd, o.secure);
+  cmd->add_option("--remote", o.remote,
+                  "Nodes not to start here (comma-separated: controller, can_bridge, ground_station): started by\n"
+                  "hand with `hil node NAME --config RUN/config.yaml`, here or on other hosts (docs/multi-host.md);\n"
+                  "the run waits up to 600 s for them")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"controller", "can_bridge", "ground_station"}));
+  cmd->add_option("--profile", o.profile,
+                  "Fast DDS profile of the nodes started here (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else the\n"
+                  "loopback-only dds/loopback_profile.xml); for several hosts see dds/network_profile.xml");
 }
 
 int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
@@ -143,6 +153,13 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   }
   rc.ground_station = !o.no_record;
   rc.wiring = o.hil ? config::Wiring::kHil : config::Wiring::kSil;
+  if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return error(why);
+  rc.remote_nodes = o.remote;
+  if (!o.remote.empty()) rc.ready_timeout_s = std::max(rc.ready_timeout_s, 600.0);  // people start them
+  if (!o.profile.empty()) {
+    if (!fs::is_regular_file(o.profile)) return error("--profile " + o.profile + ": no such file");
+    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", fs::absolute(o.profile).c_str(), 1);  // the nodes inherit it
+  }
   launch::allow_for_the_sandbox(rc);
   rc.can_iface = o.can_iface;
   if (o.ideal_sensor) rc.sensor_noise_scale = 0.0;

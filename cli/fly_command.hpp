@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "security_command.hpp"
 #include "view_command.hpp"
 
 namespace hil::cli {
@@ -31,6 +32,9 @@ struct FlyOptions {
   bool sil = false;
   std::string can_iface = "vcan0";
   ViewRequest view;               // --view [PORT]
+  SecureRun secure;               // --secure
+  std::vector<std::string> remote;  // --remote: nodes started by hand (hil node)
+  std::string profile;              // --profile: the Fast DDS profile of this host's nodes
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 

@@ -10,7 +10,9 @@
 #include "drill_command.hpp"
 #include "fly_command.hpp"
 #include "log_command.hpp"
+#include "node_command.hpp"
 #include "replay_command.hpp"
+#include "security_command.hpp"
 #include "view_command.hpp"
 
 namespace {
@@ -45,7 +47,12 @@ int main(int argc, char** argv) {
   hil::logs::LogOptions log;
   hil::logs::add_log_command(app, log);
   hil::replay::ReplayOptions replay;
-  hil::cli::add_replay_command(app, replay);
+  hil::cli::SecureRun replay_secure;
+  hil::cli::add_replay_command(app, replay, replay_secure);
+  hil::cli::NodeOptions node;
+  hil::cli::add_node_command(app, node);
+  hil::cli::SecurityOptions security;
+  hil::cli::add_security_command(app, security);
   hil::cli::ViewOptions view;
   hil::cli::add_view_command(app, view);
 
@@ -65,7 +72,9 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
   if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes, data_root());
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
-  if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, airframes);
+  if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, replay_secure, airframes);
+  if (app.got_subcommand("node")) return hil::cli::run_node_command(node);
+  if (app.got_subcommand("security")) return hil::cli::run_security(app, security);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);
   if (app.got_subcommand("view")) return hil::cli::run_view(view);
   std::cout << app.help();

@@ -1,10 +1,11 @@
 #include "replay_command.hpp"
 
+#include <filesystem>
 #include <iostream>
 
 namespace hil::cli {
 
-void add_replay_command(CLI::App& app, replay::ReplayOptions& o) {
+void add_replay_command(CLI::App& app, replay::ReplayOptions& o, SecureRun& secure) {
   CLI::App* cmd = app.add_subcommand(
       "replay",
       "Replay a recorded run (docs/replay.md). RUN is a run directory or a .hlog file.\n"
@@ -31,9 +32,18 @@ void add_replay_command(CLI::App& app, replay::ReplayOptions& o) {
   cmd->add_option("--iface", o.can_iface, "Bus replay: SocketCAN interface (default vcan0)");
   cmd->add_option("--run-dir", o.run_dir, "Where a rerun or node replay writes its own run (default runs/<time>-replay-...)");
   cmd->add_flag("--quiet", o.quiet, "No progress line");
+  add_secure_options(cmd, secure);
 }
 
-int run_replay(const replay::ReplayOptions& o, const std::string& airframes_dir) {
+int run_replay(replay::ReplayOptions o, const SecureRun& secure, const std::string& airframes_dir) {
+  if (secure.on) {
+    // The player joins as identity "replay"; a rerun's nodes each as themselves.
+    o.security_dir = std::filesystem::absolute(secure.dir).lexically_normal().string();
+    if (!std::filesystem::is_directory(o.security_dir)) {
+      std::cerr << "hil replay: --secure: " << o.security_dir << " is not a directory (make it with `hil security init`)\n";
+      return 2;
+    }
+  }
   const int modes = int(o.rerun) + int(!o.node.empty()) + int(o.can);
   if (modes > 1) {
     std::cerr << "hil replay: --rerun, --node and --can are different modes: give one\n";

@@ -4,10 +4,11 @@
 #include <CLI/CLI.hpp>
 
 #include "hil/replay/replay.hpp"
+#include "security_command.hpp"
 
 namespace hil::cli {
 
-void add_replay_command(CLI::App& app, replay::ReplayOptions& opts);
-int run_replay(const replay::ReplayOptions& opts, const std::string& airframes_dir);
+void add_replay_command(CLI::App& app, replay::ReplayOptions& opts, SecureRun& secure);
+int run_replay(replay::ReplayOptions opts, const SecureRun& secure, const std::string& airframes_dir);
 
 }  // namespace hil::cli

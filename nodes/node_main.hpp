@@ -19,8 +19,11 @@ inline std::atomic<bool> g_stop{false};
 inline int node_main(int argc, char** argv, const char* name, const char* description,
                      const std::function<int(const config::RunConfig&, const std::atomic<bool>&, std::ostream&)>& run) {
   CLI::App app{description, name};
-  std::string config_path;
+  std::string config_path, run_dir;
+  int domain = -1;
   app.add_option("--run-config", config_path, "The run's config.yaml (written by hil fly)")->required();
+  app.add_option("--domain", domain, "DDS domain id, instead of the configuration's (hil node)")->check(CLI::Range(0, 232));
+  app.add_option("--run-dir", run_dir, "Where the node's log, stats (and run.hlog) go, instead of the configuration's (hil node)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -29,7 +32,9 @@ inline int node_main(int argc, char** argv, const char* name, const char* descri
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
   try {
-    const config::RunConfig rc = config::load_run_config(config_path);
+    config::RunConfig rc = config::load_run_config(config_path);
+    if (domain >= 0) rc.domain_id = static_cast<std::uint32_t>(domain);
+    if (!run_dir.empty()) rc.run_dir = run_dir;
     return run(rc, g_stop, std::cout);
   } catch (const config::ConfigError& e) {
     std::cerr << name << ": error: " << e.what() << "\n";

@@ -20,6 +20,10 @@ hil_binary_test(test_drill sim multiprocess drill)
 # One machine shared by users and runs: a second user's drill after root's, nothing left in
 # /tmp and /dev/shm after a drill or a SIGKILLed run (label "sim"; the checks need root).
 hil_binary_test(test_shared_machine sim multiprocess cli)
+# DDS Security (issue 16): secure runs with intruders on their domain, a capture of the traffic.
+hil_binary_test(test_secure sim multiprocess security)
+# Nodes spread over three network namespaces joined by veth pairs, started with `hil node`.
+hil_binary_test(test_multihost sim multiprocess security)
 # Real time that tells the truth: deadline misses, a CPU hog, the ground, the sandbox refusal.
 hil_binary_test(test_realtime sim multiprocess)
 # `hil replay --rerun`: recorded runs flown again from their logs and compared (label "sim").

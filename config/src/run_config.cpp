@@ -81,6 +81,8 @@ RunConfig load_run_config(const std::string& path) {
                "raw_command",
                "esc_status_rate_hz",
                "motor_wiring",
+               "security_dir",
+               "remote_nodes",
                "drill",
                "faults",
                "stop_opposite",
@@ -156,6 +158,20 @@ RunConfig load_run_config(const std::string& path) {
                                      wiring_port(c.motor_wiring) >= 1 && wiring_port(c.motor_wiring) <= 65535),
           m.where("motor_wiring"), "must be tcp:ADDR:PORT (an IPv4 address, port 1-65535), or absent for the run's Unix socket, got '" +
               c.motor_wiring + "'");
+  if (m.has("security_dir")) c.security_dir = m.text("security_dir");
+  require(c.security_dir.empty() || c.security_dir[0] == '/', m.where("security_dir"),
+          "must be an absolute path (a directory made by `hil security init`), or absent for no DDS Security, got '" +
+              c.security_dir + "'");
+  if (m.has("remote_nodes")) {
+    const YAML::Node r = m.get("remote_nodes");
+    if (!r.IsSequence()) fail(m.where("remote_nodes"), "expected a list of node names");
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const std::string n = r[i].IsScalar() ? r[i].as<std::string>() : "";
+      require(n == "controller" || n == "can_bridge" || n == "ground_station", m.where("remote_nodes"),
+              "entry " + std::to_string(i + 1) + ": '" + n + "' is not controller, can_bridge or ground_station");
+      c.remote_nodes.push_back(n);
+    }
+  }
   c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
   require(c.esc_status_rate_hz > 0 && c.esc_status_rate_hz <= c.control_rate_hz, m.where("esc_status_rate_hz"),
           "must be > 0 and at most control_rate_hz");
@@ -222,6 +238,12 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   e << YAML::Key << "raw_command" << YAML::Value << c.raw_command;
   e << YAML::Key << "esc_status_rate_hz" << YAML::Value << c.esc_status_rate_hz;
   if (!c.motor_wiring.empty()) e << YAML::Key << "motor_wiring" << YAML::Value << c.motor_wiring;  // SIL logs unchanged
+  if (!c.security_dir.empty()) e << YAML::Key << "security_dir" << YAML::Value << c.security_dir;  // insecure logs unchanged
+  if (!c.remote_nodes.empty()) {  // single-host logs unchanged
+    e << YAML::Key << "remote_nodes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const std::string& n : c.remote_nodes) e << n;
+    e << YAML::EndSeq;
+  }
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
   e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
   e << YAML::Key << "discovery_announcement_s" << YAML::Value << c.discovery_announcement_s;

@@ -33,7 +33,12 @@ const char* participant_profile() {
   static std::once_flag once;
   static bool loaded = false;
   const char* user = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
-  if (user != nullptr && *user != '\0') return nullptr;  // Fast DDS applies it itself
+  if (user != nullptr && *user != '\0') {
+    // Fast DDS reads it on its first create_participant, after the QoS were copied from the
+    // factory's default: load it now, or the user's transports would not apply.
+    std::call_once(once, [] { fdds::DomainParticipantFactory::get_instance()->load_profiles(); });
+    return nullptr;
+  }
   std::call_once(once, [] {
     const std::string path = shipped_profile_path();
     loaded = fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) == ReturnCode::RETCODE_OK;
@@ -113,8 +118,9 @@ class Participant::Listener final : public fdds::DomainParticipantListener {
   DiscoveredWriters& d_;
 };
 
-Participant::Participant(uint32_t domain_id, const std::string& node_name, std::chrono::nanoseconds announcement_period)
-    : domain_id_(domain_id), node_name_(node_name), listener_(std::make_unique<Listener>(discovered_)) {
+Participant::Participant(uint32_t domain_id, const std::string& node_name, std::chrono::nanoseconds announcement_period,
+                         const std::optional<SecurityFiles>& security)
+    : domain_id_(domain_id), node_name_(node_name), permissions_(security ? security->permissions : ""), listener_(std::make_unique<Listener>(discovered_)) {
   if (domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + " is out of range (0-232)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const char* profile = participant_profile();
@@ -123,6 +129,10 @@ Participant::Participant(uint32_t domain_id, const std::string& node_name, std::
   qos.name(node_name);
   if (announcement_period > std::chrono::nanoseconds::zero()) {
     qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = to_duration(announcement_period);
+  }
+  if (security) {
+    check_security_files(*security);
+    add_security_properties(*security, qos.properties());
   }
   participant_ = factory->create_participant(domain_id, qos, listener_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
@@ -150,12 +160,18 @@ fdds::Topic* Participant::topic(const std::string& name, fdds::TypeSupport type)
 }
 
 namespace {
-// Inside the vcan sandbox /dev/shm is the sandbox's own: a host peer that took it for the
-// same machine (the sandbox shares the host's files, /etc/machine-id too) must not try
-// data-sharing delivery, whose segments it would never see.
+// Data-sharing delivery (a shared-memory segment the reader maps, no message at all) is off:
+// - inside the vcan sandbox, whose /dev/shm is its own: a host peer that took it for the
+//   same machine (the sandbox shares the host's files, /etc/machine-id too) would never see
+//   the segments;
+// - with DDS Security, which it would bypass (Fast DDS refuses it on protected topics);
+// - with HIL_DDS_DATA_SHARING=off, so that every sample goes through the transports (a
+//   capture of the traffic sees it; docs/security.md).
 template <class Qos>
-void no_data_sharing_in_the_sandbox(Qos& q) {
-  if (std::getenv("HIL_SANDBOX") != nullptr) q.data_sharing().off();
+void set_data_sharing(Qos& q, const Participant* p) {
+  const char* env = std::getenv("HIL_DDS_DATA_SHARING");
+  const bool off_by_env = env != nullptr && std::string(env) == "off";
+  if (std::getenv("HIL_SANDBOX") != nullptr || off_by_env || (p != nullptr && p->secure())) q.data_sharing().off();
 }
 
 // History and resources are the same policy types for writers and readers.
@@ -173,7 +189,7 @@ void set_history(Qos& q, Delivery d) {
 }
 }  // namespace
 
-fdds::DataWriterQos writer_qos(Delivery d) {
+fdds::DataWriterQos writer_qos(Delivery d, const Participant* p) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = to_duration(std::chrono::milliseconds(50));
@@ -186,18 +202,18 @@ fdds::DataWriterQos writer_qos(Delivery d) {
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
   set_history(q, d);
-  no_data_sharing_in_the_sandbox(q);
+  set_data_sharing(q, p);
   return q;
 }
 
-fdds::DataReaderQos reader_qos(Delivery d) {
+fdds::DataReaderQos reader_qos(Delivery d, const Participant* p) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = d == Delivery::kState ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   set_history(q, d);
-  no_data_sharing_in_the_sandbox(q);
+  set_data_sharing(q, p);
   return q;
 }
 

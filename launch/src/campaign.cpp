@@ -95,6 +95,7 @@ std::string plan_campaign(const config::CampaignFile& c, const std::string& dir,
 }
 
 std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int parallel, const std::string& dir,
+                                const std::vector<std::string>& drill_args,
                                 const std::function<void(std::size_t, const Child&)>& on_done) {
   const std::string self = fs::canonical("/proc/self/exe").string();
   std::vector<Child> children(drills.size());
@@ -103,9 +104,10 @@ std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int pa
   while (done < drills.size()) {
     while (running.size() < static_cast<std::size_t>(parallel) && next < drills.size()) {
       const CampaignDrill& d = drills[next];
+      std::vector<std::string> args = {"drill", d.drill_path, "--run-dir", d.run_dir, "--quiet"};
+      args.insert(args.end(), drill_args.begin(), drill_args.end());
       try {
-        children[next] =
-            spawn(d.name, self, {"drill", d.drill_path, "--run-dir", d.run_dir, "--quiet"}, dir + "/" + d.name + ".log", false);
+        children[next] = spawn(d.name, self, args, dir + "/" + d.name + ".log", false);
       } catch (const std::exception& e) {
         return e.what();
       }

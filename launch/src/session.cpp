@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -79,8 +80,13 @@ bool one_process_per_esc(const config::RunConfig& rc) {
   return std::any_of(rc.faults.begin(), rc.faults.end(), [](const config::Fault& f) { return f.node.rfind("esc", 0) == 0; });
 }
 
-// Every node but the plant, in start order: the ground station first (it records from the
-// start), in HIL the ESCs and the bridge, the controller last.
+bool is_remote(const config::RunConfig& rc, const std::string& name) {
+  return std::find(rc.remote_nodes.begin(), rc.remote_nodes.end(), name) != rc.remote_nodes.end();
+}
+
+// Every node but the plant (and those started by hand, rc.remote_nodes), in start order: the
+// ground station first (it records from the start), in HIL the ESCs and the bridge, the
+// controller last.
 std::vector<std::string> node_names(const config::RunConfig& rc, int n_rotors) {
   std::vector<std::string> names;
   if (rc.ground_station) names.push_back("ground_station");
@@ -93,6 +99,7 @@ std::vector<std::string> node_names(const config::RunConfig& rc, int n_rotors) {
     names.push_back("can_bridge");
   }
   names.push_back("controller");
+  std::erase_if(names, [&](const std::string& n) { return is_remote(rc, n); });
   return names;
 }
 
@@ -166,6 +173,10 @@ class Session {
         segment_.emplace(rc_.run_dir, rc_.can_iface, std::chrono::seconds(static_cast<long>(rc_.ready_timeout_s)));
       }
       for (const std::string& name : names_) start(name, false);
+      for (const std::string& name : rc_.remote_nodes) {
+        std::cerr << "  waiting up to " << rc_.ready_timeout_s << " s for " << name << ", started by hand: hil node " << name
+                  << " --config " << rc_.run_dir << "/config.yaml [--profile XML]\n";
+      }
       plant_ = spawn("plant", bin_ + "/hil-plant", args_, rc_.run_dir + "/plant.log", true,
                      segment_ ? segment_->host_side() : SpawnOptions{});
     } catch (const std::exception& e) {
@@ -270,12 +281,25 @@ class Session {
     }
     if (segment_) segment_->shut_down();
     if (nodes_.count("ground_station")) stop(nodes_["ground_station"], std::chrono::milliseconds(10000));
+    if (is_remote(rc_, "ground_station")) wait_for_remote_recorder();
     progress_->pump(plant_.stdout_fd);
     progress_->finish();
     // What the nodes killed on purpose (drill faults) or after the grace left; the ports of
     // this run's domain too (its claim, still held, keeps clean_stale_shm away from them).
     clean_stale_shm();
     clean_domain_ports(rc_.domain_id);
+  }
+
+  // A ground station started by hand ends on its own after the others (RunOptions::ends_with_run);
+  // when it shares this run directory (same host, or a shared file system), its stats, written
+  // once the log is closed, say so. On another host its log stays there.
+  void wait_for_remote_recorder() {
+    const std::string stats = rc_.run_dir + "/ground_station_stats.json";
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    while (!std::filesystem::exists(stats) && Clock::now() < deadline && !g_interrupted)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (!std::filesystem::exists(stats) && !quiet_)
+      std::cerr << "  the ground station (started by hand) wrote no " << stats << ": its run.hlog is where it ran\n";
   }
 
   // Lets `c` end on its own within `grace` (still forwarding the plant's progress).

@@ -66,14 +66,32 @@ bool Lifecycle::ready(NodeSet nodes, std::string& not_ready) const {
   return missing == 0;
 }
 
+bool Lifecycle::all_done(NodeSet nodes) const {
+  for (int k = 0; k < kNodeNames; ++k) {
+    const auto n = static_cast<NodeName>(k);
+    if (!(nodes & bit(n)) || n == me_) continue;
+    const auto s = peers_[k];
+    if (!s || (*s != msg::NODE_ENDED && *s != msg::NODE_ABORTED)) return false;
+  }
+  return true;
+}
+
 bool Lifecycle::plant_done() const {
   const auto s = peers_[static_cast<int>(NodeName::kPlant)];
   return s && (*s == msg::NODE_ENDED || *s == msg::NODE_ABORTED);
 }
 
+namespace {
+std::optional<dds::SecurityFiles> security_of(const config::RunConfig& rc, NodeName as) {
+  if (rc.security_dir.empty()) return std::nullopt;
+  return dds::security_files(rc.security_dir, security_identity(as, rc.wiring));
+}
+}  // namespace
+
 DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
     : ports(rc.domain_id, to_string(as),
-            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(rc.discovery_announcement_s))),
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(rc.discovery_announcement_s)),
+            security_of(rc, as)),
       lifecycle(ports, as),
       wiring_(Wiring::of(rc)) {
   options.run_dir = rc.run_dir;
@@ -81,6 +99,8 @@ DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
   options.lifecycle = &lifecycle;
   options.as = as;
   options.match_timeout = std::chrono::seconds(static_cast<long>(std::ceil(rc.ready_timeout_s)));
+  options.ends_with_run = as == NodeName::kGroundStation &&
+                          std::find(rc.remote_nodes.begin(), rc.remote_nodes.end(), to_string(as)) != rc.remote_nodes.end();
   for (const config::Fault& f : rc.faults) {
     const auto n = node_named(f.node);
     if (f.kind == config::FaultKind::kProcessKill && f.duration_s > 0.0 && n) options.restarted |= bit(*n);
@@ -225,10 +245,13 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
   }
   bool running = false;
   IntruderWatch watch;
+  std::optional<Clock::time_point> others_ended;
   while (!stop && !node.done()) {
     if (o.lifecycle) {
       o.lifecycle->poll();
       if (o.ends_with_plant && o.as != NodeName::kPlant && o.lifecycle->plant_done()) break;
+      if (o.ends_with_run && o.wiring && !others_ended && o.lifecycle->all_done(o.wiring->nodes())) others_ended = Clock::now();
+      if (others_ended && Clock::now() - *others_ended > 2s) break;
     }
     watch.check(node, ports, o, Clock::now(), log);
     if (node.done()) break;

@@ -1,5 +1,6 @@
 #include "hil/node/wiring.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 
@@ -90,6 +91,68 @@ int Wiring::publishers(const char* topic) const {
 int Wiring::takers(const char* topic) const {
   const Route* r = find(routes_, topic);
   return r == nullptr ? 0 : std::popcount(r->takers);
+}
+
+namespace {
+void add_unique(std::vector<std::string>& v, const char* s) {
+  if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+}
+
+// What `n` publishes and takes in runs of `w` (with and without the ground station, live
+// and replayed).
+Grant grant_in(NodeName n, config::Wiring w) {
+  Grant g;
+  for (const bool gs : {true, false}) {
+    for (const bool replay : {false, true}) {
+      const Wiring table = Wiring::of(w, gs, replay);
+      for (const Route& r : table.routes()) {
+        if (r.publishers & bit(n)) add_unique(g.publish, r.topic);
+        if (r.takers & bit(n)) add_unique(g.subscribe, r.topic);
+      }
+    }
+  }
+  return g;
+}
+
+bool in_run(NodeName n, config::Wiring w) { return Wiring::of(w, true).has(n); }
+
+bool one_identity(NodeName n) {
+  return !in_run(n, config::Wiring::kSil) || grant_in(n, config::Wiring::kSil).publish == grant_in(n, config::Wiring::kHil).publish;
+}
+}  // namespace
+
+std::string security_identity(NodeName n, config::Wiring w) {
+  if (!in_run(n, w)) return "";
+  if (one_identity(n)) return to_string(n);
+  return std::string(to_string(n)) + "-" + config::to_string(w);
+}
+
+std::vector<std::string> node_identities() {
+  std::vector<std::string> out;
+  for (int k = 0; k < kNodeNames; ++k) {
+    for (const auto w : {config::Wiring::kSil, config::Wiring::kHil}) {
+      const std::string id = security_identity(static_cast<NodeName>(k), w);
+      if (!id.empty() && std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
+    }
+  }
+  return out;
+}
+
+std::optional<Grant> grant_of_identity(const std::string& identity) {
+  for (int k = 0; k < kNodeNames; ++k) {
+    const auto n = static_cast<NodeName>(k);
+    Grant all;
+    bool found = false;
+    for (const auto w : {config::Wiring::kSil, config::Wiring::kHil}) {
+      if (security_identity(n, w) != identity) continue;
+      found = true;
+      const Grant g = grant_in(n, w);
+      for (const auto& t : g.publish) add_unique(all.publish, t.c_str());
+      for (const auto& t : g.subscribe) add_unique(all.subscribe, t.c_str());
+    }
+    if (found) return all;
+  }
+  return std::nullopt;
 }
 
 }  // namespace hil::node

@@ -15,6 +15,7 @@
 #include "hil/config/run_config.hpp"
 #include "hil/launch/domain.hpp"
 #include "hil/launch/prepare.hpp"
+#include "hil/launch/security_dir.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/postrun/drill_report.hpp"
 #include "hil/postrun/fly_run.hpp"
@@ -144,6 +145,8 @@ int prepare_run_dir(const ReplayOptions& o, const RunSource& src, config::RunCon
   }
   if (const std::string why = launch::cannot_hover(af, rc.airframe_path); !why.empty()) return fail(err, why);
   if (rc.wiring == config::Wiring::kHil) launch::allow_for_the_sandbox(rc);
+  if (!o.security_dir.empty()) rc.security_dir = o.security_dir;  // else the recorded run's
+  if (const std::string why = launch::run_security_problem(rc); !why.empty()) return fail(err, why);
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
   return 0;
 }

@@ -92,6 +92,14 @@ struct RunConfig {
   // The motor wiring between plant and ESCs (plant/wiring): "" for the abstract Unix socket
   // of the run's domain; "tcp:ADDR:PORT" when the ESCs run in the vcan sandbox's CAN segment.
   std::string motor_wiring;
+  // DDS Security (docs/security.md): every participant of the run authenticates, is allowed
+  // only its own topics and encrypts, with the files of this directory (`hil security
+  // init`); absolute. Empty: no DDS Security.
+  std::string security_dir;
+  // Nodes started by hand with `hil node` (on this host or another; docs/multi-host.md), not
+  // by the launcher, which starts the others and waits for these: controller, can_bridge,
+  // ground_station (the plant, whose clock the launcher follows, stays with it).
+  std::vector<std::string> remote_nodes;
 
   // Fault drill: the schedule, and the failsafe policy (the airframe's, unless the drill overrides).
   std::string drill;  // drill name; empty for `hil fly`

@@ -20,7 +20,10 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <optional>
 #include <vector>
+
+#include "hil/dds/security.hpp"
 
 namespace hil::dds {
 
@@ -77,10 +80,13 @@ class DiscoveredWriters {
 // One DomainParticipant with one publisher and one subscriber. Uses the user's profile
 // when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile with
 // `announcement_period` (zero: the profile's) between the participant's announcements.
+// With `security`, DDS Security's builtin plugins with those files (checked first:
+// check_security_files), and no data-sharing delivery, which bypasses the cryptography.
 class Participant {
  public:
   Participant(uint32_t domain_id, const std::string& node_name,
-              std::chrono::nanoseconds announcement_period = std::chrono::nanoseconds::zero());
+              std::chrono::nanoseconds announcement_period = std::chrono::nanoseconds::zero(),
+              const std::optional<SecurityFiles>& security = std::nullopt);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -90,6 +96,12 @@ class Participant {
   fdds::Subscriber* subscriber() { return subscriber_; }
   const std::string& node_name() const { return node_name_; }
   uint32_t domain_id() const { return domain_id_; }
+  bool secure() const { return !permissions_.empty(); }
+  // Why an endpoint could not be made: "" or, with DDS Security, where its permission is.
+  std::string refusal_hint(const char* what, const std::string& topic) const {
+    return secure() ? " (DDS Security: is '" + node_name_ + "' permitted to " + what + " '" + topic + "'? see " + permissions_ + ")"
+                    : "";
+  }
   // The other participants' writers (this one's own are not in it).
   const DiscoveredWriters& discovered() const { return discovered_; }
 
@@ -97,6 +109,7 @@ class Participant {
   class Listener;
   uint32_t domain_id_;
   std::string node_name_;
+  std::string permissions_;  // the permissions document with DDS Security, else ""
   DiscoveredWriters discovered_;
   std::unique_ptr<Listener> listener_;  // outlives participant_
   fdds::DomainParticipant* participant_ = nullptr;
@@ -105,8 +118,9 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
-fdds::DataWriterQos writer_qos(Delivery d);
-fdds::DataReaderQos reader_qos(Delivery d);
+// The product's QoS of a delivery; on `p` (data sharing off where it cannot work).
+fdds::DataWriterQos writer_qos(Delivery d, const Participant* p = nullptr);
+fdds::DataReaderQos reader_qos(Delivery d, const Participant* p = nullptr);
 
 // A typed writer. PubSubType is the fastddsgen class (e.g. hil::msg::RotorCommandPubSubType).
 template <class PubSubType>
@@ -115,8 +129,9 @@ class Writer {
   using Msg = typename PubSubType::type;
 
   Writer(Participant& p, const std::string& topic_name, Delivery d) : publisher_(p.publisher()) {
-    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d));
-    if (writer_ == nullptr) throw Error("cannot create a DDS writer for topic '" + topic_name + "'");
+    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d, &p));
+    if (writer_ == nullptr)
+      throw Error("cannot create a DDS writer for topic '" + topic_name + "'" + p.refusal_hint("publish", topic_name));
   }
   ~Writer() { publisher_->delete_datawriter(writer_); }
   Writer(const Writer&) = delete;
@@ -154,8 +169,9 @@ class Reader {
   using Msg = typename PubSubType::type;
 
   Reader(Participant& p, const std::string& topic_name, Delivery d) : subscriber_(p.subscriber()) {
-    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d));
-    if (reader_ == nullptr) throw Error("cannot create a DDS reader for topic '" + topic_name + "'");
+    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d, &p));
+    if (reader_ == nullptr)
+      throw Error("cannot create a DDS reader for topic '" + topic_name + "'" + p.refusal_hint("subscribe", topic_name));
   }
   ~Reader() { subscriber_->delete_datareader(reader_); }
   Reader(const Reader&) = delete;

@@ -29,10 +29,11 @@ struct CampaignDrill {
 // Throws config::ConfigError for an airframe file that does not load.
 std::string plan_campaign(const config::CampaignFile& c, const std::string& dir, std::vector<CampaignDrill>& drills);
 
-// Runs `hil drill FILE --run-dir RUN --quiet` (this executable) for each drill, `parallel`
-// at a time, its output in DIR/<name>.log; `on_done(i, child)` as drill i ends. An error
-// message when a drill cannot be started, or "".
+// Runs `hil drill FILE --run-dir RUN --quiet DRILL_ARGS...` (this executable) for each drill,
+// `parallel` at a time, its output in DIR/<name>.log; `on_done(i, child)` as drill i ends.
+// An error message when a drill cannot be started, or "".
 std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int parallel, const std::string& dir,
+                                const std::vector<std::string>& drill_args,
                                 const std::function<void(std::size_t, const Child&)>& on_done);
 
 }  // namespace hil::launch

@@ -78,6 +78,7 @@ class Lifecycle {
   // Every node of `nodes` (but this one) is ready or running; else the ones that are not.
   bool ready(NodeSet nodes, std::string& not_ready) const;
   bool plant_done() const;  // the run's clock has ended (ended or aborted)
+  bool all_done(NodeSet nodes) const;  // every node of `nodes` but this one has ended or aborted
 
  private:
   NodeName me_;
@@ -100,6 +101,10 @@ struct RunOptions {
   // Followers (controller, bridge) end when the plant has ended; the ground station ends
   // only when told (it records what the others flush).
   bool ends_with_plant = true;
+  // A ground station started by hand (`hil node`, config remote_nodes): no launcher tells it
+  // to stop, so it ends 2 s after every other node of the run has ended (their last samples
+  // are flushed to it by then).
+  bool ends_with_run = false;
   // Nodes the run restarts on purpose (a drill's process_kill with a restart): for a while
   // two participants carry such a node's name, the killed one until its lease ends.
   NodeSet restarted = 0;

@@ -51,4 +51,18 @@ class Wiring {
 // "controller, ground_station": the names in a set, for messages.
 std::string names(NodeSet s);
 
+// The DDS Security identity (docs/security.md) node `n` joins a run of wiring `w` as: its
+// name, or NAME-sil / NAME-hil for a node that publishes other topics in SIL than in HIL
+// (the plant: in SIL it runs the motor models and publishes their ESC telemetry, in HIL only
+// the bridge does). "" when `n` is not in such a run.
+std::string security_identity(NodeName n, config::Wiring w);
+// What an identity may publish and subscribe: the topics the wiring table gives the node
+// as it (in live runs and replays, recorded or not).
+struct Grant {
+  std::vector<std::string> publish, subscribe;
+};
+std::optional<Grant> grant_of_identity(const std::string& identity);  // nullopt: not a node's
+// Every node identity of security_identity().
+std::vector<std::string> node_identities();
+
 }  // namespace hil::node

@@ -35,6 +35,9 @@ struct ReplayOptions {
   std::string run_dir;  // where a rerun or a node replay writes its own run; empty: beside the runs
   std::string runs_root = "runs";
   bool quiet = false;
+  // --secure: DDS Security with this directory's files (play: as identity "replay"; rerun:
+  // every node of the new run); empty: none.
+  std::string security_dir;
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 
