@@ -1,8 +1,8 @@
 // A run spread over hosts (issue 16): three network namespaces joined by veth pairs on a
 // bridge stand for a plant workstation (a: the launcher and the plant), a flight computer
 // (b: the controller) and a ground-station PC (c), each with the shipped network profile
-// (dds/network_profile.xml) edited as a user would, UDP only, no data sharing, so every
-// sample crosses the links. The nodes on b and c are started by hand with `hil node`.
+// (dds/network_profile.xml) edited as a user would, UDP only, so every sample crosses the
+// links. The nodes on b and c are started by hand with `hil node`.
 // Addresses: 10.201.0.1-3/24, inside these namespaces only.
 #include <gtest/gtest.h>
 
@@ -77,12 +77,27 @@ struct Rig {
   }
 };
 
-constexpr const char* kEnv = "HIL_DDS_DATA_SHARING=off ";
+
+// Packets received so far on `iface` inside `host` (/proc/net/dev there).
+long packets_received(const Netns& host, const std::string& iface) {
+  FILE* p = popen(host.exec("cat /proc/net/dev").c_str(), "r");
+  long packets = -1;
+  char line[512];
+  while (p != nullptr && std::fgets(line, sizeof line, p) != nullptr) {
+    std::string l(line);
+    const auto colon = l.find(':');
+    if (colon == std::string::npos || l.substr(l.find_first_not_of(' '), colon - l.find_first_not_of(' ')) != iface) continue;
+    long bytes = 0;
+    std::sscanf(l.c_str() + colon + 1, "%ld %ld", &bytes, &packets);
+  }
+  if (p != nullptr) pclose(p);
+  return packets;
+}
 
 // The hover spread over a, b and c; returns the run directory.
 fs::path fly_spread(Rig& rig, const std::string& name, const std::string& extra) {
   const fs::path dir = fresh_dir(name);
-  const std::string fly = rig.a.exec(std::string(kEnv) + HIL_BINARY + " fly tilt-hex --manoeuvre hover --duration 10 --quiet --run-dir " +
+  const std::string fly = rig.a.exec(std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 10 --quiet --run-dir " +
                                      dir.string() + " --remote controller,ground_station --profile " + profile_for(1).string() +
                                      extra + " > " + dir.string() + ".out 2>&1");
   int fly_status = -1;
@@ -91,7 +106,7 @@ fs::path fly_spread(Rig& rig, const std::string& name, const std::string& extra)
   while (!fs::exists(dir / "config.yaml") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
   std::this_thread::sleep_for(100ms);  // written whole
   auto node = [&](const Netns& host, const char* node, int n) {
-    return host.exec(std::string(kEnv) + HIL_BINARY + " node " + node + " --config " + (dir / "config.yaml").string() +
+    return host.exec(std::string(HIL_BINARY) + " node " + node + " --config " + (dir / "config.yaml").string() +
                      " --profile " + profile_for(n).string() + " > " + (dir / (std::string(node) + ".out")).string() + " 2>&1");
   };
   int gs_status = -1, ctl_status = -1;
@@ -116,7 +131,10 @@ TEST(MultiHost, PlantControllerAndGroundStationOnThreeHostsRecordTheSingleHostLo
   Rig rig;
   ASSERT_TRUE(rig.up) << "could not make the three namespaces and their links";
 
+  const long before = packets_received(rig.b, "eth0");
   const fs::path spread = fly_spread(rig, "spread", "");
+  // The controller's traffic crossed its link: a sample every 2 ms at least, for 10 s.
+  EXPECT_GT(packets_received(rig.b, "eth0") - before, 5000) << "the controller's host received almost nothing on eth0";
   // The security directory every host holds a copy of (here: the same files).
   const fs::path security = scratch() / "security";
   const Result init = run_hil("security init " + security.string() + " --days 2");
@@ -129,6 +147,5 @@ TEST(MultiHost, PlantControllerAndGroundStationOnThreeHostsRecordTheSingleHostLo
     EXPECT_TRUE(records(spread, topic) == expected) << topic << ": the spread run differs from the single-host one";
     EXPECT_TRUE(records(secure, topic) == expected) << topic << ": the secure spread run differs from the single-host one";
   }
-  // The nodes' traffic went over the links: the controller's host had no other way.
   EXPECT_NE(read_file(spread / "controller.out").find("hil node: controller"), std::string::npos);
 }
