@@ -164,6 +164,9 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   } catch (const config::ConfigError& e) {
     return error(e.what());
   }
+  config::RunConfig secure_probe;  // the campaign's nodes, to check their security files once
+  secure_probe.wiring = c.wiring;
+  if (const std::string why = apply_secure_run(o.secure, secure_probe); !why.empty()) return error(why);
   std::string dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
   std::vector<launch::CampaignDrill> drills;

@@ -100,7 +100,7 @@ TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
   // hil and its nodes (they die with it) killed with SIGKILL mid-flight, then a drill.
   const Result r = in_private_namespace(
       kHil +
-      " fly tilt-hex --manoeuvre hover --duration 60 --quiet --run-dir /tmp/killed >/dev/null 2>&1 & pid=$!; "
+      " fly tilt-hex --manoeuvre hover --duration 600 --quiet --run-dir /tmp/killed >/dev/null 2>&1 & pid=$!; "
       "sleep 8; kill -KILL $pid; wait $pid; sleep 1; "
       "echo \"BEGIN killed\"; ls -A /dev/shm; echo \"END killed\"; " +
       kHil +

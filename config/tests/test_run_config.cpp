@@ -46,6 +46,8 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
   c.sensor_noise_scale = 0.0;
   c.ground_station = false;
   c.discovery_announcement_s = 0.5;
+  c.security_dir = "/etc/hil-security";
+  c.remote_nodes = {"controller", "ground_station"};
   const std::string path = temp_file("rc.yaml");
   save_run_config(c, path);
   const RunConfig r = load_run_config(path);
@@ -62,6 +64,8 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
   EXPECT_EQ(r.sensor_noise_scale, 0.0);
   EXPECT_FALSE(r.ground_station);
   EXPECT_EQ(r.discovery_announcement_s, 0.5);
+  EXPECT_EQ(r.security_dir, "/etc/hil-security");
+  EXPECT_EQ(r.remote_nodes, c.remote_nodes);
 }
 
 TEST(RunConfig, BadValuesNameTheFieldAndLine) {
@@ -90,6 +94,13 @@ TEST(RunConfig, BadValuesNameTheFieldAndLine) {
               std::string::npos)
         << error_of(std::string(kMinimal) + "motor_wiring: " + bad + "\n");
   }
+  EXPECT_NE(error_of(std::string(kMinimal) + "security_dir: hil-security\n")
+                .find("field 'security_dir': must be an absolute path (a directory made by `hil security init`)"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "remote_nodes: [controller, plant]\n")
+                .find("field 'remote_nodes': entry 2: 'plant' is not controller, can_bridge or ground_station"),
+            std::string::npos)
+      << error_of(std::string(kMinimal) + "remote_nodes: [controller, plant]\n");
 }
 
 TEST(RunConfig, ControllerSectionOfTheAirframeFile) {

@@ -272,3 +272,20 @@ TEST(IntrudersDds, DiscoveryNamesTheOtherParticipantsWriters) {
   EXPECT_TRUE(rogue_writer());
   for (const hil::dds::RemoteWriter& w : rogue.discovered()->snapshot()) EXPECT_NE(w.participant, "rogue") << "its own writers";
 }
+
+// The identities of DDS Security follow what each node publishes: the plant publishes ESC
+// telemetry in SIL (its motor models) but not in HIL (the bridge does), so it has one
+// identity per wiring; the others one each; the bridge is in HIL runs only.
+TEST(Wiring, SecurityIdentitiesSplitWhatANodePublishesDifferently) {
+  using hil::config::Wiring;
+  EXPECT_EQ(node::security_identity(NodeName::kPlant, Wiring::kSil), "plant-sil");
+  EXPECT_EQ(node::security_identity(NodeName::kPlant, Wiring::kHil), "plant-hil");
+  EXPECT_EQ(node::security_identity(NodeName::kController, Wiring::kHil), "controller");
+  EXPECT_EQ(node::security_identity(NodeName::kGroundStation, Wiring::kSil), "ground_station");
+  EXPECT_EQ(node::security_identity(NodeName::kCanBridge, Wiring::kSil), "");
+  const auto hil_plant = node::grant_of_identity("plant-hil");
+  ASSERT_TRUE(hil_plant);
+  EXPECT_EQ(std::count(hil_plant->publish.begin(), hil_plant->publish.end(), "hil/esc_telemetry"), 0);
+  EXPECT_EQ(std::count(hil_plant->subscribe.begin(), hil_plant->subscribe.end(), "hil/esc_telemetry"), 1);
+  EXPECT_FALSE(node::grant_of_identity("replay"));
+}

@@ -81,7 +81,7 @@ class DiscoveredWriters {
 // when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile with
 // `announcement_period` (zero: the profile's) between the participant's announcements.
 // With `security`, DDS Security's builtin plugins with those files (checked first:
-// check_security_files).
+// check_security_files), and no data-sharing delivery, which bypasses the cryptography.
 class Participant {
  public:
   Participant(uint32_t domain_id, const std::string& node_name,
@@ -118,8 +118,9 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
-fdds::DataWriterQos writer_qos(Delivery d);
-fdds::DataReaderQos reader_qos(Delivery d);
+// The product's QoS of a delivery; on `p` (data sharing off where it cannot work).
+fdds::DataWriterQos writer_qos(Delivery d, const Participant* p = nullptr);
+fdds::DataReaderQos reader_qos(Delivery d, const Participant* p = nullptr);
 
 // A typed writer. PubSubType is the fastddsgen class (e.g. hil::msg::RotorCommandPubSubType).
 template <class PubSubType>
@@ -128,7 +129,7 @@ class Writer {
   using Msg = typename PubSubType::type;
 
   Writer(Participant& p, const std::string& topic_name, Delivery d) : publisher_(p.publisher()) {
-    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d));
+    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d, &p));
     if (writer_ == nullptr)
       throw Error("cannot create a DDS writer for topic '" + topic_name + "'" + p.refusal_hint("publish", topic_name));
   }
@@ -168,7 +169,7 @@ class Reader {
   using Msg = typename PubSubType::type;
 
   Reader(Participant& p, const std::string& topic_name, Delivery d) : subscriber_(p.subscriber()) {
-    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d));
+    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d, &p));
     if (reader_ == nullptr)
       throw Error("cannot create a DDS reader for topic '" + topic_name + "'" + p.refusal_hint("subscribe", topic_name));
   }
