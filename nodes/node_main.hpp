@@ -8,6 +8,7 @@
 #include <exception>
 #include <functional>
 #include <iostream>
+#include <string>
 
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
@@ -20,15 +21,19 @@ inline int node_main(int argc, char** argv, const char* name, const char* descri
                      const std::function<int(const config::RunConfig&, const std::atomic<bool>&, std::ostream&)>& run) {
   CLI::App app{description, name};
   std::string config_path, run_dir;
-  int domain = -1;
+  int domain = -1, participant_id = -1;
   app.add_option("--run-config", config_path, "The run's config.yaml (written by hil fly)")->required();
   app.add_option("--domain", domain, "DDS domain id, instead of the configuration's (hil node)")->check(CLI::Range(0, 232));
+  app.add_option("--participant-id", participant_id,
+                 "DDS participant id (a node restarted by the launcher: not the killed one's)")
+      ->check(CLI::Range(0, 31));
   app.add_option("--run-dir", run_dir, "Where the node's log, stats (and run.hlog) go, instead of the configuration's (hil node)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (participant_id >= 0) setenv("HIL_DDS_PARTICIPANT_ID", std::to_string(participant_id).c_str(), 1);  // dds::Participant
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
   try {

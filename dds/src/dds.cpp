@@ -130,6 +130,11 @@ Participant::Participant(uint32_t domain_id, const std::string& node_name, std::
   if (announcement_period > std::chrono::nanoseconds::zero()) {
     qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = to_duration(announcement_period);
   }
+  if (const char* id = std::getenv("HIL_DDS_PARTICIPANT_ID"); id != nullptr && *id != '\0') {
+    const int n = std::atoi(id);
+    if (n < 0 || n >= kMaxParticipantId) throw Error("HIL_DDS_PARTICIPANT_ID=" + std::string(id) + ": must be 0-31");
+    qos.wire_protocol().participant_id = n;
+  }
   if (security) {
     check_security_files(*security);
     add_security_properties(*security, qos.properties());

@@ -128,14 +128,17 @@ class Session {
   }
 
  private:
-  // Starts (or restarts) one node by name; throws when it cannot.
+  // Starts (or restarts) one node by name; throws when it cannot. A restarted DDS node takes
+  // a participant id of its own (16 and up), never the killed one's (dds::Participant).
   void start(const std::string& name, bool restart) {
+    std::vector<std::string> dds_args = args_;
+    if (restart) dds_args.insert(dds_args.end(), {"--participant-id", std::to_string(16 + restarts_++ % 16)});
     if (name == "ground_station") {
-      nodes_[name] = spawn_node(name, "hil-ground-station", args_);
+      nodes_[name] = spawn_node(name, "hil-ground-station", dds_args);
     } else if (name == "can_bridge") {
-      nodes_[name] = spawn_node(name, "hil-can-bridge", args_);
+      nodes_[name] = spawn_node(name, "hil-can-bridge", dds_args);
     } else if (name == "controller") {
-      nodes_[name] = spawn_node(name, "hil-controller", args_);
+      nodes_[name] = spawn_node(name, "hil-controller", dds_args);
     } else if (name == "escs") {
       std::vector<std::string> a = args_;
       a.push_back("--all-rotors");
@@ -321,6 +324,7 @@ class Session {
   std::optional<CanSegment> segment_;  // HIL with the CAN segment in the vcan sandbox
   std::map<std::string, Child> nodes_;  // every node but the plant, by name
   Child plant_, babbler_;
+  int restarts_ = 0;  // DDS nodes restarted so far
   std::optional<Progress> progress_;  // opened once the plant runs
   SessionResult result_;
 };

@@ -77,11 +77,18 @@ class DiscoveredWriters {
   std::atomic<std::uint64_t> changes_{0};
 };
 
+// Participant ids a peer probes for (the profiles' maxInitialPeersRange): 0-31.
+inline constexpr int kMaxParticipantId = 32;
+
 // One DomainParticipant with one publisher and one subscriber. Uses the user's profile
 // when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile with
 // `announcement_period` (zero: the profile's) between the participant's announcements.
 // With `security`, DDS Security's builtin plugins with those files (checked first:
 // check_security_files), and no data-sharing delivery, which bypasses the cryptography.
+// HIL_DDS_PARTICIPANT_ID=N sets its participant id (else Fast DDS takes the lowest free
+// one): a node restarted after a SIGKILL must not reuse the killed one's, whose
+// shared-memory port stays behind until a peer's health check finds it dead (seconds in
+// which the peers' samples to it go nowhere).
 class Participant {
  public:
   Participant(uint32_t domain_id, const std::string& node_name,
