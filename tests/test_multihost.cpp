@@ -1,8 +1,8 @@
 // A run spread over hosts (issue 16): three network namespaces joined by veth pairs on a
 // bridge stand for a plant workstation (a: the launcher and the plant), a flight computer
 // (b: the controller) and a ground-station PC (c), each with the shipped network profile
-// (dds/network_profile.xml) edited as a user would, UDP only and without data sharing, so
-// every sample crosses the links. The nodes on b and c are started by hand with `hil node`.
+// (dds/network_profile.xml) edited as a user would, UDP only, so every sample crosses the
+// links. The nodes on b and c are started by hand with `hil node`.
 // Addresses: 10.201.0.1-3/24, inside these namespaces only.
 #include <gtest/gtest.h>
 
@@ -78,9 +78,6 @@ struct Rig {
 };
 
 
-// Data sharing would carry the samples through /dev/shm, which the namespaces share.
-constexpr const char* kEnv = "HIL_DDS_DATA_SHARING=off ";
-
 // Packets received so far on `iface` inside `host` (/proc/net/dev there).
 long packets_received(const Netns& host, const std::string& iface) {
   FILE* p = popen(host.exec("cat /proc/net/dev").c_str(), "r");
@@ -100,7 +97,7 @@ long packets_received(const Netns& host, const std::string& iface) {
 // The hover spread over a, b and c; returns the run directory.
 fs::path fly_spread(Rig& rig, const std::string& name, const std::string& extra) {
   const fs::path dir = fresh_dir(name);
-  const std::string fly = rig.a.exec(std::string(kEnv) + HIL_BINARY + " fly tilt-hex --manoeuvre hover --duration 10 --quiet --run-dir " +
+  const std::string fly = rig.a.exec(std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 10 --quiet --run-dir " +
                                      dir.string() + " --remote controller,ground_station --profile " + profile_for(1).string() +
                                      extra + " > " + dir.string() + ".out 2>&1");
   int fly_status = -1;
@@ -109,7 +106,7 @@ fs::path fly_spread(Rig& rig, const std::string& name, const std::string& extra)
   while (!fs::exists(dir / "config.yaml") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
   std::this_thread::sleep_for(100ms);  // written whole
   auto node = [&](const Netns& host, const char* node, int n) {
-    return host.exec(std::string(kEnv) + HIL_BINARY + " node " + node + " --config " + (dir / "config.yaml").string() +
+    return host.exec(std::string(HIL_BINARY) + " node " + node + " --config " + (dir / "config.yaml").string() +
                      " --profile " + profile_for(n).string() + " > " + (dir / (std::string(node) + ".out")).string() + " 2>&1");
   };
   int gs_status = -1, ctl_status = -1;

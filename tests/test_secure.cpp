@@ -142,8 +142,7 @@ TEST(Secure, ATamperedDocumentStopsTheRunAndIsNamed) {
   EXPECT_NE(none.out.find("hil security init"), std::string::npos) << none.out;
 }
 
-// What a capture of the DDS traffic sees (UDP only and no data sharing, so every sample
-// crosses the wire): the recorded samples' bytes and the endpoints' type names in an
+// What a capture of the DDS traffic sees (UDP only, so every sample crosses the wire): the recorded samples' bytes and the endpoints' type names in an
 // insecure run, neither in a secure one. The runs are in a network namespace of the test's own.
 TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
   if (!hil::test::Netns::available()) GTEST_SKIP() << "no network namespaces here (needs root with CAP_SYS_ADMIN)";
@@ -155,7 +154,7 @@ TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
   ASSERT_NE(xml.find(shm), std::string::npos);
   xml.erase(xml.find(shm), shm.size());
   std::ofstream(profile) << xml;
-  const std::string env = "FASTRTPS_DEFAULT_PROFILES_FILE=" + profile.string() + " HIL_DDS_DATA_SHARING=off ";
+  const std::string env = "FASTRTPS_DEFAULT_PROFILES_FILE=" + profile.string() + " ";
 
   // Samples of the run, as the ground station recorded them (payload hex, past the 4-byte
   // encapsulation), searched for in the capture.

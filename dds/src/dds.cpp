@@ -165,22 +165,16 @@ fdds::Topic* Participant::topic(const std::string& name, fdds::TypeSupport type)
 }
 
 namespace {
-// Data-sharing delivery (a shared-memory segment the reader maps, no message at all) is off:
-// - inside the vcan sandbox, whose /dev/shm is its own: a host peer that took it for the
-//   same machine (the sandbox shares the host's files, /etc/machine-id too) would never see
-//   the segments;
-// - with DDS Security, which it would bypass (Fast DDS refuses it on protected topics);
-// - with HIL_DDS_DATA_SHARING=off, so that every sample goes through the transports (a
-//   capture of the traffic sees it; docs/security.md).
-// Elsewhere it stays on, although the shared-memory transport was faster here (a 30 s SIL
-// hover: 4.2 s wall against 5.3 s): without it, a controller SIGKILLed and restarted 200 ms
-// later got its first commands to the plant 1.9 s later, and the vehicle fell (the
-// controller-kill drill; with data sharing it recovers).
+// Data-sharing delivery (the reader maps the writer's history, no message at all) is off:
+// the shared-memory transport was faster here (a lockstep SIL hover with the recorder, 30 s
+// simulated: 4.2 s wall against 5.3 s with data sharing); DDS Security cannot protect it;
+// inside the vcan sandbox /dev/shm is the sandbox's own (the sandbox shares the host's files,
+// /etc/machine-id too, so a host peer would take it for the same machine); and a capture of
+// the traffic (UDP only) sees every sample. (A node restarted after a SIGKILL needs a
+// participant id of its own then: see Participant.)
 template <class Qos>
-void set_data_sharing(Qos& q, const Participant* p) {
-  const char* env = std::getenv("HIL_DDS_DATA_SHARING");
-  const bool off_by_env = env != nullptr && std::string(env) == "off";
-  if (std::getenv("HIL_SANDBOX") != nullptr || off_by_env || (p != nullptr && p->secure())) q.data_sharing().off();
+void no_data_sharing(Qos& q) {
+  q.data_sharing().off();
 }
 
 // History and resources are the same policy types for writers and readers.
@@ -198,7 +192,7 @@ void set_history(Qos& q, Delivery d) {
 }
 }  // namespace
 
-fdds::DataWriterQos writer_qos(Delivery d, const Participant* p) {
+fdds::DataWriterQos writer_qos(Delivery d) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = to_duration(std::chrono::milliseconds(50));
@@ -211,18 +205,18 @@ fdds::DataWriterQos writer_qos(Delivery d, const Participant* p) {
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
   set_history(q, d);
-  set_data_sharing(q, p);
+  no_data_sharing(q);
   return q;
 }
 
-fdds::DataReaderQos reader_qos(Delivery d, const Participant* p) {
+fdds::DataReaderQos reader_qos(Delivery d) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = d == Delivery::kState ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   set_history(q, d);
-  set_data_sharing(q, p);
+  no_data_sharing(q);
   return q;
 }
 

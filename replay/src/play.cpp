@@ -194,9 +194,9 @@ bool load(const ReplayOptions& o, Recording& rec, std::ostream& err) {
 
 // The live system's QoS for the topic (dds/topics.hpp); at --rate 0 every topic keeps every
 // sample until each reader has it (KEEP_ALL, the writer blocks), the node state included.
-fdds::DataWriterQos qos_for(const std::string& topic, double rate, const dds::Participant& p) {
+fdds::DataWriterQos qos_for(const std::string& topic, double rate) {
   const dds::Delivery d = topic == dds::topics::kNodeState ? dds::Delivery::kState : dds::Delivery::kEverySample;
-  fdds::DataWriterQos q = dds::writer_qos(d, &p);
+  fdds::DataWriterQos q = dds::writer_qos(d);
   if (rate == 0.0) {
     q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
     q.resource_limits().max_samples = 8192;
@@ -297,7 +297,7 @@ bool open_writers(const ReplayOptions& o, std::uint32_t domain, Recording& rec, 
     for (PlayedTopic& t : rec.topics) {
       if (!t.selected) continue;
       t.writer =
-          w.participant->publisher()->create_datawriter(w.participant->topic(t.name, types.at(t.type)), qos_for(t.name, o.rate, *w.participant));
+          w.participant->publisher()->create_datawriter(w.participant->topic(t.name, types.at(t.type)), qos_for(t.name, o.rate));
       if (t.writer == nullptr)
         throw dds::Error("cannot create a DDS writer for topic '" + t.name + "' of type " + t.type +
                          w.participant->refusal_hint("publish", t.name));

@@ -84,7 +84,7 @@ inline constexpr int kMaxParticipantId = 32;
 // when FASTRTPS_DEFAULT_PROFILES_FILE is set, else the shipped loopback-only profile with
 // `announcement_period` (zero: the profile's) between the participant's announcements.
 // With `security`, DDS Security's builtin plugins with those files (checked first:
-// check_security_files), and no data-sharing delivery, which bypasses the cryptography.
+// check_security_files).
 // HIL_DDS_PARTICIPANT_ID=N sets its participant id (else Fast DDS takes the lowest free
 // one): a node restarted after a SIGKILL must not reuse the killed one's, whose
 // shared-memory port stays behind until a peer's health check finds it dead (seconds in
@@ -125,9 +125,8 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
-// The product's QoS of a delivery; on `p` (data sharing off where it cannot work).
-fdds::DataWriterQos writer_qos(Delivery d, const Participant* p = nullptr);
-fdds::DataReaderQos reader_qos(Delivery d, const Participant* p = nullptr);
+fdds::DataWriterQos writer_qos(Delivery d);
+fdds::DataReaderQos reader_qos(Delivery d);
 
 // A typed writer. PubSubType is the fastddsgen class (e.g. hil::msg::RotorCommandPubSubType).
 template <class PubSubType>
@@ -136,7 +135,7 @@ class Writer {
   using Msg = typename PubSubType::type;
 
   Writer(Participant& p, const std::string& topic_name, Delivery d) : publisher_(p.publisher()) {
-    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d, &p));
+    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d));
     if (writer_ == nullptr)
       throw Error("cannot create a DDS writer for topic '" + topic_name + "'" + p.refusal_hint("publish", topic_name));
   }
@@ -176,7 +175,7 @@ class Reader {
   using Msg = typename PubSubType::type;
 
   Reader(Participant& p, const std::string& topic_name, Delivery d) : subscriber_(p.subscriber()) {
-    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d, &p));
+    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d));
     if (reader_ == nullptr)
       throw Error("cannot create a DDS reader for topic '" + topic_name + "'" + p.refusal_hint("subscribe", topic_name));
   }
