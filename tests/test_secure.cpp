@@ -198,3 +198,26 @@ TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
     EXPECT_EQ(secret.find(type), std::string::npos) << type << " in the secure capture";
   }
 }
+
+// A campaign hands --secure to each of its drills: its --list commands carry it (a job
+// runner's drills are secure too), and a campaign without the files does not start.
+TEST(Secure, ACampaignHandsSecureToEveryDrill) {
+  const fs::path dir = fresh_dir("campaign");
+  const std::string campaign = (fs::path(HIL_SOURCE_DIR) / "campaigns" / "hexarotors-single.yaml").string();
+  const Result list = run_hil("campaign " + campaign + " --list --secure --security-dir " + security_dir().string() + " --run-dir " +
+                              dir.string());
+  ASSERT_EQ(list.exit_code, 0) << list.out;
+  std::istringstream lines(list.out);
+  int drills = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("hil campaign:", 0) == 0) continue;  // the summary line, on stderr
+    ++drills;
+    EXPECT_NE(line.find(" drill "), std::string::npos) << line;
+    EXPECT_NE(line.find("'--secure' '--security-dir' '" + security_dir().string() + "'"), std::string::npos) << line;
+  }
+  EXPECT_GT(drills, 10);
+  const Result none = run_hil("campaign " + campaign + " --secure --security-dir " + (scratch() / "nowhere").string() +
+                              " --run-dir " + fresh_dir("campaign-none").string());
+  EXPECT_EQ(none.exit_code, 2) << none.out;
+  EXPECT_NE(none.out.find("is not a directory (make it with `hil security init"), std::string::npos) << none.out;
+}
