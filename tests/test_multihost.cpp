@@ -32,17 +32,6 @@ std::string read_file(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-std::string records(const fs::path& run_dir, const std::string& topic) {
-  const fs::path out = run_dir / (fs::path(topic).filename().string() + ".csv");
-  const Result x = run_hil("log export " + (run_dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
-  EXPECT_EQ(x.exit_code, 0) << x.out;
-  std::istringstream in(read_file(out));
-  std::string line, rows;
-  std::getline(in, line);
-  while (std::getline(in, line)) rows += line.substr(line.find(',') + 1) + "\n";
-  return rows;
-}
-
 // The shipped template for host N (1-3): its own address where the template has 192.0.2.1,
 // and the three hosts as the initial peers.
 fs::path profile_for(int n) {
@@ -142,10 +131,10 @@ TEST(MultiHost, PlantControllerAndGroundStationOnThreeHostsRecordTheSingleHostLo
   const fs::path secure = fly_spread(rig, "spread-secure", " --secure --security-dir " + security.string());
 
   for (const char* topic : {"hil/vehicle_state", "hil/rotor_command", "hil/state_measurement"}) {
-    const std::string expected = records(single, topic);
+    const std::string expected = hil::test::lockstep_records(single, topic);
     EXPECT_GT(expected.size(), 1000u) << topic;
-    EXPECT_TRUE(records(spread, topic) == expected) << topic << ": the spread run differs from the single-host one";
-    EXPECT_TRUE(records(secure, topic) == expected) << topic << ": the secure spread run differs from the single-host one";
+    EXPECT_TRUE(hil::test::lockstep_records(spread, topic) == expected) << topic << ": the spread run differs from the single-host one";
+    EXPECT_TRUE(hil::test::lockstep_records(secure, topic) == expected) << topic << ": the secure spread run differs from the single-host one";
   }
   EXPECT_NE(read_file(spread / "controller.out").find("hil node: controller"), std::string::npos);
 }

@@ -41,19 +41,6 @@ const fs::path& security_dir() {
   return d;
 }
 
-// The records of a topic as `hil log export --raw` writes them, without the receive time
-// (source time, seq, payload): what lockstep promises to repeat bit for bit.
-std::string records(const fs::path& run_dir, const std::string& topic) {
-  const fs::path out = run_dir / (fs::path(topic).filename().string() + ".csv");
-  const Result x = run_hil("log export " + (run_dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
-  EXPECT_EQ(x.exit_code, 0) << x.out;
-  std::istringstream in(read_file(out));
-  std::string line, rows;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) rows += line.substr(line.find(',') + 1) + "\n";
-  return rows;
-}
-
 void wait_for(const fs::path& file, const std::string& what, std::chrono::seconds within) {
   const auto end = std::chrono::steady_clock::now() + within;
   while (read_file(file).find(what) == std::string::npos && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
@@ -118,9 +105,9 @@ TEST(Secure, IntrudersCannotDisturbASecureRun) {
   EXPECT_EQ(read_file(intruded / "rogue.log").find("ready after"), std::string::npos) << read_file(intruded / "rogue.log");
   EXPECT_EQ(read_file(intruded / "plant.log").find("intruder"), std::string::npos);
   for (const char* topic : {"hil/vehicle_state", "hil/rotor_command", "hil/state_measurement"}) {
-    const std::string expected = records(alone, topic);
+    const std::string expected = hil::test::lockstep_records(alone, topic);
     EXPECT_GT(expected.size(), 1000u) << topic;
-    EXPECT_TRUE(records(intruded, topic) == expected) << topic << " differs from the undisturbed secure run";
+    EXPECT_TRUE(hil::test::lockstep_records(intruded, topic) == expected) << topic << " differs from the undisturbed secure run";
   }
 }
 
@@ -160,7 +147,7 @@ TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
   // encapsulation), searched for in the capture.
   auto sample_bytes = [&](const fs::path& run_dir) {
     std::vector<std::string> out;
-    std::istringstream in(records(run_dir, "hil/vehicle_state"));
+    std::istringstream in(hil::test::lockstep_records(run_dir, "hil/vehicle_state"));
     int row = 0;
     for (std::string line; std::getline(in, line); ++row) {
       if (row % 500 != 250) continue;

@@ -81,4 +81,18 @@ inline std::string node_logs(const std::filesystem::path& run_dir, std::size_t l
   return out;
 }
 
+// A topic's records as `hil log export --raw` writes them, without the receive time (source
+// time, seq and payload, one line each): what lockstep promises to repeat bit for bit. On a
+// failed export, its output (which no run's records can equal).
+inline std::string lockstep_records(const std::filesystem::path& run_dir, const std::string& topic) {
+  const std::filesystem::path out = run_dir / (std::filesystem::path(topic).filename().string() + ".csv");
+  const Result x = run_hil("log export " + (run_dir / "run.hlog").string() + " --topic " + topic + " --raw --out " + out.string());
+  if (x.exit_code != 0) return "export failed: " + x.out;
+  std::ifstream in(out);
+  std::string line, rows;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) rows += line.substr(line.find(',') + 1) + "\n";
+  return rows;
+}
+
 }  // namespace hil::test
