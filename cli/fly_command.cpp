@@ -61,6 +61,28 @@ bool apply_manoeuvre(const std::string& name, config::RunConfig& rc) {
   rc.ground_z_m = std::min(rc.p0_W_m.z(), rc.p_ref_W_m.z()) - 20.0;
   return true;
 }
+// Which nodes run, where and how: the wiring, the recorder, DDS Security, the nodes started
+// by hand and this host's DDS profile, the models' idealisations. "" or what is wrong.
+std::string apply_nodes(const FlyOptions& o, config::RunConfig& rc) {
+  rc.ground_station = !o.no_record;
+  rc.wiring = o.hil ? config::Wiring::kHil : config::Wiring::kSil;
+  if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return why;
+  rc.remote_nodes = o.remote;
+  if (!o.remote.empty()) rc.ready_timeout_s = std::max(rc.ready_timeout_s, 600.0);  // people start them
+  if (!o.profile.empty()) {
+    if (!fs::is_regular_file(o.profile)) return "--profile " + o.profile + ": no such file";
+    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", fs::absolute(o.profile).c_str(), 1);  // the nodes inherit it
+  }
+  launch::allow_for_the_sandbox(rc);
+  rc.can_iface = o.can_iface;
+  if (o.ideal_sensor) rc.sensor_noise_scale = 0.0;
+  if (o.ideal_motors) {
+    rc.motor_noise = false;
+    rc.motor_quantization_bits = 0;
+  }
+  return "";
+}
+
 }  // namespace
 
 void add_fly_command(CLI::App& app, FlyOptions& o) {
@@ -151,23 +173,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   } else if ((domain_lock = launch::claim_domain(rc.domain_id, claim_error)) < 0) {
     return error(claim_error);
   }
-  rc.ground_station = !o.no_record;
-  rc.wiring = o.hil ? config::Wiring::kHil : config::Wiring::kSil;
-  if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return error(why);
-  rc.remote_nodes = o.remote;
-  if (!o.remote.empty()) rc.ready_timeout_s = std::max(rc.ready_timeout_s, 600.0);  // people start them
-  if (!o.profile.empty()) {
-    if (!fs::is_regular_file(o.profile)) return error("--profile " + o.profile + ": no such file");
-    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", fs::absolute(o.profile).c_str(), 1);  // the nodes inherit it
-  }
-  launch::allow_for_the_sandbox(rc);
-  rc.can_iface = o.can_iface;
-  if (o.ideal_sensor) rc.sensor_noise_scale = 0.0;
-  if (o.ideal_motors) {
-    rc.motor_noise = false;
-    rc.motor_quantization_bits = 0;
-  }
-
+  if (const std::string why = apply_nodes(o, rc); !why.empty()) return error(why);
   if (const std::string why = launch::cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) return error(e);

@@ -1,6 +1,5 @@
 #include "replay_command.hpp"
 
-#include <filesystem>
 #include <iostream>
 
 namespace hil::cli {
@@ -36,11 +35,9 @@ void add_replay_command(CLI::App& app, replay::ReplayOptions& o, SecureRun& secu
 }
 
 int run_replay(replay::ReplayOptions o, const SecureRun& secure, const std::string& airframes_dir) {
-  if (secure.on) {
-    // The player joins as identity "replay"; a rerun's nodes each as themselves.
-    o.security_dir = std::filesystem::absolute(secure.dir).lexically_normal().string();
-    if (!std::filesystem::is_directory(o.security_dir)) {
-      std::cerr << "hil replay: --secure: " << o.security_dir << " is not a directory (make it with `hil security init`)\n";
+  if (secure.on) {  // the player joins as identity "replay"; a rerun's nodes each as themselves
+    if (const std::string why = secure.absolute_dir(o.security_dir); !why.empty()) {
+      std::cerr << "hil replay: " << why << "\n";
       return 2;
     }
   }

@@ -65,11 +65,15 @@ void add_secure_options(CLI::App* cmd, SecureRun& s) {
   cmd->add_option("--security-dir", s.dir, std::string("The files of --secure (default ") + kDefaultSecurityDir + ")");
 }
 
+std::string SecureRun::absolute_dir(std::string& out) const {
+  out = fs::absolute(dir).lexically_normal().string();
+  if (!fs::is_directory(out)) return "--secure: " + out + " is not a directory (make it with `hil security init " + dir + "`)";
+  return "";
+}
+
 std::string apply_secure_run(const SecureRun& s, config::RunConfig& rc) {
   if (!s.on) return "";
-  rc.security_dir = fs::absolute(s.dir).lexically_normal().string();
-  if (!fs::is_directory(rc.security_dir))
-    return "--secure: " + rc.security_dir + " is not a directory (make it with `hil security init " + s.dir + "`)";
+  if (const std::string why = s.absolute_dir(rc.security_dir); !why.empty()) return why;
   return launch::run_security_problem(rc);
 }
 

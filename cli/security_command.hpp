@@ -27,6 +27,8 @@ struct SecureRun {
   std::string dir = kDefaultSecurityDir;
   // The options to hand on to a `hil drill` of a campaign ({} when off).
   std::vector<std::string> drill_args() const;
+  // `dir` made absolute into `out`; "" or why it is no security directory.
+  std::string absolute_dir(std::string& out) const;
 };
 void add_secure_options(CLI::App* cmd, SecureRun& s);
 // Sets rc.security_dir (absolute) and checks the files of every node of the run: "" or

@@ -101,7 +101,8 @@ TEST(Secure, IntrudersCannotDisturbASecureRun) {
   EXPECT_NE(WEXITSTATUS(posing_status), 0);
   EXPECT_NE(read_file(intruded / "posing.log").find("cannot create a DDS writer for topic 'hil/"), std::string::npos)
       << read_file(intruded / "posing.log");
-  // The one without certificates never found a peer.
+  // The one without certificates ran until its timeout, and never found a peer.
+  EXPECT_NE(read_file(intruded / "rogue.log").find("controller: 0 cycles"), std::string::npos) << read_file(intruded / "rogue.log");
   EXPECT_EQ(read_file(intruded / "rogue.log").find("ready after"), std::string::npos) << read_file(intruded / "rogue.log");
   EXPECT_EQ(read_file(intruded / "plant.log").find("intruder"), std::string::npos);
   for (const char* topic : {"hil/vehicle_state", "hil/rotor_command", "hil/state_measurement"}) {

@@ -110,16 +110,15 @@ std::string verified_document(const std::string& file, X509* ca) {
   return std::string(data, static_cast<std::size_t>(n));
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
+}  // namespace
+
+std::string permissions_time(std::time_t t) {
   std::tm tm{};
   gmtime_r(&t, &tm);
   char b[32];
   std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%S", &tm);
   return b;
 }
-
-}  // namespace
 
 SecurityFiles security_files(const std::string& dir, const std::string& name) {
   const std::filesystem::path d(dir);
@@ -158,7 +157,7 @@ void check_security_files(const SecurityFiles& f) {
   const std::string subject = subject_of(cert.get());
   if (attributes(element(permissions, "subject_name")) != attributes(subject))
     fail(f.permissions, "grants '" + element(permissions, "subject_name") + "', not the certificate's subject '" + subject + "'");
-  const std::string now = utc_now(), not_before = element(permissions, "not_before"), not_after = element(permissions, "not_after");
+  const std::string now = permissions_time(std::time(nullptr)), not_before = element(permissions, "not_before"), not_after = element(permissions, "not_after");
   if (now < not_before || now > not_after)
     fail(f.permissions, "valid from " + not_before + " to " + not_after + " (UTC), not now (" + now + ")");
 }

@@ -1,18 +1,15 @@
 #include "hil/launch/security_dir.hpp"
 
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
+#include <chrono>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "hil/dds/security.hpp"
+#include "hil/launch/process.hpp"
 #include "hil/node/wiring.hpp"
 
 namespace hil::launch {
@@ -22,6 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kOrganisation = "hil";
+constexpr const char* kOpenssl = "/usr/bin/openssl";  // Debian's openssl, which ./hil installs
 
 std::string subject_of(const std::string& name) { return "CN=" + name + ",O=" + kOrganisation; }
 
@@ -36,43 +34,17 @@ std::string read_text(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// `openssl ARGS` (from PATH), its output appended to DIR/ca/openssl.log; throws with that
-// output's tail when it fails.
-void openssl(const fs::path& dir, std::vector<std::string> args) {
+// `openssl ARGS`, its output appended to DIR/ca/openssl.log; throws with that output's tail
+// when it fails.
+void openssl(const fs::path& dir, const std::vector<std::string>& args) {
   const fs::path log = dir / "ca" / "openssl.log";
-  args.insert(args.begin(), "openssl");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
   const auto before = fs::exists(log) ? fs::file_size(log) : 0;
-  const pid_t pid = fork();
-  if (pid < 0) throw SecurityError("fork: " + std::string(std::strerror(errno)));
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0600);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-    }
-    execvp("openssl", argv.data());
-    dprintf(STDERR_FILENO, "cannot run openssl: %s (install the Debian package openssl)\n", std::strerror(errno));
-    _exit(127);
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
-  std::string cmd;
-  for (std::size_t i = 0; i + 1 < argv.size(); ++i) cmd += (i ? " " : "") + std::string(argv[i]);
-  const std::string out = read_text(log).substr(before);
-  throw SecurityError(cmd + " failed:\n" + out + "(whole log: " + log.string() + ")");
-}
-
-std::string utc(std::time_t t) {
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%S", &tm);
-  return b;
+  Child c = spawn("openssl", kOpenssl, args, log.string(), false);
+  while (!poll(c)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  if (c.signal == 0 && c.exit_status == 0) return;
+  std::string cmd = kOpenssl;
+  for (const auto& a : args) cmd += " " + a;
+  throw SecurityError(cmd + " " + c.describe() + ":\n" + read_text(log).substr(before) + "(whole log: " + log.string() + ")");
 }
 
 // The CA's OpenSSL configuration: its database (for revocation), the identities' profile.
@@ -196,7 +168,7 @@ void issue_identity(const std::string& dir_text, const std::string& name, int da
                 csr.string(), "-out", (dir / (name + ".cert.pem")).string()});
   const std::time_t now = std::time(nullptr);
   const fs::path xml = dir / (name + ".permissions.xml");
-  write_text(xml, permissions_xml(subject_of(name), g, utc(now), utc(now + static_cast<std::time_t>(days) * 86400)));
+  write_text(xml, permissions_xml(subject_of(name), g, dds::permissions_time(now), dds::permissions_time(now + static_cast<std::time_t>(days) * 86400)));
   sign(dir, xml, dir / (name + ".permissions.p7s"));
   out << "  " << name << ": " << name << ".cert.pem, " << name << ".key.pem, " << name << ".permissions.p7s (publishes "
       << g.publish.size() << " topics, subscribes " << g.subscribe.size() << ")\n";

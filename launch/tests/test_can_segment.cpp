@@ -132,14 +132,21 @@ TEST(SegmentAgent, StartsSignalsAndReportsHowEachProcessEnded) {
   EXPECT_EQ(text, "said");
 }
 
-TEST(SegmentAgent, AGoneLauncherStopsEverything) {
-  const fs::path dir = scratch("gone");
-  FakeLauncher launcher;
-  std::ostringstream agent_log;
-  std::thread agent([&] { run_segment_agent("127.0.0.1", launcher.port(), agent_log); });
+// An agent connected to `launcher`, which had it spawn "sleeper" (/bin/sleep 60); the
+// agent's reply fields ("spawned", "sleeper", PID).
+std::vector<std::string> agent_with_sleeper(FakeLauncher& launcher, const fs::path& dir, std::ostringstream& agent_log,
+                                            std::thread& agent) {
+  agent = std::thread([&] { run_segment_agent("127.0.0.1", launcher.port(), agent_log); });
   launcher.accept_agent();
   launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\t/bin/sleep\t60");
-  const auto f = fields(launcher.line());
+  return fields(launcher.line());
+}
+
+TEST(SegmentAgent, AGoneLauncherStopsEverything) {
+  FakeLauncher launcher;
+  std::ostringstream agent_log;
+  std::thread agent;
+  const auto f = agent_with_sleeper(launcher, scratch("gone"), agent_log, agent);
   ASSERT_EQ(f.at(0), "spawned");
   launcher.close_connection();
   agent.join();
@@ -148,13 +155,10 @@ TEST(SegmentAgent, AGoneLauncherStopsEverything) {
 }
 
 TEST(SegmentAgent, MalformedMessagesAreLoggedAndIgnored) {
-  const fs::path dir = scratch("malformed");
   FakeLauncher launcher;
   std::ostringstream agent_log;
-  std::thread agent([&] { run_segment_agent("127.0.0.1", launcher.port(), agent_log); });
-  launcher.accept_agent();
-  launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\t/bin/sleep\t60");
-  const auto f = fields(launcher.line());
+  std::thread agent;
+  const auto f = agent_with_sleeper(launcher, scratch("malformed"), agent_log, agent);
   ASSERT_EQ(f.at(0), "spawned");
   launcher.send("");
   launcher.send("signal\tsleeper\tnine");

@@ -6,6 +6,7 @@
 
 #include <fastdds/rtps/attributes/PropertyPolicy.h>
 
+#include <ctime>
 #include <string>
 
 namespace hil::dds {
@@ -26,6 +27,9 @@ SecurityFiles security_files(const std::string& dir, const std::string& name);
 // revoked; the key the certificate's; both documents signed by the CA and unaltered; the
 // permissions granted to the certificate's subject and valid now. Throws Error naming the file.
 void check_security_files(const SecurityFiles& f);
+
+// A time as the permissions documents write their validity: UTC, "2026-12-22T07:10:00".
+std::string permissions_time(std::time_t t);
 
 // The participant properties that turn the builtin plugins on with these files.
 void add_security_properties(const SecurityFiles& f, eprosima::fastrtps::rtps::PropertyPolicy& p);
