@@ -118,6 +118,10 @@ class Participant::Listener final : public fdds::DomainParticipantListener {
   DiscoveredWriters& d_;
 };
 
+namespace {
+[[maybe_unused]] const int kThreadIdCache = keep_thread_id_cache();
+}  // namespace
+
 Participant::Participant(uint32_t domain_id, const std::string& node_name, std::chrono::nanoseconds announcement_period,
                          const std::optional<SecurityFiles>& security)
     : domain_id_(domain_id), node_name_(node_name), permissions_(security ? security->permissions : ""), listener_(std::make_unique<Listener>(discovered_)) {

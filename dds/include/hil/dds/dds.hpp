@@ -125,6 +125,10 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
+// Pulls thread_id_cache.cpp (gettid from a per-thread cache) into every executable that
+// uses a Participant; returns 0.
+int keep_thread_id_cache();
+
 fdds::DataWriterQos writer_qos(Delivery d);
 fdds::DataReaderQos reader_qos(Delivery d);
 
