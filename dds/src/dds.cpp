@@ -204,10 +204,15 @@ fdds::DataWriterQos writer_qos(Delivery d) {
   // A sample that reached a reader before the reader matched this writer is repaired on
   // the next heartbeat: make that 50 ms, not the default 3 s.
   q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(50));
-  // A peer that stops asserting liveliness for 1 s is gone (e.g. SIGKILLed).
-  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
-  q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
+  // After each sample sent, Fast DDS ignores the readers' NACKs for it this long, by a
+  // timer on the participant's event thread. The default (0) wakes that thread for every
+  // sample written; 5 ms wakes it once per 5 ms, and a lost sample is still repaired on the
+  // next heartbeat. (Lockstep SIL with the recorder: 8.5x -> 10.9x real time.)
+  q.reliable_writer_qos().times.nackSupressionDuration = to_duration(std::chrono::milliseconds(5));
+  // Endpoint liveliness stays AUTOMATIC with an infinite lease (the default): with a finite
+  // one, every sample received re-arms the reader's liveliness timer, one more wake-up of
+  // the event thread per sample (10.9x -> 12.4x), and nothing here acts on it. A killed
+  // peer is gone when its participant's lease ends (discovery).
   set_history(q, d);
   no_data_sharing(q);
   return q;
@@ -217,8 +222,6 @@ fdds::DataReaderQos reader_qos(Delivery d) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = d == Delivery::kState ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
   set_history(q, d);
   no_data_sharing(q);
   return q;
