@@ -128,11 +128,14 @@ bool PlantNode::ready(Clock::time_point, std::string& waiting_for) {
   return true;
 }
 
-void PlantNode::publish_tick(std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s) {
+void PlantNode::publish_truth(std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s) {
   truth_.sim_time_ns(static_cast<uint64_t>(t_ns));
   truth_.seq(k);
   put_state(truth_.p_W_m(), truth_.v_W_mps(), truth_.q_WB(), truth_.omega_B_radps(), s);
   truth_out_.write(truth_);
+}
+
+void PlantNode::publish_esc(std::uint32_t k, std::int64_t t_ns) {
   if (!esc_out_) return;
   esc_.sim_time_ns(static_cast<uint64_t>(t_ns));
   esc_.seq(k);
@@ -191,7 +194,7 @@ void PlantNode::start_tick(Clock::time_point now) {
   if (!rc_.faults.empty()) apply_faults(t);
   const core::RigidBodyState s = plant_.state();
   sensor_.sample(t, s);
-  publish_tick(k_, t, s);
+  publish_esc(k_, t);
   meas_.sim_time_ns(static_cast<uint64_t>(t));
   meas_.seq(k_);
   if (const auto m = sensor_.latest(t)) {
@@ -202,6 +205,7 @@ void PlantNode::start_tick(Clock::time_point now) {
     meas_.valid(false);
   }
   meas_out_.write(meas_);
+  publish_truth(k_, t, s);  // last: the controller waits for the two before it, the recorder does not
   cpu_s_ += thread_cpu_s() - cpu0;
   await_since_ = last_send_ = now;
   phase_ = Phase::kAwaitAnswer;
@@ -361,7 +365,8 @@ void PlantNode::end(Clock::time_point) {
   wall_s_ = std::chrono::duration<double>(clock_() - wall0_).count();
   const std::int64_t t_end_ns = static_cast<std::int64_t>(plant_.time_ns());
   if (done_ && exit_code_ == 0) {
-    publish_tick(ticks_, t_end_ns, plant_.state());  // the final state, at t = duration
+    publish_truth(ticks_, t_end_ns, plant_.state());  // the final state, at t = duration
+    publish_esc(ticks_, t_end_ns);
     events_.info(static_cast<uint64_t>(t_end_ns), "end", "run complete");
   } else {
     events_.warn(static_cast<uint64_t>(t_end_ns), "end", exit_code_ == 0 ? "run stopped by request" : "run aborted");

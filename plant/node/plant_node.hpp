@@ -43,7 +43,8 @@ class PlantNode final : public node::Node {
   enum class Phase { kStartTick, kAwaitAnswer, kSleep };
   std::int64_t t_ns() const { return static_cast<std::int64_t>(k_) * dt_ns_; }
   void start_tick(node::Clock::time_point now);
-  void publish_tick(std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s);
+  void publish_truth(std::uint32_t k, std::int64_t t_ns, const core::RigidBodyState& s);
+  void publish_esc(std::uint32_t k, std::int64_t t_ns);
   void apply_faults(std::int64_t t_ns);
   void apply_sensor_faults(double t_s);
   // Lockstep: the tick's answer is in (true), or still awaited (Wake), or the peer is silent.
