@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -53,6 +54,14 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
     dup2(log_fd, STDERR_FILENO);
     const int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    if (where.cpu >= 0) {
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(where.cpu, &one);
+      if (sched_setaffinity(0, sizeof one, &one) != 0) dprintf(STDERR_FILENO, "cannot pin to CPU %d: %s\n", where.cpu, strerror(errno));
+    }
+    if (where.nice != 0 && setpriority(PRIO_PROCESS, 0, where.nice) != 0)
+      dprintf(STDERR_FILENO, "cannot set nice %d: %s\n", where.nice, strerror(errno));
     if (where.netns_fd >= 0 && setns(where.netns_fd, CLONE_NEWNET) != 0) {
       dprintf(STDERR_FILENO, "cannot enter the run's network namespace: %s\n", strerror(errno));
       _exit(127);
@@ -72,6 +81,17 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
     fcntl(c.stdout_fd, F_SETFL, fcntl(c.stdout_fd, F_GETFL) | O_NONBLOCK);
   }
   return c;
+}
+
+std::vector<int> allowed_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
+  }
+  return cpus;
 }
 
 bool poll(Child& c) {

@@ -80,6 +80,29 @@ bool one_process_per_esc(const config::RunConfig& rc) {
   return std::any_of(rc.faults.begin(), rc.faults.end(), [](const config::Fault& f) { return f.node.rfind("esc", 0) == 0; });
 }
 
+// Where a node runs in a lockstep run, so that the loop's turns come quickly:
+// - SIL: the plant and the controller take turns, each on a CPU of its own with the DDS
+//   threads it starts: a sample's hand-over from a participant's receive thread to its node
+//   thread stays on one CPU, and neither process is moved between CPUs;
+// - the ground station runs at nice 10: it records in the loop's idle moments instead of
+//   preempting it (its readers keep every sample until it takes them).
+// Measured on 2 cores, 30 s SIL hover with the recorder: real-time factor ~13 as before,
+// ~15 pinned, ~17.5 pinned with the recorder at nice 10. Real time, fewer than 2 CPUs (no
+// pinning) and HIL_LOCKSTEP_SCHEDULING=off leave every node to the scheduler as it comes.
+struct Placement {
+  int cpu = -1;  // -1: any
+  int nice = 0;
+};
+Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus) {
+  const char* env = std::getenv("HIL_LOCKSTEP_SCHEDULING");
+  if (rc.time_mode != config::TimeMode::kLockstep || (env != nullptr && std::string(env) == "off")) return {};
+  const bool pin = rc.wiring == config::Wiring::kSil && cpus.size() >= 2;
+  if (name == "plant" && pin) return {cpus[0], 0};
+  if (name == "controller" && pin) return {cpus[1], 0};
+  if (name == "ground_station") return {-1, 10};
+  return {};
+}
+
 bool is_remote(const config::RunConfig& rc, const std::string& name) {
   return std::find(rc.remote_nodes.begin(), rc.remote_nodes.end(), name) != rc.remote_nodes.end();
 }
@@ -156,7 +179,14 @@ class Session {
   Child spawn_node(const std::string& name, const std::string& exe, const std::vector<std::string>& args) {
     const std::string log = rc_.run_dir + "/" + name + ".log";
     if (segment_ && on_the_bus(name)) return segment_->spawn(name, bin_ + "/" + exe, args, log);
-    return spawn(name, bin_ + "/" + exe, args, log, false, segment_ ? segment_->host_side() : SpawnOptions{});
+    return spawn(name, bin_ + "/" + exe, args, log, false, on_host(name));
+  }
+  SpawnOptions on_host(const std::string& name) const {
+    SpawnOptions o = segment_ ? segment_->host_side() : SpawnOptions{};
+    const Placement p = lockstep_placement(rc_, name, cpus_);
+    o.cpu = p.cpu;
+    o.nice = p.nice;
+    return o;
   }
   void signal_node(Child& c, int sig) {
     if (c.in_sandbox) {
@@ -180,8 +210,7 @@ class Session {
         std::cerr << "  waiting up to " << rc_.ready_timeout_s << " s for " << name << ", started by hand: hil node " << name
                   << " --config " << rc_.run_dir << "/config.yaml [--profile XML]\n";
       }
-      plant_ = spawn("plant", bin_ + "/hil-plant", args_, rc_.run_dir + "/plant.log", true,
-                     segment_ ? segment_->host_side() : SpawnOptions{});
+      plant_ = spawn("plant", bin_ + "/hil-plant", args_, rc_.run_dir + "/plant.log", true, on_host("plant"));
     } catch (const std::exception& e) {
       for (auto& [name, c] : nodes_) stop_node(c, std::chrono::milliseconds(2000));
       return e.what();
@@ -320,6 +349,7 @@ class Session {
   const std::string bin_;
   const std::vector<std::string> args_;
   const std::vector<std::string> names_;
+  const std::vector<int> cpus_ = allowed_cpus();
   FaultScheduler faults_;
   std::optional<CanSegment> segment_;  // HIL with the CAN segment in the vcan sandbox
   std::map<std::string, Child> nodes_;  // every node but the plant, by name

@@ -23,11 +23,18 @@ struct Child {
 };
 
 // Where a child runs beyond its command line: variables added to this process's environment
-// (NAME=VALUE) and the network namespace it enters (an open /proc/.../ns/net, or -1: ours).
+// (NAME=VALUE), the network namespace it enters (an open /proc/.../ns/net, or -1: ours),
+// the one CPU it runs on (-1: any of ours) and its nice value; the threads it starts inherit
+// both.
 struct SpawnOptions {
   std::vector<std::string> env;
   int netns_fd = -1;
+  int cpu = -1;
+  int nice = 0;
 };
+
+// The CPUs this process may run on (its affinity mask), lowest first.
+std::vector<int> allowed_cpus();
 
 // Starts `exe args...`; stderr (and stdout unless piped) go to log_path.
 Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
