@@ -169,6 +169,30 @@ TEST(Failsafe, SilentTelemetryAndSpeedMismatchAreLosses) {
   EXPECT_LT(det->t_s - 1.0, fc.mismatch_hold_s + 0.03);
 }
 
+// A controller restarted after a process kill finds the rotors stopped by the ESCs' command
+// timeout, and its first commands may take a while to reach them: stopped rotors it has
+// never seen follow a command are not lost. Once they follow, a mismatch is judged again.
+TEST(Failsafe, RotorsThatNeverFollowedThisControllerAreNotJudgedByMismatch) {
+  FailsafeConfig fc;
+  fc.stop_opposite = StopOpposite::kNever;
+  const Drill d = fly(hexarotor(35, 25, 0), fc, 2.0, [&](double t, std::vector<MotorModel>& m, auto& tel) {
+    if (t < 0.3) {
+      for (auto& r : tel) r.omega_radps = 0.0;  // three times the hold time at zero
+    }
+    if (std::abs(t - 1.0) < 1e-9) m[1].degrade(0.0);
+    if (t >= 1.0) tel[1].flags = 0;
+    if (t >= 1.0) tel[1].omega_radps = 0.0;
+  });
+  std::vector<const FailsafeEvent*> losses;
+  for (const FailsafeEvent& e : d.events) {
+    if (e.kind == FailsafeEvent::Kind::kLossDetected) losses.push_back(&e);
+  }
+  ASSERT_EQ(losses.size(), 1u);
+  EXPECT_EQ(losses[0]->rotor, 1);
+  EXPECT_STREQ(losses[0]->reason, "commanded and measured speed differ");
+  EXPECT_GE(losses[0]->t_s - 1.0, fc.mismatch_hold_s - 1e-9);
+}
+
 TEST(Failsafe, StarHexHasNoStaticHoverAfterALossAndDescends) {
   const Drill d = fly(hexarotor(0, 0, 0), FailsafeConfig{}, 3.0, [](double t, std::vector<MotorModel>& m, auto&) {
     if (std::abs(t - 1.0) < 1e-9) m[0].fail();

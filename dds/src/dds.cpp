@@ -123,8 +123,8 @@ namespace {
 }  // namespace
 
 Participant::Participant(uint32_t domain_id, const std::string& node_name, std::chrono::nanoseconds announcement_period,
-                         const std::optional<SecurityFiles>& security)
-    : domain_id_(domain_id), node_name_(node_name), permissions_(security ? security->permissions : ""), listener_(std::make_unique<Listener>(discovered_)) {
+                         const std::optional<SecurityFiles>& security, Pace pace)
+    : domain_id_(domain_id), node_name_(node_name), pace_(pace), permissions_(security ? security->permissions : ""), listener_(std::make_unique<Listener>(discovered_)) {
   if (domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + " is out of range (0-232)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const char* profile = participant_profile();
@@ -196,7 +196,19 @@ void set_history(Qos& q, Delivery d) {
 }
 }  // namespace
 
-fdds::DataWriterQos writer_qos(Delivery d) {
+// The endpoint liveliness of a real-time run: a peer that stops asserting it for 1 s is
+// not alive (e.g. SIGKILLed). Lockstep runs leave it AUTOMATIC with an infinite lease (the
+// default): with a finite one, every sample received re-arms the reader's liveliness timer,
+// one more wake-up of the event thread per sample (lockstep SIL with the recorder: 10.9x ->
+// 12.4x real time).
+template <class Qos>
+void set_liveliness(Qos& q, Pace pace) {
+  if (pace == Pace::kLockstep) return;
+  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
+}
+
+fdds::DataWriterQos writer_qos(Delivery d, Pace pace) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = to_duration(std::chrono::milliseconds(50));
@@ -204,24 +216,23 @@ fdds::DataWriterQos writer_qos(Delivery d) {
   // A sample that reached a reader before the reader matched this writer is repaired on
   // the next heartbeat: make that 50 ms, not the default 3 s.
   q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(50));
-  // After each sample sent, Fast DDS ignores the readers' NACKs for it this long, by a
-  // timer on the participant's event thread. The default (0) wakes that thread for every
-  // sample written; 5 ms wakes it once per 5 ms, and a lost sample is still repaired on the
-  // next heartbeat. (Lockstep SIL with the recorder: 8.5x -> 10.9x real time.)
-  q.reliable_writer_qos().times.nackSupressionDuration = to_duration(std::chrono::milliseconds(5));
-  // Endpoint liveliness stays AUTOMATIC with an infinite lease (the default): with a finite
-  // one, every sample received re-arms the reader's liveliness timer, one more wake-up of
-  // the event thread per sample (10.9x -> 12.4x), and nothing here acts on it. A killed
-  // peer is gone when its participant's lease ends (discovery).
+  set_liveliness(q, pace);
+  if (pace == Pace::kRealtime) q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
+  // Lockstep: after each sample sent, Fast DDS ignores the readers' NACKs for it this long,
+  // by a timer on the participant's event thread. Its default (0) wakes that thread for
+  // every sample written; 5 ms, once per 5 ms (8.5x -> 10.9x), and a lost sample is still
+  // repaired once the loop pauses for it.
+  if (pace == Pace::kLockstep) q.reliable_writer_qos().times.nackSupressionDuration = to_duration(std::chrono::milliseconds(5));
   set_history(q, d);
   no_data_sharing(q);
   return q;
 }
 
-fdds::DataReaderQos reader_qos(Delivery d) {
+fdds::DataReaderQos reader_qos(Delivery d, Pace pace) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = d == Delivery::kState ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  set_liveliness(q, pace);
   set_history(q, d);
   no_data_sharing(q);
   return q;

@@ -18,7 +18,7 @@ using namespace std::chrono_literals;
 
 // Child: answers every measurement with a command of the same seq, like the controller.
 int echo(std::uint32_t domain_id, int samples) {
-  Participant p(domain_id, "echo");
+  Participant p(domain_id, "echo", std::chrono::nanoseconds::zero(), std::nullopt, Pace::kLockstep);
   Reader<msg::StateMeasurementPubSubType> in(p, "bench/measurement", Delivery::kEverySample);
   Writer<msg::RotorCommandPubSubType> out(p, "bench/command", Delivery::kEverySample);
   for (int i = 0; i < 1000 && (out.matched_readers() < 1 || in.matched_writers() < 1); ++i) std::this_thread::sleep_for(10ms);
@@ -47,7 +47,7 @@ RoundTrip measure_round_trip(std::uint32_t domain_id, int samples) {
   }
   if (child == 0) _exit(echo(domain_id, samples + 50));
   {
-    Participant p(domain_id, "ping");
+    Participant p(domain_id, "ping", std::chrono::nanoseconds::zero(), std::nullopt, Pace::kLockstep);
     Writer<msg::StateMeasurementPubSubType> out(p, "bench/measurement", Delivery::kEverySample);
     Reader<msg::RotorCommandPubSubType> in(p, "bench/command", Delivery::kEverySample);
     for (int i = 0; i < 1000 && (out.matched_readers() < 1 || in.matched_writers() < 1); ++i) std::this_thread::sleep_for(10ms);

@@ -91,7 +91,7 @@ std::optional<dds::SecurityFiles> security_of(const config::RunConfig& rc, NodeN
 DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
     : ports(rc.domain_id, to_string(as),
             std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(rc.discovery_announcement_s)),
-            security_of(rc, as)),
+            security_of(rc, as), rc.time_mode == config::TimeMode::kLockstep ? dds::Pace::kLockstep : dds::Pace::kRealtime),
       lifecycle(ports, as),
       wiring_(Wiring::of(rc)) {
   options.run_dir = rc.run_dir;

@@ -72,7 +72,8 @@ struct FailsafeConfig {
   // No ESC status this long = lost: ten 100 Hz Status periods, which 10 % frame loss never
   // drops in a row (the bridge's own "offline" after 300 ms follows AP_Periph and PX4 ESCs).
   double silence_timeout_s = 0.1;
-  // |commanded - measured| above this fraction of w_max for `mismatch_hold_s` = lost.
+  // |commanded - measured| above this fraction of w_max for `mismatch_hold_s` = lost, once
+  // the rotor has followed a command of this controller.
   double mismatch_fraction = 0.2;
   double mismatch_hold_s = 0.1;
   double restart_speed_hz = 16.0;  // switch back to HC above this on every restarted rotor
@@ -161,6 +162,7 @@ class FailsafeController {
   GeometricController* active_ = nullptr;
   FailsafeMode mode_ = FailsafeMode::kNominal;
   std::uint32_t failed_ = 0, disabled_ = 0, degraded_warned_ = 0, seen_online_ = 0;
+  std::uint32_t tracked_ = 0;  // rotors that have followed a command of this controller
   double next_check_s_ = 0.0;
   std::array<double, kMaxRotors> mismatch_since_s_{};
   RotorVector last_cmd_;

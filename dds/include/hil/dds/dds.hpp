@@ -44,6 +44,13 @@ enum class Delivery {
   kState,
 };
 
+// The pace of the run a participant is in, for the QoS of its endpoints (writer_qos,
+// reader_qos). Lockstep: the loop runs as fast as samples go round, so each wake-up of
+// Fast DDS's event thread per sample counts. Real time: Fast DDS's defaults there, which a
+// node restarted in a real-time drill needs (the controller-kill drill, with the lockstep
+// QoS: lost in 4 of 14 runs; with these, 0 of 16).
+enum class Pace { kRealtime, kLockstep };
+
 class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -93,7 +100,7 @@ class Participant {
  public:
   Participant(uint32_t domain_id, const std::string& node_name,
               std::chrono::nanoseconds announcement_period = std::chrono::nanoseconds::zero(),
-              const std::optional<SecurityFiles>& security = std::nullopt);
+              const std::optional<SecurityFiles>& security = std::nullopt, Pace pace = Pace::kRealtime);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -103,6 +110,7 @@ class Participant {
   fdds::Subscriber* subscriber() { return subscriber_; }
   const std::string& node_name() const { return node_name_; }
   uint32_t domain_id() const { return domain_id_; }
+  Pace pace() const { return pace_; }
   bool secure() const { return !permissions_.empty(); }
   // Why an endpoint could not be made: "" or, with DDS Security, where its permission is.
   std::string refusal_hint(const char* what, const std::string& topic) const {
@@ -116,6 +124,7 @@ class Participant {
   class Listener;
   uint32_t domain_id_;
   std::string node_name_;
+  Pace pace_;
   std::string permissions_;  // the permissions document with DDS Security, else ""
   DiscoveredWriters discovered_;
   std::unique_ptr<Listener> listener_;  // outlives participant_
@@ -129,8 +138,8 @@ class Participant {
 // uses a Participant; returns 0.
 int keep_thread_id_cache();
 
-fdds::DataWriterQos writer_qos(Delivery d);
-fdds::DataReaderQos reader_qos(Delivery d);
+fdds::DataWriterQos writer_qos(Delivery d, Pace pace = Pace::kRealtime);
+fdds::DataReaderQos reader_qos(Delivery d, Pace pace = Pace::kRealtime);
 
 // A typed writer. PubSubType is the fastddsgen class (e.g. hil::msg::RotorCommandPubSubType).
 template <class PubSubType>
@@ -139,7 +148,7 @@ class Writer {
   using Msg = typename PubSubType::type;
 
   Writer(Participant& p, const std::string& topic_name, Delivery d) : publisher_(p.publisher()) {
-    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d));
+    writer_ = publisher_->create_datawriter(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), writer_qos(d, p.pace()));
     if (writer_ == nullptr)
       throw Error("cannot create a DDS writer for topic '" + topic_name + "'" + p.refusal_hint("publish", topic_name));
   }
@@ -179,7 +188,7 @@ class Reader {
   using Msg = typename PubSubType::type;
 
   Reader(Participant& p, const std::string& topic_name, Delivery d) : subscriber_(p.subscriber()) {
-    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d));
+    reader_ = subscriber_->create_datareader(p.topic(topic_name, fdds::TypeSupport(new PubSubType())), reader_qos(d, p.pace()));
     if (reader_ == nullptr)
       throw Error("cannot create a DDS reader for topic '" + topic_name + "'" + p.refusal_hint("subscribe", topic_name));
   }

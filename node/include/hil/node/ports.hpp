@@ -134,8 +134,8 @@ class Ports {
  public:
   Ports(std::uint32_t domain_id, const std::string& node,
         std::chrono::nanoseconds announcement_period = std::chrono::nanoseconds::zero(),
-        const std::optional<dds::SecurityFiles>& security = std::nullopt)
-      : participant_(std::make_unique<dds::Participant>(domain_id, node, announcement_period, security)) {}
+        const std::optional<dds::SecurityFiles>& security = std::nullopt, dds::Pace pace = dds::Pace::kRealtime)
+      : participant_(std::make_unique<dds::Participant>(domain_id, node, announcement_period, security, pace)) {}
   explicit Ports(MemoryBus& bus) : bus_(&bus) {}
   Ports() = default;  // a node outside DDS (a virtual ESC): no ports
 
