@@ -46,9 +46,9 @@ enum class Delivery {
 
 // The pace of the run a participant is in, for the QoS of its endpoints (writer_qos,
 // reader_qos). Lockstep: the loop runs as fast as samples go round, so each wake-up of
-// Fast DDS's event thread per sample counts. Real time: Fast DDS's defaults there, which a
-// node restarted in a real-time drill needs (the controller-kill drill, with the lockstep
-// QoS: lost in 4 of 14 runs; with these, 0 of 16).
+// Fast DDS's event thread per sample counts. Real time: the loop waits for the clock, and
+// its drills (nodes killed and restarted) keep the QoS they were measured with: Fast DDS's
+// NACK suppression and a 1 s liveliness lease.
 enum class Pace { kRealtime, kLockstep };
 
 class Error : public std::runtime_error {
