@@ -152,9 +152,9 @@ void FailsafeController::detect(double t_s, std::span<const RotorReport> tel) no
       // outputs, or whose first commands are still on their way, would otherwise take
       // every stopped rotor for lost (as silence counts only once a rotor was online).
       if (std::abs(last_cmd_[i] - r.omega_radps) > fc_.mismatch_fraction * w_max) {
-        if (bit(tracked_, i) && mismatch_since_s_[static_cast<size_t>(i)] <= 0.0) mismatch_since_s_[static_cast<size_t>(i)] = t_s;
-        if (bit(tracked_, i) && t_s - mismatch_since_s_[static_cast<size_t>(i)] >= fc_.mismatch_hold_s)
-          reason = "commanded and measured speed differ";
+        double& since = mismatch_since_s_[static_cast<size_t>(i)];
+        if (bit(tracked_, i) && since <= 0.0) since = t_s;
+        if (bit(tracked_, i) && t_s - since >= fc_.mismatch_hold_s) reason = "commanded and measured speed differ";
       } else {
         if (last_cmd_[i] > fc_.mismatch_fraction * w_max) tracked_ |= 1u << i;  // followed a command to turn
         mismatch_since_s_[static_cast<size_t>(i)] = 0.0;

@@ -206,6 +206,7 @@ void set_liveliness(Qos& q, Pace pace) {
   if (pace == Pace::kLockstep) return;
   q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = to_duration(std::chrono::seconds(1));
+  if constexpr (std::is_same_v<Qos, fdds::DataWriterQos>) q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
 }
 
 fdds::DataWriterQos writer_qos(Delivery d, Pace pace) {
@@ -217,7 +218,6 @@ fdds::DataWriterQos writer_qos(Delivery d, Pace pace) {
   // the next heartbeat: make that 50 ms, not the default 3 s.
   q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(50));
   set_liveliness(q, pace);
-  if (pace == Pace::kRealtime) q.liveliness().announcement_period = to_duration(std::chrono::milliseconds(250));
   // Lockstep: after each sample sent, Fast DDS ignores the readers' NACKs for it this long,
   // by a timer on the participant's event thread. Its default (0) wakes that thread for
   // every sample written; 5 ms, once per 5 ms (8.5x -> 10.9x), and a lost sample is still

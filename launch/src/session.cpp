@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include "hil/launch/can_segment.hpp"
@@ -80,28 +81,24 @@ bool one_process_per_esc(const config::RunConfig& rc) {
   return std::any_of(rc.faults.begin(), rc.faults.end(), [](const config::Fault& f) { return f.node.rfind("esc", 0) == 0; });
 }
 
-// Where a node runs in a lockstep run, so that the loop's turns come quickly:
-// - SIL: the plant and the controller take turns, each on a CPU of its own with the DDS
-//   threads it starts: a sample's hand-over from a participant's receive thread to its node
-//   thread stays on one CPU, and neither process is moved between CPUs;
-// - the ground station runs at nice 10: it records in the loop's idle moments instead of
-//   preempting it (its readers keep every sample until it takes them).
-// Measured on 2 cores, 30 s SIL hover with the recorder: real-time factor ~13 as before,
-// ~15 pinned, ~17.5 pinned with the recorder at nice 10. Real time, fewer than 2 CPUs (no
-// pinning) and HIL_LOCKSTEP_SCHEDULING=off leave every node to the scheduler as it comes.
-struct Placement {
-  int cpu = -1;  // -1: any
-  int nice = 0;
-};
+}  // namespace
+
+// Measured on 2 cores, 30 s SIL hover with the recorder: real-time factor ~13 unpinned,
+// ~15 with the plant and the controller pinned, ~17.5 with the recorder at nice 10 too.
 Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus) {
   const char* env = std::getenv("HIL_LOCKSTEP_SCHEDULING");
-  if (rc.time_mode != config::TimeMode::kLockstep || (env != nullptr && std::string(env) == "off")) return {};
+  const std::string setting = env == nullptr ? "on" : env;
+  if (setting != "on" && setting != "off")
+    throw std::runtime_error("HIL_LOCKSTEP_SCHEDULING='" + setting + "': expected on or off");
+  if (rc.time_mode != config::TimeMode::kLockstep || setting == "off") return {};
   const bool pin = rc.wiring == config::Wiring::kSil && cpus.size() >= 2;
   if (name == "plant" && pin) return {cpus[0], 0};
   if (name == "controller" && pin) return {cpus[1], 0};
   if (name == "ground_station") return {-1, 10};
   return {};
 }
+
+namespace {
 
 bool is_remote(const config::RunConfig& rc, const std::string& name) {
   return std::find(rc.remote_nodes.begin(), rc.remote_nodes.end(), name) != rc.remote_nodes.end();

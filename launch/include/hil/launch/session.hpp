@@ -27,6 +27,20 @@ struct SessionResult {
 extern std::atomic<bool> g_interrupted;
 
 // The run directory and its config.yaml must exist. `n_rotors` sizes the HIL wiring.
+// Where a node of a lockstep run runs, so that the loop's turns come quickly:
+// - SIL: the plant and the controller take turns, each on a CPU of its own (the first two
+//   of `cpus`) with the DDS threads it starts: a sample's hand-over from a participant's
+//   receive thread to its node thread stays on one CPU, and neither is moved between CPUs;
+// - the ground station at nice 10: it records in the loop's idle moments instead of
+//   preempting it (its readers keep every sample until it takes them).
+// Real time, fewer than 2 CPUs (no pinning) and HIL_LOCKSTEP_SCHEDULING=off leave every node
+// to the scheduler; another value of that variable throws, naming it.
+struct Placement {
+  int cpu = -1;  // -1: any
+  int nice = 0;
+};
+Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus);
+
 SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet);
 
 }  // namespace hil::launch
