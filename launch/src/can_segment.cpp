@@ -212,11 +212,10 @@ CanSegment::CanSegment(const std::string& run_dir, const std::string& can_iface,
     if (sock_ >= 0) break;
     if (ended || Clock::now() > deadline) {
       close(listener);
-      const std::string why = ended ? "the sandbox " + sandbox_.describe() : "its agent did not connect within " +
-                                                                                  std::to_string(boot_timeout.count()) + " s";
+      const std::string why = ended ? "the sandbox " + sandbox_.describe()
+                                    : "its agent did not connect within " + std::to_string(boot_timeout.count()) + " s";
       launch::stop(sandbox_, std::chrono::milliseconds(5000));
-      throw std::runtime_error("cannot start the CAN segment in the vcan sandbox: " + why + " (see " + run_dir +
-                               "/sandbox.log)");
+      throw std::runtime_error("cannot start the CAN segment in the vcan sandbox: " + why + " (see " + run_dir + "/sandbox.log)");
     }
   }
   close(listener);
@@ -268,9 +267,9 @@ void CanSegment::on_line(const std::string& line) try {
 }
 
 Child CanSegment::spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args,
-                        const std::string& log_path) {
+                        const std::string& log_path, bool batch) {
   remote_[name] = Remote{};
-  std::string line = "spawn\t" + name + "\t" + log_path + "\t" + exe;
+  std::string line = "spawn\t" + name + "\t" + log_path + "\t" + (batch ? "batch" : "normal") + "\t" + exe;
   for (const auto& a : args) line += "\t" + a;
   send(line);
   const auto deadline = Clock::now() + std::chrono::seconds(60);

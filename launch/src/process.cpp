@@ -10,9 +10,9 @@
 
 #include <algorithm>
 #include <cstring>
-#include <string_view>
 #include <filesystem>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 
 namespace hil::launch {
@@ -58,8 +58,12 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
       cpu_set_t one;
       CPU_ZERO(&one);
       CPU_SET(where.cpu, &one);
-      if (sched_setaffinity(0, sizeof one, &one) != 0) dprintf(STDERR_FILENO, "cannot pin to CPU %d: %s\n", where.cpu, strerror(errno));
+      if (sched_setaffinity(0, sizeof one, &one) != 0)
+        dprintf(STDERR_FILENO, "cannot pin to CPU %d: %s\n", where.cpu, strerror(errno));
     }
+    const sched_param batch_param{};  // SCHED_BATCH takes priority 0; inherited by every thread and across exec
+    if (where.batch && sched_setscheduler(0, SCHED_BATCH, &batch_param) != 0)
+      dprintf(STDERR_FILENO, "cannot set SCHED_BATCH: %s\n", strerror(errno));
     if (where.nice != 0 && setpriority(PRIO_PROCESS, 0, where.nice) != 0)
       dprintf(STDERR_FILENO, "cannot set nice %d: %s\n", where.nice, strerror(errno));
     if (where.netns_fd >= 0 && setns(where.netns_fd, CLONE_NEWNET) != 0) {

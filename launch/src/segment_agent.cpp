@@ -1,5 +1,6 @@
 // The agent of the CAN segment, inside the vcan sandbox (can_segment.hpp). One text line per
-// message, fields separated by tabs. From the launcher: `spawn NAME LOG EXE ARG...`,
+// message, fields separated by tabs. From the launcher: `spawn NAME LOG SCHED EXE ARG...`
+// (SCHED: `batch` or `normal`, the child's scheduling policy, session.hpp's Placement),
 // `signal NAME SIGNUM`, `quit`. To it: `spawned NAME PID`, `error NAME WHY`,
 // `exited NAME PID STATUS SIGNAL`.
 #include <arpa/inet.h>
@@ -76,9 +77,12 @@ class Agent {
   bool on_line(const std::string& line) {
     const std::vector<std::string> f = protocol_fields(line);
     if (f.size() == 1 && f[0] == "quit") return false;
-    if (f.size() >= 4 && f[0] == "spawn") {
+    if (f.size() >= 5 && f[0] == "spawn") {
       try {
-        Child& c = children_[f[1]] = launch::spawn(f[1], f[3], {f.begin() + 4, f.end()}, f[2], false);
+        if (f[3] != "batch" && f[3] != "normal") throw std::runtime_error("scheduling '" + f[3] + "': expected batch or normal");
+        SpawnOptions where;
+        where.batch = f[3] == "batch";
+        Child& c = children_[f[1]] = launch::spawn(f[1], f[4], {f.begin() + 5, f.end()}, f[2], false, where);
         reported_[f[1]] = false;
         send("spawned\t" + f[1] + "\t" + std::to_string(c.pid));
       } catch (const std::exception& e) {

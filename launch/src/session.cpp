@@ -92,10 +92,10 @@ Placement lockstep_placement(const config::RunConfig& rc, const std::string& nam
     throw std::runtime_error("HIL_LOCKSTEP_SCHEDULING='" + setting + "': expected on or off");
   if (rc.time_mode != config::TimeMode::kLockstep || setting == "off") return {};
   const bool pin = rc.wiring == config::Wiring::kSil && cpus.size() >= 2;
-  if (name == "plant" && pin) return {cpus[0], 0};
-  if (name == "controller" && pin) return {cpus[1], 0};
-  if (name == "ground_station") return {-1, 10};
-  return {};
+  if (name == "plant" && pin) return {cpus[0], 0, true};
+  if (name == "controller" && pin) return {cpus[1], 0, true};
+  if (name == "ground_station") return {-1, 10, true};
+  return {-1, 0, true};
 }
 
 namespace {
@@ -175,7 +175,8 @@ class Session {
   static bool on_the_bus(const std::string& name) { return name == "can_bridge" || name.rfind("esc", 0) == 0; }
   Child spawn_node(const std::string& name, const std::string& exe, const std::vector<std::string>& args) {
     const std::string log = rc_.run_dir + "/" + name + ".log";
-    if (segment_ && on_the_bus(name)) return segment_->spawn(name, bin_ + "/" + exe, args, log);
+    if (segment_ && on_the_bus(name))
+      return segment_->spawn(name, bin_ + "/" + exe, args, log, lockstep_placement(rc_, name, cpus_).batch);
     return spawn(name, bin_ + "/" + exe, args, log, false, on_host(name));
   }
   SpawnOptions on_host(const std::string& name) const {
@@ -183,6 +184,7 @@ class Session {
     const Placement p = lockstep_placement(rc_, name, cpus_);
     o.cpu = p.cpu;
     o.nice = p.nice;
+    o.batch = p.batch;
     return o;
   }
   void signal_node(Child& c, int sig) {
@@ -265,7 +267,8 @@ class Session {
   Child babbler() {
     const std::vector<std::string> args = {rc_.can_iface, "-e", "-g", "0", "-I", "r", "-L", "8", "-D", "r"};
     const std::string log = rc_.run_dir + "/babbler.log";
-    return segment_ ? segment_->spawn("babbler", "/usr/bin/cangen", args, log) : spawn("babbler", "/usr/bin/cangen", args, log, false);
+    return segment_ ? segment_->spawn("babbler", "/usr/bin/cangen", args, log, false)
+                    : spawn("babbler", "/usr/bin/cangen", args, log, false);
   }
 
   void note(const std::string& what) {
@@ -348,10 +351,10 @@ class Session {
   const std::vector<std::string> names_;
   const std::vector<int> cpus_ = allowed_cpus();
   FaultScheduler faults_;
-  std::optional<CanSegment> segment_;  // HIL with the CAN segment in the vcan sandbox
+  std::optional<CanSegment> segment_;   // HIL with the CAN segment in the vcan sandbox
   std::map<std::string, Child> nodes_;  // every node but the plant, by name
   Child plant_, babbler_;
-  int restarts_ = 0;  // DDS nodes restarted so far
+  int restarts_ = 0;                  // DDS nodes restarted so far
   std::optional<Progress> progress_;  // opened once the plant runs
   SessionResult result_;
 };

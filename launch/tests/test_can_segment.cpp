@@ -99,7 +99,8 @@ TEST(SegmentAgent, StartsSignalsAndReportsHowEachProcessEnded) {
   std::thread agent([&] { agent_status = run_segment_agent("127.0.0.1", launcher.port(), agent_log); });
   launcher.accept_agent();
 
-  launcher.send("spawn\tthree\t" + (dir / "three.log").string() + "\t/bin/sh\t-c\techo said >&2; exit 3");
+  launcher.send("spawn\tthree\t" + (dir / "three.log").string() +
+                "\tbatch\t/bin/sh\t-c\techo said >&2; awk '{print \"policy \" $41}' /proc/self/stat >&2; exit 3");
   auto f = fields(launcher.line());
   ASSERT_EQ(f.size(), 3u);
   EXPECT_EQ(f[0], "spawned");
@@ -108,18 +109,22 @@ TEST(SegmentAgent, StartsSignalsAndReportsHowEachProcessEnded) {
   f = fields(launcher.line());
   EXPECT_EQ(f, (std::vector<std::string>{"exited", "three", pid, "3", "0"}));
 
-  launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\t/bin/sleep\t60");
+  launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\tnormal\t/bin/sleep\t60");
   f = fields(launcher.line());
   ASSERT_EQ(f.at(0), "spawned");
   launcher.send("signal\tsleeper\t" + std::to_string(SIGKILL));
   EXPECT_EQ(fields(launcher.line()), (std::vector<std::string>{"exited", "sleeper", f[2], "-1", "9"}));
 
-  launcher.send("spawn\tbad\t/nonexistent-dir/bad.log\t/bin/true");
+  launcher.send("spawn\tbad\t/nonexistent-dir/bad.log\tnormal\t/bin/true");
   f = fields(launcher.line());
   ASSERT_EQ(f.at(0), "error") << agent_log.str();
   EXPECT_NE(f.at(2).find("/nonexistent-dir/bad.log"), std::string::npos) << f.at(2);
+  launcher.send("spawn\todd\t" + (dir / "odd.log").string() + "\tfast\t/bin/true");
+  f = fields(launcher.line());
+  ASSERT_EQ(f.at(0), "error");
+  EXPECT_NE(f.at(2).find("scheduling 'fast'"), std::string::npos) << f.at(2);
 
-  launcher.send("spawn\tlast\t" + (dir / "last.log").string() + "\t/bin/sleep\t60");
+  launcher.send("spawn\tlast\t" + (dir / "last.log").string() + "\tbatch\t/bin/sleep\t60");
   f = fields(launcher.line());
   ASSERT_EQ(f.at(0), "spawned");
   launcher.send("quit");  // the agent stops what still runs
@@ -130,6 +135,8 @@ TEST(SegmentAgent, StartsSignalsAndReportsHowEachProcessEnded) {
   std::string text;
   std::getline(said, text);
   EXPECT_EQ(text, "said");
+  std::getline(said, text);
+  EXPECT_EQ(text, "policy 3");  // SCHED_BATCH, asked for by `batch`: field 41 of /proc/PID/stat
 }
 
 // An agent connected to `launcher`, which had it spawn "sleeper" (/bin/sleep 60); the
@@ -138,7 +145,7 @@ std::vector<std::string> agent_with_sleeper(FakeLauncher& launcher, const fs::pa
                                             std::thread& agent) {
   agent = std::thread([&] { run_segment_agent("127.0.0.1", launcher.port(), agent_log); });
   launcher.accept_agent();
-  launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\t/bin/sleep\t60");
+  launcher.send("spawn\tsleeper\t" + (dir / "sleeper.log").string() + "\tnormal\t/bin/sleep\t60");
   return fields(launcher.line());
 }
 
@@ -216,8 +223,10 @@ TEST(SegmentProfile, EachSideSpeaksOnlyOnItsOwnAddressAndFindsTheOther) {
   EXPECT_EQ(uml.find("SHM"), std::string::npos) << "the sandbox's /dev/shm is its own";
   for (const std::string* p : {&host, &uml}) {
     EXPECT_NE(p->find("<useBuiltinTransports>false</useBuiltinTransports>"), std::string::npos);
-    EXPECT_NE(p->find("<locator><udpv4><address>10.200.0.1</address></udpv4></locator>\n            <locator><udpv4><address>10.200.0.2"),
-              std::string::npos)
+    EXPECT_NE(
+        p->find(
+            "<locator><udpv4><address>10.200.0.1</address></udpv4></locator>\n            <locator><udpv4><address>10.200.0.2"),
+        std::string::npos)
         << *p;
   }
 }

@@ -61,11 +61,12 @@ class CanSegment {
   // How the host's nodes of this run are spawned: in the namespace, with the host profile.
   SpawnOptions host_side() const;
 
-  // Starts `exe args...` inside the sandbox (its output in log_path); throws when it cannot.
-  Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args,
-              const std::string& log_path);
+  // Starts `exe args...` inside the sandbox (its output in log_path; SCHED_BATCH if `batch`);
+  // throws when it cannot.
+  Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
+              bool batch);
   void signal(const Child& c, int sig);
-  bool poll(Child& c);  // true when `c` is no longer running, as launch::poll
+  bool poll(Child& c);                                   // true when `c` is no longer running, as launch::poll
   void stop(Child& c, std::chrono::milliseconds grace);  // SIGTERM, then SIGKILL
   // Stops whatever still runs inside, then the sandbox itself.
   void shut_down();

@@ -15,8 +15,8 @@ struct Child {
   pid_t pid = -1;
   int stdout_fd = -1;  // read end of the child's stdout when piped, else -1
   bool running = false;
-  int exit_status = -1;  // valid when !running and signal == 0
-  int signal = 0;        // the signal that ended it, 0 if it exited
+  int exit_status = -1;     // valid when !running and signal == 0
+  int signal = 0;           // the signal that ended it, 0 if it exited
   bool in_sandbox = false;  // runs in the vcan sandbox's CAN segment (pid -1 here)
 
   std::string describe() const;  // "exited with status 3", "killed by signal 9 (Killed)"
@@ -31,6 +31,7 @@ struct SpawnOptions {
   int netns_fd = -1;
   int cpu = -1;
   int nice = 0;
+  bool batch = false;  // SCHED_BATCH: its threads, when woken, wait for the running one's turn to end
 };
 
 // The CPUs this process may run on (its affinity mask), lowest first.

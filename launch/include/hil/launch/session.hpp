@@ -32,12 +32,17 @@ extern std::atomic<bool> g_interrupted;
 //   of `cpus`) with the DDS threads it starts: a sample's hand-over from a participant's
 //   receive thread to its node thread stays on one CPU, and neither is moved between CPUs;
 // - the ground station at nice 10: it records in the loop's idle moments instead of
-//   preempting it (its readers keep every sample until it takes them).
+//   preempting it (its readers keep every sample until it takes them);
+// - every node SCHED_BATCH: a thread woken does not preempt the running one. A DDS receive
+//   thread signals the node thread while it still holds the reader's lock; woken at once, the
+//   node thread would find the lock taken and block again (two context switches more per
+//   sample). Real time keeps wake-up preemption: there a woken node has a deadline.
 // Real time, fewer than 2 CPUs (no pinning) and HIL_LOCKSTEP_SCHEDULING=off leave every node
 // to the scheduler; another value of that variable throws, naming it.
 struct Placement {
   int cpu = -1;  // -1: any
   int nice = 0;
+  bool batch = false;
 };
 Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus);
 
