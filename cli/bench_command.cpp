@@ -98,6 +98,14 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("  vehicle bus load, default configuration %7.1f %% of 1 Mbit/s (%.0f frames per simulated s)\n",
               100.0 * c.value("vehicle_bus_load_per_sim_s", 0.0), c.value("vehicle_frames_per_sim_s", 0.0));
   std::printf("  real-time factor                       %8.3f  (sandbox target >= 0.5)\n", s["realtime_factor"].get<double>());
+  // Where one 2 ms control tick's wall time goes: the host's two nodes, and the rest.
+  const double wall_us_per_tick = 1e6 * s["wall_s"].get<double>() / (s["sim_s"].get<double>() * 500.0);
+  const double plant_us = s["plant_cpu_us_per_tick"].get<double>();
+  const double ctl_us = s["controller_cpu_us_per_cycle"].get<double>();
+  std::printf("  wall time per control tick             %8.0f us\n", wall_us_per_tick);
+  std::printf("    plant CPU per tick                   %8.0f us\n", plant_us);
+  std::printf("    controller CPU per cycle             %8.0f us\n", ctl_us);
+  std::printf("    rest: DDS, bridge, bus, ESCs         %8.0f us\n", std::max(0.0, wall_us_per_tick - plant_us - ctl_us));
   const nlohmann::json j = {{"benchmark", "can"},
                             {"airframe", o.airframe},
                             {"sandbox", inside || segment},
@@ -108,7 +116,10 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
                             {"command_to_telemetry_us_p50", c.value("command_to_telemetry_us_p50", 0.0)},
                             {"command_to_telemetry_us_p99", c.value("command_to_telemetry_us_p99", 0.0)},
                             {"bus_frames_per_wall_s", c.value("bus_frames_per_wall_s", 0.0)},
-                            {"vehicle_bus_load_per_sim_s", c.value("vehicle_bus_load_per_sim_s", 0.0)}};
+                            {"vehicle_bus_load_per_sim_s", c.value("vehicle_bus_load_per_sim_s", 0.0)},
+                            {"wall_us_per_tick", wall_us_per_tick},
+                            {"plant_cpu_us_per_tick", plant_us},
+                            {"controller_cpu_us_per_cycle", ctl_us}};
   return write_json(o, j) ? 0 : 3;
 }
 
