@@ -165,7 +165,8 @@ void ControllerNode::publish_failsafe_events() {
 }
 
 void ControllerNode::cycle(Clock::time_point now) {
-  const double cpu0 = thread_cpu_s();
+  const bool sampled = dds::cpu_sampled(cycles_++);
+  const double cpu0 = sampled ? thread_cpu_s() : 0.0;
   // Telemetry older than the silence timeout counts as silent, rotor by rotor.
   const double tel_age_s = 1e-9 * (static_cast<double>(m_.sim_time_ns()) - static_cast<double>(tel_time_ns_));
   for (auto& r : reports_) {
@@ -186,7 +187,7 @@ void ControllerNode::cycle(Clock::time_point now) {
   cmd_.disabled_rotors_mask(controller_.disabled_mask());
   for (int i = 0; i < n_; ++i) cmd_.omega_cmd_radps()[static_cast<size_t>(i)] = out_.omega_cmd_radps[i];
   commands_.write(cmd_);
-  cpu_us_.push_back(1e6 * (thread_cpu_s() - cpu0));
+  if (sampled) cpu_us_.push_back(1e6 * (thread_cpu_s() - cpu0));
   // The period between answers, on the clock the framework gives (wall time in a process).
   if (last_cycle_ != Clock::time_point{})
     period_us_.push_back(std::chrono::duration<double, std::micro>(now - last_cycle_).count());
@@ -214,7 +215,7 @@ void ControllerNode::write_status(const core::ControllerOutput& out, bool failsa
 }
 
 void ControllerNode::stats(nlohmann::json& j) const {
-  j["cycles"] = cpu_us_.size();
+  j["cycles"] = cycles_;
   j["cpu_us_per_cycle_mean"] =
       cpu_us_.empty() ? 0.0 : std::accumulate(cpu_us_.begin(), cpu_us_.end(), 0.0) / static_cast<double>(cpu_us_.size());
   j["cpu_us_per_cycle_p99"] = percentile(cpu_us_, 0.99);

@@ -189,7 +189,8 @@ void PlantNode::apply_sensor_faults(double t_s) {
 }
 
 void PlantNode::start_tick(Clock::time_point now) {
-  const double cpu0 = thread_cpu_s();
+  const bool sampled = dds::cpu_sampled(k_);
+  const double cpu0 = sampled ? thread_cpu_s() : 0.0;
   const std::int64_t t = t_ns();
   if (!rc_.faults.empty()) apply_faults(t);
   const core::RigidBodyState s = plant_.state();
@@ -206,7 +207,7 @@ void PlantNode::start_tick(Clock::time_point now) {
   }
   meas_out_.write(meas_);
   publish_truth(k_, t, s);  // last: the controller waits for the two before it, the recorder does not
-  cpu_s_ += thread_cpu_s() - cpu0;
+  if (sampled) cpu_s_ += thread_cpu_s() - cpu0;
   await_since_ = last_send_ = now;
   phase_ = Phase::kAwaitAnswer;
 }
@@ -303,14 +304,17 @@ void PlantNode::take_realtime_commands() {
 }
 
 void PlantNode::finish_tick() {
-  const double cpu1 = thread_cpu_s();
+  const bool sampled = dds::cpu_sampled(k_);  // the same tick as its start_tick
+  const double cpu1 = sampled ? thread_cpu_s() : 0.0;
   rotors_->begin_tick(t_ns() + dt_ns_, commanded_);
   for (int sub = 0; sub < substeps_; ++sub) {
     rotors_->substep(sub, speeds_);
     plant_.set_rotor_speeds(speeds_);
     plant_.step_ns(sub_ns_);
   }
+  if (!sampled) return;
   cpu_s_ += thread_cpu_s() - cpu1;
+  ++cpu_ticks_;
 }
 
 // Real time: tick k is due done by wall0 + (k + 1) dt. A late tick is a deadline miss; the
@@ -380,7 +384,7 @@ void PlantNode::stats(nlohmann::json& j) const {
   j["realtime_factor"] = wall_s_ > 0 ? sim_s / wall_s_ : 0.0;
   const double ticks_run = static_cast<double>(plant_.time_ns()) / static_cast<double>(dt_ns_);
   j["ticks"] = ticks_run;
-  j["cpu_us_per_tick"] = ticks_run > 0 ? 1e6 * cpu_s_ / ticks_run : 0.0;
+  j["cpu_us_per_tick"] = cpu_ticks_ > 0 ? 1e6 * cpu_s_ / static_cast<double>(cpu_ticks_) : 0.0;
   j["stale_commands"] = stale_commands_;
   j["resent_measurements"] = resent_;
   j["on_ground"] = plant_.on_ground();

@@ -90,6 +90,7 @@ class PlantNode final : public node::Node {
   int exit_code_ = 0;
   node::Clock::time_point wall0_{}, await_since_{}, last_send_{}, next_progress_{}, deadline_{};
   double cpu_s_ = 0.0, max_late_s_ = 0.0;
+  std::uint64_t cpu_ticks_ = 0;  // the ticks cpu_s_ sums (dds::cpu_sampled)
   std::uint64_t deadline_misses_ = 0, late_commands_ = 0, outage_late_commands_ = 0, outage_deadline_misses_ = 0;
   std::uint64_t stale_commands_ = 0, resent_ = 0;
   std::size_t next_fault_ = 0;

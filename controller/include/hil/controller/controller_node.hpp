@@ -26,7 +26,7 @@ class ControllerNode final : public node::Node {
   void intruded(node::Clock::time_point now, const std::string& who) override;
   std::uint64_t sim_time_ns() const override { return m_.sim_time_ns(); }
   void stats(nlohmann::json& j) const override;
-  std::size_t stats_cycles() const { return cpu_us_.size(); }
+  std::uint64_t stats_cycles() const { return cycles_; }
 
  private:
   bool take_telemetry();
@@ -64,7 +64,8 @@ class ControllerNode final : public node::Node {
   bool tel_live_ = true;  // false after a wait for telemetry timed out (bridge gone)
   bool waiting_for_telemetry_ = false;
   node::Clock::time_point telemetry_deadline_{};
-  std::vector<double> cpu_us_, period_us_;
+  std::vector<double> cpu_us_, period_us_;  // cpu_us_: the cycles dds::cpu_sampled picks
+  std::uint64_t cycles_ = 0;
   node::Clock::time_point last_cycle_{}, last_heard_{};
   std::uint32_t status_seq_ = 0, last_seq_ = 0;
   bool heard_plant_ = false, answered_ = false;

@@ -4,11 +4,17 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace hil::dds {
 
 // CPU time of the calling thread [s]: what a cycle costs, whatever else the machine does.
+// Each read is a system call (CLOCK_THREAD_CPUTIME_ID has no vDSO path; about 1.2 us on this
+// VM, against 25 ns for CLOCK_MONOTONIC), so the nodes read it on one cycle in
+// kCpuSampleEvery and give the mean and p99 over those.
+inline constexpr std::uint64_t kCpuSampleEvery = 8;
+inline bool cpu_sampled(std::uint64_t cycle) { return cycle % kCpuSampleEvery == 0; }
 inline double thread_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
