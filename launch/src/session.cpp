@@ -83,8 +83,9 @@ bool one_process_per_esc(const config::RunConfig& rc) {
 
 }  // namespace
 
-// Measured on 2 cores, 30 s SIL hover with the recorder: real-time factor ~13 unpinned,
-// ~15 with the plant and the controller pinned, ~17.5 with the recorder at nice 10 too.
+// Measured on 2 cores, SIL hover with the recorder: real-time factor ~13 unpinned, ~15 with
+// the plant and the controller pinned, ~18 with the recorder at nice 10 too, ~21 with every
+// node SCHED_BATCH as well; HIL with the CAN segment in the sandbox: 0.55 -> 0.88 by SCHED_BATCH.
 Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus) {
   const char* env = std::getenv("HIL_LOCKSTEP_SCHEDULING");
   const std::string setting = env == nullptr ? "on" : env;

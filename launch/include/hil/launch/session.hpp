@@ -26,7 +26,6 @@ struct SessionResult {
 // Set by SIGINT/SIGTERM handlers that run_session installs.
 extern std::atomic<bool> g_interrupted;
 
-// The run directory and its config.yaml must exist. `n_rotors` sizes the HIL wiring.
 // Where a node of a lockstep run runs, so that the loop's turns come quickly:
 // - SIL: the plant and the controller take turns, each on a CPU of its own (the first two
 //   of `cpus`) with the DDS threads it starts: a sample's hand-over from a participant's
@@ -46,6 +45,7 @@ struct Placement {
 };
 Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus);
 
+// The run directory and its config.yaml must exist. `n_rotors` sizes the HIL wiring.
 SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet);
 
 }  // namespace hil::launch
