@@ -21,6 +21,8 @@ hil_gtest(test_can_bridge quick can)
 # The node process' logic (main in nodes/).
 add_library(hil_bridge_node bridge/src/bridge_node.cpp)
 target_include_directories(hil_bridge_node PUBLIC bridge/include)
+# The program's version, in the bridge's GetNodeInfo answer.
+target_compile_definitions(hil_bridge_node PRIVATE HIL_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} HIL_VERSION_MINOR=${PROJECT_VERSION_MINOR})
 target_link_libraries(hil_bridge_node PUBLIC hil_config hil_node hil_can_bridge_core hil_can_bus PRIVATE hil_socketcan hil_dds nlohmann_json::nlohmann_json hil_warnings)
 
 # The bridge node and six virtual ESC nodes in one process (framework ports and clock in

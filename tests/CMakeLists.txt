@@ -15,6 +15,11 @@ hil_binary_test(test_cli_analyze quick cli)
 hil_binary_test(test_fly sim multiprocess)
 # HIL over DroneCAN in the vcan sandbox (label "sandbox": about a minute, one UML boot per run).
 hil_binary_test(test_hil sim sandbox can)
+# The field's DroneCAN tools on the bus (issue 27): a pydronecan master beside the virtual
+# ESCs, pydronecan's node monitor on a lockstep HIL run (label "sandbox"; build/pyenv).
+hil_binary_test(test_dronecan_tools sim sandbox can)
+target_compile_definitions(test_dronecan_tools PRIVATE HIL_PYTHON="${HIL_PYTHON}")
+add_dependencies(test_dronecan_tools hil-virtual-esc)
 # Fault drills and campaigns (SIL: label "sim").
 hil_binary_test(test_drill sim multiprocess drill)
 # One machine shared by users and runs: a second user's drill after root's, nothing left in

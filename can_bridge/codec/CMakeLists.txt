@@ -21,11 +21,14 @@ add_executable(test_can_codec
   tests/test_roundtrip.cpp
   tests/test_receiver.cpp
   tests/test_fuzz.cpp
-  tests/test_bus_load.cpp)
+  tests/test_bus_load.cpp
+  tests/test_reference_stack.cpp)
 target_include_directories(test_can_codec PRIVATE fuzz)  # receiver_harness.hpp
 # The DSDL files the signature test recomputes from (dsdl/: the DroneCAN definitions, MIT).
 target_compile_definitions(test_can_codec PRIVATE HIL_DSDL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/dsdl")
-target_link_libraries(test_can_codec PRIVATE hil_can_codec hil_warnings GTest::gtest_main)
+# The reference stack the codec is compared with: pydronecan in the project's Python (./hil).
+target_compile_definitions(test_can_codec PRIVATE HIL_PYTHON="${HIL_PYTHON}" HIL_CODEC_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
+target_link_libraries(test_can_codec PRIVATE hil_can_codec hil_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 hil_gtest(test_can_codec quick can)  # cmake/HilTest.cmake
 
 option(HIL_FUZZ "Build the libFuzzer target for the CAN receiver (clang only)" OFF)

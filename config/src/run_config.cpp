@@ -35,6 +35,20 @@ void emit_vec(YAML::Emitter& e, const char* key, const T& v) {
   e << YAML::EndSeq;
 }
 
+// A list of DroneCAN node ids (1-127).
+std::vector<int> read_node_ids(const Map& m, const std::string& key) {
+  const YAML::Node r = m.get(key);
+  if (!r.IsSequence()) fail(m.where(key), "expected a list of DroneCAN node ids (1-127)");
+  std::vector<int> ids;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const double v = Map::to_number(r[i], m.where(key));
+    require(v >= 1 && v <= 127 && v == std::floor(v), m.where(key),
+            "entry " + std::to_string(i + 1) + ": DroneCAN node ids are whole numbers 1-127, got " + fmt(v));
+    ids.push_back(static_cast<int>(v));
+  }
+  return ids;
+}
+
 }  // namespace
 
 RunConfig load_run_config(const std::string& path) {
@@ -83,6 +97,7 @@ RunConfig load_run_config(const std::string& path) {
                "motor_wiring",
                "security_dir",
                "remote_nodes",
+               "esc_command_sources",
                "drill",
                "faults",
                "stop_opposite",
@@ -172,6 +187,7 @@ RunConfig load_run_config(const std::string& path) {
       c.remote_nodes.push_back(n);
     }
   }
+  if (m.has("esc_command_sources")) c.esc_command_sources = read_node_ids(m, "esc_command_sources");
   c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
   require(c.esc_status_rate_hz > 0 && c.esc_status_rate_hz <= c.control_rate_hz, m.where("esc_status_rate_hz"),
           "must be > 0 and at most control_rate_hz");
@@ -242,6 +258,11 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   if (!c.remote_nodes.empty()) {  // single-host logs unchanged
     e << YAML::Key << "remote_nodes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (const std::string& n : c.remote_nodes) e << n;
+    e << YAML::EndSeq;
+  }
+  if (!c.esc_command_sources.empty()) {  // logs of runs without an allow-list unchanged
+    e << YAML::Key << "esc_command_sources" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const int n : c.esc_command_sources) e << n;
     e << YAML::EndSeq;
   }
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;

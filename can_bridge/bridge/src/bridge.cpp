@@ -13,7 +13,8 @@ namespace {
 using core::kRpmPerRadps;
 }
 
-Bridge::Bridge(const BridgeConfig& config) : cfg_(config), rx_(config.node_id) {
+Bridge::Bridge(const BridgeConfig& config) : cfg_(config), rx_(config.node_id), rx_requests_(config.node_id) {
+  rx_requests_.add_type<GetNodeInfoRequest>();
   rotors_.resize(cfg_.esc_node_ids.size());
   rx_.add_type<EscStatus>();
   rx_.add_type<EscStatusExtended>();
@@ -102,7 +103,7 @@ void Bridge::on_own_frame(const Frame& frame, std::uint64_t bus_time_us) {
   }
 }
 
-void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames& out) {
+NodeStatus Bridge::own_status(std::uint32_t uptime_s) const {
   NodeStatus s;
   s.uptime_sec = uptime_s;
   s.mode = mode_;
@@ -112,6 +113,11 @@ void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames&
   }
   s.health = offline != 0 ? NodeStatus::kHealthWarning : NodeStatus::kHealthOk;
   s.vendor_specific_status_code = offline;
+  return s;
+}
+
+void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames& out) {
+  const NodeStatus s = own_status(uptime_s);
   const double rate = cfg_.node_status_rate_hz > 0 ? cfg_.node_status_rate_hz : 1.0;
   next_node_status_us_ = now_us + static_cast<std::uint64_t>(std::llround(1e6 / rate));
   if (encode_frames(s, make_header<NodeStatus>(priority::kNodeStatus, cfg_.node_id, tid_node_status_), out) != TxResult::kOk) {
@@ -122,22 +128,67 @@ void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames&
   stats_.tx_node_status += out.count;
 }
 
+void Bridge::restart_node_status_clock() {
+  const double rate = cfg_.node_status_rate_hz > 0 ? cfg_.node_status_rate_hz : 1.0;
+  next_node_status_us_ = static_cast<std::uint64_t>(std::llround(1e6 / rate));
+}
+
 void Bridge::request_node_info(std::size_t rotor, TxFrames& out) {
   out.count = 0;
   if (rotor >= cfg_.esc_node_ids.size()) return;
+  const std::uint8_t destination = cfg_.esc_node_ids[rotor];
+  std::uint8_t& tid = tid_info_[destination & 0x7F];
   if (encode_frames(
           GetNodeInfoRequest{},
-          make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, cfg_.node_id, tid_info_, cfg_.esc_node_ids[rotor]),
+          make_header<GetNodeInfoRequest>(priority::kNodeInfoRequest, cfg_.node_id, tid, destination),
           out) != TxResult::kOk) {
     out.count = 0;
   }
-  tid_info_ = static_cast<std::uint8_t>((tid_info_ + 1) & kTransferIdMask);
+  tid = static_cast<std::uint8_t>((tid + 1) & kTransferIdMask);
+  stats_.tx_frames += out.count;
+}
+
+void Bridge::on_request(const Frame& frame, std::uint64_t now_us) {
+  Transfer t;
+  if (rx_requests_.accept(frame, now_us, t) != RxResult::kTransferComplete) return;
+  if (pending_count_ == pending_.size()) {
+    ++stats_.node_info_not_answered;
+    return;
+  }
+  pending_[pending_count_++] = {t.source_node_id, t.transfer_id, t.priority};
+}
+
+void Bridge::answer_node_info(std::uint32_t uptime_s, TxFrames& out) {
+  out.count = 0;
+  if (pending_count_ == 0) return;
+  const PendingRequest r = pending_[0];
+  std::copy(pending_.begin() + 1, pending_.begin() + static_cast<std::ptrdiff_t>(pending_count_), pending_.begin());
+  --pending_count_;
+  GetNodeInfoResponse info;
+  info.status = own_status(uptime_s);
+  info.software_version.major = cfg_.software_major;
+  info.software_version.minor = cfg_.software_minor;
+  info.hardware_version.major = 1;
+  info.hardware_version.unique_id = cfg_.unique_id;
+  info.set_name("org.hil.can_bridge");
+  // A response has the request's transfer id and priority (spec 4.2.2, as libcanard answers).
+  if (encode_frames(info, make_header<GetNodeInfoResponse>(r.priority, cfg_.node_id, r.transfer_id, r.source_node_id), out) !=
+      TxResult::kOk) {
+    out.count = 0;
+    return;
+  }
+  ++stats_.node_info_answered;
   stats_.tx_frames += out.count;
 }
 
 void Bridge::on_frame(const Frame& frame, std::uint64_t now_us) {
   ++stats_.rx_frames;
   const CanIdFields id = parse_can_id(frame.id);
+  if (id.kind == TransferKind::kRequest && id.destination_node_id == cfg_.node_id) {
+    if (rotor_of(id.source_node_id) < 0) ++stats_.foreign_frames;
+    on_request(frame, now_us);  // from any node, an ESC too
+    return;
+  }
   const int rotor = rotor_of(id.source_node_id);
   if (rotor < 0) {
     ++stats_.foreign_frames;  // not one of ours: count, never obey

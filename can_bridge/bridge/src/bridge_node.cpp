@@ -23,6 +23,9 @@ BridgeConfig bridge_config(const config::RunConfig& rc, const core::Airframe& ai
     cfg.max_speed_radps.push_back(airframe.rotors[static_cast<size_t>(i)].max_speed_radps);
   }
   cfg.raw_command = rc.raw_command;
+  cfg.unique_id = unique_id_of("org.hil.can_bridge/" + airframe.name + "/node" + std::to_string(cfg.node_id));
+  cfg.software_major = HIL_VERSION_MAJOR;
+  cfg.software_minor = HIL_VERSION_MINOR;
   return cfg;
 }
 
@@ -74,7 +77,9 @@ bool BridgeNode::ready(Clock::time_point now, std::string& waiting_for) {
     bridge_.set_mode(NodeStatus::kModeInitialization);
   }
   // Lockstep: simulation time has not started (uptime 0); real time: wall time.
-  send_node_status(wall_us(now), lockstep_ ? 0 : static_cast<std::uint32_t>(wall_us(now) / 1'000'000));
+  const std::uint32_t uptime_s = lockstep_ ? 0 : static_cast<std::uint32_t>(wall_us(now) / 1'000'000);
+  if (bridge_.node_status_due(wall_us(now))) last_node_status_ = now;
+  send_node_status(wall_us(now), uptime_s);
   std::string missing;
   for (int i = 0; i < n_; ++i) {
     if (!bridge_.rotor(static_cast<size_t>(i)).node_info) missing += (missing.empty() ? "" : ", ") + std::to_string(i + 1);
@@ -82,6 +87,12 @@ bool BridgeNode::ready(Clock::time_point now, std::string& waiting_for) {
   if (missing.empty()) {
     discovered_ = true;
     bridge_.set_mode(NodeStatus::kModeOperational);
+    // The new mode at once, but never two NodeStatus within 2 ms (DSDL MIN_BROADCASTING_PERIOD_MS).
+    if (now - last_node_status_ >= std::chrono::milliseconds(NodeStatus::kMinBroadcastingPeriodMs)) {
+      TxFrames ns;
+      bridge_.node_status(wall_us(now), uptime_s, ns);
+      send_all(ns);
+    }
     if (lockstep_) bridge_.restart_node_status_clock();  // from here on simulation time
     log_ << "can bridge: " << n_ << " ESCs found on " << rc_.can_iface << std::endl;
     return true;
@@ -107,12 +118,17 @@ void BridgeNode::send_all(const TxFrames& frames) {
   for (const Frame& f : frames.view()) bus_.send(f);
 }
 
-// NodeStatus of the bridge itself, at 1 Hz on the run's clock.
+// NodeStatus of the bridge itself, at 1 Hz on the run's clock, and its answers to other
+// nodes' GetNodeInfo requests.
 void BridgeNode::send_node_status(std::uint64_t clock_us, std::uint32_t uptime_s) {
+  TxFrames out;
+  while (bridge_.node_info_requested()) {
+    bridge_.answer_node_info(uptime_s, out);
+    send_all(out);
+  }
   if (!bridge_.node_status_due(clock_us)) return;
-  TxFrames ns;
-  bridge_.node_status(clock_us, uptime_s, ns);
-  send_all(ns);
+  bridge_.node_status(clock_us, uptime_s, out);
+  send_all(out);
 }
 
 // Every frame the bus brought, up to max_frames: into the recorder and the load meters; its
@@ -384,6 +400,11 @@ void BridgeNode::end(Clock::time_point now) {
   log_ << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>()
        << " % per simulated second, bus " << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, "
        << not_recorded_ << " frames not recorded, exit " << exit_code_ << std::endl;
+  for (const auto& o : j["other_nodes"]) {
+    log_ << "can bridge: another node on the bus: node " << o["node_id"] << ", " << o["frames"] << " frames ("
+         << o["command_frames"] << " ESC commands, " << o["request_frames"] << " service requests), "
+         << o["esc_answer_frames"] << " frames of ESC answers to it" << std::endl;
+  }
 }
 
 // Bus load (docs/dronecan.md "Bus load"), as a fraction of a 1 Mbit/s classic CAN bus:
@@ -410,6 +431,9 @@ void BridgeNode::stats(nlohmann::json& j) const {
   j["status_per_s"] = per(static_cast<double>(s.rx_status), sim_s);
   j["node_status_frames"] = s.tx_node_status;
   j["foreign_frames"] = s.foreign_frames;
+  j["other_nodes"] = other_nodes_json();
+  j["node_info_answered"] = s.node_info_answered;
+  j["node_info_not_answered"] = s.node_info_not_answered;
   j["rx_errors"] = bridge_.rx_counters().errors();
   j["rx_ignored"] = bridge_.rx_counters().ignored();
   j["rx_bad_crc"] = bridge_.rx_counters().bad_crc;
@@ -425,6 +449,22 @@ void BridgeNode::stats(nlohmann::json& j) const {
   j["injected_delayed_frames"] = faults_.counters().delayed_frames;
   j["command_to_telemetry_us_p50"] = dds::percentile(bus_latency_us_, 0.5);
   j["command_to_telemetry_us_p99"] = dds::percentile(bus_latency_us_, 0.99);
+}
+
+// The other nodes on the bus (a second master, a tool), each named by its node id.
+nlohmann::json BridgeNode::other_nodes_json() const {
+  nlohmann::json a = nlohmann::json::array();
+  const auto& others = monitor_.other_nodes();
+  for (std::size_t id = 0; id < others.size(); ++id) {
+    const OtherNode& o = others[id];
+    if (o.frames == 0 && o.answer_frames == 0) continue;
+    a.push_back({{"node_id", id},
+                 {"frames", o.frames},
+                 {"command_frames", o.command_frames},
+                 {"request_frames", o.request_frames},
+                 {"esc_answer_frames", o.answer_frames}});
+  }
+  return a;
 }
 
 int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {

@@ -20,6 +20,22 @@ bool BusMonitor::is_vehicle_frame(const Frame& frame, bool own) const {
   return false;
 }
 
+void BusMonitor::count_other(const Frame& frame) {
+  const CanIdFields id = parse_can_id(frame.id);
+  const bool from_esc = std::find(escs_.begin(), escs_.end(), id.source_node_id) != escs_.end();
+  if (from_esc) {  // an ESC answering another node (its other frames are counted as foreign only)
+    if (id.kind == TransferKind::kResponse) ++others_[id.destination_node_id & 0x7F].answer_frames;
+    return;
+  }
+  OtherNode& n = others_[id.source_node_id & 0x7F];
+  ++n.frames;
+  if (id.kind == TransferKind::kRequest) ++n.request_frames;
+  if (id.kind == TransferKind::kMessage &&
+      (id.data_type_id == RPMCommand::kDataTypeId || id.data_type_id == RawCommand::kDataTypeId)) {
+    ++n.command_frames;
+  }
+}
+
 void FrameRecorder::record(const Frame& frame) {
   // The queue is full and this frame would complete a batch that has nowhere to go.
   if (full_.size() >= max_queued_ && current_.size() == kBatchFrames - 1) {

@@ -150,6 +150,59 @@ TEST(Bridge, ForeignNodesAreCountedAndIgnored) {
   EXPECT_FALSE(rig.bridge.rotor(0).seen);
 }
 
+// DroneCAN spec 4.1: a transfer id counts per transfer descriptor, whose destination node is
+// part of it: the first GetNodeInfo request to each ESC has transfer id 0, the second 1.
+TEST(Bridge, CountsGetNodeInfoTransferIdsPerDestination) {
+  Rig rig;
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      TxFrames req;
+      rig.bridge.request_node_info(i, req);
+      ASSERT_EQ(req.count, 1u);
+      const Frame& f = req.view()[0];
+      EXPECT_EQ(parse_can_id(f.id).destination_node_id, 20 + i);
+      EXPECT_EQ(tail_transfer_id(f.data[f.len - 1]), round) << "to node " << 20 + i;
+    }
+  }
+}
+
+// Any node's GetNodeInfo (a GUI tool's node list) is answered with the request's transfer id
+// and priority, to the requester, with the bridge's NodeStatus, name and unique id.
+TEST(Bridge, AnswersGetNodeInfoOfAnyNode) {
+  BridgeConfig cfg = Rig::config(false);
+  cfg.unique_id = unique_id_of("test");
+  cfg.software_minor = 3;
+  Bridge bridge(cfg);
+  TxFrames req;
+  ASSERT_EQ(encode_frames(GetNodeInfoRequest{}, make_header<GetNodeInfoRequest>(29, 100, 5, 10), req), TxResult::kOk);
+  EXPECT_FALSE(bridge.node_info_requested());
+  bridge.on_frame(req.view()[0], 0);
+  ASSERT_TRUE(bridge.node_info_requested());
+  EXPECT_EQ(bridge.stats().foreign_frames, 1u);
+  TxFrames out;
+  bridge.answer_node_info(7, out);
+  EXPECT_FALSE(bridge.node_info_requested());
+  Receiver tool(100);
+  tool.add_type<GetNodeInfoResponse>();
+  Transfer t;
+  RxResult r = RxResult::kFrameAccepted;
+  for (const Frame& f : out.view()) r = tool.accept(f, 0, t);
+  ASSERT_EQ(r, RxResult::kTransferComplete);
+  EXPECT_EQ(t.source_node_id, 10);
+  EXPECT_EQ(t.destination_node_id, 100);
+  EXPECT_EQ(t.transfer_id, 5);
+  EXPECT_EQ(t.priority, 29);
+  GetNodeInfoResponse info;
+  ASSERT_TRUE(decode(t.payload_view(), info));
+  EXPECT_EQ(info.name_view(), "org.hil.can_bridge");
+  EXPECT_EQ(info.status.uptime_sec, 7u);
+  EXPECT_EQ(info.status.mode, NodeStatus::kModeInitialization);  // not discovered yet
+  EXPECT_EQ(info.software_version.minor, 3);
+  EXPECT_EQ(info.hardware_version.unique_id, cfg.unique_id);
+  EXPECT_NE(info.hardware_version.unique_id, (std::array<std::uint8_t, 16>{}));
+  EXPECT_EQ(bridge.stats().node_info_answered, 1u);
+}
+
 // Default hexarotor configuration at 500 Hz: commands and time sync every tick, Status at
 // 100 Hz, StatusExtended 10 Hz, NodeStatus 1 Hz must fit a 1 Mbit/s classic CAN bus.
 TEST(Bridge, DefaultHexarotorTrafficFitsA1MbitBus) {
@@ -223,13 +276,15 @@ TEST(Bridge, PublishesItsNodeStatusAt1Hz) {
   EXPECT_EQ(got[1].health, NodeStatus::kHealthOk);
   EXPECT_EQ(got[2].health, NodeStatus::kHealthWarning);  // ESC of rotor 3 silent since 1.5 s
   EXPECT_EQ(got[2].vendor_specific_status_code, 1u << 2);
-  // Due at once on a clock started again, then every second of it.
+  // On a clock started again (lockstep after discovery, whose last NodeStatus just went
+  // out), due one period later and every second of it: never two within 2 ms.
   rig.bridge.restart_node_status_clock();
-  EXPECT_TRUE(rig.bridge.node_status_due(0));
-  TxFrames ns;
-  rig.bridge.node_status(0, 0, ns);
+  EXPECT_FALSE(rig.bridge.node_status_due(0));
   EXPECT_FALSE(rig.bridge.node_status_due(999'999));
-  EXPECT_TRUE(rig.bridge.node_status_due(1'000'000));
+  TxFrames ns;
+  rig.bridge.node_status(1'000'000, 1, ns);
+  EXPECT_FALSE(rig.bridge.node_status_due(1'999'999));
+  EXPECT_TRUE(rig.bridge.node_status_due(2'000'000));
 }
 
 // Real time (DSDL uavcan.protocol.GlobalTimeSync): within MIN/MAX_BROADCASTING_PERIOD_MS
@@ -304,6 +359,31 @@ TEST(BusMonitor, TellsTheVehiclesTrafficFromForeignFrames) {
   EXPECT_EQ(m.vehicle().frames(), 0u);
   EXPECT_EQ(m.bus().frames(), 3u);
   EXPECT_EQ(m.foreign_frames(), 2u);
+}
+
+// A second master and a tool on the bus: each named by its node id with what it sent, and
+// the ESCs' answers to it.
+TEST(BusMonitor, NamesTheOtherNodesAndWhatTheEscsAnsweredThem) {
+  BusMonitor m(10, esc_ids());
+  Frame f;
+  f.len = 8;
+  f.id = make_message_can_id(7, RPMCommand::kDataTypeId, 100);
+  m.on_frame(f, false);
+  f.id = make_service_can_id(30, 11, true, 22, 100);  // param.GetSet to ESC 22
+  m.on_frame(f, false);
+  f.id = make_service_can_id(30, 11, false, 100, 22);  // its answer
+  m.on_frame(f, false);
+  f.id = make_message_can_id(20, 1000, 99);
+  m.on_frame(f, false);
+  const auto& o = m.other_nodes();
+  EXPECT_EQ(o[100].frames, 2u);
+  EXPECT_EQ(o[100].command_frames, 1u);
+  EXPECT_EQ(o[100].request_frames, 1u);
+  EXPECT_EQ(o[100].answer_frames, 1u);
+  EXPECT_EQ(o[99].frames, 1u);
+  EXPECT_EQ(o[99].command_frames, 0u);
+  EXPECT_EQ(o[22].frames, 0u);  // an ESC is not another node
+  EXPECT_EQ(m.foreign_frames(), 4u);
 }
 
 // The run log's view of the bus: every frame once, in the order given (the socket's), stamps

@@ -270,6 +270,7 @@ TEST(BridgeNode, RealTimeSendsTheNewestOfQueuedCommandsAndKeepsItsHousekeeping) 
     rig.driver.burst(10, 300.0 + 20 * burst);
     rig.h.run([] { return false; }, 100ms);
   }
+  rig.h.run([] { return false; }, 600ms);  // 2.6 s from discovery: at least two 1 Hz NodeStatus, wherever it ended
   Frame f;
   int commands = 0, syncs = 0, node_status = 0;
   while (tap.receive(f, 0)) {
@@ -285,7 +286,7 @@ TEST(BridgeNode, RealTimeSendsTheNewestOfQueuedCommandsAndKeepsItsHousekeeping) 
   rig.bridge.stats(j);
   EXPECT_EQ(commands, 20) << "one per burst, the newest";
   EXPECT_EQ(j["superseded_commands"], 20 * 9);
-  EXPECT_GE(syncs, 3) << "2 s of real time: one every 0.5 s";
+  EXPECT_GE(syncs, 4) << "2.6 s of real time: one every 0.5 s";
   EXPECT_GE(node_status, 2) << "1 Hz";
   // Each burst's telemetry answers its newest command (the driver takes it on its next step).
   rig.h.run([] { return false; }, 1ms);

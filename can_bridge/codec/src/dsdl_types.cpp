@@ -1,5 +1,7 @@
 #include "hil/can/dsdl_types.hpp"
 
+#include <bit>
+
 #include "hil/can/bits.hpp"
 
 namespace hil::can {
@@ -81,6 +83,77 @@ void read_hardware_version(BitReader& r, HardwareVersion& v) {
   for (std::size_t i = 0; i < n; ++i) {
     v.certificate_of_authenticity[i] = static_cast<std::uint8_t>(r.read_unsigned(8));
   }
+}
+
+
+// --- uavcan.protocol.param.* nested types ------------------------------------------------------
+
+std::uint32_t float32_bits(float f) { return std::bit_cast<std::uint32_t>(f); }
+float float32_from_bits(std::uint64_t b) { return std::bit_cast<float>(static_cast<std::uint32_t>(b)); }
+
+void write_param_value(BitWriter& w, const ParamValue& v) {
+  put_unsigned(w, static_cast<std::uint8_t>(v.tag), 3);
+  switch (v.tag) {
+    case ParamValue::Tag::kEmpty: break;
+    case ParamValue::Tag::kInteger: w.write_signed(v.integer_value, 64); break;
+    case ParamValue::Tag::kReal: w.write_unsigned(float32_bits(v.real_value), 32); break;
+    case ParamValue::Tag::kBoolean: put_unsigned(w, v.boolean_value, 8); break;
+    case ParamValue::Tag::kString: {
+      const std::size_t n = std::min<std::size_t>(v.string_length, ParamValue::kMaxStringLength);
+      put_unsigned(w, n, array_length_prefix_bits(ParamValue::kMaxStringLength));
+      for (std::size_t i = 0; i < n; ++i) put_unsigned(w, static_cast<std::uint8_t>(v.string_value[i]), 8);
+      break;
+    }
+  }
+}
+// False for a tag the union does not have (5..7) or a string longer than 128.
+bool read_param_value(BitReader& r, ParamValue& v) {
+  const auto tag = r.read_unsigned(3);
+  if (tag > static_cast<std::uint8_t>(ParamValue::Tag::kString)) return false;
+  v = ParamValue{};
+  v.tag = static_cast<ParamValue::Tag>(tag);
+  switch (v.tag) {
+    case ParamValue::Tag::kEmpty: break;
+    case ParamValue::Tag::kInteger: v.integer_value = r.read_signed(64); break;
+    case ParamValue::Tag::kReal: v.real_value = float32_from_bits(r.read_unsigned(32)); break;
+    case ParamValue::Tag::kBoolean: v.boolean_value = static_cast<std::uint8_t>(r.read_unsigned(8)); break;
+    case ParamValue::Tag::kString: {
+      const auto n = r.read_unsigned(array_length_prefix_bits(ParamValue::kMaxStringLength));
+      if (n > ParamValue::kMaxStringLength) return false;
+      v.string_length = static_cast<std::uint8_t>(n);
+      for (std::size_t i = 0; i < n; ++i) v.string_value[i] = static_cast<char>(r.read_unsigned(8));
+      break;
+    }
+  }
+  return r.ok();
+}
+
+void write_numeric_value(BitWriter& w, const ParamNumericValue& v) {
+  put_unsigned(w, static_cast<std::uint8_t>(v.tag), 2);
+  if (v.tag == ParamNumericValue::Tag::kInteger) w.write_signed(v.integer_value, 64);
+  if (v.tag == ParamNumericValue::Tag::kReal) w.write_unsigned(float32_bits(v.real_value), 32);
+}
+bool read_numeric_value(BitReader& r, ParamNumericValue& v) {
+  const auto tag = r.read_unsigned(2);
+  if (tag > static_cast<std::uint8_t>(ParamNumericValue::Tag::kReal)) return false;
+  v = ParamNumericValue{};
+  v.tag = static_cast<ParamNumericValue::Tag>(tag);
+  if (v.tag == ParamNumericValue::Tag::kInteger) v.integer_value = r.read_signed(64);
+  if (v.tag == ParamNumericValue::Tag::kReal) v.real_value = float32_from_bits(r.read_unsigned(32));
+  return r.ok();
+}
+
+// The name: the tail array of both GetSet sides.
+void write_param_name(BitWriter& w, const ParamName& n) {
+  for (const char c : n.view()) put_unsigned(w, static_cast<std::uint8_t>(c), 8);
+}
+bool read_param_name(BitReader& r, ParamName& n) {
+  std::size_t count = 0;
+  if (!r.ok() || !tail_array_count(r, 8, ParamName::kMaxLength, count)) return false;
+  n = ParamName{};
+  n.length = static_cast<std::uint8_t>(count);
+  for (std::size_t i = 0; i < count; ++i) n.text[i] = static_cast<char>(r.read_unsigned(8));
+  return r.ok();
 }
 
 }  // namespace
@@ -240,6 +313,110 @@ bool decode(std::span<const std::uint8_t> payload, GetNodeInfoResponse& out) {
   out.name_length = static_cast<std::uint8_t>(n);
   for (std::size_t i = 0; i < n; ++i) out.name[i] = static_cast<char>(r.read_unsigned(8));
   return r.ok();
+}
+
+// --- uavcan.protocol.param.GetSet --------------------------------------------------------------
+
+Payload<ParamGetSetRequest::kMaxPayloadBytes> encode(const ParamGetSetRequest& msg) {
+  Payload<ParamGetSetRequest::kMaxPayloadBytes> p;
+  BitWriter w(p.bytes);
+  put_unsigned(w, msg.index, 13);
+  write_param_value(w, msg.value);
+  write_param_name(w, msg.name);
+  return finish(w, p);
+}
+
+bool decode(std::span<const std::uint8_t> payload, ParamGetSetRequest& out) {
+  BitReader r(payload);
+  out.index = static_cast<std::uint16_t>(r.read_unsigned(13));
+  return read_param_value(r, out.value) && read_param_name(r, out.name);
+}
+
+Payload<ParamGetSetResponse::kMaxPayloadBytes> encode(const ParamGetSetResponse& msg) {
+  Payload<ParamGetSetResponse::kMaxPayloadBytes> p;
+  BitWriter w(p.bytes);
+  w.write_unsigned(0, 5);  // void5
+  write_param_value(w, msg.value);
+  w.write_unsigned(0, 5);
+  write_param_value(w, msg.default_value);
+  w.write_unsigned(0, 6);  // void6
+  write_numeric_value(w, msg.max_value);
+  w.write_unsigned(0, 6);
+  write_numeric_value(w, msg.min_value);
+  write_param_name(w, msg.name);
+  return finish(w, p);
+}
+
+bool decode(std::span<const std::uint8_t> payload, ParamGetSetResponse& out) {
+  BitReader r(payload);
+  r.read_unsigned(5);
+  if (!read_param_value(r, out.value)) return false;
+  r.read_unsigned(5);
+  if (!read_param_value(r, out.default_value)) return false;
+  r.read_unsigned(6);
+  if (!read_numeric_value(r, out.max_value)) return false;
+  r.read_unsigned(6);
+  return read_numeric_value(r, out.min_value) && read_param_name(r, out.name);
+}
+
+// --- uavcan.protocol.param.ExecuteOpcode -------------------------------------------------------
+
+Payload<ParamExecuteOpcodeRequest::kMaxPayloadBytes> encode(const ParamExecuteOpcodeRequest& msg) {
+  Payload<ParamExecuteOpcodeRequest::kMaxPayloadBytes> p;
+  BitWriter w(p.bytes);
+  put_unsigned(w, msg.opcode, 8);
+  put_signed(w, msg.argument, 48);
+  return finish(w, p);
+}
+
+bool decode(std::span<const std::uint8_t> payload, ParamExecuteOpcodeRequest& out) {
+  BitReader r(payload);
+  out.opcode = static_cast<std::uint8_t>(r.read_unsigned(8));
+  out.argument = r.read_signed(48);
+  return fixed_size_ok(payload, ParamExecuteOpcodeRequest::kMaxPayloadBytes, r);
+}
+
+Payload<ParamExecuteOpcodeResponse::kMaxPayloadBytes> encode(const ParamExecuteOpcodeResponse& msg) {
+  Payload<ParamExecuteOpcodeResponse::kMaxPayloadBytes> p;
+  BitWriter w(p.bytes);
+  put_signed(w, msg.argument, 48);
+  put_unsigned(w, msg.ok ? 1 : 0, 1);
+  return finish(w, p);
+}
+
+bool decode(std::span<const std::uint8_t> payload, ParamExecuteOpcodeResponse& out) {
+  BitReader r(payload);
+  out.argument = r.read_signed(48);
+  out.ok = r.read_unsigned(1) != 0;
+  return fixed_size_ok(payload, ParamExecuteOpcodeResponse::kMaxPayloadBytes, r);
+}
+
+// --- uavcan.protocol.RestartNode ---------------------------------------------------------------
+
+Payload<RestartNodeRequest::kMaxPayloadBytes> encode(const RestartNodeRequest& msg) {
+  Payload<RestartNodeRequest::kMaxPayloadBytes> p;
+  BitWriter w(p.bytes);
+  put_unsigned(w, msg.magic_number, 40);
+  return finish(w, p);
+}
+
+bool decode(std::span<const std::uint8_t> payload, RestartNodeRequest& out) {
+  BitReader r(payload);
+  out.magic_number = r.read_unsigned(40);
+  return fixed_size_ok(payload, RestartNodeRequest::kMaxPayloadBytes, r);
+}
+
+Payload<RestartNodeResponse::kMaxPayloadBytes> encode(const RestartNodeResponse& msg) {
+  Payload<RestartNodeResponse::kMaxPayloadBytes> p;
+  BitWriter w(p.bytes);
+  put_unsigned(w, msg.ok ? 1 : 0, 1);
+  return finish(w, p);
+}
+
+bool decode(std::span<const std::uint8_t> payload, RestartNodeResponse& out) {
+  BitReader r(payload);
+  out.ok = r.read_unsigned(1) != 0;
+  return fixed_size_ok(payload, RestartNodeResponse::kMaxPayloadBytes, r);
 }
 
 }  // namespace hil::can

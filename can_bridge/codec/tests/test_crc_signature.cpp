@@ -108,8 +108,8 @@ struct Dsdl {
       line = trim(line.substr(0, line.find('#')));
       const auto after_brackets = line.rfind(']') == std::string::npos ? 0 : line.rfind(']');
       if (line.empty() || line.find('=', after_brackets) != std::string::npos) continue;  // constants
-      if (line == "---") {
-        text += "\n---";
+      if (line == "---" || line == "@union") {
+        text += "\n" + line;
         continue;
       }
       std::istringstream tokens(line);
@@ -149,6 +149,9 @@ TEST(Signature, RecomputedFromDsdlFiles) {
   EXPECT_EQ(dsdl.signature("uavcan.protocol.GlobalTimeSync"), GlobalTimeSync::kSignature);
   EXPECT_EQ(dsdl.signature("uavcan.protocol.GetNodeInfo"), GetNodeInfoResponse::kSignature);
   EXPECT_EQ(GetNodeInfoRequest::kSignature, GetNodeInfoResponse::kSignature);
+  EXPECT_EQ(dsdl.signature("uavcan.protocol.RestartNode"), RestartNodeRequest::kSignature);
+  EXPECT_EQ(dsdl.signature("uavcan.protocol.param.GetSet"), ParamGetSetRequest::kSignature);  // nested unions
+  EXPECT_EQ(dsdl.signature("uavcan.protocol.param.ExecuteOpcode"), ParamExecuteOpcodeRequest::kSignature);
 }
 
 }  // namespace

@@ -25,6 +25,7 @@ std::uint64_t micros(Clock::duration d) {
 }
 }  // namespace
 
+
 VirtualEsc EscNode::make_esc(const config::RunConfig& rc, int rotor_index, bool restarted) {
   const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
   const core::Rotor& rotor = af.airframe.rotors[static_cast<size_t>(rotor_index)];
@@ -34,10 +35,17 @@ VirtualEsc EscNode::make_esc(const config::RunConfig& rc, int rotor_index, bool 
   cfg.status_rate_hz = rc.esc_status_rate_hz;
   cfg.physics_rate_hz = rc.physics_rate_hz;
   cfg.lockstep = rc.time_mode == config::TimeMode::kLockstep;  // real time: a GlobalTimeSync is no clock
+  for (const int n : rc.esc_command_sources) cfg.command_sources.set(static_cast<std::size_t>(n));
+  cfg.unique_id = unique_id_of("org.hil.virtual_esc/" + af.airframe.name + "/rotor" + std::to_string(rotor_index) + "/node" +
+                               std::to_string(cfg.node_id));
+  cfg.software_major = HIL_VERSION_MAJOR;
+  cfg.software_minor = HIL_VERSION_MINOR;
   VirtualEsc esc(rotor, core::seed000_motor_config(rotor, rc.motor_quantization_bits, rc.motor_noise), cfg,
                  core::motor_noise_seed(rc.seed, rotor_index));
   if (restarted) esc.join_at_first_sync();
-  if (rc.start_at_hover_speed && !restarted) {
+  // Lockstep starts as a simulation does, at hover speed; in real time nothing moves before
+  // a first command, as on a real ESC.
+  if (rc.start_at_hover_speed && cfg.lockstep && !restarted) {
     const core::AirframeAnalysis a = core::analyze_airframe(af.airframe, {}, false);
     if (a.hover_input.defined) {
       esc.motor().reset(core::expand_to_all(a.hover_input.speed_radps, a.active, af.airframe.n_rotors())[rotor_index]);
@@ -60,6 +68,7 @@ EscNode::EscNode(const config::RunConfig& rc, int rotor_index, bool restarted, C
       bus_(bus),
       readable_(bus),
       wiring_(wiring),
+      filtered_node_id_(esc_.node_id()),
       sync_lost_after_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(0.75 * rc.peer_timeout_s))) {
   schedule_faults();
   log_ << me_ << ": node " << int(rc.esc_node_id_base + rotor_index) << " on " << rc.can_iface << ", "
@@ -100,6 +109,11 @@ node::Wake EscNode::step(Clock::time_point now) {
   log_changes();
   for (const Frame& f : esc_.outgoing()) tx_failed_ += bus_.send(f) ? 0 : 1;
   esc_.clear_outgoing();
+  if (esc_.node_id() != filtered_node_id_) {  // param node_id changed: its requests now
+    filtered_node_id_ = esc_.node_id();
+    const std::vector<Filter> filters = esc_filters(filtered_node_id_);
+    if (!bus_.set_filters(filters)) log_ << me_ << ": cannot set the CAN filters for node " << int(filtered_node_id_) << std::endl;
+  }
   wire(now);
   // One frame a step (each GlobalTimeSync its own motor wiring sample); at once while
   // frames are queued.
@@ -143,6 +157,27 @@ void EscNode::log_changes() {
          << std::endl;
   }
   timed_out_ = now_timed_out;
+  if (esc_.service_events() != events_logged_) {  // one a step at most: a step takes one frame
+    events_logged_ = esc_.service_events();
+    log_service_event(esc_.last_service_event());
+  }
+}
+
+void EscNode::log_service_event(const VirtualEsc::ServiceEvent& e) {
+  using K = VirtualEsc::ServiceEvent::Kind;
+  log_ << me_ << ": at t = " << 1e-6 * static_cast<double>(e.t_us) << " s node " << int(e.source_node_id) << " ";
+  switch (e.kind) {
+    case K::kParamSet: log_ << "set " << kEscParams[e.param].name << " = " << e.value; break;
+    case K::kParamRejected:
+      log_ << "asked for " << kEscParams[e.param].name << " = " << e.value << ": refused (range " << kEscParams[e.param].min
+           << " to " << kEscParams[e.param].max << (kEscParams[e.param].integer ? ", an integer" : "") << ")";
+      break;
+    case K::kSave: log_ << "saved the parameters"; break;
+    case K::kErase: log_ << "erased the saved parameters (the defaults at the next restart)"; break;
+    case K::kRestart: log_ << "restarted the ESC (RestartNode): motor stopped, saved parameters loaded"; break;
+    case K::kRestartRejected: log_ << "sent RestartNode with a wrong magic number: refused"; break;
+  }
+  log_ << std::endl;
 }
 
 // The motor's wires to the plant (plant/wiring): each time the motor's clock moved
@@ -183,17 +218,32 @@ void EscNode::stats(nlohmann::json& j) const {
   j["invalid_commands"] = esc_.invalid_commands();
   j["tx_failed"] = tx_failed_;
   j["command_timeouts"] = command_timeouts_;
+  j["commands_rejected"] = esc_.commands_rejected();  // from nodes not in esc_command_sources
+  if (esc_.commands_rejected() > 0) j["last_rejected_source"] = esc_.last_rejected_source();
+  j["commands_while_initializing"] = esc_.commands_while_initializing();
+  j["restarts"] = esc_.restarts();
+  j["service_requests"] = esc_.service_events();  // parameter sets, opcodes, restarts
+  for (std::size_t i = 0; i < kEscParams.size(); ++i) j["params"][std::string(kEscParams[i].name)] = esc_.params()[i];
   j["motor_mode"] = core::to_string(esc_.motor().state().mode);
   j["wiring_send_failures"] = wiring_ != nullptr ? wiring_->send_failures() : 0;
   j["wiring_substeps_lost"] = esc_.motor_substeps_lost();
 }
 
+// The frames that concern an ESC with node id `node_id`, kept by the kernel: commands and the
+// time sync from any node, and service requests addressed to it. Filtering spares a wake-up for
+// every Status the other ESCs send (in the vcan sandbox a wake-up costs about 100 us). CAN id:
+// priority<<24 | type<<8 | source (messages); type<<16 | request<<15 | destination<<8 | 1<<7 |
+// source (services).
+std::vector<Filter> esc_filters(std::uint8_t node_id) {
+  const auto message = [](std::uint16_t type) { return Filter{std::uint32_t(type) << 8, 0x00FFFF80u, true}; };
+  return {message(RPMCommand::kDataTypeId), message(RawCommand::kDataTypeId), message(GlobalTimeSync::kDataTypeId),
+          Filter{(std::uint32_t(node_id) << 8) | 0x8080u, 0x0000FF80u, true}};  // requests to node_id
+}
+
 namespace {
-// Only the bridge's frames concern an ESC: filtering in the kernel spares a wake-up for
-// every Status the other ESCs send (the 7-bit source node id is the id's low bits).
-SocketCanOptions bridge_frames_only(const config::RunConfig& rc) {
+SocketCanOptions esc_socket_options(const config::RunConfig& rc, int rotor_index) {
   SocketCanOptions options;
-  options.filters.push_back(Filter{static_cast<std::uint32_t>(rc.bridge_node_id), 0x7Fu, true});
+  options.filters = esc_filters(static_cast<std::uint8_t>(rc.esc_node_id_base + rotor_index));
   return options;
 }
 }  // namespace
@@ -205,7 +255,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
         << af.airframe.n_rotors() - 1 << "\n";
     return 2;
   }
-  SocketCan bus(rc.can_iface, bridge_frames_only(rc));
+  SocketCan bus(rc.can_iface, esc_socket_options(rc, rotor_index));
   plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotor_index);
   EscNode esc(rc, rotor_index, restarted, bus, &wiring, log);
   if (!esc.configuration_error().empty()) {
@@ -285,7 +335,7 @@ int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, st
   std::vector<EscNode*> members;
   std::vector<int> fds;
   for (int i = 0; i < n; ++i) {
-    buses.push_back(std::make_unique<SocketCan>(rc.can_iface, bridge_frames_only(rc)));
+    buses.push_back(std::make_unique<SocketCan>(rc.can_iface, esc_socket_options(rc, i)));
     escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), &wiring, log));
     if (!escs.back()->configuration_error().empty()) {
       log << escs.back()->configuration_error() << "\n";

@@ -89,6 +89,9 @@ struct RunConfig {
   int esc_node_id_base = 20;  // ESC i is node base + i
   bool raw_command = false;   // esc.RawCommand instead of esc.RPMCommand
   double esc_status_rate_hz = 100.0;
+  // The nodes whose esc.RPMCommand / RawCommand the virtual ESCs obey; empty: any node (as an
+  // AP_Periph ESC). Commands from others are counted in each ESC's stats, never obeyed.
+  std::vector<int> esc_command_sources;
   // The motor wiring between plant and ESCs (plant/wiring): "" for the abstract Unix socket
   // of the run's domain; "tcp:ADDR:PORT" when the ESCs run in the vcan sandbox's CAN segment.
   std::string motor_wiring;

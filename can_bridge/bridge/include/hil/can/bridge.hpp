@@ -28,6 +28,10 @@ struct BridgeConfig {
   // Real time: GlobalTimeSync period (DSDL: between MIN_BROADCASTING_PERIOD_MS 40 and
   // MAX_BROADCASTING_PERIOD_MS 1100; 500 ms leaves room for a late loop on either side).
   std::uint64_t time_sync_period_us = 500'000;
+  // Its GetNodeInfo answer to any node (a GUI tool's node list): hardware_version.unique_id
+  // and the program's version.
+  std::array<std::uint8_t, 16> unique_id{};
+  std::uint8_t software_major = 0, software_minor = 0;
 };
 
 struct RotorLink {
@@ -50,6 +54,8 @@ struct BridgeStats {
   std::uint64_t rx_status = 0, rx_status_extended = 0, rx_node_status = 0;
   std::uint64_t tx_node_status = 0;
   std::uint64_t foreign_frames = 0;  // from a node that is not a configured ESC
+  std::uint64_t node_info_answered = 0;     // GetNodeInfo requests of other nodes answered
+  std::uint64_t node_info_not_answered = 0;  // arrived while kMaxPendingRequests waited
 };
 
 class Bridge {
@@ -80,8 +86,15 @@ class Bridge {
   bool node_status_due(std::uint64_t now_us) const { return now_us >= next_node_status_us_; }
   void node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames& out);
   void set_mode(std::uint8_t node_status_mode) { mode_ = node_status_mode; }
-  // The caller's clock starts again (lockstep after discovery: simulation time from 0).
-  void restart_node_status_clock() { next_node_status_us_ = 0; }
+  // The caller's clock starts again at 0 (lockstep after discovery: simulation time), one
+  // period after the NodeStatus that announced the new mode, so that two never go out closer
+  // than MIN_BROADCASTING_PERIOD_MS (2 ms) on the bus, whatever the two clocks.
+  void restart_node_status_clock();
+
+  // GetNodeInfo requests of any node to the bridge, answered in arrival order: one answer a
+  // call (empty while none waits). Its NodeStatus fields are the bridge's NodeStatus'.
+  bool node_info_requested() const { return pending_count_ > 0; }
+  void answer_node_info(std::uint32_t uptime_s, TxFrames& out);
 
   // Discovery: a GetNodeInfo request to the ESC of rotor i.
   void request_node_info(std::size_t rotor, TxFrames& out);
@@ -105,7 +118,20 @@ class Bridge {
   Transfer transfer_;
   std::vector<RotorLink> rotors_;
   BridgeStats stats_;
-  std::uint8_t tid_command_ = 0, tid_sync_ = 0, tid_info_ = 0, tid_node_status_ = 0;
+  std::uint8_t tid_command_ = 0, tid_sync_ = 0, tid_node_status_ = 0;
+  // Spec 4.1: one transfer id counter per transfer descriptor, whose destination is part of
+  // it: GetNodeInfo requests count per destination node.
+  std::array<std::uint8_t, 128> tid_info_{};
+  // Requests to the bridge (from any node), apart from the ESCs' receiver and its counters.
+  Receiver rx_requests_;
+  struct PendingRequest {
+    std::uint8_t source_node_id, transfer_id, priority;
+  };
+  static constexpr std::size_t kMaxPendingRequests = 8;
+  std::array<PendingRequest, kMaxPendingRequests> pending_{};
+  std::size_t pending_count_ = 0;
+  void on_request(const Frame& frame, std::uint64_t now_us);
+  NodeStatus own_status(std::uint32_t uptime_s) const;
   std::uint8_t mode_ = NodeStatus::kModeInitialization;
   std::uint64_t next_node_status_us_ = 0;
   bool sync_sent_ = false;  // real time: a GlobalTimeSync went out before

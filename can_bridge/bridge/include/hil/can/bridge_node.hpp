@@ -64,6 +64,7 @@ class BridgeNode final : public node::Node {
   std::size_t pump(std::uint64_t stamp_us, std::size_t max_frames = kFramesPerPump);  // frames read
   void send_all(const TxFrames& frames);
   void send_node_status(std::uint64_t clock_us, std::uint32_t uptime_s);
+  nlohmann::json other_nodes_json() const;
   void update_can_faults(double t_s);
   void real_time_housekeeping(node::Clock::time_point now);
   node::Wake real_time_step(node::Clock::time_point now);
@@ -97,7 +98,7 @@ class BridgeNode final : public node::Node {
   node::Output<node::topic::CanFrames>& frames_out_;
   node::Events events_;
 
-  node::Clock::time_point t0_{}, next_request_{};
+  node::Clock::time_point t0_{}, next_request_{}, last_node_status_{};  // last: the last NodeStatus of discovery
   bool started_ = false;     // t0_ set (the first call of ready or step)
   bool discovered_ = false;  // every ESC answered GetNodeInfo
   msg::RotorCommand cmd_;

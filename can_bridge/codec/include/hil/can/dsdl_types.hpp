@@ -105,6 +105,7 @@ struct NodeStatus {
   static constexpr std::uint64_t kSignature = 0x0F0868D0C1A7C6F1ull;
   static constexpr std::size_t kMaxPayloadBytes = 7;
   static constexpr std::uint16_t kMaxBroadcastingPeriodMs = 1000;
+  static constexpr std::uint16_t kMinBroadcastingPeriodMs = 2;
   static constexpr std::uint16_t kOfflineTimeoutMs = 3000;
 
   static constexpr std::uint8_t kHealthOk = 0;
@@ -164,6 +165,20 @@ struct HardwareVersion {
   std::uint8_t certificate_of_authenticity_length = 0;
 };
 
+// A unique_id for a node this product emulates: FNV-1a 64 of `key` (what names the node in its
+// run, e.g. "org.hil.virtual_esc/<airframe>/rotor2/node22"), twice with two offsets; the same
+// key gives the same id, and it is never all zero ("All zeros is not a valid UID").
+inline std::array<std::uint8_t, 16> unique_id_of(std::string_view key) {
+  std::array<std::uint8_t, 16> id{};
+  for (std::size_t half = 0; half < 2; ++half) {
+    std::uint64_t h = 0xcbf29ce484222325ull ^ half;
+    for (const char c : key) h = (h ^ static_cast<std::uint8_t>(c)) * 0x100000001b3ull;
+    for (std::size_t b = 0; b < 8; ++b) id[8 * half + b] = static_cast<std::uint8_t>(h >> (8 * b));
+  }
+  if (std::all_of(id.begin(), id.end(), [](std::uint8_t b) { return b == 0; })) id[0] = 1;
+  return id;
+}
+
 // uavcan.protocol.GetNodeInfo (service 1), request: empty.
 struct GetNodeInfoRequest {
   static constexpr TransferKind kKind = TransferKind::kRequest;
@@ -197,8 +212,116 @@ struct GetNodeInfoResponse {
   std::string_view name_view() const { return {name.data(), std::min<std::size_t>(name_length, kMaxNameLength)}; }
 };
 
+// uavcan.protocol.param.Value (union, 3-bit tag): empty, int64 integer_value, float32
+// real_value, uint8 boolean_value, uint8[<=128] string_value (never the last field of a type
+// here, so the string has an 8-bit length prefix). Layouts: dsdl/uavcan/protocol/param/.
+struct ParamValue {
+  enum class Tag : std::uint8_t { kEmpty = 0, kInteger = 1, kReal = 2, kBoolean = 3, kString = 4 };
+  static constexpr std::size_t kMaxStringLength = 128;
+  static constexpr std::size_t kMaxBits = 3 + 8 + 8 * kMaxStringLength;  // the string: the largest member
+
+  Tag tag = Tag::kEmpty;
+  std::int64_t integer_value = 0;
+  float real_value = 0.0f;
+  std::uint8_t boolean_value = 0;
+  std::array<char, kMaxStringLength> string_value{};
+  std::uint8_t string_length = 0;
+};
+
+// uavcan.protocol.param.NumericValue (union, 2-bit tag): empty, int64, float32.
+struct ParamNumericValue {
+  enum class Tag : std::uint8_t { kEmpty = 0, kInteger = 1, kReal = 2 };
+  static constexpr std::size_t kMaxBits = 2 + 64;
+
+  Tag tag = Tag::kEmpty;
+  std::int64_t integer_value = 0;
+  float real_value = 0.0f;
+};
+
+// A parameter name (uint8[<=92], the tail array of both GetSet sides).
+struct ParamName {
+  static constexpr std::size_t kMaxLength = 92;
+  std::array<char, kMaxLength> text{};
+  std::uint8_t length = 0;
+  void set(std::string_view s) {
+    length = static_cast<std::uint8_t>(std::min(s.size(), kMaxLength));
+    std::copy_n(s.data(), length, text.begin());
+  }
+  std::string_view view() const { return {text.data(), std::min<std::size_t>(length, kMaxLength)}; }
+};
+
+// uavcan.protocol.param.GetSet (service 11), request: uint13 index, Value value, uint8[<=92]
+// name. A non-empty name selects by name, else the index; a non-empty value sets.
+struct ParamGetSetRequest {
+  static constexpr TransferKind kKind = TransferKind::kRequest;
+  static constexpr std::uint16_t kDataTypeId = 11;
+  static constexpr std::uint64_t kSignature = 0xA7B622F939D1A4D5ull;
+  static constexpr std::size_t kMaxPayloadBytes = (13 + ParamValue::kMaxBits + 7) / 8 + ParamName::kMaxLength;  // 223
+
+  std::uint16_t index = 0;  // uint13
+  ParamValue value;
+  ParamName name;
+};
+
+// Response: void5, Value value, void5, Value default_value, void6, NumericValue max_value,
+// void6, NumericValue min_value, uint8[<=92] name. An empty name: no such parameter.
+struct ParamGetSetResponse {
+  static constexpr TransferKind kKind = TransferKind::kResponse;
+  static constexpr std::uint16_t kDataTypeId = 11;
+  static constexpr std::uint64_t kSignature = ParamGetSetRequest::kSignature;
+  static constexpr std::size_t kMaxPayloadBytes =
+      (2 * (5 + ParamValue::kMaxBits) + 2 * (6 + ParamNumericValue::kMaxBits) + 7) / 8 + ParamName::kMaxLength;  // 370
+
+  ParamValue value, default_value;
+  ParamNumericValue max_value, min_value;
+  ParamName name;
+};
+
+// uavcan.protocol.param.ExecuteOpcode (service 10): uint8 opcode, int48 argument ->
+// int48 argument, bool ok.
+struct ParamExecuteOpcodeRequest {
+  static constexpr TransferKind kKind = TransferKind::kRequest;
+  static constexpr std::uint16_t kDataTypeId = 10;
+  static constexpr std::uint64_t kSignature = 0x3B131AC5EB69D2CDull;
+  static constexpr std::size_t kMaxPayloadBytes = 7;
+  static constexpr std::uint8_t kOpcodeSave = 0;
+  static constexpr std::uint8_t kOpcodeErase = 1;
+
+  std::uint8_t opcode = kOpcodeSave;
+  std::int64_t argument = 0;  // int48
+};
+struct ParamExecuteOpcodeResponse {
+  static constexpr TransferKind kKind = TransferKind::kResponse;
+  static constexpr std::uint16_t kDataTypeId = 10;
+  static constexpr std::uint64_t kSignature = ParamExecuteOpcodeRequest::kSignature;
+  static constexpr std::size_t kMaxPayloadBytes = 7;  // 49 bits
+
+  std::int64_t argument = 0;  // int48
+  bool ok = false;
+};
+
+// uavcan.protocol.RestartNode (service 5): uint40 magic_number -> bool ok.
+struct RestartNodeRequest {
+  static constexpr TransferKind kKind = TransferKind::kRequest;
+  static constexpr std::uint16_t kDataTypeId = 5;
+  static constexpr std::uint64_t kSignature = 0x569E05394A3017F0ull;
+  static constexpr std::size_t kMaxPayloadBytes = 5;
+  static constexpr std::uint64_t kMagicNumber = 0xACCE551B1Eull;
+
+  std::uint64_t magic_number = 0;  // uint40
+};
+struct RestartNodeResponse {
+  static constexpr TransferKind kKind = TransferKind::kResponse;
+  static constexpr std::uint16_t kDataTypeId = 5;
+  static constexpr std::uint64_t kSignature = RestartNodeRequest::kSignature;
+  static constexpr std::size_t kMaxPayloadBytes = 1;
+
+  bool ok = false;
+};
+
 // Largest payload of any type above: the receiver's and the transmitter's buffer size.
 inline constexpr std::size_t kMaxPayloadBytes = GetNodeInfoResponse::kMaxPayloadBytes;
+static_assert(ParamGetSetResponse::kMaxPayloadBytes <= kMaxPayloadBytes && ParamGetSetRequest::kMaxPayloadBytes <= kMaxPayloadBytes);
 
 Payload<RawCommand::kMaxPayloadBytes> encode(const RawCommand& msg);
 Payload<RPMCommand::kMaxPayloadBytes> encode(const RPMCommand& msg);
@@ -208,6 +331,12 @@ Payload<NodeStatus::kMaxPayloadBytes> encode(const NodeStatus& msg);
 Payload<GlobalTimeSync::kMaxPayloadBytes> encode(const GlobalTimeSync& msg);
 Payload<1> encode(const GetNodeInfoRequest& msg);  // size 0
 Payload<GetNodeInfoResponse::kMaxPayloadBytes> encode(const GetNodeInfoResponse& msg);
+Payload<ParamGetSetRequest::kMaxPayloadBytes> encode(const ParamGetSetRequest& msg);
+Payload<ParamGetSetResponse::kMaxPayloadBytes> encode(const ParamGetSetResponse& msg);
+Payload<ParamExecuteOpcodeRequest::kMaxPayloadBytes> encode(const ParamExecuteOpcodeRequest& msg);
+Payload<ParamExecuteOpcodeResponse::kMaxPayloadBytes> encode(const ParamExecuteOpcodeResponse& msg);
+Payload<RestartNodeRequest::kMaxPayloadBytes> encode(const RestartNodeRequest& msg);
+Payload<RestartNodeResponse::kMaxPayloadBytes> encode(const RestartNodeResponse& msg);
 
 bool decode(std::span<const std::uint8_t> payload, RawCommand& out);
 bool decode(std::span<const std::uint8_t> payload, RPMCommand& out);
@@ -217,5 +346,11 @@ bool decode(std::span<const std::uint8_t> payload, NodeStatus& out);
 bool decode(std::span<const std::uint8_t> payload, GlobalTimeSync& out);
 bool decode(std::span<const std::uint8_t> payload, GetNodeInfoRequest& out);
 bool decode(std::span<const std::uint8_t> payload, GetNodeInfoResponse& out);
+bool decode(std::span<const std::uint8_t> payload, ParamGetSetRequest& out);
+bool decode(std::span<const std::uint8_t> payload, ParamGetSetResponse& out);
+bool decode(std::span<const std::uint8_t> payload, ParamExecuteOpcodeRequest& out);
+bool decode(std::span<const std::uint8_t> payload, ParamExecuteOpcodeResponse& out);
+bool decode(std::span<const std::uint8_t> payload, RestartNodeRequest& out);
+bool decode(std::span<const std::uint8_t> payload, RestartNodeResponse& out);
 
 }  // namespace hil::can

@@ -158,6 +158,7 @@ class Receiver {
   void reset_counters() { counters_ = {}; }
   std::size_t slots_in_use() const;
   std::uint8_t local_node_id() const { return local_node_id_; }
+  void set_local_node_id(std::uint8_t id) { local_node_id_ = id; }  // a node given a new id (param node_id)
 
  private:
   struct Slot {

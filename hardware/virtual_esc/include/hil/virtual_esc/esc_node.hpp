@@ -22,6 +22,10 @@
 
 namespace hil::can {
 
+// The kernel filters of an ESC with this node id: esc.RPMCommand, RawCommand and
+// GlobalTimeSync from any node, service requests addressed to it.
+std::vector<Filter> esc_filters(std::uint8_t node_id);
+
 class EscNode final : public node::Node {
  public:
   // `wiring` may be null (no plant: unit tests). configuration_error() says what is wrong
@@ -45,6 +49,7 @@ class EscNode final : public node::Node {
   std::uint64_t now_us(node::Clock::time_point now) const;
   void follow_time_sync(node::Clock::time_point now);
   void log_changes();
+  void log_service_event(const VirtualEsc::ServiceEvent& e);
   void wire(node::Clock::time_point now);
 
   const config::RunConfig& rc_;
@@ -56,6 +61,7 @@ class EscNode final : public node::Node {
   CanBus& bus_;
   CanReadable readable_;
   plant::MotorWiringClient* wiring_;
+  std::uint8_t filtered_node_id_;  // the node id the kernel filters are for
   std::string config_error_;
   const node::Clock::duration sync_lost_after_;
 
@@ -64,6 +70,7 @@ class EscNode final : public node::Node {
   std::uint64_t last_sync_us_ = 0, own_clock_from_us_ = 0, wiring_t_us_ = 0;
   bool own_clock_ = false, wiring_sent_once_ = false, timed_out_ = false;
   std::size_t faults_logged_ = 0;
+  std::uint64_t events_logged_ = 0;
   std::uint64_t tx_failed_ = 0, command_timeouts_ = 0;
 };
 

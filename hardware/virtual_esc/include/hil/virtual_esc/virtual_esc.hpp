@@ -5,9 +5,11 @@
 #pragma once
 
 #include <array>
+#include <bitset>
 #include <cstdint>
 #include <random>
 #include <span>
+#include <string_view>
 
 #include "hil/can/priorities.hpp"
 #include "hil/can/receiver.hpp"
@@ -36,7 +38,36 @@ struct VirtualEscConfig {
   std::uint64_t command_timeout_us = static_cast<std::uint64_t>(core::kEscCommandTimeout_s * 1e6);  // outputs to zero
   double physics_rate_hz = 2000.0;                                                                  // motor model substeps
   core::BldcParams bldc;
+  // Nodes whose esc.RPMCommand / RawCommand the ESC obeys; none set: any node (as an AP_Periph
+  // ESC). Commands from others are counted (commands_rejected()), never obeyed.
+  std::bitset<128> command_sources;
+  // GetNodeInfo: hardware_version.unique_id (all zeros means "undefined": never send that)
+  // and the software version of the program.
+  std::array<std::uint8_t, 16> unique_id{};
+  std::uint8_t software_major = 0, software_minor = 0;
 };
+
+// The ESC's settings served over uavcan.protocol.param.GetSet, by index (this order, stable)
+// and by name; docs/dronecan.md "Parameters". Rates are float32 (real_value), the rest int64.
+enum class EscParam : std::uint8_t { kEscIndex, kNodeId, kCommandTimeoutMs, kStatusRateHz, kStatusExtendedRateHz };
+struct EscParamSpec {
+  std::string_view name;
+  bool integer;
+  double min, max;
+};
+inline constexpr std::array<EscParamSpec, 5> kEscParams{{
+    {"esc_index", true, 0, 19},             // element of the command arrays
+    {"node_id", true, 1, 125},              // DroneCAN node id
+    {"command_timeout_ms", true, 10, 10000},  // outputs to zero after this long without a command
+    {"status_rate_hz", false, 1, 500},      // esc.Status
+    {"status_extended_rate_hz", false, 1, 100},  // esc.StatusExtended
+}};
+using EscParamValues = std::array<double, kEscParams.size()>;
+
+// After a RestartNode the ESC initialises for this long (NodeStatus mode INITIALIZATION, motor
+// stopped, commands ignored), then is OPERATIONAL. Its Status keeps its grid meanwhile, so a
+// lockstep bridge is never left waiting.
+inline constexpr std::uint64_t kRestartInitialization_us = 500'000;
 
 // A drill's fault of this ESC's motor, carried out when the motor's time reaches t_us: before
 // the motor steps on from there and before the telemetry of that time (as the SIL plant
@@ -91,6 +122,29 @@ class VirtualEsc {
   std::uint32_t error_count() const;
   std::uint64_t time_syncs_ignored() const { return syncs_ignored_; }  // real time
   std::uint32_t dropped_tx_frames() const { return dropped_tx_; }
+  std::uint64_t commands_rejected() const { return commands_rejected_; }  // not from command_sources
+  std::uint8_t last_rejected_source() const { return last_rejected_source_; }
+  std::uint64_t commands_while_initializing() const { return commands_while_initializing_; }  // after a restart
+
+  // Parameters: what they are now, their defaults (the configuration the ESC started with)
+  // and what is saved (param.ExecuteOpcode SAVE; ERASE saves the defaults). A RestartNode
+  // loads the saved values; the storage lives as long as the ESC's process.
+  const EscParamValues& params() const { return params_; }
+  const EscParamValues& saved_params() const { return saved_; }
+  std::uint8_t node_id() const { return cfg_.node_id; }
+  // Every GetSet that changed a value, ExecuteOpcode and RestartNode (the node logs them).
+  struct ServiceEvent {
+    enum class Kind : std::uint8_t { kParamSet, kParamRejected, kSave, kErase, kRestart, kRestartRejected };
+    Kind kind = Kind::kParamSet;
+    std::uint8_t param = 0;  // kParamSet, kParamRejected
+    double value = 0.0;      // the value set, or asked for (rejected)
+    std::uint8_t source_node_id = 0;
+    std::uint64_t t_us = 0;
+  };
+  std::uint64_t service_events() const { return service_events_; }  // since start
+  const ServiceEvent& last_service_event() const { return last_event_; }
+  std::uint64_t restarts() const { return restarts_; }
+  bool initializing() const { return t_us_ < operational_at_us_; }
 
  private:
   void queue(std::span<const Frame> frames);
@@ -98,7 +152,17 @@ class VirtualEsc {
   void send(const T& msg, std::uint8_t& transfer_id, std::uint8_t destination = 0, std::uint8_t response_tid = 0,
             std::uint8_t response_priority = 0);
   void handle(const Transfer& t);
+  bool handle_command(const Transfer& t);
+  void handle_time_sync(const Transfer& t);
+  void handle_get_set(const Transfer& t);
+  void handle_execute_opcode(const Transfer& t);
+  void handle_restart(const Transfer& t);
+  void answer_node_info(const Transfer& t);
+  void apply_params(const EscParamValues& values);
+  void note(ServiceEvent::Kind kind, const Transfer& t, std::size_t param = 0, double value = 0.0);
+  void restart();
   void apply_due_faults();
+  void send_telemetry();
 
   core::MotorModel motor_;
   VirtualEscConfig cfg_;
@@ -123,6 +187,16 @@ class VirtualEsc {
   std::uint64_t syncs_ignored_ = 0;
   std::uint32_t invalid_commands_ = 0;
   std::uint32_t dropped_tx_ = 0;
+  std::uint64_t errors_since_start() const;
+  std::uint64_t errors_at_restart_ = 0;
+  std::uint64_t commands_rejected_ = 0, commands_while_initializing_ = 0;
+  bool announce_operational_ = false;
+  std::uint8_t last_rejected_source_ = 0;
+  EscParamValues params_{}, defaults_{}, saved_{};
+  std::uint64_t service_events_ = 0, restarts_ = 0;
+  ServiceEvent last_event_;
+  std::uint64_t uptime_from_us_ = 0;     // a restart starts the uptime again
+  std::uint64_t operational_at_us_ = 0;  // end of the initialisation after a restart
   std::uint32_t last_flags_sent_ = 0;
   std::uint8_t tid_status_ = 0, tid_status_ext_ = 0, tid_node_status_ = 0;
   std::array<ScheduledMotorFault, 16> faults_{};
