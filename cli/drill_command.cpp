@@ -64,7 +64,7 @@ std::string apply_wiring_override(const std::string& wiring, config::DrillFile& 
   if (wiring == "hil") d.wiring = config::Wiring::kHil;
   if (wiring != "sil") return "";
   for (const config::Fault& f : d.faults) {
-    if (f.is_bridge() || f.kind == config::FaultKind::kCanBabble || f.node == "can_bridge" || f.node.rfind("esc", 0) == 0) {
+    if (f.needs_can_bus()) {
       return std::string("--sil: the drill's ") + config::to_string(f.kind) + " fault needs the CAN bus (HIL)";
     }
   }

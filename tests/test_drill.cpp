@@ -146,6 +146,12 @@ TEST(Drill, BadDrillFilesAreRefusedWithFileLineAndField) {
   r = hil::test::run_hil("drill " +
                          write("c.yaml", "airframe: tilt-hex\nwiring: sil\nfaults:\n  - {at_s: 1, kind: can_loss, rate: 0.1}\n"));
   EXPECT_NE(r.out.find("needs the CAN bus: set wiring: hil"), std::string::npos) << r.out;
+  r = hil::test::run_hil("drill " +
+                         write("e.yaml", "airframe: tilt-hex\nwiring: sil\nfaults:\n  - {at_s: 1, kind: esc_restart, rotors: [1]}\n"));
+  EXPECT_NE(r.out.find("e.yaml:4: field 'faults[0].kind': esc_restart needs the CAN bus: set wiring: hil"), std::string::npos)
+      << r.out;
+  r = hil::test::run_hil("drill tilt-hex-esc-restart --sil");
+  EXPECT_NE(r.out.find("--sil: the drill's esc_restart fault needs the CAN bus (HIL)"), std::string::npos) << r.out;
   r = hil::test::run_hil(
       "drill " + write("d.yaml", "airframe: tilt-hex\nduration_s: 5\nfaults:\n  - {at_s: 9, kind: rotor_fail, rotors: [1]}\n"));
   EXPECT_NE(r.out.find("is not within the drill's 5 s"), std::string::npos) << r.out;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -85,10 +86,18 @@ TEST(PyDroneCan, MasterUsesTheVirtualEscsAsAnApPeriphEsc) {
   }
   EXPECT_EQ(uids.size(), 6u) << "unique ids not distinct";
 
-  // No command yet: an ESC outputs nothing until commanded (as AP_Periph); Status at 100 Hz.
+  // No command yet: an ESC outputs nothing until commanded (as AP_Periph); Status at 100 Hz
+  // each, as the master counts them (in the sandbox about 97 Hz: a grid point the ESC's
+  // process was not run for has no Status of its own, and the ESC counts those).
   for (int id = 20; id <= 25; ++id) {
     EXPECT_EQ(r["rpm_without_command"][std::to_string(id)], json::array({0})) << id;
-    EXPECT_NEAR(r["status_rate_hz"][std::to_string(id)].get<double>(), 100.0, 5.0) << id;
+    EXPECT_NEAR(r["status_rate_hz"][std::to_string(id)].get<double>(), 100.0, 6.0) << id;
+    const json e = read_json(dir / ("esc" + std::to_string(id - 19) + "_stats.json"));
+    ASSERT_TRUE(e.is_object()) << "no stats of the ESC of node " << id;
+    const double sent = e["status_sent"].get<double>(), skipped = e["status_skipped"].get<double>();
+    EXPECT_LT(skipped, 0.05 * sent) << "node " << id << ": " << e.dump();
+    std::cout << "node " << id << ": " << sent << " Status sent, " << skipped << " grid points skipped, "
+              << r["status_rate_hz"][std::to_string(id)] << " Hz seen by the master\n";
   }
 
   // The parameter list by index until the empty answer, as docs/dronecan.md lists it.
@@ -162,7 +171,9 @@ TEST(PyDroneCan, NodeMonitorOnALockstepHilRunSeesEveryNodeHealthy) {
     ASSERT_TRUE(n.is_object()) << "node " << id << " not seen";
     EXPECT_EQ(n["health"], 0) << id;
     EXPECT_TRUE(n["name"].is_string()) << "no node info from " << id;
-    if (id != 10) EXPECT_GE(r["status_transfers"][std::to_string(id)].get<int>(), 280) << id;  // 3 s at 100 Hz
+    if (id != 10) {
+      EXPECT_GE(r["status_transfers"][std::to_string(id)].get<int>(), 280) << id;  // 3 s at 100 Hz
+    }
   }
   EXPECT_EQ(r["receive_error_count"], 0);
   const json s = read_json(dir / "run" / "summary.json");

@@ -169,6 +169,26 @@ TEST(HilDrill, KilledEscIsALossDetectedWithin300msAndRecovered) {
   EXPECT_GT(r["final_rotor_speeds_radps"][0].get<double>(), 100.0) << "rotor 1 back after the ESC restart";
 }
 
+// A flight controller's RestartNode (drill fault esc_restart, sent by the bridge): the ESC
+// of rotor 1 stops its motor and ignores commands while it initialises (500 ms), answers ok;
+// the controller takes the stopped rotor for a loss and keeps the vehicle airborne, and the
+// rotor runs again after the initialisation.
+TEST(HilDrill, EscRestartedOverDroneCanIsALossAndTheRotorComesBack) {
+  const fs::path dir = fresh_dir("esc-restart");
+  const auto r = run_drill("tilt-hex-esc-restart --quiet", dir);
+  EXPECT_NE(r["verdict"], "lost") << r.dump(2) << hil::test::node_logs(dir);
+  EXPECT_FALSE(r["on_ground"].get<bool>());
+  bool sent = false;
+  for (const auto& e : r["events"]) sent |= e["kind"] == "fault" && e["text"].get<std::string>().rfind("esc_restart rotor 1", 0) == 0;
+  EXPECT_TRUE(sent) << r["events"].dump(1);
+  const auto esc = read_json(dir / "esc1_stats.json");
+  EXPECT_EQ(esc["restarts"], 1) << esc.dump(1);
+  EXPECT_GT(esc["commands_while_initializing"].get<int>(), 0) << esc.dump(1);
+  const auto bridge = read_json(dir / "bridge_stats.json");
+  EXPECT_EQ(bridge["esc_restarts_confirmed"], nlohmann::json::array({1, 0, 0, 0, 0, 0})) << bridge.dump(1);
+  EXPECT_GT(r["final_rotor_speeds_radps"][0].get<double>(), 100.0) << "rotor 1 runs again";
+}
+
 // Without the bridge no command reaches the bus: every ESC zeroes its output after its
 // 200 ms timeout, the plant gets no telemetry, and the drill reports the loss.
 TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {

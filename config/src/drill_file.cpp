@@ -86,9 +86,7 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
       Fault fault = read_fault(f[i], path, "faults[" + std::to_string(i) + "]", n);
       require(fault.t_s < d.duration_s, {path, f[i].Mark(), "faults[" + std::to_string(i) + "].at_s"},
               "at " + fmt(fault.t_s) + " s is not within the drill's " + fmt(d.duration_s) + " s");
-      if ((fault.kind == FaultKind::kCanLoss || fault.kind == FaultKind::kCanLatency || fault.kind == FaultKind::kCanCorrupt ||
-           fault.kind == FaultKind::kCanBabble || fault.node == "can_bridge" || fault.node.rfind("esc", 0) == 0) &&
-          d.wiring == Wiring::kSil) {
+      if (fault.needs_can_bus() && d.wiring == Wiring::kSil) {
         fail({path, f[i].Mark(), "faults[" + std::to_string(i) + "].kind"}, std::string(to_string(fault.kind)) +
                                                                                 (fault.node.empty() ? "" : " of " + fault.node) +
                                                                                 " needs the CAN bus: set wiring: hil");

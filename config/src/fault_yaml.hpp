@@ -29,6 +29,7 @@ inline constexpr FaultSpec kFaultSpecs[] = {
     {FaultKind::kCanLoss, "can_loss", "rate", "for_s", false, false},
     {FaultKind::kCanLatency, "can_latency", "delay_s", "for_s", false, false},
     {FaultKind::kCanCorrupt, "can_corrupt", "rate", "for_s", false, false},
+    {FaultKind::kEscRestart, "esc_restart", nullptr, nullptr, true, false},
     {FaultKind::kCanBabble, "can_babble", nullptr, "for_s", false, false},
     {FaultKind::kProcessKill, "process_kill", nullptr, "restart_after_s", false, true},
     {FaultKind::kProcessFreeze, "process_freeze", nullptr, "for_s", false, true},

@@ -20,6 +20,7 @@ Bridge::Bridge(const BridgeConfig& config) : cfg_(config), rx_(config.node_id), 
   rx_.add_type<EscStatusExtended>();
   rx_.add_type<NodeStatus>();
   rx_.add_type<GetNodeInfoResponse>();
+  rx_.add_type<RestartNodeResponse>();
 }
 
 int Bridge::rotor_of(std::uint8_t node_id) const {
@@ -133,6 +134,21 @@ void Bridge::restart_node_status_clock() {
   next_node_status_us_ = static_cast<std::uint64_t>(std::llround(1e6 / rate));
 }
 
+void Bridge::request_restart(std::size_t rotor, TxFrames& out) {
+  out.count = 0;
+  if (rotor >= cfg_.esc_node_ids.size()) return;
+  const std::uint8_t destination = cfg_.esc_node_ids[rotor];
+  std::uint8_t& tid = tid_restart_[destination & 0x7F];
+  RestartNodeRequest r;
+  r.magic_number = RestartNodeRequest::kMagicNumber;
+  if (encode_frames(r, make_header<RestartNodeRequest>(priority::kRestartRequest, cfg_.node_id, tid, destination), out) !=
+      TxResult::kOk) {
+    out.count = 0;
+  }
+  tid = static_cast<std::uint8_t>((tid + 1) & kTransferIdMask);
+  stats_.tx_frames += out.count;
+}
+
 void Bridge::request_node_info(std::size_t rotor, TxFrames& out) {
   out.count = 0;
   if (rotor >= cfg_.esc_node_ids.size()) return;
@@ -228,9 +244,15 @@ void Bridge::on_frame(const Frame& frame, std::uint64_t now_us) {
       ++stats_.rx_node_status;
       break;
     }
-    default:
+    case GetNodeInfoResponse::kDataTypeId:
       if (transfer_.kind == TransferKind::kResponse) link.node_info = true;
       break;
+    case RestartNodeResponse::kDataTypeId: {
+      RestartNodeResponse r;
+      if (transfer_.kind == TransferKind::kResponse && decode(payload, r) && r.ok) ++link.restarts_confirmed;
+      break;
+    }
+    default: break;
   }
 }
 

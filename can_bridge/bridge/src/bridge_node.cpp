@@ -57,6 +57,7 @@ BridgeNode::BridgeNode(const config::RunConfig& rc, node::Ports& ports, CanBus& 
   wanted_.assign(n, 0);  // per tick; sized once (no allocation in the loop)
   late_count_.assign(n, 0);
   late_.assign(n, false);
+  restart_sent_.assign(rc.faults.size(), false);
   due_.assign(n, false);
   chunk_.reserve(FrameRecorder::kBatchFrames);
   bus_latency_us_.reserve(1 << 16);
@@ -173,6 +174,25 @@ void BridgeNode::update_can_faults(double t_s) {
   faults_.set_rates(c);
 }
 
+// A drill's esc_restart: RestartNode to each of its ESCs, once, in the first tick at or
+// after its time (before that tick's time sync: in lockstep the ESC restarts at the tick's
+// start, whatever the scheduling).
+void BridgeNode::carry_out_esc_restarts(std::uint64_t t_us) {
+  for (std::size_t k = 0; k < rc_.faults.size(); ++k) {
+    const config::Fault& f = rc_.faults[k];
+    if (f.kind != config::FaultKind::kEscRestart || restart_sent_[k] || 1e6 * f.t_s > static_cast<double>(t_us)) continue;
+    restart_sent_[k] = true;
+    for (const int rotor : f.rotors) {
+      TxFrames req;
+      bridge_.request_restart(static_cast<std::size_t>(rotor), req);
+      send_all(req);
+      events_.warn(t_us * 1000, "fault",
+                   "esc_restart rotor " + std::to_string(rotor + 1) + ": RestartNode sent to node " +
+                       std::to_string(cfg_.esc_node_ids[static_cast<std::size_t>(rotor)]));
+    }
+  }
+}
+
 // Real time: NodeStatus on wall time, and GlobalTimeSync as the DSDL defines it.
 void BridgeNode::real_time_housekeeping(Clock::time_point now) {
   send_node_status(wall_us(now), static_cast<std::uint32_t>(wall_us(now) / 1'000'000));
@@ -242,6 +262,7 @@ void BridgeNode::start_tick(const msg::RotorCommand& cmd, Clock::time_point now)
   TxFrames frames;
   bridge_.command(w_, frames);
   faults_.send(frames.view(), t_now_us, bus_);
+  if (!rc_.faults.empty()) carry_out_esc_restarts(t_now_us);
   faults_.release_due(t_now_us, bus_);
   if (!lockstep_) {
     pump(wall_us(now));
@@ -432,6 +453,9 @@ void BridgeNode::stats(nlohmann::json& j) const {
   j["node_status_frames"] = s.tx_node_status;
   j["foreign_frames"] = s.foreign_frames;
   j["other_nodes"] = other_nodes_json();
+  nlohmann::json restarts = nlohmann::json::array();
+  for (int i = 0; i < n_; ++i) restarts.push_back(bridge_.rotor(static_cast<size_t>(i)).restarts_confirmed);
+  j["esc_restarts_confirmed"] = restarts;  // per rotor: RestartNode answered ok (esc_restart faults)
   j["node_info_answered"] = s.node_info_answered;
   j["node_info_not_answered"] = s.node_info_not_answered;
   j["rx_errors"] = bridge_.rx_counters().errors();

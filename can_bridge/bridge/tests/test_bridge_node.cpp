@@ -25,8 +25,9 @@ namespace {
 
 constexpr std::uint64_t kTickNs = 2'000'000;  // 500 Hz
 
-config::RunConfig run_config(config::TimeMode mode = config::TimeMode::kLockstep) {
+config::RunConfig run_config(config::TimeMode mode = config::TimeMode::kLockstep, std::vector<config::Fault> faults = {}) {
   config::RunConfig rc;
+  rc.faults = std::move(faults);
   rc.airframe_path = std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml";
   rc.wiring = config::Wiring::kHil;
   rc.time_mode = mode;
@@ -97,7 +98,7 @@ class EscSlot final : public node::Node {
   }
   void start(bool restarted) {
     MemoryCanEndpointOptions o;
-    o.filters = {Filter{10, 0x7F, true}};  // as hil-virtual-esc: the bridge's frames only
+    o.filters = esc_filters(static_cast<std::uint8_t>(rc_.esc_node_id_base + rotor_));  // as hil-virtual-esc
     end_ = std::make_unique<MemoryCanEndpoint>(bus_, o);
     esc_ = std::make_unique<EscNode>(rc_, rotor_, restarted, *end_, nullptr, log_);
   }
@@ -142,7 +143,8 @@ struct Rig {
     o.receive_own_messages = true;
     return o;
   }
-  explicit Rig(config::TimeMode mode = config::TimeMode::kLockstep) : rc(run_config(mode)) {
+  explicit Rig(config::TimeMode mode = config::TimeMode::kLockstep, std::vector<config::Fault> faults = {})
+      : rc(run_config(mode, std::move(faults))) {
     for (int i = 0; i < 6; ++i) escs.push_back(std::make_unique<EscSlot>(rc, i, can, log));
     h.add(bridge);
     for (auto& e : escs) h.add(*e);
@@ -183,6 +185,30 @@ TEST(BridgeNode, TheFirstStatusIsOnThePeriodGridTheBridgeWaitsOn) {
     EXPECT_NEAR(rig.driver.telemetry.back().rotors()[static_cast<size_t>(i)].omega_radps(), 400.0, 1.0);
     EXPECT_EQ(rig.escs[static_cast<size_t>(i)]->esc()->esc().time_us(), 200'000u);
   }
+}
+
+// A drill's esc_restart: the bridge sends RestartNode to the ESC of rotor 2 in the tick of
+// its time; the ESC answers ok and restarts there (motor stopped, initialising for 500 ms,
+// Status on its grid throughout, so no tick waits), the other ESCs run on.
+TEST(BridgeNode, AnEscRestartFaultRestartsTheEscOverDroneCan) {
+  config::Fault f;
+  f.kind = config::FaultKind::kEscRestart;
+  f.t_s = 0.1;
+  f.rotors = {1};
+  Rig rig(config::TimeMode::kLockstep, {f});
+  ASSERT_TRUE(rig.run_ticks(100)) << rig.log.str();
+  const VirtualEsc& esc = rig.escs[1]->esc()->esc();
+  EXPECT_EQ(esc.restarts(), 1u);
+  EXPECT_TRUE(esc.initializing());
+  EXPECT_EQ(rig.escs[0]->esc()->esc().restarts(), 0u);
+  EXPECT_EQ(rig.bridge.late_status(), 0u) << rig.log.str();
+  nlohmann::json j;
+  rig.bridge.stats(j);
+  EXPECT_EQ(j["esc_restarts_confirmed"], nlohmann::json::array({0, 1, 0, 0, 0, 0}));
+  EXPECT_LT(rig.driver.telemetry.back().rotors()[1].omega_radps(), 200.0) << "rotor 2 spinning down";
+  EXPECT_NEAR(rig.driver.telemetry.back().rotors()[0].omega_radps(), 400.0, 1.0);
+  EXPECT_NE(std::find(rig.driver.event_kinds.begin(), rig.driver.event_kinds.end(), "fault"), rig.driver.event_kinds.end());
+  EXPECT_NE(rig.log.str().find("restarted the ESC (RestartNode)"), std::string::npos) << rig.log.str();
 }
 
 // A frozen ESC misses a Status: the tick waits half the peer timeout, counts it late and

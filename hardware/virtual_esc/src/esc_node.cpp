@@ -218,6 +218,8 @@ void EscNode::stats(nlohmann::json& j) const {
   j["invalid_commands"] = esc_.invalid_commands();
   j["tx_failed"] = tx_failed_;
   j["command_timeouts"] = command_timeouts_;
+  j["status_sent"] = esc_.status_sent();
+  j["status_skipped"] = esc_.status_skipped();  // real time: the ESC not run for a whole Status period
   j["commands_rejected"] = esc_.commands_rejected();  // from nodes not in esc_command_sources
   if (esc_.commands_rejected() > 0) j["last_rejected_source"] = esc_.last_rejected_source();
   j["commands_while_initializing"] = esc_.commands_while_initializing();

@@ -338,7 +338,12 @@ void VirtualEsc::advance_to(std::uint64_t t_us) {
 void VirtualEsc::send_telemetry() {
   if (t_us_ < next_status_us_) return;
   // On the grid of the Status period, where the bridge expects it (also after a restart).
-  next_status_us_ = (t_us_ / period_us(cfg_.status_rate_hz) + 1) * period_us(cfg_.status_rate_hz);
+  // Grid points the ESC's clock passed without a step (real time: the process not run for
+  // more than a period) get no Status of their own: counted.
+  const std::uint64_t period = period_us(cfg_.status_rate_hz);
+  if (status_sent_ > 0) status_skipped_ += (t_us_ - next_status_us_) / period;
+  ++status_sent_;
+  next_status_us_ = (t_us_ / period + 1) * period;
   if (t_us_ >= next_status_ext_us_ || status_flags() != last_flags_sent_) {
     last_flags_sent_ = status_flags();
     next_status_ext_us_ = t_us_ + period_us(cfg_.status_extended_rate_hz);

@@ -28,6 +28,7 @@ enum class FaultKind {
   kCanLoss,        // the bridge loses each frame with probability `value` for `duration_s`
   kCanLatency,     // command frames reach the bus `value` s late for `duration_s`
   kCanCorrupt,     // frames corrupted (transfer CRC / tail) with probability `value`
+  kEscRestart,     // the CAN bridge sends uavcan.protocol.RestartNode to the ESCs of `rotors`
   kCanBabble,      // a foreign node floods the bus for `duration_s`
   kProcessKill,    // SIGKILL `node`; restarted after `duration_s` (0: never)
   kProcessFreeze,  // SIGSTOP `node`, SIGCONT after `duration_s`
@@ -43,7 +44,12 @@ struct Fault {
   double duration_s = 0.0;  // 0: until the end of the run (process kill: no restart)
   bool is_rotor() const { return kind <= FaultKind::kRotorRestore; }
   bool is_sensor() const { return kind >= FaultKind::kSensorDropout && kind <= FaultKind::kSensorNoise; }
-  bool is_bridge() const { return kind >= FaultKind::kCanLoss && kind <= FaultKind::kCanCorrupt; }
+  bool is_bridge() const { return kind >= FaultKind::kCanLoss && kind <= FaultKind::kCanCorrupt; }  // link rates
+  // Carried out on the DroneCAN bus or by its nodes: refused in SIL.
+  bool needs_can_bus() const {
+    return is_bridge() || kind == FaultKind::kEscRestart || kind == FaultKind::kCanBabble || node == "can_bridge" ||
+           node.rfind("esc", 0) == 0;
+  }
   // Active at t (faults with a duration), or started by t (others).
   bool active_at(double t) const { return t >= t_s && (duration_s <= 0.0 || t < t_s + duration_s); }
 };

@@ -45,6 +45,7 @@ struct RotorLink {
   bool seen = false;
   bool online = false;
   bool node_info = false;  // answered GetNodeInfo (discovery)
+  std::uint32_t restarts_confirmed = 0;  // RestartNode answered ok
   std::uint64_t status_count = 0;
 };
 
@@ -96,6 +97,10 @@ class Bridge {
   bool node_info_requested() const { return pending_count_ > 0; }
   void answer_node_info(std::uint32_t uptime_s, TxFrames& out);
 
+  // uavcan.protocol.RestartNode to the ESC of rotor i (a drill's esc_restart fault); its
+  // answer counts in RotorLink::restarts_confirmed.
+  void request_restart(std::size_t rotor, TxFrames& out);
+
   // Discovery: a GetNodeInfo request to the ESC of rotor i.
   void request_node_info(std::size_t rotor, TxFrames& out);
   // A frame from the bus, received at now_us.
@@ -121,7 +126,7 @@ class Bridge {
   std::uint8_t tid_command_ = 0, tid_sync_ = 0, tid_node_status_ = 0;
   // Spec 4.1: one transfer id counter per transfer descriptor, whose destination is part of
   // it: GetNodeInfo requests count per destination node.
-  std::array<std::uint8_t, 128> tid_info_{};
+  std::array<std::uint8_t, 128> tid_info_{}, tid_restart_{};
   // Requests to the bridge (from any node), apart from the ESCs' receiver and its counters.
   Receiver rx_requests_;
   struct PendingRequest {

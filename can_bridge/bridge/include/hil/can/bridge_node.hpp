@@ -66,6 +66,7 @@ class BridgeNode final : public node::Node {
   void send_node_status(std::uint64_t clock_us, std::uint32_t uptime_s);
   nlohmann::json other_nodes_json() const;
   void update_can_faults(double t_s);
+  void carry_out_esc_restarts(std::uint64_t t_us);
   void real_time_housekeeping(node::Clock::time_point now);
   node::Wake real_time_step(node::Clock::time_point now);
   void check_commands_alive(node::Clock::time_point now);
@@ -97,6 +98,7 @@ class BridgeNode final : public node::Node {
   node::Output<node::topic::EscTelemetry>& telemetry_;
   node::Output<node::topic::CanFrames>& frames_out_;
   node::Events events_;
+  std::vector<bool> restart_sent_;  // per rc_.faults entry: its esc_restart requests went out
 
   node::Clock::time_point t0_{}, next_request_{}, last_node_status_{};  // last: the last NodeStatus of discovery
   bool started_ = false;     // t0_ set (the first call of ready or step)

@@ -21,6 +21,7 @@ inline constexpr std::uint8_t kLockstepTimeSync = kEscCommand + 1;     // 8
 inline constexpr std::uint8_t kTimeSync = kPriorityHighest + 1;        // 1: real-time GlobalTimeSync
 inline constexpr std::uint8_t kEscStatus = kPriorityLow;               // 24: esc.Status, esc.StatusExtended
 inline constexpr std::uint8_t kNodeInfoRequest = kPriorityLowest - 1;  // 30: GetNodeInfo requests
+inline constexpr std::uint8_t kRestartRequest = kNodeInfoRequest;      // 30: RestartNode (a drill's esc_restart)
 inline constexpr std::uint8_t kNodeStatus = kPriorityLowest;           // 31: NodeStatus
 
 static_assert(kTimeSync < kEscCommand && kEscCommand < kLockstepTimeSync && kLockstepTimeSync < kEscStatus &&

@@ -122,6 +122,8 @@ class VirtualEsc {
   std::uint32_t error_count() const;
   std::uint64_t time_syncs_ignored() const { return syncs_ignored_; }  // real time
   std::uint32_t dropped_tx_frames() const { return dropped_tx_; }
+  std::uint64_t status_sent() const { return status_sent_; }
+  std::uint64_t status_skipped() const { return status_skipped_; }  // grid points passed between two steps
   std::uint64_t commands_rejected() const { return commands_rejected_; }  // not from command_sources
   std::uint8_t last_rejected_source() const { return last_rejected_source_; }
   std::uint64_t commands_while_initializing() const { return commands_while_initializing_; }  // after a restart
@@ -190,6 +192,7 @@ class VirtualEsc {
   std::uint64_t errors_since_start() const;
   std::uint64_t errors_at_restart_ = 0;
   std::uint64_t commands_rejected_ = 0, commands_while_initializing_ = 0;
+  std::uint64_t status_sent_ = 0, status_skipped_ = 0;
   bool announce_operational_ = false;
   std::uint8_t last_rejected_source_ = 0;
   EscParamValues params_{}, defaults_{}, saved_{};
