@@ -13,6 +13,7 @@
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
 #include "hil/dds/security.hpp"
+#include "hil/launch/domain.hpp"
 #include "hil/launch/process.hpp"
 #include "hil/node/wiring.hpp"
 
@@ -70,6 +71,10 @@ int run_node_command(const NodeOptions& o) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // What nodes killed with SIGKILL left in /dev/shm goes first (a node started by hand has no
+  // launcher to clean up after it; the next hil run or node does).
+  if (const int removed = launch::clean_stale_shm(); removed > 0)
+    std::cerr << "hil node: removed " << removed << " stale Fast DDS files from /dev/shm\n";
   std::cerr << "hil node: " << o.name << " of " << fs::absolute(o.config).string() << ", DDS domain "
             << (o.domain >= 0 ? o.domain : static_cast<int>(rc.domain_id)) << (rc.security_dir.empty() ? "" : ", secure") << "\n";
   execv(exe.c_str(), argv.data());

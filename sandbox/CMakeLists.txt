@@ -10,3 +10,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_link_libraries(test_uml_clock PRIVATE hil_uml_clock hil_warnings Threads::Threads ${CMAKE_DL_LIBS} GTest::gtest_main)
   hil_gtest(test_uml_clock quick)
 endif()
+
+# bench_syscall: the cost of a system call and of a clock read (Google Benchmark; not a test,
+# run by hand on the host or inside the sandbox).
+find_package(benchmark REQUIRED)
+add_executable(bench_syscall bench/bench_syscall.cpp)
+target_link_libraries(bench_syscall PRIVATE benchmark::benchmark hil_warnings)

@@ -15,6 +15,7 @@
 
 #include "netns_util.hpp"
 #include "test_util.hpp"
+#include "required.hpp"
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -113,7 +114,7 @@ fs::path fly_spread(Rig& rig, const std::string& name, const std::string& extra)
 }  // namespace
 
 TEST(MultiHost, PlantControllerAndGroundStationOnThreeHostsRecordTheSingleHostLog) {
-  if (!Netns::available()) GTEST_SKIP() << "no network namespaces here (needs root with CAP_SYS_ADMIN)";
+  if (!Netns::available()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "no network namespaces here (needs root with CAP_SYS_ADMIN)");
   const fs::path single = fresh_dir("single");
   const Result s = run_hil("fly tilt-hex --manoeuvre hover --duration 10 --quiet --run-dir " + single.string());
   ASSERT_EQ(s.exit_code, 0) << s.out;

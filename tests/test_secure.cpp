@@ -13,6 +13,7 @@
 
 #include "netns_util.hpp"
 #include "test_util.hpp"
+#include "required.hpp"
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -133,7 +134,7 @@ TEST(Secure, ATamperedDocumentStopsTheRunAndIsNamed) {
 // What a capture of the DDS traffic sees (UDP only, so every sample crosses the wire): the recorded samples' bytes and the endpoints' type names in an
 // insecure run, neither in a secure one. The runs are in a network namespace of the test's own.
 TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
-  if (!hil::test::Netns::available()) GTEST_SKIP() << "no network namespaces here (needs root with CAP_SYS_ADMIN)";
+  if (!hil::test::Netns::available()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "no network namespaces here (needs root with CAP_SYS_ADMIN)");
   hil::test::Netns ns("capture");
   ASSERT_TRUE(ns.ok());
   const fs::path profile = scratch() / "udp-only.xml";

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "drill_util.hpp"
+#include "required.hpp"
 
 namespace fs = std::filesystem;
 
@@ -82,7 +83,7 @@ const std::string kHil = HIL_BINARY;
 }  // namespace
 
 TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
-  if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
   // The default drill, and one whose controller is killed (SIGKILL) and restarted.
   const Result r =
       in_private_namespace(kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1 && " + kHil +
@@ -96,7 +97,7 @@ TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
 }
 
 TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
-  if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
   // hil and its nodes (they die with it) killed with SIGKILL mid-flight, then a drill.
   const Result r = in_private_namespace(
       kHil +
@@ -151,8 +152,30 @@ class TestUser {
   std::string error_;
 };
 
+namespace {
+
+// A copy of root's build that another user may read, in `dir`: hil and its nodes (bin/, found
+// beside hil) and the shipped data hil reads through $HIL_HOME. Root's own clone may be closed
+// to others: the README's `git clone` as root puts it under /root (mode 0700).
+fs::path readable_copy_of_the_build(const fs::path& dir) {
+  fs::create_directories(dir / "bin");
+  for (const auto& e : fs::directory_iterator(fs::path(kHil).parent_path())) {
+    const std::string name = e.path().filename().string();
+    if (name == "hil" || name.rfind("hil-", 0) == 0) fs::copy_file(e.path(), dir / "bin" / name);
+  }
+  for (const char* data : {"airframes", "drills", "dds", "idl"})
+    fs::copy(fs::path(HIL_SOURCE_DIR) / data, dir / data, fs::copy_options::recursive);
+  sh("chmod -R a+rX '" + dir.string() + "' && chmod a+x '" + dir.parent_path().string() + "'");
+  return dir;
+}
+
+}  // namespace
+
 TEST(MultiUser, SecondUserRunsASilDrillAfterRoot) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root: creates a second user (useradd) and runs hil as that user (runuser)";
+  if (geteuid() != 0) {
+    HIL_SKIP_UNLESS_REQUIRED("HIL_SECOND_USER_REQUIRED",
+                             "needs root: creates a second user (useradd) and runs hil as that user (runuser)");
+  }
   // Root first: this creates (or keeps) the shared DDS domain claims in /tmp.
   const fs::path root_run = fresh_dir("root-run");
   hil::test::run_drill("--sil --expect recovered", root_run);
@@ -167,14 +190,17 @@ TEST(MultiUser, SecondUserRunsASilDrillAfterRoot) {
     EXPECT_EQ(f.st_mode & 0444, 0444u) << e.path() << ": every user must be able to open it to lock it";
   }
 
-  // The second user: its own HOME and run directory; the build (root's) is only read.
+  // The second user: its own HOME and run directory; a build it may read (root's copied), and
+  // root's DDS domain claims.
+  const fs::path build = readable_copy_of_the_build(hil::test::scratch_dir("hil-machine") / "build");
   const TestUser user(hil::test::scratch_dir("hil-machine") / "home");
   ASSERT_TRUE(user.ok()) << user.error();
-  const Result can_read = user.run("test -x " + kHil + " && test -r " + HIL_SOURCE_DIR + "/drills/tilt-hex-rotor1.yaml");
-  if (can_read.exit_code != 0) {
-    GTEST_SKIP() << "the build " << kHil << " or the source tree " << HIL_SOURCE_DIR << " is not readable by other users";
-  }
-  const Result r = user.run(kHil + " drill --sil --expect recovered --run-dir run; echo status=\\$?");
+  const std::string hil = "HIL_HOME=" + build.string() + " " + (build / "bin" / "hil").string();
+  const Result can_read = user.run("test -x " + (build / "bin" / "hil").string() + " && test -r " + build.string() +
+                                   "/drills/tilt-hex-rotor1.yaml");
+  ASSERT_EQ(can_read.exit_code, 0) << "the copy " << build << " of the build is not readable by " << user.name() << ": "
+                                   << can_read.out;
+  const Result r = user.run(hil + " drill --sil --expect recovered --run-dir run; echo status=\\$?");
   EXPECT_NE(r.out.find("status=0"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("no free DDS domain"), std::string::npos) << r.out;
   const fs::path home = hil::test::scratch_dir("hil-machine") / "home";

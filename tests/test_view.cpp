@@ -20,6 +20,7 @@
 
 #include "test_util.hpp"
 #include "webdriver.hpp"
+#include "required.hpp"
 
 namespace hil::test {
 namespace {
@@ -105,7 +106,7 @@ double shown_time(WebDriver& wd) { return std::stod(wd.execute("return document.
 
 TEST(View, ALiveSilDrillShowsTimeAdvancingTheFaultAndTheReportsVerdict) {
   std::string why;
-  if (!WebDriver::available(why)) GTEST_SKIP() << why;
+  if (!WebDriver::available(why)) HIL_SKIP_UNLESS_REQUIRED("HIL_BROWSER_REQUIRED", why);
   WebDriver wd(scratch());  // first: the browser is up before the run starts
   const fs::path run = fresh_dir("hil-test-view", "live");
   Background hil("drill tilt-hex-rotor1 --sil --view 0 --quiet --run-dir '" + run.string() + "'", scratch() / "live.out");
@@ -156,7 +157,7 @@ TEST(View, ALiveSilDrillShowsTimeAdvancingTheFaultAndTheReportsVerdict) {
 
 TEST(View, ARecordedRunPlaysPausesAndSeeksToWhatTheLogHolds) {
   std::string why;
-  if (!WebDriver::available(why)) GTEST_SKIP() << why;
+  if (!WebDriver::available(why)) HIL_SKIP_UNLESS_REQUIRED("HIL_BROWSER_REQUIRED", why);
   const fs::path run = fresh_dir("hil-test-view", "recorded");
   const Result fly = run_hil("fly tilt-hex --to 0.5,0,1 --duration 3 --quiet --run-dir '" + run.string() + "'");
   ASSERT_EQ(fly.exit_code, 0) << fly.out;

@@ -26,6 +26,7 @@
 
 #include "scratch_dir.hpp"
 #include "webdriver.hpp"
+#include "required.hpp"
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -209,10 +210,10 @@ pid_t chromedriver_pid() {
   return found;
 }
 
-#define SKIP_WITHOUT_CHROMIUM()                              \
-  do {                                                       \
-    std::string why;                                         \
-    if (!WebDriver::available(why)) GTEST_SKIP() << why;     \
+#define SKIP_WITHOUT_CHROMIUM()                                                         \
+  do {                                                                                  \
+    std::string why;                                                                    \
+    if (!WebDriver::available(why)) HIL_SKIP_UNLESS_REQUIRED("HIL_BROWSER_REQUIRED", why); \
   } while (false)
 
 }  // namespace

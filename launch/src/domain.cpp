@@ -180,12 +180,19 @@ int clean_stale_shm() {
     }
   }
   // Ports belong to a domain: clean those of domains no hil run has claimed (holding the
-  // claim while cleaning, so no run can start on that domain meanwhile).
+  // claim while cleaning, so no run can start on that domain meanwhile). A port of a domain
+  // hil never claims (`hil node --domain 203`, another DDS program) is judged by its locks
+  // alone, as `fastdds shm clean` does.
   const std::string dir = domain_lock_dir();
   std::set<long> domains;
-  for (const long port : ports_in_shm(-1)) domains.insert(domain_of_port(port));
+  for (const long port : ports_in_shm(-1)) {
+    const long domain = domain_of_port(port);
+    if (domain >= static_cast<long>(kFirstDomain) && domain <= static_cast<long>(kLastDomain))
+      domains.insert(domain);
+    else
+      remove_port_if_stale(port, removed);
+  }
   for (const long domain : domains) {
-    if (domain < static_cast<long>(kFirstDomain) || domain > static_cast<long>(kLastDomain)) continue;
     const int fd = open_domain_lock(dir + "/" + std::to_string(domain) + ".lock");
     if (fd < 0) continue;
     if (flock(fd, LOCK_EX | LOCK_NB) == 0) domain_ports_free(static_cast<std::uint32_t>(domain), removed);

@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../../tests/required.hpp"
 #include "../../tests/scratch_dir.hpp"
 #include "hil/launch/can_segment.hpp"
 
@@ -187,7 +188,7 @@ TEST(SegmentAgent, NoLauncherIsAnErrorThatNamesTheAddress) {
 
 // The namespace has the veth pair with the host address, and nothing of it shows in ours.
 TEST(RunNetns, HoldsTheVethPairAndStaysApartFromTheHost) {
-  if (!can_make_run_netns()) GTEST_SKIP() << "needs root or CAP_NET_ADMIN";
+  if (!can_make_run_netns()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root or CAP_NET_ADMIN");
   const fs::path dir = scratch("netns");
   {
     RunNetns ns;

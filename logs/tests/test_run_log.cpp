@@ -1,7 +1,9 @@
 // Round trips, writer behaviour (flushing, errors, locking) and reader errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include "hil/logs/summary.hpp"
@@ -230,23 +232,38 @@ TEST(RunLogWriter, OpenErrorsNameThePath) {
   EXPECT_EQ(summarize_run_log(path).header.label, "again");
 }
 
+// flush_interval is the maximum age of buffered data (run_log_writer.hpp): with no further
+// call to the writer, each record is in the file within it, plus the flusher thread's wake-up
+// (kWakeUp: generous for a loaded machine, and still well below a missed flush, which would
+// be a whole further interval late). Records are written at different phases of its cycle.
 TEST(RunLogWriter, BackgroundFlushBoundsTheAgeOfBufferedData) {
+  using Clock = std::chrono::steady_clock;
+  constexpr auto kInterval = std::chrono::milliseconds(50), kWakeUp = std::chrono::milliseconds(30);
   TempDir dir;
   const std::string path = dir.file("run.hillog");
   WriterConfig config;
-  config.flush_interval = std::chrono::milliseconds(50);
+  config.flush_interval = kInterval;
   RunLogWriter w(config);
   w.open(path, "");
   const auto id = w.add_topic("t", "y", "");
-  ASSERT_TRUE(w.write(id, 1, 2, 3, sample_bytes(1)));
-  // No further calls: only the flusher thread can get the record to the file.
-  std::uint64_t data_records = 0;
-  for (int attempt = 0; attempt < 100 && data_records == 0; ++attempt) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    data_records = read_all(path).stats.data_records;
+  Clock::duration worst{};
+  for (std::uint32_t k = 0; k < 6; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5 + 17 * k));
+    const auto written = Clock::now();
+    ASSERT_TRUE(w.write(id, k, k, k, sample_bytes(k)));
+    std::uint64_t data_records = 0;
+    while (data_records <= k && Clock::now() - written < std::chrono::seconds(2)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      data_records = read_all(path).stats.data_records;
+    }
+    const auto age = Clock::now() - written;
+    ASSERT_EQ(data_records, k + 1) << "record " << k << " not in the file after 2 s";
+    EXPECT_LE(age, kInterval + kWakeUp) << "record " << k << " reached the file after "
+                                        << std::chrono::duration<double, std::milli>(age).count() << " ms";
+    worst = std::max(worst, age);
   }
-  EXPECT_EQ(data_records, 1u);
-  EXPECT_GE(w.stats().flushes, 2u);
+  std::printf("measure: oldest buffered record reached the file after %.1f ms (flush interval %lld ms)\n",
+              std::chrono::duration<double, std::milli>(worst).count(), static_cast<long long>(kInterval.count()));
   EXPECT_TRUE(w.close());
 }
 

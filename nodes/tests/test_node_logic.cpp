@@ -3,6 +3,7 @@
 // are the lockstep protocol cases that were caught only in 1-4 minute sandbox runs before.
 #include <gtest/gtest.h>
 
+#include <iomanip>
 #include <sstream>
 #include <tuple>
 
@@ -266,8 +267,18 @@ TEST(ClosedLoop, PlantAndControllerInProcessConvergeAndRepeat) {
     states = truth.take_all();
   }
   ASSERT_EQ(runs[0].size(), 1001u);  // t = 0, 2 ms, ..., 2 s
+  ASSERT_EQ(runs[1].size(), runs[0].size());
   const auto& last = runs[0].back();
   EXPECT_LT(std::hypot(last.p_W_m()[0], last.p_W_m()[1], last.p_W_m()[2]), 0.02);
-  EXPECT_EQ(runs[0].back().p_W_m(), runs[1].back().p_W_m());
-  EXPECT_EQ(runs[0][500].q_WB(), runs[1][500].q_WB());
+  // Every sample, every field (time, seq, position, velocity, attitude, rate), bit for bit.
+  int differing = 0;
+  for (std::size_t k = 0; k < runs[0].size(); ++k) {
+    if (runs[0][k] == runs[1][k]) continue;
+    if (differing++ == 0) {
+      ADD_FAILURE() << std::setprecision(17) << "first differing sample " << k << " (t = " << runs[0][k].sim_time_ns() << " / "
+                    << runs[1][k].sim_time_ns() << " ns, x = " << runs[0][k].p_W_m()[0] << " / " << runs[1][k].p_W_m()[0]
+                    << " m)";
+    }
+  }
+  EXPECT_EQ(differing, 0) << "samples of the two runs that differ";
 }

@@ -8,7 +8,10 @@
 #include <sys/time.h>
 #include <unistd.h>
 #include <chrono>
+#include <algorithm>
 #include <cstdint>
+#include <cstdio>
+#include <mutex>
 #include <ctime>
 #include <string>
 #include <thread>
@@ -55,21 +58,40 @@ TEST(UmlClock, FollowsTheKernelClockWithin100us) {
   EXPECT_LT(worst_ns, 100'000) << "worst deviation from the kernel clock, ns";
 }
 
+// A reading taken after another thread's (ordered by a mutex) is never earlier than it, and
+// neither is a thread's next reading (the TSC of another CPU, or a re-anchoring in another
+// thread, must not take the clock back). Counts the hand-overs between threads, so that the
+// test is known to have compared across them.
 TEST(UmlClock, MonotonicNeverGoesBackAcrossThreads) {
+  constexpr int kThreads = 4, kReads = 50'000;
+  std::mutex m;
+  std::int64_t last_ns = 0;
+  int last_thread = -1, handovers = 0, backwards_across = 0, backwards_within = 0;
+  std::int64_t worst_ns = 0;
   std::vector<std::thread> threads;
-  std::vector<int> backwards(4, 0);
-  for (int k = 0; k < 4; ++k) {
-    threads.emplace_back([k, &backwards] {
-      std::int64_t last = 0;
-      for (int i = 0; i < 200'000; ++i) {
-        const std::int64_t t = lib_ns(CLOCK_MONOTONIC);
-        if (t < last) ++backwards[k];
-        last = t;
+  for (int k = 0; k < kThreads; ++k) {
+    threads.emplace_back([&, k] {
+      for (int i = 0; i < kReads; ++i) {
+        {
+          std::lock_guard lock(m);
+          const std::int64_t t = lib_ns(CLOCK_MONOTONIC);
+          if (t < last_ns) {
+            ++(last_thread == k ? backwards_within : backwards_across);
+            worst_ns = std::max(worst_ns, last_ns - t);
+          }
+          handovers += last_thread != k && last_thread >= 0;
+          last_ns = std::max(last_ns, t);
+          last_thread = k;
+        }
+        if (i % 64 == 0) std::this_thread::yield();  // lets the others take the lock
       }
     });
   }
   for (auto& t : threads) t.join();
-  for (int b : backwards) EXPECT_EQ(b, 0);
+  std::printf("measure: %d readings, %d hand-overs between threads\n", kThreads * kReads, handovers);
+  EXPECT_GT(handovers, 100) << "the threads hardly interleaved: nothing was compared across them";
+  EXPECT_EQ(backwards_across, 0) << "worst step back " << worst_ns << " ns";
+  EXPECT_EQ(backwards_within, 0) << "worst step back " << worst_ns << " ns";
 }
 
 TEST(UmlClock, GettimeofdayAndOtherClocks) {

@@ -2,7 +2,9 @@
 // offline detection, foreign traffic, and the bus budget of the default configuration.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <vector>
@@ -111,10 +113,75 @@ TEST(Bridge, TelemetryFollowsTheCommandedSpeeds) {
   EXPECT_EQ(rig.bridge.rx_counters().dropped(), 0u);
 }
 
+namespace {
+
+// RawCommand decoded by hand from the DroneCAN spec, independently of the codec: frames joined
+// by their tail bytes (SOT 0x80, EOT 0x40), the multi-frame CRC-16-CCITT-FALSE over the data
+// type signature (LSB first) and the payload checked, then int14 values read MSB-first, each
+// little-endian with its top 6 bits in the second byte. Empty when no complete transfer.
+std::vector<int> raw_command_by_hand(const std::vector<Frame>& bus) {
+  constexpr std::uint64_t kRawCommandSignature = 0x217F5C87D7EC951Dull;  // DSDL 1030
+  std::vector<std::uint8_t> transfer, last;
+  for (const Frame& f : bus) {
+    if (((f.id >> 8) & 0xFFFFu) != 1030u || (f.id & 0x80u) != 0 || f.len == 0) continue;
+    const std::uint8_t tail = f.data[f.len - 1];
+    if (tail & 0x80u) transfer.clear();
+    transfer.insert(transfer.end(), f.data, f.data + f.len - 1);
+    if ((tail & 0xC0u) == 0xC0u) last = transfer;             // a single frame: no CRC
+    if ((tail & 0xC0u) == 0x40u && transfer.size() >= 2) {  // the end of a multi-frame transfer
+      std::uint16_t crc = 0xFFFF;
+      auto add = [&crc](std::uint8_t byte) {
+        crc = static_cast<std::uint16_t>(crc ^ (byte << 8));
+        for (int b = 0; b < 8; ++b) crc = static_cast<std::uint16_t>((crc & 0x8000u) ? (crc << 1) ^ 0x1021u : crc << 1);
+      };
+      for (int i = 0; i < 8; ++i) add(static_cast<std::uint8_t>(kRawCommandSignature >> (8 * i)));
+      for (std::size_t i = 2; i < transfer.size(); ++i) add(transfer[i]);
+      EXPECT_EQ(crc, transfer[0] | (transfer[1] << 8)) << "transfer CRC";
+      last.assign(transfer.begin() + 2, transfer.end());
+    }
+  }
+  std::vector<int> values;
+  std::size_t bit = 0;
+  auto bits = [&](int n) {
+    int v = 0;
+    for (int i = 0; i < n; ++i, ++bit) v = (v << 1) | ((last[bit / 8] >> (7 - bit % 8)) & 1);
+    return v;
+  };
+  while (bit + 14 <= 8 * last.size()) {  // tail array: as many int14 as the payload holds
+    const int low = bits(8), high = bits(6);
+    const int v = low | (high << 8);
+    values.push_back(v >= 8192 ? v - 16384 : v);
+  }
+  return values;
+}
+
+}  // namespace
+
+TEST(Bridge, RawCommandDecodedByHandMatchesTheReferenceVector) {
+  // DESIGN's vector: RawCommand [1000 .. 6000] from node 10, priority 8, transfer id 3.
+  std::vector<Frame> bus(2);
+  const std::uint8_t f0[] = {0x8A, 0xEB, 0xE8, 0x0F, 0x40, 0x7B, 0x82, 0x83};
+  const std::uint8_t f1[] = {0xE8, 0x0F, 0x88, 0x4D, 0xC1, 0x70, 0x63};
+  bus[0].id = bus[1].id = 0x0804060A;
+  bus[0].len = 8;
+  bus[1].len = 7;
+  std::copy(std::begin(f0), std::end(f0), bus[0].data);
+  std::copy(std::begin(f1), std::end(f1), bus[1].data);
+  EXPECT_EQ(raw_command_by_hand(bus), (std::vector<int>{1000, 2000, 3000, 4000, 5000, 6000}));
+}
+
+// The DSDL: RawCommand is normalised into [-8192, 8191]; the ESC maps 0..8191 to 0..100 % of
+// its speed range, here the Tilt-Hex's 691.69 rad/s (airframes/tilt-hex.yaml). The int14s on
+// the wire, computed by hand as round(w / 691.69 * 8191), clamped at 8191; then each ESC's
+// speed follows its value.
 TEST(Bridge, RawCommandScalesToTheSpeedRange) {
+  ASSERT_EQ(tilt_hex_rotor().max_speed_radps, 691.69);
   Rig rig(true);
-  for (std::uint64_t t = 0; t < 100'000; t += 2000) rig.tick(std::vector<double>(6, 345.845), t);
-  EXPECT_NEAR(rig.bridge.rotor(3).omega_radps, 345.845, 1.0);
+  const std::vector<double> w = {100.0, 300.0, 500.0, 691.69, 900.0, 0.0};
+  const std::vector<int> on_wire = {1184, 3553, 5921, 8191, 8191, 0};  // 1184.20, 3552.60, 5921.005, 8191, 10657.8
+  for (std::uint64_t t = 0; t < 100'000; t += 2000) rig.tick(w, t);
+  EXPECT_EQ(raw_command_by_hand(rig.bus), on_wire);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(rig.bridge.rotor(i).omega_radps, on_wire[i] / 8191.0 * 691.69, 1.0) << i;
 }
 
 TEST(Bridge, AnEscSilentFor300msIsOffline) {
