@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -258,6 +259,8 @@ TEST(HilDrill, DefaultDrillFliesLikeSilAndTwoHilRunsAreBitIdentical) {
   const double peak_sil = sil["peak_position_error_m"], peak_hil = hil[0]["peak_position_error_m"];
   EXPECT_NEAR(peak_hil, peak_sil, 0.15 * peak_sil) << "HIL " << peak_hil << " m, SIL " << peak_sil << " m";
   ASSERT_TRUE(hil[0]["recovery_time_s"].is_number()) << hil[0].dump(2);
+  std::printf("measure: tilt-hex-rotor1 recovery time HIL %.3f s, SIL %.3f s; peak position error HIL %.4f m, SIL %.4f m\n",
+              hil[0]["recovery_time_s"].get<double>(), sil["recovery_time_s"].get<double>(), peak_hil, peak_sil);
   EXPECT_NEAR(hil[0]["recovery_time_s"].get<double>(), sil["recovery_time_s"].get<double>(), 0.5);
   EXPECT_TRUE(has_event(hil[0], "fault")) << "the plant reports the ESC's fault, as in SIL";
   EXPECT_GT(state[0].size(), 100000u);
@@ -265,6 +268,34 @@ TEST(HilDrill, DefaultDrillFliesLikeSilAndTwoHilRunsAreBitIdentical) {
   EXPECT_EQ(command[0], command[1]) << "... and the same rotor commands";
   EXPECT_EQ(hil[0]["detection_latency_s"], hil[1]["detection_latency_s"]);
 }
+
+// The recovery of a drill flown over the bus against the same drill in SIL (issue 33): the
+// same verdict, the recovery time (docs/drills.md "Report": on 50 ms medians) within 0.5 s and
+// the peak position error within 15 %. The default drill, tilt-hex-rotor1, is checked the same
+// way in DefaultDrillFliesLikeSilAndTwoHilRunsAreBitIdentical.
+class HilRecoversLikeSil : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(HilRecoversLikeSil, RecoveryTimeWithinHalfASecondAndPeakErrorWithin15Percent) {
+  const std::string drill = GetParam();
+  const auto sil = run_drill(drill + " --sil --quiet", fresh_dir(drill + "-sil"));
+  const auto hil = run_drill(drill + " --hil --quiet", fresh_dir(drill + "-hil"));
+  ASSERT_EQ(sil["verdict"], "recovered") << sil.dump(2);
+  EXPECT_EQ(hil["verdict"], "recovered") << hil.dump(2);
+  ASSERT_TRUE(sil["recovery_time_s"].is_number() && hil["recovery_time_s"].is_number()) << hil.dump(2);
+  const double t_sil = sil["recovery_time_s"], t_hil = hil["recovery_time_s"];
+  const double peak_sil = sil["peak_position_error_m"], peak_hil = hil["peak_position_error_m"];
+  std::printf("measure: %s recovery time HIL %.3f s, SIL %.3f s; peak position error HIL %.4f m, SIL %.4f m\n",
+              drill.c_str(), t_hil, t_sil, peak_hil, peak_sil);
+  EXPECT_NEAR(t_hil, t_sil, 0.5);
+  EXPECT_NEAR(peak_hil, peak_sil, 0.15 * peak_sil);
+}
+
+INSTANTIATE_TEST_SUITE_P(Drills, HilRecoversLikeSil, ::testing::Values("tilt-hex-fig9", "y-hex-rotor1"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           std::string name = p.param;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 // rotor_degrade in HIL: the ESC keeps the commanded speed but the propeller loses thrust;
 // the plant feels it through the motor wiring as the SIL plant does (same verdict, final

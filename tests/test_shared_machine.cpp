@@ -10,6 +10,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -115,6 +117,41 @@ TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
   EXPECT_NE(r.out.find("stale Fast DDS files from /dev/shm"), std::string::npos) << r.out;
   EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
   EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"run", "killed", "hil-dds-domains"})) << r.out;
+}
+
+// Nodes started by hand (`hil node`, docs/multi-host.md) have no launcher to clean up after
+// them. Two controllers SIGKILLed 2 s after they started, one on the run's domain and one on
+// a domain hil never claims (--domain 203): the next `hil node` removes what they left before
+// it starts, and a drill started right after another such kill leaves /dev/shm empty.
+TEST(NothingLeftBehind, HilNodesKilledWithSigkillLeaveNothingForTheNextNodeOrRun) {
+  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
+  const std::string node = kHil + " node controller --config /tmp/src/config.yaml";
+  auto killed_after_2s = [&](const std::string& args, const std::string& out) {
+    return node + args + " >" + out + " 2>&1 & p=$!; sleep 2; kill -KILL $p; wait $p; ";
+  };
+  const Result r = in_private_namespace(
+      kHil + " fly tilt-hex --manoeuvre hover --duration 0.5 --quiet --run-dir /tmp/src >/dev/null 2>&1 || exit 98; " +
+      killed_after_2s("", "/tmp/n1.out") + killed_after_2s(" --domain 203", "/tmp/n2.out") +
+      "echo \"BEGIN killed\"; ls -A /dev/shm; echo \"END killed\"; " + killed_after_2s(" --domain 204", "/tmp/n3.out") +
+      "cat /tmp/n3.out; " + kHil +
+      " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; cat /tmp/run.out; "
+      "rm -f /tmp/run.out /tmp/n?.out; exit $s");
+  ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
+  // The kills left the segments and ports of both domains (so that the test tests something) ...
+  const auto killed = section(r.out, "killed");
+  const bool port_of_203 = std::any_of(killed.begin(), killed.end(), [](const std::string& f) {
+    const std::string prefix = "fastrtps_port";  // RTPS ports of domain d: 7400 + 250 d + offset < 250
+    return f.rfind(prefix, 0) == 0 && (std::atol(f.c_str() + prefix.size()) - 7400) / 250 == 203;
+  });
+  EXPECT_TRUE(port_of_203) << r.out;
+  EXPECT_GE(killed.size(), 6u) << r.out;
+  // ... which the third node removed before it started, and the drill what its kill left.
+  EXPECT_NE(r.out.find("hil node: removed " + std::to_string(killed.size()) + " stale Fast DDS files from /dev/shm"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("\n  removed "), std::string::npos) << "the drill removed nothing\n" << r.out;
+  EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
+  EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"src", "run", "hil-dds-domains"})) << r.out;
 }
 
 // A user account made for the test, removed with its files at the end.

@@ -7,7 +7,6 @@
 
 #include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -26,8 +25,9 @@ namespace {
 // Fast DDS shared-memory files (Fast DDS 2.9 on Linux, as `fastdds shm clean` knows them):
 // a participant's segment fastrtps_<16 chars> with its lock fastrtps_<16 chars>_el, held (flock)
 // while the segment is open; a port fastrtps_port<N> with fastrtps_port<N>_el / _sl locks held
-// by its listeners, and its mutex sem.fastrtps_port<N>_mutex. A lock file nobody holds belongs
-// to a process that died without closing (SIGKILL): the files are stale.
+// by its listeners, and its mutex sem.fastrtps_port<N>_mutex. A lock file nobody holds, of
+// files no process has open or mapped, belongs to a process that died without closing
+// (SIGKILL): the files are stale.
 constexpr const char* kShmDir = "/dev/shm";
 constexpr std::uint32_t kFirstDomain = 1, kLastDomain = 200;
 
@@ -61,13 +61,6 @@ bool lock_held(const std::string& path) {
   return held;
 }
 
-// Younger than 5 s (or gone): possibly a participant setting up right now.
-bool young(const std::string& path) {
-  std::error_code ec;
-  const auto t = fs::last_write_time(path, ec);
-  return ec || fs::file_time_type::clock::now() - t < std::chrono::seconds(5);
-}
-
 // Ports with files in /dev/shm, of `domain` (of every domain when domain < 0).
 std::set<long> ports_in_shm(long domain) {
   std::set<long> out;
@@ -79,18 +72,63 @@ std::set<long> ports_in_shm(long domain) {
   return out;
 }
 
+// The name in /dev/shm of a path a process has open or mapped ("/dev/shm/NAME", maybe with
+// " (deleted)"), or "".
+std::string shm_name_of(const std::string& path) {
+  const std::string prefix = std::string(kShmDir) + "/";
+  if (path.rfind(prefix, 0) != 0) return "";
+  std::string name = path.substr(prefix.size());
+  if (const auto sp = name.find(' '); sp != std::string::npos) name.resize(sp);
+  return name;
+}
+
+// Every /dev/shm file a process (that this user may inspect: all of them for root) has open
+// or mapped, read from /proc once, on the first question.
+class ShmInUse {
+ public:
+  bool has(const std::string& name) {
+    if (!read_) read();
+    return names_.count(name) != 0;
+  }
+
+ private:
+  void read() {
+    read_ = true;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator("/proc", ec)) {
+      const std::string pid = e.path().filename().string();
+      if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::ifstream maps(e.path() / "maps");
+      for (std::string line; std::getline(maps, line);) {
+        if (const auto at = line.find(std::string(kShmDir) + "/"); at != std::string::npos) add(line.substr(at));
+      }
+      std::error_code fd_ec;
+      for (const auto& fd : fs::directory_iterator(e.path() / "fd", fd_ec)) {
+        std::error_code link_ec;
+        add(fs::read_symlink(fd.path(), link_ec).string());
+      }
+    }
+  }
+  void add(const std::string& path) {
+    if (const std::string name = shm_name_of(path); !name.empty()) names_.insert(name);
+  }
+  bool read_ = false;
+  std::set<std::string> names_;
+};
+
 // Removes a stale port (its segment, both locks, its mutex) unless a listener holds one of
-// its locks. A port segment without lock files has no listener left (a sender that died
-// kept it from being removed); young ones are spared. Returns true when nothing of it is left.
-bool remove_port_if_stale(long port, int& removed) {
-  const std::string base = std::string(kShmDir) + "/fastrtps_port" + std::to_string(port);
-  const std::string mutex = std::string(kShmDir) + "/sem.fastrtps_port" + std::to_string(port) + "_mutex";
-  bool any_lock = false;
+// its locks or a process has one of its files open or mapped (a listener setting it up, or
+// a sender). Returns true when nothing of it is left.
+bool remove_port_if_stale(long port, ShmInUse& in_use, int& removed) {
+  const std::string name = "fastrtps_port" + std::to_string(port);
+  const std::string base = std::string(kShmDir) + "/" + name;
+  const std::string mutex = std::string(kShmDir) + "/sem." + name + "_mutex";
   for (const char* l : {"_el", "_sl"}) {
     if (lock_held(base + l)) return false;
-    any_lock = any_lock || fs::exists(base + l);
   }
-  if (!any_lock && ((fs::exists(base) && young(base)) || (fs::exists(mutex) && young(mutex)))) return false;
+  for (const std::string& f : {name, name + "_el", name + "_sl", "sem." + name + "_mutex"}) {
+    if (in_use.has(f)) return false;
+  }
   bool gone = true;
   for (const std::string& f : {base, base + "_el", base + "_sl", mutex}) {
     if (unlink(f.c_str()) == 0)
@@ -103,30 +141,10 @@ bool remove_port_if_stale(long port, int& removed) {
 
 // Cleans the stale ports of `domain`; true when the domain has no port files left (none in
 // use by a live participant, none stale that this user may not remove).
-bool domain_ports_free(std::uint32_t domain, int& removed) {
+bool domain_ports_free(std::uint32_t domain, ShmInUse& in_use, int& removed) {
   bool free = true;
-  for (const long port : ports_in_shm(domain)) free = remove_port_if_stale(port, removed) && free;
+  for (const long port : ports_in_shm(domain)) free = remove_port_if_stale(port, in_use, removed) && free;
   return free;
-}
-
-// Every /dev/shm file some process (that this user may inspect) has mapped.
-std::set<std::string> mapped_shm_names() {
-  std::set<std::string> names;
-  std::error_code ec;
-  const std::string prefix = std::string(kShmDir) + "/";
-  for (const auto& e : fs::directory_iterator("/proc", ec)) {
-    const std::string pid = e.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream maps(e.path() / "maps");
-    for (std::string line; std::getline(maps, line);) {
-      const auto at = line.find(prefix);
-      if (at == std::string::npos) continue;
-      std::string name = line.substr(at + prefix.size());
-      if (const auto sp = name.find(' '); sp != std::string::npos) name.resize(sp);  // " (deleted)"
-      names.insert(name);
-    }
-  }
-  return names;
 }
 
 std::string domain_lock_dir() {
@@ -148,10 +166,12 @@ int open_domain_lock(const std::string& path) {
 
 }  // namespace
 
-int clean_stale_shm() {
-  int removed = 0;
-  // Segments: the _el lock is taken right after the segment is created; skip young ones so
-  // that a participant starting this instant is never caught between the two.
+namespace {
+
+// Segments: stale when nobody holds the lock and no process has the segment or its lock open
+// or mapped (a participant starting this instant has the segment mapped, or the lock file
+// open, before it takes the lock).
+void clean_segments(ShmInUse& in_use, int& removed) {
   std::error_code ec;
   std::vector<std::string> segment_locks;
   for (const auto& e : fs::directory_iterator(kShmDir, ec)) {
@@ -159,30 +179,34 @@ int clean_stale_shm() {
     if (is_segment_lock(name)) segment_locks.push_back(name);
   }
   for (const std::string& name : segment_locks) {
-    const std::string lock = std::string(kShmDir) + "/" + name;
-    if (young(lock) || lock_held(lock)) continue;
-    const std::string segment = lock.substr(0, lock.size() - 3);
+    const std::string segment_name = name.substr(0, name.size() - 3);
+    const std::string lock = std::string(kShmDir) + "/" + name, segment = std::string(kShmDir) + "/" + segment_name;
+    if (lock_held(lock) || in_use.has(name) || in_use.has(segment_name)) continue;
     if (unlink(segment.c_str()) == 0) ++removed;
     if (unlink(lock.c_str()) == 0) ++removed;
   }
-  // Data-sharing pools (fast_datasharing_<writer guid>) have no lock file: the writer and its
-  // readers map them while they live, so a pool nobody maps is stale (`fastdds shm clean`
-  // does not know them).
+}
+
+// Data-sharing pools (fast_datasharing_<writer guid>) have no lock file: the writer and its
+// readers map them while they live, so a pool nobody has open or mapped is stale (`fastdds
+// shm clean` does not know them).
+void clean_pools(ShmInUse& in_use, int& removed) {
+  std::error_code ec;
   std::vector<std::string> pools;
   for (const auto& e : fs::directory_iterator(kShmDir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("fast_datasharing_", 0) == 0 && !young(e.path().string())) pools.push_back(name);
+    if (name.rfind("fast_datasharing_", 0) == 0) pools.push_back(name);
   }
-  if (!pools.empty()) {
-    const std::set<std::string> mapped = mapped_shm_names();
-    for (const std::string& name : pools) {
-      if (!mapped.count(name) && unlink((std::string(kShmDir) + "/" + name).c_str()) == 0) ++removed;
-    }
+  for (const std::string& name : pools) {
+    if (!in_use.has(name) && unlink((std::string(kShmDir) + "/" + name).c_str()) == 0) ++removed;
   }
-  // Ports belong to a domain: clean those of domains no hil run has claimed (holding the
-  // claim while cleaning, so no run can start on that domain meanwhile). A port of a domain
-  // hil never claims (`hil node --domain 203`, another DDS program) is judged by its locks
-  // alone, as `fastdds shm clean` does.
+}
+
+// Ports belong to a domain: clean those of domains no hil run has claimed (holding the claim
+// while cleaning, so no run can start on that domain meanwhile). A port of a domain hil never
+// claims (`hil node --domain 203`, another DDS program) is judged by its locks and its use
+// alone, as `fastdds shm clean` does.
+void clean_ports(ShmInUse& in_use, int& removed) {
   const std::string dir = domain_lock_dir();
   std::set<long> domains;
   for (const long port : ports_in_shm(-1)) {
@@ -190,14 +214,24 @@ int clean_stale_shm() {
     if (domain >= static_cast<long>(kFirstDomain) && domain <= static_cast<long>(kLastDomain))
       domains.insert(domain);
     else
-      remove_port_if_stale(port, removed);
+      remove_port_if_stale(port, in_use, removed);
   }
   for (const long domain : domains) {
     const int fd = open_domain_lock(dir + "/" + std::to_string(domain) + ".lock");
     if (fd < 0) continue;
-    if (flock(fd, LOCK_EX | LOCK_NB) == 0) domain_ports_free(static_cast<std::uint32_t>(domain), removed);
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) domain_ports_free(static_cast<std::uint32_t>(domain), in_use, removed);
     close(fd);
   }
+}
+
+}  // namespace
+
+int clean_stale_shm() {
+  int removed = 0;
+  ShmInUse in_use;
+  clean_segments(in_use, removed);
+  clean_pools(in_use, removed);
+  clean_ports(in_use, removed);
   return removed;
 }
 
@@ -220,8 +254,9 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
 
   const std::uint32_t n = kLastDomain - kFirstDomain + 1;
   const std::uint32_t start = static_cast<std::uint32_t>(getpid()) % n;
-  int in_use = 0, busy_shm = 0, failed = 0;
+  int claimed = 0, busy_shm = 0, failed = 0;
   std::string first_failure;
+  ShmInUse in_use;
   for (std::uint32_t k = 0; k < n; ++k) {
     const std::uint32_t id = kFirstDomain + (start + k) % n;
     const std::string path = dir + "/" + std::to_string(id) + ".lock";
@@ -233,7 +268,7 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     }
     if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
       if (errno == EWOULDBLOCK) {
-        ++in_use;
+        ++claimed;
       } else {
         if (first_failure.empty()) first_failure = "cannot lock " + path + ": " + std::strerror(errno);
         ++failed;
@@ -244,7 +279,7 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     // A domain some other DDS participant uses (not a hil run, or a run with --domain), or
     // whose stale ports belong to another user, is not free either.
     int removed = 0;
-    if (!domain_ports_free(id, removed)) {
+    if (!domain_ports_free(id, in_use, removed)) {
       ++busy_shm;
       close(fd);
       continue;
@@ -253,7 +288,7 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
     return fd;
   }
   error = "no free DDS domain id in " + std::to_string(kFirstDomain) + "-" + std::to_string(kLastDomain) + ": " +
-          std::to_string(in_use) + " in use by other hil runs, " + std::to_string(busy_shm) + " with Fast DDS ports in " +
+          std::to_string(claimed) + " in use by other hil runs, " + std::to_string(busy_shm) + " with Fast DDS ports in " +
           kShmDir + " in use or not yours to remove, " + std::to_string(failed) + " not claimable";
   if (!first_failure.empty()) error += " (first: " + first_failure + ")";
   if (failed > 0 && access(dir.c_str(), W_OK) != 0) {
@@ -267,7 +302,8 @@ int claim_domain(std::uint32_t& domain, std::string& error) {
 
 int clean_domain_ports(std::uint32_t domain) {
   int removed = 0;
-  domain_ports_free(domain, removed);
+  ShmInUse in_use;
+  domain_ports_free(domain, in_use, removed);
   return removed;
 }
 

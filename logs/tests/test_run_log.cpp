@@ -234,11 +234,12 @@ TEST(RunLogWriter, OpenErrorsNameThePath) {
 
 // flush_interval is the maximum age of buffered data (run_log_writer.hpp): with no further
 // call to the writer, each record is in the file within it, plus the flusher thread's wake-up
-// (kWakeUp: generous for a loaded machine, and still well below a missed flush, which would
-// be a whole further interval late). Records are written at different phases of its cycle.
+// and this test's polling (kWakeUp: generous for a loaded machine, and still well below a
+// missed flush, which would be a whole further interval late). Records are written at
+// different phases of the flusher's cycle.
 TEST(RunLogWriter, BackgroundFlushBoundsTheAgeOfBufferedData) {
   using Clock = std::chrono::steady_clock;
-  constexpr auto kInterval = std::chrono::milliseconds(50), kWakeUp = std::chrono::milliseconds(30);
+  constexpr auto kInterval = std::chrono::milliseconds(100), kWakeUp = std::chrono::milliseconds(50);
   TempDir dir;
   const std::string path = dir.file("run.hillog");
   WriterConfig config;
@@ -248,7 +249,7 @@ TEST(RunLogWriter, BackgroundFlushBoundsTheAgeOfBufferedData) {
   const auto id = w.add_topic("t", "y", "");
   Clock::duration worst{};
   for (std::uint32_t k = 0; k < 6; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5 + 17 * k));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5 + 31 * k));
     const auto written = Clock::now();
     ASSERT_TRUE(w.write(id, k, k, k, sample_bytes(k)));
     std::uint64_t data_records = 0;

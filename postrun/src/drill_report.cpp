@@ -324,19 +324,41 @@ HtmlReport html_report(const config::RunConfig& rc, const core::Airframe& airfra
   return h;
 }
 
+// For each state from `first` on: the median of `v` over the states from `first` on whose
+// time is within width_s / 2 of its own (the upper one of the two middle values of an even
+// count; fewer states at the ends of the run).
+std::vector<double> centred_median(const std::vector<double>& t_s, const std::vector<double>& v, std::size_t first,
+                                   double width_s) {
+  std::vector<double> out, window;
+  std::size_t lo = first, hi = first;
+  for (std::size_t k = first; k < t_s.size(); ++k) {
+    while (t_s[lo] < t_s[k] - width_s / 2) ++lo;
+    while (hi < t_s.size() && t_s[hi] <= t_s[k] + width_s / 2) ++hi;
+    window.assign(v.begin() + static_cast<std::ptrdiff_t>(lo), v.begin() + static_cast<std::ptrdiff_t>(hi));
+    const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
+    std::nth_element(window.begin(), mid, window.end());
+    out.push_back(*mid);
+  }
+  return out;
+}
+
 }  // namespace
 
 Recovery find_recovery(const std::vector<double>& t_s, const std::vector<double>& e_p_m, const std::vector<double>& rate_radps,
                        double fault_s) {
   Recovery r;
-  double ok_since = kNaN;
-  for (std::size_t k = 0; k < t_s.size(); ++k) {
-    if (t_s[k] < fault_s) continue;
+  const std::size_t first = static_cast<std::size_t>(std::lower_bound(t_s.begin(), t_s.end(), fault_s) - t_s.begin());
+  for (std::size_t k = first; k < t_s.size(); ++k) {
     if (e_p_m[k] > r.peak_position_error_m) {
       r.peak_position_error_m = e_p_m[k];
       r.peak_at_s = t_s[k];
     }
-    const bool ok = e_p_m[k] < kRecoveredPositionErrorM && rate_radps[k] < kRecoveredAngularRateRadps;
+  }
+  const std::vector<double> e_p_median = centred_median(t_s, e_p_m, first, kRecoveredMedianS);
+  const std::vector<double> rate_median = centred_median(t_s, rate_radps, first, kRecoveredMedianS);
+  double ok_since = kNaN;
+  for (std::size_t k = first; k < t_s.size(); ++k) {
+    const bool ok = e_p_median[k - first] < kRecoveredPositionErrorM && rate_median[k - first] < kRecoveredAngularRateRadps;
     if (!ok) {
       ok_since = kNaN;
       r.recovered_at_s = kNaN;
@@ -404,7 +426,7 @@ std::string drill_report_text(const nlohmann::json& r) {
     << (r.value("detection", "").empty() ? "" : "  (" + r["detection"].get<std::string>() + ")") << "\n";
   o << "  peak position error " << num("peak_position_error_m", "%.3f") << " m, " << num("peak_after_fault_s", "%.2f")
     << " s after the fault\n";
-  o << "  recovery time       " << num("recovery_time_s", "%.2f") << " s (|e_p| < 0.1 m and |omega| < 0.05 rad/s held 2 s)\n";
+  o << "  recovery time       " << num("recovery_time_s", "%.2f") << " s (|e_p| < 0.1 m and |omega| < 0.05 rad/s, 50 ms medians, held 2 s)\n";
   if (r.contains("final_rpy_deg")) {
     const auto& a = r["final_rpy_deg"];
     o << "  final attitude      roll " << fmt("%.1f", a[0].get<double>()) << ", pitch " << fmt("%.1f", a[1].get<double>())

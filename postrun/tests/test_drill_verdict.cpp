@@ -1,6 +1,7 @@
 // The drill's recovery and verdict from given figures, without a run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "hil/postrun/drill_report.hpp"
@@ -56,6 +57,54 @@ TEST(FindRecovery, LeavingTheHoverAgainUndoesTheRecovery) {
 TEST(FindRecovery, SpinningIsNotHovering) {
   States s = states(12.0, [](double) { return 0.0; });
   for (double& w : s.rate) w = kRecoveredAngularRateRadps;
+  EXPECT_TRUE(std::isnan(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s));
+}
+
+// States every 2 ms, as the plant publishes them (500 Hz): the position error settled at
+// 0.02 m from 6 s, the angular rate at 0.02 rad/s from 6 s (0.3 before), and `blip` added to
+// the rate from blip_at_s for blip_s.
+States hover_with_rate_blip(double blip_at_s, double blip_s, double blip_radps) {
+  States s;
+  for (int k = 0; k <= 6000; ++k) {
+    const double t = k * 0.002;
+    s.t.push_back(t);
+    s.e_p.push_back(t < 6.0 ? 0.2 : 0.02);
+    const bool in_blip = t >= blip_at_s - 1e-9 && t < blip_at_s + blip_s - 1e-9;
+    s.rate.push_back((t < 6.0 ? 0.3 : 0.02) + (in_blip ? blip_radps : 0.0));
+  }
+  return s;
+}
+
+// The HIL Tilt-Hex of issue 33: one 6 ms |omega| blip just above 0.05 rad/s, 1.5 s into the
+// hold. On the states themselves it restarts the 2 s (recovery at 7.506 s, not 6 s); on the
+// 50 ms medians it does not.
+TEST(FindRecovery, AShortBlipJustOverTheRateBoundDoesNotRestartTheHold) {
+  const States s = hover_with_rate_blip(7.5, 0.006, 0.0301);
+  ASSERT_EQ(std::count_if(s.rate.begin(), s.rate.end(), [&](double w) { return w > 0.05 && w < 0.1; }), 3);
+  EXPECT_NEAR(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s, 6.0, 1e-9);
+  // However high a blip is: 22 ms is under half the median's window (up to 12 states of 2 ms).
+  EXPECT_NEAR(find_recovery(s.t, s.e_p, hover_with_rate_blip(7.5, 0.022, 5.0).rate, 5.0).recovered_at_s, 6.0, 1e-9);
+}
+
+// What lasts longer than half the window is no blip: the hold restarts after it, within a
+// few states of its end (the median's half width, 25 ms).
+TEST(FindRecovery, AnExcursionLongerThanHalfTheMedianWindowRestartsTheHold) {
+  for (const double len_s : {0.03, 0.1, 1.0}) {
+    const States s = hover_with_rate_blip(7.5, len_s, 0.0301);
+    const double at = find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s;
+    EXPECT_GT(at, 7.5) << len_s << " s";
+    EXPECT_NEAR(at, 7.5 + len_s, kRecoveredMedianS / 2 + 1e-9) << len_s << " s";
+  }
+  // ... and the same on the position error.
+  States s = hover_with_rate_blip(0, 0, 0);
+  for (std::size_t k = 0; k < s.t.size(); ++k) s.e_p[k] += s.t[k] >= 8.0 && s.t[k] < 8.2 ? 0.1 : 0.0;
+  EXPECT_NEAR(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s, 8.2, kRecoveredMedianS / 2 + 1e-9);
+}
+
+// A rate over the bound with single states below it is not hovering either.
+TEST(FindRecovery, ShortDipsUnderTheBoundAreNoHover) {
+  States s = hover_with_rate_blip(0, 0, 0);
+  for (std::size_t k = 0; k < s.t.size(); ++k) s.rate[k] = k % 5 == 0 ? 0.0 : 0.06;
   EXPECT_TRUE(std::isnan(find_recovery(s.t, s.e_p, s.rate, 5.0).recovered_at_s));
 }
 

@@ -177,8 +177,8 @@ TEST(Bridge, RawCommandDecodedByHandMatchesTheReferenceVector) {
 TEST(Bridge, RawCommandScalesToTheSpeedRange) {
   ASSERT_EQ(tilt_hex_rotor().max_speed_radps, 691.69);
   Rig rig(true);
-  const std::vector<double> w = {100.0, 300.0, 500.0, 691.69, 900.0, 0.0};
-  const std::vector<int> on_wire = {1184, 3553, 5921, 8191, 8191, 0};  // 1184.20, 3552.60, 5921.005, 8191, 10657.8
+  const std::vector<double> w = {150.0, 300.0, 500.0, 691.69, 900.0, 0.0};
+  const std::vector<int> on_wire = {1776, 3553, 5921, 8191, 8191, 0};  // 1776.30, 3552.60, 5921.005, 8191, 10657.8
   for (std::uint64_t t = 0; t < 100'000; t += 2000) rig.tick(w, t);
   EXPECT_EQ(raw_command_by_hand(rig.bus), on_wire);
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(rig.bridge.rotor(i).omega_radps, on_wire[i] / 8191.0 * 691.69, 1.0) << i;

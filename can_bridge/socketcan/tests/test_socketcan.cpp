@@ -7,7 +7,6 @@
 #include "hil/can/socketcan.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -104,23 +103,6 @@ TEST(SocketCanOpen, ErrorNamesInterfaceAndErrno) {
       EXPECT_NE(what.find("run inside the vcan sandbox"), std::string::npos) << what;
     }
   }
-}
-
-// Informative: the cost of a syscall and a clock read here (~40 us each inside UML).
-TEST(SocketCanMeasure, SyscallCost) {
-  constexpr int n = 2000;
-  auto t0 = Clock::now();
-  for (int i = 0; i < n; ++i) (void)::syscall(SYS_getppid);
-  auto t1 = Clock::now();
-  timespec ts{};
-  for (int i = 0; i < n; ++i) clock_gettime(CLOCK_MONOTONIC, &ts);
-  auto t2 = Clock::now();
-  const double sys_us = std::chrono::duration<double, std::micro>(t1 - t0).count() / n;
-  const double clk_us = std::chrono::duration<double, std::micro>(t2 - t1).count() / n;
-  std::printf("measure: getppid syscall %.2f us, clock_gettime(MONOTONIC) %.2f us\n", sys_us, clk_us);
-  RecordProperty("syscall_us", std::to_string(sys_us));
-  RecordProperty("clock_gettime_us", std::to_string(clk_us));
-  EXPECT_GT(sys_us, 0.0);
 }
 
 // ---- on the bus ----------------------------------------------------------------------------

@@ -15,9 +15,10 @@ int claim_domain(std::uint32_t& domain, std::string& error);
 
 // Removes the Fast DDS shared-memory files in /dev/shm that processes killed without closing
 // (SIGKILL) left behind, as `fastdds shm clean` does: segments whose lock nobody holds, and
-// ports of domains no hil run has claimed; and data-sharing pools no process maps. Files of
-// other users stay (sticky /dev/shm), and so do files younger than 5 s (being set up).
-// Returns the number of files removed.
+// ports whose locks nobody holds, of domains no hil run has claimed; and data-sharing pools.
+// A file some process has open or mapped (/proc/PID/fd and maps: a participant setting it up,
+// a reader) stays, and so do other users' files (sticky /dev/shm). Returns the number of
+// files removed.
 int clean_stale_shm();
 
 // Removes the stale Fast DDS ports of `domain`, one this process has claimed (its claim keeps

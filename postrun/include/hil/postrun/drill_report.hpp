@@ -15,10 +15,13 @@
 namespace hil::postrun {
 
 // Static hover recovered (seed 000 Sec. VI): position error below 0.1 m and angular rate
-// below 0.05 rad/s, held for 2 s.
+// below 0.05 rad/s, held for 2 s; each judged on its median over the kRecoveredMedianS
+// centred on a state, so that a blip shorter than half of it (a few 2 ms states just over a
+// bound) does not restart the 2 s (docs/drills.md "Report").
 inline constexpr double kRecoveredPositionErrorM = 0.1;
 inline constexpr double kRecoveredAngularRateRadps = 0.05;
 inline constexpr double kRecoveredHoldS = 2.0;
+inline constexpr double kRecoveredMedianS = 0.05;
 
 // The vehicle after the fault: its peak position error, and since when static hover held.
 struct Recovery {
@@ -27,9 +30,11 @@ struct Recovery {
   double recovered_at_s = std::numeric_limits<double>::quiet_NaN();  // NaN: not recovered
 };
 
-// From the vehicle states (simulated time, position error, angular rate) at and after
-// `fault_s`: static hover is recovered at the start of the last stretch within the bounds
-// above that lasted at least kRecoveredHoldS.
+// From the vehicle states in time order (simulated time, position error, angular rate) at and after
+// `fault_s`: the peak of the position error (of the states themselves), and static hover
+// recovered at the start of the last stretch whose medians (over the kRecoveredMedianS
+// around each state, of the states at and after `fault_s`) are within the bounds above,
+// when that stretch lasted at least kRecoveredHoldS.
 Recovery find_recovery(const std::vector<double>& t_s, const std::vector<double>& e_p_m, const std::vector<double>& rate_radps,
                        double fault_s);
 
