@@ -120,36 +120,41 @@ TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
 }
 
 // Nodes started by hand (`hil node`, docs/multi-host.md) have no launcher to clean up after
-// them. Two controllers SIGKILLed 2 s after they started, one on the run's domain and one on
-// a domain hil never claims (--domain 203): the next `hil node` removes what they left before
-// it starts, and a drill started right after another such kill leaves /dev/shm empty.
+// them. Three controllers, each SIGKILLed 2 s after it started: on the run's domain, on a
+// domain hil never claims (--domain 203) and on another (--domain 204). Each next `hil node`,
+// and then a drill, removes what the kill before it left as it starts, young as those files
+// are, and the drill leaves /dev/shm empty.
 TEST(NothingLeftBehind, HilNodesKilledWithSigkillLeaveNothingForTheNextNodeOrRun) {
   if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
-  const std::string node = kHil + " node controller --config /tmp/src/config.yaml";
-  auto killed_after_2s = [&](const std::string& args, const std::string& out) {
-    return node + args + " >" + out + " 2>&1 & p=$!; sleep 2; kill -KILL $p; wait $p; ";
+  auto killed_after_2s = [&](const std::string& args, int n) {
+    const std::string k = std::to_string(n);
+    return kHil + " node controller --config /tmp/src/config.yaml" + args + " >/tmp/n.out 2>&1 & p=$!; sleep 2; kill -KILL $p; " +
+           "wait $p; echo \"BEGIN out" + k + "\"; cat /tmp/n.out; echo \"END out" + k + "\"; echo \"BEGIN killed" + k +
+           "\"; ls -A /dev/shm; echo \"END killed" + k + "\"; ";
   };
   const Result r = in_private_namespace(
       kHil + " fly tilt-hex --manoeuvre hover --duration 0.5 --quiet --run-dir /tmp/src >/dev/null 2>&1 || exit 98; " +
-      killed_after_2s("", "/tmp/n1.out") + killed_after_2s(" --domain 203", "/tmp/n2.out") +
-      "echo \"BEGIN killed\"; ls -A /dev/shm; echo \"END killed\"; " + killed_after_2s(" --domain 204", "/tmp/n3.out") +
-      "cat /tmp/n3.out; " + kHil +
-      " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; cat /tmp/run.out; "
-      "rm -f /tmp/run.out /tmp/n?.out; exit $s");
+      killed_after_2s("", 1) + killed_after_2s(" --domain 203", 2) + killed_after_2s(" --domain 204", 3) + kHil +
+      " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; echo \"BEGIN drill\"; cat /tmp/run.out; "
+      "echo \"END drill\"; rm -f /tmp/run.out /tmp/n.out; exit $s");
   ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
-  // The kills left the segments and ports of both domains (so that the test tests something) ...
-  const auto killed = section(r.out, "killed");
-  const bool port_of_203 = std::any_of(killed.begin(), killed.end(), [](const std::string& f) {
-    const std::string prefix = "fastrtps_port";  // RTPS ports of domain d: 7400 + 250 d + offset < 250
+  const auto removed = [](std::size_t n) { return "removed " + std::to_string(n) + " stale Fast DDS files from /dev/shm"; };
+  const auto has_line = [](const std::set<std::string>& lines, const std::string& text) {
+    return std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
+  };
+  for (int k = 1; k <= 3; ++k) {
+    // Each kill left a segment, its lock and ports (so that the test tests something) ...
+    const auto killed = section(r.out, "killed" + std::to_string(k));
+    EXPECT_GE(killed.size(), 3u) << k << "\n" << r.out;
+    // ... which the next node, or the drill, removed before it started.
+    const std::string next = k < 3 ? "out" + std::to_string(k + 1) : "drill";
+    EXPECT_TRUE(has_line(section(r.out, next), removed(killed.size()))) << next << " after kill " << k << "\n" << r.out;
+  }
+  const auto killed2 = section(r.out, "killed2");
+  EXPECT_TRUE(std::any_of(killed2.begin(), killed2.end(), [](const std::string& f) {
+    const std::string prefix = "fastrtps_port";  // RTPS ports of domain d: 7400 + 250 d + an offset below 250
     return f.rfind(prefix, 0) == 0 && (std::atol(f.c_str() + prefix.size()) - 7400) / 250 == 203;
-  });
-  EXPECT_TRUE(port_of_203) << r.out;
-  EXPECT_GE(killed.size(), 6u) << r.out;
-  // ... which the third node removed before it started, and the drill what its kill left.
-  EXPECT_NE(r.out.find("hil node: removed " + std::to_string(killed.size()) + " stale Fast DDS files from /dev/shm"),
-            std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("\n  removed "), std::string::npos) << "the drill removed nothing\n" << r.out;
+  })) << r.out;
   EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
   EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"src", "run", "hil-dds-domains"})) << r.out;
 }
