@@ -10,6 +10,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -18,6 +20,7 @@
 #include <string>
 
 #include "drill_util.hpp"
+#include "required.hpp"
 
 namespace fs = std::filesystem;
 
@@ -82,7 +85,7 @@ const std::string kHil = HIL_BINARY;
 }  // namespace
 
 TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
-  if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
   // The default drill, and one whose controller is killed (SIGKILL) and restarted.
   const Result r =
       in_private_namespace(kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1 && " + kHil +
@@ -96,7 +99,7 @@ TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
 }
 
 TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
-  if (!can_unshare()) GTEST_SKIP() << "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
   // hil and its nodes (they die with it) killed with SIGKILL mid-flight, then a drill.
   const Result r = in_private_namespace(
       kHil +
@@ -114,6 +117,46 @@ TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
   EXPECT_NE(r.out.find("stale Fast DDS files from /dev/shm"), std::string::npos) << r.out;
   EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
   EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"run", "killed", "hil-dds-domains"})) << r.out;
+}
+
+// Nodes started by hand (`hil node`, docs/multi-host.md) have no launcher to clean up after
+// them. Three controllers, each SIGKILLed 2 s after it started: on the run's domain, on a
+// domain hil never claims (--domain 203) and on another (--domain 204). Each next `hil node`,
+// and then a drill, removes what the kill before it left as it starts, young as those files
+// are, and the drill leaves /dev/shm empty.
+TEST(NothingLeftBehind, HilNodesKilledWithSigkillLeaveNothingForTheNextNodeOrRun) {
+  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
+  auto killed_after_2s = [&](const std::string& args, int n) {
+    const std::string k = std::to_string(n);
+    return kHil + " node controller --config /tmp/src/config.yaml" + args + " >/tmp/n.out 2>&1 & p=$!; sleep 2; kill -KILL $p; " +
+           "wait $p; echo \"BEGIN out" + k + "\"; cat /tmp/n.out; echo \"END out" + k + "\"; echo \"BEGIN killed" + k +
+           "\"; ls -A /dev/shm; echo \"END killed" + k + "\"; ";
+  };
+  const Result r = in_private_namespace(
+      kHil + " fly tilt-hex --manoeuvre hover --duration 0.5 --quiet --run-dir /tmp/src >/dev/null 2>&1 || exit 98; " +
+      killed_after_2s("", 1) + killed_after_2s(" --domain 203", 2) + killed_after_2s(" --domain 204", 3) + kHil +
+      " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1; s=$?; echo \"BEGIN drill\"; cat /tmp/run.out; "
+      "echo \"END drill\"; rm -f /tmp/run.out /tmp/n.out; exit $s");
+  ASSERT_NE(r.out.find("script status 0"), std::string::npos) << r.out;
+  const auto removed = [](std::size_t n) { return "removed " + std::to_string(n) + " stale Fast DDS files from /dev/shm"; };
+  const auto has_line = [](const std::set<std::string>& lines, const std::string& text) {
+    return std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
+  };
+  for (int k = 1; k <= 3; ++k) {
+    // Each kill left a segment, its lock and ports (so that the test tests something) ...
+    const auto killed = section(r.out, "killed" + std::to_string(k));
+    EXPECT_GE(killed.size(), 3u) << k << "\n" << r.out;
+    // ... which the next node, or the drill, removed before it started.
+    const std::string next = k < 3 ? "out" + std::to_string(k + 1) : "drill";
+    EXPECT_TRUE(has_line(section(r.out, next), removed(killed.size()))) << next << " after kill " << k << "\n" << r.out;
+  }
+  const auto killed2 = section(r.out, "killed2");
+  EXPECT_TRUE(std::any_of(killed2.begin(), killed2.end(), [](const std::string& f) {
+    const std::string prefix = "fastrtps_port";  // RTPS ports of domain d: 7400 + 250 d + an offset below 250
+    return f.rfind(prefix, 0) == 0 && (std::atol(f.c_str() + prefix.size()) - 7400) / 250 == 203;
+  })) << r.out;
+  EXPECT_EQ(section(r.out, "shm"), std::set<std::string>{}) << r.out;
+  EXPECT_EQ(section(r.out, "tmp"), (std::set<std::string>{"src", "run", "hil-dds-domains"})) << r.out;
 }
 
 // A user account made for the test, removed with its files at the end.
@@ -151,8 +194,30 @@ class TestUser {
   std::string error_;
 };
 
+namespace {
+
+// A copy of root's build that another user may read, in `dir`: hil and its nodes (bin/, found
+// beside hil) and the shipped data hil reads through $HIL_HOME. Root's own clone may be closed
+// to others: the README's `git clone` as root puts it under /root (mode 0700).
+fs::path readable_copy_of_the_build(const fs::path& dir) {
+  fs::create_directories(dir / "bin");
+  for (const auto& e : fs::directory_iterator(fs::path(kHil).parent_path())) {
+    const std::string name = e.path().filename().string();
+    if (name == "hil" || name.rfind("hil-", 0) == 0) fs::copy_file(e.path(), dir / "bin" / name);
+  }
+  for (const char* data : {"airframes", "drills", "dds", "idl"})
+    fs::copy(fs::path(HIL_SOURCE_DIR) / data, dir / data, fs::copy_options::recursive);
+  sh("chmod -R a+rX '" + dir.string() + "' && chmod a+x '" + dir.parent_path().string() + "'");
+  return dir;
+}
+
+}  // namespace
+
 TEST(MultiUser, SecondUserRunsASilDrillAfterRoot) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root: creates a second user (useradd) and runs hil as that user (runuser)";
+  if (geteuid() != 0) {
+    HIL_SKIP_UNLESS_REQUIRED("HIL_SECOND_USER_REQUIRED",
+                             "needs root: creates a second user (useradd) and runs hil as that user (runuser)");
+  }
   // Root first: this creates (or keeps) the shared DDS domain claims in /tmp.
   const fs::path root_run = fresh_dir("root-run");
   hil::test::run_drill("--sil --expect recovered", root_run);
@@ -167,14 +232,17 @@ TEST(MultiUser, SecondUserRunsASilDrillAfterRoot) {
     EXPECT_EQ(f.st_mode & 0444, 0444u) << e.path() << ": every user must be able to open it to lock it";
   }
 
-  // The second user: its own HOME and run directory; the build (root's) is only read.
+  // The second user: its own HOME and run directory; a build it may read (root's copied), and
+  // root's DDS domain claims.
+  const fs::path build = readable_copy_of_the_build(hil::test::scratch_dir("hil-machine") / "build");
   const TestUser user(hil::test::scratch_dir("hil-machine") / "home");
   ASSERT_TRUE(user.ok()) << user.error();
-  const Result can_read = user.run("test -x " + kHil + " && test -r " + HIL_SOURCE_DIR + "/drills/tilt-hex-rotor1.yaml");
-  if (can_read.exit_code != 0) {
-    GTEST_SKIP() << "the build " << kHil << " or the source tree " << HIL_SOURCE_DIR << " is not readable by other users";
-  }
-  const Result r = user.run(kHil + " drill --sil --expect recovered --run-dir run; echo status=\\$?");
+  const std::string hil = "HIL_HOME=" + build.string() + " " + (build / "bin" / "hil").string();
+  const Result can_read = user.run("test -x " + (build / "bin" / "hil").string() + " && test -r " + build.string() +
+                                   "/drills/tilt-hex-rotor1.yaml");
+  ASSERT_EQ(can_read.exit_code, 0) << "the copy " << build << " of the build is not readable by " << user.name() << ": "
+                                   << can_read.out;
+  const Result r = user.run(hil + " drill --sil --expect recovered --run-dir run; echo status=\\$?");
   EXPECT_NE(r.out.find("status=0"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("no free DDS domain"), std::string::npos) << r.out;
   const fs::path home = hil::test::scratch_dir("hil-machine") / "home";
