@@ -61,6 +61,7 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
   if (wall_s > 0 && !o.json_path.empty() && !(std::ofstream(o.json_path) << speed.dump(2) << "\n")) {
     std::cerr << "hil campaign: error: cannot write " << o.json_path << "\n";
   }
+  std::printf("%s\n", out["comparison"]["text"].get<std::string>().c_str());
   const int disagreements = out["disagreements"].get<int>();
   std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
               out["def6_disagreements"].get<int>(),
@@ -152,6 +153,7 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_option("--run-dir", o.run_dir, "Campaign directory (default runs/<time>-campaign-<name>)");
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
   add_secure_options(cmd, o.secure);
+  add_controller_options(cmd, o.controller);
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
 }
 
@@ -164,6 +166,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   } catch (const config::ConfigError& e) {
     return error(e.what());
   }
+  if (const std::string why = apply_controller_option(o.controller, c.controller); !why.empty()) return error(why);
   config::RunConfig secure_probe;  // the campaign's nodes, to check their security files once
   secure_probe.wiring = c.wiring;
   if (const std::string why = apply_secure_run(o.secure, secure_probe); !why.empty()) return error(why);

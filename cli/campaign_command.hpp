@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "controller_option.hpp"
 #include "security_command.hpp"
 
 namespace hil::cli {
@@ -20,6 +21,7 @@ struct CampaignOptions {
   int parallel = 0;       // 0: the file's
   std::string json_path;  // --json FILE: the speed figures as one JSON object
   SecureRun secure;       // --secure: every drill with it
+  ControllerOption controller;  // --controller: every drill with it, over the file's
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);

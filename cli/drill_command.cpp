@@ -55,6 +55,7 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
                 "A real-time HIL drill in the vcan sandbox (the bus there at about half of real time): run anyway (refused otherwise)");
   add_view_option(cmd, o.view);
   add_secure_options(cmd, o.secure);
+  add_controller_options(cmd, o.controller);
 }
 
 namespace {
@@ -99,6 +100,8 @@ config::RunConfig drill_run_config(const DrillOptions& o, const config::DrillFil
   rc.stop_opposite = d.stop_opposite;
   rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
   rc.can_iface = o.can_iface;
+  rc.controller_command = d.controller.command;
+  rc.controller_version = d.controller.version;
   launch::allow_for_the_sandbox(rc);
   return rc;
 }
@@ -108,7 +111,8 @@ int fly_drill(const DrillOptions& o, const config::RunConfig& rc, const config::
   std::cerr << "hil drill: " << rc.drill << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
             << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode) << ", "
             << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
-            << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "") << "\n";
+            << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "")
+            << (rc.controller_command.empty() ? "" : ", controller " + rc.controller_command) << "\n";
   // The summary's verdict judges the report: real time not held, or a log that lost most of
   // a topic, is not a completed run (the report says so and the exit status is 3).
   const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
@@ -144,6 +148,7 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return error(e.what());
   }
   if (const std::string why = apply_wiring_override(o.wiring, d); !why.empty()) return error(why);
+  if (const std::string why = apply_controller_option(o.controller, d.controller); !why.empty()) return error(why);
   const bool realtime = d.time_mode == config::TimeMode::kRealtime;
   if (const std::string why = launch::realtime_hil_refusal(realtime, d.wiring == config::Wiring::kHil, o.realtime_anyway);
       !why.empty()) {

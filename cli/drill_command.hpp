@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "controller_option.hpp"
 #include "security_command.hpp"
 #include "view_command.hpp"
 
@@ -23,6 +24,7 @@ struct DrillOptions {
   std::string can_iface = "vcan0";
   ViewRequest view;  // --view [PORT]
   SecureRun secure;  // --secure
+  ControllerOption controller;  // --controller: over the drill file's
   std::vector<std::string> argv;
 };
 

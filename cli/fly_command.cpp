@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -67,6 +68,12 @@ std::string apply_nodes(const FlyOptions& o, config::RunConfig& rc) {
   rc.ground_station = !o.no_record;
   rc.wiring = o.hil ? config::Wiring::kHil : config::Wiring::kSil;
   if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return why;
+  config::ControllerCommand controller;
+  if (const std::string why = apply_controller_option(o.controller, controller); !why.empty()) return why;
+  if (controller.given() && std::find(o.remote.begin(), o.remote.end(), "controller") != o.remote.end())
+    return "--controller and --remote controller exclude each other";
+  rc.controller_command = controller.command;
+  rc.controller_version = controller.version;
   rc.remote_nodes = o.remote;
   if (!o.remote.empty()) rc.ready_timeout_s = std::max(rc.ready_timeout_s, 600.0);  // people start them
   if (!o.profile.empty()) {
@@ -121,6 +128,7 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   cmd->add_flag("--no-record", o.no_record, "Run without the ground station (no run log; for benchmarks)");
   add_view_option(cmd, o.view);
   add_secure_options(cmd, o.secure);
+  add_controller_options(cmd, o.controller);
   cmd->add_option("--remote", o.remote,
                   "Nodes not to start here (comma-separated: controller, can_bridge, ground_station): started by\n"
                   "hand with `hil node NAME --config RUN/config.yaml`, here or on other hosts (docs/multi-host.md);\n"
@@ -186,7 +194,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
 
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)
             << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain "
-            << rc.domain_id << "\n";
+            << rc.domain_id << (rc.controller_command.empty() ? "" : ", controller " + rc.controller_command) << "\n";
 
   const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
   const std::string& exit_reason = run.session.exit_reason;  // of the processes

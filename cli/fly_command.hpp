@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "controller_option.hpp"
 #include "security_command.hpp"
 #include "view_command.hpp"
 
@@ -35,6 +36,7 @@ struct FlyOptions {
   SecureRun secure;               // --secure
   std::vector<std::string> remote;  // --remote: nodes started by hand (hil node)
   std::string profile;              // --profile: the Fast DDS profile of this host's nodes
+  ControllerOption controller;      // --controller: the user's own
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 

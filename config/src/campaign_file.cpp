@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "controller_yaml.hpp"
 #include "fault_yaml.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "yaml_fields.hpp"
@@ -23,7 +24,8 @@ CampaignFile load_campaign_file(const std::string& path, const std::string& airf
   }
   const Map m(
       root, path, "",
-      {"name", "airframes", "losses", "seeds", "wiring", "time_mode", "duration_s", "fault_at_s", "parallel", "stop_opposite"});
+      {"name", "airframes", "losses", "seeds", "wiring", "time_mode", "duration_s", "fault_at_s", "parallel", "stop_opposite",
+       "controller"});
   CampaignFile c;
   c.source = path;
   c.name = m.has("name") ? m.text("name") : std::filesystem::path(path).stem().string();
@@ -91,6 +93,7 @@ CampaignFile load_campaign_file(const std::string& path, const std::string& airf
     read_stop_opposite(m, "stop_opposite");
     c.stop_opposite = m.text("stop_opposite");
   }
+  if (m.has("controller")) c.controller = read_controller(m, "controller");
   return c;
 }
 

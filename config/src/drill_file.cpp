@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "controller_yaml.hpp"
 #include "fault_yaml.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "yaml_fields.hpp"
@@ -25,7 +26,7 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
   }
   const Map m(root, path, "",
               {"name", "description", "airframe", "wiring", "time_mode", "duration_s", "seed", "start_W_m", "reference_W_m",
-               "reference_rpy_deg", "ideal_sensor", "ideal_motors", "failsafe", "faults"});
+               "reference_rpy_deg", "ideal_sensor", "ideal_motors", "failsafe", "faults", "controller"});
   DrillFile d;
   d.source = path;
   d.name = m.has("name") ? m.text("name") : fs::path(path).stem().string();
@@ -68,6 +69,7 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
   if (m.has("reference_rpy_deg")) d.reference_rpy_deg = m.vec3("reference_rpy_deg");
   if (m.has("ideal_sensor")) d.ideal_sensor = m.get("ideal_sensor").as<bool>();
   if (m.has("ideal_motors")) d.ideal_motors = m.get("ideal_motors").as<bool>();
+  if (m.has("controller")) d.controller = read_controller(m, "controller");
   if (m.has("failsafe")) {
     const Map f(m.get("failsafe"), path, "failsafe", {"stop_opposite", "hold_position_on_failure"});
     if (f.has("stop_opposite")) {

@@ -83,6 +83,8 @@ RunConfig load_run_config(const std::string& path) {
                "motor_wiring",
                "security_dir",
                "remote_nodes",
+               "controller_command",
+               "controller_version",
                "drill",
                "faults",
                "stop_opposite",
@@ -172,6 +174,8 @@ RunConfig load_run_config(const std::string& path) {
       c.remote_nodes.push_back(n);
     }
   }
+  if (m.has("controller_command")) c.controller_command = m.text("controller_command");
+  if (m.has("controller_version")) c.controller_version = m.text("controller_version");
   c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
   require(c.esc_status_rate_hz > 0 && c.esc_status_rate_hz <= c.control_rate_hz, m.where("esc_status_rate_hz"),
           "must be > 0 and at most control_rate_hz");
@@ -244,6 +248,9 @@ void save_run_config(const RunConfig& c, const std::string& path) {
     for (const std::string& n : c.remote_nodes) e << n;
     e << YAML::EndSeq;
   }
+  // Runs of hil-controller unchanged.
+  if (!c.controller_command.empty()) e << YAML::Key << "controller_command" << YAML::Value << c.controller_command;
+  if (!c.controller_version.empty()) e << YAML::Key << "controller_version" << YAML::Value << c.controller_version;
   e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
   e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
   e << YAML::Key << "discovery_announcement_s" << YAML::Value << c.discovery_announcement_s;

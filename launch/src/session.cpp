@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,9 @@
 #include "hil/launch/fault_scheduler.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/launch/process.hpp"
+#include "hil/config/controller_command.hpp"
+#include "hil/dds/dds.hpp"
+#include "hil/node/wiring.hpp"
 
 namespace hil::launch {
 
@@ -50,11 +54,14 @@ class Progress {
     if (tty_ && shown_) std::cerr << "\n";
   }
   double sim_s() const { return sim_s_; }
+  // The plant's "not ready within" line: the run never started (a peer was not ready).
+  const std::string& not_ready() const { return not_ready_; }
 
  private:
   void line(const std::string& l) {
     log_ << l << "\n";
     log_.flush();
+    if (l.rfind("plant: not ready within", 0) == 0) not_ready_ = l;
     if (l.rfind("progress ", 0) != 0) return;
     double sim = 0, wall = 0, total = 0;
     if (std::sscanf(l.c_str(), "progress sim_s=%lf wall_s=%lf of %lf", &sim, &wall, &total) != 3) return;
@@ -70,7 +77,7 @@ class Progress {
   }
   bool quiet_, tty_, shown_ = false;
   std::ofstream log_;
-  std::string pending_;
+  std::string pending_, not_ready_;
   Clock::time_point last_{};
   double sim_s_ = 0.0;
 };
@@ -81,7 +88,39 @@ bool one_process_per_esc(const config::RunConfig& rc) {
   return std::any_of(rc.faults.begin(), rc.faults.end(), [](const config::Fault& f) { return f.node.rfind("esc", 0) == 0; });
 }
 
+// The last "not ready within" line of a node's log, or "".
+std::string not_ready_line(const std::string& log_path) {
+  std::ifstream in(log_path);
+  std::string found;
+  for (std::string l; std::getline(in, l);) {
+    if (l.find(": not ready within") != std::string::npos) found = l;
+  }
+  return found;
+}
+
 }  // namespace
+
+ForeignCommand foreign_controller(const config::RunConfig& rc, std::vector<std::string> env, int participant_id) {
+  const std::string run_config = rc.run_dir + "/config.yaml";
+  ForeignCommand c;
+  c.argv = config::expand_placeholders(config::split_command(rc.controller_command, "controller_command"), run_config, rc.run_dir,
+                                       rc.domain_id);
+  const bool has_profile =
+      std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr ||
+      std::any_of(env.begin(), env.end(), [](const std::string& e) { return e.rfind("FASTRTPS_DEFAULT_PROFILES_FILE=", 0) == 0; });
+  if (!has_profile) env.push_back("FASTRTPS_DEFAULT_PROFILES_FILE=" + dds::shipped_profile_path());
+  env.insert(env.end(), {"HIL_RUN_CONFIG=" + run_config, "HIL_RUN_DIR=" + rc.run_dir, "HIL_DDS_DOMAIN=" + std::to_string(rc.domain_id),
+                         "HIL_NODE_NAME=controller", std::string("HIL_WIRING=") + config::to_string(rc.wiring),
+                         std::string("HIL_TIME_MODE=") + config::to_string(rc.time_mode),
+                         std::string("HIL_RECORDER=") + (rc.ground_station ? "1" : "0")});
+  if (!rc.security_dir.empty()) {
+    env.push_back("HIL_SECURITY_DIR=" + rc.security_dir);
+    env.push_back("HIL_SECURITY_IDENTITY=" + node::security_identity(node::NodeName::kController, rc.wiring));
+  }
+  if (participant_id >= 0) env.push_back("HIL_DDS_PARTICIPANT_ID=" + std::to_string(participant_id));
+  c.env = std::move(env);
+  return c;
+}
 
 // Measured on 2 cores, SIL hover with the recorder: real-time factor ~13 unpinned, ~15 with
 // the plant and the controller pinned, ~18 with the recorder at nice 10 too, ~21 with every
@@ -144,6 +183,7 @@ class Session {
     progress_.emplace(quiet_, rc_.run_dir + "/plant.log");
     supervise(t0);
     shut_down();
+    explain_not_ready();
     result_.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     return result_;
   }
@@ -153,11 +193,18 @@ class Session {
   // a participant id of its own (16 and up), never the killed one's (dds::Participant).
   void start(const std::string& name, bool restart) {
     std::vector<std::string> dds_args = args_;
-    if (restart) dds_args.insert(dds_args.end(), {"--participant-id", std::to_string(16 + restarts_++ % 16)});
+    const int participant_id = restart ? 16 + restarts_++ % 16 : -1;
+    if (restart) dds_args.insert(dds_args.end(), {"--participant-id", std::to_string(participant_id)});
     if (name == "ground_station") {
       nodes_[name] = spawn_node(name, "hil-ground-station", dds_args);
     } else if (name == "can_bridge") {
       nodes_[name] = spawn_node(name, "hil-can-bridge", dds_args);
+    } else if (name == "controller" && foreign()) {
+      SpawnOptions o = on_host(name);
+      ForeignCommand c = foreign_controller(rc_, o.env, participant_id);
+      o.env = std::move(c.env);
+      const std::vector<std::string> args(c.argv.begin() + 1, c.argv.end());
+      nodes_[name] = spawn(name, c.argv.front(), args, rc_.run_dir + "/controller.log", false, o);
     } else if (name == "controller") {
       nodes_[name] = spawn_node(name, "hil-controller", dds_args);
     } else if (name == "escs") {
@@ -169,6 +216,31 @@ class Session {
       a.insert(a.end(), {"--rotor", std::to_string(std::stoi(name.substr(3)) - 1)});
       if (restart) a.push_back("--restarted");
       nodes_[name] = spawn_node(name, "hil-virtual-esc", a);
+    }
+  }
+
+  bool foreign() const { return !rc_.controller_command.empty(); }
+  // A node as messages name it: the user's controller with its command.
+  std::string who(const std::string& name) const {
+    return name == "controller" && foreign() ? "controller '" + rc_.controller_command + "'" : name;
+  }
+  std::string describe(const std::string& name, const Child& c) const {
+    const bool not_started = name == "controller" && foreign() && c.signal == 0 && c.exit_status == 127;
+    return who(name) + " " + c.describe() + (not_started ? " (it could not be started: see " + rc_.run_dir + "/controller.log)" : "");
+  }
+  // A run that never started because a node was not ready: the plant's and the ground
+  // station's words for it; when they name the user's controller, the run's reason is it.
+  void explain_not_ready() {
+    if (result_.exit_reason == "completed" || result_.exit_reason == "interrupted" || !progress_) return;
+    const std::string plant = progress_->not_ready(), gs = not_ready_line(rc_.run_dir + "/ground_station.log");
+    if (foreign() && (plant.find("controller") != std::string::npos || gs.find("(controller") != std::string::npos)) {
+      result_.exit_reason = "the " + who("controller") + " never became ready within " + std::to_string(std::lround(rc_.ready_timeout_s)) +
+                            " s (it must match every topic of docs/controller.md and then publish NODE_READY on hil/node_state)";
+      for (const std::string& l : {plant, gs}) {
+        if (!l.empty()) result_.exit_reason += "; " + l;
+      }
+    } else if (!plant.empty() && result_.exit_reason.rfind("plant ", 0) == 0) {
+      result_.exit_reason += ": " + plant;
     }
   }
 
@@ -283,7 +355,7 @@ class Session {
       if (c.running || faults_.down(name)) continue;
       // Only the controller and the ground station may end on their own (after the plant).
       if ((name == "controller" || name == "can_bridge") && c.signal == 0 && c.exit_status == 0) continue;
-      return name + " " + c.describe();
+      return describe(name, c);
     }
     return "";
   }
@@ -307,7 +379,7 @@ class Session {
     }
     if (result_.exit_reason == "completed" && nodes_.count("controller") && nodes_["controller"].exit_status != 0 &&
         !faults_.down("controller")) {
-      result_.exit_reason = "controller " + nodes_["controller"].describe();
+      result_.exit_reason = describe("controller", nodes_["controller"]);
     }
     for (auto& [name, c] : nodes_) {
       if (name.rfind("esc", 0) == 0) stop_node(c, std::chrono::milliseconds(2000));  // escs, escN: run until told

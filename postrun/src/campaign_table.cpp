@@ -50,6 +50,15 @@ CampaignRow campaign_row(const launch::CampaignDrill& d, const nlohmann::json& r
 
 }  // namespace
 
+std::string comparison_text(const std::string& controller, int allowed, int recovered_allowed, int recovered) {
+  std::string t = (controller == "hil-controller" ? "hil-controller" : "your controller (" + controller + ")") + " recovered " +
+                  std::to_string(recovered_allowed) + " of the " + std::to_string(allowed) + " loss" + (allowed == 1 ? "" : "es") +
+                  " the theory allows (limit-aware prediction)";
+  if (recovered > recovered_allowed)
+    t += ", and " + std::to_string(recovered - recovered_allowed) + " it does not";
+  return t;
+}
+
 const char* const kCampaignCsvHeader =
     "airframe,failed_rotors,seed,rotors_off,verdict,predicted_hoverable,table_ii_hoverable,agrees,limit_aware_prediction,"
     "agrees_limit_aware,peak_position_error_m,recovery_time_s\n";
@@ -63,17 +72,36 @@ std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>&
 
 nlohmann::json campaign_json(const config::CampaignFile& c, const std::vector<CampaignRow>& rows) {
   int disagreements = 0, def6_disagreements = 0;
+  int allowed = 0, recovered_allowed = 0, def6_allowed = 0, recovered_def6_allowed = 0, recovered = 0;
   nlohmann::json json_rows = nlohmann::json::array();
   for (const CampaignRow& row : rows) {
     def6_disagreements += row.agrees ? 0 : 1;
     disagreements += row.agrees_limit_aware ? 0 : 1;
+    const bool ok = row.verdict == "recovered";
+    const bool limit_allows = row.drill->limit_verdict == core::LimitVerdict::kRecoverable;
+    recovered += ok;
+    allowed += limit_allows;
+    recovered_allowed += limit_allows && ok;
+    def6_allowed += row.drill->predicted_hoverable;
+    recovered_def6_allowed += row.drill->predicted_hoverable && ok;
     json_rows.push_back(row.json);
   }
+  const std::string controller = c.controller.given() ? c.controller.command : "hil-controller";
+  const nlohmann::json comparison = {{"allowed", allowed},
+                                     {"recovered_where_allowed", recovered_allowed},
+                                     {"def6_allowed", def6_allowed},
+                                     {"recovered_where_def6_allowed", recovered_def6_allowed},
+                                     {"recovered", recovered},
+                                     {"text", comparison_text(controller, allowed, recovered_allowed, recovered)}};
   return {{"campaign", c.name},
           {"source", c.source},
+          {"controller", {{"command", controller},
+                          {"version", c.controller.version.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.controller.version)},
+                          {"built_in", !c.controller.given()}}},
           {"drills", json_rows.size()},
           {"disagreements", disagreements},
           {"def6_disagreements", def6_disagreements},
+          {"comparison", comparison},
           {"rows", json_rows}};
 }
 

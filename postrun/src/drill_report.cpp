@@ -47,6 +47,7 @@ struct Trace {
   std::vector<std::vector<double>> omega_t, omega;  // per rotor, from the ESC telemetry
   std::vector<double> ctl_t;
   std::vector<std::uint32_t> saturated;
+  std::vector<StatusSample> status;  // the controller's own view of its rotors
   std::vector<RunEvent> events;  // in simulated-time order, repeats folded
 };
 
@@ -95,6 +96,7 @@ Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
       } else if (topic == dds::topics::kControllerStatus && logs::deserialize_sample(status_type, d->payload, status)) {
         tr.ctl_t.push_back(1e-9 * static_cast<double>(status.sim_time_ns()));
         tr.saturated.push_back(status.saturated_rotors_mask());
+        tr.status.push_back({tr.ctl_t.back(), status.failed_rotors_mask()});
       } else if (topic == dds::topics::kRunEvent && logs::deserialize_sample(event_type, d->payload, ev)) {
         tr.events.push_back({1e-9 * static_cast<double>(ev.sim_time_ns()), std::string(ev.node()), std::string(ev.kind()),
                              std::string(ev.text()), static_cast<int>(ev.severity()), 1});
@@ -141,6 +143,7 @@ struct Detection {
   std::string text;
   bool no_static_hover = false;
   std::string stopped_because;  // " (node: text)" of the first peer_silent or intruder event, or ""
+  std::string intruder;         // "node: text" of the first intruder event, or ""
 };
 
 Detection find_detection(const std::vector<RunEvent>& events, double fault_s) {
@@ -151,6 +154,7 @@ Detection find_detection(const std::vector<RunEvent>& events, double fault_s) {
       d.text = e.text;
     }
     d.no_static_hover |= e.kind == "no_static_hover";
+    if (e.kind == "intruder" && d.intruder.empty()) d.intruder = e.node + ": " + e.text;
     if ((e.kind == "peer_silent" || e.kind == "intruder") && d.stopped_because.empty()) {
       d.stopped_because = " (" + e.node + ": " + (e.kind == "intruder" ? "intruder: " : "") + e.text + ")";
     }
@@ -163,10 +167,27 @@ struct Figures {
   FaultTiming fault;
   double t0 = 0.0;  // the fault's time, 0 without one: latencies are counted from it
   Detection detection;
+  std::string detection_source;  // DetectionReport::source
   Recovery recovery;
   bool on_ground = false;
   Verdict verdict;
 };
+
+// The detection as the controller reported it (controller_detection); the event's words
+// when it gave any.
+void apply_detection_report(const Trace& tr, bool has_fault, Figures& fig) {
+  const DetectionReport dr = controller_detection(tr.status, fig.detection.t_s, fig.t0);
+  fig.detection.t_s = dr.t_s;
+  fig.detection_source = dr.source;
+  if (!has_fault || !fig.detection.text.empty()) return;
+  if (dr.source == "not reported") {
+    fig.detection.text = "not reported (the controller wrote no hil/controller_status and no loss_detected event)";
+  } else if (!std::isfinite(dr.t_s)) {
+    fig.detection.text = "not detected (the controller's status never marked a rotor failed)";
+  } else {
+    fig.detection.text = "failed_rotors_mask set in hil/controller_status";
+  }
+}
 
 nlohmann::json since_fault(double t_s, double t0) {
   return std::isfinite(t_s) ? nlohmann::json(t_s - t0) : nlohmann::json(nullptr);
@@ -191,6 +212,7 @@ void add_fault_and_events(const config::RunConfig& rc, const launch::SessionResu
   r["events"] = events;
   r["detection_latency_s"] = since_fault(fig.detection.t_s, fig.t0);
   r["detection"] = fig.detection.text;
+  r["detection_source"] = fig.detection_source;
   r["peak_position_error_m"] = fig.recovery.peak_position_error_m;
   r["peak_after_fault_s"] = since_fault(fig.recovery.peak_at_s, fig.t0);
   r["recovery_time_s"] = std::isfinite(fig.recovery.recovered_at_s)
@@ -259,6 +281,9 @@ nlohmann::json report_json(const config::RunConfig& rc, const core::Airframe& ai
   r["time_mode"] = config::to_string(rc.time_mode);
   r["seed"] = rc.seed;
   r["exit_reason"] = session.exit_reason;
+  r["controller"] = {{"command", rc.controller_command.empty() ? "hil-controller" : rc.controller_command},
+                     {"version", rc.controller_version.empty() ? nlohmann::json(nullptr) : nlohmann::json(rc.controller_version)},
+                     {"built_in", rc.controller_command.empty()}};
   r["log"] = log_info;
   add_fault_and_events(rc, session, tr, fig, r);
   add_final_state(tr, fig.on_ground, r);
@@ -276,10 +301,12 @@ std::vector<std::pair<std::string, std::string>> html_summary(const config::RunC
   const Detection& d = fig.detection;
   const Recovery& rec = fig.recovery;
   return {{"airframe", airframe.name},
+          {"controller", rc.controller_command.empty() ? "hil-controller" : rc.controller_command +
+                                                                                (rc.controller_version.empty() ? "" : " (" + rc.controller_version + ")")},
           {"wiring / time", std::string(config::to_string(rc.wiring)) + " / " + config::to_string(rc.time_mode)},
           {"fault", fig.fault.what + (std::isfinite(fig.fault.t_s) ? " at " + fmt("%.3f", fig.fault.t_s) + " s" : "")},
           {"verdict", fig.verdict.verdict + ": " + fig.verdict.why},
-          {"detection latency", std::isfinite(d.t_s) ? fmt("%.3f s", d.t_s - t0) + " (" + d.text + ")" : "-"},
+          {"detection latency", std::isfinite(d.t_s) ? fmt("%.3f s", d.t_s - t0) + " (" + d.text + ")" : d.text.empty() ? "-" : d.text},
           {"peak position error", fmt("%.3f m", rec.peak_position_error_m) +
                                       (std::isfinite(rec.peak_at_s) ? fmt(", %.2f s after the fault", rec.peak_at_s - t0) : "")},
           {"recovery time", std::isfinite(rec.recovered_at_s) ? fmt("%.2f s", rec.recovered_at_s - t0) : "-"},
@@ -348,7 +375,19 @@ Recovery find_recovery(const std::vector<double>& t_s, const std::vector<double>
   return r;
 }
 
+DetectionReport controller_detection(const std::vector<StatusSample>& status, double loss_event_s, double fault_s) {
+  if (!status.empty()) {
+    for (const StatusSample& s : status) {
+      if (s.t_s >= fault_s - 1e-9 && s.failed_mask != 0) return {s.t_s, "controller_status"};
+    }
+    return {kNaN, "controller_status"};
+  }
+  if (std::isfinite(loss_event_s)) return {loss_event_s, "run_event"};
+  return {kNaN, "not reported"};
+}
+
 Verdict drill_verdict(const DrillOutcome& o) {
+  if (!o.intruder.empty()) return {"lost", "a topic written by a participant that does not own it: " + o.intruder};
   const bool completed = o.exit_reason == "completed";
   if (o.on_ground || !o.flew || !(o.final_position_error_m < 1.0) || !completed) {
     return {"lost", o.on_ground  ? "on the ground"
@@ -371,6 +410,7 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   fig.fault = first_fault(rc, session);
   fig.t0 = std::isfinite(fig.fault.t_s) ? fig.fault.t_s : 0.0;
   fig.detection = find_detection(tr.events, fig.t0);
+  apply_detection_report(tr, std::isfinite(fig.fault.t_s), fig);
   fig.recovery = find_recovery(tr.t, tr.e_p, tr.rate, fig.t0);
   const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
   fig.on_ground = plant.value("on_ground", false) || (!tr.z.empty() && tr.z.back() <= rc.ground_z_m + 0.05);
@@ -383,6 +423,7 @@ nlohmann::json write_drill_report(const config::RunConfig& rc, const config::Air
   outcome.no_static_hover = fig.detection.no_static_hover;
   outcome.fault_s = fig.t0;
   outcome.recovered_at_s = fig.recovery.recovered_at_s;
+  outcome.intruder = fig.detection.intruder;
   fig.verdict = drill_verdict(outcome);
 
   const nlohmann::json r = report_json(rc, airframe, session, tr, fig, log_info);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/config/controller_command.hpp"
 #include "hil/config/run_config.hpp"
 
 namespace hil::config {
@@ -22,6 +23,7 @@ struct CampaignFile {
   double fault_at_s = 2.0;
   int parallel = 2;
   std::string stop_opposite;  // empty: each airframe's policy
+  ControllerCommand controller;  // `controller:`: flies every drill (docs/controller.md)
 };
 
 // Throws ConfigError naming the file, line, field and value.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/config/controller_command.hpp"
 #include "hil/config/run_config.hpp"
 
 namespace hil::config {
@@ -29,6 +30,7 @@ struct DrillFile {
   bool hold_position_on_failure = false;
   bool hold_position_given = false;
   std::vector<Fault> faults;  // sorted by time
+  ControllerCommand controller;  // `controller:` (docs/controller.md); none: hil-controller
 };
 
 // Throws ConfigError naming the file, line, field and value.

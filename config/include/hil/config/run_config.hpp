@@ -100,6 +100,11 @@ struct RunConfig {
   // by the launcher, which starts the others and waits for these: controller, can_bridge,
   // ground_station (the plant, whose clock the launcher follows, stays with it).
   std::vector<std::string> remote_nodes;
+  // A controller of the user's own (docs/controller.md): the command the launcher starts as
+  // the controller node instead of hil-controller (its program an absolute path), and the
+  // version the user gave. Empty: ours.
+  std::string controller_command;
+  std::string controller_version;
 
   // Fault drill: the schedule, and the failsafe policy (the airframe's, unless the drill overrides).
   std::string drill;  // drill name; empty for `hil fly`

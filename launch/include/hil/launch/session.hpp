@@ -45,6 +45,20 @@ struct Placement {
 };
 Placement lockstep_placement(const config::RunConfig& rc, const std::string& name, const std::vector<int>& cpus);
 
+// A controller of the user's own (rc.controller_command; docs/controller.md): its command
+// line, placeholders filled in, and the variables the launcher adds to its environment:
+// HIL_RUN_CONFIG, HIL_RUN_DIR, HIL_DDS_DOMAIN, HIL_NODE_NAME (controller), HIL_WIRING,
+// HIL_TIME_MODE, HIL_RECORDER (1: a ground station records the run), with --secure
+// HIL_SECURITY_DIR and HIL_SECURITY_IDENTITY, for a restart HIL_DDS_PARTICIPANT_ID
+// (`participant_id` >= 0), and FASTRTPS_DEFAULT_PROFILES_FILE (the shipped loopback profile)
+// unless `env` or this process' environment sets it already. `env` (e.g. the CAN segment's
+// host side) is kept.
+struct ForeignCommand {
+  std::vector<std::string> argv;
+  std::vector<std::string> env;
+};
+ForeignCommand foreign_controller(const config::RunConfig& rc, std::vector<std::string> env, int participant_id);
+
 // The run directory and its config.yaml must exist. `n_rotors` sizes the HIL wiring.
 SessionResult run_session(const config::RunConfig& rc, int n_rotors, bool quiet);
 

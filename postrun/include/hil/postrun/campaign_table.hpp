@@ -28,8 +28,14 @@ std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>&
 
 extern const char* const kCampaignCsvHeader;
 
+// "your controller (CMD) recovered 4 of the 6 losses the theory allows (limit-aware
+// prediction)": of the drills the limit-aware analysis predicts recoverable, how many the
+// controller recovered (and how many it recovered beyond them).
+std::string comparison_text(const std::string& controller, int allowed, int recovered_allowed, int recovered);
+
 // campaign.json's content. Its `disagreements` (and the exit status) count the limit-aware
-// prediction (it implies Def. 6); Def. 6 alone is counted beside it.
+// prediction (it implies Def. 6); Def. 6 alone is counted beside it; `comparison` says how
+// many of the losses the theory allows the controller recovered.
 nlohmann::json campaign_json(const config::CampaignFile& c, const std::vector<CampaignRow>& rows);
 
 }  // namespace hil::postrun

@@ -43,6 +43,7 @@ struct DrillOutcome {
   bool no_static_hover = false;  // the controller found no static hover with the rotors left
   double fault_s = 0.0;
   double recovered_at_s = std::numeric_limits<double>::quiet_NaN();
+  std::string intruder;  // an "intruder" event's text: a topic written by a participant that does not own it
 };
 
 struct Verdict {
@@ -51,8 +52,22 @@ struct Verdict {
 };
 
 // recovered = static hover held after the fault; lost = on the ground, no static hover left,
-// or the run could not go on; degraded = airborne but not settled.
+// the run could not go on, or a topic was written by a participant that does not own it
+// (the run's data is not the nodes' own); degraded = airborne but not settled.
 Verdict drill_verdict(const DrillOutcome& o);
+
+// The controller's own report of the loss: the first hil/controller_status sample at or
+// after the fault that marks a rotor failed (failed_rotors_mask != 0); without any status
+// sample, its "loss_detected" event; else none ("not reported", never guessed).
+struct DetectionReport {
+  double t_s = std::numeric_limits<double>::quiet_NaN();  // NaN: not detected or not reported
+  std::string source;  // "controller_status", "run_event" or "not reported"
+};
+struct StatusSample {
+  double t_s = 0.0;
+  std::uint32_t failed_mask = 0;
+};
+DetectionReport controller_detection(const std::vector<StatusSample>& status, double loss_event_s, double fault_s);
 
 // Reads RUN/run.hlog and the node stats; writes RUN/report.json and RUN/report.html and
 // returns report.json's content.
