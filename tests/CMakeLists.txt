@@ -44,3 +44,24 @@ hil_gtest(test_webdriver browser)
 # The live view in headless Chromium: a SIL drill watched live, a recorded run sought.
 hil_binary_test(test_view sim browser view)
 target_link_libraries(test_view PRIVATE hil_webdriver)
+
+# Your controller in the loop (docs/controller.md): the examples are projects of their own,
+# built apart from this build as a user would (tests/build_example.cmake, a ctest fixture),
+# then flown through --controller and `controller:` (label "sim").
+set(HIL_MINIMAL_CONTROLLER_DIR ${CMAKE_BINARY_DIR}/examples/minimal_controller)
+add_test(NAME examples.build_minimal_controller
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${HIL_SOURCE_DIR}/examples/minimal_controller
+                 -DBINARY_DIR=${HIL_MINIMAL_CONTROLLER_DIR} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/build_example.cmake)
+set_tests_properties(examples.build_minimal_controller PROPERTIES FIXTURES_SETUP hil_examples LABELS "sim;examples" TIMEOUT 900)
+hil_binary_test(test_controller sim multiprocess drill examples)
+# A controller that writes a topic it does not own (Controller.AnIntruderIsNamedAndTheDrillLost).
+add_executable(intruding_controller intruding_controller.cpp)
+target_link_libraries(intruding_controller PRIVATE hil_idl hil_warnings)
+add_dependencies(test_controller intruding_controller hil-controller)
+target_compile_definitions(test_controller PRIVATE MINIMAL_CONTROLLER="${HIL_MINIMAL_CONTROLLER_DIR}/minimal_controller"
+                                                  INTRUDING_CONTROLLER="$<TARGET_FILE:intruding_controller>")
+# Its tests need the fixture (written after hil_gtest's own include file, which names them).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_controller_fixture.cmake
+     "set_tests_properties(\${test_controller_TESTS} PROPERTIES FIXTURES_REQUIRED hil_examples)\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_controller_fixture.cmake)

@@ -138,3 +138,21 @@ TEST(Controller, AControllerThatNeverBecomesReadyIsNamed) {
   EXPECT_NE(why.find("ground_station: not ready within 30 s: hil/rotor_command: 0 of 1 writers (controller)"), std::string::npos)
       << why;
 }
+
+// A controller that writes a topic it does not own (hil/vehicle_state, the plant's) is named
+// by the recorder, and the drill is lost for it however well it flew.
+TEST(Controller, AnIntruderIsNamedAndTheDrillLost) {
+  const fs::path dir = fresh_dir("intruder");
+  const std::string ours = fs::path(HIL_BINARY).parent_path().string() + "/hil-controller";
+  const auto r = run_drill("tilt-hex-rotor1 --sil --quiet --controller '" + std::string(INTRUDING_CONTROLLER) + " " + ours +
+                               " --run-config {run_config}'",
+                           dir);
+  EXPECT_EQ(r["verdict"], "lost") << r.dump(2);
+  const std::string why = r["verdict_reason"];
+  EXPECT_EQ(why.rfind("a topic written by a participant that does not own it: ground_station: hil/vehicle_state (owner: plant): "
+                      "a writer of participant 'controller'",
+                      0),
+            0u)
+      << why;
+  EXPECT_TRUE(hil::test::has_event(r, "intruder")) << r["events"].dump(2);
+}

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 
+#include "hil/config/airframe_file.hpp"
 #include "hil/config/campaign_file.hpp"
 #include "hil/config/controller_command.hpp"
 #include "hil/config/drill_file.hpp"

@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -235,11 +236,12 @@ struct Endpoints {
     dds::Publisher* pub = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     measurement = sub->create_datareader(topic<hil::msg::StateMeasurementPubSubType>("hil/state_measurement"), reader_qos(false));
     telemetry = sub->create_datareader(topic<hil::msg::EscTelemetryPubSubType>("hil/esc_telemetry"), reader_qos(false));
-    state_in = sub->create_datareader(topic<hil::msg::NodeStatePubSubType>("hil/node_state"), reader_qos(true));
+    dds::Topic* node_state = topic<hil::msg::NodeStatePubSubType>("hil/node_state");  // one topic, read and written
+    state_in = sub->create_datareader(node_state, reader_qos(true));
     command = pub->create_datawriter(topic<hil::msg::RotorCommandPubSubType>("hil/rotor_command"), writer_qos(false, realtime));
     status = pub->create_datawriter(topic<hil::msg::ControllerStatusPubSubType>("hil/controller_status"), writer_qos(false, realtime));
     event = pub->create_datawriter(topic<hil::msg::RunEventPubSubType>("hil/run_event"), writer_qos(false, realtime));
-    state_out = pub->create_datawriter(topic<hil::msg::NodeStatePubSubType>("hil/node_state"), writer_qos(true, realtime));
+    state_out = pub->create_datawriter(node_state, writer_qos(true, realtime));
     return measurement && telemetry && state_in && command && status && event && state_out;
   }
 

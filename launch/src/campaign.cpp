@@ -78,7 +78,10 @@ CampaignDrill predicted_drill(const std::string& path, const config::AirframeFil
   d.predicted_hoverable = left.hover.statically_hoverable;
   // The drills start hovering at 1 m (start_W_m in the drill file): the height the transient may use.
   d.limit_verdict = core::limit_verdict(left.hover, left.authority, af.airframe.mass_kg, af.airframe.gravity_mps2, 1.0);
-  d.single_loss_hoverable = core::analyze_airframe(af.airframe, set, false).hover.statically_hoverable;
+  const core::AirframeAnalysis failed_only = core::analyze_airframe(af.airframe, set, false);
+  d.single_loss_hoverable = failed_only.hover.statically_hoverable;
+  d.failed_only_limit_verdict =
+      core::limit_verdict(failed_only.hover, failed_only.authority, af.airframe.mass_kg, af.airframe.gravity_mps2, 1.0);
   return d;
 }
 

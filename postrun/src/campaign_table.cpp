@@ -70,38 +70,62 @@ std::vector<CampaignRow> campaign_rows(const std::vector<launch::CampaignDrill>&
   return rows;
 }
 
+namespace {
+
+// Whether the analysis allows recovering the drill's loss, limit-aware and by Def. 6 alone.
+// Ours is judged on the rotors it will have left (its stop-opposite policy); another
+// controller may stop the opposite rotor or not, so either set of rotors left counts.
+struct Allowed {
+  bool limit_aware = false, def6 = false;
+};
+Allowed theory_allows(const launch::CampaignDrill& d, bool built_in) {
+  const auto ok = [](core::LimitVerdict v) { return v == core::LimitVerdict::kRecoverable; };
+  if (built_in) return {ok(d.limit_verdict), d.predicted_hoverable};
+  return {ok(d.limit_verdict) || ok(d.failed_only_limit_verdict), d.predicted_hoverable || d.single_loss_hoverable};
+}
+
+// campaign.json's `comparison`: of the losses the theory allows, how many the controller recovered.
+nlohmann::json comparison_json(const std::string& controller, bool built_in, const std::vector<CampaignRow>& rows) {
+  int allowed = 0, recovered_allowed = 0, def6_allowed = 0, recovered_def6_allowed = 0, recovered = 0;
+  for (const CampaignRow& row : rows) {
+    const bool ok = row.verdict == "recovered";
+    const Allowed a = theory_allows(*row.drill, built_in);
+    recovered += ok;
+    allowed += a.limit_aware;
+    recovered_allowed += a.limit_aware && ok;
+    def6_allowed += a.def6;
+    recovered_def6_allowed += a.def6 && ok;
+  }
+  return {{"allowed", allowed},
+          {"recovered_where_allowed", recovered_allowed},
+          {"def6_allowed", def6_allowed},
+          {"recovered_where_def6_allowed", recovered_def6_allowed},
+          {"recovered", recovered},
+          {"rotors_left", built_in ? "the controller's stop-opposite policy" : "the failed rotors removed, or also the opposite ones"},
+          {"text", comparison_text(controller, allowed, recovered_allowed, recovered)}};
+}
+
+}  // namespace
+
 nlohmann::json campaign_json(const config::CampaignFile& c, const std::vector<CampaignRow>& rows) {
   int disagreements = 0, def6_disagreements = 0;
-  int allowed = 0, recovered_allowed = 0, def6_allowed = 0, recovered_def6_allowed = 0, recovered = 0;
   nlohmann::json json_rows = nlohmann::json::array();
   for (const CampaignRow& row : rows) {
     def6_disagreements += row.agrees ? 0 : 1;
     disagreements += row.agrees_limit_aware ? 0 : 1;
-    const bool ok = row.verdict == "recovered";
-    const bool limit_allows = row.drill->limit_verdict == core::LimitVerdict::kRecoverable;
-    recovered += ok;
-    allowed += limit_allows;
-    recovered_allowed += limit_allows && ok;
-    def6_allowed += row.drill->predicted_hoverable;
-    recovered_def6_allowed += row.drill->predicted_hoverable && ok;
     json_rows.push_back(row.json);
   }
-  const std::string controller = c.controller.given() ? c.controller.command : "hil-controller";
-  const nlohmann::json comparison = {{"allowed", allowed},
-                                     {"recovered_where_allowed", recovered_allowed},
-                                     {"def6_allowed", def6_allowed},
-                                     {"recovered_where_def6_allowed", recovered_def6_allowed},
-                                     {"recovered", recovered},
-                                     {"text", comparison_text(controller, allowed, recovered_allowed, recovered)}};
+  const bool built_in = !c.controller.given();
+  const std::string controller = built_in ? "hil-controller" : c.controller.command;
   return {{"campaign", c.name},
           {"source", c.source},
           {"controller", {{"command", controller},
                           {"version", c.controller.version.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.controller.version)},
-                          {"built_in", !c.controller.given()}}},
+                          {"built_in", built_in}}},
           {"drills", json_rows.size()},
           {"disagreements", disagreements},
           {"def6_disagreements", def6_disagreements},
-          {"comparison", comparison},
+          {"comparison", comparison_json(controller, built_in, rows)},
           {"rows", json_rows}};
 }
 

@@ -74,6 +74,11 @@ Trace read_trace(const config::RunConfig& rc, int n, nlohmann::json& log_info) {
         topic_of[sch->topic_id] = sch->topic_name;
         continue;
       }
+      if (const auto* e = std::get_if<logs::EventRecord>(&rec.body); e != nullptr && e->text.rfind("intruder: ", 0) == 0) {
+        // The recorder's own finding (a topic only it takes), at the simulated time it had reached.
+        tr.events.push_back({tr.t.empty() ? 0.0 : tr.t.back(), e->source_node, "intruder", e->text.substr(10), 2, 1});
+        continue;
+      }
       const auto* d = std::get_if<logs::DataRecord>(&rec.body);
       if (d == nullptr) continue;
       const std::string& topic = topic_of[d->topic_id];

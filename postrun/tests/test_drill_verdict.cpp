@@ -102,3 +102,41 @@ TEST(DrillVerdict, NoVehicleStateIsLost) {
   o.flew = false;
   EXPECT_EQ(drill_verdict(o).verdict, "lost");
 }
+
+// Detection is the controller's own word (docs/controller.md "Grading"), never guessed.
+TEST(ControllerDetection, TheFirstStatusThatMarksARotorFailedAtOrAfterTheFault) {
+  // Status every 2 ms from 0 to 10 s; rotor 1 marked failed from 5.006 s (and, before the
+  // fault, a spurious mark at 1 s that does not count).
+  std::vector<StatusSample> status;
+  for (int k = 0; k <= 5000; ++k) {
+    const double t = 0.002 * k;
+    status.push_back({t, (k == 500 || k >= 2503) ? 1u : 0u});
+  }
+  const DetectionReport d = controller_detection(status, std::nan(""), 5.0);
+  EXPECT_EQ(d.source, "controller_status");
+  EXPECT_NEAR(d.t_s, 5.006, 1e-12);
+  // A status stream whose mask stays 0 is "not detected", whatever events say.
+  for (StatusSample& s : status) s.failed_mask = 0;
+  const DetectionReport none = controller_detection(status, 5.01, 5.0);
+  EXPECT_EQ(none.source, "controller_status");
+  EXPECT_TRUE(std::isnan(none.t_s));
+}
+
+TEST(ControllerDetection, WithoutAStatusTheLossEventElseNotReported) {
+  const DetectionReport by_event = controller_detection({}, 5.004, 5.0);
+  EXPECT_EQ(by_event.source, "run_event");
+  EXPECT_DOUBLE_EQ(by_event.t_s, 5.004);
+  const DetectionReport nothing = controller_detection({}, std::nan(""), 5.0);
+  EXPECT_EQ(nothing.source, "not reported");
+  EXPECT_TRUE(std::isnan(nothing.t_s));
+}
+
+TEST(DrillVerdict, AnIntruderLosesTheDrillWhateverTheFlight) {
+  DrillOutcome o = airborne(0.01);
+  o.recovered_at_s = 6.0;
+  EXPECT_EQ(drill_verdict(o).verdict, "recovered");
+  o.intruder = "ground_station: hil/vehicle_state (owner: plant): a writer of participant 'controller'";
+  const Verdict v = drill_verdict(o);
+  EXPECT_EQ(v.verdict, "lost");
+  EXPECT_EQ(v.why, "a topic written by a participant that does not own it: " + o.intruder);
+}

@@ -21,6 +21,9 @@ struct CampaignDrill {
   bool predicted_hoverable = false;                                      // Def. 6, with the rotors the controller will have left
   bool single_loss_hoverable = false;                                    // Table II: the failed rotors alone removed
   core::LimitVerdict limit_verdict = core::LimitVerdict::kNotHoverable;  // limit-aware, rotors left
+  // Limit-aware with the failed rotors alone removed: what a controller that stops no other
+  // rotor (another than ours, docs/controller.md) may still recover.
+  core::LimitVerdict failed_only_limit_verdict = core::LimitVerdict::kNotHoverable;
   std::uint32_t disabled = 0;  // rotors off (failed, and stopped opposite ones), bit i = rotor i
 };
 

@@ -3,6 +3,7 @@
 // and saturation, energy per motor (seed 003 eqs. 12-15), CAN bus load, events, verdict.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
