@@ -351,7 +351,7 @@ int run_controller() {
   std::cout << "minimal_controller: ready" << std::endl;
   control_loop(e, law, state_seq);
   publish_state(e, hil::msg::NODE_ENDED, 0, state_seq);
-  for (dds::DataWriter* w : {e.command, e.state_out}) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  for (auto* w : {e.command, e.state_out}) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   std::cout << "minimal_controller: ended" << std::endl;
   return 0;
 }
