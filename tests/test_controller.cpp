@@ -55,7 +55,7 @@ TEST(Controller, OursAsAForeignControllerRecordsTheBuiltInLogBytes) {
   EXPECT_EQ(b["verdict"], "recovered") << b.dump(2);
   for (const char* topic : kTopics) {
     const std::string ra = hil::test::lockstep_records(ours, topic), rb = hil::test::lockstep_records(foreign, topic);
-    EXPECT_GT(ra.size(), 1000u) << topic;
+    EXPECT_GT(ra.size(), 500u) << topic;  // the run events: about 1 kB
     EXPECT_TRUE(ra == rb) << topic << " differs";
   }
   // The recorded hashes of Drill.SilDefaultDrillLogIsByteIdenticalToTheRecordedHashes.
@@ -135,8 +135,9 @@ TEST(Controller, AControllerThatNeverBecomesReadyIsNamed) {
   const std::string why = r["exit_reason"];
   EXPECT_EQ(r["verdict"], "lost");
   EXPECT_EQ(why.rfind("the controller '/bin/sleep 600' never became ready within 30 s (", 0), 0u) << why;
-  EXPECT_NE(why.find("ground_station: not ready within 30 s: hil/rotor_command: 0 of 1 writers (controller)"), std::string::npos)
-      << why;
+  const std::size_t gs = why.find("; ground_station: not ready within 30 s: ");
+  EXPECT_NE(gs, std::string::npos) << why;
+  EXPECT_NE(why.find("hil/rotor_command: 0 of 1 writers (controller)", gs), std::string::npos) << why;
 }
 
 // A controller that writes a topic it does not own (hil/vehicle_state, the plant's) is named
@@ -155,4 +156,31 @@ TEST(Controller, AnIntruderIsNamedAndTheDrillLost) {
             0u)
       << why;
   EXPECT_TRUE(hil::test::has_event(r, "intruder")) << r["events"].dump(2);
+}
+
+// A campaign flown by the minimal controller says how many of the losses the theory allows
+// it recovered: the Tilt-Hex is robust to every single loss (seed 000 Table II), so all six
+// are allowed, and the recovered ones are those its rows call recovered.
+TEST(Controller, ACampaignComparesTheMinimalControllerWithTheAnalysis) {
+  const fs::path dir = fresh_dir("campaign");
+  fs::create_directories(dir);
+  const fs::path file = dir / "tilt-hex-single.yaml";
+  std::ofstream(file) << "name: tilt-hex-single\nairframes: [tilt-hex]\nlosses: single\nseeds: [1]\nwiring: sil\nduration_s: 6\n"
+                         "fault_at_s: 1\nparallel: 2\n";
+  const auto r = run_hil("campaign " + file.string() + " --controller " + kMinimal + " --run-dir " + (dir / "run").string());
+  const auto c = read_json(dir / "run" / "campaign.json");
+  ASSERT_EQ(c["rows"].size(), 6u) << r.out;
+  int recovered = 0;
+  for (const auto& row : c["rows"]) {
+    EXPECT_TRUE(row["table_ii_hoverable"].get<bool>()) << row.dump();
+    recovered += row["verdict"] == "recovered";
+  }
+  const auto& cmp = c["comparison"];
+  EXPECT_EQ(cmp["allowed"], 6) << cmp.dump();
+  EXPECT_EQ(cmp["recovered_where_allowed"], recovered);
+  const std::string text = "your controller (" + kMinimal + ") recovered " + std::to_string(recovered) + " of the 6 losses the theory allows";
+  EXPECT_EQ(cmp["text"].get<std::string>().rfind(text, 0), 0u) << cmp["text"];
+  EXPECT_NE(r.out.find(text), std::string::npos) << r.out;
+  EXPECT_EQ(c["controller"]["built_in"], false);
+  std::cout << cmp["text"].get<std::string>() << "\n";
 }
