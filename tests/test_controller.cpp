@@ -184,3 +184,19 @@ TEST(Controller, ACampaignComparesTheMinimalControllerWithTheAnalysis) {
   EXPECT_EQ(c["controller"]["built_in"], false);
   std::cout << cmp["text"].get<std::string>() << "\n";
 }
+
+// With --secure the user's controller authenticates with an identity of its own (`hil
+// security issue DIR controller`), as docs/controller.md "DDS Security" tells it to.
+TEST(Controller, TheMinimalControllerFliesSecureWithItsOwnIdentity) {
+  const fs::path sec = fresh_dir("security"), dir = fresh_dir("secure");
+  ASSERT_EQ(run_hil("security init " + sec.string()).exit_code, 0);
+  const auto issued = run_hil("security issue " + sec.string() + " controller");
+  ASSERT_EQ(issued.exit_code, 0) << issued.out;
+  const auto r = run_hil("fly tilt-hex --manoeuvre hover --duration 4 --quiet --secure --security-dir " + sec.string() +
+                         " --controller " + kMinimal + " --run-dir " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  const auto s = read_json(dir / "summary.json");
+  EXPECT_EQ(s["exit_reason"], "completed") << r.out;
+  EXPECT_LT(s["final_position_error_m"].get<double>(), 0.05);
+  EXPECT_EQ(s["log"]["samples"]["hil/rotor_command"], 2000);  // 4 s at 500 Hz, every tick answered
+}
