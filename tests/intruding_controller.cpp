@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE (loopback), before the default QoS is read
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name("controller");
   const char* domain = std::getenv("HIL_DDS_DOMAIN");

@@ -225,6 +225,10 @@ struct Endpoints {
   }
 
   bool create(bool realtime) {
+    // The profile the launcher names (FASTRTPS_DEFAULT_PROFILES_FILE: loopback only, or the run's
+    // host-side profile in HIL): loaded before the default QoS is read, or its transports would
+    // not apply (Fast DDS reads the file by itself only at the first create_participant).
+    dds::DomainParticipantFactory::get_instance()->load_profiles();
     dds::DomainParticipantQos qos = dds::DomainParticipantFactory::get_instance()->get_default_participant_qos();
     qos.name(env("HIL_NODE_NAME", "controller"));  // the wiring table's owner of hil/rotor_command
     if (const std::string id = env("HIL_DDS_PARTICIPANT_ID"); !id.empty()) qos.wire_protocol().participant_id = std::stoi(id);
