@@ -15,6 +15,9 @@ hil_binary_test(test_cli_analyze quick cli)
 hil_binary_test(test_fly sim multiprocess)
 # HIL over DroneCAN in the vcan sandbox (label "sandbox": about a minute, one UML boot per run).
 hil_binary_test(test_hil sim sandbox can)
+# Its HilDrill.TheMinimalControllerHoversOverTheBus flies examples/minimal_controller (below).
+set(HIL_MINIMAL_CONTROLLER_DIR ${CMAKE_BINARY_DIR}/examples/minimal_controller)
+target_compile_definitions(test_hil PRIVATE MINIMAL_CONTROLLER="${HIL_MINIMAL_CONTROLLER_DIR}/minimal_controller")
 # Fault drills and campaigns (SIL: label "sim").
 hil_binary_test(test_drill sim multiprocess drill)
 # One machine shared by users and runs: a second user's drill after root's, nothing left in
@@ -48,7 +51,6 @@ target_link_libraries(test_view PRIVATE hil_webdriver)
 # Your controller in the loop (docs/controller.md): the examples are projects of their own,
 # built apart from this build as a user would (tests/build_example.cmake, a ctest fixture),
 # then flown through --controller and `controller:` (label "sim").
-set(HIL_MINIMAL_CONTROLLER_DIR ${CMAKE_BINARY_DIR}/examples/minimal_controller)
 add_test(NAME examples.build_minimal_controller
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${HIL_SOURCE_DIR}/examples/minimal_controller
                  -DBINARY_DIR=${HIL_MINIMAL_CONTROLLER_DIR} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
@@ -65,3 +67,6 @@ target_compile_definitions(test_controller PRIVATE MINIMAL_CONTROLLER="${HIL_MIN
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_controller_fixture.cmake
      "set_tests_properties(\${test_controller_TESTS} PROPERTIES FIXTURES_REQUIRED hil_examples)\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_controller_fixture.cmake)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_hil_fixture.cmake
+     "set_tests_properties(HilDrill.TheMinimalControllerHoversOverTheBus PROPERTIES FIXTURES_REQUIRED hil_examples)\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_hil_fixture.cmake)

@@ -340,3 +340,18 @@ TEST(Hil, RealTimeBusCarriesTheDsdlsTimeSync) {
   const auto esc = read_json(dir / "esc1_stats.json");
   EXPECT_LT(esc["sim_time_s"].get<double>(), 1000.0) << esc.dump();
 }
+
+// A controller of the user's own over the bus (docs/controller.md): the minimal example
+// (built apart, the ctest fixture examples.build_minimal_controller) finds the bridge
+// through the run's host-side profile and hovers the fault-free drill in HIL.
+TEST(HilDrill, TheMinimalControllerHoversOverTheBus) {
+  const fs::path dir = fresh_dir("minimal");
+  const auto r = run_drill(std::string(HIL_SOURCE_DIR) + "/examples/minimal_controller/tilt-hex-hover.yaml --hil --quiet --controller " +
+                               MINIMAL_CONTROLLER,
+                           dir);
+  EXPECT_EQ(r["wiring"], "hil");
+  EXPECT_EQ(r["exit_reason"], "completed") << r.dump(2);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2);
+  EXPECT_LT(r["final_position_error_m"].get<double>(), 0.05);
+  EXPECT_EQ(r["controller"]["built_in"], false);
+}
