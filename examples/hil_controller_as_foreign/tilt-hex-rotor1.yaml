@@ -1,8 +1,8 @@
 # The default drill (drills/tilt-hex-rotor1.yaml), flown by our own hil-controller started as
 # a controller of somebody else's would be (docs/controller.md): through `controller:`, found
-# in $PATH (put the testbed's build directory there), its run configuration given by the
+# in $PATH (put the testbed's build/bin directory there), its run configuration given by the
 # {run_config} placeholder. In lockstep it records the same log bytes as the built-in path.
-#   PATH=$PWD/build:$PATH hil drill examples/hil_controller_as_foreign/tilt-hex-rotor1.yaml --sil
+#   PATH=$PWD/build/bin:$PATH hil drill examples/hil_controller_as_foreign/tilt-hex-rotor1.yaml --sil
 name: tilt-hex-rotor1-as-foreign
 description: "Tilt-Hex (35, 25, 0) hovering at 1 m, rotor 1 fails at 5 s; hil-controller as a foreign controller"
 airframe: tilt-hex
