@@ -1,11 +1,12 @@
 # logs/: the run log, an append-only binary file per run (format: FORMAT.md). Targets:
-#   hil_logs         writer, reader, summary (no DDS: zlib's crc32 only)
+#   hil_logs         writer, reader, summary (no DDS: zlib's crc32, libzstd for format 1.2 chunks)
 #   hil_logs_export  CDR decoders by type (hil_idl) and CSV export
 #   hil_log_command  the `hil log` subcommand (include "log_command.hpp")
 #   test_logs        unit tests (ctest labels: quick, logs)
 #   bench_run_log    write/read throughput (not a test; run by hand)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # Debian: libzstd-dev
 
 add_library(hil_logs
   src/record_codec.cpp
@@ -13,7 +14,7 @@ add_library(hil_logs
   src/run_log_reader.cpp
   src/summary.cpp)
 target_include_directories(hil_logs PUBLIC include PRIVATE src)
-target_link_libraries(hil_logs PUBLIC Threads::Threads PRIVATE ZLIB::ZLIB hil_warnings)
+target_link_libraries(hil_logs PUBLIC Threads::Threads PRIVATE ZLIB::ZLIB PkgConfig::ZSTD hil_warnings)
 
 add_library(hil_logs_export
   src/decoders.cpp
@@ -32,10 +33,11 @@ add_executable(test_logs
   tests/test_export.cpp
   tests/test_log_command.cpp
   tests/test_can_frames.cpp
-  tests/test_attachments.cpp)
+  tests/test_attachments.cpp
+  tests/test_chunks.cpp)
 # src/: the tests also poke at the byte-level format.
 target_include_directories(test_logs PRIVATE src)
-target_link_libraries(test_logs PRIVATE hil_log_command hil_logs_export ZLIB::ZLIB hil_warnings GTest::gtest_main)
+target_link_libraries(test_logs PRIVATE hil_log_command hil_logs_export ZLIB::ZLIB PkgConfig::ZSTD hil_warnings GTest::gtest_main)
 hil_gtest(test_logs quick logs)  # cmake/HilTest.cmake
 
 add_executable(bench_run_log bench/bench_run_log.cpp)

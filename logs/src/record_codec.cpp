@@ -15,6 +15,7 @@ const char* to_string(RecordType type) {
     case RecordType::kSession: return "SESSION";
     case RecordType::kIndex: return "INDEX";
     case RecordType::kAttachment: return "ATTACHMENT";
+    case RecordType::kChunk: return "CHUNK";
   }
   return "UNKNOWN";
 }
@@ -66,6 +67,33 @@ void end_record(Bytes& out, std::size_t start, RecordType type) {
   // Computed before put_u32 may reallocate `out`.
   const std::uint32_t crc = crc32_of(out.data() + start, out.size() - start);
   put_u32(out, crc);
+}
+
+void put_chunk_header(Bytes& out, const ChunkHeader& chunk) {
+  put_u8(out, chunk.codec);
+  put_u32(out, chunk.record_count);
+  put_u32(out, chunk.raw_bytes);
+  put_u32(out, chunk.raw_crc);
+}
+
+bool parse_chunk_header(std::span<const std::uint8_t> payload, ChunkHeader& chunk) {
+  if (payload.size() < kChunkPayloadHeaderBytes) return false;
+  chunk.codec = payload[0];
+  chunk.record_count = load_u32(&payload[1]);
+  chunk.raw_bytes = load_u32(&payload[5]);
+  chunk.raw_crc = load_u32(&payload[9]);
+  return true;
+}
+
+std::size_t begin_inner_record(Bytes& out, RecordType type) {
+  const std::size_t start = out.size();
+  out.push_back(static_cast<std::uint8_t>(type));
+  out.resize(start + kInnerRecordHeaderBytes);
+  return start;
+}
+
+void end_inner_record(Bytes& out, std::size_t start) {
+  store_u32(out.data() + start + 1, static_cast<std::uint32_t>(out.size() - start - kInnerRecordHeaderBytes));
 }
 
 void put_schema_payload(Bytes& out, const SchemaRecord& schema) {
@@ -251,6 +279,7 @@ bool decode_payload(std::uint8_t type, std::span<const std::uint8_t> payload, Re
     case RecordType::kSession: return decode_into<SessionRecord>(payload, body, decode_session);
     case RecordType::kIndex: return decode_into<IndexRecord>(payload, body, decode_index);
     case RecordType::kAttachment: return decode_into<AttachmentRecord>(payload, body, decode_attachment);
+    case RecordType::kChunk: break;  // a container: the reader opens it, it has no body
   }
   return false;
 }

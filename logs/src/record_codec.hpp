@@ -34,6 +34,23 @@ void put_session_payload(Bytes& out, const SessionRecord& session);
 void put_index_payload(Bytes& out, const IndexRecord& index);
 void put_attachment_payload(Bytes& out, const AttachmentRecord& attachment);
 
+// CHUNK payload: u8 codec, u32 record count, u32 raw bytes, u32 CRC-32 of the raw bytes,
+// then the codec's bytes to the end of the payload.
+inline constexpr std::size_t kChunkPayloadHeaderBytes = 1 + 4 + 4 + 4;
+struct ChunkHeader {
+  std::uint8_t codec = kChunkStored;
+  std::uint32_t record_count = 0;
+  std::uint32_t raw_bytes = 0;
+  std::uint32_t raw_crc = 0;
+};
+void put_chunk_header(Bytes& out, const ChunkHeader& chunk);
+// False if the payload is shorter than the chunk header.
+bool parse_chunk_header(std::span<const std::uint8_t> payload, ChunkHeader& chunk);
+
+// An inner record of a chunk: begin, append the payload, end (fills the length).
+std::size_t begin_inner_record(Bytes& out, RecordType type);
+void end_inner_record(Bytes& out, std::size_t start);
+
 struct RecordHeader {
   std::uint8_t type = 0;  // raw: unknown types are framed but not decoded
   std::uint8_t flags = 0;

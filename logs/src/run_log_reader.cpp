@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zstd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -70,17 +71,22 @@ class FileWindow {
   std::size_t buf_len_ = 0;
 };
 
-enum class Check { kValid, kBadHeader, kTruncated, kBadCrc };
+enum class Check { kValid, kBadHeader, kTruncated, kBadCrc, kBadChunk };
 
 const char* reason_text(Check c) {
   switch (c) {
     case Check::kBadHeader: return "no valid record header";
     case Check::kTruncated: return "record cut off by the end of the file";
     case Check::kBadCrc: return "record CRC mismatch";
+    case Check::kBadChunk: return "chunk content damaged";  // the detail is appended
     case Check::kValid: break;
   }
   return "";
 }
+
+struct DctxFree {
+  void operator()(ZSTD_DCtx* d) const { ZSTD_freeDCtx(d); }
+};
 
 }  // namespace
 
@@ -109,6 +115,16 @@ struct RunLogReader::State {
   std::uint64_t session_lost_records = 0;       // already attributed to regions of this session
   std::vector<std::size_t> regions_since_sync;  // indices into stats.damaged
   std::uint64_t valid_bytes = 0;
+  std::uint64_t bad_chunk_records = 0;  // record count of the damaged chunk opening a region
+  std::uint64_t cut_chunk_records = 0;  // ... of the chunk cut by the end of the file
+
+  // The CHUNK being read (format 1.2): its records decompressed, the next one at chunk_pos.
+  bool in_chunk = false;
+  std::vector<std::uint8_t> chunk_raw;
+  std::size_t chunk_pos = 0;
+  std::uint64_t chunk_offset = 0;
+  std::uint64_t chunk_size = 0;
+  std::unique_ptr<ZSTD_DCtx, DctxFree> zstd;
 
   // Checks the record at `at` against `end`; on kValid fills `header`.
   Check check_at(std::uint64_t at, std::uint64_t end, RecordHeader& h) {
@@ -158,7 +174,8 @@ struct RunLogReader::State {
 
   std::uint64_t estimate_records(std::uint64_t length_bytes) const {
     if (region_after_index) return 0;
-    if (region_cause == Check::kTruncated) return 1;
+    if (region_cause == Check::kTruncated) return std::max<std::uint64_t>(1, cut_chunk_records);
+    if (region_cause == Check::kBadChunk) return std::max<std::uint64_t>(1, bad_chunk_records);  // its CRC'd header says
     const std::uint64_t mean = stats.records > 0 ? std::max<std::uint64_t>(valid_bytes / stats.records, 16) : 64;
     return std::max<std::uint64_t>(1, (length_bytes + mean / 2) / mean);
   }
@@ -206,7 +223,7 @@ struct RunLogReader::State {
   void account(const Record& record) {
     const std::uint64_t records_before = stats.records;
     ++stats.records;
-    valid_bytes += record.size_bytes;
+    if (!record.in_chunk) valid_bytes += record.size_bytes;  // a chunk's bytes count once, when opened
     last_type = record.type;
     have_last_type = true;
     switch (record.type) {
@@ -215,6 +232,7 @@ struct RunLogReader::State {
       case RecordType::kEvent: ++stats.event_records; break;
       case RecordType::kIndex: ++stats.index_records; break;
       case RecordType::kAttachment: ++stats.attachment_records; break;
+      case RecordType::kChunk: break;  // never returned
       case RecordType::kSync:
         ++stats.sync_records;
         reconcile(std::get<SyncRecord>(record.body), records_before);
@@ -229,6 +247,78 @@ struct RunLogReader::State {
         break;
       }
     }
+  }
+
+  // Decompresses and checks a CHUNK (payload CRC already verified); "" or what is wrong.
+  std::string open_chunk(std::span<const std::uint8_t> payload, std::uint64_t offset, std::uint64_t size) {
+    detail::ChunkHeader ch;
+    bad_chunk_records = 0;
+    if (!detail::parse_chunk_header(payload, ch)) return "shorter than a chunk header";
+    bad_chunk_records = ch.record_count;
+    if (ch.raw_bytes > kMaxPayloadBytes) return "raw size " + std::to_string(ch.raw_bytes) + " over the 64 MiB bound";
+    const std::span<const std::uint8_t> data = payload.subspan(detail::kChunkPayloadHeaderBytes);
+    chunk_raw.resize(ch.raw_bytes);
+    if (ch.codec == kChunkStored) {
+      if (data.size() != ch.raw_bytes) return "stored size differs from its raw size";
+      std::copy(data.begin(), data.end(), chunk_raw.begin());
+    } else if (ch.codec == kChunkZstd) {
+      if (!zstd) zstd.reset(ZSTD_createDCtx());
+      const std::size_t n = ZSTD_decompressDCtx(zstd.get(), chunk_raw.data(), chunk_raw.size(), data.data(), data.size());
+      if (ZSTD_isError(n)) return std::string("zstd: ") + ZSTD_getErrorName(n);
+      if (n != ch.raw_bytes) return "decompresses to " + std::to_string(n) + " bytes, not " + std::to_string(ch.raw_bytes);
+    } else {
+      return "unknown codec " + std::to_string(ch.codec);
+    }
+    if (detail::crc32_of(chunk_raw.data(), chunk_raw.size()) != ch.raw_crc) return "CRC of the decompressed records mismatch";
+    std::size_t at = 0;
+    std::uint64_t count = 0;
+    while (chunk_raw.size() - at >= kInnerRecordHeaderBytes) {
+      const std::uint32_t n = detail::load_u32(&chunk_raw[at + 1]);
+      if (n > chunk_raw.size() - at - kInnerRecordHeaderBytes) break;
+      at += kInnerRecordHeaderBytes + n;
+      ++count;
+    }
+    if (at != chunk_raw.size() || count != ch.record_count) return "records do not frame as its header says";
+    in_chunk = true;
+    chunk_pos = 0;
+    chunk_offset = offset;
+    chunk_size = size;
+    valid_bytes += size;
+    return "";
+  }
+
+  // A CHUNK cut by the end of the file: its (unverified) record count is the best estimate
+  // of what the cut lost; a plain record cut short is one record.
+  void note_cut_chunk(std::uint64_t at, Check c, const RecordHeader& h) {
+    cut_chunk_records = 0;
+    if (c != Check::kTruncated || h.type != static_cast<std::uint8_t>(RecordType::kChunk)) return;
+    const std::uint8_t* p = file.bytes(at, kRecordHeaderBytes + detail::kChunkPayloadHeaderBytes);
+    detail::ChunkHeader ch;
+    if (p != nullptr && detail::parse_chunk_header({p + kRecordHeaderBytes, detail::kChunkPayloadHeaderBytes}, ch)) {
+      cut_chunk_records = std::min<std::uint64_t>(ch.record_count, h.payload_bytes);
+    }
+  }
+
+  // Next record of the open chunk; false (and the chunk closed) after its last.
+  bool next_in_chunk(Record& record) {
+    while (chunk_pos < chunk_raw.size()) {
+      const std::uint8_t type = chunk_raw[chunk_pos];
+      const std::uint32_t n = detail::load_u32(&chunk_raw[chunk_pos + 1]);
+      const std::span<const std::uint8_t> payload(chunk_raw.data() + chunk_pos + kInnerRecordHeaderBytes, n);
+      chunk_pos += kInnerRecordHeaderBytes + n;
+      if (type == static_cast<std::uint8_t>(RecordType::kChunk) || !detail::decode_payload(type, payload, record.body)) {
+        ++stats.unknown_records;  // intact, but of a type this reader does not know (or nested)
+        continue;
+      }
+      record.type = static_cast<RecordType>(type);
+      record.offset = chunk_offset;
+      record.size_bytes = chunk_size;
+      record.in_chunk = true;
+      account(record);
+      return true;
+    }
+    in_chunk = false;
+    return false;
   }
 
   // A clean log ends with INDEX + trailer; then the scan stops before the trailer.
@@ -295,10 +385,15 @@ void RunLogReader::open(const std::string& path) {
 
 bool RunLogReader::next(Record& record) {
   State& s = *s_;
-  while (s.pos < s.scan_end) {
+  while (s.in_chunk || s.pos < s.scan_end) {
+    if (s.in_chunk) {
+      if (s.next_in_chunk(record)) return true;
+      continue;
+    }
     RecordHeader h;
     const Check c = s.check_at(s.pos, s.scan_end, h);
     if (c != Check::kValid) {
+      if (!s.region_open) s.note_cut_chunk(s.pos, c, h);
       s.open_region(s.pos, c);
       s.pos = s.find_next_header(s.pos + 1);
       continue;
@@ -309,6 +404,13 @@ bool RunLogReader::next(Record& record) {
     s.pos += size;
     // check_at just loaded the whole record: this does not reload the window.
     const std::uint8_t* p = s.file.bytes(offset, static_cast<std::size_t>(size));
+    if (h.type == static_cast<std::uint8_t>(RecordType::kChunk)) {
+      if (const std::string why = s.open_chunk({p + kRecordHeaderBytes, h.payload_bytes}, offset, size); !why.empty()) {
+        s.open_region(offset, Check::kBadChunk);  // intact framing, unusable content: the chunk is lost
+        s.region.reason += ": " + why;
+      }
+      continue;
+    }
     if (!detail::decode_payload(h.type, {p + kRecordHeaderBytes, h.payload_bytes}, record.body)) {
       ++s.stats.unknown_records;  // intact framing, unknown type: a newer writer's record
       continue;
@@ -316,6 +418,7 @@ bool RunLogReader::next(Record& record) {
     record.type = static_cast<RecordType>(h.type);
     record.offset = offset;
     record.size_bytes = size;
+    record.in_chunk = false;
     s.account(record);
     return true;
   }
@@ -327,6 +430,7 @@ bool RunLogReader::next(Record& record) {
 void RunLogReader::seek(std::uint64_t offset) {
   State& s = *s_;
   s.region_open = false;
+  s.in_chunk = false;
   s.session_known = false;
   s.regions_since_sync.clear();
   s.pos = std::clamp(offset, s.first_record_offset, s.scan_end);

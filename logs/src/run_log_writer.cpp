@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zstd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -32,7 +33,14 @@ std::size_t index_payload_bytes(const IndexRecord& index) {
 
 std::string errno_text(int err) { return std::strerror(err); }
 
-}  // namespace
+// Chunks must fit a record even stored uncompressed.
+constexpr std::size_t kMaxChunkBytes = kMaxPayloadBytes - detail::kChunkPayloadHeaderBytes;
+
+// Staged chunks are reserved for the usual buffer (the hot path must not allocate); a file
+// that stalls for long may still need more.
+std::size_t staged_reserve(const WriterConfig& c) {
+  return std::min<std::size_t>(4096, c.max_buffer_bytes / std::max<std::size_t>(c.chunk_bytes, 1) + 16);
+}
 
 std::int64_t monotonic_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -42,9 +50,22 @@ std::int64_t wall_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-RunLogWriter::RunLogWriter(WriterConfig config) : config_(config) {}
+WriterConfig sanitized(WriterConfig c) {
+  c.chunk_bytes = std::clamp<std::size_t>(c.chunk_bytes, 64, kMaxChunkBytes);
+  c.zstd_level = std::clamp(c.zstd_level, 0, ZSTD_maxCLevel());
+  return c;
+}
 
-RunLogWriter::~RunLogWriter() { close(); }
+}  // namespace
+
+RunLogWriter::RunLogWriter(WriterConfig config) : config_(sanitized(config)) {
+  if (config_.zstd_level > 0) zstd_ = ZSTD_createCCtx();
+}
+
+RunLogWriter::~RunLogWriter() {
+  close();
+  ZSTD_freeCCtx(zstd_);
+}
 
 bool RunLogWriter::is_open() const {
   std::lock_guard lock(mutex_);
@@ -73,6 +94,12 @@ AppendInfo RunLogWriter::open(const std::string& path, const std::string& label,
     stats_ = WriterStats{};
     closing_ = false;
     path_ = path;
+    staged_.clear();
+    staged_.reserve(staged_reserve(config_));
+    sealing_.clear();
+    sealing_.reserve(staged_reserve(config_));
+    sealing_raw_.clear();
+    chunked_ = zstd_ != nullptr;  // an append to a 1.0/1.1 file may turn it off
     open_file(path, mode);
     try {
       struct stat st {};
@@ -81,8 +108,10 @@ AppendInfo RunLogWriter::open(const std::string& path, const std::string& label,
       if (mode == OpenMode::kAppend && size > 0) {
         recover_for_append(size, label, info);
       } else {
-        detail::put_bytes(buffer_, detail::encode_file_header(wall_now_ns(), label));
+        const detail::Bytes header = detail::encode_file_header(wall_now_ns(), label);
+        detail::put_bytes(chunked_ ? pending_ : buffer_, header);
         buffer_file_offset_ = 0;
+        pending_end_offset_ = header.size();
         start_session(SessionStart::kNew, label, 0, 0);
       }
     } catch (...) {
@@ -148,6 +177,9 @@ void RunLogWriter::recover_for_append(std::uint64_t file_size, const std::string
     throw LogError("cannot truncate run log '" + path_ + "' for appending: " + errno_text(errno));
   }
   buffer_file_offset_ = cut;
+  pending_end_offset_ = cut;
+  // Chunks only where a reader of the file's version expects them.
+  chunked_ = chunked_ && !prior.read.header_damaged && prior.header.version_minor >= 2;
 
   std::uint16_t max_id = 0;
   for (const TopicSummary& t : prior.topics) max_id = std::max(max_id, t.topic_id);
@@ -208,15 +240,21 @@ bool RunLogWriter::append_record_locked(RecordType type, std::size_t payload_byt
     ++stats_.rejected_records;
     return false;
   }
+  // In chunk mode only SESSION and INDEX stand alone: open() and close() write them, with
+  // both locks held and nothing staged, straight behind what is sealed.
+  const bool top_level = type == RecordType::kSession || type == RecordType::kIndex;
+  if (chunked_ && !top_level) return stage_record_locked(type, payload_bytes, put_payload);
   const std::size_t record_bytes = payload_bytes + kRecordOverheadBytes;
-  if (!buffer_.empty() && buffer_.size() + record_bytes > config_.max_buffer_bytes) {
+  if (!chunked_ && !buffer_.empty() && buffer_.size() + record_bytes > config_.max_buffer_bytes) {
     ++stats_.dropped_records;  // the file has not been writable for a while
     return false;
   }
-  if (buffer_.empty()) oldest_unflushed_ = Clock::now();
-  const std::size_t start = detail::begin_record(buffer_);
-  put_payload(buffer_);
-  detail::end_record(buffer_, start, type);
+  detail::Bytes& out = chunked_ ? pending_ : buffer_;
+  if (out.empty()) oldest_unflushed_ = Clock::now();
+  const std::size_t start = detail::begin_record(out);
+  put_payload(out);
+  detail::end_record(out, start, type);
+  if (chunked_) pending_end_offset_ += record_bytes;
   ++session_records_;
   ++records_since_sync_;
   bytes_since_sync_ += record_bytes;
@@ -224,7 +262,45 @@ bool RunLogWriter::append_record_locked(RecordType type, std::size_t payload_byt
   return true;
 }
 
+// Chunk mode: an inner record into the open chunk, or into a new one (with its SYNC
+// marker counted) when it would overflow; a record too large for any chunk stands alone.
+template <typename PutPayload>
+bool RunLogWriter::stage_record_locked(RecordType type, std::size_t payload_bytes, PutPayload put_payload) {
+  const std::size_t record_bytes = kInnerRecordHeaderBytes + payload_bytes;
+  if (!buffer_.empty() && buffer_.size() + record_bytes > config_.max_buffer_bytes) {
+    ++stats_.dropped_records;  // the file has not been writable for a while
+    return false;
+  }
+  if (buffer_.empty()) oldest_unflushed_ = Clock::now();
+  const bool plain = record_bytes > config_.chunk_bytes;
+  if (plain || staged_.empty() || staged_.back().plain ||
+      buffer_.size() - staged_.back().begin + record_bytes > config_.chunk_bytes) {
+    start_chunk_locked(plain);
+  }
+  const std::size_t start = detail::begin_inner_record(buffer_, type);
+  put_payload(buffer_);
+  detail::end_inner_record(buffer_, start);
+  ++staged_.back().records;
+  ++session_records_;
+  ++stats_.records_written;
+  return true;
+}
+
+void RunLogWriter::start_chunk_locked(bool plain) {
+  StagedChunk chunk;
+  chunk.begin = buffer_.size();
+  chunk.plain = plain;
+  if (!plain) {
+    chunk.sync = SyncRecord{session_id_, session_records_, max_source_time_ns_, wall_now_ns()};
+    ++session_records_;  // the SYNC sealed in front of the chunk is one of the session's records
+    ++stats_.records_written;
+    ++stats_.sync_markers;
+  }
+  staged_.push_back(chunk);
+}
+
 void RunLogWriter::emit_sync_locked(Clock::time_point now) {
+  if (chunked_) return;  // every chunk brings its own SYNC marker
   const SyncRecord sync{session_id_, session_records_, max_source_time_ns_, wall_now_ns()};
   const std::uint64_t offset = buffer_file_offset_ + buffer_.size();
   if (append_record_locked(RecordType::kSync, detail::kSyncPayloadBytes,
@@ -238,7 +314,7 @@ void RunLogWriter::emit_sync_locked(Clock::time_point now) {
 }
 
 void RunLogWriter::maybe_sync_locked(Clock::time_point now) {
-  if (records_since_sync_ == 0) return;
+  if (chunked_ || records_since_sync_ == 0) return;
   if (bytes_since_sync_ >= config_.sync_interval_bytes || now - last_sync_ >= config_.sync_interval) {
     emit_sync_locked(now);
   }
@@ -376,23 +452,93 @@ bool RunLogWriter::flush() {
   return write_out_io_locked();
 }
 
-// Moves the buffer to pending_ (O(1) swap under the record lock) and writes pending_ with
-// only io_mutex_ held, so writers keep appending meanwhile. On an error the unwritten rest
-// stays in pending_ and goes first next time: the file remains a gapless byte sequence.
+// Moves the buffer to pending_ (O(1) swap under the record lock; in chunk mode compressed
+// after it) and writes pending_ with only io_mutex_ held, so writers keep appending meanwhile.
 bool RunLogWriter::write_out_io_locked() {
   int fd = -1;
   {
     std::lock_guard lock(mutex_);
     fd = fd_;
     if (fd < 0) return false;
-    buffer_file_offset_ += buffer_.size();
-    if (pending_.empty()) {
-      pending_.swap(buffer_);  // buffer_ gets pending_'s capacity back: no allocation
+    if (chunked_) {
+      // Swaps only (the capacities go back and forth): compressing happens after the lock.
+      sealing_raw_.swap(buffer_);
+      sealing_.swap(staged_);
     } else {
-      pending_.insert(pending_.end(), buffer_.begin(), buffer_.end());
-      buffer_.clear();
+      buffer_file_offset_ += buffer_.size();
+      if (pending_.empty()) {
+        pending_.swap(buffer_);  // buffer_ gets pending_'s capacity back: no allocation
+      } else {
+        pending_.insert(pending_.end(), buffer_.begin(), buffer_.end());
+        buffer_.clear();
+      }
     }
   }
+  if (chunked_) seal_chunks_io_locked();
+  return write_pending_io_locked(fd);
+}
+
+// The staged chunks into pending_: SYNC + CHUNK each (a plain record framed alone).
+void RunLogWriter::seal_chunks_io_locked() {
+  std::uint64_t raw_bytes = 0;
+  sealed_chunk_bytes_ = 0;
+  for (std::size_t k = 0; k < sealing_.size(); ++k) {
+    const std::size_t end = k + 1 < sealing_.size() ? sealing_[k + 1].begin : sealing_raw_.size();
+    const std::span<const std::uint8_t> raw(sealing_raw_.data() + sealing_[k].begin, end - sealing_[k].begin);
+    if (!sealing_[k].plain) raw_bytes += raw.size();
+    seal_one_io_locked(sealing_[k], raw);
+  }
+  {
+    std::lock_guard lock(mutex_);
+    syncs_.insert(syncs_.end(), sealed_syncs_.begin(), sealed_syncs_.end());
+    stats_.chunk_raw_bytes += raw_bytes;
+    stats_.chunk_record_bytes += sealed_chunk_bytes_;
+    stats_.chunks += sealed_syncs_.size();
+  }
+  sealed_syncs_.clear();
+  sealing_.clear();
+  sealing_raw_.clear();
+}
+
+void RunLogWriter::seal_one_io_locked(const StagedChunk& chunk, std::span<const std::uint8_t> raw) {
+  const std::size_t before = pending_.size();
+  if (chunk.plain) {  // one inner record: its type and payload, framed as in 1.1
+    const std::size_t start = detail::begin_record(pending_);
+    detail::put_bytes(pending_, raw.subspan(kInnerRecordHeaderBytes));
+    detail::end_record(pending_, start, static_cast<RecordType>(raw[0]));
+    pending_end_offset_ += pending_.size() - before;
+    return;
+  }
+  sealed_syncs_.push_back({pending_end_offset_, chunk.sync.max_source_time_ns});
+  std::size_t start = detail::begin_record(pending_);
+  detail::put_sync_payload(pending_, chunk.sync);
+  detail::end_record(pending_, start, RecordType::kSync);
+
+  start = detail::begin_record(pending_);
+  detail::ChunkHeader header{kChunkZstd, chunk.records, static_cast<std::uint32_t>(raw.size()),
+                             detail::crc32_of(raw.data(), raw.size())};
+  const std::size_t at = pending_.size();
+  detail::put_chunk_header(pending_, header);
+  const std::size_t bound = ZSTD_compressBound(raw.size());
+  pending_.resize(at + detail::kChunkPayloadHeaderBytes + bound);
+  const std::size_t n = ZSTD_compressCCtx(zstd_, pending_.data() + at + detail::kChunkPayloadHeaderBytes, bound, raw.data(),
+                                          raw.size(), config_.zstd_level);
+  if (ZSTD_isError(n) || n >= raw.size()) {  // stored as it is: never larger than the records
+    pending_.resize(at);
+    header.codec = kChunkStored;
+    detail::put_chunk_header(pending_, header);
+    detail::put_bytes(pending_, raw);
+  } else {
+    pending_.resize(at + detail::kChunkPayloadHeaderBytes + n);
+  }
+  detail::end_record(pending_, start, RecordType::kChunk);
+  sealed_chunk_bytes_ += pending_.size() - start;
+  pending_end_offset_ += pending_.size() - before;
+}
+
+// Writes pending_ with only io_mutex_ held. On an error the unwritten rest stays in
+// pending_ and goes first next time: the file remains a gapless byte sequence.
+bool RunLogWriter::write_pending_io_locked(int fd) {
   if (pending_.empty()) return true;
   std::size_t done = 0;
   int err = 0;
@@ -443,11 +589,11 @@ bool RunLogWriter::close() {
   {
     std::lock_guard lock(mutex_);
     const IndexRecord index = build_index_locked();
-    const std::uint64_t index_offset = buffer_file_offset_ + buffer_.size();
+    const std::uint64_t index_offset = chunked_ ? pending_end_offset_ : buffer_file_offset_ + buffer_.size();
     const std::size_t index_bytes = index_payload_bytes(index);
     ok = ok && append_record_locked(RecordType::kIndex, index_bytes, [&](Bytes& out) { detail::put_index_payload(out, index); });
     if (ok) {
-      detail::put_bytes(buffer_,
+      detail::put_bytes(chunked_ ? pending_ : buffer_,
                         detail::encode_trailer(index_offset, static_cast<std::uint32_t>(index_bytes + kRecordOverheadBytes)));
     }
     closing_ = true;  // concurrent write()s are rejected from here on

@@ -42,7 +42,7 @@ void write_log_with_attachments(const std::string& path) {
   w.close();
 }
 
-TEST(Attachments, RoundTripInFileOrderWithSummaryAndVersion1_1) {
+TEST(Attachments, RoundTripInFileOrderWithSummaryAndVersion1_2) {
   TempDir dir;
   const std::string path = dir.file("run.hlog");
   write_log_with_attachments(path);
@@ -57,7 +57,7 @@ TEST(Attachments, RoundTripInFileOrderWithSummaryAndVersion1_1) {
 
   const LogSummary s = summarize_run_log(path);
   EXPECT_EQ(s.header.version_major, 1);
-  EXPECT_EQ(s.header.version_minor, 1);
+  EXPECT_EQ(s.header.version_minor, 2);
   ASSERT_EQ(s.attachments.size(), 3u);
   EXPECT_EQ(s.attachments[0].bytes, 22u);
   EXPECT_EQ(s.attachments[2].bytes, 70000u);

@@ -16,9 +16,17 @@ using test::read_all;
 using test::sample_bytes;
 using test::TempDir;
 
-// A small clean log with frequent sync markers.
-void write_small_log(const std::string& path, std::uint32_t n_data, std::size_t sync_interval_bytes) {
-  WriterConfig config = test::test_config();
+// Each test runs on both layouts: records framed one by one, and 1.2 compressed chunks
+// (where a record's span is its chunk's, and damage costs the chunk).
+class Damage : public ::testing::TestWithParam<bool> {
+ protected:
+  bool chunked() const { return GetParam(); }
+  // A small clean log with frequent sync markers (chunks of that size).
+  void write_small_log(const std::string& path, std::uint32_t n_data, std::size_t sync_interval_bytes);
+};
+
+void Damage::write_small_log(const std::string& path, std::uint32_t n_data, std::size_t sync_interval_bytes) {
+  WriterConfig config = chunked() ? test::chunked_config(sync_interval_bytes) : test::test_config();
   config.sync_interval_bytes = sync_interval_bytes;
   RunLogWriter w(config);
   w.open(path, "damage test");
@@ -29,6 +37,10 @@ void write_small_log(const std::string& path, std::uint32_t n_data, std::size_t 
     if (k % 10 == 5) {
       ASSERT_TRUE(w.write_event(1000 + k, 10 * k, Severity::kError, "plant", "event " + std::to_string(k)));
     }
+  }
+  EXPECT_EQ(w.stats().chunks > 0, chunked());
+  if (chunked()) {
+    EXPECT_LT(w.stats().chunk_record_bytes, w.stats().chunk_raw_bytes);  // they did compress
   }
   ASSERT_TRUE(w.close());
 }
@@ -41,14 +53,11 @@ struct Span {
 // Records of the intact file with their byte spans.
 std::vector<Span> spans_of(const test::ReadAll& all) {
   std::vector<Span> spans;
-  for (std::size_t i = 0; i < all.ends.size(); ++i) {
-    const std::uint64_t begin = i == 0 ? 0 : all.ends[i - 1];
-    spans.push_back({begin, all.ends[i]});
-  }
+  for (std::size_t i = 0; i < all.ends.size(); ++i) spans.push_back({all.begins[i], all.ends[i]});
   return spans;
 }
 
-TEST(Damage, TruncatedAtEveryByteOffsetRecoversEveryWholeRecord) {
+TEST_P(Damage, TruncatedAtEveryByteOffsetRecoversEveryWholeRecord) {
   TempDir dir;
   const std::string path = dir.file("full.hillog");
   write_small_log(path, 30, 200);
@@ -105,7 +114,7 @@ std::vector<bool> changed_records(const std::vector<Span>& spans, const std::vec
   return changed;
 }
 
-TEST(Damage, RandomCorruptionInTheMiddleIsSkippedAndReported) {
+TEST_P(Damage, RandomCorruptionInTheMiddleIsSkippedAndReported) {
   TempDir dir;
   const std::string path = dir.file("full.hillog");
   write_small_log(path, 3000, 1024);
@@ -147,7 +156,8 @@ TEST(Damage, RandomCorruptionInTheMiddleIsSkippedAndReported) {
   }
 }
 
-TEST(Damage, BitFlipInAPayloadLosesExactlyThatRecord) {
+// ...that record alone, or in 1.2 the records of its chunk.
+TEST_P(Damage, BitFlipInAPayloadLosesExactlyThatRecord) {
   TempDir dir;
   const std::string path = dir.file("run.hillog");
   write_small_log(path, 200, 1024);
@@ -155,18 +165,22 @@ TEST(Damage, BitFlipInAPayloadLosesExactlyThatRecord) {
   const auto full = read_all(path);
   const auto spans = spans_of(full);
   const std::size_t victim = 150;  // some record in the middle
+  std::uint64_t sharing = 0;       // records in the victim's span (its chunk)
+  for (const Span& span : spans) sharing += span.begin == spans[victim].begin ? 1 : 0;
+  EXPECT_EQ(sharing > 1, chunked());
   bytes[spans[victim].begin + 20] ^= 0x08;
   test::write_bytes(path, bytes);
   const auto got = read_all(path);
-  EXPECT_EQ(got.records.size(), full.records.size() - 1);
+  EXPECT_EQ(got.records.size(), full.records.size() - sharing);
   ASSERT_EQ(got.stats.damaged_region_count, 1u);
   EXPECT_EQ(got.stats.damaged[0].offset, spans[victim].begin);
   EXPECT_EQ(got.stats.damaged[0].length_bytes, spans[victim].end - spans[victim].begin);
-  EXPECT_EQ(got.stats.damaged[0].approx_records_lost, 1u);
+  EXPECT_EQ(got.stats.damaged[0].approx_records_lost, sharing);
+  EXPECT_TRUE(got.stats.damaged[0].records_lost_exact);
   EXPECT_EQ(got.stats.damaged[0].reason, "record CRC mismatch");
 }
 
-TEST(Damage, LostPageOfZerosIsSkipped) {
+TEST_P(Damage, LostPageOfZerosIsSkipped) {
   TempDir dir;
   const std::string path = dir.file("run.hillog");
   write_small_log(path, 2000, 4096);
@@ -195,18 +209,27 @@ void read_without_crash(const std::string& path, std::uint64_t size) {
   }
   Record record;
   std::uint64_t n = 0;
-  std::uint64_t record_bytes = 0;
+  std::uint64_t units = 0;  // records and chunks: what occupies the file's bytes
+  std::uint64_t unit_bytes = 0;
+  std::uint64_t in_unit = 0;
+  std::uint64_t last_offset = ~0ull;
   while (r.next(record)) {
     ++n;
-    record_bytes += record.size_bytes;
-    ASSERT_LE(n, size / kRecordOverheadBytes + 1) << "more records than could fit";
+    if (!record.in_chunk || record.offset != last_offset) {
+      ++units;
+      unit_bytes += record.size_bytes;
+      in_unit = 0;
+    }
+    last_offset = record.offset;
+    ASSERT_LE(units, size / kRecordOverheadBytes + 1) << "more records than could fit";
+    ASSERT_LE(++in_unit, kMaxPayloadBytes / kInnerRecordHeaderBytes) << "more records than a chunk holds";
   }
   EXPECT_FALSE(r.next(record));  // stays at the end
-  EXPECT_LE(r.stats().bytes_skipped + record_bytes, size);
+  EXPECT_LE(r.stats().bytes_skipped + unit_bytes, size);
   EXPECT_EQ(r.stats().records, n);
 }
 
-TEST(Damage, FuzzRandomAndMutatedFilesNeverCrash) {
+TEST_P(Damage, FuzzRandomAndMutatedFilesNeverCrash) {
   TempDir dir;
   const std::string valid_path = dir.file("valid.hillog");
   write_small_log(valid_path, 300, 512);
@@ -257,7 +280,7 @@ TEST(Damage, FuzzRandomAndMutatedFilesNeverCrash) {
     if (HasFatalFailure()) return;
     // A restarted recorder must be able to continue any readable log, however damaged.
     if (kind >= 2 && iterations % 4 == 0) {
-      RunLogWriter w(test::test_config());
+      RunLogWriter w(chunked() ? test::chunked_config(512) : test::test_config());
       try {
         w.open(path, "append", OpenMode::kAppend);
       } catch (const LogError&) {
@@ -278,6 +301,9 @@ TEST(Damage, FuzzRandomAndMutatedFilesNeverCrash) {
   EXPECT_GT(iterations, 200);
   EXPECT_GT(appended, 10);
 }
+
+INSTANTIATE_TEST_SUITE_P(Layouts, Damage, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "Chunked" : "Plain"; });
 
 }  // namespace
 }  // namespace hil::logs

@@ -87,8 +87,9 @@ inline std::string fingerprint(const Record& r) {
 }
 
 struct ReadAll {
-  std::vector<std::string> records;  // fingerprints
-  std::vector<std::uint64_t> ends;   // end offset of each record
+  std::vector<std::string> records;   // fingerprints
+  std::vector<std::uint64_t> begins;  // file offset of each record (of its chunk, in 1.2 chunks)
+  std::vector<std::uint64_t> ends;    // end offset of each record (of its chunk)
   ReadStats stats;
 };
 
@@ -99,6 +100,7 @@ inline ReadAll read_all(const std::string& path) {
   Record r;
   while (reader.next(r)) {
     all.records.push_back(fingerprint(r));
+    all.begins.push_back(r.offset);
     all.ends.push_back(r.offset + r.size_bytes);
   }
   all.stats = reader.stats();
@@ -112,10 +114,20 @@ inline std::vector<std::uint8_t> sample_bytes(std::uint32_t k) {
   return b;
 }
 
+// Every record framed on its own (zstd_level 0: the 1.1 layout), so damage costs single records.
 inline WriterConfig test_config() {
   WriterConfig c;
   c.background_flush = false;  // deterministic files
   c.fsync_on_close = false;    // tests need no durability against power loss
+  c.zstd_level = 0;
+  return c;
+}
+
+// Format 1.2 chunks (the recorder's default) of at most `chunk_bytes`.
+inline WriterConfig chunked_config(std::size_t chunk_bytes) {
+  WriterConfig c = test_config();
+  c.zstd_level = WriterConfig{}.zstd_level;
+  c.chunk_bytes = chunk_bytes;
   return c;
 }
 

@@ -16,7 +16,7 @@ namespace hil::logs {
 // "\x89HILLOG\n": the high byte and the newline catch 7-bit and text-mode mangling (as PNG).
 inline constexpr std::array<std::uint8_t, 8> kFileMagic = {0x89, 'H', 'I', 'L', 'L', 'O', 'G', '\n'};
 inline constexpr std::uint16_t kVersionMajor = 1;  // readers refuse another major version
-inline constexpr std::uint16_t kVersionMinor = 1;  // readers accept any minor version (1.1: ATTACHMENT)
+inline constexpr std::uint16_t kVersionMinor = 2;  // readers accept any minor version (1.1: ATTACHMENT, 1.2: CHUNK)
 
 // Record framing: header (12 bytes) | payload | CRC-32 (4 bytes).
 inline constexpr std::array<std::uint8_t, 2> kRecordMagic = {0xD7, 0x4C};
@@ -29,6 +29,12 @@ inline constexpr std::uint32_t kMaxPayloadBytes = 64u << 20;
 // First 16 payload bytes of every SYNC record.
 inline constexpr std::array<std::uint8_t, 16> kSyncPattern = {'H',  'I',  'L',  'S',  'Y',  'N',  'C',  0x00,
                                                               0xFF, 0x5A, 0xA5, 0xC3, 0x3C, 0x96, 0x69, 0x7E};
+
+// CHUNK (format 1.2): inner records are `u8 type, u32 payload length, payload` (no framing
+// of their own: the chunk's CRCs cover them). Codecs of the chunk's bytes:
+inline constexpr std::uint8_t kChunkStored = 0;  // uncompressed (what did not shrink)
+inline constexpr std::uint8_t kChunkZstd = 1;    // one zstd frame
+inline constexpr std::size_t kInnerRecordHeaderBytes = 5;
 
 // Fixed trailer after the INDEX record of a cleanly closed log.
 inline constexpr std::array<std::uint8_t, 8> kTrailerMagic = {0x89, 'H', 'I', 'L', 'E', 'N', 'D', '\n'};
@@ -46,6 +52,7 @@ enum class RecordType : std::uint8_t {
   kSession = 5,
   kIndex = 6,
   kAttachment = 7,  // format 1.1: a file the run needs for replay (config.yaml, airframe.yaml, ...)
+  kChunk = 8,       // format 1.2: records compressed together; a container, never returned by a reader
 };
 const char* to_string(RecordType type);
 
@@ -141,8 +148,11 @@ using RecordBody = std::variant<SchemaRecord, DataRecord, EventRecord, SyncRecor
 
 struct Record {
   RecordType type = RecordType::kData;
-  std::uint64_t offset = 0;      // file offset of the record header
-  std::uint64_t size_bytes = 0;  // header + payload + CRC
+  // File offset and size (header + payload + CRC) of the record, or for a record inside a
+  // CHUNK those of its chunk: the unit a reader resumes after and a damaged file loses.
+  std::uint64_t offset = 0;
+  std::uint64_t size_bytes = 0;
+  bool in_chunk = false;
   RecordBody body;
 };
 

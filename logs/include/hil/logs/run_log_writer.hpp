@@ -4,8 +4,12 @@
 // `flush_interval` of wall time or every `flush_bytes` (whichever comes first), so a
 // recorder killed at any moment loses at most the last unflushed fraction of a second.
 // With the background flusher (default) write() never makes a system call: the flusher
-// swaps the buffer out and writes it without holding the lock writers take. SYNC markers go
-// in every `sync_interval_bytes` / `sync_interval`. close() writes the INDEX and trailer.
+// swaps the buffer out and writes it without holding the lock writers take.
+// Format 1.2 (zstd_level > 0, default): records are grouped into CHUNK records of at most
+// `chunk_bytes`, each behind its SYNC marker; a chunk ends at every flush and the flusher
+// compresses it (write() only copies bytes). zstd_level 0 frames every record on its own
+// with SYNC markers every `sync_interval_bytes` / `sync_interval` (the 1.1 layout), as does
+// an append to a 1.0/1.1 file. close() writes the INDEX and trailer.
 //
 // Thread-safe: DDS listeners of different topics may call write() concurrently.
 // Only open() throws; the hot path (write, write_event, flush) returns false and counts.
@@ -23,6 +27,8 @@
 
 #include "hil/logs/format.hpp"
 
+struct ZSTD_CCtx_s;  // zstd.h's compression context
+
 namespace hil::logs {
 
 struct WriterConfig {
@@ -34,6 +40,10 @@ struct WriterConfig {
   bool background_flush = true;                   // false: write() itself flushes when due (no thread)
   bool fsync_on_flush = false;                    // survive power loss too, not only a crash (slower)
   bool fsync_on_close = true;                     // make the clean close (index + trailer) durable
+  // Compression (format 1.2 chunks). Level and size measured on the default drill's log:
+  // docs/log-compression.md.
+  int zstd_level = 3;                 // 1..19; 0: no chunks (every record framed on its own)
+  std::size_t chunk_bytes = 256 * 1024;  // uncompressed bytes per chunk at most (<= 64 MiB)
 };
 
 enum class OpenMode {
@@ -51,6 +61,9 @@ struct WriterStats {
   std::uint64_t dropped_records = 0;   // buffer full because the file could not be written
   std::uint64_t io_errors = 0;
   int last_errno = 0;
+  std::uint64_t chunks = 0;              // CHUNK records written (format 1.2)
+  std::uint64_t chunk_raw_bytes = 0;     // their contents before compression
+  std::uint64_t chunk_record_bytes = 0;  // their size in the file (framing included)
 };
 
 // What open() found when it appended to an existing log.
@@ -106,12 +119,25 @@ class RunLogWriter {
     TopicIndexEntry totals;
   };
   using Clock = std::chrono::steady_clock;
+  // Records staged for one chunk (or one record too large for a chunk, written framed).
+  struct StagedChunk {
+    std::size_t begin = 0;  // offset of its first inner record in the staged bytes
+    std::uint32_t records = 0;
+    bool plain = false;
+    SyncRecord sync;  // the marker before it (not for a plain record)
+  };
 
   void open_file(const std::string& path, OpenMode mode);
   void recover_for_append(std::uint64_t file_size, const std::string& label, AppendInfo& info);
   void start_session(SessionStart start, const std::string& label, std::uint64_t truncated_bytes, std::uint64_t previous_records);
   template <typename PutPayload>
   bool append_record_locked(RecordType type, std::size_t payload_bytes, PutPayload put_payload);
+  template <typename PutPayload>
+  bool stage_record_locked(RecordType type, std::size_t payload_bytes, PutPayload put_payload);
+  void start_chunk_locked(bool plain);
+  void seal_chunks_io_locked();
+  void seal_one_io_locked(const StagedChunk& chunk, std::span<const std::uint8_t> raw);
+  bool write_pending_io_locked(int fd);
   void maybe_sync_locked(Clock::time_point now);
   void emit_sync_locked(Clock::time_point now);
   void emit_schema_locked(TopicState& topic);
@@ -123,7 +149,7 @@ class RunLogWriter {
   void flusher_loop();
   void stop_flusher();
 
-  const WriterConfig config_;
+  const WriterConfig config_;  // chunk_bytes and zstd_level clamped
   // Lock order: io_mutex_ (file writes, pending_), then mutex_ (everything else).
   std::mutex io_mutex_;
   mutable std::mutex mutex_;
@@ -151,6 +177,17 @@ class RunLogWriter {
   std::uint64_t event_count_ = 0;
   std::vector<SyncIndexEntry> syncs_;
   WriterStats stats_;
+
+  // Format 1.2 chunks: buffer_ holds inner records, staged_ where each chunk starts; the
+  // write-out swaps both into sealing_*, compresses them into pending_ and writes.
+  bool chunked_ = false;
+  std::vector<StagedChunk> staged_;
+  std::vector<StagedChunk> sealing_;
+  std::vector<std::uint8_t> sealing_raw_;
+  std::vector<SyncIndexEntry> sealed_syncs_;  // of the chunks being sealed (flusher's own)
+  std::uint64_t sealed_chunk_bytes_ = 0;
+  std::uint64_t pending_end_offset_ = 0;  // file offset just after pending_ (chunk mode)
+  ZSTD_CCtx_s* zstd_ = nullptr;
 };
 
 // Clocks for the recorder: receive times on the monotonic clock (comparable across a
