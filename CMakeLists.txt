@@ -29,6 +29,9 @@ include(cmake/HilTest.cmake)
 
 # Root of the shipped data (airframes/) for the CLI and the tests.
 set(HIL_SOURCE_DIR ${CMAKE_SOURCE_DIR})
+# The Python the tests run (numpy for python/hil_log: tests/python-requirements.txt), a
+# virtual environment that ./hil makes (never at build time: no downloads in a build).
+set(HIL_PYTHON ${CMAKE_BINARY_DIR}/pyenv/bin/python3)
 
 add_subdirectory(core)
 add_subdirectory(config)
@@ -49,3 +52,4 @@ add_subdirectory(view)
 add_subdirectory(cli)
 add_subdirectory(sandbox)
 add_subdirectory(tests)
+add_subdirectory(python)

@@ -42,3 +42,7 @@ hil_gtest(test_logs quick logs)  # cmake/HilTest.cmake
 
 add_executable(bench_run_log bench/bench_run_log.cpp)
 target_link_libraries(bench_run_log PRIVATE hil_logs_export hil_warnings)
+
+# A test tool: a log written again in the layout of format 1.0, 1.1 or 1.2 (python/tests).
+add_executable(log_relayout tests/log_relayout.cpp)
+target_link_libraries(log_relayout PRIVATE hil_logs ZLIB::ZLIB hil_warnings)

@@ -84,6 +84,18 @@ const char* reason_text(Check c) {
   return "";
 }
 
+// A chunk holds SCHEMA, DATA, EVENT and ATTACHMENT records only (FORMAT.md); a SESSION,
+// SYNC, INDEX or CHUNK inside one would upset the record counts, so it is skipped as unknown.
+bool may_be_in_chunk(std::uint8_t type) {
+  switch (static_cast<RecordType>(type)) {
+    case RecordType::kSchema:
+    case RecordType::kData:
+    case RecordType::kEvent:
+    case RecordType::kAttachment: return true;
+    default: return false;
+  }
+}
+
 struct DctxFree {
   void operator()(ZSTD_DCtx* d) const { ZSTD_freeDCtx(d); }
 };
@@ -306,8 +318,8 @@ struct RunLogReader::State {
       const std::uint32_t n = detail::load_u32(&chunk_raw[chunk_pos + 1]);
       const std::span<const std::uint8_t> payload(chunk_raw.data() + chunk_pos + kInnerRecordHeaderBytes, n);
       chunk_pos += kInnerRecordHeaderBytes + n;
-      if (type == static_cast<std::uint8_t>(RecordType::kChunk) || !detail::decode_payload(type, payload, record.body)) {
-        ++stats.unknown_records;  // intact, but of a type this reader does not know (or nested)
+      if (!may_be_in_chunk(type) || !detail::decode_payload(type, payload, record.body)) {
+        ++stats.unknown_records;  // intact, but of a type this reader does not know (or one a chunk never holds)
         continue;
       }
       record.type = static_cast<RecordType>(type);

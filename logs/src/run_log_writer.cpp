@@ -42,14 +42,6 @@ std::size_t staged_reserve(const WriterConfig& c) {
   return std::min<std::size_t>(4096, c.max_buffer_bytes / std::max<std::size_t>(c.chunk_bytes, 1) + 16);
 }
 
-std::int64_t monotonic_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::int64_t wall_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 WriterConfig sanitized(WriterConfig c) {
   c.chunk_bytes = std::clamp<std::size_t>(c.chunk_bytes, 64, kMaxChunkBytes);
   c.zstd_level = std::clamp(c.zstd_level, 0, ZSTD_maxCLevel());
@@ -57,6 +49,14 @@ WriterConfig sanitized(WriterConfig c) {
 }
 
 }  // namespace
+
+std::int64_t monotonic_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::int64_t wall_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 RunLogWriter::RunLogWriter(WriterConfig config) : config_(sanitized(config)) {
   if (config_.zstd_level > 0) zstd_ = ZSTD_createCCtx();
@@ -99,6 +99,7 @@ AppendInfo RunLogWriter::open(const std::string& path, const std::string& label,
     sealing_.clear();
     sealing_.reserve(staged_reserve(config_));
     sealing_raw_.clear();
+    sealing_raw_.reserve(buffer_.capacity());  // buffer_ and sealing_raw_ swap at every flush
     chunked_ = zstd_ != nullptr;  // an append to a 1.0/1.1 file may turn it off
     open_file(path, mode);
     try {
@@ -108,11 +109,7 @@ AppendInfo RunLogWriter::open(const std::string& path, const std::string& label,
       if (mode == OpenMode::kAppend && size > 0) {
         recover_for_append(size, label, info);
       } else {
-        const detail::Bytes header = detail::encode_file_header(wall_now_ns(), label);
-        detail::put_bytes(chunked_ ? pending_ : buffer_, header);
-        buffer_file_offset_ = 0;
-        pending_end_offset_ = header.size();
-        start_session(SessionStart::kNew, label, 0, 0);
+        start_new_file(label, 0);
       }
     } catch (...) {
       ::close(fd_);
@@ -161,6 +158,15 @@ void RunLogWriter::open_file(const std::string& path, OpenMode mode) {
   }
 }
 
+// Header, SESSION (new file) and SYNC into an empty file.
+void RunLogWriter::start_new_file(const std::string& label, std::uint64_t truncated_bytes) {
+  const detail::Bytes header = detail::encode_file_header(wall_now_ns(), label);
+  detail::put_bytes(chunked_ ? pending_ : buffer_, header);
+  buffer_file_offset_ = 0;
+  pending_end_offset_ = header.size();
+  start_session(SessionStart::kNew, label, truncated_bytes, 0);
+}
+
 // Append after a restart: scan what is there, cut the partial tail (or the old INDEX and
 // trailer) so the file stays a clean sequence of records, then start a new session that
 // re-emits every known schema. Nothing intact is ever cut: the tail after the last intact
@@ -172,9 +178,17 @@ void RunLogWriter::recover_for_append(std::uint64_t file_size, const std::string
   } catch (const LogError& e) {
     throw LogError(std::string("cannot append: ") + e.what());
   }
-  const std::uint64_t cut = prior.end_of_records_offset;
+  // Nothing intact, not even the header (e.g. a file cut inside it): start it again, as
+  // records behind a header that short would be read as its version field.
+  const bool restart = prior.read.header_damaged && prior.read.records == 0;
+  const std::uint64_t cut = restart ? 0 : prior.end_of_records_offset;
   if (::ftruncate(fd_, static_cast<off_t>(cut)) != 0 || ::lseek(fd_, static_cast<off_t>(cut), SEEK_SET) < 0) {
     throw LogError("cannot truncate run log '" + path_ + "' for appending: " + errno_text(errno));
+  }
+  if (restart) {
+    info.truncated_bytes = file_size;
+    start_new_file(label, file_size);
+    return;
   }
   buffer_file_offset_ = cut;
   pending_end_offset_ = cut;

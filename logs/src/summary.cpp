@@ -116,7 +116,8 @@ LogSummary summarize_run_log(const std::string& path, std::size_t max_events) {
         break;
       }
       case RecordType::kSession:
-      case RecordType::kIndex: break;
+      case RecordType::kIndex:
+      case RecordType::kChunk: break;  // a CHUNK is never returned: its records are
     }
   }
   for (auto& [id, t] : topics) {

@@ -167,7 +167,7 @@ TEST(Attachments, LogInfoListsNameAndBytes) {
   std::ostringstream out, err;
   ASSERT_EQ(run_log(options, out, err), 0) << err.str();
   const std::string text = out.str();
-  EXPECT_NE(text.find("format 1.1"), std::string::npos) << text;
+  EXPECT_NE(text.find("format 1.2"), std::string::npos) << text;
   EXPECT_NE(text.find("attachments: 3"), std::string::npos) << text;
   EXPECT_NE(text.find("config.yaml                     22 bytes"), std::string::npos) << text;
   EXPECT_NE(text.find("airframe.yaml                70000 bytes"), std::string::npos) << text;

@@ -38,11 +38,11 @@ void Damage::write_small_log(const std::string& path, std::uint32_t n_data, std:
       ASSERT_TRUE(w.write_event(1000 + k, 10 * k, Severity::kError, "plant", "event " + std::to_string(k)));
     }
   }
-  EXPECT_EQ(w.stats().chunks > 0, chunked());
-  if (chunked()) {
-    EXPECT_LT(w.stats().chunk_record_bytes, w.stats().chunk_raw_bytes);  // they did compress
-  }
   ASSERT_TRUE(w.close());
+  EXPECT_EQ(w.stats().chunks > 0, chunked());
+  if (chunked() && sync_interval_bytes >= 1024) {
+    EXPECT_LT(w.stats().chunk_record_bytes, w.stats().chunk_raw_bytes);  // they did compress (smaller ones may not)
+  }
 }
 
 struct Span {
@@ -164,7 +164,8 @@ TEST_P(Damage, BitFlipInAPayloadLosesExactlyThatRecord) {
   auto bytes = test::read_bytes(path);
   const auto full = read_all(path);
   const auto spans = spans_of(full);
-  const std::size_t victim = 150;  // some record in the middle
+  std::size_t victim = 150;  // some DATA record in the middle
+  while (full.records[victim].rfind("DATA", 0) != 0) ++victim;
   std::uint64_t sharing = 0;       // records in the victim's span (its chunk)
   for (const Span& span : spans) sharing += span.begin == spans[victim].begin ? 1 : 0;
   EXPECT_EQ(sharing > 1, chunked());

@@ -152,7 +152,7 @@ TEST(RunLog, FileStartsWithDocumentedBytes) {
   EXPECT_EQ(std::vector<std::uint8_t>(b.begin(), b.begin() + 8), magic);
   EXPECT_EQ(b[8], 1);  // major, LE
   EXPECT_EQ(b[9], 0);
-  EXPECT_EQ(b[10], 1);   // minor (1.1: ATTACHMENT records)
+  EXPECT_EQ(b[10], 2);   // minor (1.1: ATTACHMENT records, 1.2: CHUNK)
   EXPECT_EQ(b[12], 32);  // header bytes = 30 + label
   EXPECT_EQ(b[13], 0);
   EXPECT_EQ(b[24], 2);  // label length
@@ -317,7 +317,7 @@ TEST(RunLogReader, ErrorsNameTheFile) {
   bytes[8] = 2;
   test::write_bytes(future, bytes);
   msg = expect_log_error([&] { r.open(future); });
-  EXPECT_NE(msg.find("format version 2.1; this reader reads version 1.x"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("format version 2.2; this reader reads version 1.x"), std::string::npos) << msg;
 }
 
 TEST(RunLogReader, DamagedHeaderStillYieldsTheRecords) {

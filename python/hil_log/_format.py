@@ -1,7 +1,6 @@
 """The run log's records (logs/FORMAT.md), read with the same recovery as the C++ reader:
 every CRC checked, damage skipped to the next intact record header, what was lost reported."""
 
-import mmap
 import struct
 import zlib
 from dataclasses import dataclass, field
@@ -108,8 +107,8 @@ class Scan:
 
 class _Scanner:
     def __init__(self, mm, buf, header):
-        self.mm = mm  # the mmap: find()
-        self.buf = buf  # a memoryview of it: slices without copies
+        self.mm = mm  # the file's bytes: find()
+        self.buf = buf  # a memoryview of them: slices without copies
         self.out = Scan(header)
         self.end = len(buf)
         self.region = None  # [offset, reason, cause, known records]
@@ -202,22 +201,23 @@ class _Scanner:
         self.since_sync = []
 
     def emit(self, rtype, payload, offset, size, in_chunk):
+        """An intact record: decoded and counted, or (undecodable) counted as unknown, as in C++."""
+        try:
+            body = DECODERS[rtype](payload)
+        except (_Short, KeyError):
+            self.out.unknown_records += 1
+            return
         before = self.count
         self.count += 1
         if not in_chunk:
             self.valid_bytes += size
         self.after_index = rtype == INDEX
         if rtype == SYNC:
-            if bytes(payload[:16]) != SYNC_PATTERN or len(payload) < 44:
-                self.count -= 1
-                self.out.unknown_records += 1
-                return
-            sid, scount = struct.unpack_from("<IQ", payload, 16)
-            self.reconcile(sid, scount, before)
+            self.reconcile(body[0], body[1], before)
         elif rtype == SESSION:
-            self.session = [_u32.unpack_from(payload, 0)[0] if len(payload) >= 4 else 0, before, 0]
+            self.session = [body[0], before, 0]
             self.since_sync = []
-        self.out.records.append((rtype, payload, offset))
+        self.out.records.append((rtype, body, offset))
 
     def open_chunk(self, payload, offset, size):
         """The records of a CHUNK, or the reason it is unusable."""
@@ -289,42 +289,107 @@ def scan(path):
     """Every intact record of the file at `path`, in file order, and its damaged regions."""
     try:
         with open(path, "rb") as f:
-            size = f.seek(0, 2)
-            if size == 0:
-                raise LogError(f"'{path}' is not a run log: the file is empty")
-            mm = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+            data = f.read()
     except OSError as e:
         raise LogError(f"cannot open run log '{path}': {e.strerror}") from e
-    buf = memoryview(mm)
+    if not data:
+        raise LogError(f"'{path}' is not a run log: the file is empty")
+    buf = memoryview(data)
     header = parse_header(buf, path)
     first = 8 if header.damaged else header.header_bytes
-    s = _Scanner(mm, buf, header)
+    s = _Scanner(data, buf, header)
     s.find_index(first)
-    return s.run(first)
+    try:
+        return s.run(first)
+    except _zstd.ZstdUnavailable as e:
+        raise LogError(f"cannot read run log '{path}': {e}") from None
 
 
-def decode_data(payload):
-    topic, recv, source, seq = _data_head.unpack_from(payload, 0)
-    return topic, recv, source, seq, payload[22:]
+class _Short(Exception):
+    """A payload shorter than its fields say."""
 
 
-def decode_schema(payload):
-    topic = _u16.unpack_from(payload, 0)[0]
-    name, at = _str16(payload, 2)
-    type_name, at = _str16(payload, at)
-    definition, _ = _str32(payload, at)
-    return topic, name, type_name, definition.decode("utf-8", "replace")
+class _In:
+    """Fields of a payload in order; _Short past its end (the C++ ByteReader)."""
+    __slots__ = ("b", "at")
+
+    def __init__(self, b):
+        self.b, self.at = b, 0
+
+    def take(self, st):
+        if self.at + st.size > len(self.b):
+            raise _Short
+        v = st.unpack_from(self.b, self.at)
+        self.at += st.size
+        return v
+
+    def raw(self, n):
+        if self.at + n > len(self.b):
+            raise _Short
+        v = bytes(self.b[self.at:self.at + n])
+        self.at += n
+        return v
+
+    def str16(self):
+        return self.raw(self.take(_u16)[0])
+
+    def str32(self):
+        return self.raw(self.take(_u32)[0])
 
 
-def decode_event(payload):
-    recv, source, severity = _event_head.unpack_from(payload, 0)
-    node, at = _str16(payload, 17)
-    text, _ = _str32(payload, at)
-    sev = SEVERITIES[severity] if severity < len(SEVERITIES) else str(severity)
-    return recv, source, sev, node, text.decode("utf-8", "replace")
+_i64 = struct.Struct("<q")
+_session = struct.Struct("<IBqqQQI")
+_index_topic = struct.Struct("<HQqqqq")
+_index_tail = struct.Struct("<QII")
+_index_sync = struct.Struct("<Qq")
 
 
-def decode_attachment(payload):
-    name, at = _str16(payload, 0)
-    content, _ = _str32(payload, at)
-    return name, content
+def _text(b):
+    return b.decode("utf-8", "replace")
+
+
+def _schema(p):
+    i = _In(p)
+    topic = i.take(_u16)[0]
+    return topic, _text(i.str16()), _text(i.str16()), _text(i.str32())
+
+
+def _data(p):
+    if len(p) < _data_head.size:
+        raise _Short
+    return _data_head.unpack_from(p, 0) + (p[_data_head.size:],)
+
+
+def _event(p):
+    i = _In(p)
+    recv, source, severity = i.take(_event_head)
+    return recv, source, severity, _text(i.str16()), _text(i.str32())
+
+
+def _sync_record(p):
+    if len(p) < 16 + _sync.size or bytes(p[:16]) != SYNC_PATTERN:
+        raise _Short
+    return _sync.unpack_from(p, 16)
+
+
+def _session_record(p):
+    i = _In(p)
+    return i.take(_session) + (_text(i.str16()),)
+
+
+def _index(p):
+    i = _In(p)
+    topics = [i.take(_index_topic) for _ in range(i.take(_u32)[0])]
+    events, sessions, syncs = i.take(_index_tail)
+    return topics, events, sessions, [i.take(_index_sync) for _ in range(syncs)]
+
+
+def _attachment(p):
+    i = _In(p)
+    name = _text(i.str16())
+    return name, i.str32()
+
+
+# Record type -> its payload decoder (bytes after the known fields are ignored, as in C++).
+DECODERS = {SCHEMA: _schema, DATA: _data, EVENT: _event, SYNC: _sync_record, SESSION: _session_record,
+            INDEX: _index, ATTACHMENT: _attachment}

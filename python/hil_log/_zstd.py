@@ -7,7 +7,11 @@ import ctypes.util
 
 
 class ZstdError(Exception):
-    pass
+    """A frame that does not decompress (damage)."""
+
+
+class ZstdUnavailable(Exception):
+    """No zstd decompressor on this machine (not damage: the reader cannot read 1.2 chunks)."""
 
 
 def _load_libzstd():
@@ -54,4 +58,5 @@ def decompress(data, raw_bytes):
         except zstd.ZstdError as e:
             raise ZstdError(str(e)) from e
     except ImportError:
-        raise ZstdError("no zstd decompressor: install libzstd (Debian: libzstd1) or `pip install zstandard`") from None
+        raise ZstdUnavailable("no zstd decompressor for format 1.2 chunks: install libzstd (Debian: libzstd1) "
+                              "or `pip install zstandard`") from None

@@ -128,6 +128,7 @@ class RunLogWriter {
   };
 
   void open_file(const std::string& path, OpenMode mode);
+  void start_new_file(const std::string& label, std::uint64_t truncated_bytes);
   void recover_for_append(std::uint64_t file_size, const std::string& label, AppendInfo& info);
   void start_session(SessionStart start, const std::string& label, std::uint64_t truncated_bytes, std::uint64_t previous_records);
   template <typename PutPayload>
