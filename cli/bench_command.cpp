@@ -158,6 +158,8 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   std::printf("    plant CPU per tick         %8.1f us  (motors, Bullet, sensor, 3 publishes)\n", plant_us);
   std::printf("    controller CPU per cycle   %8.1f us  (control law + 2 publishes)\n", ctl_us);
   std::printf("    rest: DDS delivery, wake-ups, ground station %6.1f us\n", std::max(0.0, wall_us_per_tick - plant_us - ctl_us));
+  std::printf("  ground station CPU per tick  %8.1f us  (the recorder: DDS, run log, compression)\n",
+              s.value("ground_station_cpu_us_per_tick", 0.0));
   const nlohmann::json j = {{"benchmark", "loop"},
                             {"airframe", o.airframe},
                             {"secure", o.secure.on},
@@ -170,7 +172,8 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
                             {"dds_one_hop_latency_us_p99", pct(0.99) / 2},
                             {"wall_us_per_tick", wall_us_per_tick},
                             {"plant_cpu_us_per_tick", plant_us},
-                            {"controller_cpu_us_per_cycle", ctl_us}};
+                            {"controller_cpu_us_per_cycle", ctl_us},
+                            {"ground_station_cpu_us_per_tick", s.value("ground_station_cpu_us_per_tick", 0.0)}};
   return write_json(o, j) ? 0 : 3;
 }
 

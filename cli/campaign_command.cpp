@@ -153,6 +153,21 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
   add_secure_options(cmd, o.secure);
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
+  cmd->add_option("--keep-logs", o.keep_logs,
+                  "disagreeing (default): keep the run log (run.hlog) of each drill that disagrees with a prediction or was\n"
+                  "lost, only the reports of the others; all: keep every log")
+      ->check(CLI::IsMember({"disagreeing", "all"}));
+}
+
+// --keep-logs disagreeing: a drill that agrees with both predictions keeps its reports, not
+// its run log (most of a campaign's bytes); a lost drill (no report) or a disagreeing one
+// keeps everything. True if the log was removed.
+bool drop_log_if_agreeing(const CampaignOptions& o, const launch::CampaignDrill& d, const nlohmann::json& report) {
+  if (o.keep_logs == "all" || report.empty()) return false;
+  const postrun::CampaignRow row = postrun::campaign_rows({d}, {report}).front();
+  if (!row.agrees || !row.agrees_limit_aware) return false;
+  std::error_code ec;
+  return fs::remove(d.run_dir + "/run.hlog", ec);
 }
 
 int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, const std::string& data_root) {
@@ -178,10 +193,12 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
             << config::to_string(c.wiring) << ", " << c.duration_s << " s each\n";
   std::vector<nlohmann::json> reports(drills.size());
   std::size_t done = 0;
+  std::size_t logs_dropped = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const std::string failed = launch::run_campaign_drills(drills, parallel, dir, o.secure.drill_args(), [&](std::size_t i, const launch::Child& child) {
     const launch::CampaignDrill& d = drills[i];
     reports[i] = postrun::read_json_file(d.run_dir + "/report.json");
+    logs_dropped += drop_log_if_agreeing(o, d, reports[i]) ? 1 : 0;
     ++done;
     const std::string verdict = !reports[i].empty() ? reports[i].value("verdict", "?") : "no report (" + child.describe() + ")";
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -190,6 +207,8 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
                  core::to_string(d.limit_verdict), wall);
   });
   if (!failed.empty()) return error(failed);
+  std::fprintf(stderr, "hil campaign: run logs kept: %zu of %zu drills (%s)\n", drills.size() - logs_dropped, drills.size(),
+               o.keep_logs == "all" ? "--keep-logs all" : "those that disagree with a prediction or were lost; --keep-logs all keeps every one");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report_campaign(o, c, dir, drills, reports, parallel, wall_s);
 }

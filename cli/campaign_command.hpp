@@ -20,6 +20,9 @@ struct CampaignOptions {
   int parallel = 0;       // 0: the file's
   std::string json_path;  // --json FILE: the speed figures as one JSON object
   SecureRun secure;       // --secure: every drill with it
+  // --keep-logs: "disagreeing" (default) keeps the run log of a drill that disagrees with a
+  // prediction or was lost, and only the reports of the others; "all" keeps every log.
+  std::string keep_logs = "disagreeing";
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);

@@ -1,4 +1,6 @@
 // hil: the testbed's command-line tool. Subcommands are thin: the work is in libraries.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +14,7 @@
 #include "log_command.hpp"
 #include "node_command.hpp"
 #include "replay_command.hpp"
+#include "runs_command.hpp"
 #include "security_command.hpp"
 #include "view_command.hpp"
 
@@ -55,6 +58,8 @@ int main(int argc, char** argv) {
   hil::cli::add_security_command(app, security);
   hil::cli::ViewOptions view;
   hil::cli::add_view_command(app, view);
+  hil::cli::RunsOptions runs;
+  hil::cli::add_runs_command(app, runs);
 
   fly.argv.assign(argv, argv + argc);
   bench.argv.assign(argv, argv + argc);
@@ -77,6 +82,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("security")) return hil::cli::run_security(app, security);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);
   if (app.got_subcommand("view")) return hil::cli::run_view(view);
+  if (app.got_subcommand("runs")) return hil::cli::run_runs(runs, std::cin, ::isatty(0) == 1, std::cout, std::cerr);
   std::cout << app.help();
   return 0;
 }

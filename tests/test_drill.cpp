@@ -225,6 +225,18 @@ TEST(Campaign, ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss) {
     EXPECT_TRUE(row["agrees"].get<bool>()) << row.dump();
   }
   EXPECT_EQ(r.exit_code, 0) << r.out;
+  // --keep-logs disagreeing (the default): a drill's run log stays exactly when it disagrees
+  // with a prediction (or was lost); every drill keeps its report.
+  std::size_t logs = 0;
+  for (const auto& drill : fs::directory_iterator(dir)) {
+    if (!fs::exists(drill.path() / "config.yaml")) continue;
+    EXPECT_TRUE(fs::exists(drill.path() / "report.json")) << drill.path();
+    logs += fs::exists(drill.path() / "run.hlog") ? 1 : 0;
+  }
+  std::size_t disagreeing = 0;
+  for (const auto& row : c["rows"]) disagreeing += row["agrees"].get<bool>() && row["agrees_limit_aware"].get<bool>() ? 0 : 1;
+  EXPECT_EQ(logs, disagreeing) << r.out;
+  EXPECT_NE(r.out.find("run logs kept: " + std::to_string(disagreeing) + " of 36 drills"), std::string::npos) << r.out;
 }
 
 // Campaigns beyond one machine go through an existing job runner (issue 16): `--list` prints

@@ -1,5 +1,7 @@
 #include "hil/ground_station/ground_station.hpp"
 
+#include <sys/resource.h>
+
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 
 #include <algorithm>
@@ -140,6 +142,22 @@ void attach_run_documents(const config::RunConfig& rc, const logs::AppendInfo& a
   if (!attached("version")) w.attach("version", std::string("hil ") + HIL_VERSION + "\ngit " + HIL_GIT_DESCRIBE + "\n");
 }
 
+// The recorder's writer: the run log's defaults (format 1.2, zstd chunks), or the zstd level
+// HIL_LOG_ZSTD_LEVEL says (0: every record framed on its own, the 1.1 layout; to measure
+// what compression costs, e.g. `HIL_LOG_ZSTD_LEVEL=0 hil bench loop`).
+logs::WriterConfig recorder_config() {
+  logs::WriterConfig c;
+  const char* level = std::getenv("HIL_LOG_ZSTD_LEVEL");
+  if (level == nullptr || *level == '\0') return c;
+  char* end = nullptr;
+  const long v = std::strtol(level, &end, 10);
+  if (*end != '\0' || v < 0 || v > 19) {
+    throw logs::LogError(std::string("HIL_LOG_ZSTD_LEVEL: '") + level + "' is not a zstd level (0 = no compression, 1..19)");
+  }
+  c.zstd_level = static_cast<int>(v);
+  return c;
+}
+
 }  // namespace
 
 // Wakes on any recorded topic's data. On DDS: a WaitSet on the readers' status conditions,
@@ -177,7 +195,7 @@ class Arrivals final : public node::Waitable {
 
 GroundStationNode::GroundStationNode(const config::RunConfig& rc, const node::Wiring& wiring, node::Ports& ports,
                                      std::ostream& log)
-    : path_(rc.run_dir + "/run.hlog") {
+    : path_(rc.run_dir + "/run.hlog"), writer_(recorder_config()) {
   const logs::AppendInfo append = writer_.open(path_, "hil run " + rc.manoeuvre, logs::OpenMode::kAppend);
   if (append.appended) {
     log << "ground station: appending to " << path_ << " (previous session "
@@ -239,6 +257,15 @@ void GroundStationNode::stats(nlohmann::json& j) const {
   j["log_rejected_records"] = w.rejected_records;
   j["log_dropped_records"] = w.dropped_records;
   j["log_io_errors"] = w.io_errors;
+  j["log_bytes_written"] = w.bytes_written;
+  j["log_chunks"] = w.chunks;                    // format 1.2: the records compressed in chunks
+  j["log_chunk_raw_bytes"] = w.chunk_raw_bytes;  // their bytes before compression
+  // The recorder's CPU: the whole process (DDS delivery, writing, the flusher's compression),
+  // read after the log is closed (node.cpp writes the stats after end()).
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  j["cpu_s"] = seconds(ru.ru_utime) + seconds(ru.ru_stime);
 }
 
 int run_ground_station(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {

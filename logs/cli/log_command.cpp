@@ -152,6 +152,11 @@ int run_info(const LogOptions& o, std::ostream& out) {
   out << "time span: source " << seconds(s.min_source_time_ns) << " .. " << seconds(s.max_source_time_ns) << " s";
   if (s.min_source_time_ns != kNoTime) out << " (" << seconds(s.max_source_time_ns - s.min_source_time_ns) << " s)";
   out << ", " << s.data_count << " samples, " << s.event_count << " events\n";
+  if (s.read.chunks > 0) {  // format 1.2
+    out << strf("chunks: %llu, %.1f MB of records in %.1f MB (%.1f x)\n", static_cast<unsigned long long>(s.read.chunks),
+                1e-6 * static_cast<double>(s.read.chunk_raw_bytes), 1e-6 * static_cast<double>(s.read.chunk_bytes),
+                static_cast<double>(s.read.chunk_raw_bytes) / static_cast<double>(std::max<std::uint64_t>(s.read.chunk_bytes, 1)));
+  }
 
   out << "\ntopics: " << s.topics.size() << "\n";
   if (!s.topics.empty()) {

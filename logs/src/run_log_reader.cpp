@@ -291,6 +291,9 @@ struct RunLogReader::State {
       ++count;
     }
     if (at != chunk_raw.size() || count != ch.record_count) return "records do not frame as its header says";
+    ++stats.chunks;
+    stats.chunk_bytes += size;
+    stats.chunk_raw_bytes += ch.raw_bytes;
     in_chunk = true;
     chunk_pos = 0;
     chunk_offset = offset;

@@ -83,7 +83,8 @@ AppendInfo RunLogWriter::open(const std::string& path, const std::string& label,
     std::lock_guard lock(mutex_);
     // Fresh state: a writer object may be reused for another file after close().
     buffer_.clear();
-    buffer_.reserve(config_.flush_bytes + 4096);
+    chunked_ = zstd_ != nullptr;  // an append to a 1.0/1.1 file may turn it off
+    buffer_.reserve(flush_threshold_bytes() + 4096);
     pending_.clear();
     topics_.clear();
     syncs_.clear();
@@ -100,7 +101,6 @@ AppendInfo RunLogWriter::open(const std::string& path, const std::string& label,
     sealing_.reserve(staged_reserve(config_));
     sealing_raw_.clear();
     sealing_raw_.reserve(buffer_.capacity());  // buffer_ and sealing_raw_ swap at every flush
-    chunked_ = zstd_ != nullptr;  // an append to a 1.0/1.1 file may turn it off
     open_file(path, mode);
     try {
       struct stat st {};
@@ -396,7 +396,7 @@ bool RunLogWriter::write(std::uint16_t topic_id, std::int64_t recv_time_ns, std:
     totals.last_recv_time_ns = recv_time_ns;
     if (max_source_time_ns_ == kNoTime || source_time_ns > max_source_time_ns_) max_source_time_ns_ = source_time_ns;
     flush_now = !config_.background_flush && flush_due_locked(now);
-    wake_flusher = config_.background_flush && size_before < config_.flush_bytes && buffer_.size() >= config_.flush_bytes;
+    wake_flusher = config_.background_flush && size_before < flush_threshold_bytes() && buffer_.size() >= flush_threshold_bytes();
   }
   after_append(flush_now, wake_flusher);
   return true;
@@ -445,15 +445,19 @@ bool RunLogWriter::write_event(std::int64_t recv_time_ns, std::int64_t source_ti
     if (!ok) return false;
     ++event_count_;
     flush_now = !config_.background_flush && flush_due_locked(now);
-    wake_flusher = config_.background_flush && size_before < config_.flush_bytes && buffer_.size() >= config_.flush_bytes;
+    wake_flusher = config_.background_flush && size_before < flush_threshold_bytes() && buffer_.size() >= flush_threshold_bytes();
   }
   after_append(flush_now, wake_flusher);
   return true;
 }
 
 bool RunLogWriter::flush_due_locked(Clock::time_point now) const {
-  return !buffer_.empty() && (buffer_.size() >= config_.flush_bytes || now - oldest_unflushed_ >= config_.flush_interval);
+  return !buffer_.empty() && (buffer_.size() >= flush_threshold_bytes() || now - oldest_unflushed_ >= config_.flush_interval);
 }
+
+// With chunks a flush seals the open chunk: at chunk_bytes, so chunks get the size chosen for
+// compression (flush_interval still bounds their age, hence what a crash loses).
+std::size_t RunLogWriter::flush_threshold_bytes() const { return chunked_ ? config_.chunk_bytes : config_.flush_bytes; }
 
 // Outside the record lock: the I/O (no flusher thread) or the flusher's wake-up.
 void RunLogWriter::after_append(bool flush_now, bool wake_flusher) {

@@ -199,6 +199,10 @@ void add_node_stats(const config::RunConfig& rc, bool have_state, const nlohmann
   s["realtime_factor"] = wall > 0 ? s["sim_s"].get<double>() / wall : 0.0;
   s["plant_cpu_us_per_tick"] = plant.value("cpu_us_per_tick", 0.0);
   s["controller_cpu_us_per_cycle"] = ctl.value("cpu_us_per_cycle_mean", 0.0);
+  // The recorder (the ground station process, all its threads) per control tick.
+  const nlohmann::json gs = read_json_file(rc.run_dir + "/ground_station_stats.json");
+  const double ticks = s["sim_s"].get<double>() * rc.control_rate_hz;
+  s["ground_station_cpu_us_per_tick"] = ticks > 0 ? 1e6 * gs.value("cpu_s", 0.0) / ticks : 0.0;
   if (rc.time_mode == config::TimeMode::kRealtime) {
     s["control_period_jitter_us"] = {{"p50", ctl.value("period_us_p50", 0.0)},
                                      {"p99", ctl.value("period_us_p99", 0.0)},

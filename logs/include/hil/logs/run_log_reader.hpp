@@ -33,6 +33,9 @@ struct ReadStats {
   std::uint64_t index_records = 0;
   std::uint64_t attachment_records = 0;
   std::uint64_t unknown_records = 0;  // intact but of an unknown type (newer writer): skipped
+  std::uint64_t chunks = 0;           // intact CHUNK records opened (format 1.2)
+  std::uint64_t chunk_bytes = 0;      // their size in the file (framing included)
+  std::uint64_t chunk_raw_bytes = 0;  // the records they hold, uncompressed
   std::uint64_t bytes_skipped = 0;
   std::uint64_t damaged_region_count = 0;
   std::uint64_t approx_records_lost = 0;

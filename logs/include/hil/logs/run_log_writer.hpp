@@ -33,7 +33,7 @@ namespace hil::logs {
 
 struct WriterConfig {
   std::chrono::milliseconds flush_interval{100};  // max age of buffered data
-  std::size_t flush_bytes = 64 * 1024;            // flush when this much is buffered
+  std::size_t flush_bytes = 64 * 1024;            // flush when this much is buffered (with chunks: chunk_bytes)
   std::size_t sync_interval_bytes = 64 * 1024;    // SYNC marker at least this often...
   std::chrono::milliseconds sync_interval{100};   // ...and this often while data flows
   std::size_t max_buffer_bytes = 64u << 20;       // beyond this (disk stalled) records are dropped
@@ -143,6 +143,7 @@ class RunLogWriter {
   void emit_sync_locked(Clock::time_point now);
   void emit_schema_locked(TopicState& topic);
   bool flush_due_locked(Clock::time_point now) const;
+  std::size_t flush_threshold_bytes() const;
   void after_append(bool flush_now, bool wake_flusher);
   bool write_out_io_locked();
   IndexRecord build_index_locked() const;
