@@ -63,7 +63,7 @@ TEST(Chunks, LayoutOnDiskIsAsFormatMdSays) {
   EXPECT_EQ(b[8] | b[9] << 8, 1);   // major
   EXPECT_EQ(b[10] | b[11] << 8, 2);  // minor: 1.2
   const auto records = walk(b, b.size() - kTrailerBytes);
-  std::uint64_t data = 0, chunks = 0;
+  std::uint64_t data = 0, chunks = 0, zstd_chunks = 0;
   std::uint8_t previous = 0;
   for (const RawRecord& r : records) {
     // Only SESSION, SYNC, CHUNK and INDEX stand alone; each CHUNK right behind its SYNC.
@@ -72,11 +72,17 @@ TEST(Chunks, LayoutOnDiskIsAsFormatMdSays) {
       EXPECT_EQ(previous, 4);
       ++chunks;
       const std::uint8_t* p = &b[r.offset + 12];
-      EXPECT_EQ(p[0], 1);  // zstd
+      ASSERT_LE(p[0], 1);  // 1 zstd, 0 stored (a chunk that did not shrink, e.g. the lone SCHEMA)
+      zstd_chunks += p[0];
       const std::uint32_t count = le32(b, r.offset + 13), raw_bytes = le32(b, r.offset + 17), raw_crc = le32(b, r.offset + 21);
       EXPECT_LE(raw_bytes, 4096u);
       std::vector<std::uint8_t> raw(raw_bytes);
-      ASSERT_EQ(ZSTD_decompress(raw.data(), raw.size(), p + 13, r.payload_bytes - 13), raw_bytes);
+      if (p[0] == 1) {
+        ASSERT_EQ(ZSTD_decompress(raw.data(), raw.size(), p + 13, r.payload_bytes - 13), raw_bytes);
+      } else {
+        ASSERT_EQ(r.payload_bytes - 13, raw_bytes);
+        std::copy(p + 13, p + 13 + raw_bytes, raw.begin());
+      }
       EXPECT_EQ(zcrc(raw.data(), raw.size()), raw_crc);
       std::size_t at = 0;
       std::uint32_t seen = 0;
@@ -95,6 +101,7 @@ TEST(Chunks, LayoutOnDiskIsAsFormatMdSays) {
   }
   EXPECT_EQ(data, 500u);
   EXPECT_GT(chunks, 5u);
+  EXPECT_GE(zstd_chunks + 1, chunks);  // all but the schema's compressed
 }
 
 // The chunk's CRC is made to match damaged compressed bytes: framing intact, content not.

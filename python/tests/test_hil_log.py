@@ -126,12 +126,14 @@ class AgainstExport(unittest.TestCase):
 
     def test_a_damaged_and_cut_log_loses_what_the_cpp_reader_loses(self):
         path = os.path.join(self.dir, "damaged.hlog")
-        data = bytearray(open(self.log, "rb").read())
+        with open(self.log, "rb") as f:
+            data = bytearray(f.read())
         middle = len(data) // 2
         for k in range(16):
             data[middle + k] ^= 0xA5  # inside a compressed chunk: its record CRC fails
         cut = len(data) - len(data) // 20
-        open(path, "wb").write(bytes(data[:cut]))
+        with open(path, "wb") as f:
+            f.write(bytes(data[:cut]))
         reference = hil_log.read(self.log)
         log = self.compare(path, "1.2")
         self.assertFalse(log.clean_close)
@@ -156,7 +158,8 @@ class Basics(unittest.TestCase):
             for name, content, why in (("empty.hlog", b"", "empty"), ("text.hlog", b"hello world\n", "bad magic"),
                                        ("v2.hlog", b"\x89HILLOG\n\x02\x00\x00\x00" + bytes(30), "version 2.0")):
                 path = os.path.join(d, name)
-                open(path, "wb").write(content)
+                with open(path, "wb") as f:
+                    f.write(content)
                 with self.assertRaisesRegex(hil_log.LogError, re.escape(path) + ".*" + why):
                     hil_log.read(path)
 
