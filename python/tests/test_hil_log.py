@@ -144,9 +144,11 @@ class AgainstExport(unittest.TestCase):
         self.assertTrue(got[0][3], "the loss in the middle is exact (SYNC counts)")
         self.assertEqual(got[-1][4], "record cut off by the end of the file")
         self.assertEqual(got[-1][0] + got[-1][1], cut)
+        self.assertGreater(got[0][2], 0)
+        # Samples are lost in the middle and with the cut (what lay wholly past the cut is not
+        # countable by any reader: the count of the cut chunk is the estimate).
         lost = sum(len(t) for t in reference.topics.values()) - sum(len(t) for t in log.topics.values())
-        self.assertGreater(lost, 0)
-        self.assertLessEqual(lost, log.records_lost)
+        self.assertGreater(lost, got[0][2] // 2)
 
 
 class Basics(unittest.TestCase):

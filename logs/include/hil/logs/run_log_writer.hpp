@@ -40,8 +40,8 @@ struct WriterConfig {
   bool background_flush = true;                   // false: write() itself flushes when due (no thread)
   bool fsync_on_flush = false;                    // survive power loss too, not only a crash (slower)
   bool fsync_on_close = true;                     // make the clean close (index + trailer) durable
-  // Compression (format 1.2 chunks). Level and size measured on the default drill's log:
-  // docs/log-compression.md.
+  // Compression (format 1.2 chunks). Level and size measured on the default drill's log
+  // (docs/log-compression.md): level 3 at 256 KiB; level 6 saves 4 % more for twice the CPU.
   int zstd_level = 3;                 // 1..19; 0: no chunks (every record framed on its own)
   std::size_t chunk_bytes = 256 * 1024;  // uncompressed bytes per chunk at most (<= 64 MiB)
 };
