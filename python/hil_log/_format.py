@@ -96,7 +96,7 @@ def _header_ok(buf, at):
 
 @dataclass
 class Scan:
-    """What a full scan yields: records as (type, payload memoryview, offset), and damage."""
+    """What a full scan yields: records as (type, decoded body, offset), and damage."""
     header: Header
     records: list = field(default_factory=list)
     damaged: list = field(default_factory=list)
