@@ -189,7 +189,9 @@ TEST(ViewFrames, ALiveLogIsFollowedAsItGrowsAndEndsWithTheReportsVerdict) {
 TEST(ViewFrames, AHalfWrittenTailIsReadOnceCompleteAndDamageIsCounted) {
   const std::string dir = make_run("tail", 1.0);
   LogMaker log(dir);
-  log.write(0, 1000);
+  // Flushed every 100 ms, as the recorder does: in format 1.2 each flush seals a chunk, the
+  // unit a reader sees complete and a damaged file loses.
+  for (int ms = 0; ms < 1000; ms += 100) log.write(ms, ms + 100);
   log.close();
   const std::string path = dir + "/run.hlog";
   const auto size = fs::file_size(path);
@@ -214,7 +216,7 @@ TEST(ViewFrames, AHalfWrittenTailIsReadOnceCompleteAndDamageIsCounted) {
   RunFeed recorded(dir, FeedMode::kRecorded);
   recorded.poll();
   EXPECT_EQ(nlohmann::json::parse(recorded.status_json())["log_damaged_regions"], 1);
-  EXPECT_GE(frames(recorded)["frames"].size(), 49u);
+  EXPECT_GE(frames(recorded)["frames"].size(), 45u);  // at most its chunk lost: 100 ms, 5 frames
 }
 
 TEST(ViewFrames, TheCanBusLoadIsTheWorstCaseBusTimeOfTheRecordedFramesPerSimulatedSecond) {
