@@ -22,6 +22,9 @@ struct CampaignOptions {
   std::string json_path;  // --json FILE: the speed figures as one JSON object
   SecureRun secure;       // --secure: every drill with it
   ControllerOption controller;  // --controller: every drill with it, over the file's
+  // --keep-logs: "disagreeing" (default) keeps the run log of a drill that disagrees with a
+  // prediction or was lost, and only the reports of the others; "all" keeps every log.
+  std::string keep_logs = "disagreeing";
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);
