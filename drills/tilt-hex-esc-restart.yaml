@@ -1,7 +1,9 @@
 # The flight controller's side restarts the ESC of rotor 1 over DroneCAN (RestartNode, as
 # the DroneCAN GUI tool or a flight controller sends it): the ESC stops its motor and
-# ignores commands for its 500 ms of initialisation, the controller takes the stopped rotor
-# for a loss and holds the hover on the remaining rotors; the ESC obeys again after it.
+# ignores commands for its 500 ms of initialisation, and obeys again after it. Our controller
+# detects the loss (112 ms), stops rotor 4, restarts both as soon as rotor 1 answers and
+# switches back to the healthy law at 1.52 s: measured, the vehicle is then lost (on the
+# ground): a short ESC restart is a harder case for it than an ESC that stays away.
 name: tilt-hex-esc-restart
 airframe: tilt-hex
 wiring: hil

@@ -32,8 +32,8 @@ def main():
     bus = Bus(node)
     frames = {"n": 0, "last": time.monotonic()}
 
-    def on_frame(direction, transfer):
-        if direction == node._transfer_hook_dispatcher.TRANSFER_DIRECTION_INCOMING:
+    def on_frame(transfer):
+        if transfer.direction == "rx":
             frames["n"] += 1
             frames["last"] = time.monotonic()
 
@@ -45,8 +45,11 @@ def main():
     t0 = time.monotonic()
     while time.monotonic() - t0 < a.seconds:
         bus.spin(0.1)
-        for n in mon.get_all_node_id():  # kept as last seen: the monitor forgets nodes gone offline
-            e = mon.get(n)
+        for n in list(mon.get_all_node_id()):  # kept as last seen: the monitor forgets nodes gone offline
+            try:
+                e = mon.get(n)
+            except KeyError:  # gone offline just now
+                continue
             nodes[str(n)] = {
                 "health": e.status.health if e.status else None,
                 "mode": MODE_NAMES.get(e.status.mode) if e.status else None,

@@ -95,7 +95,7 @@ def monitor_nodes(bus, escs, seconds):
     while time.monotonic() < end and not all(mon.exists(n) and mon.get(n).info for n in escs):
         bus.spin(0.1)
     nodes = {}
-    for n in mon.get_all_node_id():
+    for n in list(mon.get_all_node_id()):
         e = mon.get(n)
         nodes[str(n)] = {
             "health": e.status.health if e.status else None,

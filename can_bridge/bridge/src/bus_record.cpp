@@ -14,7 +14,9 @@ bool BusMonitor::is_vehicle_frame(const Frame& frame, bool own) const {
     case TransferKind::kMessage:
       return id.data_type_id == EscStatus::kDataTypeId || id.data_type_id == EscStatusExtended::kDataTypeId ||
              id.data_type_id == NodeStatus::kDataTypeId;
-    case TransferKind::kResponse: return id.data_type_id == GetNodeInfoResponse::kDataTypeId && id.destination_node_id == bridge_;
+    case TransferKind::kResponse:  // to the bridge's GetNodeInfo and RestartNode (a drill's esc_restart)
+      return (id.data_type_id == GetNodeInfoResponse::kDataTypeId || id.data_type_id == RestartNodeResponse::kDataTypeId) &&
+             id.destination_node_id == bridge_;
     case TransferKind::kRequest: return false;
   }
   return false;

@@ -415,6 +415,10 @@ TEST(BusMonitor, TellsTheVehiclesTrafficFromForeignFrames) {
   EXPECT_TRUE(m.is_vehicle_frame(rsp, false));
   rsp.id = make_service_can_id(30, 1, false, 11, 21);  // to someone else
   EXPECT_FALSE(m.is_vehicle_frame(rsp, false));
+  rsp.id = make_service_can_id(30, RestartNodeResponse::kDataTypeId, false, 10, 21);  // a drill's esc_restart answered
+  EXPECT_TRUE(m.is_vehicle_frame(rsp, false));
+  rsp.id = make_service_can_id(30, ParamGetSetResponse::kDataTypeId, false, 10, 21);  // nothing the bridge asks
+  EXPECT_FALSE(m.is_vehicle_frame(rsp, false));
   m.on_frame(msg_frame(7, RPMCommand::kDataTypeId, 10), true);
   m.on_frame(msg_frame(24, 1000, 99), false);
   m.on_standard_frame(8);
