@@ -80,30 +80,10 @@ T decoded(const Frames& frames) {
   return out;
 }
 
-ParamValue integer(std::int64_t v) {
-  ParamValue p;
-  p.tag = ParamValue::Tag::kInteger;
-  p.integer_value = v;
-  return p;
-}
-ParamValue real(float v) {
-  ParamValue p;
-  p.tag = ParamValue::Tag::kReal;
-  p.real_value = v;
-  return p;
-}
-ParamNumericValue numeric_integer(std::int64_t v) {
-  ParamNumericValue p;
-  p.tag = ParamNumericValue::Tag::kInteger;
-  p.integer_value = v;
-  return p;
-}
-ParamNumericValue numeric_real(float v) {
-  ParamNumericValue p;
-  p.tag = ParamNumericValue::Tag::kReal;
-  p.real_value = v;
-  return p;
-}
+ParamValue integer(std::int64_t v) { return ParamValue::integer(v); }
+ParamValue real(float v) { return ParamValue::real(v); }
+ParamNumericValue numeric_integer(std::int64_t v) { return ParamNumericValue::integer(v); }
+ParamNumericValue numeric_real(float v) { return ParamNumericValue::real(v); }
 ParamGetSetRequest set_request(const ParamValue& v, std::string_view name) {
   ParamGetSetRequest r;
   r.value = v;

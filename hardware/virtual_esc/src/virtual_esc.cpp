@@ -170,19 +170,12 @@ void VirtualEsc::answer_node_info(const Transfer& t) {
 }
 
 namespace {
+// The DSDL's member for the parameter's type: int64 for integers, float32 for rates.
 ParamValue param_value(const EscParamSpec& spec, double v) {
-  ParamValue p;
-  p.tag = spec.integer ? ParamValue::Tag::kInteger : ParamValue::Tag::kReal;
-  p.integer_value = std::llround(v);
-  p.real_value = static_cast<float>(v);
-  return p;
+  return spec.integer ? ParamValue::integer(std::llround(v)) : ParamValue::real(static_cast<float>(v));
 }
 ParamNumericValue numeric_value(const EscParamSpec& spec, double v) {
-  ParamNumericValue p;
-  p.tag = spec.integer ? ParamNumericValue::Tag::kInteger : ParamNumericValue::Tag::kReal;
-  p.integer_value = std::llround(v);
-  p.real_value = static_cast<float>(v);
-  return p;
+  return spec.integer ? ParamNumericValue::integer(std::llround(v)) : ParamNumericValue::real(static_cast<float>(v));
 }
 }  // namespace
 

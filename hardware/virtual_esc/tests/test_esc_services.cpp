@@ -88,18 +88,8 @@ struct Tool {
   }
 };
 
-ParamValue integer(std::int64_t v) {
-  ParamValue p;
-  p.tag = ParamValue::Tag::kInteger;
-  p.integer_value = v;
-  return p;
-}
-ParamValue real(float v) {
-  ParamValue p;
-  p.tag = ParamValue::Tag::kReal;
-  p.real_value = v;
-  return p;
-}
+ParamValue integer(std::int64_t v) { return ParamValue::integer(v); }
+ParamValue real(float v) { return ParamValue::real(v); }
 
 VirtualEsc make_esc(VirtualEscConfig c = {}) {
   c.node_id = kEsc;

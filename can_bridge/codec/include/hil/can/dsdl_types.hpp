@@ -226,6 +226,9 @@ struct ParamValue {
   std::uint8_t boolean_value = 0;
   std::array<char, kMaxStringLength> string_value{};
   std::uint8_t string_length = 0;
+
+  static ParamValue integer(std::int64_t v) { return {.tag = Tag::kInteger, .integer_value = v}; }
+  static ParamValue real(float v) { return {.tag = Tag::kReal, .real_value = v}; }
 };
 
 // uavcan.protocol.param.NumericValue (union, 2-bit tag): empty, int64, float32.
@@ -236,6 +239,9 @@ struct ParamNumericValue {
   Tag tag = Tag::kEmpty;
   std::int64_t integer_value = 0;
   float real_value = 0.0f;
+
+  static ParamNumericValue integer(std::int64_t v) { return {.tag = Tag::kInteger, .integer_value = v}; }
+  static ParamNumericValue real(float v) { return {.tag = Tag::kReal, .real_value = v}; }
 };
 
 // A parameter name (uint8[<=92], the tail array of both GetSet sides).
