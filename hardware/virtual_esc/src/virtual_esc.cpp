@@ -232,7 +232,7 @@ void VirtualEsc::handle_execute_opcode(const Transfer& t) {
   r.ok = req.opcode == ParamExecuteOpcodeRequest::kOpcodeSave || req.opcode == ParamExecuteOpcodeRequest::kOpcodeErase;
   if (req.opcode == ParamExecuteOpcodeRequest::kOpcodeSave) saved_ = params_;
   if (req.opcode == ParamExecuteOpcodeRequest::kOpcodeErase) saved_ = defaults_;  // in effect at the next restart
-  if (r.ok) note(req.opcode == 0 ? ServiceEvent::Kind::kSave : ServiceEvent::Kind::kErase, t);
+  if (r.ok) note(req.opcode == ParamExecuteOpcodeRequest::kOpcodeSave ? ServiceEvent::Kind::kSave : ServiceEvent::Kind::kErase, t);
   std::uint8_t unused = 0;
   send(r, unused, t.source_node_id, t.transfer_id, t.priority);
 }
