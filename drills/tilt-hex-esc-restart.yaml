@@ -1,9 +1,8 @@
 # The flight controller's side restarts the ESC of rotor 1 over DroneCAN (RestartNode, as
-# the DroneCAN GUI tool or a flight controller sends it): the ESC stops its motor and
-# ignores commands for its 500 ms of initialisation, and obeys again after it. Our controller
-# detects the loss (112 ms), stops rotor 4, restarts both as soon as rotor 1 answers and
-# switches back to the healthy law at 1.52 s: measured, the vehicle is then lost (on the
-# ground): a short ESC restart is a harder case for it than an ESC that stays away.
+# the DroneCAN GUI tool or a flight controller sends it): the ESC stops its motor, ignores
+# commands for its 500 ms of initialisation and says so (StatusExtended flag INITIALIZING).
+# The controller takes that for a loss at once, holds the hover with rotors 1 and 4 off, and
+# restarts them once the ESC obeys again (measured: detection 12 ms, peak 0.62 m).
 name: tilt-hex-esc-restart
 airframe: tilt-hex
 wiring: hil

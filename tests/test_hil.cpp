@@ -171,15 +171,17 @@ TEST(HilDrill, KilledEscIsALossDetectedWithin300msAndRecovered) {
 }
 
 // A flight controller's RestartNode (drill fault esc_restart, sent by the bridge): the ESC
-// of rotor 1 stops its motor and ignores commands while it initialises (500 ms), answers ok;
-// the controller detects the stopped rotor as a loss within 300 ms, and the rotor runs again
-// after the initialisation. (Our controller then loses the vehicle: the verdict is reported
-// as it is, not asserted here.)
-TEST(HilDrill, EscRestartedOverDroneCanIsDetectedAndTheRotorComesBack) {
+// of rotor 1 stops its motor and ignores commands while it initialises (500 ms), saying so
+// in its INITIALIZING flag, and answers ok. The controller takes the flag for a loss within
+// the 10 ms poll, restarts the rotors only once the ESC obeys again, and recovers (measured:
+// detection 12 ms, peak 0.62 m, static hover within 3.5 s; restarting at once, it was lost).
+TEST(HilDrill, EscRestartedOverDroneCanIsALossDetectedAtOnceAndRecovered) {
   const fs::path dir = fresh_dir("esc-restart");
   const auto r = run_drill("tilt-hex-esc-restart --quiet", dir);
-  ASSERT_TRUE(r["detection_latency_s"].is_number()) << r.dump(2) << hil::test::node_logs(dir);
-  EXPECT_LE(r["detection_latency_s"].get<double>(), 0.3);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2) << hil::test::node_logs(dir);
+  ASSERT_TRUE(r["detection_latency_s"].is_number()) << r.dump(2);
+  EXPECT_LE(r["detection_latency_s"].get<double>(), 0.02);
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 1.0);
   EXPECT_NE(r["detection"].get<std::string>().find("rotor 1"), std::string::npos) << r["detection"];
   bool sent = false;
   for (const auto& e : r["events"]) sent |= e["kind"] == "fault" && e["text"].get<std::string>().rfind("esc_restart rotor 1", 0) == 0;

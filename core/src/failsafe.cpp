@@ -143,6 +143,8 @@ void FailsafeController::detect(double t_s, std::span<const RotorReport> tel) no
       reason = "ESC failure flag: motor failed";
     } else if (r.flags & esc_flags::kStuck) {
       reason = "ESC failure flag: rotor stuck";
+    } else if (r.flags & esc_flags::kInitializing) {
+      reason = "ESC restarting: commands ignored while it initialises";
     } else if (bit(seen_online_, i) && (!r.online || r.status_age_s > fc_.silence_timeout_s)) {
       reason = "ESC telemetry silent";
     } else {
@@ -217,12 +219,14 @@ void FailsafeController::update(double t_s, const MeasuredState& x, const Contro
 
   const double restart_radps = 2.0 * std::numbers::pi * fc_.restart_speed_hz;
   if (mode_ == FailsafeMode::kFailed && static_cast<int>(tel.size()) == n_) {
-    // Restart once every failed rotor is available again (flags clear, ESC reporting).
+    // Restart once every failed rotor is available again (flags clear, ESC reporting; an ESC
+    // still initialising after a RestartNode ignores commands: not yet).
     bool back = true;
     for (int i = 0; i < n_; ++i) {
       const RotorReport& r = tel[static_cast<size_t>(i)];
       if (bit(failed_, i))
-        back = back && r.online && (r.flags & esc_flags::kLoss) == 0 && r.status_age_s <= fc_.silence_timeout_s;
+        back = back && r.online && (r.flags & (esc_flags::kLoss | esc_flags::kInitializing)) == 0 &&
+               r.status_age_s <= fc_.silence_timeout_s;
     }
     if (back) {
       mode_ = FailsafeMode::kRestarting;

@@ -141,6 +141,35 @@ TEST(Failsafe, RestoredRotorsRestartAndTheHealthyControllerReturnsToTheReference
   EXPECT_LT(Eigen::AngleAxisd(d.final_state.R_WB).angle(), 0.01);
 }
 
+// An ESC restarted by RestartNode: stopped, reporting INITIALIZING for 500 ms while it
+// ignores commands. That flag is a loss at once (as a failure flag: within the 10 ms poll;
+// by the speed mismatch alone it took 112 ms and cost 2.2 m), and the rotor is restarted only
+// once the ESC is past its initialisation (restarting at once, the opposite rotor spun up
+// while the restarted one could not follow, and the HIL drill was lost).
+TEST(Failsafe, AnInitialisingEscIsNotRestartedBeforeItObeys) {
+  FailsafeConfig fc;
+  fc.stop_opposite = StopOpposite::kAlways;
+  const Drill d = fly(hexarotor(35, 25, 0), fc, 8.0, [](double t, std::vector<MotorModel>& m, auto& tel) {
+    if (t >= 2.0 && t < 2.5) {
+      m[0].reset(0.0);  // commands ignored: the motor stays stopped
+      tel[0].omega_radps = 0.0;
+      tel[0].flags |= esc_flags::kInitializing;
+    }
+  });
+  const FailsafeEvent* det = find(d, FailsafeEvent::Kind::kLossDetected);
+  ASSERT_NE(det, nullptr);
+  EXPECT_EQ(det->rotor, 0);
+  EXPECT_LE(det->t_s - 2.0, 0.010 + 1e-9);
+  EXPECT_STREQ(det->reason, "ESC restarting: commands ignored while it initialises");
+  const FailsafeEvent* restarting = find(d, FailsafeEvent::Kind::kRestarting);
+  ASSERT_NE(restarting, nullptr);
+  EXPECT_GE(restarting->t_s, 2.5);
+  EXPECT_LT(restarting->t_s, 2.6);
+  EXPECT_NE(find(d, FailsafeEvent::Kind::kSwitchedToHealthy), nullptr);
+  EXPECT_EQ(d.final_mode, FailsafeMode::kNominal);
+  EXPECT_LT(d.peak_error_m, 0.5);
+}
+
 TEST(Failsafe, SilentTelemetryAndSpeedMismatchAreLosses) {
   FailsafeConfig fc;
   fc.stop_opposite = StopOpposite::kNever;

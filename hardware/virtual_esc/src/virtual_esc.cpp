@@ -42,6 +42,7 @@ std::uint32_t VirtualEsc::status_flags() const {
   std::uint32_t f = core::motor_failure_flags(motor_.state());
   if (timed_out_) f |= esc_flags::kCommandTimeout;
   if (speed_limited_) f |= esc_flags::kSpeedLimited;
+  if (initializing()) f |= esc_flags::kInitializing;
   return f;
 }
 

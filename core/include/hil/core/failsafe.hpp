@@ -39,6 +39,7 @@ inline constexpr std::uint32_t kDegraded = 1u << 1;        // thrust efficiency 
 inline constexpr std::uint32_t kStuck = 1u << 2;           // speed frozen, commands ignored
 inline constexpr std::uint32_t kCommandTimeout = 1u << 3;  // no command for 200 ms: output zeroed
 inline constexpr std::uint32_t kSpeedLimited = 1u << 4;    // command outside [w_min, w_max]
+inline constexpr std::uint32_t kInitializing = 1u << 5;    // restarted (RestartNode): commands ignored for now
 inline constexpr std::uint32_t kLoss = kMotorFailed | kStuck;
 }  // namespace esc_flags
 
