@@ -124,9 +124,12 @@ TEST(Hil, CandumpSeesTheBusAndForeignTrafficIsRejected) {
   const std::string script = std::string(HIL_SOURCE_DIR) + "/sandbox/run-in-vcan-sandbox";
   const std::string inner = "candump -L vcan0 > " + (dir / "candump.log").string() +
                             " & dump=$!; "
-                            "(sleep 6; cangen vcan0 -e -g 1 -n 4000 -I 1F000063) & "  // node 99, random payloads
-                            "(sleep 7; cansend vcan0 0804063D#C0) & "                 // a RawCommand tail from node 61
-                            + std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 2 --hil --quiet --run-dir " +
+                            // Node 99's random payloads for about 4 s from 2 s on, overlapping the
+                            // bridge's time on the bus however fast the run starts (from 6 s on, a
+                            // 2 s hover had ended before them once the bus ran faster than real time).
+                            "(sleep 2; cangen vcan0 -e -g 1 -n 4000 -I 1F000063) & "
+                            "(sleep 4; cansend vcan0 0804063D#C0) & "  // a RawCommand tail from node 61
+                            + std::string(HIL_BINARY) + " fly tilt-hex --manoeuvre hover --duration 5 --hil --quiet --run-dir " +
                             (dir / "run").string() + "; rc=$?; kill $dump; exit $rc";
   const std::string cmd = script + " -- sh -c '" + inner + "' 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
