@@ -238,7 +238,10 @@ TEST(ReplayPlay, TruncatedLogPlaysItsIntactRecordsAndSaysWhatItSkipped) {
   hil::logs::ReadStats stats;
   const Samples intact = read_samples(cut, &stats);
   ASSERT_GE(stats.damaged_region_count, 1u);
-  ASSERT_GT(count(intact), 1000u);
+  // Format 1.2: what stays intact is the chunks before the cut, and the recorder seals a chunk
+  // at its 100 ms flushes (wall time), so how many records that is varies from run to run
+  // (412 to over 1000 seen); what matters is that the replay plays exactly those.
+  ASSERT_GT(count(intact), 100u);
   // No reader: the replay waits its few seconds for discovery, then plays to nobody.
   const auto r = hil::test::run_hil("replay " + cut.string() + " --rate 0 --quiet --domain " + std::to_string(kDomainFiltered));
   ASSERT_EQ(r.exit_code, 0) << r.out;
