@@ -15,6 +15,25 @@ namespace hil::config {
 using namespace detail;
 namespace fs = std::filesystem;
 
+namespace {
+// faults: each within the drill's duration, and none that needs the bus in a SIL drill.
+void read_drill_faults(const Map& m, const std::string& path, int n, DrillFile& d) {
+  const YAML::Node f = m.get("faults");
+  if (!f.IsSequence()) fail(m.where("faults"), "expected a list of faults");
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    Fault fault = read_fault(f[i], path, "faults[" + std::to_string(i) + "]", n);
+    require(fault.t_s < d.duration_s, {path, f[i].Mark(), "faults[" + std::to_string(i) + "].at_s"},
+            "at " + fmt(fault.t_s) + " s is not within the drill's " + fmt(d.duration_s) + " s");
+    if (fault.needs_can_bus() && d.wiring == Wiring::kSil) {
+      fail({path, f[i].Mark(), "faults[" + std::to_string(i) + "].kind"}, std::string(to_string(fault.kind)) +
+                                                                              (fault.node.empty() ? "" : " of " + fault.node) +
+                                                                              " needs the CAN bus: set wiring: hil");
+    }
+    d.faults.push_back(fault);
+  }
+}
+}  // namespace
+
 DrillFile load_drill_file(const std::string& path, const std::string& airframes_dir) {
   YAML::Node root;
   try {
@@ -81,21 +100,7 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
       d.hold_position_given = true;
     }
   }
-  if (m.has("faults")) {
-    const YAML::Node f = m.get("faults");
-    if (!f.IsSequence()) fail(m.where("faults"), "expected a list of faults");
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      Fault fault = read_fault(f[i], path, "faults[" + std::to_string(i) + "]", n);
-      require(fault.t_s < d.duration_s, {path, f[i].Mark(), "faults[" + std::to_string(i) + "].at_s"},
-              "at " + fmt(fault.t_s) + " s is not within the drill's " + fmt(d.duration_s) + " s");
-      if (fault.needs_can_bus() && d.wiring == Wiring::kSil) {
-        fail({path, f[i].Mark(), "faults[" + std::to_string(i) + "].kind"}, std::string(to_string(fault.kind)) +
-                                                                                (fault.node.empty() ? "" : " of " + fault.node) +
-                                                                                " needs the CAN bus: set wiring: hil");
-      }
-      d.faults.push_back(fault);
-    }
-  }
+  if (m.has("faults")) read_drill_faults(m, path, n, d);
   std::stable_sort(d.faults.begin(), d.faults.end(), [](const Fault& a, const Fault& b) { return a.t_s < b.t_s; });
   return d;
 }
