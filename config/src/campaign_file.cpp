@@ -63,24 +63,8 @@ CampaignFile load_campaign_file(const std::string& path, const std::string& airf
       c.seeds.push_back(static_cast<std::uint64_t>(v));
     }
   }
-  if (m.has("wiring")) {
-    const std::string w = m.text("wiring");
-    if (w == "hil")
-      c.wiring = Wiring::kHil;
-    else if (w == "sil")
-      c.wiring = Wiring::kSil;
-    else
-      fail(m.where("wiring"), "expected hil or sil, got '" + w + "'");
-  }
-  if (m.has("time_mode")) {
-    const std::string t = m.text("time_mode");
-    if (t == "lockstep")
-      c.time_mode = TimeMode::kLockstep;
-    else if (t == "realtime")
-      c.time_mode = TimeMode::kRealtime;
-    else
-      fail(m.where("time_mode"), "expected lockstep or realtime, got '" + t + "'");
-  }
+  if (m.has("wiring")) c.wiring = read_wiring(m, "wiring");
+  if (m.has("time_mode")) c.time_mode = read_time_mode(m, "time_mode");
   c.duration_s = m.number_or("duration_s", c.duration_s);
   c.fault_at_s = m.number_or("fault_at_s", c.fault_at_s);
   require(c.duration_s > 0 && c.duration_s <= 3600, m.where("duration_s"), "must be in (0, 3600] s, got " + fmt(c.duration_s));

@@ -60,24 +60,8 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
   }
   const AirframeFile airframe = load_airframe_file(d.airframe);
   const int n = airframe.airframe.n_rotors();
-  if (m.has("wiring")) {
-    const std::string w = m.text("wiring");
-    if (w == "hil")
-      d.wiring = Wiring::kHil;
-    else if (w == "sil")
-      d.wiring = Wiring::kSil;
-    else
-      fail(m.where("wiring"), "expected hil or sil, got '" + w + "'");
-  }
-  if (m.has("time_mode")) {
-    const std::string t = m.text("time_mode");
-    if (t == "lockstep")
-      d.time_mode = TimeMode::kLockstep;
-    else if (t == "realtime")
-      d.time_mode = TimeMode::kRealtime;
-    else
-      fail(m.where("time_mode"), "expected lockstep or realtime, got '" + t + "'");
-  }
+  if (m.has("wiring")) d.wiring = read_wiring(m, "wiring");
+  if (m.has("time_mode")) d.time_mode = read_time_mode(m, "time_mode");
   d.duration_s = m.number_or("duration_s", d.duration_s);
   require(d.duration_s > 0 && d.duration_s <= 3600, m.where("duration_s"), "must be in (0, 3600] s, got " + fmt(d.duration_s));
   const double seed = m.number_or("seed", 1);

@@ -123,6 +123,20 @@ inline void emit_fault(YAML::Emitter& e, const Fault& f) {
   e << YAML::EndMap;
 }
 
+// wiring: hil or sil; time_mode: lockstep or realtime (run configuration, drill and campaign files).
+inline Wiring read_wiring(const Map& m, const std::string& key) {
+  const std::string w = m.text(key);
+  if (w == "hil") return Wiring::kHil;
+  if (w != "sil") fail(m.where(key), "expected hil or sil, got '" + w + "'");
+  return Wiring::kSil;
+}
+inline TimeMode read_time_mode(const Map& m, const std::string& key) {
+  const std::string t = m.text(key);
+  if (t == "realtime") return TimeMode::kRealtime;
+  if (t != "lockstep") fail(m.where(key), "expected lockstep or realtime, got '" + t + "'");
+  return TimeMode::kLockstep;
+}
+
 inline core::StopOpposite read_stop_opposite(const Map& m, const std::string& key) {
   const std::string v = m.text(key);
   if (v == "auto") return core::StopOpposite::kAuto;

@@ -114,23 +114,9 @@ RunConfig load_run_config(const std::string& path) {
   require(domain >= 0 && domain <= 232 && domain == std::floor(domain), m.where("domain_id"),
           "DDS domain id must be a whole number 0-232, got " + fmt(domain));
   c.domain_id = static_cast<std::uint32_t>(domain);
-  const std::string mode = m.text("time_mode");
-  if (mode == "lockstep")
-    c.time_mode = TimeMode::kLockstep;
-  else if (mode == "realtime")
-    c.time_mode = TimeMode::kRealtime;
-  else
-    fail(m.where("time_mode"), "expected lockstep or realtime, got '" + mode + "'");
+  c.time_mode = read_time_mode(m, "time_mode");
   if (m.has("realtime_override")) c.realtime_override = m.get("realtime_override").as<bool>();
-  if (m.has("wiring")) {
-    const std::string w = m.text("wiring");
-    if (w == "sil")
-      c.wiring = Wiring::kSil;
-    else if (w == "hil")
-      c.wiring = Wiring::kHil;
-    else
-      fail(m.where("wiring"), "expected sil or hil, got '" + w + "'");
-  }
+  if (m.has("wiring")) c.wiring = read_wiring(m, "wiring");
   c.duration_s = m.number("duration_s");
   require(c.duration_s > 0 && c.duration_s <= 86400, m.where("duration_s"), "must be in (0, 86400] s, got " + fmt(c.duration_s));
   const double seed = m.number_or("seed", 1);
