@@ -56,6 +56,7 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
   add_view_option(cmd, o.view);
   add_secure_options(cmd, o.secure);
   add_controller_options(cmd, o.controller);
+  add_esc_wiring_options(cmd, o.escs);
 }
 
 namespace {
@@ -159,6 +160,7 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, "drill-" + d.name, "hil drill");
 
   config::RunConfig rc = drill_run_config(o, d, af);
+  if (const std::string why = apply_esc_wiring_option(o.escs, af.airframe.n_rotors(), rc); !why.empty()) return error(why);
   if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return error(why);
   std::string claim_error;
   const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);

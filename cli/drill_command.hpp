@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "controller_option.hpp"
+#include "esc_wiring_option.hpp"
 #include "security_command.hpp"
 #include "view_command.hpp"
 
@@ -25,6 +26,7 @@ struct DrillOptions {
   ViewRequest view;  // --view [PORT]
   SecureRun secure;  // --secure
   ControllerOption controller;  // --controller: over the drill file's
+  EscWiringOption escs;          // --unwired, --foreign-escs
   std::vector<std::string> argv;
 };
 

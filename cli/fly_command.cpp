@@ -129,6 +129,7 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   add_view_option(cmd, o.view);
   add_secure_options(cmd, o.secure);
   add_controller_options(cmd, o.controller);
+  add_esc_wiring_options(cmd, o.escs);
   cmd->add_option("--remote", o.remote,
                   "Nodes not to start here (comma-separated: controller, can_bridge, ground_station): started by\n"
                   "hand with `hil node NAME --config RUN/config.yaml`, here or on other hosts (docs/multi-host.md);\n"
@@ -182,6 +183,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
     return error(claim_error);
   }
   if (const std::string why = apply_nodes(o, rc); !why.empty()) return error(why);
+  if (const std::string why = apply_esc_wiring_option(o.escs, af.airframe.n_rotors(), rc); !why.empty()) return error(why);
   if (const std::string why = launch::cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) return error(e);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "controller_option.hpp"
+#include "esc_wiring_option.hpp"
 #include "security_command.hpp"
 #include "view_command.hpp"
 
@@ -37,6 +38,7 @@ struct FlyOptions {
   std::vector<std::string> remote;  // --remote: nodes started by hand (hil node)
   std::string profile;              // --profile: the Fast DDS profile of this host's nodes
   ControllerOption controller;      // --controller: the user's own
+  EscWiringOption escs;             // --unwired, --foreign-escs
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 

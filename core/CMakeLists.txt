@@ -8,6 +8,7 @@ add_library(hil_core
   src/controller.cpp
   src/failsafe.cpp
   src/motor.cpp
+  src/reported_motor.cpp
   src/sensor.cpp
   src/rigid_body.cpp)
 target_include_directories(hil_core PUBLIC include PRIVATE src)
@@ -21,6 +22,7 @@ add_executable(test_core
   tests/test_failsafe.cpp
   tests/test_limit_allocator.cpp
   tests/test_motor.cpp
+  tests/test_reported_motor.cpp
   tests/test_sensor.cpp
   tests/test_rigid_body.cpp)
 target_link_libraries(test_core PRIVATE hil_core hil_warnings GTest::gtest_main)

@@ -2,6 +2,7 @@
 #include <csignal>
 #include <iostream>
 
+#include "hil/core/controller.hpp"
 #include "hil/virtual_esc/esc_node.hpp"
 #include "node_main.hpp"
 
@@ -16,6 +17,10 @@ int main(int argc, char** argv) {
                            "Serve every rotor in this one process (own node id, socket and motor wiring each)");
   one->excludes(all);
   all->excludes(one);
+  bool unwired = false;
+  app.add_flag("--unwired", unwired,
+               "No motor wiring to the plant: the ESC stands for a real or foreign one, and the plant flies its rotor(s) on "
+               "the esc.Status it reports (the run configuration must list them in unwired_rotors)");
   bool restarted = false;
   app.add_flag("--restarted", restarted, "Restarted during a run (drills): the motor starts at rest, not at hover speed");
   try {
@@ -28,7 +33,11 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, [](int) { hil::nodes::g_stop = true; });
   std::signal(SIGTERM, [](int) { hil::nodes::g_stop = true; });
   try {
-    const hil::config::RunConfig rc = hil::config::load_run_config(config_path);
+    hil::config::RunConfig rc = hil::config::load_run_config(config_path);
+    if (unwired) {
+      rc.unwired_rotors.clear();
+      for (int i = 0; i < hil::core::kMaxRotors; ++i) rc.unwired_rotors.push_back(i);
+    }
     if (all_rotors) return hil::can::run_esc_group(rc, hil::nodes::g_stop, std::cout);
     return hil::can::run_esc_node(rc, rotor, restarted, hil::nodes::g_stop, std::cout);
   } catch (const std::exception& e) {

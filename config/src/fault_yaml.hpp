@@ -48,6 +48,22 @@ inline std::string fault_kinds() {
   return out;
 }
 
+// A list of 1-based rotor numbers, e.g. [1, 4], returned 0-based; each at most `n_rotors`
+// and listed once.
+inline std::vector<int> read_rotor_numbers(const YAML::Node& r, const Where& w, int n_rotors, bool may_be_empty) {
+  if (!r.IsSequence() || (r.size() == 0 && !may_be_empty)) fail(w, "expected a list of rotor numbers (1-based), e.g. [1]");
+  std::vector<int> rotors;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const double k = Map::to_number(r[i], w);
+    require(k >= 1 && k <= n_rotors && k == std::floor(k), w,
+            "rotor " + fmt(k) + " does not exist (the airframe has rotors 1 to " + std::to_string(n_rotors) + ")");
+    require(std::find(rotors.begin(), rotors.end(), static_cast<int>(k) - 1) == rotors.end(), w,
+            "rotor " + fmt(k) + " is listed twice");
+    rotors.push_back(static_cast<int>(k) - 1);
+  }
+  return rotors;
+}
+
 // `n_rotors` bounds the 1-based rotor numbers; `path` is e.g. "faults[2]".
 inline Fault read_fault(const YAML::Node& node, const std::string& source, const std::string& path, int n_rotors) {
   const Map probe(node, source, path,
@@ -69,15 +85,7 @@ inline Fault read_fault(const YAML::Node& node, const std::string& source, const
   f.t_s = m.number("at_s");
   require(f.t_s >= 0, m.where("at_s"), "must be >= 0 s, got " + fmt(f.t_s));
   if (spec->rotors) {
-    const YAML::Node r = m.get("rotors");
-    const Where w = m.where("rotors");
-    if (!r.IsSequence() || r.size() == 0) fail(w, "expected a list of rotor numbers (1-based), e.g. [1]");
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      const double k = Map::to_number(r[i], w);
-      require(k >= 1 && k <= n_rotors && k == std::floor(k), w,
-              "rotor " + fmt(k) + " does not exist (the airframe has rotors 1 to " + std::to_string(n_rotors) + ")");
-      f.rotors.push_back(static_cast<int>(k) - 1);
-    }
+    f.rotors = read_rotor_numbers(m.get("rotors"), m.where("rotors"), n_rotors, false);
   }
   if (spec->node) {
     f.node = m.text("node");

@@ -98,6 +98,8 @@ RunConfig load_run_config(const std::string& path) {
                "security_dir",
                "remote_nodes",
                "esc_command_sources",
+               "unwired_rotors",
+               "foreign_escs",
                "controller_command",
                "controller_version",
                "drill",
@@ -176,6 +178,11 @@ RunConfig load_run_config(const std::string& path) {
     }
   }
   if (m.has("esc_command_sources")) c.esc_command_sources = read_node_ids(m, "esc_command_sources");
+  for (const auto& [key, rotors] : {std::pair{"unwired_rotors", &c.unwired_rotors}, std::pair{"foreign_escs", &c.foreign_escs}}) {
+    if (!m.has(key)) continue;
+    require(c.wiring == Wiring::kHil, m.where(key), "applies to HIL runs only (wiring: hil): SIL has no ESCs");
+    *rotors = read_rotor_numbers(m.get(key), m.where(key), core::kMaxRotors, true);
+  }
   if (m.has("controller_command")) c.controller_command = m.text("controller_command");
   if (m.has("controller_version")) c.controller_version = m.text("controller_version");
   c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
@@ -207,7 +214,26 @@ RunConfig load_run_config(const std::string& path) {
     read_allocation(m, "failsafe_allocation");
     c.failsafe_allocation = m.text("failsafe_allocation");
   }
+  if (const std::string why = foreign_esc_conflict(c); !why.empty()) fail(m.where("foreign_escs"), why);
   return c;
+}
+
+std::string foreign_esc_conflict(const RunConfig& rc) {
+  if (!rc.foreign_escs.empty() && rc.time_mode == TimeMode::kLockstep)
+    return "foreign ESCs run on their own clock, not the simulation's: they need real time (time_mode realtime, --realtime)";
+  const auto foreign = [&](int r) { return std::find(rc.foreign_escs.begin(), rc.foreign_escs.end(), r) != rc.foreign_escs.end(); };
+  for (const Fault& f : rc.faults) {
+    for (const int r : f.rotors) {
+      if (foreign(r) && f.is_rotor())
+        return std::string(to_string(f.kind)) + " on rotor " + std::to_string(r + 1) +
+               ": its ESC is foreign (foreign_escs): the run cannot carry the fault out";
+    }
+    for (const int r : rc.foreign_escs) {
+      if (f.node == "esc" + std::to_string(r + 1))
+        return std::string(to_string(f.kind)) + " of " + f.node + ": its ESC is foreign (foreign_escs): the run does not start it";
+    }
+  }
+  return "";
 }
 
 void save_run_config(const RunConfig& c, const std::string& path) {
@@ -253,6 +279,13 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   if (!c.esc_command_sources.empty()) {  // logs of runs without an allow-list unchanged
     e << YAML::Key << "esc_command_sources" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (const int n : c.esc_command_sources) e << n;
+    e << YAML::EndSeq;
+  }
+  // Runs with every ESC wired unchanged.
+  for (const auto& [key, rotors] : {std::pair{"unwired_rotors", &c.unwired_rotors}, std::pair{"foreign_escs", &c.foreign_escs}}) {
+    if (rotors->empty()) continue;
+    e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const int r : *rotors) e << r + 1;
     e << YAML::EndSeq;
   }
   // Runs of hil-controller unchanged.

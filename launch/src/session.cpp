@@ -151,9 +151,12 @@ std::vector<std::string> node_names(const config::RunConfig& rc, int n_rotors) {
   std::vector<std::string> names;
   if (rc.ground_station) names.push_back("ground_station");
   if (rc.wiring == config::Wiring::kHil) {
+    const auto foreign = [&](int i) { return std::find(rc.foreign_escs.begin(), rc.foreign_escs.end(), i) != rc.foreign_escs.end(); };
     if (one_process_per_esc(rc)) {
-      for (int i = 0; i < n_rotors; ++i) names.push_back("esc" + std::to_string(i + 1));
-    } else {
+      for (int i = 0; i < n_rotors; ++i) {
+        if (!foreign(i)) names.push_back("esc" + std::to_string(i + 1));
+      }
+    } else if (static_cast<int>(rc.foreign_escs.size()) < n_rotors) {  // the user's own ESCs are not started
       names.push_back("escs");
     }
     names.push_back("can_bridge");

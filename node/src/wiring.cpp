@@ -33,7 +33,7 @@ std::string names(NodeSet s) {
   return out.empty() ? "none" : out;
 }
 
-Wiring Wiring::of(config::Wiring wiring, bool ground_station, bool replay) {
+Wiring Wiring::of(config::Wiring wiring, bool ground_station, bool replay, bool rotors_on_telemetry) {
   namespace t = dds::topics;
   const NodeSet plant = bit(NodeName::kPlant), ctl = bit(NodeName::kController), gs = bit(NodeName::kGroundStation);
   const bool hil = wiring == config::Wiring::kHil;
@@ -45,7 +45,8 @@ Wiring Wiring::of(config::Wiring wiring, bool ground_station, bool replay) {
   Wiring w;
   w.routes_ = {
       {t::kVehicleState, plant, 0},    {t::kStateMeasurement, plant, ctl},
-      {t::kRotorCommand, ctl, motors}, {t::kEscTelemetry, motors, static_cast<NodeSet>(ctl | (hil ? plant : 0))},
+      {t::kRotorCommand, ctl, static_cast<NodeSet>(motors | (hil && rotors_on_telemetry ? plant : 0))},
+      {t::kEscTelemetry, motors, static_cast<NodeSet>(ctl | (hil ? plant : 0))},
       {t::kControllerStatus, ctl, 0},  {t::kRunEvent, static_cast<NodeSet>(plant | ctl | bridge), 0},
       {t::kCanFrames, bridge, 0},
   };
@@ -104,10 +105,12 @@ Grant grant_in(NodeName n, config::Wiring w) {
   Grant g;
   for (const bool gs : {true, false}) {
     for (const bool replay : {false, true}) {
-      const Wiring table = Wiring::of(w, gs, replay);
-      for (const Route& r : table.routes()) {
-        if (r.publishers & bit(n)) add_unique(g.publish, r.topic);
-        if (r.takers & bit(n)) add_unique(g.subscribe, r.topic);
+      for (const bool telemetry : {false, true}) {
+        const Wiring table = Wiring::of(w, gs, replay, telemetry);
+        for (const Route& r : table.routes()) {
+          if (r.publishers & bit(n)) add_unique(g.publish, r.topic);
+          if (r.takers & bit(n)) add_unique(g.subscribe, r.topic);
+        }
       }
     }
   }

@@ -96,8 +96,7 @@ PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Life
     commanded_[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].state().setpoint_radps;
   }
   if (hil_) {
-    auto w = std::make_unique<WiredMotors>(rc, n_, substeps_, 1e-9 * static_cast<double>(sub_ns_), events_, log_);
-    for (int i = 0; i < n_; ++i) w->reset(i, speeds_[static_cast<size_t>(i)]);
+    auto w = std::make_unique<WiredMotors>(rc, motors, substeps_, 1e-9 * static_cast<double>(sub_ns_), events_, log_);
     wired_ = w.get();
     rotors_ = std::move(w);
   } else {
@@ -122,7 +121,7 @@ PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Life
 bool PlantNode::ready(Clock::time_point, std::string& waiting_for) {
   if (!lifecycle_.ready(node::Wiring::of(rc_).nodes(), waiting_for)) return false;
   if (wired_ && !wired_->all_connected()) {
-    waiting_for = "motors wired: " + std::to_string(wired_->connected()) + " of " + std::to_string(n_);
+    waiting_for = "motors wired: " + std::to_string(wired_->connected()) + " of " + std::to_string(wired_->wired());
     return false;
   }
   return true;
@@ -231,22 +230,29 @@ void PlantNode::silent(const std::string& what) {
 // tick k). The measurement is sent again now and then in case its reader missed it while
 // (re)matching; a peer silent for the peer timeout ends the run (exit status 3).
 bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
-  bool got = false;
   if (hil_) {
-    while (esc_in_->take(esc_)) got |= esc_.seq() == k_;
-  } else {
+    while (esc_in_->take(esc_)) {
+      if (esc_.seq() != k_) continue;
+      got_telemetry_ = true;
+      wired_->telemetry(esc_);
+    }
+  }
+  if (cmd_in_) {  // SIL; HIL with rotors on telemetry (their motor models run on the command)
     while (cmd_in_->take(cmd_)) {
       if (cmd_.seq() == k_ && cmd_.omega_cmd_radps().size() == static_cast<size_t>(n_)) {
-        got = true;
+        got_command_ = true;
         for (int i = 0; i < n_; ++i) commanded_[static_cast<size_t>(i)] = cmd_.omega_cmd_radps()[static_cast<size_t>(i)];
       } else {
         ++stale_commands_;
       }
     }
   }
-  if (got) return true;
+  if ((got_telemetry_ || !hil_) && (got_command_ || !cmd_in_)) {
+    got_telemetry_ = got_command_ = false;
+    return true;
+  }
   if (now - await_since_ > peer_timeout_) {
-    silent(hil_ ? "ESC telemetry from the CAN bridge" : "rotor command from the controller");
+    silent(hil_ && !got_telemetry_ ? "ESC telemetry from the CAN bridge" : "rotor command from the controller");
     return false;
   }
   if (now - last_send_ >= 100ms) {
@@ -254,7 +260,7 @@ bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
     ++resent_;
     last_send_ = now;
   }
-  wake = {hil_ ? static_cast<node::Waitable*>(esc_in_) : cmd_in_, last_send_ + 100ms - now};
+  wake = {hil_ && !got_telemetry_ ? static_cast<node::Waitable*>(esc_in_) : cmd_in_, last_send_ + 100ms - now};
   return false;
 }
 
@@ -283,9 +289,10 @@ bool PlantNode::drill_outage(double t_s) {
 void PlantNode::take_realtime_commands() {
   const std::int64_t t = t_ns();
   if (hil_) {
-    while (esc_in_->take(esc_)) {
-    }
-    return;
+    bool any = false;
+    while (esc_in_->take(esc_)) any = true;
+    if (any) wired_->telemetry(esc_);
+    if (!cmd_in_) return;
   }
   while (cmd_in_->take(cmd_)) {
     if (cmd_.omega_cmd_radps().size() != static_cast<size_t>(n_)) continue;

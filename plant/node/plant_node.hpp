@@ -73,7 +73,7 @@ class PlantNode final : public node::Node {
   node::Output<node::topic::StateMeasurement>& meas_out_;
   node::Output<node::topic::EscTelemetry>* esc_out_ = nullptr;  // SIL
   node::Input<node::topic::EscTelemetry>* esc_in_ = nullptr;    // HIL
-  node::Input<node::topic::RotorCommand>* cmd_in_ = nullptr;    // SIL
+  node::Input<node::topic::RotorCommand>* cmd_in_ = nullptr;    // SIL; HIL with rotors on telemetry
   node::Events events_;
   SilMotors* sil_ = nullptr;
   WiredMotors* wired_ = nullptr;
@@ -87,6 +87,7 @@ class PlantNode final : public node::Node {
   Phase phase_ = Phase::kStartTick;
   std::uint32_t k_ = 0;
   bool started_ = false, done_ = false;
+  bool got_telemetry_ = false, got_command_ = false;  // lockstep: this tick's answers so far
   int exit_code_ = 0;
   node::Clock::time_point wall0_{}, await_since_{}, last_send_{}, next_progress_{}, deadline_{};
   double cpu_s_ = 0.0, max_late_s_ = 0.0;

@@ -1,6 +1,9 @@
 #include "rotor_actuation.hpp"
 
+#include <algorithm>
 #include <ostream>
+
+#include "hil/core/failsafe.hpp"
 
 namespace hil::plant {
 
@@ -20,21 +23,35 @@ void SilMotors::substep(int, std::vector<double>& speeds_radps) {
   }
 }
 
-WiredMotors::WiredMotors(const config::RunConfig& rc, int n_rotors, int substeps, double substep_s, node::Events& events,
-                         std::ostream& log)
-    : n_(n_rotors),
+WiredMotors::WiredMotors(const config::RunConfig& rc, const std::vector<core::MotorModel>& motors, int substeps,
+                         double substep_s, node::Events& events, std::ostream& log)
+    : n_(static_cast<int>(motors.size())),
+      substeps_(substeps),
+      substep_s_(substep_s),
       lockstep_(rc.time_mode == config::TimeMode::kLockstep),
       late_after_ms_(static_cast<int>(500 * rc.peer_timeout_s)),
-      wiring_(motor_wiring_address(rc.domain_id, rc.motor_wiring), n_rotors),
-      wired_(n_rotors, substeps, substep_s, core::MotorConfig{}.failure_thrust_half_life_s),
+      wiring_(motor_wiring_address(rc.domain_id, rc.motor_wiring), n_),
+      wired_(n_, substeps, substep_s, core::MotorConfig{}.failure_thrust_half_life_s),
       events_(events),
       log_(log),
-      expected_(n_rotors >= 32 ? ~0u : (1u << n_rotors) - 1),
-      motor_flags_(static_cast<std::size_t>(n_rotors), 0) {}
+      expected_(n_ >= 32 ? ~0u : (1u << n_) - 1),
+      motor_flags_(static_cast<std::size_t>(n_), 0) {
+  for (int i = 0; i < n_; ++i) {
+    const core::MotorModel& m = motors[static_cast<size_t>(i)];
+    wired_.reset(i, m.effective_speed_radps());
+    if (!rc.on_telemetry(i)) continue;
+    // The model between reports: the ESC's own (quantised setpoint), without its noise.
+    core::MotorConfig c = m.config();
+    c.noise_std_at_max_speed_radps = 0.0;
+    on_telemetry_.push_back({i, core::ReportedMotor(m.rotor(), c, m.output_speed_radps()),
+                             std::vector<double>(static_cast<size_t>(substeps))});
+    expected_ &= ~(1u << i);
+  }
+}
 
 bool WiredMotors::all_connected() {
   wiring_.poll(0);
-  return wiring_.connected_count() == n_;
+  return wiring_.connected_count() == wired();
 }
 
 void WiredMotors::wait_in_lockstep(std::int64_t t_end_ns) {
@@ -82,7 +99,7 @@ void WiredMotors::report_motor_faults(std::int64_t t_end_ns) {
   }
 }
 
-void WiredMotors::begin_tick(std::int64_t t_end_ns, const std::vector<double>&) {
+void WiredMotors::begin_tick(std::int64_t t_end_ns, const std::vector<double>& commanded_radps) {
   if (lockstep_) {
     wait_in_lockstep(t_end_ns);
   } else {
@@ -90,10 +107,39 @@ void WiredMotors::begin_tick(std::int64_t t_end_ns, const std::vector<double>&) 
   }
   wired_.tick(wiring_, static_cast<std::uint64_t>(t_end_ns / 1000), lockstep_);
   report_motor_faults(t_end_ns);
+  if (!on_telemetry_.empty()) fly_on_telemetry(t_end_ns, commanded_radps);
+}
+
+// Each rotor on telemetry: its newest report (esc.Status rpm, status_age_us old at the
+// telemetry's time) if it is new, the command, and whether its ESC drives the motor.
+void WiredMotors::fly_on_telemetry(std::int64_t t_end_ns, const std::vector<double>& commanded_radps) {
+  const auto stamp_ns = static_cast<std::int64_t>(telemetry_.sim_time_ns());
+  for (OnTelemetry& o : on_telemetry_) {
+    const auto k = static_cast<size_t>(o.rotor);
+    bool powered = false;
+    std::optional<core::ReportedMotor::Report> report;
+    if (k < telemetry_.rotors().size()) {
+      const msg::RotorTelemetry& r = telemetry_.rotors()[k];
+      powered = r.online() && (r.failure_flags() & core::esc_flags::kMotorFailed) == 0;
+      const std::int64_t measured_ns = stamp_ns - 1000 * static_cast<std::int64_t>(r.status_age_us());
+      if (r.status_age_us() != 0xFFFFFFFFu && measured_ns > o.report_ns) {  // 0xFFFFFFFF: never heard
+        o.report_ns = measured_ns;
+        report = core::ReportedMotor::Report{r.omega_radps(), 1e-9 * static_cast<double>(std::max<std::int64_t>(0, t_end_ns - measured_ns))};
+      }
+    }
+    o.motor.tick(commanded_radps[k], powered, report, substep_s_, o.speeds_radps);
+    if (o.report_ns >= 0) {
+      const double age_s = 1e-9 * static_cast<double>(t_end_ns - o.report_ns);
+      o.age_sum_s += age_s;
+      o.age_max_s = std::max(o.age_max_s, age_s);
+      ++o.ticks;
+    }
+  }
 }
 
 void WiredMotors::substep(int sub, std::vector<double>& speeds_radps) {
   for (int i = 0; i < n_; ++i) speeds_radps[static_cast<size_t>(i)] = wired_.speed_radps(sub, i);
+  for (const OnTelemetry& o : on_telemetry_) speeds_radps[static_cast<size_t>(o.rotor)] = o.speeds_radps[static_cast<size_t>(sub)];
 }
 
 void WiredMotors::stats(nlohmann::json& j) const {
@@ -104,6 +150,16 @@ void WiredMotors::stats(nlohmann::json& j) const {
   }
   j["motor_wiring"] = w;
   j["motor_wiring_bad_messages"] = wiring_.bad_messages();
+  if (on_telemetry_.empty()) return;  // runs with every ESC wired unchanged
+  nlohmann::json t = nlohmann::json::array();
+  for (const OnTelemetry& o : on_telemetry_) {
+    t.push_back({{"rotor", o.rotor + 1},
+                 {"reports", o.motor.reports()},
+                 {"age_mean_ms", o.ticks > 0 ? 1e3 * o.age_sum_s / static_cast<double>(o.ticks) : 0.0},
+                 {"age_max_ms", 1e3 * o.age_max_s},
+                 {"max_correction_radps", o.motor.max_correction_radps()}});
+  }
+  j["rotors_on_telemetry"] = t;
 }
 
 }  // namespace hil::plant

@@ -12,6 +12,8 @@
 
 #include "hil/config/run_config.hpp"
 #include "hil/core/motor.hpp"
+#include "hil/core/reported_motor.hpp"
+#include "hil/node/topics.hpp"
 #include "hil/node/events.hpp"
 #include "hil/plant/motor_wiring.hpp"
 
@@ -42,17 +44,23 @@ class SilMotors final : public RotorActuation {
   double substep_s_;
 };
 
-// HIL: the virtual ESCs' motors. Lockstep: waits for every wired ESC's substeps up to the
-// tick's end; one that does not deliver within half the peer timeout (frozen) is late, and
-// its rotor coasts until it delivers again; a killed ESC's rotor coasts at once (its
-// connection closed); a restarted ESC is waited for from its first sample on.
+// HIL: the ESCs' motors. A wired rotor (motor wiring): lockstep, waits for its ESC's
+// substeps up to the tick's end; one that does not deliver within half the peer timeout
+// (frozen) is late, and its rotor coasts until it delivers again; a killed ESC's rotor coasts
+// at once (its connection closed); a restarted ESC is waited for from its first sample on.
+// A rotor on telemetry (RunConfig::unwired_rotors, foreign_escs): flown on what its ESC
+// reports in the bridge's telemetry, the command driving the motor model between reports
+// (core::ReportedMotor).
 class WiredMotors final : public RotorActuation {
  public:
-  WiredMotors(const config::RunConfig& rc, int n_rotors, int substeps, double substep_s, node::Events& events, std::ostream& log);
-  void reset(int rotor, double speed_radps) { wired_.reset(rotor, speed_radps); }
-  // Every ESC connected (the plant's readiness in HIL).
+  WiredMotors(const config::RunConfig& rc, const std::vector<core::MotorModel>& motors, int substeps, double substep_s,
+              node::Events& events, std::ostream& log);
+  // Every wired ESC connected (the plant's readiness in HIL; rotors on telemetry have none).
   bool all_connected();
   int connected() const { return wiring_.connected_count(); }
+  int wired() const { return n_ - static_cast<int>(on_telemetry_.size()); }
+  // The bridge's newest telemetry (its reports for the rotors on telemetry).
+  void telemetry(const msg::EscTelemetry& t) { telemetry_ = t; }
   void begin_tick(std::int64_t t_end_ns, const std::vector<double>& commanded_radps) override;
   void substep(int sub, std::vector<double>& speeds_radps) override;
   void stats(nlohmann::json& j) const override;
@@ -60,8 +68,11 @@ class WiredMotors final : public RotorActuation {
  private:
   void wait_in_lockstep(std::int64_t t_end_ns);
   void report_motor_faults(std::int64_t t_end_ns);
+  void fly_on_telemetry(std::int64_t t_end_ns, const std::vector<double>& commanded_radps);
 
   const int n_;
+  const int substeps_;
+  const double substep_s_;
   const bool lockstep_;
   const int late_after_ms_;
   MotorWiringServer wiring_;
@@ -70,6 +81,18 @@ class WiredMotors final : public RotorActuation {
   std::ostream& log_;
   std::uint32_t expected_, late_ = 0;
   std::vector<std::uint32_t> motor_flags_;
+  // Rotors on telemetry: which, their motor models, this tick's speeds [rotor][substep], the
+  // time of the report each flies on, and the age of that report at each tick's end.
+  struct OnTelemetry {
+    int rotor;
+    core::ReportedMotor motor;
+    std::vector<double> speeds_radps;
+    std::int64_t report_ns = -1;
+    double age_sum_s = 0.0, age_max_s = 0.0;
+    std::uint64_t ticks = 0;
+  };
+  std::vector<OnTelemetry> on_telemetry_;
+  msg::EscTelemetry telemetry_;
 };
 
 }  // namespace hil::plant

@@ -277,6 +277,26 @@ void add_bus_load(const config::RunConfig& rc, nlohmann::json& r) {
   if (hil_wiring) r["can"] = bridge;
 }
 
+// HIL rotors whose ESC is not wired to the plant (1-based), flown on its telemetry, and how
+// old the report each tick flew on was (the plant's figures).
+void add_rotors_on_telemetry(const config::RunConfig& rc, nlohmann::json& r) {
+  if (!rc.any_on_telemetry()) return;  // reports of wired runs unchanged
+  const nlohmann::json plant = read_json_file(rc.run_dir + "/plant_stats.json");
+  const nlohmann::json per_rotor = plant.value("rotors_on_telemetry", nlohmann::json::array());
+  nlohmann::json rotors = nlohmann::json::array();
+  double mean_sum = 0.0, max_ms = 0.0;
+  for (const auto& o : per_rotor) {
+    rotors.push_back(o.value("rotor", 0));
+    mean_sum += o.value("age_mean_ms", 0.0);
+    max_ms = std::max(max_ms, o.value("age_max_ms", 0.0));
+  }
+  r["rotors_on_telemetry"] = rotors;
+  r["foreign_escs"] = nlohmann::json::array();
+  for (const int k : rc.foreign_escs) r["foreign_escs"].push_back(k + 1);
+  r["telemetry_age_ms"] = {{"mean", per_rotor.empty() ? 0.0 : mean_sum / static_cast<double>(per_rotor.size())}, {"max", max_ms}};
+  r["telemetry"] = per_rotor;
+}
+
 nlohmann::json report_json(const config::RunConfig& rc, const core::Airframe& airframe, const launch::SessionResult& session,
                            const Trace& tr, const Figures& fig, const nlohmann::json& log_info) {
   nlohmann::json r;
@@ -294,6 +314,7 @@ nlohmann::json report_json(const config::RunConfig& rc, const core::Airframe& ai
   add_final_state(tr, fig.on_ground, r);
   add_rotor_figures(tr, airframe, r);
   add_bus_load(rc, r);
+  add_rotors_on_telemetry(rc, r);
   r["verdict"] = fig.verdict.verdict;
   r["verdict_reason"] = fig.verdict.why;
   r["static_hover_lost"] = fig.verdict.verdict == "lost" || fig.detection.no_static_hover;

@@ -6,7 +6,7 @@
 #include <array>
 #include <fstream>
 #include <memory>
-#include <numeric>
+#include <optional>
 #include <chrono>
 #include <ostream>
 
@@ -259,7 +259,7 @@ int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, c
   }
   SocketCan bus(rc.can_iface, esc_socket_options(rc, rotor_index));
   plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotor_index);
-  EscNode esc(rc, rotor_index, restarted, bus, &wiring, log);
+  EscNode esc(rc, rotor_index, restarted, bus, rc.on_telemetry(rotor_index) ? nullptr : &wiring, log);
   if (!esc.configuration_error().empty()) {
     log << esc.configuration_error() << "\n";
     return 2;
@@ -328,17 +328,28 @@ void EscGroupNode::stats(nlohmann::json& j) const {
 int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
   const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
   const int n = af.airframe.n_rotors();
-  std::vector<int> rotors(static_cast<std::size_t>(n));
-  std::iota(rotors.begin(), rotors.end(), 0);
-  // One motor wiring connection for all: a flush after each step sends every ESC's sample.
-  plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotors);
+  // Every rotor but the foreign ESCs' (the user's own on the bus); the wired ones share one
+  // motor wiring connection: a flush after each step sends every ESC's sample.
+  std::vector<int> served, wired;
+  for (int i = 0; i < n; ++i) {
+    if (std::find(rc.foreign_escs.begin(), rc.foreign_escs.end(), i) != rc.foreign_escs.end()) continue;
+    served.push_back(i);
+    if (!rc.on_telemetry(i)) wired.push_back(i);
+  }
+  if (served.empty()) {
+    log << "hil-virtual-esc: every rotor's ESC is foreign (foreign_escs): nothing to serve\n";
+    return 2;
+  }
+  std::optional<plant::MotorWiringClient> wiring;
+  if (!wired.empty()) wiring.emplace(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), wired);
+  plant::MotorWiringClient* const wiring_or_none = wiring ? &*wiring : nullptr;
   std::vector<std::unique_ptr<SocketCan>> buses;
   std::vector<std::unique_ptr<EscNode>> escs;
   std::vector<EscNode*> members;
   std::vector<int> fds;
-  for (int i = 0; i < n; ++i) {
+  for (const int i : served) {
     buses.push_back(std::make_unique<SocketCan>(rc.can_iface, esc_socket_options(rc, i)));
-    escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), &wiring, log));
+    escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), rc.on_telemetry(i) ? nullptr : wiring_or_none, log));
     if (!escs.back()->configuration_error().empty()) {
       log << escs.back()->configuration_error() << "\n";
       return 2;
@@ -346,7 +357,7 @@ int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, st
     members.push_back(escs.back().get());
     fds.push_back(buses.back()->fd());
   }
-  EscGroupNode group(members, fds, &wiring, rc.run_dir);
+  EscGroupNode group(members, fds, wiring_or_none, rc.run_dir);
   node::Ports none;  // ESCs have no DDS ports
   node::RunOptions o;
   o.run_dir = rc.run_dir;

@@ -2,6 +2,8 @@
 // (config.yaml) and read by every node, so that a run is fully described by its files.
 #pragma once
 
+#include <algorithm>
+
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
@@ -98,6 +100,18 @@ struct RunConfig {
   // The nodes whose esc.RPMCommand / RawCommand the virtual ESCs obey; empty: any node (as an
   // AP_Periph ESC). Commands from others are counted in each ESC's stats, never obeyed.
   std::vector<int> esc_command_sources;
+  // HIL rotors flown on what their ESC reports (esc.Status rpm, docs/dronecan.md "ESCs not
+  // wired to the plant") instead of the motor wiring: a virtual ESC started unwired, standing
+  // for a real ESC on a bench or another stack's. 0-based (files are 1-based).
+  std::vector<int> unwired_rotors;
+  // Rotors whose ESC is not ours: the run starts no virtual ESC for them (the user's own, on
+  // the bus); they are unwired too.
+  std::vector<int> foreign_escs;
+  bool on_telemetry(int rotor) const {
+    return std::find(unwired_rotors.begin(), unwired_rotors.end(), rotor) != unwired_rotors.end() ||
+           std::find(foreign_escs.begin(), foreign_escs.end(), rotor) != foreign_escs.end();
+  }
+  bool any_on_telemetry() const { return !unwired_rotors.empty() || !foreign_escs.empty(); }
   // The motor wiring between plant and ESCs (plant/wiring): "" for the abstract Unix socket
   // of the run's domain; "tcp:ADDR:PORT" when the ESCs run in the vcan sandbox's CAN segment.
   std::string motor_wiring;
@@ -134,6 +148,11 @@ struct RunConfig {
   // topics (of `wiring`) each come from the play alone.
   bool replay = false;
 };
+
+// What a run cannot do with foreign ESCs: lockstep (they keep their own clock), a drill fault
+// on one (it is not ours: no rotor or process fault), e.g. "rotor_fail on rotor 1: its ESC is
+// foreign (foreign_escs): the run cannot carry the fault out"; "" when nothing.
+std::string foreign_esc_conflict(const RunConfig& rc);
 
 // Applies a rotor fault to the motor model of one of its rotors (SIL plant, virtual ESC).
 inline void apply_rotor_fault(const Fault& f, core::MotorModel& m) {

@@ -31,9 +31,13 @@ class Wiring {
  public:
   // The table of a run: SIL or HIL, with or without the ground station. A replay (the
   // ground station recording `hil replay`): it takes the run's topics from whoever plays
-  // them, waiting for no publisher (a play may hold only some topics).
-  static Wiring of(config::Wiring wiring, bool ground_station, bool replay = false);
-  static Wiring of(const config::RunConfig& rc) { return of(rc.wiring, rc.ground_station, rc.replay); }
+  // them, waiting for no publisher (a play may hold only some topics). HIL with rotors on
+  // telemetry (RunConfig::unwired_rotors): the plant takes the controller's commands too (its
+  // motor model of an unwired rotor runs on them between the ESC's reports).
+  static Wiring of(config::Wiring wiring, bool ground_station, bool replay = false, bool rotors_on_telemetry = false);
+  static Wiring of(const config::RunConfig& rc) {
+    return of(rc.wiring, rc.ground_station, rc.replay, rc.any_on_telemetry());
+  }
 
   const std::vector<Route>& routes() const { return routes_; }
   NodeSet nodes() const { return nodes_; }  // every participant of the run
