@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <sstream>
+#include <vector>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -181,4 +184,82 @@ TEST(PyDroneCan, NodeMonitorOnALockstepHilRunSeesEveryNodeHealthy) {
   bool named = false;
   for (const json& o : s["can"]["other_nodes"]) named |= o["node_id"] == 101 && o["request_frames"].get<int>() > 0;
   EXPECT_TRUE(named) << s["can"].dump(1);
+}
+
+namespace {
+// The columns of `hil log export` CSV rows, by header name.
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::map<std::string, std::string>> rows;
+  std::string line;
+  if (!std::getline(in, line)) return rows;
+  std::vector<std::string> header;
+  std::stringstream h(line);
+  for (std::string cell; std::getline(h, cell, ',');) header.push_back(cell);
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::map<std::string, std::string> row;
+    std::size_t k = 0;
+    for (std::string cell; std::getline(s, cell, ',') && k < header.size(); ++k) row[header[k]] = cell;
+    rows.push_back(row);
+  }
+  return rows;
+}
+}  // namespace
+
+// A real or foreign ESC on the bus (issue 27): rotor 1's ESC is a pydronecan script (its own
+// motor, 20 ms time constant, reporting 16 V and 300 K where ours report the airframe's
+// battery and 298.25 K); `--foreign-escs 1` starts no virtual ESC for it. Our bridge finds
+// it by GetNodeInfo and commands it; the plant flies rotor 1 on the esc.Status it sends.
+// Real time in the sandbox's one CPU is not held (the run ends "real time not held", exit
+// status 3, as RealTimeHilInTheSandbox... says): the flight is not the point, the protocol is.
+TEST(PyDroneCan, ForeignEscIsCommandedByTheBridgeAndItsRotorFlownOnItsTelemetry) {
+  ASSERT_TRUE(have_pydronecan()) << HIL_PYTHON << " missing: `./hil test` makes build/pyenv with pydronecan";
+  const fs::path dir = fresh_dir("foreign-esc");
+  fs::create_directories(dir);
+  const fs::path ready = dir / "esc.ready", run = dir / "run";
+  const std::string inner = std::string(HIL_PYTHON) + " " + kScripts + "/foreign_esc.py --iface vcan0 --node-id 20 --esc-index 0" +
+                            " --ready " + ready.string() + " --out " + (dir / "esc.json").string() + " & m=$!; while [ ! -f " +
+                            ready.string() + " ]; do sleep 0.2; done; " + HIL_BINARY +
+                            " fly tilt-hex --manoeuvre hover --duration 3 --hil --realtime --realtime-anyway --foreign-escs 1" +
+                            " --quiet --run-dir " + run.string() + "; rc=$?; wait $m; exit $rc";
+  int rc = -1;
+  const std::string out = in_sandbox(inner, rc);
+  EXPECT_TRUE(rc == 0 || rc == 3) << out;  // 3: real time not held (the sandbox)
+  const json e = read_json(dir / "esc.json");
+  ASSERT_TRUE(e.is_object()) << out;
+  SCOPED_TRACE(e.dump());
+  // The bridge asked who it is, and commanded it: node 10 only, about hover speed (the
+  // Tilt-Hex hovers near 3800 rpm).
+  EXPECT_GE(e["node_info_requests"].get<int>(), 1);
+  EXPECT_EQ(e["sources"], json::array({10}));
+  EXPECT_GT(e["commands"].get<int>(), 10);
+  EXPECT_GT(e["max_cmd_rpm"].get<double>(), 2000.0);
+  EXPECT_TRUE(e["errors"].empty());
+  // No virtual ESC of ours stood in for it: the group served the other five.
+  EXPECT_FALSE(fs::exists(run / "esc1_stats.json"));
+  EXPECT_EQ(read_json(run / "escs_stats.json")["escs"], 5);
+  // The plant flew rotor 1 on its reports.
+  const json plant = read_json(run / "plant_stats.json");
+  ASSERT_TRUE(plant["rotors_on_telemetry"].is_array()) << plant.dump(1) << hil::test::node_logs(run);
+  EXPECT_EQ(plant["rotors_on_telemetry"][0]["rotor"], 1);
+  EXPECT_GT(plant["rotors_on_telemetry"][0]["reports"].get<int>(), 5);
+  EXPECT_EQ(plant["motor_wiring"][0]["connects"], 0);
+  // The bridge decoded its Status: in the recorded telemetry rotor 1 is node 20 at 16 V and
+  // 300 K (the script's), spinning once commanded; rotor 2 is ours.
+  ASSERT_EQ(hil::test::run_hil("log export " + (run / "run.hlog").string() + " --topic hil/esc_telemetry --out " +
+                               (dir / "tel.csv").string())
+                .exit_code,
+            0);
+  int foreign = 0;
+  double max_omega = 0.0;
+  for (const auto& row : read_csv(dir / "tel.csv")) {
+    if (row.at("rotor0_status_age_us") == "4294967295") continue;  // not heard yet
+    EXPECT_EQ(row.at("rotor0_node_id"), "20");
+    foreign += std::stod(row.at("rotor0_voltage_V")) == 16.0 && std::stod(row.at("rotor0_temperature_K")) == 300.0;
+    EXPECT_NE(std::stod(row.at("rotor1_temperature_K")), 300.0);
+    max_omega = std::max(max_omega, std::stod(row.at("rotor0_omega_radps")));
+  }
+  EXPECT_GT(foreign, 5);
+  EXPECT_GT(max_omega, 100.0);
 }

@@ -198,6 +198,25 @@ TEST(HilDrill, EscRestartedOverDroneCanIsALossDetectedAtOnceAndRecovered) {
   EXPECT_GT(r["final_rotor_speeds_radps"][0].get<double>(), 100.0) << "rotor 1 runs again";
 }
 
+// Every ESC unwired (--unwired: as real ESCs on a bench, no motor wiring): the plant flies
+// each rotor on the esc.Status rpm the bridge relays, its motor model driven by the command
+// between reports. The default drill still recovers (measured: peak 0.13 m, static hover
+// within 1.84 s; wired 0.11 m and 1.86 s). Status at 100 Hz and ticks at 500 Hz: the report a
+// tick flies on is 0, 2, 4, 6 or 8 ms old, 4 ms on average.
+TEST(HilDrill, UnwiredEscsAreFlownOnTheirTelemetryAndTheDrillRecovers) {
+  const fs::path dir = fresh_dir("unwired");
+  const auto r = run_drill("tilt-hex-rotor1 --unwired --quiet", dir);
+  EXPECT_EQ(r["verdict"], "recovered") << r.dump(2) << hil::test::node_logs(dir);
+  EXPECT_EQ(r["rotors_on_telemetry"], nlohmann::json::array({1, 2, 3, 4, 5, 6})) << r.dump(2);
+  EXPECT_NEAR(r["telemetry_age_ms"]["mean"].get<double>(), 4.0, 0.1);
+  EXPECT_NEAR(r["telemetry_age_ms"]["max"].get<double>(), 8.0, 1e-6);
+  EXPECT_LT(r["peak_position_error_m"].get<double>(), 0.5);
+  EXPECT_LE(r["detection_latency_s"].get<double>(), 0.02);
+  const auto plant = read_json(dir / "plant_stats.json");
+  for (const auto& w : plant["motor_wiring"]) EXPECT_EQ(w["samples"], 0) << "no motor wiring used: " << w;
+  for (const auto& t : plant["rotors_on_telemetry"]) EXPECT_GE(t["reports"].get<int>(), 1900) << t;  // 20 s at 100 Hz
+}
+
 // Without the bridge no command reaches the bus: every ESC zeroes its output after its
 // 200 ms timeout, the plant gets no telemetry, and the drill reports the loss.
 TEST(HilDrill, KilledBridgeZeroesEveryEscAndTheDrillReportsTheLoss) {

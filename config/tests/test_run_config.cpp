@@ -48,6 +48,9 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
   c.discovery_announcement_s = 0.5;
   c.security_dir = "/etc/hil-security";
   c.remote_nodes = {"controller", "ground_station"};
+  c.wiring = Wiring::kHil;
+  c.unwired_rotors = {1, 2};  // rotors 2 and 3
+  c.foreign_escs = {0};       // rotor 1
   const std::string path = temp_file("rc.yaml");
   save_run_config(c, path);
   const RunConfig r = load_run_config(path);
@@ -66,6 +69,34 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
   EXPECT_EQ(r.discovery_announcement_s, 0.5);
   EXPECT_EQ(r.security_dir, "/etc/hil-security");
   EXPECT_EQ(r.remote_nodes, c.remote_nodes);
+  EXPECT_EQ(r.unwired_rotors, c.unwired_rotors);
+  EXPECT_EQ(r.foreign_escs, c.foreign_escs);
+  EXPECT_TRUE(r.on_telemetry(0) && r.on_telemetry(1) && r.on_telemetry(2));
+  EXPECT_FALSE(r.on_telemetry(3));
+}
+
+// ESCs not wired to the plant: HIL only, rotors 1-based and once each; a foreign ESC (not
+// ours) runs on its own clock and cannot be faulted by the run.
+TEST(RunConfig, UnwiredAndForeignEscsAreCheckedAtLoad) {
+  const std::string hil = std::string(kMinimal) + "wiring: hil\n";
+  std::string realtime = hil;
+  realtime.replace(realtime.find("lockstep"), 8, "realtime");
+  EXPECT_EQ(error_of(hil + "unwired_rotors: [1, 6]\n"), "");
+  EXPECT_EQ(error_of(realtime + "foreign_escs: [2]\n"), "");
+  EXPECT_NE(error_of(std::string(kMinimal) + "unwired_rotors: [1]\n").find("field 'unwired_rotors': applies to HIL runs only"),
+            std::string::npos);
+  EXPECT_NE(error_of(hil + "unwired_rotors: [0]\n").find("field 'unwired_rotors': rotor 0 does not exist"), std::string::npos)
+      << error_of(hil + "unwired_rotors: [0]\n");
+  EXPECT_NE(error_of(hil + "unwired_rotors: [2, 2]\n").find("rotor 2 is listed twice"), std::string::npos);
+  EXPECT_NE(error_of(hil + "foreign_escs: [2]\n").find("field 'foreign_escs': foreign ESCs run on their own clock"),
+            std::string::npos)
+      << error_of(hil + "foreign_escs: [2]\n");
+  const std::string fault = "faults:\n  - {at_s: 1, kind: rotor_fail, rotors: [2]}\n";
+  EXPECT_NE(error_of(realtime + "foreign_escs: [2]\n" + fault)
+                .find("rotor_fail on rotor 2: its ESC is foreign (foreign_escs): the run cannot carry the fault out"),
+            std::string::npos)
+      << error_of(realtime + "foreign_escs: [2]\n" + fault);
+  EXPECT_EQ(error_of(realtime + "foreign_escs: [3]\n" + fault), "");
 }
 
 TEST(RunConfig, BadValuesNameTheFieldAndLine) {

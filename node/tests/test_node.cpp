@@ -49,6 +49,12 @@ TEST(Wiring, SilAndHilTablesAreTheDesignFlows) {
   EXPECT_EQ(route(hil, "hil/can_frames").takers, set({kGroundStation}));
   EXPECT_EQ(route(hil, "hil/run_event").publishers, set({kPlant, kController, kCanBridge}));
   EXPECT_EQ(hil.takers("hil/node_state"), 4);
+  // Rotors on telemetry (ESCs not wired to the plant): the plant's motor models of them run
+  // on the controller's command between the ESCs' reports.
+  const auto unwired = node::Wiring::of(config::Wiring::kHil, true, false, true);
+  EXPECT_EQ(route(unwired, "hil/rotor_command").takers, set({kCanBridge, kPlant, kGroundStation}));
+  EXPECT_EQ(route(node::Wiring::of(config::Wiring::kSil, true, false, true), "hil/rotor_command").takers,
+            set({kPlant, kGroundStation}));
   const auto alone = node::Wiring::of(config::Wiring::kSil, false);
   EXPECT_EQ(route(alone, "hil/vehicle_state").takers, 0);
   EXPECT_EQ(alone.takers("hil/state_measurement"), 1);
