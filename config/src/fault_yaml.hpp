@@ -9,42 +9,16 @@
 
 namespace hil::config::detail {
 
-struct FaultSpec {
-  FaultKind kind;
-  const char* name;
-  const char* value_key;     // nullptr: no value
-  const char* duration_key;  // nullptr: no duration
-  bool rotors;
-  bool node;
-};
-
-inline constexpr FaultSpec kFaultSpecs[] = {
-    {FaultKind::kRotorFail, "rotor_fail", nullptr, nullptr, true, false},
-    {FaultKind::kRotorDegrade, "rotor_degrade", "thrust_fraction", nullptr, true, false},
-    {FaultKind::kRotorStuck, "rotor_stuck", nullptr, nullptr, true, false},
-    {FaultKind::kRotorRestore, "rotor_restore", nullptr, nullptr, true, false},
-    {FaultKind::kSensorDropout, "sensor_dropout", nullptr, "for_s", false, false},
-    {FaultKind::kSensorDelay, "sensor_delay", "delay_s", "for_s", false, false},
-    {FaultKind::kSensorNoise, "sensor_noise", "scale", "for_s", false, false},
-    {FaultKind::kCanLoss, "can_loss", "rate", "for_s", false, false},
-    {FaultKind::kCanLatency, "can_latency", "delay_s", "for_s", false, false},
-    {FaultKind::kCanCorrupt, "can_corrupt", "rate", "for_s", false, false},
-    {FaultKind::kEscRestart, "esc_restart", nullptr, nullptr, true, false},
-    {FaultKind::kCanBabble, "can_babble", nullptr, "for_s", false, false},
-    {FaultKind::kProcessKill, "process_kill", nullptr, "restart_after_s", false, true},
-    {FaultKind::kProcessFreeze, "process_freeze", nullptr, "for_s", false, true},
-};
-
-inline const FaultSpec& spec_of(FaultKind k) {
-  for (const auto& s : kFaultSpecs) {
-    if (s.kind == k) return s;
+inline const FaultKindInfo* fault_named(const std::string& name) {
+  for (const auto& k : kFaultKinds) {
+    if (name == k.name) return &k;
   }
-  return kFaultSpecs[0];
+  return nullptr;
 }
 
 inline std::string fault_kinds() {
   std::string out;
-  for (const auto& s : kFaultSpecs) out += (out.empty() ? "" : ", ") + std::string(s.name);
+  for (const auto& k : kFaultKinds) out += (out.empty() ? "" : ", ") + std::string(k.name);
   return out;
 }
 
@@ -66,13 +40,15 @@ inline std::vector<int> read_rotor_numbers(const YAML::Node& r, const Where& w, 
 
 // `n_rotors` bounds the 1-based rotor numbers; `path` is e.g. "faults[2]".
 inline Fault read_fault(const YAML::Node& node, const std::string& source, const std::string& path, int n_rotors) {
-  const Map probe(node, source, path,
-                  {"at_s", "kind", "rotors", "node", "thrust_fraction", "delay_s", "scale", "rate", "for_s", "restart_after_s"});
-  const std::string kind = probe.text("kind");
-  const FaultSpec* spec = nullptr;
-  for (const auto& s : kFaultSpecs) {
-    if (kind == s.name) spec = &s;
+  std::vector<std::string> any_kind = {"at_s", "kind", "rotors", "node"};  // every key some kind takes
+  for (const auto& k : kFaultKinds) {
+    for (const char* key : {k.value_key, k.duration_key}) {
+      if (key != nullptr && std::find(any_kind.begin(), any_kind.end(), key) == any_kind.end()) any_kind.push_back(key);
+    }
   }
+  const Map probe(node, source, path, any_kind);
+  const std::string kind = probe.text("kind");
+  const FaultKindInfo* spec = fault_named(kind);
   if (spec == nullptr) fail(probe.where("kind"), "unknown fault kind '" + kind + "' (one of: " + fault_kinds() + ")");
   std::vector<std::string> allowed = {"at_s", "kind"};
   if (spec->rotors) allowed.push_back("rotors");
@@ -117,7 +93,7 @@ inline Fault read_fault(const YAML::Node& node, const std::string& source, const
 }
 
 inline void emit_fault(YAML::Emitter& e, const Fault& f) {
-  const FaultSpec& s = spec_of(f.kind);
+  const FaultKindInfo& s = fault_info(f.kind);
   e << YAML::Flow << YAML::BeginMap << YAML::Key << "at_s" << YAML::Value << f.t_s << YAML::Key << "kind" << YAML::Value
     << s.name;
   if (s.rotors) {

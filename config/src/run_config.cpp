@@ -14,7 +14,7 @@ using namespace detail;
 
 const char* to_string(TimeMode m) { return m == TimeMode::kLockstep ? "lockstep" : "realtime"; }
 const char* to_string(Wiring w) { return w == Wiring::kSil ? "sil" : "hil"; }
-const char* to_string(FaultKind k) { return spec_of(k).name; }
+const char* to_string(FaultKind k) { return fault_info(k).name; }
 
 namespace {
 
@@ -216,6 +216,14 @@ RunConfig load_run_config(const std::string& path) {
   }
   if (const std::string why = foreign_esc_conflict(c); !why.empty()) fail(m.where("foreign_escs"), why);
   return c;
+}
+
+std::string fault_text(const Fault& f) {
+  std::string s = to_string(f.kind);
+  for (std::size_t i = 0; i < f.rotors.size(); ++i) s += (i == 0 ? " rotor " : ",") + std::to_string(f.rotors[i] + 1);
+  if (!f.node.empty()) s += " " + f.node;
+  if (f.info().duration_key != nullptr && f.duration_s > 0.0) s += " for " + fmt(f.duration_s) + " s";
+  return s;
 }
 
 std::string foreign_esc_conflict(const RunConfig& rc) {

@@ -155,3 +155,54 @@ controller: {k_p: -1}
                                   "c.yaml"),
                ConfigError);
 }
+
+// The fault table (fault_kind.hpp) drives the YAML: every kind is read with exactly its keys
+// and written back the same, whatever its position in the table; a rotor fault names what it
+// does to the motor, and the failure flag raised reports it back (HIL's fault events).
+TEST(FaultTable, EveryKindIsReadWithItsKeysAndWrittenBack) {
+  for (const FaultKindInfo& k : kFaultKinds) {
+    std::string fault = std::string("  - {at_s: 1.5, kind: ") + k.name;
+    if (k.rotors) fault += ", rotors: [2]";
+    if (k.node) fault += ", node: controller";
+    if (k.value_key) fault += std::string(", ") + k.value_key + ": 0.25";
+    if (k.duration_key) fault += std::string(", ") + k.duration_key + ": 2";
+    const std::string text = std::string(kMinimal) + "wiring: hil\nfaults:\n" + fault + "}\n";
+    ASSERT_EQ(error_of(text), "") << text;
+    const std::string path = temp_file("fault.yaml");
+    std::ofstream(path) << text;
+    const RunConfig c = load_run_config(path);
+    ASSERT_EQ(c.faults.size(), 1u);
+    const Fault& f = c.faults[0];
+    EXPECT_EQ(f.kind, k.kind);
+    EXPECT_EQ(std::string(to_string(f.kind)), k.name);
+    EXPECT_EQ(f.rotors, k.rotors ? std::vector<int>{1} : std::vector<int>{});
+    EXPECT_EQ(f.value, k.value_key ? 0.25 : 0.0) << k.name;
+    EXPECT_EQ(f.duration_s, k.duration_key ? 2.0 : 0.0) << k.name;
+    save_run_config(c, path);
+    EXPECT_EQ(load_run_config(path).faults[0].kind, k.kind);
+    std::filesystem::remove(path);
+    // A key of another kind is refused, naming the field.
+    if (!k.value_key) {
+      EXPECT_NE(error_of(std::string(kMinimal) + "wiring: hil\nfaults:\n" + fault + ", rate: 0.5}\n").find("field 'faults[0].rate'"),
+                std::string::npos)
+          << k.name << ": " << error_of(std::string(kMinimal) + "wiring: hil\nfaults:\n" + fault + ", rate: 0.5}\n");
+    }
+    EXPECT_EQ(k.motor.has_value(), k.cls == FaultClass::kRotor) << k.name;
+  }
+  using namespace hil::core::esc_flags;
+  EXPECT_EQ(rotor_fault_of_flags(0, kMotorFailed), FaultKind::kRotorFail);
+  EXPECT_EQ(rotor_fault_of_flags(0, kDegraded), FaultKind::kRotorDegrade);
+  EXPECT_EQ(rotor_fault_of_flags(kDegraded, kDegraded | kStuck), FaultKind::kRotorStuck);
+  EXPECT_EQ(rotor_fault_of_flags(kMotorFailed, 0), FaultKind::kRotorRestore);
+  Fault restart;
+  restart.kind = FaultKind::kEscRestart;
+  EXPECT_TRUE(restart.needs_can_bus());
+  Fault kill;
+  kill.kind = FaultKind::kProcessKill;
+  kill.node = "controller";
+  EXPECT_FALSE(kill.needs_can_bus());
+  kill.node = "esc2";
+  EXPECT_TRUE(kill.needs_can_bus());
+  kill.duration_s = 2;
+  EXPECT_EQ(fault_text(kill), "process_kill esc2 for 2 s");
+}

@@ -84,6 +84,15 @@ void MotorModel::restore() {
   state_.thrust_efficiency = 1.0;
 }
 
+void MotorModel::apply(const MotorFault& fault) {
+  switch (fault.kind) {
+    case MotorFaultKind::kFail: fail(); break;
+    case MotorFaultKind::kDegrade: degrade(fault.thrust_fraction); break;
+    case MotorFaultKind::kStuck: stuck(); break;
+    case MotorFaultKind::kRestore: restore(); break;
+  }
+}
+
 void MotorModel::reset(double speed_radps) {
   const std::uint32_t invalid = state_.invalid_commands;
   state_ = MotorState{};

@@ -157,12 +157,8 @@ void PlantNode::apply_faults(std::int64_t t_ns) {
   for (; next_fault_ < rc_.faults.size() && rc_.faults[next_fault_].t_s <= t_s + 1e-12; ++next_fault_) {
     const config::Fault& f = rc_.faults[next_fault_];
     if (!f.is_rotor() || !sil_) continue;
-    std::string rotors;
-    for (int r : f.rotors) {
-      config::apply_rotor_fault(f, sil_->motors()[static_cast<size_t>(r)]);
-      rotors += (rotors.empty() ? " rotor " : ",") + std::to_string(r + 1);
-    }
-    events_.warn(static_cast<uint64_t>(t_ns), "fault", config::to_string(f.kind) + rotors);
+    for (int r : f.rotors) sil_->motors()[static_cast<size_t>(r)].apply(*f.motor_fault());
+    events_.warn(static_cast<uint64_t>(t_ns), "fault", config::fault_text(f));
   }
   apply_sensor_faults(t_s);
 }

@@ -89,11 +89,7 @@ void WiredMotors::report_motor_faults(std::int64_t t_end_ns) {
     if (!r.has_sample || r.last.motor_flags == motor_flags_[static_cast<size_t>(i)]) continue;
     const std::uint32_t was = motor_flags_[static_cast<size_t>(i)], now = r.last.motor_flags;
     motor_flags_[static_cast<size_t>(i)] = now;
-    using core::esc_flags::kDegraded, core::esc_flags::kMotorFailed, core::esc_flags::kStuck;
-    const config::FaultKind kind = (now & ~was & kMotorFailed) ? config::FaultKind::kRotorFail
-                                   : (now & ~was & kStuck)     ? config::FaultKind::kRotorStuck
-                                   : (now & ~was & kDegraded)  ? config::FaultKind::kRotorDegrade
-                                                               : config::FaultKind::kRotorRestore;
+    const config::FaultKind kind = config::rotor_fault_of_flags(was, now);
     events_.warn(static_cast<std::uint64_t>(t_end_ns), "fault",
                  std::string(config::to_string(kind)) + " rotor " + std::to_string(i + 1));
   }

@@ -29,19 +29,6 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-std::string rotors_text(const std::vector<int>& r) {
-  std::string s;
-  for (int i : r) s += (s.empty() ? "" : ",") + std::to_string(i + 1);
-  return s;
-}
-
-std::string fault_text(const config::Fault& f) {
-  std::string s = config::to_string(f.kind);
-  if (!f.rotors.empty()) s += " rotor " + rotors_text(f.rotors);
-  if (!f.node.empty()) s += " " + f.node;
-  return s;
-}
-
 struct Trace {
   std::vector<double> t, e_p, rate, roll, pitch, yaw, z;
   std::vector<std::vector<double>> omega_t, omega;  // per rotor, from the ESC telemetry
@@ -131,9 +118,9 @@ FaultTiming first_fault(const config::RunConfig& rc, const launch::SessionResult
   if (rc.faults.empty()) return f;
   const config::Fault& first = rc.faults.front();
   f.t_s = first.t_s;
-  f.what = fault_text(first);
+  f.what = config::fault_text(first);
   for (const launch::ExecutedFault& e : session.executed) {
-    if (first.kind >= config::FaultKind::kCanBabble && e.what.rfind(config::to_string(first.kind), 0) == 0) {
+    if (first.info().by == config::FaultActor::kRunner && e.what.rfind(config::to_string(first.kind), 0) == 0) {
       f.t_s = e.sim_s;
       break;
     }
@@ -202,7 +189,7 @@ void add_fault_and_events(const config::RunConfig& rc, const launch::SessionResu
                           nlohmann::json& r) {
   nlohmann::json faults = nlohmann::json::array();
   for (const config::Fault& f : rc.faults) {
-    faults.push_back({{"at_s", f.t_s}, {"kind", config::to_string(f.kind)}, {"what", fault_text(f)}});
+    faults.push_back({{"at_s", f.t_s}, {"kind", config::to_string(f.kind)}, {"what", config::fault_text(f)}});
   }
   r["faults"] = faults;
   nlohmann::json executed = nlohmann::json::array();
@@ -354,7 +341,7 @@ void add_plots(const Trace& tr, int n_rotors, HtmlReport& h) {
 
 void add_marks_and_events(const config::RunConfig& rc, const launch::SessionResult& session, const Trace& tr, const Figures& fig,
                           HtmlReport& h) {
-  for (const config::Fault& f : rc.faults) h.marks.push_back({f.t_s, fault_text(f), "fault"});
+  for (const config::Fault& f : rc.faults) h.marks.push_back({f.t_s, config::fault_text(f), "fault"});
   for (const launch::ExecutedFault& e : session.executed) h.marks.push_back({e.sim_s, e.what, "info"});
   for (const auto& e : tr.events) {
     if (e.kind == "loss_detected") h.marks.push_back({e.t_s, "detected: " + e.text, "detection"});

@@ -33,17 +33,6 @@ std::optional<nlohmann::json> read_json(const std::string& path) {
 }
 
 // A fault of the schedule in words, for the page's timeline: "rotor_fail rotor 1".
-std::string fault_text(const config::Fault& f) {
-  std::string s = config::to_string(f.kind);
-  if (!f.rotors.empty()) {
-    s += f.rotors.size() == 1 ? " rotor" : " rotors";
-    for (const int r : f.rotors) s += " " + std::to_string(r + 1);
-  }
-  if (!f.node.empty()) s += " " + f.node;
-  if (f.duration_s > 0.0) s += " for " + std::to_string(f.duration_s).substr(0, 5) + " s";
-  return s;
-}
-
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
@@ -185,7 +174,7 @@ void RunFeed::check_end() {
 
 std::string RunFeed::run_json() const {
   nlohmann::json faults = nlohmann::json::array();
-  for (const config::Fault& f : rc_.faults) faults.push_back({{"t_s", f.t_s}, {"text", fault_text(f)}});
+  for (const config::Fault& f : rc_.faults) faults.push_back({{"t_s", f.t_s}, {"text", config::fault_text(f)}});
   nlohmann::json j = nlohmann::json::parse(airframe_json_);
   j["run"] = run_dir_;
   j["mode"] = mode_ == FeedMode::kLive ? "live" : "recorded";

@@ -79,12 +79,8 @@ EscNode::EscNode(const config::RunConfig& rc, int rotor_index, bool restarted, C
 void EscNode::schedule_faults() {
   for (const config::Fault& f : rc_.faults) {
     if (!f.is_rotor() || std::find(f.rotors.begin(), f.rotors.end(), rotor_) == f.rotors.end()) continue;
-    using K = ScheduledMotorFault::Kind;
-    const K kind = f.kind == config::FaultKind::kRotorFail      ? K::kFail
-                   : f.kind == config::FaultKind::kRotorDegrade ? K::kDegrade
-                   : f.kind == config::FaultKind::kRotorStuck   ? K::kStuck
-                                                                : K::kRestore;
-    if (!esc_.schedule({static_cast<std::uint64_t>(std::llround(f.t_s * 1e6)), kind, f.value})) {
+    scheduled_names_.push_back(config::to_string(f.kind));
+    if (!esc_.schedule({static_cast<std::uint64_t>(std::llround(f.t_s * 1e6)), *f.motor_fault()})) {
       config_error_ =
           me_ + ": more rotor faults than an ESC holds (16), or out of time order: " + std::string(config::to_string(f.kind)) +
           " at " + std::to_string(f.t_s) + " s not scheduled";
@@ -146,8 +142,7 @@ void EscNode::follow_time_sync(Clock::time_point now) {
 // The node log: the drill's faults as the motor met them, the command timeout.
 void EscNode::log_changes() {
   for (; faults_logged_ < esc_.faults_applied(); ++faults_logged_) {
-    static constexpr const char* kNames[] = {"rotor_fail", "rotor_degrade", "rotor_stuck", "rotor_restore"};
-    log_ << me_ << ": " << kNames[static_cast<int>(esc_.fault(faults_logged_).kind)]
+    log_ << me_ << ": " << scheduled_names_[faults_logged_]
          << " at t = " << 1e-6 * static_cast<double>(esc_.fault(faults_logged_).t_us) << " s" << std::endl;
   }
   const bool now_timed_out = (esc_.status_flags() & esc_flags::kCommandTimeout) != 0;

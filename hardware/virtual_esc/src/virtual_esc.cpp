@@ -286,12 +286,7 @@ bool VirtualEsc::schedule(const ScheduledMotorFault& fault) {
 void VirtualEsc::apply_due_faults() {
   for (; next_fault_ < fault_count_ && faults_[next_fault_].t_us <= t_us_; ++next_fault_) {
     const ScheduledMotorFault& f = faults_[next_fault_];
-    switch (f.kind) {
-      case ScheduledMotorFault::Kind::kFail: motor_.fail(); break;
-      case ScheduledMotorFault::Kind::kDegrade: motor_.degrade(f.thrust_fraction); break;
-      case ScheduledMotorFault::Kind::kStuck: motor_.stuck(); break;
-      case ScheduledMotorFault::Kind::kRestore: motor_.restore(); break;
-    }
+    motor_.apply(f.fault);
   }
 }
 

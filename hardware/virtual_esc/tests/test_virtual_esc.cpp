@@ -176,7 +176,7 @@ namespace {
 // the way that every frame is on the Status grid with the Status last.
 std::uint64_t first_failed_report_us(std::uint64_t fail_at_us) {
   VirtualEsc esc(tilt_hex_rotor(), no_noise(), config(), 1);
-  EXPECT_TRUE(esc.schedule({fail_at_us, ScheduledMotorFault::Kind::kFail}));
+  EXPECT_TRUE(esc.schedule({fail_at_us, {hil::core::MotorFaultKind::kFail}}));
   Bus bus;
   Receiver rx{kBridge};
   rx.add_type<EscStatus>();

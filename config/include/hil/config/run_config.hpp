@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/config/fault_kind.hpp"
 #include "hil/core/failsafe.hpp"
 
 namespace hil::config {
@@ -16,25 +17,6 @@ namespace hil::config {
 enum class TimeMode { kLockstep, kRealtime };
 enum class Wiring { kSil, kHil };
 
-// A scheduled fault of a drill (docs/drills.md). Who carries it out: rotor faults the ESC of
-// the rotor (HIL: hil-virtual-esc; SIL: the plant's motor model), sensor faults the plant,
-// CAN faults the bridge, process faults and the babbling node the drill runner.
-enum class FaultKind {
-  kRotorFail,      // motor stops, thrust decays with t_1/2 = 0.1 s, failure flag raised
-  kRotorDegrade,   // thrust efficiency to `value` (0-1)
-  kRotorStuck,     // speed frozen
-  kRotorRestore,   // healthy again
-  kSensorDropout,  // no new measurement for `duration_s`
-  kSensorDelay,    // extra delay `value` s for `duration_s`
-  kSensorNoise,    // noise scaled by `value` for `duration_s`
-  kCanLoss,        // the bridge loses each frame with probability `value` for `duration_s`
-  kCanLatency,     // command frames reach the bus `value` s late for `duration_s`
-  kCanCorrupt,     // frames corrupted (transfer CRC / tail) with probability `value`
-  kEscRestart,     // the CAN bridge sends uavcan.protocol.RestartNode to the ESCs of `rotors`
-  kCanBabble,      // a foreign node floods the bus for `duration_s`
-  kProcessKill,    // SIGKILL `node`; restarted after `duration_s` (0: never)
-  kProcessFreeze,  // SIGSTOP `node`, SIGCONT after `duration_s`
-};
 const char* to_string(FaultKind k);  // as written in drill files: "rotor_fail", ...
 
 struct Fault {
@@ -44,13 +26,16 @@ struct Fault {
   std::string node;         // process faults: controller, can_bridge, ground_station, escN (1-based)
   double value = 0.0;
   double duration_s = 0.0;  // 0: until the end of the run (process kill: no restart)
-  bool is_rotor() const { return kind <= FaultKind::kRotorRestore; }
-  bool is_sensor() const { return kind >= FaultKind::kSensorDropout && kind <= FaultKind::kSensorNoise; }
-  bool is_bridge() const { return kind >= FaultKind::kCanLoss && kind <= FaultKind::kCanCorrupt; }  // link rates
+  const FaultKindInfo& info() const { return fault_info(kind); }
+  bool is_rotor() const { return info().cls == FaultClass::kRotor; }
+  bool is_sensor() const { return info().cls == FaultClass::kSensor; }
+  bool is_bridge() const { return info().cls == FaultClass::kCanLink; }  // link rates
   // Carried out on the DroneCAN bus or by its nodes: refused in SIL.
-  bool needs_can_bus() const {
-    return is_bridge() || kind == FaultKind::kEscRestart || kind == FaultKind::kCanBabble || node == "can_bridge" ||
-           node.rfind("esc", 0) == 0;
+  bool needs_can_bus() const { return info().needs_can_bus || node == "can_bridge" || node.rfind("esc", 0) == 0; }
+  // A rotor fault: what it does to the motor model (SIL plant, virtual ESC).
+  std::optional<core::MotorFault> motor_fault() const {
+    if (!info().motor) return std::nullopt;
+    return core::MotorFault{*info().motor, value};
   }
   // Active at t (faults with a duration), or started by t (others).
   bool active_at(double t) const { return t >= t_s && (duration_s <= 0.0 || t < t_s + duration_s); }
@@ -149,21 +134,14 @@ struct RunConfig {
   bool replay = false;
 };
 
+// A fault as the plant's events, the reports and the live view name it: "rotor_fail rotor 1",
+// "rotor_stuck rotor 1,4", "process_kill controller for 2 s" (a restart after 2 s).
+std::string fault_text(const Fault& f);
+
 // What a run cannot do with foreign ESCs: lockstep (they keep their own clock), a drill fault
 // on one (it is not ours: no rotor or process fault), e.g. "rotor_fail on rotor 1: its ESC is
 // foreign (foreign_escs): the run cannot carry the fault out"; "" when nothing.
 std::string foreign_esc_conflict(const RunConfig& rc);
-
-// Applies a rotor fault to the motor model of one of its rotors (SIL plant, virtual ESC).
-inline void apply_rotor_fault(const Fault& f, core::MotorModel& m) {
-  switch (f.kind) {
-    case FaultKind::kRotorFail: m.fail(); break;
-    case FaultKind::kRotorDegrade: m.degrade(f.value); break;
-    case FaultKind::kRotorStuck: m.stuck(); break;
-    case FaultKind::kRotorRestore: m.restore(); break;
-    default: break;
-  }
-}
 
 // The failsafe settings of a run: the airframe file's, overridden by the drill's.
 inline core::FailsafeConfig failsafe_for(core::FailsafeConfig airframe, const RunConfig& rc) {

@@ -58,6 +58,14 @@ struct MotorState {
   std::uint32_t invalid_commands = 0;  // NaN/inf/negative commands (treated as 0)
 };
 
+// What a drill's rotor fault does to a motor (applied by whoever runs the motor model: the
+// SIL plant, or the rotor's virtual ESC in HIL).
+enum class MotorFaultKind : std::uint8_t { kFail, kDegrade, kStuck, kRestore };
+struct MotorFault {
+  MotorFaultKind kind = MotorFaultKind::kFail;
+  double thrust_fraction = 1.0;  // kDegrade
+};
+
 class MotorModel {
  public:
   explicit MotorModel(const Rotor& rotor, const MotorConfig& config = {});
@@ -74,6 +82,7 @@ class MotorModel {
   void degrade(double thrust_fraction);  // thrust efficiency, clamped to [0, 1]
   void stuck();                          // speed frozen at the current value
   void restore();                        // healthy, efficiency 1, tracks the setpoint again
+  void apply(const MotorFault& fault);   // one of the four above
 
   // Resets to rest (or to a given speed, e.g. hover at t = 0), healthy, setpoint = speed.
   void reset(double speed_radps = 0.0);

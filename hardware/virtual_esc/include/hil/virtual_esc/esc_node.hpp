@@ -69,6 +69,7 @@ class EscNode final : public node::Node {
   node::Clock::time_point t0_{}, last_sync_wall_{}, own_clock_since_{}, last_connect_try_{};
   std::uint64_t last_sync_us_ = 0, own_clock_from_us_ = 0, wiring_t_us_ = 0;
   bool own_clock_ = false, wiring_sent_once_ = false, timed_out_ = false;
+  std::vector<const char*> scheduled_names_;  // the drill's names of the faults scheduled, in order
   std::size_t faults_logged_ = 0;
   std::uint64_t events_logged_ = 0;
   std::uint64_t tx_failed_ = 0, command_timeouts_ = 0;

@@ -74,10 +74,8 @@ inline constexpr std::uint64_t kRestartInitialization_us = 500'000;
 // applies it at the start of the tick, before it reports), so a fault on the Status grid is
 // on the bus at once.
 struct ScheduledMotorFault {
-  enum class Kind : std::uint8_t { kFail, kDegrade, kStuck, kRestore };
   std::uint64_t t_us = 0;
-  Kind kind = Kind::kFail;
-  double thrust_fraction = 1.0;  // kDegrade
+  core::MotorFault fault;
 };
 
 class VirtualEsc {
