@@ -73,39 +73,6 @@ std::string apply_wiring_override(const std::string& wiring, config::DrillFile& 
   return "";
 }
 
-config::RunConfig drill_run_config(const DrillOptions& o, const config::DrillFile& d, const config::AirframeFile& af) {
-  config::RunConfig rc;
-  rc.airframe_path = fs::absolute(d.airframe).string();
-  rc.drill = d.name;
-  rc.manoeuvre = "drill";
-  rc.wiring = d.wiring;
-  rc.time_mode = d.time_mode;
-  rc.realtime_override = d.time_mode == config::TimeMode::kRealtime && o.realtime_anyway;
-  rc.duration_s = d.duration_s;
-  rc.seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : d.seed;
-  rc.p0_W_m = d.start_W_m;
-  rc.p_ref_W_m = d.reference_W_m;
-  constexpr double kDeg = std::numbers::pi / 180.0;
-  rc.q_ref_WR = Eigen::AngleAxisd(d.reference_rpy_deg.z() * kDeg, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(d.reference_rpy_deg.y() * kDeg, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(d.reference_rpy_deg.x() * kDeg, Eigen::Vector3d::UnitX());
-  // Real ground 1 m below the lower of start and reference: a vehicle that falls lands.
-  rc.ground_z_m = std::min(d.start_W_m.z(), d.reference_W_m.z()) - 1.0;
-  if (d.ideal_sensor) rc.sensor_noise_scale = 0.0;
-  if (d.ideal_motors) {
-    rc.motor_noise = false;
-    rc.motor_quantization_bits = 0;
-  }
-  rc.faults = d.faults;
-  rc.stop_opposite = d.stop_opposite;
-  rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
-  rc.can_iface = o.can_iface;
-  rc.controller_command = d.controller.command;
-  rc.controller_version = d.controller.version;
-  launch::allow_for_the_sandbox(rc);
-  return rc;
-}
-
 // Flies the drill in its run directory and reports; the exit status.
 int fly_drill(const DrillOptions& o, const config::RunConfig& rc, const config::AirframeFile& af) {
   std::cerr << "hil drill: " << rc.drill << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
@@ -158,7 +125,7 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
   if (d.wiring == config::Wiring::kHil && launch::needs_vcan_sandbox())
     return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, "drill-" + d.name, "hil drill");
 
-  config::RunConfig rc = drill_run_config(o, d, af);
+  config::RunConfig rc = postrun::drill_run_config(d, af, o.seed, o.realtime_anyway, o.can_iface);
   if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return error(why);
   std::string claim_error;
   const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);

@@ -36,32 +36,6 @@ Eigen::Quaterniond rpy(double roll_deg, double pitch_deg, double yaw_deg) {
          Eigen::AngleAxisd(roll_deg * kDeg, Eigen::Vector3d::UnitX());
 }
 
-// The thesis manoeuvres (Sec. 7.3) and a plain hover. The thesis flies in free space: the
-// ground plane is put 20 m below the lowest point of the manoeuvre.
-bool apply_manoeuvre(const std::string& name, config::RunConfig& rc) {
-  if (name == "standard") {  // 7.3.1: origin to [15, 10, 20], 25 s
-    rc.p0_W_m = Eigen::Vector3d::Zero();
-    rc.p_ref_W_m = {15, 10, 20};
-    rc.duration_s = 25;
-  } else if (name == "complex") {  // 7.3.2: [0, 0, 3] to [50, 50, 3], 30 s
-    rc.p0_W_m = {0, 0, 3};
-    rc.p_ref_W_m = {50, 50, 3};
-    rc.duration_s = 30;
-  } else if (name == "reorient") {  // 7.3.3: start rolled 89 deg about x_B, hold the origin, 15 s
-    rc.p0_W_m = Eigen::Vector3d::Zero();
-    rc.q0_WB = Eigen::Quaterniond(Eigen::AngleAxisd(89 * kDeg, Eigen::Vector3d::UnitX()));
-    rc.p_ref_W_m = Eigen::Vector3d::Zero();
-    rc.duration_s = 15;
-  } else if (name == "hover") {  // hold [0, 0, 1] from there, 10 s
-    rc.p0_W_m = {0, 0, 1};
-    rc.p_ref_W_m = {0, 0, 1};
-    rc.duration_s = 10;
-  } else {
-    return false;
-  }
-  rc.ground_z_m = std::min(rc.p0_W_m.z(), rc.p_ref_W_m.z()) - 20.0;
-  return true;
-}
 // Which nodes run, where and how: the wiring, the recorder, DDS Security, the nodes started
 // by hand and this host's DDS profile, the models' idealisations. "" or what is wrong.
 std::string apply_nodes(const FlyOptions& o, config::RunConfig& rc) {
@@ -154,7 +128,7 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (const std::string why = launch::realtime_hil_refusal(o.realtime, o.hil, o.realtime_anyway); !why.empty()) return error(why);
   if (o.manoeuvre.empty() == o.to.empty()) return error("give one of --manoeuvre NAME or --to x,y,z");
   if (!o.manoeuvre.empty()) {
-    if (!apply_manoeuvre(o.manoeuvre, rc))
+    if (!postrun::apply_manoeuvre(o.manoeuvre, rc))
       return error("unknown manoeuvre '" + o.manoeuvre + "' (standard, complex, reorient, hover)");
     rc.manoeuvre = o.manoeuvre;
   } else {

@@ -14,6 +14,7 @@
 #include "log_command.hpp"
 #include "node_command.hpp"
 #include "replay_command.hpp"
+#include "reproduce_command.hpp"
 #include "runs_command.hpp"
 #include "security_command.hpp"
 #include "view_command.hpp"
@@ -60,6 +61,8 @@ int main(int argc, char** argv) {
   hil::cli::add_view_command(app, view);
   hil::cli::RunsOptions runs;
   hil::cli::add_runs_command(app, runs);
+  hil::cli::ReproduceOptions reproduce;
+  hil::cli::add_reproduce_command(app, reproduce);
 
   fly.argv.assign(argv, argv + argc);
   bench.argv.assign(argv, argv + argc);
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("fly")) return hil::cli::run_fly(fly, airframes);
   const std::string drills = (std::filesystem::path(data_root()) / "drills").string();
   if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
+  if (app.got_subcommand("reproduce")) return hil::cli::run_reproduce(reproduce, airframes, drills);
   if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes, data_root());
   if (app.got_subcommand("log")) return hil::logs::run_log(log);
   if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, replay_secure, airframes);

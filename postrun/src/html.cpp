@@ -230,6 +230,14 @@ svg{border:1px solid #eee;background:#fff}pre{background:#f6f6f6;padding:10px;ov
 
 }  // namespace
 
+std::string render_plot_svg(const Plot& p, const std::vector<Mark>& marks) {
+  std::string o;
+  plot_svg(o, p, marks);
+  return o;
+}
+
+std::string html_escape(const std::string& s) { return esc(s); }
+
 std::string render_html(const HtmlReport& r) {
   const std::string verdict = r.verdict == "recovered" || r.verdict == "degraded" || r.verdict == "lost" ? r.verdict : "unknown";
   std::string o = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + esc(r.title) +

@@ -3,10 +3,12 @@
 // `hil replay --rerun`, which differ only in how they prepare the directory.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "hil/config/airframe_file.hpp"
+#include "hil/config/drill_file.hpp"
 #include "hil/config/run_config.hpp"
 #include "hil/launch/session.hpp"
 
@@ -24,5 +26,14 @@ struct FlownRun {
 // rc.run_dir and its config.yaml must exist (launch::run_session); a drill's report is judged
 // on the summary's verdict.
 FlownRun fly_prepared_run(const config::RunConfig& rc, const config::AirframeFile& af, bool quiet);
+
+// The thesis manoeuvres (Sec. 7.3: "standard", "complex", "reorient") and "hover": start,
+// reference, duration and ground. False for an unknown name.
+bool apply_manoeuvre(const std::string& name, config::RunConfig& rc);
+
+// The run configuration of a drill (`hil drill`, `hil reproduce`): seed_override < 0 keeps the
+// drill file's seed.
+config::RunConfig drill_run_config(const config::DrillFile& d, const config::AirframeFile& af, std::int64_t seed_override,
+                                   bool realtime_anyway, const std::string& can_iface);
 
 }  // namespace hil::postrun

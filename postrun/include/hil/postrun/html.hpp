@@ -40,4 +40,9 @@ struct HtmlReport {
 // for drawing (at most ~1500 points per series, keeping each bucket's min and max).
 std::string render_html(const HtmlReport& r);
 
+// One plot as an inline <svg> element (as render_html draws each), for pages of their own
+// (`hil reproduce`); and HTML text escaping.
+std::string render_plot_svg(const Plot& p, const std::vector<Mark>& marks);
+std::string html_escape(const std::string& s);
+
 }  // namespace hil::postrun
