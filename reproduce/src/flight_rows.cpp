@@ -93,6 +93,7 @@ struct DrillRun {
   std::string subdir;
   std::string controller_yaml;  // "" or a `controller:` section appended to the airframe file
   double sensor_delay_s = kNaN;  // NaN: the default (seed 000 Sec. VII, 12 ms)
+  double duration_s = kNaN;      // NaN: the drill file's
 };
 
 Flown fly_drill(const Context& c, const DrillRun& d) {
@@ -110,6 +111,7 @@ Flown fly_drill(const Context& c, const DrillRun& d) {
   const config::AirframeFile af = config::load_airframe_file(drill.airframe);
   config::RunConfig rc = postrun::drill_run_config(drill, af, -1, false, "vcan0");
   if (std::isfinite(d.sensor_delay_s)) rc.sensor_delay_s = d.sensor_delay_s;
+  if (std::isfinite(d.duration_s)) rc.duration_s = d.duration_s;
   if (!c.quiet) std::fprintf(stderr, "hil reproduce:   flying %s (%s)\n", d.drill.c_str(), d.subdir.c_str());
   Flown f = fly(rc, af, run_dir, c.quiet);
   return f;
@@ -140,18 +142,46 @@ postrun::Series shifted(const std::string& name, const std::vector<double>& t, c
 // ------------------------------------------------------------------ seed 000 Fig. 9
 namespace {
 
+// The default gains' shape (core::default_gains: k_p = m w_p^2, k_v = 2 zeta m w_p, k_R = J w_R^2,
+// k_omega = 2 zeta J w_R, zeta = 0.9) at other bandwidths, as an airframe `controller:` section.
+std::string gains_yaml(const config::AirframeFile& af, double w_p, double w_R) {
+  const double m = af.airframe.mass_kg, z = 0.9;
+  const Eigen::Vector3d J = af.airframe.J_B_kgm2.diagonal();
+  const auto vec = [](const Eigen::Vector3d& v) { return fmt("[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z()); };
+  return "controller:\n  k_p: " + fmt("%.6g", m * w_p * w_p) + "\n  k_v: " + fmt("%.6g", 2 * z * m * w_p) + "\n  k_R: " +
+         vec(J * w_R * w_R) + "\n  k_omega: " + vec(J * 2 * z * w_R) + "\n";
+}
+
+// Fig. 9's state error e_p = |e_p| + k |v| (k = 1 s), its peak and when it settles (below 20 %
+// of the peak from then to the end of the run: "stabilizes at small values").
+struct StateError {
+  std::vector<double> e;
+  double peak = 0, peak_at = kNaN, settled = kNaN;
+  double speed_at_peak = kNaN;  // k |v| of e_p at its peak [m]
+};
+
+StateError state_error(const States& st, double t0) {
+  StateError s;
+  for (size_t k = 0; k < st.t_s.size(); ++k) s.e.push_back(st.e_p_m[k] + 1.0 * st.speed_mps[k]);
+  std::tie(s.peak, s.peak_at) = peak_after(st.t_s, s.e, t0);
+  for (size_t k = 0; k < st.t_s.size(); ++k)
+    if (st.t_s[k] - t0 == s.peak_at) s.speed_at_peak = st.speed_mps[k];
+  for (size_t k = s.e.size(); k-- > 0 && st.t_s[k] >= t0;) {
+    if (s.e[k] > 0.2 * s.peak) break;
+    s.settled = st.t_s[k] - t0;
+  }
+  return s;
+}
+
+constexpr double kFig9SoftPositionRadps = 0.75;  // half our default position bandwidth
+
 Row fig9_row(const Context& c) {
   const double t0 = fault_time(c, "tilt-hex-fig9");
-  const Flown f = fly_drill(c, {"tilt-hex-fig9", "tilt-hex-fig9", "", kNaN});
-  std::vector<double> e(f.states.t_s.size());
-  for (size_t k = 0; k < e.size(); ++k) e[k] = f.states.e_p_m[k] + 1.0 * f.states.speed_mps[k];  // k = 1 s
-  const auto [peak, peak_at] = peak_after(f.states.t_s, e, t0);
-  // Settled: e_p below 20 % of its peak from then to the end of the run ("stabilizes at small values").
-  double settled = kNaN;
-  for (size_t k = e.size(); k-- > 0 && f.states.t_s[k] >= t0;) {
-    if (e[k] > 0.2 * peak) break;
-    settled = f.states.t_s[k] - t0;
-  }
+  const Flown f = fly_drill(c, {"tilt-hex-fig9", "tilt-hex-fig9", "", kNaN, kNaN});
+  const config::AirframeFile tilt_hex = config::load_airframe_file(c.airframes_dir + "/tilt-hex.yaml");
+  const Flown soft = fly_drill(c, {"tilt-hex-fig9", "tilt-hex-fig9-position-0.75radps",
+                                   gains_yaml(tilt_hex, kFig9SoftPositionRadps, 15.0), kNaN, kNaN});
+  const StateError e = state_error(f.states, t0), es = state_error(soft.states, t0);
   constexpr double kPaperPeakS = 2.5, kPaperSettledS = 4.0;
   Row r;
   r.id = "000-fig9";
@@ -160,25 +190,39 @@ Row fig9_row(const Context& c) {
   r.source = "seed 000 Sec. VI-B Exp. 2-1, Fig. 9";
   r.paper_value = "\"the position and orientation state error increases directly after the failure but then decreases after "
                   "~2.5 s and stabilizes at small values after ~4 s\" (mean of 23 trials on the real Tilt-Hex)";
-  r.our_value = fmt("peak e_p %.2f m at %.2f s after the failure, below 20 %% of the peak from %.2f s on", peak, peak_at, settled) +
-                fmt("; drill recovery time %.2f s", f.report.value("recovery_time_s", kNaN));
-  r.command = "hil drill tilt-hex-fig9";
+  r.our_value = fmt("our gains: peak e_p %.2f m at %.2f s after the failure, below 20 %% of the peak from %.2f s on", e.peak, e.peak_at,
+                    e.settled) +
+                fmt(" (drill recovery time %.2f s); position loop at 0.75 rad/s: peak %.2f m at %.2f s, ", f.report.value("recovery_time_s", kNaN),
+                    es.peak, es.peak_at) +
+                fmt("settled from %.2f s", es.settled);
+  r.command = "hil drill tilt-hex-fig9 (and with the position loop at 0.75 rad/s in the airframe's controller: section)";
   r.tolerance = "20 % on the peak time (2.5 s) and the settling time (4 s)";
-  const bool peak_ok = std::abs(peak_at - kPaperPeakS) <= 0.2 * kPaperPeakS;
-  const bool settle_ok = std::abs(settled - kPaperSettledS) <= 0.2 * kPaperSettledS;
-  r.agrees = peak_ok && settle_ok;
+  const auto within = [](double ours, double paper) { return std::abs(ours - paper) <= 0.2 * paper; };
+  r.agrees = within(e.peak_at, kPaperPeakS) && within(e.settled, kPaperSettledS);
   r.reason = r.agrees ? "" :
-      fmt("measured: peak at %.2f s and settled at %.2f s against ~2.5 s and ~4 s. ", peak_at, settled) +
+      fmt("measured: peak at %.2f s and settled at %.2f s against ~2.5 s and ~4 s. ", e.peak_at, e.settled) +
       "The paper's Fig. 9 is the mean of 23 experiments on the real Tilt-Hex (UKF estimates, a MATLAB controller over a link "
-      "the paper calls a worst case); its controllers' gains ([20], [28], [24]) and the estimation delay are not given. Ours is "
-      "one SIL flight with our gains (position loop 1.5 rad/s, attitude 15 rad/s, docs/controller.md) and seed 000 Sec. VII's "
-      "12 ms sensor delay: a stiffer position loop than the experiment's settles sooner.";
+      "the paper calls a worst case); its controllers' gains ([20], [28], [24]) and the estimation delay are not given. We assume "
+      "our gains (position loop 1.5 rad/s, attitude 15 rad/s, core::default_gains) and Sec. VII's 12 ms sensor delay. " +
+      fmt("Measured with the position loop at half of ours (0.75 rad/s): settled from %.2f s (peak at %.2f s): ", es.settled, es.peak_at) +
+      "the settling is the position loop's, and the experiment's was softer than ours. " +
+      fmt("The early peak stays with either gain (%.2f / %.2f s); at it the velocity term k |v| is %.2f m ", e.peak_at, es.peak_at,
+          e.speed_at_peak) +
+      fmt("of %.2f m: the jolt of the loss. What moves the paper's maximum to ~2.5 s (its estimator, the real ESC, the mean over "
+          "23 trials) is not in the paper: not reproduced.",
+          e.peak);
   r.data = {{"paper", {{"peak_after_s", kPaperPeakS}, {"settled_after_s", kPaperSettledS}}},
-            {"ours", {{"peak_state_error_m", peak}, {"peak_after_s", peak_at}, {"settled_after_s", settled}}}};
-  postrun::Series paper{"paper (read from the text): peak ~2.5 s, settled ~4 s", {kPaperPeakS, kNaN, kPaperSettledS}, {peak, kNaN, 0.2 * peak}};
-  r.plots.push_back({"e_p = |e_p| + 1 s |v| after the failure (t = 0)", "m", {shifted("ours: e_p [m]", f.states.t_s, e, t0), paper}});
+            {"ours", {{"peak_state_error_m", e.peak}, {"peak_after_s", e.peak_at}, {"settled_after_s", e.settled}}},
+            {"ours_position_0_75radps",
+             {{"peak_state_error_m", es.peak}, {"peak_after_s", es.peak_at}, {"settled_after_s", es.settled}}}};
+  postrun::Series paper{"paper (read from the text): max ~2.5 s, small (here 20 % of our peak) after ~4 s",
+                        {kPaperPeakS, kNaN, kPaperSettledS},
+                        {e.peak, kNaN, 0.2 * e.peak}};
+  r.plots.push_back({"e_p = |e_p| + 1 s |v| after the failure (t = 0)", "m",
+                     {shifted("ours, our gains", f.states.t_s, e.e, t0), shifted("ours, position loop 0.75 rad/s", soft.states.t_s, es.e, t0),
+                      paper}});
   r.marks = {{0.0, "rotor 3 fails", "fault"}, {kPaperPeakS, "paper: max ~2.5 s", "info"}, {kPaperSettledS, "paper: small after ~4 s", "info"}};
-  r.run_dirs = {f.run_dir};
+  r.run_dirs = {f.run_dir, soft.run_dir};
   return r;
 }
 
@@ -197,16 +241,6 @@ struct YRun {
   double score() const { return std::max(std::abs(peak_m - kYPaperPeakM) / kYPaperPeakM, std::abs(peak_s - kYPaperPeakS) / kYPaperPeakS); }
 };
 
-// The default gains' shape (core::default_gains: k_p = m w_p^2, k_v = 2 zeta m w_p, k_R = J w_R^2,
-// k_omega = 2 zeta J w_R, zeta = 0.9) at other bandwidths, as an airframe `controller:` section.
-std::string gains_yaml(const config::AirframeFile& af, double w_p, double w_R) {
-  const double m = af.airframe.mass_kg, z = 0.9;
-  const Eigen::Vector3d J = af.airframe.J_B_kgm2.diagonal();
-  const auto vec = [](const Eigen::Vector3d& v) { return fmt("[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z()); };
-  return "controller:\n  k_p: " + fmt("%.6g", m * w_p * w_p) + "\n  k_v: " + fmt("%.6g", 2 * z * m * w_p) + "\n  k_R: " +
-         vec(J * w_R * w_R) + "\n  k_omega: " + vec(J * 2 * z * w_R) + "\n";
-}
-
 YRun y_run(double w_p, double w_R, double delay) {
   YRun y;
   y.w_p_radps = w_p, y.w_R_radps = w_R, y.delay_s = delay;
@@ -217,7 +251,9 @@ YRun fly_y(const Context& c, YRun y, bool default_gains) {
   const config::AirframeFile af = config::load_airframe_file(c.airframes_dir + "/y-hex.yaml");
   const double t0 = fault_time(c, "y-hex-rotor1");
   const std::string sub = default_gains ? "y-hex-rotor1" : fmt("y-hex-wp%.2f-wr%.0f-delay%.0fms", y.w_p_radps, y.w_R_radps, 1e3 * y.delay_s);
-  const Flown f = fly_drill(c, {"y-hex-rotor1", sub, default_gains ? "" : gains_yaml(af, y.w_p_radps, y.w_R_radps), y.delay_s});
+  // The search's flights end 3 s after the failure: the peak comes about 1 s after it.
+  const Flown f = fly_drill(c, {"y-hex-rotor1", sub, default_gains ? "" : gains_yaml(af, y.w_p_radps, y.w_R_radps), y.delay_s,
+                                default_gains ? kNaN : t0 + 3.0});
   std::tie(y.peak_m, y.peak_s) = peak_after(f.states.t_s, f.states.e_p_m, t0);
   y.run_dir = f.run_dir;
   y.states = f.states;
@@ -228,10 +264,10 @@ Row y_row(const Context& c, bool search) {
   const double t0 = fault_time(c, "y-hex-rotor1");
   const YRun base = fly_y(c, y_run(1.5, 15.0, 0.012), true);
   std::vector<YRun> tried;
-  if (search)  // bounded: 3 x 2 x 2 flights of 10 s, in a physically sensible range
-    for (double w_p : {1.0, 0.7, 0.5})
-      for (double w_R : {15.0, 8.0})
-        for (double delay : {0.012, 0.040}) tried.push_back(fly_y(c, y_run(w_p, w_R, delay), false));
+  if (search)  // bounded: 3 x 2 x 2 flights of 6 s, in a physically sensible range
+    for (double w_p : {1.5, 1.2, 1.0})
+      for (double w_R : {12.0, 10.0})
+        for (double delay : {0.012, 0.025}) tried.push_back(fly_y(c, y_run(w_p, w_R, delay), false));
   const YRun* best = nullptr;
   for (const YRun& y : tried)
     if (best == nullptr || y.score() < best->score()) best = &y;
@@ -257,11 +293,19 @@ Row y_row(const Context& c, bool search) {
   if (best == nullptr)
     r.reason = r.agrees ? assumed : fmt("measured %.2f m at %.2f s against 0.46 m at 1.1 s. ", base.peak_m, base.peak_s) + assumed +
                                         "The search (hil reproduce --search) flies softer gains and longer delays.";
-  else
-    r.reason = assumed + fmt("The search flew %.0f combinations (position loop 0.5-1.0 rad/s, attitude 8-15 rad/s, delay 12-40 ms); ",
+  else {
+    std::string flown;
+    for (const YRun& y : tried)
+      flown += fmt("(%.1f, %.0f, %.0f ms): ", y.w_p_radps, y.w_R_radps, 1e3 * y.delay_s) + fmt("%.2f m at %.2f s; ", y.peak_m, y.peak_s);
+    r.reason = assumed + fmt("The search flew %.0f combinations (position loop, attitude loop in rad/s, sensor delay): ",
                              static_cast<double>(tried.size())) +
-               (r.agrees ? "the best reproduces the figure within 20 %: the paper's vehicle had a softer position loop than ours."
+               flown +
+               (r.agrees ? fmt("the best is within %.0f %% of the figure: the peak is set mostly by the attitude loop and its time "
+                               "by the position loop, both softer in the paper's simulation than our defaults; the delay changes "
+                               "little in this range.",
+                               100 * best->score())
                          : fmt("none is within 20 %%; the best is off by %.0f %%.", 100 * best->score()));
+  }
   nlohmann::json runs = nlohmann::json::array();
   for (const YRun& y : tried)
     runs.push_back({{"position_bandwidth_radps", y.w_p_radps}, {"attitude_bandwidth_radps", y.w_R_radps}, {"sensor_delay_s", y.delay_s},

@@ -199,8 +199,8 @@ Row energy_row(const Context& c) {
       fmt("In SI units the hover alone costs 6 x %.1f W for 15 s: Table I's motor (T_f = 0.04 N m, K_E = 9.5493/760 V s/rad, "
           "R = 0.07 ohm) at w_h = %.1f rad/s (the paper's own 2 pi sqrt(mg/(6 c_f)) = 395.483 rad/s, i.e. c_f per (rev/s)^2). ",
           core::bldc_electrical(p, w_h, 0, c_tau_si).power_W, w_h) +
-      fmt("The paper's 1.69 kJ is matched only if eq. 12 is fed w in rev/s with the per-(rev/s)^2 coefficients (%.2f kJ, %.0f %% "
-          "off): then the propeller's shaft power c_tau w^3 is %.1f W per rotor, ",
+      fmt("The paper's 1.69 kJ comes within reach only if eq. 12 is fed w in rev/s with the per-(rev/s)^2 coefficients (%.2f kJ, "
+          "%+.0f %%; no other mix of rev/s and rad/s in eqs. 12-14 comes closer): then the propeller's shaft power c_tau w^3 is %.1f W per rotor, ",
           E_rev / 1e3, 100 * (E_rev - kPaperJ) / kPaperJ, P_shaft_rev) +
       fmt("below momentum theory's ideal hover power of %.1f W for %.2f N on a 0.1524 m propeller, which no propeller can beat ",
           P_ideal, T) +
