@@ -107,7 +107,7 @@ Row table_two_row(const Context& c) {
   r.source = "seed 000 Sec. V-A, Table II";
   r.paper_value = "full actuation: alpha influential, beta influential, gamma uninfluential; failure full robustness: alpha "
                   "uninfluential, beta influential, gamma influential";
-  r.command = "hil analyze --family hexarotor --sweep alpha=0:60:5 (and beta, gamma) --base star-hex";
+  r.command = "hil analyze --family hexarotor --sweep alpha=5:60:5 --beta 0 --gamma 0 (and beta, gamma alike)";
   r.tolerance = "exact (each angle swept over 5..60 deg, the others 0)";
   r.agrees = true;
   nlohmann::json cells = nlohmann::json::array();

@@ -99,7 +99,7 @@ struct DrillRun {
 Flown fly_drill(const Context& c, const DrillRun& d) {
   config::DrillFile drill = config::load_drill_file(config::resolve_drill(d.drill, c.drills_dir), c.airframes_dir);
   const std::string run_dir = c.run_dir + "/" + d.subdir;
-  fs::create_directories(c.run_dir);
+  fs::create_directories(fs::path(run_dir).parent_path());
   if (!d.controller_yaml.empty()) {
     std::ifstream in(drill.airframe);
     std::stringstream text;
@@ -247,10 +247,10 @@ YRun y_run(double w_p, double w_R, double delay) {
   return y;
 }
 
-YRun fly_y(const Context& c, YRun y, bool default_gains) {
+YRun fly_y(const Context& c, YRun y, bool default_gains, bool search) {
   const config::AirframeFile af = config::load_airframe_file(c.airframes_dir + "/y-hex.yaml");
   const double t0 = fault_time(c, "y-hex-rotor1");
-  const std::string sub = default_gains ? "y-hex-rotor1" : fmt("y-hex-wp%.2f-wr%.0f-delay%.0fms", y.w_p_radps, y.w_R_radps, 1e3 * y.delay_s);
+  const std::string sub = std::string(search ? "000-yhex-search/" : "") + (default_gains ? "y-hex-rotor1" : fmt("y-hex-wp%.2f-wr%.0f-delay%.0fms", y.w_p_radps, y.w_R_radps, 1e3 * y.delay_s));
   // The search's flights end 3 s after the failure: the peak comes about 1 s after it.
   const Flown f = fly_drill(c, {"y-hex-rotor1", sub, default_gains ? "" : gains_yaml(af, y.w_p_radps, y.w_R_radps), y.delay_s,
                                 default_gains ? kNaN : t0 + 3.0});
@@ -262,12 +262,12 @@ YRun fly_y(const Context& c, YRun y, bool default_gains) {
 
 Row y_row(const Context& c, bool search) {
   const double t0 = fault_time(c, "y-hex-rotor1");
-  const YRun base = fly_y(c, y_run(1.5, 15.0, 0.012), true);
+  const YRun base = fly_y(c, y_run(1.5, 15.0, 0.012), true, search);
   std::vector<YRun> tried;
   if (search)  // bounded: 3 x 2 x 2 flights of 6 s, in a physically sensible range
     for (double w_p : {1.5, 1.2, 1.0})
       for (double w_R : {12.0, 10.0})
-        for (double delay : {0.012, 0.025}) tried.push_back(fly_y(c, y_run(w_p, w_R, delay), false));
+        for (double delay : {0.012, 0.025}) tried.push_back(fly_y(c, y_run(w_p, w_R, delay), false, true));
   const YRun* best = nullptr;
   for (const YRun& y : tried)
     if (best == nullptr || y.score() < best->score()) best = &y;

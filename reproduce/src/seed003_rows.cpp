@@ -87,7 +87,7 @@ Row dual_tilt_row(const Context& c) {
   r.our_value = fmt("%.0f configurations (alpha, beta in -90..90 step 5 deg, the critical alphas, Case-3 curve points): ", points) +
                 fmt("max |det F - (6)| / Hadamard bound %.1e; %.0f rank-deficient, ", worst, singular) +
                 fmt("%.0f where rank F < 6 and (6) = 0 disagree", mismatches);
-  r.command = "hil analyze --family dual_tilt_hexarotor --sweep alpha=-90:90:5 --set beta_deg=B (rank F)";
+  r.command = "hil analyze --family dual_tilt_hexarotor --sweep alpha=-90:90:5 --beta B (rank F), det F against (6)";
   r.tolerance = "det within 1e-11 of the Hadamard bound; the singular set exactly that of (6)";
   r.agrees = worst <= 1e-11 && mismatches == 0;
   r.reason = "Case 3 read with sin(alpha) under the root: beta = +-arctan(sqrt(-V s(alpha) / c_f^tau)) (as printed, "
@@ -191,7 +191,7 @@ Row energy_row(const Context& c) {
   r.paper_value = "\"the total energy consumed was 1.6933 kJ\" (alpha = beta = 0; 2.6404 kJ at alpha 55, beta 15 deg)";
   r.our_value = fmt("%.1f kJ (SI: Table I's c_f, c_tau per (rev/s)^2 converted to rad/s, w in rad/s in eq. 12); ", E_si / 1e3) +
                 fmt("%.2f kJ with w in rev/s in eq. 12", E_rev / 1e3);
-  r.command = "reproduce: core::bldc_electrical (eqs. 12-14) integrated (eq. 15) on a minimum-jerk rest-to-rest flight, "
+  r.command = "hil reproduce --only 003-energy: core::bldc_electrical (eqs. 12-14) integrated (eq. 15) on a minimum-jerk flight, "
               "rotor speeds from the rank-4 allocation of F(0, 0)";
   r.tolerance = "10 % of 1.6933 kJ";
   r.agrees = std::abs(E_si - kPaperJ) <= 0.1 * kPaperJ;
