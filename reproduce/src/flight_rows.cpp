@@ -137,6 +137,16 @@ postrun::Series shifted(const std::string& name, const std::vector<double>& t, c
   return s;
 }
 
+// The paper's values read from the text, each drawn as a cross (+) of half-width dt_s and half-height dy.
+postrun::Series paper_values(const std::string& name, const std::vector<std::pair<double, double>>& t_y, double dt_s, double dy) {
+  postrun::Series s{name, {}, {}};
+  for (const auto& [t, y] : t_y) {
+    s.t_s.insert(s.t_s.end(), {t - dt_s, t + dt_s, kNaN, t, t, kNaN});
+    s.y.insert(s.y.end(), {y, y, kNaN, y - dy, y + dy, kNaN});
+  }
+  return s;
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------ seed 000 Fig. 9
@@ -215,9 +225,8 @@ Row fig9_row(const Context& c) {
             {"ours", {{"peak_state_error_m", e.peak}, {"peak_after_s", e.peak_at}, {"settled_after_s", e.settled}}},
             {"ours_position_0_75radps",
              {{"peak_state_error_m", es.peak}, {"peak_after_s", es.peak_at}, {"settled_after_s", es.settled}}}};
-  postrun::Series paper{"paper (read from the text): max ~2.5 s, small (here 20 % of our peak) after ~4 s",
-                        {kPaperPeakS, kNaN, kPaperSettledS},
-                        {e.peak, kNaN, 0.2 * e.peak}};
+  const postrun::Series paper = paper_values("paper (read from the text): max ~2.5 s, small (here 20 % of our peak) after ~4 s",
+                                             {{kPaperPeakS, e.peak}, {kPaperSettledS, 0.2 * e.peak}}, 0.15, 0.05 * e.peak);
   r.plots.push_back({"e_p = |e_p| + 1 s |v| after the failure (t = 0)", "m",
                      {shifted("ours, our gains", f.states.t_s, e.e, t0), shifted("ours, position loop 0.75 rad/s", soft.states.t_s, es.e, t0),
                       paper}});
@@ -292,7 +301,7 @@ Row y_row(const Context& c, bool search) {
       "filtered; we assume our controller (docs/controller.md) with its default gains and the 12 ms delay. ";
   if (best == nullptr)
     r.reason = r.agrees ? assumed : fmt("measured %.2f m at %.2f s against 0.46 m at 1.1 s. ", base.peak_m, base.peak_s) + assumed +
-                                        "The search (hil reproduce --search) flies softer gains and longer delays.";
+                                        "Row 000-yhex-search (hil reproduce --search) flies a bounded grid of gains and delays beside it.";
   else {
     std::string flown;
     for (const YRun& y : tried)
@@ -315,7 +324,7 @@ Row y_row(const Context& c, bool search) {
             {"search", runs}};
   postrun::Plot p{"|e_p| after the failure of rotor 1 (t = 0)", "m", {shifted("ours, our gains", base.states.t_s, base.states.e_p_m, t0)}};
   if (best != nullptr) p.series.push_back(shifted("ours, best of the search", best->states.t_s, best->states.e_p_m, t0));
-  p.series.push_back({"paper (read from the text): 0.46 m at 1.1 s", {kYPaperPeakS}, {kYPaperPeakM}});
+  p.series.push_back(paper_values("paper (read from the text): 0.46 m at 1.1 s", {{kYPaperPeakS, kYPaperPeakM}}, 0.15, 0.03));
   r.plots.push_back(p);
   r.marks = {{0.0, "rotor 1 fails", "fault"}, {kYPaperPeakS, "paper: 0.46 m", "info"}};
   r.run_dirs.push_back(base.run_dir);

@@ -63,9 +63,7 @@ std::string render_reproduce_html(const std::vector<Row>& rows) {
     o += "<h2 id=\"" + html_escape(r.id) + "\">" + html_escape(r.id + ": " + r.title) + " <span class=\"" + r.verdict() + "\">" +
          r.verdict() + "</span></h2>\n";
     for (const postrun::Plot& p : r.plots) {
-      o += "<h3>" + html_escape(p.title) + "</h3>\n<p>";
-      for (const postrun::Series& s : p.series) o += html_escape(s.name) + "; ";
-      o += "</p>\n" + postrun::render_plot_svg(p, r.marks);
+      o += "<h3>" + html_escape(p.title) + "</h3>\n" + postrun::render_plot_svg(p, r.marks);
     }
     for (const std::string& d : r.run_dirs) o += "<p>run: <code>" + html_escape(d) + "</code></p>\n";
   }
