@@ -34,7 +34,7 @@ int run_reproduce(const ReproduceOptions& o, const std::string& airframes_dir, c
       if (d.id == o.only) one.push_back(d);
     if (one.empty()) {
       std::cerr << "hil reproduce: error: --only " << o.only << ": no such row; rows:";
-      for (const auto& d : defs) std::cerr << " " << d.id;
+      for (const auto& d : reproduce::all_rows(true)) std::cerr << " " << d.id;
       std::cerr << "\n";
       return 2;
     }

@@ -11,6 +11,8 @@ endfunction()
 
 # `hil analyze` end to end (seconds).
 hil_binary_test(test_cli_analyze quick cli)
+# `hil reproduce` end to end on its fast rows (seconds).
+hil_binary_test(test_cli_reproduce quick cli reproduce)
 # Multi-process closed-loop runs (label "sim": minutes, not seconds).
 hil_binary_test(test_fly sim multiprocess)
 # HIL over DroneCAN in the vcan sandbox (label "sandbox": about a minute, one UML boot per run).

@@ -106,20 +106,24 @@ Row dual_tilt_row(const Context& c) {
 namespace {
 
 // The paper's first test (Sec. IV): from the origin to [4, 6, 8] m, yaw 0 -> 45 deg, 15 s,
-// rest to rest, alpha = beta = 0. The minimum-energy trajectory itself is not printed; we fly
-// the minimum-jerk quintic between the same boundary states (an upper bound of the optimum).
+// rest to rest, at (alpha, beta) = (0, 0) and (55, 15) deg. The minimum-energy trajectory
+// itself is not printed; we fly the minimum-jerk quintic between the same boundary states (an
+// upper bound of the optimum). At (0, 0) the thrust tilts the body (rank-4 allocation of F);
+// the fully actuated (55, 15) holds the body level (an assumption: the paper's attitude along
+// its optimum is not printed) and F^-1 gives the inputs.
 struct Flight {
   std::vector<Eigen::VectorXd> w_radps;  // per step, the six rotor speeds
   double dt_s = 1e-3;
 };
 
-Flight paper_trajectory_speeds(const config::AirframeFile& af) {
+Flight paper_trajectory_speeds(const config::AirframeFile& af, double alpha_rad, double beta_rad) {
   core::DualTiltHexarotorGeometry g = std::get<core::DualTiltHexarotorGeometry>(af.generator.value().geometry);
-  g.alpha_rad = 0, g.beta_rad = 0;
+  g.alpha_rad = alpha_rad, g.beta_rad = beta_rad;
   const core::Allocation alloc = core::allocation(core::make_dual_tilt_hexarotor(g, af.generator->propulsion));
-  Eigen::MatrixXd A(4, 6);  // thrust along z_B and the moments: the rank-4 part of F (alpha = beta = 0)
-  A.row(0) = alloc.F1.row(2);
-  A.bottomRows(3) = alloc.F2;
+  const bool full = alpha_rad != 0.0 || beta_rad != 0.0;
+  Eigen::MatrixXd A(full ? 6 : 4, 6);  // the wrench the inputs make: F, or thrust along z_B and the moments
+  if (full) A = alloc.F();
+  else A << alloc.F1.row(2), alloc.F2;
   const Eigen::MatrixXd A_pinv = A.completeOrthogonalDecomposition().pseudoInverse();
   const double T = 15.0, m = af.airframe.mass_kg, grav = af.airframe.gravity_mps2;
   const Eigen::Vector3d p_f(4, 6, 8);
@@ -128,25 +132,27 @@ Flight paper_trajectory_speeds(const config::AirframeFile& af) {
   Flight f;
   const int n = static_cast<int>(T / f.dt_s);
   std::vector<Eigen::Matrix3d> R(static_cast<size_t>(n + 1));
-  std::vector<double> thrust(static_cast<size_t>(n + 1));
+  std::vector<Eigen::Vector3d> f_W(static_cast<size_t>(n + 1));
   for (int k = 0; k <= n; ++k) {
     const double s = static_cast<double>(k) / n;
     const double sdd = (60 * s - 180 * s * s + 120 * s * s * s) / (T * T);  // minimum jerk: 10s^3 - 15s^4 + 6s^5
     const double sp = 10 * std::pow(s, 3) - 15 * std::pow(s, 4) + 6 * std::pow(s, 5);
-    const Eigen::Vector3d f_W = m * (p_f * sdd + grav * Eigen::Vector3d::UnitZ());
-    const Eigen::Vector3d z = f_W.normalized(), xc(std::cos(yaw_f * sp), std::sin(yaw_f * sp), 0);
-    const Eigen::Vector3d y = z.cross(xc).normalized();
-    R[static_cast<size_t>(k)].col(0) = y.cross(z), R[static_cast<size_t>(k)].col(1) = y, R[static_cast<size_t>(k)].col(2) = z;
-    thrust[static_cast<size_t>(k)] = f_W.norm();
+    const auto i = static_cast<size_t>(k);
+    f_W[i] = m * (p_f * sdd + grav * Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d z = full ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(f_W[i].normalized());
+    const Eigen::Vector3d xc(std::cos(yaw_f * sp), std::sin(yaw_f * sp), 0), y = z.cross(xc).normalized();
+    R[i].col(0) = y.cross(z), R[i].col(1) = y, R[i].col(2) = z;
   }
   Eigen::Vector3d omega_prev = Eigen::Vector3d::Zero();
   for (int k = 0; k < n; ++k) {
-    const Eigen::AngleAxisd d(R[static_cast<size_t>(k)].transpose() * R[static_cast<size_t>(k + 1)]);
+    const auto i = static_cast<size_t>(k);
+    const Eigen::AngleAxisd d(R[i].transpose() * R[i + 1]);
     const Eigen::Vector3d omega = d.axis() * d.angle() / f.dt_s;  // body rate over the step
     const Eigen::Vector3d tau = J * (omega - omega_prev) / f.dt_s + omega.cross(J * omega);
     omega_prev = omega;
-    Eigen::Vector4d wrench;
-    wrench << thrust[static_cast<size_t>(k)], tau;
+    Eigen::VectorXd wrench(A.rows());
+    if (full) wrench << R[i].transpose() * f_W[i], tau;
+    else wrench << f_W[i].norm(), tau;
     const Eigen::VectorXd u = A_pinv * wrench;
     f.w_radps.push_back(u.cwiseMax(0.0).cwiseSqrt());
   }
@@ -170,12 +176,14 @@ double energy_J(const Flight& f, double w_scale, double c_tau, const core::BldcP
 
 Row energy_row(const Context& c) {
   const config::AirframeFile af = config::load_airframe_file(c.airframes_dir + "/fast-hex.yaml");
-  const Flight f = paper_trajectory_speeds(af);
+  const Flight f = paper_trajectory_speeds(af, 0.0, 0.0);
+  const Flight tilted = paper_trajectory_speeds(af, 55 * kDeg, 15 * kDeg);
   const core::BldcParams p;                                      // Table I, MK3638
   const double two_pi_sq = 4 * kPi * kPi;
   const double c_tau_si = af.generator->propulsion.c_tau_Nms2;  // per (rad/s)^2
   const double E_si = energy_J(f, 1.0, c_tau_si, p);
   const double E_rev = energy_J(f, 1.0 / (2 * kPi), c_tau_si * two_pi_sq, p);  // Table I's 1.896e-5 per (rev/s)^2
+  const double E_tilted_si = energy_J(tilted, 1.0, c_tau_si, p), E_tilted_rev = energy_J(tilted, 1.0 / (2 * kPi), c_tau_si * two_pi_sq, p);
   // Hover: per rotor T = mg/6 at w_h; momentum theory's ideal power T^1.5 / sqrt(2 rho A) is a
   // floor for the shaft power c_tau w^3 of any real propeller (rho = 1.225 kg/m^3, r = 0.1524 m).
   const double T = af.airframe.weight_N() / 6, w_h = std::sqrt(T / af.generator->propulsion.c_f_Ns2);
@@ -190,9 +198,11 @@ Row energy_row(const Context& c) {
   r.source = "seed 003 Sec. IV, eqs. (12)-(17), Table I";
   r.paper_value = "\"the total energy consumed was 1.6933 kJ\" (alpha = beta = 0; 2.6404 kJ at alpha 55, beta 15 deg)";
   r.our_value = fmt("%.1f kJ (SI: Table I's c_f, c_tau per (rev/s)^2 converted to rad/s, w in rad/s in eq. 12); ", E_si / 1e3) +
-                fmt("%.2f kJ with w in rev/s in eq. 12", E_rev / 1e3);
+                fmt("%.2f kJ with w in rev/s in eq. 12; at alpha 55, beta 15 deg (level body): %.1f kJ SI, ", E_rev / 1e3, E_tilted_si / 1e3) +
+                fmt("%.2f kJ rev/s: ratio to alpha = beta = 0 %.2f (SI), %.2f (rev/s), the paper's 2.6404 / 1.6933 = 1.56",
+                    E_tilted_rev / 1e3, E_tilted_si / E_si, E_tilted_rev / E_rev);
   r.command = "hil reproduce --only 003-energy: core::bldc_electrical (eqs. 12-14) integrated (eq. 15) on a minimum-jerk flight, "
-              "rotor speeds from the rank-4 allocation of F(0, 0)";
+              "rotor speeds from the rank-4 allocation of F(0, 0) (and F(55, 15 deg)^-1, level body)";
   r.tolerance = "10 % of 1.6933 kJ";
   r.agrees = std::abs(E_si - kPaperJ) <= 0.1 * kPaperJ;
   r.reason =
@@ -207,10 +217,17 @@ Row energy_row(const Context& c) {
       fmt("(SI: %.1f W). Table I's units therefore allow the SI figure, not 1.69 kJ. Also stated: w_h = 356.047 rad/s (3400 rpm) in "
           "the same sentence as 395.483 rad/s; the optimal trajectory is not printed, so ours is a minimum-jerk flight between the "
           "same boundary states (an upper bound of the optimum; the hover dominates either way).",
-          P_shaft_si);
+          P_shaft_si) +
+      fmt(" The ratio of the tilted (55, 15 deg) to the untilted flight, which does not depend on the unit reading of the scale, "
+          "is %.2f (SI) / %.2f (rev/s) with a level body against the paper's 1.56: the paper does not print the attitude along "
+          "its tilted optimum, and hover at alpha 55, beta 15 deg needs 1 / (cos 55 cos 15) = 1.80 times the inputs.",
+          E_tilted_si / E_si, E_tilted_rev / E_rev);
   r.data = {{"paper_kJ", kPaperJ / 1e3},
             {"ours_si_kJ", E_si / 1e3},
             {"ours_w_in_revps_kJ", E_rev / 1e3},
+            {"paper_tilted_kJ", 2.6404},
+            {"ours_tilted_si_kJ", E_tilted_si / 1e3},
+            {"ours_tilted_w_in_revps_kJ", E_tilted_rev / 1e3},
             {"hover_speed_radps", w_h},
             {"ideal_hover_power_per_rotor_W", P_ideal},
             {"shaft_power_per_rotor_si_W", P_shaft_si},

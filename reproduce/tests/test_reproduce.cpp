@@ -121,6 +121,9 @@ TEST(ReproduceFastRows, EnergyDiffersWithTheMeasuredReason) {
   EXPECT_LT(r.data["shaft_power_per_rotor_revps_W"].get<double>(), r.data["ideal_hover_power_per_rotor_W"].get<double>());
   EXPECT_GT(r.data["shaft_power_per_rotor_si_W"].get<double>(), r.data["ideal_hover_power_per_rotor_W"].get<double>());
   EXPECT_NE(r.reason.find("rev/s"), std::string::npos);
+  // "the total energy consumed was 1.6933 kJ (2.6404 kJ)": the tilted (55, 15 deg) flight costs more.
+  EXPECT_GT(r.data["ours_tilted_si_kJ"].get<double>(), si);
+  EXPECT_GT(r.data["ours_tilted_w_in_revps_kJ"].get<double>(), rev);
 }
 
 // The report: JSON counts and an offline HTML page with one row per result.
