@@ -79,6 +79,17 @@ bool describe_campaign(const fs::path& dir, RunDir& r) {
   return true;
 }
 
+// A `hil reproduce` directory: its reproduce.json (written at the end; its flights inside are
+// runs of their own, kept or removed with it).
+bool describe_reproduce(const fs::path& dir, RunDir& r) {
+  if (!fs::is_regular_file(dir / "reproduce.json")) return false;
+  r.kind = "reproduce";
+  r.time_s = mtime_s(dir / "reproduce.json");
+  const nlohmann::json j = read_json(dir / "reproduce.json");
+  r.verdict = j.is_object() && j.contains("differ") ? std::to_string(j["differ"].get<int>()) + " differ" : "";
+  return true;
+}
+
 // A run of `hil fly` / `hil drill` / a rerun: config.yaml with its airframe; a node replay's
 // node_replay.json.
 bool describe_flight(const fs::path& dir, RunDir& r) {
@@ -115,7 +126,7 @@ std::optional<RunDir> describe(const fs::path& dir) {
   RunDir r;
   r.path = dir.string();
   r.name = dir.filename().string();
-  if (!describe_campaign(dir, r) && !describe_flight(dir, r)) return std::nullopt;
+  if (!describe_campaign(dir, r) && !describe_reproduce(dir, r) && !describe_flight(dir, r)) return std::nullopt;
   r.bytes = tree_bytes(dir, r.running);
   return r;
 }

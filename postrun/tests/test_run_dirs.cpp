@@ -110,6 +110,20 @@ TEST(RunDirs, PruneKeepsTheNewestAndTheYoungAndNeverARunningRun) {
   EXPECT_TRUE(fs::is_symlink(t.root / "link-to-flight"));
 }
 
+// `hil reproduce` writes reproduce.json at the end; its flights are subdirectories.
+TEST(RunDirs, AReproduceDirectoryIsOneRun) {
+  Tree t;
+  t.put("20261224-003846-reproduce/reproduce.json", R"({"rows": [], "agree": 11, "differ": 3})", 2);
+  t.put("20261224-003846-reproduce/y-hex-rotor1/config.yaml", "airframe: /a/y-hex.yaml\ndrill: y-hex-rotor1\n", 2);
+  const RunScan s = scan_runs(t.root.string());
+  ASSERT_EQ(s.runs.size(), 1u);
+  EXPECT_EQ(s.runs[0].kind, "reproduce");
+  EXPECT_EQ(s.runs[0].verdict, "3 differ");
+  ASSERT_EQ(select_prune(s, {0, std::nullopt}, now_s()).size(), 1u);
+  EXPECT_EQ(remove_run(s.runs[0]), "");
+  EXPECT_FALSE(fs::exists(t.root / "20261224-003846-reproduce"));
+}
+
 TEST(RunDirs, AMissingRootIsNamed) {
   try {
     scan_runs("/nonexistent/runs");

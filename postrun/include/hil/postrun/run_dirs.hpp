@@ -16,7 +16,7 @@ struct RunDir {
   std::string path;     // the directory
   std::string name;     // its file name
   std::int64_t time_s;  // start: the mtime of its config.yaml / campaign.yaml (Unix seconds)
-  std::string kind;     // "drill", "fly", "campaign", "replay"
+  std::string kind;     // "drill", "fly", "campaign", "replay", "reproduce"
   std::string airframe;  // stem of the airframe file ("" for a campaign)
   std::string verdict;   // drill: report.json's verdict; campaign: "N disagree" / "all agree"; fly: "flown"; "" unknown
   std::uint64_t bytes = 0;  // every regular file below it
