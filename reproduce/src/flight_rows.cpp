@@ -70,21 +70,24 @@ struct Flown {
   Eigen::Vector3d p_ref_W_m = Eigen::Vector3d::Zero();
 };
 
+// The DDS domain claim's lock file, held while the run flies (launch/domain.hpp).
+struct DomainClaim {
+  int fd = -1;
+  ~DomainClaim() {
+    if (fd >= 0) close(fd);
+  }
+};
+
 // Claims a DDS domain, prepares RUN (config.yaml), flies, reads the states back.
 Flown fly(config::RunConfig rc, const config::AirframeFile& af, const std::string& run_dir, bool quiet) {
   std::string err;
-  const int lock = launch::claim_domain(rc.domain_id, err);
-  if (lock < 0) throw std::runtime_error(err);
-  if (err = launch::make_run_dir(run_dir, "", "", rc.run_dir); !err.empty()) {
-    close(lock);
-    throw std::runtime_error(err);
-  }
+  DomainClaim claim;
+  if ((claim.fd = launch::claim_domain(rc.domain_id, err)) < 0) throw std::runtime_error(err);
+  if (err = launch::make_run_dir(run_dir, "", "", rc.run_dir); !err.empty()) throw std::runtime_error(err);
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
   const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, quiet);
-  close(lock);
   if (run.verdict != "completed") throw std::runtime_error(rc.run_dir + ": the run did not complete (" + run.verdict + ")");
-  Flown f{rc.run_dir, run.summary, run.report, read_states(rc.run_dir, rc.p_ref_W_m), rc.p_ref_W_m};
-  return f;
+  return Flown{rc.run_dir, run.summary, run.report, read_states(rc.run_dir, rc.p_ref_W_m), rc.p_ref_W_m};
 }
 
 // A shipped drill, optionally with the airframe's controller gains replaced and another sensor delay.
