@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ControllerStatusPubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/drill_file.hpp"
@@ -38,12 +39,15 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 
 
 struct States {
   std::vector<double> t_s, e_p_m, speed_mps;  // position error to the reference, |v|
+  std::vector<double> psi_t_s, psi;           // the controller's attitude error function (thesis 5.8)
 };
 
 States read_states(const std::string& run_dir, const Eigen::Vector3d& p_ref_W_m) {
   States s;
   msg::VehicleStatePubSubType type;
   msg::VehicleState state;
+  msg::ControllerStatusPubSubType status_type;
+  msg::ControllerStatus status;
   std::map<std::uint16_t, std::string> topic_of;
   logs::RunLogReader reader;
   reader.open(run_dir + "/run.hlog");
@@ -54,8 +58,13 @@ States read_states(const std::string& run_dir, const Eigen::Vector3d& p_ref_W_m)
       continue;
     }
     const auto* d = std::get_if<logs::DataRecord>(&rec.body);
-    if (d == nullptr || topic_of[d->topic_id] != dds::topics::kVehicleState || !logs::deserialize_sample(type, d->payload, state))
+    if (d == nullptr) continue;
+    if (topic_of[d->topic_id] == dds::topics::kControllerStatus && logs::deserialize_sample(status_type, d->payload, status)) {
+      s.psi_t_s.push_back(1e-9 * static_cast<double>(status.sim_time_ns()));
+      s.psi.push_back(status.psi());
       continue;
+    }
+    if (topic_of[d->topic_id] != dds::topics::kVehicleState || !logs::deserialize_sample(type, d->payload, state)) continue;
     s.t_s.push_back(1e-9 * static_cast<double>(state.sim_time_ns()));
     s.e_p_m.push_back((Eigen::Vector3d(state.p_W_m().data()) - p_ref_W_m).norm());
     s.speed_mps.push_back(Eigen::Vector3d(state.v_W_mps().data()).norm());
@@ -353,6 +362,7 @@ Row thesis_manoeuvres_row(const Context& c) {
   r.tolerance = "final |e_p| < 0.05 m; max Psi < 1; reorient Psi(0) within 1 % of 0.985";
   r.agrees = true;
   postrun::Plot plot{"|e_p| of the three manoeuvres", "m", {}};
+  postrun::Plot psi_plot{"attitude error function Psi (thesis 5.8) of the three manoeuvres", "Psi", {}};
   nlohmann::json runs = nlohmann::json::array();
   for (const char* name : {"standard", "complex", "reorient"}) {
     config::RunConfig rc;
@@ -370,12 +380,16 @@ Row thesis_manoeuvres_row(const Context& c) {
     r.our_value += std::string(r.our_value.empty() ? "" : "; ") + name + fmt(": final %.3f m, max Psi %.3f, Psi(0) %.3f", final_e, max_psi, psi0);
     runs.push_back({{"manoeuvre", name}, {"final_position_error_m", final_e}, {"max_psi", max_psi}, {"initial_psi", psi0}, {"run_dir", f.run_dir}});
     plot.series.push_back(shifted(name, f.states.t_s, f.states.e_p_m, 0.0));
+    psi_plot.series.push_back(shifted(name, f.states.psi_t_s, f.states.psi, 0.0));
     r.run_dirs.push_back(f.run_dir);
   }
   r.reason = r.agrees ? "The thesis reports no final error as a number; \"reaches p_r\" is read as below 5 cm."
                       : "a manoeuvre misses the bound (see our value): measured, not assumed";
   r.data = {{"runs", runs}};
+  psi_plot.series.push_back({"thesis: Psi < 1 (condition 6.7)", {0.0, 30.0}, {1.0, 1.0}});
+  psi_plot.series.push_back(paper_values("thesis: reorient Psi(0) ~ 0.985", {{0.0, 0.985}}, 0.4, 0.03));
   r.plots.push_back(plot);
+  r.plots.push_back(psi_plot);
   return r;
 }
 
