@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
   hil::cli::add_campaign_command(app, campaign);
   hil::cli::BenchOptions bench;
   hil::cli::add_bench_command(app, bench);
-  hil::logs::LogOptions log;
-  hil::logs::add_log_command(app, log);
+  hil::cli::LogOptions log;
+  hil::cli::add_log_command(app, log);
   hil::replay::ReplayOptions replay;
   hil::cli::SecureRun replay_secure;
   hil::cli::add_replay_command(app, replay, replay_secure);
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   const std::string drills = (std::filesystem::path(data_root()) / "drills").string();
   if (app.got_subcommand("drill")) return hil::cli::run_drill(drill, airframes, drills);
   if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes, data_root());
-  if (app.got_subcommand("log")) return hil::logs::run_log(log);
+  if (app.got_subcommand("log")) return hil::cli::run_log(log);
   if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, replay_secure, airframes);
   if (app.got_subcommand("node")) return hil::cli::run_node_command(node);
   if (app.got_subcommand("security")) return hil::cli::run_security(app, security);

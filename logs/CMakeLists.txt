@@ -1,7 +1,6 @@
 # logs/: the run log, an append-only binary file per run (format: FORMAT.md). Targets:
 #   hil_logs         writer, reader, summary (no DDS: zlib's crc32, libzstd for format 1.2 chunks)
 #   hil_logs_export  CDR decoders by type (hil_idl) and CSV export
-#   hil_log_command  the `hil log` subcommand (include "log_command.hpp")
 #   test_logs        unit tests (ctest labels: quick, logs)
 #   bench_run_log    write/read throughput (not a test; run by hand)
 find_package(ZLIB REQUIRED)
@@ -22,21 +21,17 @@ add_library(hil_logs_export
   src/can_frames.cpp)
 target_link_libraries(hil_logs_export PUBLIC hil_logs hil_idl PRIVATE hil_warnings)
 
-add_library(hil_log_command cli/log_command.cpp)
-target_include_directories(hil_log_command PUBLIC cli)
-target_link_libraries(hil_log_command PUBLIC CLI11::CLI11 PRIVATE hil_logs_export hil_warnings)
-
 add_executable(test_logs
   tests/test_run_log.cpp
   tests/test_damage.cpp
   tests/test_crash_append.cpp
   tests/test_export.cpp
-  tests/test_log_command.cpp
   tests/test_can_frames.cpp
   tests/test_attachments.cpp
   tests/test_chunks.cpp)
 # src/: the tests also poke at the byte-level format.
 target_include_directories(test_logs PRIVATE src)
+# hil_log_command (cli/): two of these tests also check what `hil log info` prints.
 target_link_libraries(test_logs PRIVATE hil_log_command hil_logs_export ZLIB::ZLIB PkgConfig::ZSTD hil_warnings GTest::gtest_main)
 hil_gtest(test_logs quick logs)  # cmake/HilTest.cmake
 

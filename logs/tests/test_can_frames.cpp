@@ -14,6 +14,9 @@
 namespace hil::logs {
 namespace {
 
+using cli::add_log_command;
+using cli::LogOptions;
+using cli::run_log;
 using test::TempDir;
 
 hil::msg::CanFrame frame(std::uint64_t t_us, std::uint32_t id, std::vector<std::uint8_t> data, bool tx, bool extended = true) {

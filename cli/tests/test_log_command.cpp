@@ -11,6 +11,9 @@
 namespace hil::logs {
 namespace {
 
+using cli::add_log_command;
+using cli::LogOptions;
+using cli::run_log;
 using test::TempDir;
 
 struct CliRun {

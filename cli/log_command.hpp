@@ -6,7 +6,7 @@
 #include <ostream>
 #include <string>
 
-namespace hil::logs {
+namespace hil::cli {
 
 struct LogOptions {
   std::string action;  // "info", "events" or "export": set by the subcommand parsed
@@ -26,4 +26,4 @@ void add_log_command(CLI::App& app, LogOptions& opts);
 int run_log(const LogOptions& opts);
 int run_log(const LogOptions& opts, std::ostream& out, std::ostream& err);
 
-}  // namespace hil::logs
+}  // namespace hil::cli

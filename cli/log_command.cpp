@@ -17,7 +17,9 @@
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/logs/summary.hpp"
 
-namespace hil::logs {
+namespace hil::cli {
+
+using namespace logs;  // the run log's types, by their own names
 
 namespace {
 
@@ -324,4 +326,4 @@ int run_log(const LogOptions& o, std::ostream& out, std::ostream& err) {
   }
 }
 
-}  // namespace hil::logs
+}  // namespace hil::cli
