@@ -1,8 +1,41 @@
 #include "replay_command.hpp"
 
+#include <signal.h>
+
+#include <atomic>
 #include <iostream>
 
 namespace hil::cli {
+
+namespace {
+
+std::atomic<bool> g_stop_playing{false};
+
+// Ctrl-C (or a TERM) ends the play: the summary of what was played is still printed. The
+// previous handlers come back when the play ends.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    g_stop_playing = false;
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { g_stop_playing = true; };
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
+}  // namespace
 
 void add_replay_command(CLI::App& app, replay::ReplayOptions& o, SecureRun& secure) {
   CLI::App* cmd = app.add_subcommand(
@@ -53,7 +86,8 @@ int run_replay(replay::ReplayOptions o, const SecureRun& secure, const std::stri
   if (o.rerun) return replay::rerun(o, airframes_dir, std::cout, std::cerr);
   if (!o.node.empty()) return replay::node_replay(o, std::cout, std::cerr);
   if (o.can) return replay::bus_replay(o, std::cout, std::cerr);
-  return replay::play(o, std::cout, std::cerr);
+  const StopOnSignals signals;
+  return replay::play(o, g_stop_playing, std::cout, std::cerr);
 }
 
 }  // namespace hil::cli

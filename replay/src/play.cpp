@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -42,8 +41,6 @@ using namespace std::chrono_literals;
 
 constexpr std::int64_t kClockPeriodNs = 10'000'000;  // hil/clock at least every 10 ms of simulated time
 constexpr auto kDiscoveryWait = 5s;                  // for the readers of every topic before the first sample
-
-std::atomic<bool> g_stop{false};
 
 // One recorded sample as DDS carried it: SerializedPayload_t bytes (encapsulation + CDR).
 struct RawSample {
@@ -246,29 +243,6 @@ class Progress {
   Clock::time_point last_{};
 };
 
-// Restores the previous SIGINT/SIGTERM handlers when the play ends.
-class StopOnSignals {
- public:
-  StopOnSignals() {
-    g_stop = false;
-    struct sigaction sa {};
-    sa.sa_handler = [](int) { g_stop = true; };
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction old_int_ {
-  }, old_term_{};
-};
-
 int matched_readers(fdds::DataWriter* w) {
   fdds::PublicationMatchedStatus s;
   w->get_publication_matched_status(s);
@@ -320,9 +294,10 @@ void close_writers(Recording& rec, Writers& w) {
 
 // Samples written before a reader has matched would be lost to it: wait (a few seconds at
 // most) until every topic has a reader, then say who listens.
-void wait_for_readers(const ReplayOptions& o, const Recording& rec, std::uint32_t domain, std::ostream& err) {
+void wait_for_readers(const ReplayOptions& o, const Recording& rec, std::uint32_t domain, const std::atomic<bool>& stop,
+                      std::ostream& err) {
   const auto discovery_end = Clock::now() + kDiscoveryWait;
-  while (!g_stop && Clock::now() < discovery_end) {
+  while (!stop && Clock::now() < discovery_end) {
     bool all = true;
     for (const PlayedTopic& t : rec.topics) all = all && (t.writer == nullptr || matched_readers(t.writer) > 0);
     if (all) break;
@@ -343,12 +318,13 @@ struct PlayOutcome {
   double play_s = 0.0;  // until every reader acknowledged
   std::chrono::seconds ack_timeout{5};
   std::vector<std::string> unacknowledged;
+  bool interrupted = false;  // the caller's stop flag was raised
 };
 
 // The samples in simulated-time order, each batch of one time after its clock sample, paced
 // by --rate; again with --loop until stopped.
-void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockPubSubType>& clock, PlayOutcome& p,
-                 std::ostream& err) {
+void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockPubSubType>& clock, const std::atomic<bool>& stop,
+                 PlayOutcome& p, std::ostream& err) {
   p.begin_ns = rec.samples.empty() ? 0 : std::max(rec.samples.front().source_time_ns, static_cast<std::int64_t>(o.from_s * 1e9));
   p.end_ns = rec.samples.empty() ? p.begin_ns : rec.samples.back().source_time_ns;
   p.sim_ns = p.begin_ns;
@@ -369,17 +345,17 @@ void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockP
       if (o.rate == 0.0) return;
       const auto due =
           pass_start + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t - p.begin_ns) / o.rate));
-      while (!g_stop && Clock::now() < due) std::this_thread::sleep_until(std::min(due, Clock::now() + 100ms));
+      while (!stop && Clock::now() < due) std::this_thread::sleep_until(std::min(due, Clock::now() + 100ms));
     };
     std::int64_t next_tick = p.begin_ns;
-    for (std::size_t i = 0; i < rec.samples.size() && !g_stop;) {
+    for (std::size_t i = 0; i < rec.samples.size() && !stop;) {
       const std::int64_t t = rec.samples[i].source_time_ns;
-      for (; next_tick < t && !g_stop; next_tick += kClockPeriodNs) {
+      for (; next_tick < t && !stop; next_tick += kClockPeriodNs) {
         pace(next_tick);
         publish_clock(next_tick, true);
       }
       pace(t);
-      if (g_stop) break;
+      if (stop) break;
       publish_clock(t, true);  // the batch's time, then its samples
       next_tick = t + kClockPeriodNs;
       p.sim_ns = t;
@@ -389,14 +365,14 @@ void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockP
         RawSample raw{rec.bytes.data() + s.offset, s.size};
         dds::ReturnCode rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
         // A reader lags and the history is full: --rate 0 waits for it, a paced play counts it.
-        while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !g_stop)
+        while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !stop)
           rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
         ++(rc == dds::ReturnCode::RETCODE_OK ? topic.published : topic.failed);
       }
       progress.show(p.sim_ns, p.end_ns, o.rate, p.passes);
     }
     progress.show(p.sim_ns, p.end_ns, o.rate, p.passes, true);
-  } while (o.loop && !g_stop);
+  } while (o.loop && !stop);
   progress.finish();
   publish_clock(p.sim_ns, false);
 }
@@ -426,7 +402,7 @@ int print_summary(const ReplayOptions& o, const Recording& rec, std::uint32_t do
   if (p.play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / p.play_s) << " samples/s)";
   out << ", sim " << seconds(p.begin_ns) << " .. " << seconds(p.end_ns) << " s, rate " << rate_text(o.rate);
   if (p.passes > 1) out << ", " << p.passes << " passes";
-  out << (g_stop ? ", interrupted" : "") << "\n";
+  out << (p.interrupted ? ", interrupted" : "") << "\n";
   std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",
                 "failed");
   out << buf;
@@ -457,7 +433,7 @@ int print_summary(const ReplayOptions& o, const Recording& rec, std::uint32_t do
 
 }  // namespace
 
-int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
+int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err) {
   if (o.rate < 0.0) {
     err << "hil replay: --rate " << o.rate << ": must be >= 0 (0: as fast as the readers take them)\n";
     return 2;
@@ -480,16 +456,16 @@ int play(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
       return 3;
     }
   }
-  const StopOnSignals signals;
   int status = 3;
   Writers w;
   if (open_writers(o, domain, rec, w, err)) {
-    wait_for_readers(o, rec, domain, err);
+    wait_for_readers(o, rec, domain, stop, err);
     PlayOutcome p;
     const auto wall_start = Clock::now();
-    play_passes(o, rec, *w.clock, p, err);
+    play_passes(o, rec, *w.clock, stop, p, err);
     await_acknowledgments(o, rec, p);
     p.play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();  // what the readers took, not what was queued
+    p.interrupted = stop;
     status = print_summary(o, rec, domain, p, out);
   }
   if (w.participant) close_writers(rec, w);

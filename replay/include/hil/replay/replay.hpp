@@ -8,6 +8,7 @@
 // 2 bad input (named in the message), 3 the run or the bus failed.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -41,7 +42,9 @@ struct ReplayOptions {
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 
-int play(const ReplayOptions& o, std::ostream& out, std::ostream& err);
+// Plays until the end (with --loop: again and again) or until `stop` is raised; the caller
+// owns the signals (the CLI raises it on SIGINT/SIGTERM).
+int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err);
 int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream& out, std::ostream& err);
 int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err);
 int bus_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err);
