@@ -5,6 +5,8 @@
 #include <atomic>
 #include <iostream>
 
+#include "node_replay_command.hpp"
+
 namespace hil::cli {
 
 namespace {
@@ -84,7 +86,7 @@ int run_replay(replay::ReplayOptions o, const SecureRun& secure, const std::stri
     return 2;
   }
   if (o.rerun) return replay::rerun(o, airframes_dir, std::cout, std::cerr);
-  if (!o.node.empty()) return replay::node_replay(o, std::cout, std::cerr);
+  if (!o.node.empty()) return run_node_replay(o, std::cout, std::cerr);
   if (o.can) return replay::bus_replay(o, std::cout, std::cerr);
   const StopOnSignals signals;
   return replay::play(o, g_stop_playing, std::cout, std::cerr);

@@ -9,9 +9,10 @@ target_link_libraries(hil_replay PUBLIC hil_config hil_logs PRIVATE hil_core hil
                       nlohmann_json::nlohmann_json hil_warnings)
 target_compile_definitions(hil_replay PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}" HIL_VERSION="${PROJECT_VERSION}")
 
-# Node replay in-process: a closed loop recorded on a MemoryBus, one node replayed against it.
+# Node replay in-process: a closed loop recorded on a MemoryBus, one node replayed against it
+# (and the command, cli/node_replay_command, on a run directory).
 add_executable(test_node_replay tests/test_node_replay.cpp)
-target_link_libraries(test_node_replay PRIVATE hil_replay hil_plant_node hil_controller_node hil_logs hil_idl hil_dds hil_node
+target_link_libraries(test_node_replay PRIVATE hil_replay hil_node_replay_command hil_plant_node hil_controller_node hil_logs hil_idl hil_dds hil_node
                       hil_warnings GTest::gtest_main)
 target_compile_definitions(test_node_replay PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 hil_gtest(test_node_replay quick replay)

@@ -18,6 +18,7 @@
 #include "hil/node/testing.hpp"
 #include "hil/replay/node_replay.hpp"
 #include "hil/replay/replay.hpp"
+#include "node_replay_command.hpp"
 #include "plant_node.hpp"
 
 using namespace hil;
@@ -391,7 +392,7 @@ TEST(NodeReplay, TheCommandOnARunDirectoryExitsZeroIdenticalAndOneOnADivergence)
     o.node = "controller";
     o.run_dir = (run.string() + "-replay");
     std::ostringstream out, err;
-    const int status = replay::node_replay(o, out, err);
+    const int status = cli::run_node_replay(o, out, err);
     EXPECT_EQ(status, changed ? 1 : 0) << out.str() << err.str();
     EXPECT_EQ(out.str().find("identical: 1000 rotor commands") != std::string::npos, !changed) << out.str();
     EXPECT_NE(out.str().find("taken from the files beside it"), std::string::npos) << out.str();

@@ -1,7 +1,7 @@
 // Node replay (`hil replay RUN --node controller|plant`, docs/replay.md): one node fed its
 // recorded inputs, open loop, in-process (MemoryBus ports, a simulated clock), and its
-// outputs compared sample by sample (matched by seq) with the recorded ones. The CLI entry
-// point is replay::node_replay (replay.hpp); this is the core, for tests and the report.
+// outputs compared sample by sample (matched by seq) with the recorded ones. The command
+// (cli/node_replay_command.hpp) calls replay_node_log and writes the reports below.
 #pragma once
 
 #include <cstdint>

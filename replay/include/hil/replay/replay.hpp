@@ -2,7 +2,8 @@
 // point each; the CLI only parses options into ReplayOptions.
 //   play    republish every recorded sample on DDS, paced by simulated time (play.cpp)
 //   rerun   fly the run again from what its log holds, in lockstep, and compare (rerun.cpp)
-//   node    feed one node its recorded inputs, open loop, and compare its outputs (node_replay.cpp)
+//   node    feed one node its recorded inputs, open loop, and compare its outputs
+//           (node_replay.hpp; the command with its output directory is in cli/)
 //   can     put the recorded CAN frames back on a bus at their recorded pace (bus_replay.cpp)
 // Each returns the process exit status: 0 done (rerun: identical), 1 a divergence,
 // 2 bad input (named in the message), 3 the run or the bus failed.
@@ -46,7 +47,6 @@ struct ReplayOptions {
 // owns the signals (the CLI raises it on SIGINT/SIGTERM).
 int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err);
 int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream& out, std::ostream& err);
-int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err);
 int bus_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err);
 
 }  // namespace hil::replay
