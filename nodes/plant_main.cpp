@@ -1,5 +1,5 @@
 #include "node_main.hpp"
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 int main(int argc, char** argv) {
   return hil::nodes::node_main(argc, argv, "hil-plant",

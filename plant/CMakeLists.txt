@@ -11,7 +11,7 @@ hil_gtest(test_plant quick plant)
 
 # The plant process' logic (the main() is in nodes/).
 add_library(hil_plant_node node/plant_node.cpp node/rotor_actuation.cpp)
-target_include_directories(hil_plant_node PUBLIC node)
+target_include_directories(hil_plant_node PUBLIC node/include)
 target_link_libraries(hil_plant_node PUBLIC hil_config hil_node hil_plant hil_motor_wiring hil_core PRIVATE nlohmann_json::nlohmann_json hil_warnings)
 
 # The HIL motor wiring: virtual ESC -> plant, the propeller's speed at every physics substep.

@@ -9,7 +9,7 @@
 
 #include "hil/controller/controller_node.hpp"
 #include "hil/node/testing.hpp"
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 using namespace hil;
 using namespace std::chrono_literals;

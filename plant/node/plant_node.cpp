@@ -1,4 +1,4 @@
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 #include <algorithm>
 #include <chrono>

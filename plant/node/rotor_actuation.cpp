@@ -1,4 +1,4 @@
-#include "rotor_actuation.hpp"
+#include "hil/plant/rotor_actuation.hpp"
 
 #include <algorithm>
 #include <ostream>

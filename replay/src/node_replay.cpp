@@ -18,7 +18,7 @@
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/node/node.hpp"
 #include "hil/node/topics.hpp"
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 namespace hil::replay {
 

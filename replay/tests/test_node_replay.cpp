@@ -19,7 +19,7 @@
 #include "hil/replay/node_replay.hpp"
 #include "hil/replay/replay.hpp"
 #include "node_replay_command.hpp"
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 using namespace hil;
 using namespace std::chrono_literals;

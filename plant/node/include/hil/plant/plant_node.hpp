@@ -18,7 +18,7 @@
 #include "hil/node/events.hpp"
 #include "hil/node/node.hpp"
 #include "hil/plant/bullet_plant.hpp"
-#include "rotor_actuation.hpp"
+#include "hil/plant/rotor_actuation.hpp"
 
 namespace hil::plant {
 
