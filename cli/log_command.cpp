@@ -30,8 +30,6 @@ std::string strf(const char* format, Args... args) {
   return buf;
 }
 
-std::string seconds(std::int64_t ns) { return ns == kNoTime ? std::string("-") : strf("%.3f", static_cast<double>(ns) * 1e-9); }
-
 std::string utc_time(std::int64_t wall_ns) {
   const std::time_t t = static_cast<std::time_t>(wall_ns / 1'000'000'000);
   std::tm tm{};
@@ -48,7 +46,7 @@ std::string rate_hz(const TopicSummary& t) {
 }
 
 std::string event_line(const EventRecord& e, std::uint64_t count = 1) {
-  return strf("  src %10s s  %-8s %-16s ", seconds(e.source_time_ns).c_str(), to_string(e.severity), e.source_node.c_str()) +
+  return strf("  src %10s s  %-8s %-16s ", seconds_text(e.source_time_ns).c_str(), to_string(e.severity), e.source_node.c_str()) +
          e.text + (count > 1 ? " (x" + std::to_string(count) + ")" : std::string());
 }
 
@@ -90,31 +88,15 @@ std::string session_line(const SessionSummary& s, const SessionSummary* previous
     line += strf(", cut a %llu-byte partial tail", static_cast<unsigned long long>(s.start.truncated_bytes));
   }
   line += strf("\n       %llu records, %llu samples, source %s .. %s s", static_cast<unsigned long long>(s.records),
-               static_cast<unsigned long long>(s.data_records), seconds(s.first_source_time_ns).c_str(),
-               seconds(s.last_source_time_ns).c_str());
+               static_cast<unsigned long long>(s.data_records), seconds_text(s.first_source_time_ns).c_str(),
+               seconds_text(s.last_source_time_ns).c_str());
   if (previous != nullptr && previous->last_recv_time_ns != kNoTime && s.first_recv_time_ns != kNoTime) {
-    line += "\n       gap before it: " + seconds(s.first_recv_time_ns - previous->last_recv_time_ns) + " s receive time";
+    line += "\n       gap before it: " + seconds_text(s.first_recv_time_ns - previous->last_recv_time_ns) + " s receive time";
     if (previous->last_source_time_ns != kNoTime && s.first_source_time_ns != kNoTime) {
-      line += ", " + seconds(s.first_source_time_ns - previous->last_source_time_ns) + " s source time";
+      line += ", " + seconds_text(s.first_source_time_ns - previous->last_source_time_ns) + " s source time";
     }
   }
   return line;
-}
-
-void print_damage(std::ostream& out, const ReadStats& read) {
-  if (read.damaged_region_count == 0) {
-    out << "damaged regions: none\n";
-    return;
-  }
-  out << "damaged regions: " << read.damaged_region_count << " (" << read.bytes_skipped << " bytes skipped, ~"
-      << read.approx_records_lost << " records lost)\n";
-  for (const DamagedRegion& r : read.damaged) {
-    out << "  offset " << r.offset << ": " << r.length_bytes << " bytes, " << (r.records_lost_exact ? "" : "~")
-        << r.approx_records_lost << " records (" << r.reason << ")\n";
-  }
-  if (read.damaged.size() < read.damaged_region_count) {
-    out << "  ... " << (read.damaged_region_count - read.damaged.size()) << " more\n";
-  }
 }
 
 // The CAN bus of a HIL run: what the log holds, and what it lacks and why.
@@ -151,8 +133,8 @@ int run_info(const LogOptions& o, std::ostream& out) {
     out << " (no index: the recorder did not close the log; read by scanning)";
   }
   out << "\n";
-  out << "time span: source " << seconds(s.min_source_time_ns) << " .. " << seconds(s.max_source_time_ns) << " s";
-  if (s.min_source_time_ns != kNoTime) out << " (" << seconds(s.max_source_time_ns - s.min_source_time_ns) << " s)";
+  out << "time span: source " << seconds_text(s.min_source_time_ns) << " .. " << seconds_text(s.max_source_time_ns) << " s";
+  if (s.min_source_time_ns != kNoTime) out << " (" << seconds_text(s.max_source_time_ns - s.min_source_time_ns) << " s)";
   out << ", " << s.data_count << " samples, " << s.event_count << " events\n";
   if (s.read.chunks > 0) {  // format 1.2
     out << strf("chunks: %llu, %.1f MB of records in %.1f MB (%.1f x)\n", static_cast<unsigned long long>(s.read.chunks),
@@ -167,8 +149,8 @@ int run_info(const LogOptions& o, std::ostream& out) {
   }
   for (const TopicSummary& t : s.topics) {
     out << strf("  %3u  %-24s %-28s %9llu %12s %12s %9s\n", t.topic_id, t.name.c_str(), t.schema_seen ? t.type_name.c_str() : "?",
-                static_cast<unsigned long long>(t.count), seconds(t.first_source_time_ns).c_str(),
-                seconds(t.last_source_time_ns).c_str(), rate_hz(t).c_str());
+                static_cast<unsigned long long>(t.count), seconds_text(t.first_source_time_ns).c_str(),
+                seconds_text(t.last_source_time_ns).c_str(), rate_hz(t).c_str());
   }
 
   print_can_frames(out, s);

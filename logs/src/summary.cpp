@@ -1,6 +1,8 @@
 #include "hil/logs/summary.hpp"
 
+#include <cstdio>
 #include <map>
+#include <ostream>
 
 namespace hil::logs {
 
@@ -139,6 +141,29 @@ std::vector<const TopicSummary*> find_topics(const LogSummary& summary, std::str
     if (t.name == name) found.push_back(&t);
   }
   return found;
+}
+
+std::string seconds_text(std::int64_t ns) {
+  if (ns == kNoTime) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", static_cast<double>(ns) * 1e-9);
+  return buf;
+}
+
+void print_damage(std::ostream& out, const ReadStats& read, const std::string& indent) {
+  if (read.damaged_region_count == 0) {
+    out << indent << "damaged regions: none\n";
+    return;
+  }
+  out << indent << "damaged regions: " << read.damaged_region_count << " (" << read.bytes_skipped << " bytes skipped, ~"
+      << read.approx_records_lost << " records lost)\n";
+  for (const DamagedRegion& r : read.damaged) {
+    out << indent << "  offset " << r.offset << ": " << r.length_bytes << " bytes, " << (r.records_lost_exact ? "" : "~")
+        << r.approx_records_lost << " records (" << r.reason << ")\n";
+  }
+  if (read.damaged.size() < read.damaged_region_count) {
+    out << indent << "  ... " << (read.damaged_region_count - read.damaged.size()) << " more\n";
+  }
 }
 
 }  // namespace hil::logs

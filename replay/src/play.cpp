@@ -26,6 +26,7 @@
 #include "hil/dds/topics.hpp"
 #include "hil/launch/domain.hpp"
 #include "hil/logs/run_log_reader.hpp"
+#include "hil/logs/summary.hpp"
 #include "hil/replay/replay.hpp"
 #include "hil/replay/run_source.hpp"
 
@@ -208,12 +209,6 @@ std::string rate_text(double rate) {
   if (rate == 0.0) return "0 (as fast as the readers take them)";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", rate);
-  return buf;
-}
-
-std::string seconds(std::int64_t ns, int decimals = 3) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, static_cast<double>(ns) * 1e-9);
   return buf;
 }
 
@@ -400,7 +395,7 @@ int print_summary(const ReplayOptions& o, const Recording& rec, std::uint32_t do
   std::snprintf(buf, sizeof buf, "%.3f", p.play_s);
   out << "hil replay: played " << rec.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
   if (p.play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / p.play_s) << " samples/s)";
-  out << ", sim " << seconds(p.begin_ns) << " .. " << seconds(p.end_ns) << " s, rate " << rate_text(o.rate);
+  out << ", sim " << logs::seconds_text(p.begin_ns) << " .. " << logs::seconds_text(p.end_ns) << " s, rate " << rate_text(o.rate);
   if (p.passes > 1) out << ", " << p.passes << " passes";
   out << (p.interrupted ? ", interrupted" : "") << "\n";
   std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",

@@ -12,6 +12,7 @@
 #include "hil/config/drill_file.hpp"
 #include "hil/config/run_config.hpp"
 #include "hil/logs/run_log_reader.hpp"
+#include "hil/logs/summary.hpp"
 
 namespace hil::replay {
 
@@ -255,16 +256,8 @@ bool apply_sets(const std::vector<std::string>& sets, RunSource& src, std::strin
 }
 
 void print_log_damage(const logs::ReadStats& read, std::ostream& out) {
-  if (read.damaged_region_count == 0 && !read.header_damaged) {
-    out << "  log damage: none\n";
-    return;
-  }
-  out << "  log damage: " << read.damaged_region_count << " region(s), " << read.bytes_skipped << " bytes skipped, about "
-      << read.approx_records_lost << " record(s) lost" << (read.header_damaged ? "; file header damaged" : "") << "\n";
-  for (const logs::DamagedRegion& d : read.damaged) {
-    out << "    at offset " << d.offset << ", " << d.length_bytes << " bytes: " << d.reason << " ("
-        << (d.records_lost_exact ? "" : "about ") << d.approx_records_lost << " record(s) lost)\n";
-  }
+  logs::print_damage(out, read, "  ");
+  if (read.header_damaged) out << "  file header: damaged\n";
 }
 
 }  // namespace hil::replay

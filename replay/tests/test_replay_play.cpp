@@ -246,7 +246,7 @@ TEST(ReplayPlay, TruncatedLogPlaysItsIntactRecordsAndSaysWhatItSkipped) {
   const auto r = hil::test::run_hil("replay " + cut.string() + " --rate 0 --quiet --domain " + std::to_string(kDomainFiltered));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(number_after(r.out, R"(: (\d+) samples in)"), count(intact)) << r.out;
-  EXPECT_EQ(number_after(r.out, R"(log damage: (\d+) region)"), stats.damaged_region_count) << r.out;
+  EXPECT_EQ(number_after(r.out, R"(damaged regions: (\d+))"), stats.damaged_region_count) << r.out;
   EXPECT_NE(r.out.find(stats.damaged.front().reason), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("at offset " + std::to_string(stats.damaged.front().offset)), std::string::npos) << r.out;
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -75,5 +76,13 @@ LogSummary summarize_run_log(const std::string& path, std::size_t max_events = 2
 
 // Topics of the summary with that name (several if a type changed between sessions).
 std::vector<const TopicSummary*> find_topics(const LogSummary& summary, std::string_view name);
+
+// A log time as seconds with 3 decimals ("12.345"), "-" for kNoTime: the one spelling of a
+// time in what `hil log` and `hil replay` print.
+std::string seconds_text(std::int64_t ns);
+
+// The damaged regions a read skipped, one line each after a count ("damaged regions: none"),
+// every line after `indent`: `hil log info` and the replay summaries print them so.
+void print_damage(std::ostream& out, const ReadStats& read, const std::string& indent = "");
 
 }  // namespace hil::logs

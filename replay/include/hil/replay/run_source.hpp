@@ -28,7 +28,7 @@ bool open_run(const std::string& run, RunSource& out, std::string& error);
 // when a key is unknown or the changed document does not validate.
 bool apply_sets(const std::vector<std::string>& sets, RunSource& src, std::string& error);
 
-// The summary's "log damage" line: none, or the damaged regions and what each lost.
+// The replay summaries' damage lines: logs::print_damage, indented, and a damaged file header.
 void print_log_damage(const logs::ReadStats& read, std::ostream& out);
 
 }  // namespace hil::replay
