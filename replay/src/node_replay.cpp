@@ -15,6 +15,7 @@
 #include "hil/config/airframe_file.hpp"
 #include "hil/controller/controller_node.hpp"
 #include "hil/logs/cdr_payload.hpp"
+#include "hil/logs/fields.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/node/node.hpp"
 #include "hil/node/topics.hpp"
@@ -95,7 +96,9 @@ bool read_log(const std::string& path, LogContents& log, std::string& error) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Comparison: a type's fields as numbers, each in a report channel (-1: none).
+// Comparison: a message's numbers through its field table (hil/logs/fields.hpp), each named
+// as the report names it (p_W_m[0], rotors[2].omega_radps) and in a report channel (-1:
+// none): the field a channel is named after (p_W_m), or a rotor's value in the stream's unit.
 
 struct Field {
   std::string name;
@@ -103,78 +106,36 @@ struct Field {
   int channel;
 };
 
-template <class A>
-void put_fields(std::vector<Field>& f, const std::string& name, const A& a, int channel) {
-  for (std::size_t i = 0; i < a.size(); ++i)
-    f.push_back({name + "[" + std::to_string(i) + "]", static_cast<double>(a[i]), channel});
-}
-
-std::vector<Field> fields(const msg::RotorCommand& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"controller_mode", static_cast<double>(m.controller_mode()), -1},
-                          {"disabled_rotors_mask", static_cast<double>(m.disabled_rotors_mask()), -1},
-                          {"omega_cmd_radps.size", static_cast<double>(m.omega_cmd_radps().size()), -1}};
-  for (std::size_t i = 0; i < m.omega_cmd_radps().size(); ++i)
-    f.push_back({"omega_cmd_radps[" + std::to_string(i) + "]", m.omega_cmd_radps()[i], static_cast<int>(i)});
-  return f;
-}
-
-std::vector<Field> fields(const msg::ControllerStatus& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"measurement_valid", static_cast<double>(m.measurement_valid()), -1},
-                          {"mode", static_cast<double>(m.mode()), -1},
-                          {"law", static_cast<double>(m.law()), -1},
-                          {"failed_rotors_mask", static_cast<double>(m.failed_rotors_mask()), -1},
-                          {"saturated_rotors_mask", static_cast<double>(m.saturated_rotors_mask()), -1},
-                          {"moment_scaled", static_cast<double>(m.moment_scaled()), -1}};
-  put_fields(f, "d_star_B", m.d_star_B(), -1);
-  put_fields(f, "e_p_W_m", m.e_p_W_m(), -1);
-  put_fields(f, "e_R", m.e_R(), -1);
-  f.push_back({"psi", m.psi(), -1});
-  put_fields(f, "f_r_W_N", m.f_r_W_N(), -1);
-  put_fields(f, "tau_r_B_Nm", m.tau_r_B_Nm(), -1);
-  put_fields(f, "spurious_force_W_N", m.spurious_force_W_N(), -1);
-  return f;
-}
-
-// Vehicle state and measurement: channels p_W_m, v_W_mps, q_WB, omega_B_radps.
-template <class M>
-void put_state_fields(std::vector<Field>& f, const M& m) {
-  put_fields(f, "p_W_m", m.p_W_m(), 0);
-  put_fields(f, "v_W_mps", m.v_W_mps(), 1);
-  put_fields(f, "q_WB", m.q_WB(), 2);
-  put_fields(f, "omega_B_radps", m.omega_B_radps(), 3);
-}
-
-std::vector<Field> fields(const msg::VehicleState& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1}};
-  put_state_fields(f, m);
-  return f;
-}
-
-std::vector<Field> fields(const msg::StateMeasurement& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"sample_time_ns", static_cast<double>(m.sample_time_ns()), -1},
-                          {"valid", static_cast<double>(m.valid()), -1}};
-  put_state_fields(f, m);
-  return f;
-}
-
-std::vector<Field> fields(const msg::EscTelemetry& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"rotors.size", static_cast<double>(m.rotors().size()), -1}};
-  for (std::size_t i = 0; i < m.rotors().size(); ++i) {
-    const auto& r = m.rotors()[i];
-    const std::string k = "rotors[" + std::to_string(i) + "].";
-    f.push_back({k + "omega_radps", r.omega_radps(), static_cast<int>(i)});
-    f.push_back({k + "failure_flags", static_cast<double>(r.failure_flags()), -1});
-    f.push_back({k + "online", static_cast<double>(r.online()), -1});
+template <class Msg, class F>
+void put_field(std::vector<Field>& out, const std::string& name, const F& f, const Msg& m, int channel) {
+  const std::vector<double> v = logs::fields::numbers(f, m);
+  if (f.shape == logs::fields::Shape::kScalar) {
+    for (const double x : v) out.push_back({name, x, channel});
+    return;
   }
-  return f;
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back({name + "[" + std::to_string(i) + "]", v[i], channel});
 }
 
-std::vector<Field> fields(const msg::RunEvent& m) {
-  return {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1}, {"severity", static_cast<double>(m.severity()), -1}};
+template <class Msg>
+std::vector<Field> fields(const Msg& m, const std::vector<std::string>& channels, const std::string& unit) {
+  using T = logs::fields::Table<Msg>;
+  std::vector<Field> out;
+  for (const auto& f : T::fields) {
+    const auto c = std::find(channels.begin(), channels.end(), f.name);
+    put_field(out, f.name, f, m, c == channels.end() ? -1 : static_cast<int>(c - channels.begin()));
+  }
+  if constexpr (logs::fields::kHasItems<Msg>) {
+    const auto& items = T::items(m);
+    out.push_back({std::string(T::items_name) + ".size", static_cast<double>(items.size()), -1});
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string k = std::string(T::items_name) + "[" + std::to_string(i) + "]";
+      for (const auto& f : T::item_fields) {
+        const int channel = !unit.empty() && unit == f.unit ? static_cast<int>(i) : -1;
+        put_field(out, *f.name != '\0' ? k + "." + f.name : k, f, items[i], channel);
+      }
+    }
+  }
+  return out;
 }
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
@@ -212,7 +173,7 @@ StreamDiff compare(const std::string& unit, const std::vector<std::string>& chan
     const auto& rec = recorded.msg[it->second];
     const bool same = logs::serialize_sample(type, m) == recorded.bytes[it->second];
     if (same) ++d.identical;
-    const std::vector<Field> a = fields(rec), b = fields(m);
+    const std::vector<Field> a = fields(rec, channels, unit), b = fields(m, channels, unit);
     std::vector<double> abs(channels.size(), 0.0);
     int first_field = -1;
     for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
