@@ -5,6 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <stdexcept>
+#include <string_view>
+
+#include "hil/logs/fields.hpp"
 
 namespace hil::view {
 
@@ -38,6 +42,18 @@ void append_field(std::string& out, const char* key) {
   out += '"';
   out += key;
   out += "\":";
+}
+
+// A field of the message under its name in the field table (hil/logs/fields.hpp), as the
+// CSV export and node replay name and read it.
+template <class Msg>
+void append_table_field(std::string& out, const Msg& m, std::string_view name) {
+  const logs::fields::Field<Msg>* f = logs::fields::find<Msg>(name);
+  if (f == nullptr) {
+    throw std::logic_error("view: no field '" + std::string(name) + "' in the table of " + logs::fields::Table<Msg>::type_name);
+  }
+  append_field(out, f->name);
+  append_array(out, logs::fields::numbers(*f, m));
 }
 
 // Roll, pitch, yaw in degrees of R = Rz(yaw) Ry(pitch) Rx(roll), as the drill report has them.
@@ -74,18 +90,15 @@ std::string frame_json(std::uint64_t seq, const msg::VehicleState& state, const 
   out += std::to_string(seq);
   append_field(out, "t");
   append_number(out, 1e-9 * static_cast<double>(state.sim_time_ns()));
-  append_field(out, "p_W_m");
-  append_array(out, state.p_W_m());
-  append_field(out, "q_WB");
-  append_array(out, q);
+  append_table_field(out, state, "p_W_m");
+  append_table_field(out, state, "q_WB");
   append_field(out, "rpy_deg");
   append_array(out, rpy_deg(Eigen::Quaterniond(q[0], q[1], q[2], q[3])));
   append_field(out, "e_p_W_m");
   append_array(out, e_p);
   append_field(out, "e_p_m");
   append_number(out, e_p.norm());
-  append_field(out, "omega_B_radps");
-  append_array(out, state.omega_B_radps());
+  append_table_field(out, state, "omega_B_radps");
   append_field(out, "rotor_cmd_radps");
   if (command != nullptr) {
     append_array(out, command->omega_cmd_radps());
