@@ -28,11 +28,14 @@ add_executable(test_logs
   tests/test_export.cpp
   tests/test_can_frames.cpp
   tests/test_attachments.cpp
-  tests/test_chunks.cpp)
+  tests/test_chunks.cpp
+  tests/test_fields.cpp)
 # src/: the tests also poke at the byte-level format.
 target_include_directories(test_logs PRIVATE src)
 # hil_log_command (cli/): two of these tests also check what `hil log info` prints.
 target_link_libraries(test_logs PRIVATE hil_log_command hil_logs_export ZLIB::ZLIB PkgConfig::ZSTD hil_warnings GTest::gtest_main)
+# The field tables are checked against the IDL files.
+target_compile_definitions(test_logs PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 hil_gtest(test_logs quick logs)  # cmake/HilTest.cmake
 
 add_executable(bench_run_log bench/bench_run_log.cpp)

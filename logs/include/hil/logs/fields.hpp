@@ -3,8 +3,9 @@
 // re-run (which compares the CSV columns), node replay's comparison (replay/) and the live
 // view (view/) all read a message through these tables, so a field is named once.
 //
-// A table lists the fixed fields in IDL order, then, for a type with a per-rotor (or
-// per-frame) sequence, the fields of one element. Each reader names the numbers its own way:
+// A table lists the fixed fields in IDL order (the sequence left out), then, for a type with a
+// per-rotor (or per-frame) sequence, the sequence and the fields of one element (logs/tests/
+// test_fields.cpp checks them against idl/). Each reader names the numbers its own way:
 // the CSV as p_W_m_x / q_WB_w / rotor0_omega_radps, node replay as p_W_m[0] / rotors[0].online.
 #pragma once
 
