@@ -248,7 +248,7 @@ TEST(ReplayPlay, TruncatedLogPlaysItsIntactRecordsAndSaysWhatItSkipped) {
   EXPECT_EQ(number_after(r.out, R"(: (\d+) samples in)"), count(intact)) << r.out;
   EXPECT_EQ(number_after(r.out, R"(damaged regions: (\d+))"), stats.damaged_region_count) << r.out;
   EXPECT_NE(r.out.find(stats.damaged.front().reason), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("at offset " + std::to_string(stats.damaged.front().offset)), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("offset " + std::to_string(stats.damaged.front().offset) + ":"), std::string::npos) << r.out;
 }
 
 // A user's tool: typed readers in this process decode the played samples, and the clock
