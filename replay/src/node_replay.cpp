@@ -1,6 +1,6 @@
-// `hil replay RUN --node controller|plant` (docs/replay.md, "Node replay"): one node fed its
-// recorded inputs, open loop, on a MemoryBus with a simulated clock, and its outputs
-// compared byte for byte with the recorded ones (node_replay.hpp).
+// Node replay (docs/replay.md, "Node replay"): one node fed its recorded inputs, open loop, on
+// a MemoryBus with a simulated clock, and its outputs compared byte for byte with the recorded
+// ones (node_replay.hpp). The command (`hil replay RUN --node`) is cli/node_replay_command.cpp.
 #include "hil/replay/node_replay.hpp"
 
 #include <algorithm>
@@ -8,25 +8,21 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <ostream>
 #include <sstream>
 
 #include "hil/config/airframe_file.hpp"
 #include "hil/controller/controller_node.hpp"
-#include "hil/launch/prepare.hpp"
 #include "hil/logs/cdr_payload.hpp"
+#include "hil/logs/fields.hpp"
 #include "hil/logs/run_log_reader.hpp"
 #include "hil/node/node.hpp"
 #include "hil/node/topics.hpp"
-#include "hil/replay/replay.hpp"
-#include "hil/replay/run_source.hpp"
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 namespace hil::replay {
 
-namespace fs = std::filesystem;
 using node::Clock;
 using namespace std::chrono_literals;
 
@@ -100,7 +96,9 @@ bool read_log(const std::string& path, LogContents& log, std::string& error) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Comparison: a type's fields as numbers, each in a report channel (-1: none).
+// Comparison: a message's numbers through its field table (hil/logs/fields.hpp), each named
+// as the report names it (p_W_m[0], rotors[2].omega_radps) and in a report channel (-1:
+// none): the field a channel is named after (p_W_m), or a rotor's value in the stream's unit.
 
 struct Field {
   std::string name;
@@ -108,78 +106,36 @@ struct Field {
   int channel;
 };
 
-template <class A>
-void put_fields(std::vector<Field>& f, const std::string& name, const A& a, int channel) {
-  for (std::size_t i = 0; i < a.size(); ++i)
-    f.push_back({name + "[" + std::to_string(i) + "]", static_cast<double>(a[i]), channel});
-}
-
-std::vector<Field> fields(const msg::RotorCommand& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"controller_mode", static_cast<double>(m.controller_mode()), -1},
-                          {"disabled_rotors_mask", static_cast<double>(m.disabled_rotors_mask()), -1},
-                          {"omega_cmd_radps.size", static_cast<double>(m.omega_cmd_radps().size()), -1}};
-  for (std::size_t i = 0; i < m.omega_cmd_radps().size(); ++i)
-    f.push_back({"omega_cmd_radps[" + std::to_string(i) + "]", m.omega_cmd_radps()[i], static_cast<int>(i)});
-  return f;
-}
-
-std::vector<Field> fields(const msg::ControllerStatus& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"measurement_valid", static_cast<double>(m.measurement_valid()), -1},
-                          {"mode", static_cast<double>(m.mode()), -1},
-                          {"law", static_cast<double>(m.law()), -1},
-                          {"failed_rotors_mask", static_cast<double>(m.failed_rotors_mask()), -1},
-                          {"saturated_rotors_mask", static_cast<double>(m.saturated_rotors_mask()), -1},
-                          {"moment_scaled", static_cast<double>(m.moment_scaled()), -1}};
-  put_fields(f, "d_star_B", m.d_star_B(), -1);
-  put_fields(f, "e_p_W_m", m.e_p_W_m(), -1);
-  put_fields(f, "e_R", m.e_R(), -1);
-  f.push_back({"psi", m.psi(), -1});
-  put_fields(f, "f_r_W_N", m.f_r_W_N(), -1);
-  put_fields(f, "tau_r_B_Nm", m.tau_r_B_Nm(), -1);
-  put_fields(f, "spurious_force_W_N", m.spurious_force_W_N(), -1);
-  return f;
-}
-
-// Vehicle state and measurement: channels p_W_m, v_W_mps, q_WB, omega_B_radps.
-template <class M>
-void put_state_fields(std::vector<Field>& f, const M& m) {
-  put_fields(f, "p_W_m", m.p_W_m(), 0);
-  put_fields(f, "v_W_mps", m.v_W_mps(), 1);
-  put_fields(f, "q_WB", m.q_WB(), 2);
-  put_fields(f, "omega_B_radps", m.omega_B_radps(), 3);
-}
-
-std::vector<Field> fields(const msg::VehicleState& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1}};
-  put_state_fields(f, m);
-  return f;
-}
-
-std::vector<Field> fields(const msg::StateMeasurement& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"sample_time_ns", static_cast<double>(m.sample_time_ns()), -1},
-                          {"valid", static_cast<double>(m.valid()), -1}};
-  put_state_fields(f, m);
-  return f;
-}
-
-std::vector<Field> fields(const msg::EscTelemetry& m) {
-  std::vector<Field> f = {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1},
-                          {"rotors.size", static_cast<double>(m.rotors().size()), -1}};
-  for (std::size_t i = 0; i < m.rotors().size(); ++i) {
-    const auto& r = m.rotors()[i];
-    const std::string k = "rotors[" + std::to_string(i) + "].";
-    f.push_back({k + "omega_radps", r.omega_radps(), static_cast<int>(i)});
-    f.push_back({k + "failure_flags", static_cast<double>(r.failure_flags()), -1});
-    f.push_back({k + "online", static_cast<double>(r.online()), -1});
+template <class Msg, class F>
+void put_field(std::vector<Field>& out, const std::string& name, const F& f, const Msg& m, int channel) {
+  const std::vector<double> v = logs::fields::numbers(f, m);
+  if (f.shape == logs::fields::Shape::kScalar) {
+    for (const double x : v) out.push_back({name, x, channel});
+    return;
   }
-  return f;
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back({name + "[" + std::to_string(i) + "]", v[i], channel});
 }
 
-std::vector<Field> fields(const msg::RunEvent& m) {
-  return {{"sim_time_ns", static_cast<double>(m.sim_time_ns()), -1}, {"severity", static_cast<double>(m.severity()), -1}};
+template <class Msg>
+std::vector<Field> fields(const Msg& m, const std::vector<std::string>& channels, const std::string& unit) {
+  using T = logs::fields::Table<Msg>;
+  std::vector<Field> out;
+  for (const auto& f : T::fields) {
+    const auto c = std::find(channels.begin(), channels.end(), f.name);
+    put_field(out, f.name, f, m, c == channels.end() ? -1 : static_cast<int>(c - channels.begin()));
+  }
+  if constexpr (logs::fields::kHasItems<Msg>) {
+    const auto& items = T::items(m);
+    out.push_back({std::string(T::items_name) + ".size", static_cast<double>(items.size()), -1});
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string k = std::string(T::items_name) + "[" + std::to_string(i) + "]";
+      for (const auto& f : T::item_fields) {
+        const int channel = !unit.empty() && unit == f.unit ? static_cast<int>(i) : -1;
+        put_field(out, *f.name != '\0' ? k + "." + f.name : k, f, items[i], channel);
+      }
+    }
+  }
+  return out;
 }
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
@@ -217,7 +173,7 @@ StreamDiff compare(const std::string& unit, const std::vector<std::string>& chan
     const auto& rec = recorded.msg[it->second];
     const bool same = logs::serialize_sample(type, m) == recorded.bytes[it->second];
     if (same) ++d.identical;
-    const std::vector<Field> a = fields(rec), b = fields(m);
+    const std::vector<Field> a = fields(rec, channels, unit), b = fields(m, channels, unit);
     std::vector<double> abs(channels.size(), 0.0);
     int first_field = -1;
     for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
@@ -572,137 +528,6 @@ bool replay_node_log(const std::string& node, const config::RunConfig& rc, const
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return ok;
-}
-
-// ---------------------------------------------------------------------------------------
-// The CLI mode.
-
-namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-bool write_text(const fs::path& p, const std::string& text, std::string& error) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f) error = "cannot write " + p.string();
-  return static_cast<bool>(f);
-}
-
-// A log without attachments (format 1.0): the files beside it, RUN/config.yaml and the
-// airframe file it names (and RUN/drill.yaml), stand in for them.
-void attach_run_dir_files(const std::string& log_path, RunSource& src, std::vector<std::string>& notes) {
-  const fs::path dir = fs::path(log_path).parent_path();
-  std::vector<std::string> used;
-  if (!src.has("config.yaml") && fs::exists(dir / "config.yaml")) {
-    src.attached["config.yaml"] = read_text(dir / "config.yaml");
-    used.push_back((dir / "config.yaml").string());
-  }
-  if (!src.has("airframe.yaml") && src.has("config.yaml")) {
-    const fs::path config_file = dir / "config.yaml";
-    try {
-      // The loader resolves the airframe path; only a file that is there stands in.
-      const std::string path = fs::exists(config_file) ? config::load_run_config(config_file.string()).airframe_path : "";
-      if (!path.empty() && fs::exists(path)) {
-        src.attached["airframe.yaml"] = read_text(path);
-        used.push_back(path);
-      }
-    } catch (const std::exception&) {
-      // Named below as missing; the attached config's loader reports its own error later.
-    }
-  }
-  if (!src.has("drill.yaml") && fs::exists(dir / "drill.yaml")) {
-    src.attached["drill.yaml"] = read_text(dir / "drill.yaml");
-    used.push_back((dir / "drill.yaml").string());
-  }
-  if (used.empty()) return;
-  std::string list;
-  for (const auto& u : used) list += (list.empty() ? "" : ", ") + u;
-  notes.push_back("the log does not carry the run's configuration; taken from the files beside it: " + list);
-}
-
-// The run's configuration for the replay, with the --set changes: the log's attachments
-// (run_source.hpp), written into the output directory (the nodes load files), so that it
-// says what was replayed.
-bool load_run_setup(const ReplayOptions& o, const fs::path& out_dir, config::RunConfig& rc, std::string& log_path,
-                    std::vector<std::string>& notes, std::string& error) {
-  RunSource src;
-  if (!open_run(o.run, src, error)) return false;
-  log_path = src.log_path;
-  attach_run_dir_files(log_path, src, notes);
-  for (const char* name : {"config.yaml", "airframe.yaml"}) {
-    if (src.has(name)) continue;
-    error = log_path + ": the log carries no " + std::string(name) +
-            " and there is none beside it: " + (src.missing.empty() ? "cannot configure the node" : src.missing);
-    return false;
-  }
-  for (const std::string& set : o.sets) {
-    // The nodes read the run configuration made from the drill, not the drill file (as --rerun).
-    if (set.rfind("drill.", 0) == 0) {
-      error = "--set " + set +
-              ": the replayed node reads the run configuration made from the drill; change that instead "
-              "(config.faults.<i>.at_s, config.stop_opposite, config.hold_position_on_failure)";
-      return false;
-    }
-  }
-  if (!o.sets.empty() && !apply_sets(o.sets, src, error)) return false;
-  try {
-    if (!write_text(out_dir / "config.yaml", src.attached.at("config.yaml"), error) ||
-        !write_text(out_dir / "airframe.yaml", src.attached.at("airframe.yaml"), error))
-      return false;
-    rc = config::load_run_config((out_dir / "config.yaml").string());
-    rc.airframe_path = (out_dir / "airframe.yaml").string();
-    rc.run_dir = out_dir.string();
-  } catch (const std::exception& e) {  // ConfigError names the file and the field
-    error = e.what();
-    return false;
-  }
-  for (const std::string& set : o.sets) notes.push_back("what-if: --set " + set);
-  return true;
-}
-
-}  // namespace
-
-int node_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
-  // The output directory is named after the run: its directory, or the log file's stem.
-  fs::path run = fs::path(o.run).lexically_normal();
-  if (run.filename().empty()) run = run.parent_path();  // "RUN/"
-  if (run.extension() == ".hlog") run = run.filename() == "run.hlog" ? fs::absolute(run).parent_path() : run.replace_extension();
-  const std::string stem = "node-replay-" + run.filename().string();
-  std::string out_dir;
-  if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, out_dir); !e.empty()) {
-    err << "hil replay: " << e << "\n";
-    return 2;
-  }
-  config::RunConfig rc;
-  std::string log_path, error;
-  std::vector<std::string> notes;
-  if (!load_run_setup(o, out_dir, rc, log_path, notes, error)) {
-    err << "hil replay: " << error << "\n";
-    return 2;
-  }
-  std::ofstream node_log(fs::path(out_dir) / (o.node + ".log"));
-  NodeReplayResult r;
-  if (!replay_node_log(o.node, rc, log_path, node_log, r, error)) {
-    err << "hil replay: " << error << "\n";
-    return 2;
-  }
-  r.notes.insert(r.notes.begin(), notes.begin(), notes.end());
-  print_node_replay(r, out);
-  if (!write_text(fs::path(out_dir) / "node_replay.json", node_replay_json(r), error) ||
-      !write_text(fs::path(out_dir) / "node_replay.html", node_replay_html(r), error)) {
-    err << "hil replay: " << error << "\n";
-    return 3;
-  }
-  out << "report: " << (fs::path(out_dir) / "node_replay.html").string() << "\n";
-  if (!r.streams.empty() && r.streams[0].compared == 0 && !r.diverged()) return 2;  // said why in the notes
-  if (!r.diverged() || !r.reproducible) return 0;
-  return o.sets.empty() ? 1 : 0;  // with --set the divergence is the answer
 }
 
 }  // namespace hil::replay
