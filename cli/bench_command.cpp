@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include "fly_command.hpp"
 #include "hil/dds/latency.hpp"
 #include "hil/launch/prepare.hpp"
+#include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
 
@@ -27,6 +29,11 @@ void add_bench_command(CLI::App& app, BenchOptions& o) {
   loop->add_option("--view", o.view_port,
                    "Serve the live view of the recorded run on this port (0: any), to measure it with a browser attached");
   add_secure_options(loop, o.secure);
+  loop->add_flag("--in-process", o.in_process,
+                 "The in-process lane (hil fly --in-process): the same nodes on an in-memory bus and a simulated\n"
+                 "clock; no DDS figures");
+  loop->add_option("--runs", o.runs, "Hovers of each kind, the median printed (default 1; 5 with --in-process)")
+      ->check(CLI::Range(1, 101));
   loop->callback([&o] { o.what = "loop"; });
   CLI::App* can =
       bench->add_subcommand("can",
@@ -52,7 +59,8 @@ bool write_json(const BenchOptions& o, const nlohmann::json& j) {
 }
 
 // A quiet lockstep hover of `o.airframe` in a scratch run directory; its summary.json.
-bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hil, bool record, nlohmann::json& summary) {
+bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hil, bool record, nlohmann::json& summary,
+                bool in_process = false) {
   const std::string run_dir = (std::filesystem::temp_directory_path() /
                                ("hil-bench-" + std::to_string(getpid()) + (hil ? "-hil" : "") + (record ? "" : "-norec")))
                                   .string();
@@ -66,6 +74,7 @@ bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hi
   fly.hil = hil;
   fly.no_record = !record;
   fly.secure = o.secure;
+  fly.in_process = in_process;
   if (record && o.view_port >= 0) fly.view = {true, o.view_port, /*linger=*/false};
   std::streambuf* saved = std::cout.rdbuf(nullptr);  // fly prints its run dir on stdout
   const int code = run_fly(fly, airframes_dir);
@@ -77,6 +86,66 @@ bool hover_once(const BenchOptions& o, const std::string& airframes_dir, bool hi
   std::ifstream(run_dir + "/summary.json") >> summary;
   std::filesystem::remove_all(run_dir);
   return true;
+}
+
+// `runs` hovers; the summary of the median one by real-time factor.
+bool median_hover(const BenchOptions& o, const std::string& airframes_dir, bool record, int runs, nlohmann::json& summary,
+                  std::vector<double>& factors) {
+  std::vector<nlohmann::json> all;
+  for (int i = 0; i < runs; ++i) {
+    nlohmann::json s;
+    if (!hover_once(o, airframes_dir, false, record, s, o.in_process)) return false;
+    all.push_back(s);
+  }
+  std::sort(all.begin(), all.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["realtime_factor"].get<double>() < b["realtime_factor"].get<double>();
+  });
+  for (const nlohmann::json& s : all) factors.push_back(s["realtime_factor"].get<double>());
+  summary = all[all.size() / 2];
+  return true;
+}
+
+// --in-process: the in-process lane's loop, medians of o.runs hovers (recorded and not).
+int run_bench_in_process(const BenchOptions& o, const std::string& airframes_dir) {
+  const int runs = o.runs > 0 ? o.runs : 5;
+  nlohmann::json s, bare;
+  std::vector<double> factors, bare_factors;
+  if (!median_hover(o, airframes_dir, true, runs, s, factors) || !median_hover(o, airframes_dir, false, runs, bare, bare_factors))
+    return 3;
+  const double wall = s["wall_s"].get<double>(), sim = s["sim_s"].get<double>();
+  const double ticks = sim * 500.0;
+  const double wall_us_per_tick = 1e6 * wall / ticks;
+  const double bare_us_per_tick = 1e6 * bare["wall_s"].get<double>() / (bare["sim_s"].get<double>() * 500.0);
+  const double plant_us = s["plant_cpu_us_per_tick"].get<double>();
+  const double ctl_us = s["controller_cpu_us_per_cycle"].get<double>();
+  std::string all;
+  for (double f : factors) all += (all.empty() ? "" : " ") + postrun::fmt("%.0f", f);
+  std::printf("hil bench loop --in-process: %s hover, lockstep SIL in one process, %.0f s simulated, median of %d runs\n",
+              o.airframe.c_str(), sim, runs);
+  std::printf("  real-time factor             %8.1f  (target >= 100, recording every topic; runs: %s)\n",
+              s["realtime_factor"].get<double>(), all.c_str());
+  std::printf("    without the ground station %8.1f  (no run log: what recording costs)\n", bare["realtime_factor"].get<double>());
+  std::printf("  control cycles per second    %8.0f\n", ticks / wall);
+  std::printf("  wall time per control tick   %8.1f us\n", wall_us_per_tick);
+  std::printf("    plant CPU per tick         %8.1f us  (motors, Bullet, sensor, 3 publishes)\n", plant_us);
+  std::printf("    controller CPU per cycle   %8.1f us  (control law + 2 publishes)\n", ctl_us);
+  std::printf("    rest: recorder, stepping   %8.1f us  (without the recorder: %.1f us per tick in all)\n",
+              std::max(0.0, wall_us_per_tick - plant_us - ctl_us), bare_us_per_tick);
+  const nlohmann::json j = {{"benchmark", "loop"},
+                            {"in_process", true},
+                            {"airframe", o.airframe},
+                            {"runs", runs},
+                            {"realtime_factor", s["realtime_factor"]},
+                            {"realtime_factors", factors},
+                            {"realtime_factor_without_ground_station", bare["realtime_factor"]},
+                            {"wall_s", wall},
+                            {"sim_s", sim},
+                            {"control_cycles_per_s", ticks / wall},
+                            {"wall_us_per_tick", wall_us_per_tick},
+                            {"wall_us_per_tick_without_ground_station", bare_us_per_tick},
+                            {"plant_cpu_us_per_tick", plant_us},
+                            {"controller_cpu_us_per_cycle", ctl_us}};
+  return write_json(o, j) ? 0 : 3;
 }
 
 int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
@@ -127,6 +196,7 @@ int run_bench_can(const BenchOptions& o, const std::string& airframes_dir) {
 
 int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   if (o.what == "can") return run_bench_can(o, airframes_dir);
+  if (o.in_process) return run_bench_in_process(o, airframes_dir);
   // 1. DDS between two processes, before this process creates its own participants.
   const std::uint32_t domain = 201 + static_cast<std::uint32_t>(getpid() % 30);
   const dds::RoundTrip rt = dds::measure_round_trip(domain, o.dds_samples);

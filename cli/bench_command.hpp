@@ -18,6 +18,8 @@ struct BenchOptions {
   std::string json_path;          // --json FILE: the figures as one JSON object
   int view_port = -1;             // --view PORT (loop): the recorded run served live; -1: none
   SecureRun secure;               // --secure (loop): what DDS Security costs
+  bool in_process = false;        // --in-process (loop): the in-process lane, no DDS
+  int runs = 0;                   // --runs (loop): hovers, the median reported; 0: 1 over DDS, 5 in process
   std::vector<std::string> argv;  // to re-run `bench can` inside the vcan sandbox
 };
 

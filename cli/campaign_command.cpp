@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,7 @@
 
 #include "hil/config/campaign_file.hpp"
 #include "hil/launch/campaign.hpp"
+#include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/postrun/campaign_table.hpp"
 #include "hil/postrun/run_summary.hpp"
@@ -35,7 +37,7 @@ std::string rotors_text(const std::vector<int>& r) {
 // The table on stdout, campaign.csv and campaign.json; the exit status.
 int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, const std::string& dir,
                     const std::vector<launch::CampaignDrill>& drills, const std::vector<nlohmann::json>& reports, int parallel,
-                    double wall_s) {
+                    double wall_s, const nlohmann::json& split = nullptr) {
   const std::vector<postrun::CampaignRow> rows = postrun::campaign_rows(drills, reports);
   std::ofstream csv(dir + "/campaign.csv");
   csv << postrun::kCampaignCsvHeader;
@@ -56,9 +58,11 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
                                 {"wall_s", wall_s},
                                 {"sim_s", c.duration_s * static_cast<double>(drills.size())},
                                 {"drills_per_hour", per_hour}};
-  if (wall_s > 0) out["speed"] = speed;  // a merge does not know how the drills were run
+  nlohmann::json speed_out = speed;
+  if (!split.is_null()) speed_out["wall_split"] = split;
+  if (wall_s > 0) out["speed"] = speed_out;  // a merge does not know how the drills were run
   std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
-  if (wall_s > 0 && !o.json_path.empty() && !(std::ofstream(o.json_path) << speed.dump(2) << "\n")) {
+  if (wall_s > 0 && !o.json_path.empty() && !(std::ofstream(o.json_path) << speed_out.dump(2) << "\n")) {
     std::cerr << "hil campaign: error: cannot write " << o.json_path << "\n";
   }
   std::printf("%s\n", out["comparison"]["text"].get<std::string>().c_str());
@@ -66,9 +70,48 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
   std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
               out["def6_disagreements"].get<int>(),
               disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
-  if (wall_s > 0) std::printf("%.0f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
+  if (wall_s > 0) std::printf("%.1f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
+  if (!split.is_null()) {
+    std::printf("wall time per drill slot: start-up %.3f s (process, configuration, nodes), flight %.3f s, report %.3f s "
+                "(summary, report.json, report.html); medians within a drill: nodes built %.3f s, flight %.3f s, report %.3f s\n",
+                split["startup_s"].get<double>(), split["flight_s"].get<double>(), split["report_s"].get<double>(),
+                split["median_startup_s"].get<double>(), split["median_flight_s"].get<double>(),
+                split["median_report_s"].get<double>());
+  }
   std::cout << dir << "\n";
   return disagreements == 0 ? 0 : 1;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// --in-process: where the campaign's wall time went, per drill slot (wall_s x parallel /
+// drills): flight and report as the drills measured them (summary.json "wall_split"), and
+// start-up the rest (the drill process' start and exit, loading its files, building the
+// nodes).
+nlohmann::json wall_split(const std::vector<launch::CampaignDrill>& drills, int parallel, double wall_s) {
+  std::vector<double> startup, flight, report;
+  for (const launch::CampaignDrill& d : drills) {
+    const nlohmann::json s = postrun::read_json_file(d.run_dir + "/summary.json");
+    if (!s.contains("wall_split")) continue;
+    startup.push_back(s["wall_split"].value("startup_s", 0.0));
+    flight.push_back(s["wall_split"].value("flight_s", 0.0));
+    report.push_back(s["wall_split"].value("report_s", 0.0));
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(drills.size(), 1));
+  const double slot = wall_s * parallel / n;
+  double f = 0, r = 0;
+  for (std::size_t i = 0; i < flight.size(); ++i) {
+    f += flight[i];
+    r += report[i];
+  }
+  f /= n;
+  r /= n;
+  return {{"per_drill_slot_s", slot},    {"startup_s", std::max(0.0, slot - f - r)}, {"flight_s", f}, {"report_s", r},
+          {"median_startup_s", median(startup)}, {"median_flight_s", median(flight)},      {"median_report_s", median(report)}};
 }
 
 // Shell words: 'text' with every ' closed, escaped and reopened.
@@ -154,6 +197,9 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
   add_secure_options(cmd, o.secure);
   add_controller_options(cmd, o.controller);
+  cmd->add_flag("--in-process", o.in_process,
+                "Every drill in the in-process lane (hil drill --in-process: lockstep SIL, the nodes in one process,\n"
+                "no DDS); the output splits the wall time into start-up, flight and report");
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
   cmd->add_option("--keep-logs", o.keep_logs,
                   "disagreeing (default): keep the run log (run.hlog) of each drill that disagrees with a prediction or was\n"
@@ -185,6 +231,10 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   config::RunConfig secure_probe;  // the campaign's nodes, to check their security files once
   secure_probe.wiring = c.wiring;
   if (const std::string why = apply_secure_run(o.secure, secure_probe); !why.empty()) return error(why);
+  if (o.in_process) {
+    secure_probe.controller_command = c.controller.command;
+    if (const std::string why = launch::in_process_refusal(secure_probe); !why.empty()) return error(c.name + ": " + why);
+  }
   std::string dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
   std::vector<launch::CampaignDrill> drills;
@@ -198,7 +248,9 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   std::size_t done = 0;
   std::size_t logs_dropped = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, o.secure.drill_args(), [&](std::size_t i, const launch::Child& child) {
+  std::vector<std::string> drill_args = o.secure.drill_args();
+  if (o.in_process) drill_args.push_back("--in-process");
+  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, drill_args, [&](std::size_t i, const launch::Child& child) {
     const launch::CampaignDrill& d = drills[i];
     reports[i] = postrun::read_json_file(d.run_dir + "/report.json");
     logs_dropped += drop_log_if_agreeing(o, d, reports[i]) ? 1 : 0;
@@ -213,7 +265,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   std::fprintf(stderr, "hil campaign: run logs kept: %zu of %zu drills (%s)\n", drills.size() - logs_dropped, drills.size(),
                o.keep_logs == "all" ? "--keep-logs all" : "those that disagree with a prediction or were lost; --keep-logs all keeps every one");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return report_campaign(o, c, dir, drills, reports, parallel, wall_s);
+  return report_campaign(o, c, dir, drills, reports, parallel, wall_s, o.in_process ? wall_split(drills, parallel, wall_s) : nullptr);
 }
 
 }  // namespace hil::cli

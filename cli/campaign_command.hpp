@@ -25,6 +25,7 @@ struct CampaignOptions {
   // --keep-logs: "disagreeing" (default) keeps the run log of a drill that disagrees with a
   // prediction or was lost, and only the reports of the others; "all" keeps every log.
   std::string keep_logs = "disagreeing";
+  bool in_process = false;  // --in-process: every drill `hil drill --in-process`
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);

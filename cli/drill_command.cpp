@@ -12,6 +12,7 @@
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/drill_file.hpp"
 #include "hil/launch/domain.hpp"
+#include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/launch/session.hpp"
 #include "hil/postrun/drill_report.hpp"
@@ -51,6 +52,11 @@ void add_drill_command(CLI::App& app, DrillOptions& o) {
   cmd->add_option("--expect", o.expect, "Exit with status 1 unless the verdict is this (recovered, degraded, lost)")
       ->check(CLI::IsMember({"recovered", "degraded", "lost"}));
   cmd->add_flag("--quiet", o.quiet, "No progress line and no table");
+  cmd->add_flag("--in-process", o.in_process,
+                "Lockstep SIL in this process: the plant, controller and recorder nodes stepped on an in-memory\n"
+                "bus and a simulated clock (no DDS, no processes; several times faster). The same run directory,\n"
+                "report and recorded samples as the DDS lane; a drill it cannot carry out (HIL, real time,\n"
+                "process kills and freezes, CAN faults, --controller, --secure) is refused, naming the fault");
   cmd->add_flag("--realtime-anyway", o.realtime_anyway,
                 "A real-time HIL drill in the vcan sandbox (the bus there at about half of real time): run anyway (refused otherwise)");
   add_view_option(cmd, o.view);
@@ -110,12 +116,13 @@ config::RunConfig drill_run_config(const DrillOptions& o, const config::DrillFil
 int fly_drill(const DrillOptions& o, const config::RunConfig& rc, const config::AirframeFile& af) {
   std::cerr << "hil drill: " << rc.drill << ": " << af.airframe.name << ", " << config::to_string(rc.wiring)
             << (rc.wiring == config::Wiring::kHil ? " on " + rc.can_iface : "") << ", " << config::to_string(rc.time_mode) << ", "
-            << rc.duration_s << " s, " << rc.faults.size() << " fault(s), DDS domain " << rc.domain_id
+            << rc.duration_s << " s, " << rc.faults.size() << " fault(s), "
+            << (o.in_process ? std::string("in process") : "DDS domain " + std::to_string(rc.domain_id))
             << (std::getenv("HIL_SANDBOX") ? ", in the vcan sandbox" : "")
             << (rc.controller_command.empty() ? "" : ", controller " + rc.controller_command) << "\n";
   // The summary's verdict judges the report: real time not held, or a log that lost most of
   // a topic, is not a completed run (the report says so and the exit status is 3).
-  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
+  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet, o.in_process);
   const launch::SessionResult& session = run.session;
   const nlohmann::json& report = run.report;
   if (!o.quiet) {
@@ -155,26 +162,32 @@ int run_drill(const DrillOptions& o, const std::string& airframes_dir, const std
     return error(why);
   }
   if (const std::string why = launch::cannot_hover(af, d.airframe); !why.empty()) return error(why);
+  config::RunConfig rc = drill_run_config(o, d, af);
+  if (o.in_process) {
+    if (o.view.on) return error("--view: not with --in-process (drop --in-process to watch a drill live)");
+    if (o.secure.on) return error(d.name + ": --in-process cannot carry out DDS Security (--secure): drop --in-process");
+    if (const std::string why = launch::in_process_refusal(rc); !why.empty()) return error(d.name + ": " + why);
+  }
   if (d.wiring == config::Wiring::kHil && launch::needs_vcan_sandbox())
     return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, "drill-" + d.name, "hil drill");
 
-  config::RunConfig rc = drill_run_config(o, d, af);
   if (const std::string why = apply_secure_run(o.secure, rc); !why.empty()) return error(why);
   std::string claim_error;
-  const int domain_lock = launch::claim_domain(rc.domain_id, claim_error);
-  if (domain_lock < 0) return error(claim_error);
+  // In process there is no DDS: no domain to claim (-1: nothing to release).
+  const int domain_lock = o.in_process ? -1 : launch::claim_domain(rc.domain_id, claim_error);
+  if (domain_lock < 0 && !o.in_process) return error(claim_error);
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "drill-" + d.name, rc.run_dir); !e.empty())
     return error(e);
   std::unique_ptr<view::ViewServer> view;
   if (o.view.on && !(view = start_live_view(o.view, rc.run_dir, "hil drill"))) {
     std::filesystem::remove(rc.run_dir);  // still empty
-    close(domain_lock);
+    if (domain_lock >= 0) close(domain_lock);
     return 2;
   }
   std::filesystem::copy_file(d.source, rc.run_dir + "/drill.yaml", fs::copy_options::overwrite_existing);
   config::save_run_config(rc, rc.run_dir + "/config.yaml");  // last: the view starts on it
   const int status = fly_drill(o, rc, af);
-  close(domain_lock);
+  if (domain_lock >= 0) close(domain_lock);
   if (view && o.view.linger && status != 130) serve_until_interrupted(*view, "hil drill");
   return status;
 }

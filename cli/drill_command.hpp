@@ -20,6 +20,7 @@ struct DrillOptions {
   std::string expect;      // exit 1 unless the verdict is this
   std::int64_t seed = -1;  // -1: the drill file's
   bool quiet = false;
+  bool in_process = false;  // the nodes in this process (launch/in_process.hpp), not over DDS
   bool realtime_anyway = false;  // a real-time HIL drill in the vcan sandbox: run anyway
   std::string can_iface = "vcan0";
   ViewRequest view;  // --view [PORT]

@@ -13,6 +13,7 @@
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/run_config.hpp"
 #include "hil/launch/domain.hpp"
+#include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/launch/session.hpp"
 #include "hil/postrun/fly_run.hpp"
@@ -126,6 +127,11 @@ void add_fly_command(CLI::App& app, FlyOptions& o) {
   cmd->add_flag("--sil", o.sil, "SIL wiring (default): the plant runs the motor models itself");
   cmd->add_option("--can-iface", o.can_iface, "SocketCAN interface for --hil (default vcan0; a real can0 drives real ESCs)");
   cmd->add_flag("--no-record", o.no_record, "Run without the ground station (no run log; for benchmarks)");
+  cmd->add_flag("--in-process", o.in_process,
+                "Lockstep SIL in this process: the plant, controller and recorder nodes stepped on an in-memory\n"
+                "bus and a simulated clock (no DDS, no processes; several times faster). The same run directory\n"
+                "and the same recorded samples as the DDS lane; refused (saying why) for HIL, real time, process\n"
+                "and CAN faults, --controller, --remote and --secure");
   add_view_option(cmd, o.view);
   add_secure_options(cmd, o.secure);
   add_controller_options(cmd, o.controller);
@@ -172,16 +178,20 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   if (o.domain > 232) return error("--domain " + std::to_string(o.domain) + ": DDS domain ids are 0-232");
   if (o.view.on && o.no_record) return error("--view shows what the ground station records: not with --no-record");
   const std::string stem = af.airframe.name + "-" + rc.manoeuvre;
-  if (o.hil && launch::needs_vcan_sandbox())
+  if (o.in_process && o.view.on) return error("--view: not with --in-process (drop --in-process to watch a run live)");
+  if (o.hil && launch::needs_vcan_sandbox() && !o.in_process)
     return run_in_vcan_sandbox(o.view, o.argv, o.can_iface, o.run_dir, o.runs_root, stem, "hil fly");
   int domain_lock = -1;
   std::string claim_error;
-  if (o.domain >= 0) {
-    rc.domain_id = static_cast<std::uint32_t>(o.domain);
+  if (o.domain >= 0 || o.in_process) {  // in process: no DDS, no domain to claim
+    rc.domain_id = static_cast<std::uint32_t>(std::max(o.domain, 0));
   } else if ((domain_lock = launch::claim_domain(rc.domain_id, claim_error)) < 0) {
     return error(claim_error);
   }
   if (const std::string why = apply_nodes(o, rc); !why.empty()) return error(why);
+  if (o.in_process) {
+    if (const std::string why = launch::in_process_refusal(rc); !why.empty()) return error(why);
+  }
   if (const std::string why = launch::cannot_hover(af, o.airframe); !why.empty()) return error(why);
 
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, stem, rc.run_dir); !e.empty()) return error(e);
@@ -193,10 +203,11 @@ int run_fly(const FlyOptions& o, const std::string& airframes_dir) {
   config::save_run_config(rc, rc.run_dir + "/config.yaml");
 
   std::cerr << "hil fly: " << af.airframe.name << ", " << rc.manoeuvre << ", " << config::to_string(rc.time_mode)
-            << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, DDS domain "
-            << rc.domain_id << (rc.controller_command.empty() ? "" : ", controller " + rc.controller_command) << "\n";
+            << (o.hil ? ", HIL on " + rc.can_iface : std::string(", SIL")) << ", " << rc.duration_s << " s, "
+            << (o.in_process ? std::string("in process") : "DDS domain " + std::to_string(rc.domain_id))
+            << (rc.controller_command.empty() ? "" : ", controller " + rc.controller_command) << "\n";
 
-  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet);
+  const postrun::FlownRun run = postrun::fly_prepared_run(rc, af, o.quiet, o.in_process);
   const std::string& exit_reason = run.session.exit_reason;  // of the processes
   if (!o.quiet) std::cerr << postrun::summary_text(run.summary);
   // The summary's verdict: a run that did not hold real time or lost its log is not completed.

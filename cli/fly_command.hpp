@@ -29,6 +29,7 @@ struct FlyOptions {
   bool ideal_motors = false;
   bool quiet = false;
   bool no_record = false;  // no ground station, no run log (benchmarks)
+  bool in_process = false;  // the nodes in this process (launch/in_process.hpp), not over DDS
   bool hil = false;        // DroneCAN over SocketCAN: bridge + one virtual ESC per rotor
   bool sil = false;
   std::string can_iface = "vcan0";

@@ -137,7 +137,8 @@ std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int pa
       on_done(*it, children[*it]);
       it = running.erase(it);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // 10 ms: an in-process drill takes a fraction of a second, and a slot left idle is lost.
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return "";
 }

@@ -224,7 +224,13 @@ bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomi
 }
 
 void write_stats(const Node& node, const Ports& ports, const RunOptions& o, int exit_code) {
-  if (o.run_dir.empty()) return;
+  write_node_stats(node, ports, o.run_dir, exit_code);
+}
+
+}  // namespace
+
+void write_node_stats(const Node& node, const Ports& ports, const std::string& run_dir, int exit_code) {
+  if (run_dir.empty()) return;
   nlohmann::json j = nlohmann::json::object();
   node.stats(j);
   if (!ports.all().empty()) {
@@ -232,10 +238,8 @@ void write_stats(const Node& node, const Ports& ports, const RunOptions& o, int 
     j["failed_writes"] = ports.failed_writes();
   }
   j["exit_code"] = exit_code;
-  std::ofstream(o.run_dir + "/" + node.name() + "_stats.json") << j.dump(2) << "\n";
+  std::ofstream(run_dir + "/" + node.name() + "_stats.json") << j.dump(2) << "\n";
 }
-
-}  // namespace
 
 int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bool>& stop, std::ostream& log) {
   if (!await_ready(node, ports, o, stop, log)) {

@@ -62,11 +62,12 @@ std::vector<core::MotorModel> motor_models(const core::Airframe& airframe, const
 }  // namespace
 
 PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
-                     std::function<Clock::time_point()> clock)
+                     std::function<Clock::time_point()> clock, std::function<Clock::time_point()> wall_clock)
     : rc_(rc),
       lifecycle_(lifecycle),
       log_(log),
       clock_(std::move(clock)),
+      wall_clock_(wall_clock ? std::move(wall_clock) : clock_),
       af_(config::load_airframe_file(rc.airframe_path)),
       n_(af_.airframe.n_rotors()),
       lockstep_(rc.time_mode == config::TimeMode::kLockstep),
@@ -333,7 +334,8 @@ node::Wake PlantNode::step(Clock::time_point) {
   Clock::time_point now = clock_();
   if (!started_) {
     started_ = true;
-    wall0_ = next_progress_ = now;
+    wall0_ = now;
+    wall_start_ = next_progress_ = wall_clock_();
     events_.info(0, "start",
                  std::string("plant started: ") + af_.airframe.name + ", " + config::to_string(rc_.time_mode) + ", " +
                      std::to_string(rc_.duration_s) + " s");
@@ -355,10 +357,10 @@ node::Wake PlantNode::step(Clock::time_point) {
   finish_tick();
   now = clock_();
   if (!lockstep_) keep_pace(now);
-  if (now >= next_progress_) {
+  if (const Clock::time_point wall = wall_clock_(); wall >= next_progress_) {
     log_ << "progress sim_s=" << 1e-9 * static_cast<double>(t_ns() + dt_ns_)
-         << " wall_s=" << std::chrono::duration<double>(now - wall0_).count() << " of " << rc_.duration_s << std::endl;
-    next_progress_ = now + (rc_.faults.empty() ? 500ms : 50ms);  // drills time process faults by these
+         << " wall_s=" << std::chrono::duration<double>(wall - wall_start_).count() << " of " << rc_.duration_s << std::endl;
+    next_progress_ = wall + (rc_.faults.empty() ? 500ms : 50ms);  // drills time process faults by these
   }
   ++k_;
   phase_ = lockstep_ ? Phase::kStartTick : Phase::kSleep;
@@ -366,7 +368,7 @@ node::Wake PlantNode::step(Clock::time_point) {
 }
 
 void PlantNode::end(Clock::time_point) {
-  wall_s_ = std::chrono::duration<double>(clock_() - wall0_).count();
+  wall_s_ = std::chrono::duration<double>(wall_clock_() - wall_start_).count();
   const std::int64_t t_end_ns = static_cast<std::int64_t>(plant_.time_ns());
   if (done_ && exit_code_ == 0) {
     publish_truth(ticks_, t_end_ns, plant_.state());  // the final state, at t = duration

@@ -24,9 +24,11 @@ namespace hil::plant {
 
 class PlantNode final : public node::Node {
  public:
-  // `clock` times the real-time deadlines and the progress lines (tests: the harness').
+  // `clock` times the real-time deadlines and the lockstep waits (tests and in-process runs:
+  // the simulated clock); `wall_clock` the progress lines and wall_s (default: `clock`).
   PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
-            std::function<node::Clock::time_point()> clock = node::Clock::now);
+            std::function<node::Clock::time_point()> clock = node::Clock::now,
+            std::function<node::Clock::time_point()> wall_clock = nullptr);
   std::string name() const override { return "plant"; }
   bool ready(node::Clock::time_point now, std::string& waiting_for) override;
   node::Wake step(node::Clock::time_point now) override;
@@ -58,7 +60,7 @@ class PlantNode final : public node::Node {
   const config::RunConfig& rc_;
   node::Lifecycle& lifecycle_;
   std::ostream& log_;
-  std::function<node::Clock::time_point()> clock_;
+  std::function<node::Clock::time_point()> clock_, wall_clock_;
   const config::AirframeFile af_;
   const int n_;
   const bool lockstep_, hil_;
@@ -88,7 +90,8 @@ class PlantNode final : public node::Node {
   std::uint32_t k_ = 0;
   bool started_ = false, done_ = false;
   int exit_code_ = 0;
-  node::Clock::time_point wall0_{}, await_since_{}, last_send_{}, next_progress_{}, deadline_{};
+  node::Clock::time_point wall0_{}, await_since_{}, last_send_{}, deadline_{};
+  node::Clock::time_point wall_start_{}, next_progress_{};  // on wall_clock_
   double cpu_s_ = 0.0, max_late_s_ = 0.0;
   std::uint64_t cpu_ticks_ = 0;  // the ticks cpu_s_ sums (dds::cpu_sampled)
   std::uint64_t deadline_misses_ = 0, late_commands_ = 0, outage_late_commands_ = 0, outage_deadline_misses_ = 0;

@@ -20,6 +20,10 @@ struct ExecutedFault {
 struct SessionResult {
   std::string exit_reason = "completed";  // or "interrupted", "<node> killed by signal 9 ...", ...
   double wall_s = 0.0;
+  // Where wall_s went (the in-process lane measures it): building the nodes (loading the
+  // airframe, its analysis, opening the log) and stepping them to the end.
+  double startup_s = 0.0, flight_s = 0.0;
+  bool in_process = false;
   std::vector<ExecutedFault> executed;
 };
 

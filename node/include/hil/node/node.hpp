@@ -117,6 +117,10 @@ struct RunOptions {
 std::string intruders(const std::vector<dds::RemoteWriter>& writers, const std::vector<std::string>& inputs, const Wiring& wiring,
                       NodeSet restarted);
 
+// RUN/<node>_stats.json: the node's stats, what its ports published, its exit code ("" run
+// directory: nothing).
+void write_node_stats(const Node& node, const Ports& ports, const std::string& run_dir, int exit_code);
+
 // Runs `node` through its lifecycle. Returns the node's exit code (3 when a peer did not
 // match within the timeout).
 int run_node(Node& node, Ports& ports, const RunOptions& options, const std::atomic<bool>& stop, std::ostream& log);

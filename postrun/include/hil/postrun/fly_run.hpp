@@ -22,7 +22,9 @@ struct FlownRun {
 };
 
 // rc.run_dir and its config.yaml must exist (launch::run_session); a drill's report is judged
-// on the summary's verdict.
-FlownRun fly_prepared_run(const config::RunConfig& rc, const config::AirframeFile& af, bool quiet);
+// on the summary's verdict. `in_process`: the in-process lane (launch/in_process.hpp), whose
+// summary adds "in_process": true and "wall_split" (startup_s, flight_s, report_s: the
+// summary, report.json and report.html).
+FlownRun fly_prepared_run(const config::RunConfig& rc, const config::AirframeFile& af, bool quiet, bool in_process = false);
 
 }  // namespace hil::postrun
