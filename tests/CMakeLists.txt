@@ -75,3 +75,9 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_hil_fixture.cmake
      "set_tests_properties(HilDrill.TheMinimalControllerHoversOverTheBus PROPERTIES FIXTURES_REQUIRED hil_examples)\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_hil_fixture.cmake)
+
+# The in-process lane (--in-process) against the DDS lane: the same samples, byte for byte
+# (label "sim"); its refusals.
+hil_binary_test(test_in_process sim multiprocess drill)
+target_link_libraries(test_in_process PRIVATE hil_logs hil_replay)
+target_include_directories(test_in_process PRIVATE ${HIL_SOURCE_DIR}/replay/src)

@@ -70,14 +70,15 @@ std::string exit_reason(const node::InProcessRun::Result& r, const std::vector<s
 }  // namespace
 
 std::string in_process_refusal(const config::RunConfig& rc) {
-  if (rc.wiring == config::Wiring::kHil)
-    return refused("HIL wiring (the CAN bridge and the virtual ESCs are processes on a SocketCAN bus)");
-  if (rc.time_mode != config::TimeMode::kLockstep) return refused("a real-time run (in process the clock is simulated: lockstep only)");
+  // The faults first: a drill's is the most telling reason.
   for (const config::Fault& f : rc.faults) {
     if (f.kind == config::FaultKind::kProcessKill || f.kind == config::FaultKind::kProcessFreeze)
       return refused(fault_text(f) + " (it kills or freezes a node process)");
     if (f.needs_can_bus()) return refused(fault_text(f) + " (it needs the CAN bus, HIL)");
   }
+  if (rc.wiring == config::Wiring::kHil)
+    return refused("HIL wiring (the CAN bridge and the virtual ESCs are processes on a SocketCAN bus; --sil flies it without)");
+  if (rc.time_mode != config::TimeMode::kLockstep) return refused("a real-time run (in process the clock is simulated: lockstep only)");
   if (!rc.controller_command.empty()) return refused("a controller of your own ('" + rc.controller_command + "' is a process)");
   if (!rc.remote_nodes.empty()) return refused("nodes started by hand (--remote)");
   if (!rc.security_dir.empty()) return refused("DDS Security (--secure): there is no DDS in process");
