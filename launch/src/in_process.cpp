@@ -1,5 +1,6 @@
 #include "hil/launch/in_process.hpp"
 
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -87,6 +88,12 @@ std::string in_process_refusal(const config::RunConfig& rc) {
 
 SessionResult run_in_process(const config::RunConfig& rc, bool quiet) {
   const auto t0 = Clock::now();
+  // The analyses' linear programs (Clp) allocate and free large arrays by the thousand: with
+  // glibc's defaults every free trims the heap and the next allocation grows it again (brk
+  // and page faults were half the nodes' start-up, 0.25 -> 0.1 s). This process is the run's.
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_TOP_PAD, 64 << 20);
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
   SessionResult result;
   result.in_process = true;
   struct sigaction sa {};

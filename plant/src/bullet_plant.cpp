@@ -27,6 +27,30 @@ void check_finite_positive(const std::string& field, double v) {
   if (!std::isfinite(v) || v <= 0.0) bad(field, v, "must be finite and > 0");
 }
 
+// Clearance above the ground plane [m] beyond which the body cannot touch it within a
+// substep: far more than Bullet's contact breaking threshold (0.02 m) and the shapes' margins.
+constexpr btScalar kGroundClearance_m = 0.1;
+
+// The dispatcher's near callback: the body-ground pair goes through Bullet's narrowphase
+// (the compound's seven children against the plane: a third of a hover's physics) only from
+// the first substep its bounding box comes within kGroundClearance_m of the plane, and then
+// always. Before that the narrowphase would find no contact and leave only empty manifolds,
+// which the solver and on_ground() ignore: the same motion, bit for bit.
+void near_ground_callback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
+  if (pair.m_algorithm == nullptr) {
+    for (const auto& [plane, other] : {std::pair{pair.m_pProxy0, pair.m_pProxy1}, std::pair{pair.m_pProxy1, pair.m_pProxy0}}) {
+      const auto* object = static_cast<const btCollisionObject*>(plane->m_clientObject);
+      if (object->getCollisionShape()->getShapeType() != STATIC_PLANE_PROXYTYPE) continue;
+      const auto* shape = static_cast<const btStaticPlaneShape*>(object->getCollisionShape());
+      // The plane z = constant (normal e3, identity transform: BulletPlant's ground).
+      if (shape->getPlaneNormal() == btVector3(0, 0, 1) && object->getWorldTransform().getOrigin().isZero() &&
+          other->m_aabbMin.z() > shape->getPlaneConstant() + kGroundClearance_m)
+        return;
+    }
+  }
+  btCollisionDispatcher::defaultNearCallback(pair, dispatcher, info);
+}
+
 }  // namespace
 
 struct BulletPlant::Impl {
@@ -94,6 +118,7 @@ BulletPlant::BulletPlant(const core::Airframe& airframe, const BulletPlantConfig
   // --- world: gravity -g e3 (for reference; see below), single thread, fixed step ---
   Impl& m = *impl_;
   m.world.setGravity(btVector3(0, 0, -airframe_.gravity_mps2));
+  m.dispatcher.setNearCallback(near_ground_callback);
 
   // --- body: compound collision shape, children placed in P ---
   const Eigen::Matrix3d R_PB = R_BP_.transpose();
