@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -438,7 +440,53 @@ LossCase loss_case(const Airframe& af, const Allocation& all, std::vector<int> r
 }
 }  // namespace
 
+namespace {
+AirframeAnalysis analyze_airframe_uncached(const Airframe& af, const std::vector<int>& failed, bool pairs);
+
+// Every number of `af` the analysis reads, bit for bit, and the request: two airframes with
+// the same key get the same analysis.
+std::string analysis_key(const Airframe& af, const std::vector<int>& failed, bool pairs) {
+  std::string k;
+  const auto put = [&k](const void* p, std::size_t n) { k.append(static_cast<const char*>(p), n); };
+  const auto put_int = [&put](int v) { put(&v, sizeof v); };
+  put_int(af.n_rotors());
+  put(&af.mass_kg, sizeof(double));
+  put(af.J_B_kgm2.data(), 9 * sizeof(double));
+  put(&af.gravity_mps2, sizeof(double));
+  for (const Rotor& r : af.rotors) {
+    put(r.p_B_m.data(), 3 * sizeof(double));
+    put(r.z_B.data(), 3 * sizeof(double));
+    for (const double v : {r.c_f_Ns2, r.c_tau_Nms2, r.min_speed_radps, r.max_speed_radps, r.time_constant_s}) put(&v, sizeof v);
+    put_int(r.spin == SpinDirection::kCcw ? 1 : -1);
+  }
+  put_int(static_cast<int>(failed.size()));
+  for (const int i : failed) put_int(i);
+  put_int(pairs ? 1 : 0);
+  return k;
+}
+}  // namespace
+
+// The analysis is a pure function of its arguments and costs dozens of linear programs; a
+// run asks for the same ones many times (the plant, the controller's prebuilt failsafe laws,
+// each of which looks up its own, the CLI's checks, a campaign's plan): kept, at most a
+// few thousand, shared by threads.
 AirframeAnalysis analyze_airframe(const Airframe& af, const std::vector<int>& failed, bool pairs) {
+  static std::mutex mutex;
+  static std::map<std::string, AirframeAnalysis> kept;
+  const std::string key = analysis_key(af, failed, pairs);
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = kept.find(key); it != kept.end()) return it->second;
+  }
+  AirframeAnalysis a = analyze_airframe_uncached(af, failed, pairs);
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (kept.size() >= 4096) kept.clear();
+  kept.emplace(key, a);
+  return a;
+}
+
+namespace {
+AirframeAnalysis analyze_airframe_uncached(const Airframe& af, const std::vector<int>& failed, bool pairs) {
   const int n = af.n_rotors();
   AirframeAnalysis out;
   out.failed = failed;
@@ -491,5 +539,6 @@ AirframeAnalysis analyze_airframe(const Airframe& af, const std::vector<int>& fa
   }
   return out;
 }
+}  // namespace
 
 }  // namespace hil::core
