@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hil/config/campaign_file.hpp"
+#include "drill_command.hpp"
 #include "hil/launch/campaign.hpp"
 #include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
@@ -72,7 +73,9 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
               disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
   if (wall_s > 0) std::printf("%.1f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
   if (!split.is_null()) {
-    std::printf("wall time per drill slot: start-up %.3f s (process, configuration, nodes), flight %.3f s, report %.3f s "
+    std::printf("wall time: plan and analyses %.2f s, then per drill slot (wall x parallel / drills):\n",
+                split["plan_and_analyses_s"].get<double>());
+    std::printf("  start-up %.3f s (process, configuration, nodes), flight %.3f s, report %.3f s "
                 "(summary, report.json, report.html); medians within a drill: nodes built %.3f s, flight %.3f s, report %.3f s\n",
                 split["startup_s"].get<double>(), split["flight_s"].get<double>(), split["report_s"].get<double>(),
                 split["median_startup_s"].get<double>(), split["median_flight_s"].get<double>(),
@@ -235,6 +238,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     secure_probe.controller_command = c.controller.command;
     if (const std::string why = launch::in_process_refusal(secure_probe); !why.empty()) return error(c.name + ": " + why);
   }
+  const auto plan_t0 = std::chrono::steady_clock::now();
   std::string dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
   std::vector<launch::CampaignDrill> drills;
@@ -242,15 +246,15 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;
+  // The plan's analyses count in the campaign's wall time (in process they are a part worth saying).
+  const double plan_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - plan_t0).count();
   std::cerr << "hil campaign: " << c.name << ": " << drills.size() << " drills, " << parallel << " at a time, "
             << config::to_string(c.wiring) << ", " << c.duration_s << " s each\n";
   std::vector<nlohmann::json> reports(drills.size());
   std::size_t done = 0;
   std::size_t logs_dropped = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::string> drill_args = o.secure.drill_args();
-  if (o.in_process) drill_args.push_back("--in-process");
-  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, drill_args, [&](std::size_t i, const launch::Child& child) {
+  const auto on_done = [&](std::size_t i, const launch::Child& child) {
     const launch::CampaignDrill& d = drills[i];
     reports[i] = postrun::read_json_file(d.run_dir + "/report.json");
     logs_dropped += drop_log_if_agreeing(o, d, reports[i]) ? 1 : 0;
@@ -260,12 +264,31 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, drills.size(),
                  d.name.c_str(), verdict.c_str(), d.predicted_hoverable ? "hoverable" : "not hoverable",
                  core::to_string(d.limit_verdict), wall);
-  });
+  };
+  // In process: each drill `hil drill FILE --in-process` in a child forked from here, which
+  // starts with the analyses computed once here for all.
+  const auto in_process_drill = [&](std::size_t i) {
+    DrillOptions d;
+    d.drill = drills[i].drill_path;
+    d.run_dir = drills[i].run_dir;
+    d.quiet = true;
+    d.in_process = true;
+    return run_drill(d, airframes_dir, data_root + "/drills");
+  };
+  if (o.in_process) launch::warm_analyses(c.airframes, c.stop_opposite);
+  const double warm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string failed = o.in_process ? launch::fork_campaign_drills(drills, parallel, dir, in_process_drill, on_done)
+                                          : launch::run_campaign_drills(drills, parallel, dir, o.secure.drill_args(), on_done);
   if (!failed.empty()) return error(failed);
   std::fprintf(stderr, "hil campaign: run logs kept: %zu of %zu drills (%s)\n", drills.size() - logs_dropped, drills.size(),
                o.keep_logs == "all" ? "--keep-logs all" : "those that disagree with a prediction or were lost; --keep-logs all keeps every one");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return report_campaign(o, c, dir, drills, reports, parallel, wall_s, o.in_process ? wall_split(drills, parallel, wall_s) : nullptr);
+  nlohmann::json split = nullptr;
+  if (o.in_process) {
+    split = wall_split(drills, parallel, wall_s - warm_s);
+    split["plan_and_analyses_s"] = plan_s + warm_s;
+  }
+  return report_campaign(o, c, dir, drills, reports, parallel, wall_s + plan_s, split);
 }
 
 }  // namespace hil::cli

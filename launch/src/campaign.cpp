@@ -1,7 +1,15 @@
 #include "hil/launch/campaign.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <iostream>
+#include <stdexcept>
 #include <fstream>
 #include <thread>
 
@@ -109,20 +117,18 @@ std::string plan_campaign(const config::CampaignFile& c, const std::string& dir,
   return "";
 }
 
-std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int parallel, const std::string& dir,
-                                const std::vector<std::string>& drill_args,
-                                const std::function<void(std::size_t, const Child&)>& on_done) {
-  const std::string self = fs::canonical("/proc/self/exe").string();
-  std::vector<Child> children(drills.size());
+namespace {
+
+// `parallel` drills at a time, each started by `start(i)` (which throws when it cannot).
+std::string schedule(std::size_t count, int parallel, const std::function<Child(std::size_t)>& start,
+                     const std::function<void(std::size_t, const Child&)>& on_done) {
+  std::vector<Child> children(count);
   std::vector<std::size_t> running;
   std::size_t next = 0, done = 0;
-  while (done < drills.size()) {
-    while (running.size() < static_cast<std::size_t>(parallel) && next < drills.size()) {
-      const CampaignDrill& d = drills[next];
-      std::vector<std::string> args = {"drill", d.drill_path, "--run-dir", d.run_dir, "--quiet"};
-      args.insert(args.end(), drill_args.begin(), drill_args.end());
+  while (done < count) {
+    while (running.size() < static_cast<std::size_t>(parallel) && next < count) {
       try {
-        children[next] = spawn(d.name, self, args, dir + "/" + d.name + ".log", false);
+        children[next] = start(next);
       } catch (const std::exception& e) {
         return e.what();
       }
@@ -141,6 +147,75 @@ std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int pa
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return "";
+}
+
+}  // namespace
+
+std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int parallel, const std::string& dir,
+                                const std::vector<std::string>& drill_args,
+                                const std::function<void(std::size_t, const Child&)>& on_done) {
+  const std::string self = fs::canonical("/proc/self/exe").string();
+  return schedule(
+      drills.size(), parallel,
+      [&](std::size_t i) {
+        const CampaignDrill& d = drills[i];
+        std::vector<std::string> args = {"drill", d.drill_path, "--run-dir", d.run_dir, "--quiet"};
+        args.insert(args.end(), drill_args.begin(), drill_args.end());
+        return spawn(d.name, self, args, dir + "/" + d.name + ".log", false);
+      },
+      on_done);
+}
+
+std::string fork_campaign_drills(const std::vector<CampaignDrill>& drills, int parallel, const std::string& dir,
+                                 const std::function<int(std::size_t)>& drill,
+                                 const std::function<void(std::size_t, const Child&)>& on_done) {
+  return schedule(
+      drills.size(), parallel,
+      [&](std::size_t i) {
+        const std::string log = dir + "/" + drills[i].name + ".log";
+        std::cout.flush();
+        std::cerr.flush();
+        std::fflush(nullptr);  // nothing buffered twice
+        const pid_t pid = fork();
+        if (pid < 0) throw std::runtime_error("cannot fork for drill " + drills[i].name + ": " + std::strerror(errno));
+        if (pid == 0) {
+          const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+          if (fd >= 0) {
+            dup2(fd, STDOUT_FILENO);
+            dup2(fd, STDERR_FILENO);
+          }
+          int status = 3;
+          try {
+            status = drill(i);
+          } catch (const std::exception& e) {
+            std::cerr << "drill " << drills[i].name << ": " << e.what() << "\n";
+          }
+          std::cout.flush();
+          std::cerr.flush();
+          std::fflush(nullptr);
+          _exit(status);
+        }
+        Child c;
+        c.name = drills[i].name;
+        c.pid = pid;
+        c.running = true;
+        return c;
+      },
+      on_done);
+}
+
+void warm_analyses(const std::vector<std::string>& airframe_paths, const std::string& stop_opposite) {
+  config::RunConfig rc;
+  rc.stop_opposite = stop_opposite;
+  for (const std::string& path : airframe_paths) {
+    const config::AirframeFile af = config::load_airframe_file(path);
+    (void)core::analyze_airframe(af.airframe, {}, false);
+    try {
+      const core::FailsafeController warm(af.airframe, af.controller, config::failsafe_for(af.failsafe, rc));
+    } catch (const std::exception&) {
+      // Not hoverable: plan_campaign says so.
+    }
+  }
 }
 
 }  // namespace hil::launch

@@ -39,4 +39,17 @@ std::string run_campaign_drills(const std::vector<CampaignDrill>& drills, int pa
                                 const std::vector<std::string>& drill_args,
                                 const std::function<void(std::size_t, const Child&)>& on_done);
 
+// The same, each drill in a child forked from this process without exec (the in-process
+// lane: no process start, and the child has what this process computed already, e.g. the
+// airframes' analyses, warm_analyses): the child runs `drill(i)` with its stdout and stderr
+// in DIR/<name>.log and exits with its status. This process must have no other threads.
+std::string fork_campaign_drills(const std::vector<CampaignDrill>& drills, int parallel, const std::string& dir,
+                                 const std::function<int(std::size_t)>& drill,
+                                 const std::function<void(std::size_t, const Child&)>& on_done);
+
+// Computes the analyses the drills' nodes will ask for (analyze_airframe keeps them): the
+// airframe whole, and the controller's prebuilt failsafe laws under `stop_opposite` ("" the
+// airframe file's, auto, always, never), so that forked drills start with them.
+void warm_analyses(const std::vector<std::string>& airframe_paths, const std::string& stop_opposite);
+
 }  // namespace hil::launch
