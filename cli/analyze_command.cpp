@@ -303,10 +303,17 @@ int run_single(const AnalyzeOptions& o, const std::string& airframes_dir) {
   return 0;
 }
 
-struct SweepRange {
-  std::string name;
-  double start = 0, stop = 0, step = 0;
-};
+}  // namespace
+
+int SweepRange::count() const { return static_cast<int>(std::floor((stop - start) / step + 1e-9)) + 1; }
+double SweepRange::value(int i) const { return start + i * step; }
+
+std::string sweep_base(const std::string& family) {
+  if (family == "hexarotor") return "tilt-hex";
+  if (family == "tilted_multirotor") return "tilted-quad";
+  if (family == "dual_tilt_hexarotor") return "fast-hex";
+  return "";
+}
 
 SweepRange parse_sweep(const std::string& spec) {
   SweepRange s;
@@ -328,19 +335,12 @@ SweepRange parse_sweep(const std::string& spec) {
   return s;
 }
 
+namespace {
+
 int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
   // The sweep starts from a shipped member of the family: its mass and propulsion stay.
-  std::string base = o.base;
-  if (base.empty()) {
-    if (o.family == "hexarotor")
-      base = "tilt-hex";
-    else if (o.family == "tilted_multirotor")
-      base = "tilted-quad";
-    else if (o.family == "dual_tilt_hexarotor")
-      base = "fast-hex";
-    else
-      return error("--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor");
-  }
+  const std::string base = o.base.empty() ? sweep_base(o.family) : o.base;
+  if (base.empty()) return error("--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor");
   config::AirframeFile file = config::load_airframe_file(config::resolve_airframe(base, airframes_dir));
   if (!file.generator || o.family != config::family_name(file.generator->geometry)) {
     return error("--base " + file.source + " is not a " + o.family + " generator airframe");
@@ -369,9 +369,8 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
   std::cout << "Sweep of " << s.name << " for the " << o.family << " family (other parameters from " << file.source << ")\n";
   std::cout << strf("%10s", s.name.c_str())
             << "  rank F1  rank F2  rank F  class  dim F_B  hoverable  margin     robust  robustness\n";
-  const int count = static_cast<int>(std::floor((s.stop - s.start) / s.step + 1e-9)) + 1;
-  for (int i = 0; i < count; ++i) {
-    const double v = s.start + i * s.step;
+  for (int i = 0; i < s.count(); ++i) {
+    const double v = s.value(i);
     config::set_generator_parameter(file, s.name, v);
     const AirframeAnalysis r = core::analyze_airframe(file.airframe, {}, false);
     int robust = 0;

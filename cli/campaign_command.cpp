@@ -11,7 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "hil/config/campaign_file.hpp"
+#include <yaml-cpp/yaml.h>
+
+#include "analyze_command.hpp"
 #include "drill_command.hpp"
+#include "hil/postrun/html.hpp"
 #include "hil/launch/campaign.hpp"
 #include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
@@ -117,6 +121,106 @@ nlohmann::json wall_split(const std::vector<launch::CampaignDrill>& drills, int 
           {"median_startup_s", median(startup)}, {"median_flight_s", median(flight)},      {"median_report_s", median(report)}};
 }
 
+// One airframe of an atlas: the base with the swept parameter at `value`.
+struct SweepMember {
+  std::string name;
+  double value = 0.0;
+};
+
+// --family/--sweep: writes each member of the sweep as an airframe file DIR/airframes/NAME.yaml
+// (the base file with the parameter set and its own name) and makes them the campaign's
+// airframes; a member that cannot hover statically is left out, saying so. An error, or "".
+std::string sweep_airframes(const CampaignOptions& o, const std::string& airframes_dir, const std::string& dir,
+                            config::CampaignFile& c, std::vector<SweepMember>& members) {
+  const std::string base = o.base.empty() ? sweep_base(o.family) : o.base;
+  if (base.empty()) return "--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor";
+  const std::string base_path = config::resolve_airframe(base, airframes_dir);
+  config::AirframeFile file = config::load_airframe_file(base_path);
+  if (!file.generator || o.family != config::family_name(file.generator->geometry))
+    return "--base " + file.source + " is not a " + o.family + " generator airframe";
+  const SweepRange s = parse_sweep(o.sweep);
+  const YAML::Node base_yaml = YAML::LoadFile(base_path);
+  fs::create_directories(dir + "/airframes");
+  c.airframes.clear();
+  for (int i = 0; i < s.count(); ++i) {
+    const double v = s.value(i);
+    config::set_generator_parameter(file, s.name, v);  // validated as the loader would
+    char name[96];
+    std::snprintf(name, sizeof name, "%s-%s%g", file.airframe.name.c_str(), s.name.c_str(), v);
+    if (const std::string why = launch::cannot_hover(file, name); !why.empty()) {
+      std::cerr << "hil campaign: atlas: " << name << " left out: " << why << "\n";
+      continue;
+    }
+    YAML::Node y = YAML::Clone(base_yaml);
+    y["name"] = std::string(name);
+    y["description"] = "member of the " + o.family + " sweep " + o.sweep + " of " + file.airframe.name;
+    y["generator"][config::generator_parameter_key(s.name)] = v;
+    const std::string path = dir + "/airframes/" + name + ".yaml";
+    std::ofstream(path) << "# hil campaign --family " << o.family << " --sweep " << o.sweep << "\n" << y << "\n";
+    c.airframes.push_back(path);
+    members.push_back({name, v});
+  }
+  if (members.empty()) return "--sweep " + o.sweep + ": no member of the sweep can hover statically";
+  std::cerr << "hil campaign: atlas of " << members.size() << " " << o.family << " airframes, " << o.sweep << ", from "
+            << file.source << "\n";
+  return "";
+}
+
+// DIR/campaign.html: the campaign's figures and, for an atlas, the recovered fraction of the
+// drills of each member against the swept parameter beside the fractions the analysis
+// predicts (limit-aware, and Def. 6 alone), offline like the drill report.
+void write_campaign_html(const config::CampaignFile& c, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
+                         const std::vector<nlohmann::json>& reports, const std::vector<SweepMember>& members,
+                         const CampaignOptions& o, double wall_s, int parallel) {
+  const std::vector<postrun::CampaignRow> rows = postrun::campaign_rows(drills, reports);
+  postrun::HtmlReport h;
+  h.title = "Campaign " + c.name + (members.empty() ? "" : ": robustness atlas, " + o.family + " " + o.sweep);
+  int recovered = 0, disagree = 0;
+  for (const postrun::CampaignRow& r : rows) {
+    recovered += r.verdict == "recovered" ? 1 : 0;
+    disagree += r.agrees_limit_aware ? 0 : 1;
+  }
+  h.verdict = disagree == 0 ? "agrees with the analysis" : std::to_string(disagree) + " disagree with the analysis";
+  h.summary = {{"drills", std::to_string(drills.size())},
+               {"recovered", std::to_string(recovered)},
+               {"disagree with the limit-aware prediction", std::to_string(disagree)},
+               {"wall time", postrun::fmt("%.1f s", wall_s) + ", " + std::to_string(parallel) + " at a time" +
+                                 (o.in_process ? ", in process" : "")},
+               {"drills per hour", postrun::fmt("%.0f", wall_s > 0 ? 3600.0 * static_cast<double>(drills.size()) / wall_s : 0.0)},
+               {"losses, seeds", std::string(c.single ? "single" : "") + (c.pairs ? " pairs" : "") + ", " +
+                                     std::to_string(c.seeds.size()) + " seed(s), " + postrun::fmt("%g s", c.duration_s) + " each"}};
+  if (!members.empty()) {
+    postrun::Plot p;
+    p.title = "Recovered fraction against " + o.sweep.substr(0, o.sweep.find('=')) + " (" + std::to_string(drills.size()) + " drills)";
+    p.y_label = "fraction of drills";
+    p.x_label = o.sweep.substr(0, o.sweep.find('=')) + (o.sweep.rfind("l=", 0) == 0 ? " [m]" : " [deg]");
+    postrun::Series flown{"recovered (closed loop)", {}, {}}, limit{"predicted: limit-aware", {}, {}}, def6{"predicted: Def. 6", {}, {}};
+    for (const SweepMember& m : members) {
+      int n = 0, rec = 0, lim = 0, d6 = 0;
+      for (const postrun::CampaignRow& r : rows) {
+        if (r.drill->airframe != m.name) continue;
+        ++n;
+        rec += r.verdict == "recovered" ? 1 : 0;
+        lim += r.drill->limit_verdict == core::LimitVerdict::kRecoverable ? 1 : 0;
+        d6 += r.drill->predicted_hoverable ? 1 : 0;
+      }
+      if (n == 0) continue;
+      for (const auto& [s, k] : {std::pair{&flown, rec}, std::pair{&limit, lim}, std::pair{&def6, d6}}) {
+        s->t_s.push_back(m.value);
+        s->y.push_back(static_cast<double>(k) / n);
+      }
+      h.events.push_back(postrun::fmt("%8g", m.value) + "  " + m.name + ": " + std::to_string(rec) + " of " + std::to_string(n) +
+                         " recovered, " + std::to_string(lim) + " predicted (limit-aware), " + std::to_string(d6) + " (Def. 6)");
+    }
+    p.series = {flown, limit, def6};
+    h.plots.push_back(p);
+  }
+  for (const postrun::CampaignRow& r : rows) {
+    if (!r.agrees_limit_aware) h.events.push_back("disagrees: " + r.drill->name + " " + r.verdict + ", predicted " + core::to_string(r.drill->limit_verdict));
+  }
+  std::ofstream(dir + "/campaign.html") << postrun::render_html(h);
+}
+
 // Shell words: 'text' with every ' closed, escaped and reopened.
 std::string quoted(const std::string& s) {
   std::string q = "'";
@@ -203,6 +307,13 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_flag("--in-process", o.in_process,
                 "Every drill in the in-process lane (hil drill --in-process: lockstep SIL, the nodes in one process,\n"
                 "no DDS); the output splits the wall time into start-up, flight and report");
+  cmd->add_option("--family", o.family,
+                  "A robustness atlas: the drills' airframes are the members of a generator sweep of this family\n"
+                  "(hexarotor, tilted_multirotor, dual_tilt_hexarotor) in place of the file's; with --sweep");
+  cmd->add_option("--sweep", o.sweep,
+                  "The atlas' swept parameter, NAME=START:STOP:STEP (angles in degrees, e.g. beta=-60:60:5), as\n"
+                  "hil analyze --sweep; campaign.html plots the recovered fraction against it beside the prediction");
+  cmd->add_option("--base", o.base, "The atlas' base airframe, whose other parameters stay (default: tilt-hex, tilted-quad, fast-hex)");
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
   cmd->add_option("--keep-logs", o.keep_logs,
                   "disagreeing (default): keep the run log (run.hlog) of each drill that disagrees with a prediction or was\n"
@@ -231,6 +342,8 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     return error(e.what());
   }
   if (const std::string why = apply_controller_option(o.controller, c.controller); !why.empty()) return error(why);
+  if (o.family.empty() != o.sweep.empty()) return error("an atlas needs both --family and --sweep");
+  if (!o.sweep.empty() && o.list) return error("--sweep: not with --list (the drills' airframes are made in the run directory)");
   config::RunConfig secure_probe;  // the campaign's nodes, to check their security files once
   secure_probe.wiring = c.wiring;
   if (const std::string why = apply_secure_run(o.secure, secure_probe); !why.empty()) return error(why);
@@ -241,6 +354,14 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   const auto plan_t0 = std::chrono::steady_clock::now();
   std::string dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
+  std::vector<SweepMember> members;
+  if (!o.sweep.empty()) {
+    try {
+      if (const std::string e = sweep_airframes(o, airframes_dir, dir, c, members); !e.empty()) return error(e);
+    } catch (const config::ConfigError& e) {
+      return error(e.what());
+    }
+  }
   std::vector<launch::CampaignDrill> drills;
   if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
   if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure);
@@ -288,7 +409,9 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     split = wall_split(drills, parallel, wall_s - warm_s);
     split["plan_and_analyses_s"] = plan_s + warm_s;
   }
-  return report_campaign(o, c, dir, drills, reports, parallel, wall_s + plan_s, split);
+  const int status = report_campaign(o, c, dir, drills, reports, parallel, wall_s + plan_s, split);
+  write_campaign_html(c, dir, drills, reports, members, o, wall_s + plan_s, parallel);
+  return status;
 }
 
 }  // namespace hil::cli

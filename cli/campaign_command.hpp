@@ -26,6 +26,9 @@ struct CampaignOptions {
   // prediction or was lost, and only the reports of the others; "all" keeps every log.
   std::string keep_logs = "disagreeing";
   bool in_process = false;  // --in-process: every drill `hil drill --in-process`
+  // --family F --sweep NAME=A:B:S [--base B]: the airframes are the members of a generator
+  // sweep (a robustness atlas), not the file's.
+  std::string family, sweep, base;
 };
 
 void add_campaign_command(CLI::App& app, CampaignOptions& opts);

@@ -389,11 +389,15 @@ std::string resolve_airframe(const std::string& name_or_path, const std::string&
                     "; or give a path to a .yaml file)");
 }
 
+std::string generator_parameter_key(const std::string& key) {
+  if (key == "alpha" || key == "beta" || key == "gamma" || key == "phi") return key + "_deg";
+  if (key == "l" || key == "arm_length") return "arm_length_m";
+  return key;
+}
+
 void set_generator_parameter(AirframeFile& af, const std::string& key, double value) {
   if (!af.generator) throw ConfigError(af.source + ": has an explicit rotor list, no generator parameters to set");
-  std::string k = key;
-  if (k == "alpha" || k == "beta" || k == "gamma" || k == "phi") k += "_deg";
-  if (k == "l" || k == "arm_length") k = "arm_length_m";
+  const std::string k = generator_parameter_key(key);
   const auto& keys = geometry_keys(family_name(af.generator->geometry));
   if (k == "type" || k == "rotor1_spin" || std::find(keys.begin(), keys.end(), k) == keys.end()) {
     throw ConfigError("'" + key + "' is not a numeric parameter of the " + family_name(af.generator->geometry) + " generator (" +

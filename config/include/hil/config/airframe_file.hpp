@@ -50,5 +50,8 @@ std::string resolve_airframe(const std::string& name_or_path, const std::string&
 // Set one generator parameter by its file name (e.g. "beta_deg", "arm_length_m", "n"),
 // validate it as the loader would, and regenerate the rotors. Throws ConfigError.
 void set_generator_parameter(AirframeFile& af, const std::string& key, double value);
+// The file's name of a generator parameter given as a sweep names it: "beta" -> "beta_deg",
+// "l" -> "arm_length_m"; any other name as it is.
+std::string generator_parameter_key(const std::string& key);
 
 }  // namespace hil::config

@@ -19,6 +19,7 @@ struct Plot {
   std::string title;
   std::string y_label;
   std::vector<Series> series;
+  std::string x_label = "t [s]";  // the series' t_s is this quantity (a campaign's atlas: the swept parameter)
 };
 
 struct Mark {
