@@ -209,15 +209,19 @@ int run_bench(const BenchOptions& o, const std::string& airframes_dir) {
   // 2. The real chain: hil fly in lockstep, quiet, in scratch run directories; once as
   //    flown (with the ground station recording every topic) and once without recorder.
   nlohmann::json s, bare;
-  if (!hover_once(o, airframes_dir, false, true, s) || !hover_once(o, airframes_dir, false, false, bare)) return 3;
+  std::vector<double> factors, bare_factors;
+  const int runs = o.runs > 0 ? o.runs : 1;
+  if (!median_hover(o, airframes_dir, true, runs, s, factors) || !median_hover(o, airframes_dir, false, runs, bare, bare_factors))
+    return 3;
   const double wall = s["wall_s"].get<double>(), sim = s["sim_s"].get<double>();
   const double ticks = sim * 500.0;
   const double wall_us_per_tick = 1e6 * wall / ticks;
   const double plant_us = s["plant_cpu_us_per_tick"].get<double>();
   const double ctl_us = s["controller_cpu_us_per_cycle"].get<double>();
 
-  std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics%s\n", o.airframe.c_str(),
-              sim, o.secure.on ? ", DDS Security (authenticated, encrypted)" : "");
+  std::printf("hil bench loop: %s hover, lockstep SIL, %.0f s simulated, 500 Hz control, 2 kHz physics%s%s\n", o.airframe.c_str(),
+              sim, o.secure.on ? ", DDS Security (authenticated, encrypted)" : "",
+              runs > 1 ? (", median of " + std::to_string(runs) + " runs").c_str() : "");
   std::printf("  real-time factor             %8.2f  (target >= 20, recording every topic)\n", s["realtime_factor"].get<double>());
   std::printf("    without the ground station %8.2f  (no run log: what recording costs)\n",
               bare["realtime_factor"].get<double>());

@@ -232,7 +232,7 @@ std::string quoted(const std::string& s) {
 // drill on stdout, for a job runner (GNU parallel, a Slurm array, a CI matrix); then
 // `hil campaign merge DIR` builds the table.
 int list_campaign(const std::string& file, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
-                  const std::string& data_root, const SecureRun& secure) {
+                  const std::string& data_root, const SecureRun& secure, bool in_process) {
   std::error_code ec;
   fs::copy_file(file, dir + "/campaign.yaml", fs::copy_options::overwrite_existing, ec);
   if (ec) return error("cannot copy " + file + " to " + dir + "/campaign.yaml: " + ec.message());
@@ -241,7 +241,7 @@ int list_campaign(const std::string& file, const std::string& dir, const std::ve
     std::cout << "HIL_HOME=" << quoted(data_root) << " " << quoted(self) << " drill " << quoted(d.drill_path) << " --run-dir "
               << quoted(d.run_dir) << " --quiet";
     for (const std::string& a : secure.drill_args()) std::cout << " " << quoted(a);
-    std::cout << "\n";
+    std::cout << (in_process ? " --in-process\n" : "\n");
   }
   std::cerr << "hil campaign: " << drills.size() << " drill commands; when they have run: hil campaign merge " << dir << "\n";
   return 0;
@@ -364,7 +364,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   }
   std::vector<launch::CampaignDrill> drills;
   if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
-  if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure);
+  if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure, o.in_process);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;
   // The plan's analyses count in the campaign's wall time (in process they are a part worth saying).

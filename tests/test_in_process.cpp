@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -168,6 +170,52 @@ TEST(InProcess, WhatNeedsProcessesOrTheBusIsRefused) {
     EXPECT_NE(r.out.find("drop --in-process"), std::string::npos) << c.args << "\n" << r.out;
     EXPECT_FALSE(fs::exists(run / "run.hlog")) << c.args;
   }
+}
+
+// The campaign in process gives seed 000 Table II's answer, as over DDS (test_drill's
+// Campaign.ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss), and splits its wall time.
+TEST(InProcess, TheShippedHexarotorsCampaignAgreesWithTheAnalysis) {
+  ScratchDir dir("in-process-campaign");
+  const Result r = run_hil("campaign " + std::string(HIL_SOURCE_DIR) + "/campaigns/hexarotors-single.yaml --in-process --run-dir " +
+                           (dir.path() / "c").string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json c = read_json(dir.path() / "c" / "campaign.json");
+  ASSERT_EQ(c["rows"].size(), 36u) << r.out;
+  for (const auto& row : c["rows"]) {
+    const bool vulnerable = row["airframe"] == "star-hex" || row["airframe"] == "alpha-hex";
+    EXPECT_EQ(row["table_ii_hoverable"].get<bool>(), !vulnerable) << row.dump();
+    EXPECT_TRUE(row["agrees"].get<bool>()) << row.dump();
+  }
+  const nlohmann::json& split = c["speed"]["wall_split"];
+  for (const char* k : {"startup_s", "flight_s", "report_s", "plan_and_analyses_s"}) EXPECT_GT(split.value(k, -1.0), 0.0) << k;
+  EXPECT_NE(r.out.find("start-up"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir.path() / "c" / "campaign.html"));
+}
+
+// An atlas over beta: its members are written as airframe files with the swept value, and
+// the prediction follows seed 000 Table II (beta = 0 with alpha = 35 deg is fully vulnerable:
+// no single loss hovers; beta = +-10 deg is robust); campaign.html plots it against beta.
+TEST(InProcess, AnAtlasSweepsTheGeneratorParameter) {
+  ScratchDir dir("in-process-atlas");
+  const fs::path file = dir.path() / "atlas.yaml";
+  std::ofstream(file) << "name: atlas-test\nairframes: [tilt-hex]\nlosses: single\nseeds: [1]\nwiring: sil\nduration_s: 3\n"
+                         "fault_at_s: 1\nparallel: 2\n";
+  const fs::path run = dir.path() / "a";
+  const Result r = run_hil("campaign " + file.string() + " --family hexarotor --sweep beta=-10:10:10 --in-process --run-dir " +
+                           run.string());
+  const nlohmann::json c = read_json(run / "campaign.json");
+  ASSERT_EQ(c["rows"].size(), 18u) << r.out;
+  for (const char* member : {"tilt-hex-beta-10", "tilt-hex-beta0", "tilt-hex-beta10"})
+    EXPECT_TRUE(fs::exists(run / "airframes" / (std::string(member) + ".yaml"))) << member;
+  for (const auto& row : c["rows"]) {
+    const bool beta0 = row["airframe"] == "tilt-hex-beta0";
+    EXPECT_EQ(row["table_ii_hoverable"].get<bool>(), !beta0) << row.dump();
+  }
+  std::ifstream html(run / "campaign.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("beta [deg]"), std::string::npos);
+  EXPECT_NE(page.find("<svg"), std::string::npos);
+  EXPECT_NE(page.find("tilt-hex-beta0: 0 of 6 recovered, 0 predicted (limit-aware), 0 (Def. 6)"), std::string::npos) << page;
 }
 
 }  // namespace
