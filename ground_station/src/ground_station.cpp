@@ -93,8 +93,7 @@ class TypedChannel final : public Channel {
         w.write_event(logs::monotonic_now_ns(), sim_ns, severity_of(sample_), std::string(sample_.node()),
                       std::string(sample_.kind()) + ": " + std::string(sample_.text()));
       }
-      const std::vector<std::uint8_t> bytes = logs::serialize_sample(type_, sample_);
-      w.write(topic_id_, logs::monotonic_now_ns(), sim_ns, sample_.seq(), bytes);
+      w.write(topic_id_, logs::monotonic_now_ns(), sim_ns, sample_.seq(), logs::serialize_sample_into(type_, sample_, buf_));
       ++recorded;
     }
   }
@@ -103,6 +102,7 @@ class TypedChannel final : public Channel {
   typename Topic::PubSub type_;
   node::Input<Topic>& in_;
   Msg sample_;
+  eprosima::fastrtps::rtps::SerializedPayload_t buf_;  // each sample's bytes, reused
   std::uint16_t topic_id_ = 0;
 };
 

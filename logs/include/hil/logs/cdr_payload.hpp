@@ -19,6 +19,21 @@ std::vector<std::uint8_t> serialize_sample(PubSubType& type, Sample& sample) {
   return std::vector<std::uint8_t>(payload.data, payload.data + payload.length);
 }
 
+// The same bytes, serialized into `buf` (kept by the caller: no allocation per sample once it
+// is large enough); valid until the next call. The buffer is zeroed first, as a new payload
+// is: CDR's alignment padding is skipped, not written.
+template <typename PubSubType, typename Sample>
+std::span<const std::uint8_t> serialize_sample_into(PubSubType& type, Sample& sample,
+                                                    eprosima::fastrtps::rtps::SerializedPayload_t& buf) {
+  const std::uint32_t size = type.getSerializedSizeProvider(&sample)();
+  buf.reserve(size);
+  if (size > 0) std::memset(buf.data, 0, size);
+  buf.length = 0;
+  buf.pos = 0;
+  if (!type.serialize(&sample, &buf)) return {};
+  return {buf.data, buf.length};
+}
+
 // False on malformed bytes (never throws: damaged-but-CRC-valid data must not end an export).
 template <typename PubSubType, typename Sample>
 bool deserialize_sample(PubSubType& type, std::span<const std::uint8_t> bytes, Sample& sample) {
