@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "../../tests/scratch_dir.hpp"
+#include "hil/node/in_process.hpp"
 #include "hil/node/node.hpp"
 #include "hil/node/testing.hpp"
 
@@ -288,4 +289,120 @@ TEST(Wiring, SecurityIdentitiesSplitWhatANodePublishesDifferently) {
   EXPECT_EQ(std::count(hil_plant->publish.begin(), hil_plant->publish.end(), "hil/esc_telemetry"), 0);
   EXPECT_EQ(std::count(hil_plant->subscribe.begin(), hil_plant->subscribe.end(), "hil/esc_telemetry"), 1);
   EXPECT_FALSE(node::grant_of_identity("replay"));
+}
+
+// node::InProcessRun: a whole run's nodes in one process (the --in-process lane).
+namespace {
+// As the plant: sends tick k and waits for its answer; a peer silent for 2 s ends it (exit 3).
+class Pinger final : public node::Node {
+ public:
+  Pinger(node::Ports& p, int ticks) : out_(p.output<node::topic::VehicleState>()), in_(p.input<node::topic::RotorCommand>()), ticks_(ticks) {}
+  std::string name() const override { return "plant"; }
+  node::Wake step(node::Clock::time_point now) override {
+    if (!waiting_) {
+      msg::VehicleState s;
+      s.seq(static_cast<std::uint32_t>(answered_));
+      out_.write(s);
+      waiting_ = true;
+      since_ = now;
+    }
+    msg::RotorCommand c;
+    while (in_.take(c)) {
+      if (c.seq() != static_cast<std::uint32_t>(answered_)) continue;
+      waiting_ = false;
+      if (++answered_ == ticks_) done_ = true;
+      return {};
+    }
+    if (now - since_ > 2s) {
+      exit_ = 3;
+      done_ = true;
+    }
+    return {&in_, 100ms};
+  }
+  bool done() const override { return done_; }
+  int exit_code() const override { return exit_; }
+  int answered_ = 0;
+
+ private:
+  node::Output<node::topic::VehicleState>& out_;
+  node::Input<node::topic::RotorCommand>& in_;
+  const int ticks_;
+  bool waiting_ = false, done_ = false;
+  int exit_ = 0;
+  node::Clock::time_point since_{};
+};
+
+// As the controller: answers every sample (unless mute); never done by itself.
+class Ponger final : public node::Node {
+ public:
+  Ponger(node::Ports& p, bool mute) : in_(p.input<node::topic::VehicleState>()), out_(p.output<node::topic::RotorCommand>()), mute_(mute) {}
+  std::string name() const override { return "controller"; }
+  node::Wake step(node::Clock::time_point) override {
+    msg::VehicleState s;
+    while (in_.take(s)) {
+      msg::RotorCommand c;
+      c.seq(s.seq());
+      if (!mute_) out_.write(c);
+    }
+    return {&in_, 50ms};
+  }
+  bool done() const override { return false; }
+
+ private:
+  node::Input<node::topic::VehicleState>& in_;
+  node::Output<node::topic::RotorCommand>& out_;
+  const bool mute_;
+};
+
+struct PingPong {
+  node::MemoryBus bus;
+  node::Ports observer{bus};
+  node::Input<node::topic::NodeState>& states = observer.input<node::topic::NodeState>();
+  node::Ports plant_ports{bus}, controller_ports{bus};
+  node::Lifecycle plant_state{plant_ports, NodeName::kPlant}, controller_state{controller_ports, NodeName::kController};
+  std::string dir = hil::test::scratch_dir("hil-node-test").string();
+  node::InProcessRun run{bus, dir};
+};
+}  // namespace
+
+TEST(InProcessRun, StepsTheNodesThroughTheirLifecycleToTheEnd) {
+  PingPong r;
+  Pinger plant(r.plant_ports, 500);
+  Ponger controller(r.controller_ports, false);
+  r.run.add(plant, r.plant_ports, r.plant_state, NodeName::kPlant, true, std::cerr);
+  r.run.add(controller, r.controller_ports, r.controller_state, NodeName::kController, true, std::cerr);
+  std::atomic<bool> stop{false};
+  const node::InProcessRun::Result res = r.run.run(stop, 1h);
+  ASSERT_TRUE(res.ready) << res.not_ready;
+  EXPECT_EQ(res.exit_codes, (std::vector<int>{0, 0}));
+  EXPECT_EQ(plant.answered_, 500);
+  // The controller ends because the plant (the run's clock) has ended, as a follower process does.
+  const std::vector<msg::NodeState> all = r.states.take_all();
+  std::string plant_states, controller_states;
+  for (const msg::NodeState& s : all) {
+    std::string& out = s.node() == "plant" ? plant_states : controller_states;
+    out += (out.empty() ? "" : " ") + std::to_string(static_cast<int>(s.state()));
+  }
+  const std::string expected = std::to_string(static_cast<int>(msg::NODE_READY)) + " " +
+                               std::to_string(static_cast<int>(msg::NODE_RUNNING)) + " " +
+                               std::to_string(static_cast<int>(msg::NODE_ENDED));
+  EXPECT_EQ(plant_states, expected);
+  EXPECT_EQ(controller_states, expected);
+  EXPECT_TRUE(std::ifstream(r.dir + "/plant_stats.json").good());
+  EXPECT_TRUE(std::ifstream(r.dir + "/controller_stats.json").good());
+}
+
+TEST(InProcessRun, ASilentPeerTimesOutOnTheSimulatedClock) {
+  PingPong r;
+  Pinger plant(r.plant_ports, 10);
+  Ponger controller(r.controller_ports, true);
+  r.run.add(plant, r.plant_ports, r.plant_state, NodeName::kPlant, true, std::cerr);
+  r.run.add(controller, r.controller_ports, r.controller_state, NodeName::kController, true, std::cerr);
+  std::atomic<bool> stop{false};
+  const auto t0 = r.run.now();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const node::InProcessRun::Result res = r.run.run(stop, 1h);
+  EXPECT_EQ(res.exit_codes, (std::vector<int>{3, 0}));
+  EXPECT_GT(r.run.now() - t0, 2s);
+  EXPECT_LT(std::chrono::steady_clock::now() - wall0, 1s) << "2 s of a silent peer cost no wall time";
 }
