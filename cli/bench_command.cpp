@@ -124,7 +124,8 @@ int run_bench_in_process(const BenchOptions& o, const std::string& airframes_dir
               o.airframe.c_str(), sim, runs);
   std::printf("  real-time factor             %8.1f  (target >= 100, recording every topic; runs: %s)\n",
               s["realtime_factor"].get<double>(), all.c_str());
-  std::printf("    without the ground station %8.1f  (no run log: what recording costs)\n", bare["realtime_factor"].get<double>());
+  std::printf("    without the ground station %8.1f  (no run log: what recording costs)\n",
+              bare["realtime_factor"].get<double>());
   std::printf("  control cycles per second    %8.0f\n", ticks / wall);
   std::printf("  wall time per control tick   %8.1f us\n", wall_us_per_tick);
   std::printf("    plant CPU per tick         %8.1f us  (motors, Bullet, sensor, 3 publishes)\n", plant_us);

@@ -188,13 +188,18 @@ void write_campaign_html(const config::CampaignFile& c, const std::string& dir, 
                                  (o.in_process ? ", in process" : "")},
                {"drills per hour", postrun::fmt("%.0f", wall_s > 0 ? 3600.0 * static_cast<double>(drills.size()) / wall_s : 0.0)},
                {"losses, seeds", std::string(c.single ? "single" : "") + (c.pairs ? " pairs" : "") + ", " +
-                                     std::to_string(c.seeds.size()) + " seed(s), " + postrun::fmt("%g s", c.duration_s) + " each"}};
+                                     std::to_string(c.seeds.size()) + " seed(s), " + postrun::fmt("%g s", c.duration_s) +
+                                     " each"}};
   if (!members.empty()) {
     postrun::Plot p;
-    p.title = "Recovered fraction against " + o.sweep.substr(0, o.sweep.find('=')) + " (" + std::to_string(drills.size()) + " drills)";
+    const std::string swept = o.sweep.substr(0, o.sweep.find('='));
+    p.title = "Recovered fraction against " + swept + " (" + std::to_string(drills.size()) + " drills)";
     p.y_label = "fraction of drills";
-    p.x_label = o.sweep.substr(0, o.sweep.find('=')) + (o.sweep.rfind("l=", 0) == 0 ? " [m]" : " [deg]");
-    postrun::Series flown{"recovered (closed loop)", {}, {}}, limit{"predicted: limit-aware", {}, {}}, def6{"predicted: Def. 6", {}, {}};
+    const std::string key = config::generator_parameter_key(swept);  // its unit is in its name
+    p.x_label = swept + (key.ends_with("_deg") ? " [deg]" : key.ends_with("_m") ? " [m]" : "");
+    postrun::Series flown{"recovered (closed loop)", {}, {}};
+    postrun::Series limit{"predicted: limit-aware", {}, {}};
+    postrun::Series def6{"predicted: Def. 6", {}, {}};
     for (const SweepMember& m : members) {
       int n = 0, rec = 0, lim = 0, d6 = 0;
       for (const postrun::CampaignRow& r : rows) {
@@ -216,7 +221,8 @@ void write_campaign_html(const config::CampaignFile& c, const std::string& dir, 
     h.plots.push_back(p);
   }
   for (const postrun::CampaignRow& r : rows) {
-    if (!r.agrees_limit_aware) h.events.push_back("disagrees: " + r.drill->name + " " + r.verdict + ", predicted " + core::to_string(r.drill->limit_verdict));
+    if (!r.agrees_limit_aware)
+      h.events.push_back("disagrees: " + r.drill->name + " " + r.verdict + ", predicted " + core::to_string(r.drill->limit_verdict));
   }
   std::ofstream(dir + "/campaign.html") << postrun::render_html(h);
 }
@@ -313,7 +319,8 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_option("--sweep", o.sweep,
                   "The atlas' swept parameter, NAME=START:STOP:STEP (angles in degrees, e.g. beta=-60:60:5), as\n"
                   "hil analyze --sweep; campaign.html plots the recovered fraction against it beside the prediction");
-  cmd->add_option("--base", o.base, "The atlas' base airframe, whose other parameters stay (default: tilt-hex, tilted-quad, fast-hex)");
+  cmd->add_option("--base", o.base,
+                  "The atlas' base airframe, whose other parameters stay (default: tilt-hex, tilted-quad, fast-hex)");
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
   cmd->add_option("--keep-logs", o.keep_logs,
                   "disagreeing (default): keep the run log (run.hlog) of each drill that disagrees with a prediction or was\n"

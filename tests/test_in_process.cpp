@@ -176,8 +176,8 @@ TEST(InProcess, WhatNeedsProcessesOrTheBusIsRefused) {
 // Campaign.ShippedHexarotorsAgreeWithTheAnalysisOnEverySingleLoss), and splits its wall time.
 TEST(InProcess, TheShippedHexarotorsCampaignAgreesWithTheAnalysis) {
   ScratchDir dir("in-process-campaign");
-  const Result r = run_hil("campaign " + std::string(HIL_SOURCE_DIR) + "/campaigns/hexarotors-single.yaml --in-process --run-dir " +
-                           (dir.path() / "c").string());
+  const Result r = run_hil("campaign " + std::string(HIL_SOURCE_DIR) +
+                           "/campaigns/hexarotors-single.yaml --in-process --run-dir " + (dir.path() / "c").string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json c = read_json(dir.path() / "c" / "campaign.json");
   ASSERT_EQ(c["rows"].size(), 36u) << r.out;

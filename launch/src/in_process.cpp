@@ -79,7 +79,8 @@ std::string in_process_refusal(const config::RunConfig& rc) {
   }
   if (rc.wiring == config::Wiring::kHil)
     return refused("HIL wiring (the CAN bridge and the virtual ESCs are processes on a SocketCAN bus; --sil flies it without)");
-  if (rc.time_mode != config::TimeMode::kLockstep) return refused("a real-time run (in process the clock is simulated: lockstep only)");
+  if (rc.time_mode != config::TimeMode::kLockstep)
+    return refused("a real-time run (in process the clock is simulated: lockstep only)");
   if (!rc.controller_command.empty()) return refused("a controller of your own ('" + rc.controller_command + "' is a process)");
   if (!rc.remote_nodes.empty()) return refused("nodes started by hand (--remote)");
   if (!rc.security_dir.empty()) return refused("DDS Security (--secure): there is no DDS in process");
@@ -108,7 +109,8 @@ SessionResult run_in_process(const config::RunConfig& rc, bool quiet) {
       gs_log(rc.run_dir + "/ground_station.log");
   node::MemoryBus bus;
   node::Ports plant_ports(bus), controller_ports(bus), gs_ports(bus);
-  node::Lifecycle plant_state(plant_ports, node::NodeName::kPlant), controller_state(controller_ports, node::NodeName::kController);
+  node::Lifecycle plant_state(plant_ports, node::NodeName::kPlant);
+  node::Lifecycle controller_state(controller_ports, node::NodeName::kController);
   std::optional<node::Lifecycle> gs_state;
   node::InProcessRun run(bus, rc.run_dir);
   std::optional<plant::PlantNode> plant;
@@ -140,7 +142,8 @@ SessionResult run_in_process(const config::RunConfig& rc, bool quiet) {
   if (recorder) recorder->close_log();
   plant_log << "plant: " << 1e-9 * static_cast<double>(plant->body().time_ns()) << " s simulated in " << plant->wall_s()
             << " s wall (in process), exit " << r.exit_codes.front() << std::endl;
-  if (recorder) gs_log << "ground station: recorded " << recorder->recorded() << " samples into " << recorder->path() << std::endl;
+  if (recorder)
+    gs_log << "ground station: recorded " << recorder->recorded() << " samples into " << recorder->path() << std::endl;
   result.flight_s = std::chrono::duration<double>(Clock::now() - t1).count();
   result.exit_reason = g_interrupted ? "interrupted" : exit_reason(r, names);
   result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -55,7 +55,8 @@ void InProcessRun::finish(Member& m, bool stopped) {
   m.ended = true;
 }
 
-InProcessRun::Result InProcessRun::run(const std::atomic<bool>& stop, Clock::duration limit, const std::function<void()>& on_round) {
+InProcessRun::Result InProcessRun::run(const std::atomic<bool>& stop, Clock::duration limit,
+                                       const std::function<void()>& on_round) {
   Result r;
   r.ready = await_ready(r, 30s);
   if (!r.ready) {
@@ -78,7 +79,8 @@ InProcessRun::Result InProcessRun::run(const std::atomic<bool>& stop, Clock::dur
       if (m.ended) continue;
       any = true;
       m.lifecycle->poll();
-      const bool others_ended = std::all_of(members_.begin(), members_.end(), [&](const Member& o) { return &o == &m || o.ended; });
+      const bool others_ended =
+          std::all_of(members_.begin(), members_.end(), [&](const Member& o) { return &o == &m || o.ended; });
       if ((m.ends_with_plant && m.as != NodeName::kPlant && plant_ended()) || (!m.ends_with_plant && others_ended) ||
           m.node->done()) {
         finish(m, false);

@@ -296,7 +296,8 @@ namespace {
 // As the plant: sends tick k and waits for its answer; a peer silent for 2 s ends it (exit 3).
 class Pinger final : public node::Node {
  public:
-  Pinger(node::Ports& p, int ticks) : out_(p.output<node::topic::VehicleState>()), in_(p.input<node::topic::RotorCommand>()), ticks_(ticks) {}
+  Pinger(node::Ports& p, int ticks)
+      : out_(p.output<node::topic::VehicleState>()), in_(p.input<node::topic::RotorCommand>()), ticks_(ticks) {}
   std::string name() const override { return "plant"; }
   node::Wake step(node::Clock::time_point now) override {
     if (!waiting_) {
@@ -335,7 +336,8 @@ class Pinger final : public node::Node {
 // As the controller: answers every sample (unless mute); never done by itself.
 class Ponger final : public node::Node {
  public:
-  Ponger(node::Ports& p, bool mute) : in_(p.input<node::topic::VehicleState>()), out_(p.output<node::topic::RotorCommand>()), mute_(mute) {}
+  Ponger(node::Ports& p, bool mute)
+      : in_(p.input<node::topic::VehicleState>()), out_(p.output<node::topic::RotorCommand>()), mute_(mute) {}
   std::string name() const override { return "controller"; }
   node::Wake step(node::Clock::time_point) override {
     msg::VehicleState s;

@@ -146,7 +146,8 @@ void svg_head(std::string& o, const Plot& p) {
          "</text>\n";
     lx += 40 + 6.5 * static_cast<double>(p.series[i].name.size());
   }
-  o += "<text x=\"" + num(kLeft + kPlotW / 2) + "\" y=\"" + num(kH - 6) + "\" text-anchor=\"middle\">" + esc(p.x_label) + "</text>\n";
+  o += "<text x=\"" + num(kLeft + kPlotW / 2) + "\" y=\"" + num(kH - 6) + "\" text-anchor=\"middle\">" + esc(p.x_label) +
+       "</text>\n";
   o += "<text transform=\"translate(14," + num(kTop + kPlotH / 2) + ") rotate(-90)\" text-anchor=\"middle\">" + esc(p.y_label) +
        "</text>\n";
 }
