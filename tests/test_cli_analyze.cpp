@@ -104,7 +104,8 @@ TEST(CliAnalyze, SweepPrintsTableAndWritesCsv) {
   EXPECT_TRUE(zero_is_vulnerable);  // Prop. 5
   EXPECT_TRUE(twenty_is_robust);    // Prop. 7
   EXPECT_NE(r.out.find("wrote sweep-hexarotor-beta.csv"), std::string::npos);
-  std::filesystem::remove_all(dir);
+  // Only the CSV: the scratch directory is the process' and the tests after this one write there.
+  std::filesystem::remove(csv_path);
 }
 
 TEST(CliAnalyze, BadInputsGiveClearErrors) {
