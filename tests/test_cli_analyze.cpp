@@ -128,7 +128,6 @@ TEST(CliAnalyze, BadInputsGiveClearErrors) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("broken.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got -1"), std::string::npos)
       << r.out;
-  std::filesystem::remove_all(dir);
 }
 
 // Issue 11: an axis whose Euclidean norm overflows is a direction like any other, and a mass
@@ -161,7 +160,6 @@ rotors:
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("heavy.yaml:1: field 'mass_kg': mass must be within [0.0001, 100000] kg, got 1e+308"), std::string::npos)
       << r.out;
-  std::filesystem::remove_all(dir);
 }
 
 // Issue 11: the alpha-hex without rotor 1 (or 4) fails (26) and holds (28). ker F2 then
