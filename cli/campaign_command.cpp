@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "hil/config/campaign_file.hpp"
+#include <yaml-cpp/yaml.h>
+
+#include "analyze_command.hpp"
+#include "drill_command.hpp"
+#include "hil/postrun/html.hpp"
 #include "hil/launch/campaign.hpp"
+#include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/postrun/campaign_table.hpp"
 #include "hil/postrun/run_summary.hpp"
@@ -35,7 +42,7 @@ std::string rotors_text(const std::vector<int>& r) {
 // The table on stdout, campaign.csv and campaign.json; the exit status.
 int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, const std::string& dir,
                     const std::vector<launch::CampaignDrill>& drills, const std::vector<nlohmann::json>& reports, int parallel,
-                    double wall_s) {
+                    double wall_s, const nlohmann::json& split = nullptr) {
   const std::vector<postrun::CampaignRow> rows = postrun::campaign_rows(drills, reports);
   std::ofstream csv(dir + "/campaign.csv");
   csv << postrun::kCampaignCsvHeader;
@@ -56,9 +63,11 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
                                 {"wall_s", wall_s},
                                 {"sim_s", c.duration_s * static_cast<double>(drills.size())},
                                 {"drills_per_hour", per_hour}};
-  if (wall_s > 0) out["speed"] = speed;  // a merge does not know how the drills were run
+  nlohmann::json speed_out = speed;
+  if (!split.is_null()) speed_out["wall_split"] = split;
+  if (wall_s > 0) out["speed"] = speed_out;  // a merge does not know how the drills were run
   std::ofstream(dir + "/campaign.json") << out.dump(2) << "\n";
-  if (wall_s > 0 && !o.json_path.empty() && !(std::ofstream(o.json_path) << speed.dump(2) << "\n")) {
+  if (wall_s > 0 && !o.json_path.empty() && !(std::ofstream(o.json_path) << speed_out.dump(2) << "\n")) {
     std::cerr << "hil campaign: error: cannot write " << o.json_path << "\n";
   }
   std::printf("%s\n", out["comparison"]["text"].get<std::string>().c_str());
@@ -66,9 +75,156 @@ int report_campaign(const CampaignOptions& o, const config::CampaignFile& c, con
   std::printf("%zu drills, %d disagree with the limit-aware prediction, %d with Def. 6 alone%s\n", drills.size(), disagreements,
               out["def6_disagreements"].get<int>(),
               disagreements ? " (listed above with agrees = NO; see each run's report.html)" : "");
-  if (wall_s > 0) std::printf("%.0f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
+  if (wall_s > 0) std::printf("%.1f s of wall time, %d at a time: %.0f drills per hour\n", wall_s, parallel, per_hour);
+  if (!split.is_null()) {
+    std::printf("wall time: plan and analyses %.2f s, then per drill slot (wall x parallel / drills):\n",
+                split["plan_and_analyses_s"].get<double>());
+    std::printf("  start-up %.3f s (process, configuration, nodes), flight %.3f s, report %.3f s "
+                "(summary, report.json, report.html); medians within a drill: nodes built %.3f s, flight %.3f s, report %.3f s\n",
+                split["startup_s"].get<double>(), split["flight_s"].get<double>(), split["report_s"].get<double>(),
+                split["median_startup_s"].get<double>(), split["median_flight_s"].get<double>(),
+                split["median_report_s"].get<double>());
+  }
   std::cout << dir << "\n";
   return disagreements == 0 ? 0 : 1;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// --in-process: where the campaign's wall time went, per drill slot (wall_s x parallel /
+// drills): flight and report as the drills measured them (summary.json "wall_split"), and
+// start-up the rest (the drill process' start and exit, loading its files, building the
+// nodes).
+nlohmann::json wall_split(const std::vector<launch::CampaignDrill>& drills, int parallel, double wall_s) {
+  std::vector<double> startup, flight, report;
+  for (const launch::CampaignDrill& d : drills) {
+    const nlohmann::json s = postrun::read_json_file(d.run_dir + "/summary.json");
+    if (!s.contains("wall_split")) continue;
+    startup.push_back(s["wall_split"].value("startup_s", 0.0));
+    flight.push_back(s["wall_split"].value("flight_s", 0.0));
+    report.push_back(s["wall_split"].value("report_s", 0.0));
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(drills.size(), 1));
+  const double slot = wall_s * parallel / n;
+  double f = 0, r = 0;
+  for (std::size_t i = 0; i < flight.size(); ++i) {
+    f += flight[i];
+    r += report[i];
+  }
+  f /= n;
+  r /= n;
+  return {{"per_drill_slot_s", slot},    {"startup_s", std::max(0.0, slot - f - r)}, {"flight_s", f}, {"report_s", r},
+          {"median_startup_s", median(startup)}, {"median_flight_s", median(flight)},      {"median_report_s", median(report)}};
+}
+
+// One airframe of an atlas: the base with the swept parameter at `value`.
+struct SweepMember {
+  std::string name;
+  double value = 0.0;
+};
+
+// --family/--sweep: writes each member of the sweep as an airframe file DIR/airframes/NAME.yaml
+// (the base file with the parameter set and its own name) and makes them the campaign's
+// airframes; a member that cannot hover statically is left out, saying so. An error, or "".
+std::string sweep_airframes(const CampaignOptions& o, const std::string& airframes_dir, const std::string& dir,
+                            config::CampaignFile& c, std::vector<SweepMember>& members) {
+  const std::string base = o.base.empty() ? sweep_base(o.family) : o.base;
+  if (base.empty()) return "--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor";
+  const std::string base_path = config::resolve_airframe(base, airframes_dir);
+  config::AirframeFile file = config::load_airframe_file(base_path);
+  if (!file.generator || o.family != config::family_name(file.generator->geometry))
+    return "--base " + file.source + " is not a " + o.family + " generator airframe";
+  const SweepRange s = parse_sweep(o.sweep);
+  const YAML::Node base_yaml = YAML::LoadFile(base_path);
+  fs::create_directories(dir + "/airframes");
+  c.airframes.clear();
+  for (int i = 0; i < s.count(); ++i) {
+    const double v = s.value(i);
+    config::set_generator_parameter(file, s.name, v);  // validated as the loader would
+    char name[96];
+    std::snprintf(name, sizeof name, "%s-%s%g", file.airframe.name.c_str(), s.name.c_str(), v);
+    if (const std::string why = launch::cannot_hover(file, name); !why.empty()) {
+      std::cerr << "hil campaign: atlas: " << name << " left out: " << why << "\n";
+      continue;
+    }
+    YAML::Node y = YAML::Clone(base_yaml);
+    y["name"] = std::string(name);
+    y["description"] = "member of the " + o.family + " sweep " + o.sweep + " of " + file.airframe.name;
+    y["generator"][config::generator_parameter_key(s.name)] = v;
+    const std::string path = dir + "/airframes/" + name + ".yaml";
+    std::ofstream(path) << "# hil campaign --family " << o.family << " --sweep " << o.sweep << "\n" << y << "\n";
+    c.airframes.push_back(path);
+    members.push_back({name, v});
+  }
+  if (members.empty()) return "--sweep " + o.sweep + ": no member of the sweep can hover statically";
+  std::cerr << "hil campaign: atlas of " << members.size() << " " << o.family << " airframes, " << o.sweep << ", from "
+            << file.source << "\n";
+  return "";
+}
+
+// DIR/campaign.html: the campaign's figures and, for an atlas, the recovered fraction of the
+// drills of each member against the swept parameter beside the fractions the analysis
+// predicts (limit-aware, and Def. 6 alone), offline like the drill report.
+void write_campaign_html(const config::CampaignFile& c, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
+                         const std::vector<nlohmann::json>& reports, const std::vector<SweepMember>& members,
+                         const CampaignOptions& o, double wall_s, int parallel) {
+  const std::vector<postrun::CampaignRow> rows = postrun::campaign_rows(drills, reports);
+  postrun::HtmlReport h;
+  h.title = "Campaign " + c.name + (members.empty() ? "" : ": robustness atlas, " + o.family + " " + o.sweep);
+  int recovered = 0, disagree = 0;
+  for (const postrun::CampaignRow& r : rows) {
+    recovered += r.verdict == "recovered" ? 1 : 0;
+    disagree += r.agrees_limit_aware ? 0 : 1;
+  }
+  h.verdict = disagree == 0 ? "agrees with the analysis" : std::to_string(disagree) + " disagree with the analysis";
+  h.summary = {{"drills", std::to_string(drills.size())},
+               {"recovered", std::to_string(recovered)},
+               {"disagree with the limit-aware prediction", std::to_string(disagree)},
+               {"wall time", postrun::fmt("%.1f s", wall_s) + ", " + std::to_string(parallel) + " at a time" +
+                                 (o.in_process ? ", in process" : "")},
+               {"drills per hour", postrun::fmt("%.0f", wall_s > 0 ? 3600.0 * static_cast<double>(drills.size()) / wall_s : 0.0)},
+               {"losses, seeds", std::string(c.single ? "single" : "") + (c.pairs ? " pairs" : "") + ", " +
+                                     std::to_string(c.seeds.size()) + " seed(s), " + postrun::fmt("%g s", c.duration_s) +
+                                     " each"}};
+  if (!members.empty()) {
+    postrun::Plot p;
+    const std::string swept = o.sweep.substr(0, o.sweep.find('='));
+    p.title = "Recovered fraction against " + swept + " (" + std::to_string(drills.size()) + " drills)";
+    p.y_label = "fraction of drills";
+    const std::string key = config::generator_parameter_key(swept);  // its unit is in its name
+    p.x_label = swept + (key.ends_with("_deg") ? " [deg]" : key.ends_with("_m") ? " [m]" : "");
+    postrun::Series flown{"recovered (closed loop)", {}, {}};
+    postrun::Series limit{"predicted: limit-aware", {}, {}};
+    postrun::Series def6{"predicted: Def. 6", {}, {}};
+    for (const SweepMember& m : members) {
+      int n = 0, rec = 0, lim = 0, d6 = 0;
+      for (const postrun::CampaignRow& r : rows) {
+        if (r.drill->airframe != m.name) continue;
+        ++n;
+        rec += r.verdict == "recovered" ? 1 : 0;
+        lim += r.drill->limit_verdict == core::LimitVerdict::kRecoverable ? 1 : 0;
+        d6 += r.drill->predicted_hoverable ? 1 : 0;
+      }
+      if (n == 0) continue;
+      for (const auto& [s, k] : {std::pair{&flown, rec}, std::pair{&limit, lim}, std::pair{&def6, d6}}) {
+        s->t_s.push_back(m.value);
+        s->y.push_back(static_cast<double>(k) / n);
+      }
+      h.events.push_back(postrun::fmt("%8g", m.value) + "  " + m.name + ": " + std::to_string(rec) + " of " + std::to_string(n) +
+                         " recovered, " + std::to_string(lim) + " predicted (limit-aware), " + std::to_string(d6) + " (Def. 6)");
+    }
+    p.series = {flown, limit, def6};
+    h.plots.push_back(p);
+  }
+  for (const postrun::CampaignRow& r : rows) {
+    if (!r.agrees_limit_aware)
+      h.events.push_back("disagrees: " + r.drill->name + " " + r.verdict + ", predicted " + core::to_string(r.drill->limit_verdict));
+  }
+  std::ofstream(dir + "/campaign.html") << postrun::render_html(h);
 }
 
 // Shell words: 'text' with every ' closed, escaped and reopened.
@@ -82,7 +238,7 @@ std::string quoted(const std::string& s) {
 // drill on stdout, for a job runner (GNU parallel, a Slurm array, a CI matrix); then
 // `hil campaign merge DIR` builds the table.
 int list_campaign(const std::string& file, const std::string& dir, const std::vector<launch::CampaignDrill>& drills,
-                  const std::string& data_root, const SecureRun& secure) {
+                  const std::string& data_root, const SecureRun& secure, bool in_process) {
   std::error_code ec;
   fs::copy_file(file, dir + "/campaign.yaml", fs::copy_options::overwrite_existing, ec);
   if (ec) return error("cannot copy " + file + " to " + dir + "/campaign.yaml: " + ec.message());
@@ -91,7 +247,7 @@ int list_campaign(const std::string& file, const std::string& dir, const std::ve
     std::cout << "HIL_HOME=" << quoted(data_root) << " " << quoted(self) << " drill " << quoted(d.drill_path) << " --run-dir "
               << quoted(d.run_dir) << " --quiet";
     for (const std::string& a : secure.drill_args()) std::cout << " " << quoted(a);
-    std::cout << "\n";
+    std::cout << (in_process ? " --in-process\n" : "\n");
   }
   std::cerr << "hil campaign: " << drills.size() << " drill commands; when they have run: hil campaign merge " << dir << "\n";
   return 0;
@@ -154,6 +310,17 @@ void add_campaign_command(CLI::App& app, CampaignOptions& o) {
   cmd->add_option("--parallel", o.parallel, "Drills at once (default: the file's)")->check(CLI::Range(1, 64));
   add_secure_options(cmd, o.secure);
   add_controller_options(cmd, o.controller);
+  cmd->add_flag("--in-process", o.in_process,
+                "Every drill in the in-process lane (hil drill --in-process: lockstep SIL, the nodes in one process,\n"
+                "no DDS); the output splits the wall time into start-up, flight and report");
+  cmd->add_option("--family", o.family,
+                  "A robustness atlas: the drills' airframes are the members of a generator sweep of this family\n"
+                  "(hexarotor, tilted_multirotor, dual_tilt_hexarotor) in place of the file's; with --sweep");
+  cmd->add_option("--sweep", o.sweep,
+                  "The atlas' swept parameter, NAME=START:STOP:STEP (angles in degrees, e.g. beta=-60:60:5), as\n"
+                  "hil analyze --sweep; campaign.html plots the recovered fraction against it beside the prediction");
+  cmd->add_option("--base", o.base,
+                  "The atlas' base airframe, whose other parameters stay (default: tilt-hex, tilted-quad, fast-hex)");
   cmd->add_option("--json", o.json_path, "Also write the speed figures (wall_s, drills_per_hour, ...) as one JSON object here");
   cmd->add_option("--keep-logs", o.keep_logs,
                   "disagreeing (default): keep the run log (run.hlog) of each drill that disagrees with a prediction or was\n"
@@ -182,23 +349,40 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     return error(e.what());
   }
   if (const std::string why = apply_controller_option(o.controller, c.controller); !why.empty()) return error(why);
+  if (o.family.empty() != o.sweep.empty()) return error("an atlas needs both --family and --sweep");
+  if (!o.sweep.empty() && o.list) return error("--sweep: not with --list (the drills' airframes are made in the run directory)");
   config::RunConfig secure_probe;  // the campaign's nodes, to check their security files once
   secure_probe.wiring = c.wiring;
   if (const std::string why = apply_secure_run(o.secure, secure_probe); !why.empty()) return error(why);
+  if (o.in_process) {
+    secure_probe.controller_command = c.controller.command;
+    if (const std::string why = launch::in_process_refusal(secure_probe); !why.empty()) return error(c.name + ": " + why);
+  }
+  const auto plan_t0 = std::chrono::steady_clock::now();
   std::string dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);
+  std::vector<SweepMember> members;
+  if (!o.sweep.empty()) {
+    try {
+      if (const std::string e = sweep_airframes(o, airframes_dir, dir, c, members); !e.empty()) return error(e);
+    } catch (const config::ConfigError& e) {
+      return error(e.what());
+    }
+  }
   std::vector<launch::CampaignDrill> drills;
   if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
-  if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure);
+  if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure, o.in_process);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;
+  // The plan's analyses count in the campaign's wall time (in process they are a part worth saying).
+  const double plan_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - plan_t0).count();
   std::cerr << "hil campaign: " << c.name << ": " << drills.size() << " drills, " << parallel << " at a time, "
             << config::to_string(c.wiring) << ", " << c.duration_s << " s each\n";
   std::vector<nlohmann::json> reports(drills.size());
   std::size_t done = 0;
   std::size_t logs_dropped = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string failed = launch::run_campaign_drills(drills, parallel, dir, o.secure.drill_args(), [&](std::size_t i, const launch::Child& child) {
+  const auto on_done = [&](std::size_t i, const launch::Child& child) {
     const launch::CampaignDrill& d = drills[i];
     reports[i] = postrun::read_json_file(d.run_dir + "/report.json");
     logs_dropped += drop_log_if_agreeing(o, d, reports[i]) ? 1 : 0;
@@ -208,12 +392,33 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     std::fprintf(stderr, "  [%zu/%zu] %-26s %-10s predicted %-13s limit-aware %-20s %6.0f s\n", done, drills.size(),
                  d.name.c_str(), verdict.c_str(), d.predicted_hoverable ? "hoverable" : "not hoverable",
                  core::to_string(d.limit_verdict), wall);
-  });
+  };
+  // In process: each drill `hil drill FILE --in-process` in a child forked from here, which
+  // starts with the analyses computed once here for all.
+  const auto in_process_drill = [&](std::size_t i) {
+    DrillOptions d;
+    d.drill = drills[i].drill_path;
+    d.run_dir = drills[i].run_dir;
+    d.quiet = true;
+    d.in_process = true;
+    return run_drill(d, airframes_dir, data_root + "/drills");
+  };
+  if (o.in_process) launch::warm_analyses(c.airframes, c.stop_opposite);
+  const double warm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string failed = o.in_process ? launch::fork_campaign_drills(drills, parallel, dir, in_process_drill, on_done)
+                                          : launch::run_campaign_drills(drills, parallel, dir, o.secure.drill_args(), on_done);
   if (!failed.empty()) return error(failed);
   std::fprintf(stderr, "hil campaign: run logs kept: %zu of %zu drills (%s)\n", drills.size() - logs_dropped, drills.size(),
                o.keep_logs == "all" ? "--keep-logs all" : "those that disagree with a prediction or were lost; --keep-logs all keeps every one");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return report_campaign(o, c, dir, drills, reports, parallel, wall_s);
+  nlohmann::json split = nullptr;
+  if (o.in_process) {
+    split = wall_split(drills, parallel, wall_s - warm_s);
+    split["plan_and_analyses_s"] = plan_s + warm_s;
+  }
+  const int status = report_campaign(o, c, dir, drills, reports, parallel, wall_s + plan_s, split);
+  write_campaign_html(c, dir, drills, reports, members, o, wall_s + plan_s, parallel);
+  return status;
 }
 
 }  // namespace hil::cli
