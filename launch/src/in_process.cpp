@@ -13,7 +13,7 @@
 #include "hil/controller/controller_node.hpp"
 #include "hil/ground_station/ground_station.hpp"
 #include "hil/node/in_process.hpp"
-#include "plant_node.hpp"
+#include "hil/plant/plant_node.hpp"
 
 namespace hil::launch {
 
