@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
+#include <functional>
 #include <regex>
+#include <type_traits>
 
 #include "fault_yaml.hpp"
 #include "yaml_fields.hpp"
@@ -49,6 +51,219 @@ std::vector<int> read_node_ids(const Map& m, const std::string& key) {
   return ids;
 }
 
+// One row per key of config.yaml, in the file's order: how the key is read and checked, and
+// how it is written. The unknown-key check, the load and the save all walk this table; a
+// row may check against the rows before it (the rates against control_rate_hz). `read` is
+// called whether or not the key is there (a required key fails when absent).
+struct Field {
+  const char* key;
+  std::function<void(const Map&, const char*, RunConfig&)> read;
+  std::function<void(YAML::Emitter&, const char*, const RunConfig&)> write;
+};
+
+// A number member (double, int, or whole number): `check` returns what is wrong ("" if fine).
+template <class T>
+Field number(const char* key, T RunConfig::*member, std::function<std::string(double, const RunConfig&)> check, bool required = false) {
+  return {key,
+          [=](const Map& m, const char* k, RunConfig& c) {
+            if (!required && !m.has(k)) return;
+            const double v = m.number(k);
+            if (const std::string why = check(v, c); !why.empty()) fail(m.where(k), why);
+            c.*member = static_cast<T>(v);
+          },
+          [=](YAML::Emitter& e, const char* k, const RunConfig& c) { e << YAML::Key << k << YAML::Value << c.*member; }};
+}
+
+bool whole(double v) { return v == std::floor(v); }
+std::string unless(bool ok, const std::string& why) { return ok ? "" : why; }
+
+// A flag; `always` false: written only when set (runs without it unchanged).
+Field flag(const char* key, bool RunConfig::*member, bool always = true) {
+  return {key,
+          [=](const Map& m, const char* k, RunConfig& c) {
+            if (m.has(k)) c.*member = m.get(k).as<bool>();
+          },
+          [=](YAML::Emitter& e, const char* k, const RunConfig& c) {
+            if (always || c.*member) e << YAML::Key << k << YAML::Value << c.*member;
+          }};
+}
+
+// A text; `check` as for numbers; not written when empty unless `always`.
+Field text(const char* key, std::string RunConfig::*member, bool required = false, bool always = false,
+           std::function<std::string(const std::string&)> check = nullptr) {
+  return {key,
+          [=](const Map& m, const char* k, RunConfig& c) {
+            if (!required && !m.has(k)) return;
+            c.*member = m.text(k);
+            if (check) {
+              if (const std::string why = check(c.*member); !why.empty()) fail(m.where(k), why);
+            }
+          },
+          [=](YAML::Emitter& e, const char* k, const RunConfig& c) {
+            if (always || !(c.*member).empty()) e << YAML::Key << k << YAML::Value << c.*member;
+          }};
+}
+
+Field vec3(const char* key, Eigen::Vector3d RunConfig::*member) {
+  return {key,
+          [=](const Map& m, const char* k, RunConfig& c) {
+            if (m.has(k)) c.*member = m.vec3(k);
+          },
+          [=](YAML::Emitter& e, const char* k, const RunConfig& c) { emit_vec(e, k, c.*member); }};
+}
+
+Field quaternion(const char* key, Eigen::Quaterniond RunConfig::*member) {
+  return {key,
+          [=](const Map& m, const char* k, RunConfig& c) {
+            if (m.has(k)) c.*member = read_quaternion(m, k);
+          },
+          [=](YAML::Emitter& e, const char* k, const RunConfig& c) {
+            const Eigen::Quaterniond& q = c.*member;
+            emit_vec(e, k, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+          }};
+}
+
+// A list (of node names, node ids, rotors) written in flow style, and only when not empty.
+template <class T>
+Field list(const char* key, std::vector<T> RunConfig::*member, std::function<std::vector<T>(const Map&, const char*, const RunConfig&)> read,
+           int written_offset = 0) {
+  return {key,
+          [=](const Map& m, const char* k, RunConfig& c) {
+            if (m.has(k)) c.*member = read(m, k, c);
+          },
+          [=](YAML::Emitter& e, const char* k, const RunConfig& c) {
+            if ((c.*member).empty()) return;
+            e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq;
+            for (const T& v : c.*member) {
+              if constexpr (std::is_same_v<T, int>) {
+                e << v + written_offset;
+              } else {
+                e << v;
+              }
+            }
+            e << YAML::EndSeq;
+          }};
+}
+
+std::vector<std::string> read_remote_nodes(const Map& m, const char* key, const RunConfig&) {
+  const YAML::Node r = m.get(key);
+  if (!r.IsSequence()) fail(m.where(key), "expected a list of node names");
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const std::string n = r[i].IsScalar() ? r[i].as<std::string>() : "";
+    require(n == "controller" || n == "can_bridge" || n == "ground_station", m.where(key),
+            "entry " + std::to_string(i + 1) + ": '" + n + "' is not controller, can_bridge or ground_station");
+    names.push_back(n);
+  }
+  return names;
+}
+
+std::vector<int> read_hil_rotors(const Map& m, const char* key, const RunConfig& c) {
+  require(c.wiring == Wiring::kHil, m.where(key), "applies to HIL runs only (wiring: hil): SIL has no ESCs");
+  return read_rotor_numbers(m.get(key), m.where(key), core::kMaxRotors, true);
+}
+
+bool valid_motor_wiring(const std::string& w) {
+  if (w.empty()) return true;
+  if (!std::regex_match(w, std::regex(R"(tcp:\d{1,3}(\.\d{1,3}){3}:\d{1,5})"))) return false;
+  const int port = std::stoi(w.substr(w.rfind(':') + 1));
+  return port >= 1 && port <= 65535;
+}
+
+const std::vector<Field>& run_config_fields() {
+  using C = RunConfig;
+  static const std::vector<Field> fields = {
+      text("airframe", &C::airframe_path, true, true),
+      text("manoeuvre", &C::manoeuvre, false, true),
+      text("run_dir", &C::run_dir, true, true),
+      number("domain_id", &C::domain_id,
+             [](double v, const C&) { return unless(v >= 0 && v <= 232 && whole(v), "DDS domain id must be a whole number 0-232, got " + fmt(v)); },
+             true),
+      {"time_mode", [](const Map& m, const char* k, C& c) { c.time_mode = read_time_mode(m, k); },
+       [](YAML::Emitter& e, const char* k, const C& c) { e << YAML::Key << k << YAML::Value << to_string(c.time_mode); }},
+      flag("realtime_override", &C::realtime_override, false),
+      {"wiring", [](const Map& m, const char* k, C& c) { if (m.has(k)) c.wiring = read_wiring(m, k); },
+       [](YAML::Emitter& e, const char* k, const C& c) { e << YAML::Key << k << YAML::Value << to_string(c.wiring); }},
+      number("duration_s", &C::duration_s,
+             [](double v, const C&) { return unless(v > 0 && v <= 86400, "must be in (0, 86400] s, got " + fmt(v)); }, true),
+      number("seed", &C::seed, [](double v, const C&) { return unless(v >= 0 && whole(v), "must be a whole number >= 0"); }),
+      number("control_rate_hz", &C::control_rate_hz, [](double v, const C&) { return unless(v >= 10 && v <= 10000, "must be 10-10000 Hz"); }),
+      number("physics_rate_hz", &C::physics_rate_hz,
+             [](double v, const C& c) {
+               const double ratio = v / c.control_rate_hz;
+               return unless(v >= 1000 && std::abs(ratio - std::round(ratio)) < 1e-9,
+                             "must be >= 1000 Hz and a whole multiple of control_rate_hz, got " + fmt(v));
+             }),
+      number("ground_z_m", &C::ground_z_m, [](double, const C&) { return std::string(); }),
+      vec3("p0_W_m", &C::p0_W_m),
+      vec3("v0_W_mps", &C::v0_W_mps),
+      quaternion("q0_WB", &C::q0_WB),
+      vec3("omega0_B_radps", &C::omega0_B_radps),
+      flag("start_at_hover_speed", &C::start_at_hover_speed),
+      vec3("p_ref_W_m", &C::p_ref_W_m),
+      quaternion("q_ref_WR", &C::q_ref_WR),
+      number("sensor_rate_hz", &C::sensor_rate_hz,
+             [](double v, const C& c) { return unless(v > 0 && v <= c.control_rate_hz, "must be > 0 and at most control_rate_hz"); }),
+      number("sensor_delay_s", &C::sensor_delay_s, [](double v, const C&) { return unless(v >= 0 && v < 0.5, "must be in [0, 0.5) s"); }),
+      number("sensor_noise_scale", &C::sensor_noise_scale, [](double v, const C&) { return unless(v >= 0, "must be >= 0"); }),
+      number("motor_quantization_bits", &C::motor_quantization_bits,
+             [](double v, const C&) { return unless(v >= 0 && v <= 24 && whole(v), "must be 0-24"); }),
+      flag("motor_noise", &C::motor_noise),
+      text("can_iface", &C::can_iface, false, true,
+           [](const std::string& v) { return unless(!v.empty() && v.size() < 16, "must be an interface name (1-15 characters)"); }),
+      number("bridge_node_id", &C::bridge_node_id,
+             [](double v, const C&) { return unless(v >= 1 && v <= 127, "DroneCAN node ids are 1-127"); }),
+      number("esc_node_id_base", &C::esc_node_id_base,
+             [](double v, const C&) { return unless(v >= 1 && v + 15 <= 127, "ESC node ids base..base+15 must be within 1-127"); }),
+      flag("raw_command", &C::raw_command),
+      number("esc_status_rate_hz", &C::esc_status_rate_hz,
+             [](double v, const C& c) { return unless(v > 0 && v <= c.control_rate_hz, "must be > 0 and at most control_rate_hz"); }),
+      text("motor_wiring", &C::motor_wiring, false, false, [](const std::string& v) {  // SIL logs unchanged
+        return unless(valid_motor_wiring(v), "must be tcp:ADDR:PORT (an IPv4 address, port 1-65535), or absent for the run's Unix socket, got '" +
+                                                 v + "'");
+      }),
+      text("security_dir", &C::security_dir, false, false, [](const std::string& v) {  // insecure logs unchanged
+        return unless(v.empty() || v[0] == '/',
+                      "must be an absolute path (a directory made by `hil security init`), or absent for no DDS Security, got '" + v + "'");
+      }),
+      list<std::string>("remote_nodes", &C::remote_nodes, read_remote_nodes),  // single-host logs unchanged
+      list<int>("esc_command_sources", &C::esc_command_sources,
+                [](const Map& m, const char* k, const C&) { return read_node_ids(m, k); }),
+      list<int>("unwired_rotors", &C::unwired_rotors, read_hil_rotors, 1),  // runs with every ESC wired unchanged
+      list<int>("foreign_escs", &C::foreign_escs, read_hil_rotors, 1),
+      text("controller_command", &C::controller_command),  // runs of hil-controller unchanged
+      text("controller_version", &C::controller_version),
+      number("peer_timeout_s", &C::peer_timeout_s, [](double v, const C&) { return unless(v > 0 && v <= 600, "must be in (0, 600] s"); }),
+      number("ready_timeout_s", &C::ready_timeout_s,
+             [](double v, const C&) { return unless(v >= 1 && v <= 3600, "must be in [1, 3600] s"); }),
+      number("discovery_announcement_s", &C::discovery_announcement_s,
+             [](double v, const C&) { return unless(v >= 0.05 && v <= 60, "must be in [0.05, 60] s"); }),
+      flag("ground_station", &C::ground_station),
+      flag("replay", &C::replay, false),
+      text("drill", &C::drill),
+      {"stop_opposite", [](const Map& m, const char* k, C& c) { if (m.has(k)) { read_stop_opposite(m, k); c.stop_opposite = m.text(k); } },
+       text("stop_opposite", &C::stop_opposite).write},
+      {"failsafe_allocation",
+       [](const Map& m, const char* k, C& c) { if (m.has(k)) { read_allocation(m, k); c.failsafe_allocation = m.text(k); } },
+       text("failsafe_allocation", &C::failsafe_allocation).write},
+      flag("hold_position_on_failure", &C::hold_position_on_failure),
+      {"faults",
+       [](const Map& m, const char* k, C& c) {
+         if (!m.has(k)) return;
+         const YAML::Node f = m.get(k);
+         if (!f.IsSequence()) fail(m.where(k), "expected a list of faults");
+         for (std::size_t i = 0; i < f.size(); ++i)
+           c.faults.push_back(read_fault(f[i], m.source(), std::string(k) + "[" + std::to_string(i) + "]", core::kMaxRotors));
+       },
+       [](YAML::Emitter& e, const char* k, const C& c) {
+         e << YAML::Key << k << YAML::Value << YAML::BeginSeq;
+         for (const Fault& f : c.faults) emit_fault(e, f);
+         e << YAML::EndSeq;
+       }},
+  };
+  return fields;
+}
+
 }  // namespace
 
 RunConfig load_run_config(const std::string& path) {
@@ -60,160 +275,11 @@ RunConfig load_run_config(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
-  const Map m(root, path, "",
-              {"airframe",
-               "manoeuvre",
-               "run_dir",
-               "domain_id",
-               "time_mode",
-               "wiring",
-               "duration_s",
-               "seed",
-               "control_rate_hz",
-               "physics_rate_hz",
-               "ground_z_m",
-               "p0_W_m",
-               "v0_W_mps",
-               "q0_WB",
-               "omega0_B_radps",
-               "start_at_hover_speed",
-               "p_ref_W_m",
-               "q_ref_WR",
-               "sensor_rate_hz",
-               "sensor_delay_s",
-               "sensor_noise_scale",
-               "motor_quantization_bits",
-               "motor_noise",
-               "peer_timeout_s",
-               "ready_timeout_s",
-               "discovery_announcement_s",
-               "ground_station",
-               "replay",
-               "can_iface",
-               "bridge_node_id",
-               "esc_node_id_base",
-               "raw_command",
-               "esc_status_rate_hz",
-               "motor_wiring",
-               "security_dir",
-               "remote_nodes",
-               "esc_command_sources",
-               "unwired_rotors",
-               "foreign_escs",
-               "controller_command",
-               "controller_version",
-               "drill",
-               "faults",
-               "stop_opposite",
-               "hold_position_on_failure",
-               "failsafe_allocation",
-               "realtime_override"});
+  std::vector<std::string> keys;
+  for (const Field& f : run_config_fields()) keys.push_back(f.key);
+  const Map m(root, path, "", keys);
   RunConfig c;
-  c.airframe_path = m.text("airframe");
-  c.manoeuvre = m.has("manoeuvre") ? m.text("manoeuvre") : c.manoeuvre;
-  c.run_dir = m.text("run_dir");
-  const double domain = m.number("domain_id");
-  require(domain >= 0 && domain <= 232 && domain == std::floor(domain), m.where("domain_id"),
-          "DDS domain id must be a whole number 0-232, got " + fmt(domain));
-  c.domain_id = static_cast<std::uint32_t>(domain);
-  c.time_mode = read_time_mode(m, "time_mode");
-  if (m.has("realtime_override")) c.realtime_override = m.get("realtime_override").as<bool>();
-  if (m.has("wiring")) c.wiring = read_wiring(m, "wiring");
-  c.duration_s = m.number("duration_s");
-  require(c.duration_s > 0 && c.duration_s <= 86400, m.where("duration_s"), "must be in (0, 86400] s, got " + fmt(c.duration_s));
-  const double seed = m.number_or("seed", 1);
-  require(seed >= 0 && seed == std::floor(seed), m.where("seed"), "must be a whole number >= 0");
-  c.seed = static_cast<std::uint64_t>(seed);
-  c.control_rate_hz = m.number_or("control_rate_hz", c.control_rate_hz);
-  require(c.control_rate_hz >= 10 && c.control_rate_hz <= 10000, m.where("control_rate_hz"), "must be 10-10000 Hz");
-  c.physics_rate_hz = m.number_or("physics_rate_hz", c.physics_rate_hz);
-  const double ratio = c.physics_rate_hz / c.control_rate_hz;
-  require(c.physics_rate_hz >= 1000 && std::abs(ratio - std::round(ratio)) < 1e-9, m.where("physics_rate_hz"),
-          "must be >= 1000 Hz and a whole multiple of control_rate_hz, got " + fmt(c.physics_rate_hz));
-  c.ground_z_m = m.number_or("ground_z_m", c.ground_z_m);
-  if (m.has("p0_W_m")) c.p0_W_m = m.vec3("p0_W_m");
-  if (m.has("v0_W_mps")) c.v0_W_mps = m.vec3("v0_W_mps");
-  if (m.has("q0_WB")) c.q0_WB = read_quaternion(m, "q0_WB");
-  if (m.has("omega0_B_radps")) c.omega0_B_radps = m.vec3("omega0_B_radps");
-  if (m.has("start_at_hover_speed")) c.start_at_hover_speed = m.get("start_at_hover_speed").as<bool>();
-  if (m.has("p_ref_W_m")) c.p_ref_W_m = m.vec3("p_ref_W_m");
-  if (m.has("q_ref_WR")) c.q_ref_WR = read_quaternion(m, "q_ref_WR");
-  c.sensor_rate_hz = m.number_or("sensor_rate_hz", c.sensor_rate_hz);
-  require(c.sensor_rate_hz > 0 && c.sensor_rate_hz <= c.control_rate_hz, m.where("sensor_rate_hz"),
-          "must be > 0 and at most control_rate_hz");
-  c.sensor_delay_s = m.number_or("sensor_delay_s", c.sensor_delay_s);
-  require(c.sensor_delay_s >= 0 && c.sensor_delay_s < 0.5, m.where("sensor_delay_s"), "must be in [0, 0.5) s");
-  c.sensor_noise_scale = m.number_or("sensor_noise_scale", c.sensor_noise_scale);
-  require(c.sensor_noise_scale >= 0, m.where("sensor_noise_scale"), "must be >= 0");
-  const double bits = m.number_or("motor_quantization_bits", c.motor_quantization_bits);
-  require(bits >= 0 && bits <= 24 && bits == std::floor(bits), m.where("motor_quantization_bits"), "must be 0-24");
-  c.motor_quantization_bits = static_cast<int>(bits);
-  if (m.has("motor_noise")) c.motor_noise = m.get("motor_noise").as<bool>();
-  if (m.has("can_iface")) c.can_iface = m.text("can_iface");
-  require(!c.can_iface.empty() && c.can_iface.size() < 16, m.where("can_iface"), "must be an interface name (1-15 characters)");
-  c.bridge_node_id = static_cast<int>(m.number_or("bridge_node_id", c.bridge_node_id));
-  require(c.bridge_node_id >= 1 && c.bridge_node_id <= 127, m.where("bridge_node_id"), "DroneCAN node ids are 1-127");
-  c.esc_node_id_base = static_cast<int>(m.number_or("esc_node_id_base", c.esc_node_id_base));
-  require(c.esc_node_id_base >= 1 && c.esc_node_id_base + 15 <= 127, m.where("esc_node_id_base"),
-          "ESC node ids base..base+15 must be within 1-127");
-  if (m.has("raw_command")) c.raw_command = m.get("raw_command").as<bool>();
-  if (m.has("motor_wiring")) c.motor_wiring = m.text("motor_wiring");
-  const auto wiring_port = [](const std::string& w) { return std::stoi(w.substr(w.rfind(':') + 1)); };
-  require(c.motor_wiring.empty() || (std::regex_match(c.motor_wiring, std::regex(R"(tcp:\d{1,3}(\.\d{1,3}){3}:\d{1,5})")) &&
-                                     wiring_port(c.motor_wiring) >= 1 && wiring_port(c.motor_wiring) <= 65535),
-          m.where("motor_wiring"), "must be tcp:ADDR:PORT (an IPv4 address, port 1-65535), or absent for the run's Unix socket, got '" +
-              c.motor_wiring + "'");
-  if (m.has("security_dir")) c.security_dir = m.text("security_dir");
-  require(c.security_dir.empty() || c.security_dir[0] == '/', m.where("security_dir"),
-          "must be an absolute path (a directory made by `hil security init`), or absent for no DDS Security, got '" +
-              c.security_dir + "'");
-  if (m.has("remote_nodes")) {
-    const YAML::Node r = m.get("remote_nodes");
-    if (!r.IsSequence()) fail(m.where("remote_nodes"), "expected a list of node names");
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      const std::string n = r[i].IsScalar() ? r[i].as<std::string>() : "";
-      require(n == "controller" || n == "can_bridge" || n == "ground_station", m.where("remote_nodes"),
-              "entry " + std::to_string(i + 1) + ": '" + n + "' is not controller, can_bridge or ground_station");
-      c.remote_nodes.push_back(n);
-    }
-  }
-  if (m.has("esc_command_sources")) c.esc_command_sources = read_node_ids(m, "esc_command_sources");
-  for (const auto& [key, rotors] : {std::pair{"unwired_rotors", &c.unwired_rotors}, std::pair{"foreign_escs", &c.foreign_escs}}) {
-    if (!m.has(key)) continue;
-    require(c.wiring == Wiring::kHil, m.where(key), "applies to HIL runs only (wiring: hil): SIL has no ESCs");
-    *rotors = read_rotor_numbers(m.get(key), m.where(key), core::kMaxRotors, true);
-  }
-  if (m.has("controller_command")) c.controller_command = m.text("controller_command");
-  if (m.has("controller_version")) c.controller_version = m.text("controller_version");
-  c.esc_status_rate_hz = m.number_or("esc_status_rate_hz", c.esc_status_rate_hz);
-  require(c.esc_status_rate_hz > 0 && c.esc_status_rate_hz <= c.control_rate_hz, m.where("esc_status_rate_hz"),
-          "must be > 0 and at most control_rate_hz");
-  c.peer_timeout_s = m.number_or("peer_timeout_s", c.peer_timeout_s);
-  require(c.peer_timeout_s > 0 && c.peer_timeout_s <= 600, m.where("peer_timeout_s"), "must be in (0, 600] s");
-  c.ready_timeout_s = m.number_or("ready_timeout_s", c.ready_timeout_s);
-  require(c.ready_timeout_s >= 1 && c.ready_timeout_s <= 3600, m.where("ready_timeout_s"), "must be in [1, 3600] s");
-  c.discovery_announcement_s = m.number_or("discovery_announcement_s", c.discovery_announcement_s);
-  require(c.discovery_announcement_s >= 0.05 && c.discovery_announcement_s <= 60, m.where("discovery_announcement_s"),
-          "must be in [0.05, 60] s");
-  if (m.has("ground_station")) c.ground_station = m.get("ground_station").as<bool>();
-  if (m.has("replay")) c.replay = m.get("replay").as<bool>();
-  if (m.has("drill")) c.drill = m.text("drill");
-  if (m.has("faults")) {
-    const YAML::Node f = m.get("faults");
-    if (!f.IsSequence()) fail(m.where("faults"), "expected a list of faults");
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      c.faults.push_back(read_fault(f[i], path, "faults[" + std::to_string(i) + "]", core::kMaxRotors));
-    }
-  }
-  if (m.has("stop_opposite")) {
-    read_stop_opposite(m, "stop_opposite");
-    c.stop_opposite = m.text("stop_opposite");
-  }
-  if (m.has("hold_position_on_failure")) c.hold_position_on_failure = m.get("hold_position_on_failure").as<bool>();
-  if (m.has("failsafe_allocation")) {
-    read_allocation(m, "failsafe_allocation");
-    c.failsafe_allocation = m.text("failsafe_allocation");
-  }
+  for (const Field& f : run_config_fields()) f.read(m, f.key, c);
   if (const std::string why = foreign_esc_conflict(c); !why.empty()) fail(m.where("foreign_escs"), why);
   return c;
 }
@@ -248,69 +314,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap;
-  e << YAML::Key << "airframe" << YAML::Value << c.airframe_path;
-  e << YAML::Key << "manoeuvre" << YAML::Value << c.manoeuvre;
-  e << YAML::Key << "run_dir" << YAML::Value << c.run_dir;
-  e << YAML::Key << "domain_id" << YAML::Value << c.domain_id;
-  e << YAML::Key << "time_mode" << YAML::Value << to_string(c.time_mode);
-  if (c.realtime_override) e << YAML::Key << "realtime_override" << YAML::Value << true;
-  e << YAML::Key << "wiring" << YAML::Value << to_string(c.wiring);
-  e << YAML::Key << "duration_s" << YAML::Value << c.duration_s;
-  e << YAML::Key << "seed" << YAML::Value << c.seed;
-  e << YAML::Key << "control_rate_hz" << YAML::Value << c.control_rate_hz;
-  e << YAML::Key << "physics_rate_hz" << YAML::Value << c.physics_rate_hz;
-  e << YAML::Key << "ground_z_m" << YAML::Value << c.ground_z_m;
-  emit_vec(e, "p0_W_m", c.p0_W_m);
-  emit_vec(e, "v0_W_mps", c.v0_W_mps);
-  emit_vec(e, "q0_WB", Eigen::Vector4d(c.q0_WB.w(), c.q0_WB.x(), c.q0_WB.y(), c.q0_WB.z()));
-  emit_vec(e, "omega0_B_radps", c.omega0_B_radps);
-  e << YAML::Key << "start_at_hover_speed" << YAML::Value << c.start_at_hover_speed;
-  emit_vec(e, "p_ref_W_m", c.p_ref_W_m);
-  emit_vec(e, "q_ref_WR", Eigen::Vector4d(c.q_ref_WR.w(), c.q_ref_WR.x(), c.q_ref_WR.y(), c.q_ref_WR.z()));
-  e << YAML::Key << "sensor_rate_hz" << YAML::Value << c.sensor_rate_hz;
-  e << YAML::Key << "sensor_delay_s" << YAML::Value << c.sensor_delay_s;
-  e << YAML::Key << "sensor_noise_scale" << YAML::Value << c.sensor_noise_scale;
-  e << YAML::Key << "motor_quantization_bits" << YAML::Value << c.motor_quantization_bits;
-  e << YAML::Key << "motor_noise" << YAML::Value << c.motor_noise;
-  e << YAML::Key << "can_iface" << YAML::Value << c.can_iface;
-  e << YAML::Key << "bridge_node_id" << YAML::Value << c.bridge_node_id;
-  e << YAML::Key << "esc_node_id_base" << YAML::Value << c.esc_node_id_base;
-  e << YAML::Key << "raw_command" << YAML::Value << c.raw_command;
-  e << YAML::Key << "esc_status_rate_hz" << YAML::Value << c.esc_status_rate_hz;
-  if (!c.motor_wiring.empty()) e << YAML::Key << "motor_wiring" << YAML::Value << c.motor_wiring;  // SIL logs unchanged
-  if (!c.security_dir.empty()) e << YAML::Key << "security_dir" << YAML::Value << c.security_dir;  // insecure logs unchanged
-  if (!c.remote_nodes.empty()) {  // single-host logs unchanged
-    e << YAML::Key << "remote_nodes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const std::string& n : c.remote_nodes) e << n;
-    e << YAML::EndSeq;
-  }
-  if (!c.esc_command_sources.empty()) {  // logs of runs without an allow-list unchanged
-    e << YAML::Key << "esc_command_sources" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const int n : c.esc_command_sources) e << n;
-    e << YAML::EndSeq;
-  }
-  // Runs with every ESC wired unchanged.
-  for (const auto& [key, rotors] : {std::pair{"unwired_rotors", &c.unwired_rotors}, std::pair{"foreign_escs", &c.foreign_escs}}) {
-    if (rotors->empty()) continue;
-    e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const int r : *rotors) e << r + 1;
-    e << YAML::EndSeq;
-  }
-  // Runs of hil-controller unchanged.
-  if (!c.controller_command.empty()) e << YAML::Key << "controller_command" << YAML::Value << c.controller_command;
-  if (!c.controller_version.empty()) e << YAML::Key << "controller_version" << YAML::Value << c.controller_version;
-  e << YAML::Key << "peer_timeout_s" << YAML::Value << c.peer_timeout_s;
-  e << YAML::Key << "ready_timeout_s" << YAML::Value << c.ready_timeout_s;
-  e << YAML::Key << "discovery_announcement_s" << YAML::Value << c.discovery_announcement_s;
-  e << YAML::Key << "ground_station" << YAML::Value << c.ground_station;
-  if (c.replay) e << YAML::Key << "replay" << YAML::Value << true;
-  if (!c.drill.empty()) e << YAML::Key << "drill" << YAML::Value << c.drill;
-  if (!c.stop_opposite.empty()) e << YAML::Key << "stop_opposite" << YAML::Value << c.stop_opposite;
-  if (!c.failsafe_allocation.empty()) e << YAML::Key << "failsafe_allocation" << YAML::Value << c.failsafe_allocation;
-  e << YAML::Key << "hold_position_on_failure" << YAML::Value << c.hold_position_on_failure;
-  e << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
-  for (const Fault& f : c.faults) emit_fault(e, f);
-  e << YAML::EndSeq;
+  for (const Field& f : run_config_fields()) f.write(e, f.key, c);
   e << YAML::EndMap;
   std::ofstream out(path);
   out << "# hil run configuration (written by hil fly; every node of the run reads it)\n" << e.c_str() << "\n";
