@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hil/config/run_config.hpp"
+#include "hil/config/run_nodes.hpp"
 #include "yaml_fields.hpp"
 
 namespace hil::config::detail {
@@ -65,14 +66,11 @@ inline Fault read_fault(const YAML::Node& node, const std::string& source, const
   }
   if (spec->node) {
     f.node = m.text("node");
-    bool ok = f.node == "controller" || f.node == "can_bridge" || f.node == "ground_station" || f.node == "plant";
-    if (f.node.rfind("esc", 0) == 0 && f.node.size() > 3) {
-      const int k = std::atoi(f.node.c_str() + 3);
-      ok = k >= 1 && k <= n_rotors && f.node == "esc" + std::to_string(k);
-    }
-    require(ok, m.where("node"),
-            "expected controller, can_bridge, ground_station or esc1..esc" + std::to_string(n_rotors) + ", got '" + f.node + "'");
-    require(f.node != "plant", m.where("node"), "the plant owns simulation time and cannot be killed in a drill");
+    const RunNode* n = run_node(f.node);
+    require(n != nullptr && (n->may_be_faulted || f.node == "plant") && esc_rotor(f.node) <= n_rotors, m.where("node"),
+            "expected " + run_nodes_with(&RunNode::may_be_faulted, ", ") + " or esc1..esc" + std::to_string(n_rotors) + ", got '" +
+                f.node + "'");
+    require(n->may_be_faulted, m.where("node"), "the plant owns simulation time and cannot be killed in a drill");
   }
   if (spec->value_key) {
     f.value = m.number(spec->value_key);

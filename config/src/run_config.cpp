@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "fault_yaml.hpp"
+#include "hil/config/run_nodes.hpp"
 #include "yaml_fields.hpp"
 
 namespace hil::config {
@@ -151,8 +152,9 @@ std::vector<std::string> read_remote_nodes(const Map& m, const char* key, const 
   std::vector<std::string> names;
   for (std::size_t i = 0; i < r.size(); ++i) {
     const std::string n = r[i].IsScalar() ? r[i].as<std::string>() : "";
-    require(n == "controller" || n == "can_bridge" || n == "ground_station", m.where(key),
-            "entry " + std::to_string(i + 1) + ": '" + n + "' is not controller, can_bridge or ground_station");
+    const RunNode* node = run_node(n);
+    require(node != nullptr && node->may_be_remote, m.where(key),
+            "entry " + std::to_string(i + 1) + ": '" + n + "' is not " + run_nodes_with(&RunNode::may_be_remote));
     names.push_back(n);
   }
   return names;

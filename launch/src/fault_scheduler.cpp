@@ -4,6 +4,8 @@
 #include <limits>
 #include <utility>
 
+#include "hil/config/run_nodes.hpp"
+
 namespace hil::launch {
 
 namespace {
@@ -17,7 +19,10 @@ std::string outage_text(const config::Fault& f) {
 
 }  // namespace
 
-bool stops_the_clock(const std::string& node) { return node == "controller" || node == "can_bridge"; }
+bool stops_the_clock(const std::string& node) {
+  const config::RunNode* n = config::run_node(node);
+  return n != nullptr && n->stops_the_clock;
+}
 
 FaultScheduler::FaultScheduler(std::vector<config::Fault> faults, std::set<std::string> nodes, std::string babble_iface)
     : faults_(std::move(faults)), nodes_(std::move(nodes)), babble_iface_(std::move(babble_iface)) {}

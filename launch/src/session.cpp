@@ -22,6 +22,7 @@
 #include "hil/launch/prepare.hpp"
 #include "hil/launch/process.hpp"
 #include "hil/config/controller_command.hpp"
+#include "hil/config/run_nodes.hpp"
 #include "hil/dds/dds.hpp"
 #include "hil/node/wiring.hpp"
 
@@ -198,27 +199,24 @@ class Session {
     std::vector<std::string> dds_args = args_;
     const int participant_id = restart ? 16 + restarts_++ % 16 : -1;
     if (restart) dds_args.insert(dds_args.end(), {"--participant-id", std::to_string(participant_id)});
-    if (name == "ground_station") {
-      nodes_[name] = spawn_node(name, "hil-ground-station", dds_args);
-    } else if (name == "can_bridge") {
-      nodes_[name] = spawn_node(name, "hil-can-bridge", dds_args);
-    } else if (name == "controller" && foreign()) {
+    const config::RunNode& node = *config::run_node(name);
+    if (name == "controller" && foreign()) {
       SpawnOptions o = on_host(name);
       ForeignCommand c = foreign_controller(rc_, o.env, participant_id);
       o.env = std::move(c.env);
       const std::vector<std::string> args(c.argv.begin() + 1, c.argv.end());
       nodes_[name] = spawn(name, c.argv.front(), args, rc_.run_dir + "/controller.log", false, o);
-    } else if (name == "controller") {
-      nodes_[name] = spawn_node(name, "hil-controller", dds_args);
-    } else if (name == "escs") {
+    } else if (node.dds) {
+      nodes_[name] = spawn_node(node, name, dds_args);
+    } else if (const int rotor = config::esc_rotor(name); rotor > 0) {  // escN, 1-based
+      std::vector<std::string> a = args_;
+      a.insert(a.end(), {"--rotor", std::to_string(rotor - 1)});
+      if (restart) a.push_back("--restarted");
+      nodes_[name] = spawn_node(node, name, a);
+    } else {  // escs
       std::vector<std::string> a = args_;
       a.push_back("--all-rotors");
-      nodes_[name] = spawn_node(name, "hil-virtual-esc", a);
-    } else {  // escN, 1-based
-      std::vector<std::string> a = args_;
-      a.insert(a.end(), {"--rotor", std::to_string(std::stoi(name.substr(3)) - 1)});
-      if (restart) a.push_back("--restarted");
-      nodes_[name] = spawn_node(name, "hil-virtual-esc", a);
+      nodes_[name] = spawn_node(node, name, a);
     }
   }
 
@@ -248,12 +246,10 @@ class Session {
   }
 
   // The CAN segment's nodes run in the sandbox when it is split off, the rest here.
-  static bool on_the_bus(const std::string& name) { return name == "can_bridge" || name.rfind("esc", 0) == 0; }
-  Child spawn_node(const std::string& name, const std::string& exe, const std::vector<std::string>& args) {
-    const std::string log = rc_.run_dir + "/" + name + ".log";
-    if (segment_ && on_the_bus(name))
-      return segment_->spawn(name, bin_ + "/" + exe, args, log, lockstep_placement(rc_, name, cpus_).batch);
-    return spawn(name, bin_ + "/" + exe, args, log, false, on_host(name));
+  Child spawn_node(const config::RunNode& node, const std::string& name, const std::vector<std::string>& args) {
+    const std::string log = rc_.run_dir + "/" + name + ".log", exe = bin_ + "/" + node.executable;
+    if (segment_ && node.on_can_bus) return segment_->spawn(name, exe, args, log, lockstep_placement(rc_, name, cpus_).batch);
+    return spawn(name, exe, args, log, false, on_host(name));
   }
   SpawnOptions on_host(const std::string& name) const {
     SpawnOptions o = segment_ ? segment_->host_side() : SpawnOptions{};
@@ -356,8 +352,8 @@ class Session {
   std::string failed_node() const {
     for (const auto& [name, c] : nodes_) {
       if (c.running || faults_.down(name)) continue;
-      // Only the controller and the ground station may end on their own (after the plant).
-      if ((name == "controller" || name == "can_bridge") && c.signal == 0 && c.exit_status == 0) continue;
+      // Only the nodes that end with the plant may end on their own.
+      if (config::run_node(name)->ends_with_plant && c.signal == 0 && c.exit_status == 0) continue;
       return describe(name, c);
     }
     return "";
@@ -373,8 +369,8 @@ class Session {
     const auto grace = std::max(std::chrono::milliseconds(result_.exit_reason == "completed" ? 8000 : 3000),
                                 std::chrono::milliseconds(static_cast<long>(2000 * rc_.peer_timeout_s)));
     std::vector<Child*> order = {&plant_};
-    for (const char* name : {"controller", "can_bridge"}) {
-      if (nodes_.count(name)) order.push_back(&nodes_[name]);
+    for (const config::RunNode& n : config::kRunNodes) {
+      if (n.ends_with_plant && nodes_.count(n.name)) order.push_back(&nodes_[n.name]);
     }
     for (Child* c : order) {
       wait_for_end(*c, grace);
@@ -384,8 +380,9 @@ class Session {
         !faults_.down("controller")) {
       result_.exit_reason = describe("controller", nodes_["controller"]);
     }
-    for (auto& [name, c] : nodes_) {
-      if (name.rfind("esc", 0) == 0) stop_node(c, std::chrono::milliseconds(2000));  // escs, escN: run until told
+    for (auto& [name, c] : nodes_) {  // the CAN bus' nodes that run until told (escs, escN)
+      const config::RunNode& n = *config::run_node(name);
+      if (n.on_can_bus && !n.ends_with_plant) stop_node(c, std::chrono::milliseconds(2000));
     }
     if (segment_) segment_->shut_down();
     if (nodes_.count("ground_station")) stop(nodes_["ground_station"], std::chrono::milliseconds(10000));

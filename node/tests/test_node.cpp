@@ -9,6 +9,7 @@
 
 #include "../../tests/scratch_dir.hpp"
 #include "hil/node/in_process.hpp"
+#include "hil/config/run_nodes.hpp"
 #include "hil/node/node.hpp"
 #include "hil/node/testing.hpp"
 
@@ -413,4 +414,25 @@ TEST(InProcessRun, ASilentPeerTimesOutOnTheSimulatedClock) {
   EXPECT_EQ(res.exit_codes, (std::vector<int>{3, 0}));
   EXPECT_GT(r.run.now() - t0, 2s);
   EXPECT_LT(std::chrono::steady_clock::now() - wall0, 1s) << "2 s of a silent peer cost no wall time";
+}
+
+// The run's processes (config/run_nodes.hpp) and the DDS nodes of the wiring table name the
+// same nodes: every DDS row is a NodeName and every NodeName a DDS row; the ESCs are bus
+// nodes only, named escN (1-based, canonical).
+TEST(RunNodes, TheRegistryAndTheWiringTableNameTheSameDdsNodes) {
+  int dds_rows = 0;
+  for (const config::RunNode& n : config::kRunNodes) {
+    EXPECT_EQ(node::node_named(n.name).has_value(), n.dds) << n.name;
+    dds_rows += n.dds ? 1 : 0;
+  }
+  EXPECT_EQ(dds_rows, node::kNodeNames);
+  ASSERT_NE(config::run_node("esc3"), nullptr);
+  EXPECT_STREQ(config::run_node("esc3")->name, "esc");
+  EXPECT_EQ(config::esc_rotor("esc12"), 12);
+  EXPECT_EQ(config::run_node("esc03"), nullptr);
+  EXPECT_EQ(config::run_node("esc0"), nullptr);
+  EXPECT_EQ(config::run_node("escx"), nullptr);
+  EXPECT_STREQ(config::run_node("escs")->executable, "hil-virtual-esc");
+  EXPECT_EQ(config::run_nodes_with(&config::RunNode::may_be_remote), "controller, can_bridge or ground_station");
+  EXPECT_TRUE(config::run_node("can_bridge")->on_can_bus && config::run_node("can_bridge")->stops_the_clock);
 }
