@@ -36,6 +36,7 @@ set(HIL_PYTHON ${CMAKE_BINARY_DIR}/pyenv/bin/python3)
 
 add_subdirectory(core)
 add_subdirectory(config)
+add_subdirectory(analysis)
 add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(node)

@@ -9,6 +9,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "hil/analysis/analysis_json.hpp"
+#include "hil/analysis/sweep.hpp"
 #include "hil/config/airframe_file.hpp"
 #include "hil/core/analysis.hpp"
 
@@ -20,6 +22,7 @@ using core::AirframeAnalysis;
 using core::LossCase;
 using core::StaticHover;
 using nlohmann::json;
+using analysis::kHoverHeightM;
 
 template <typename T>
 std::string strf(const char* format, T value) {
@@ -35,12 +38,6 @@ std::string rotor_list(const std::vector<int>& zero_based) {
   return s;
 }
 
-std::vector<int> one_based(const std::vector<int>& zero_based) {
-  std::vector<int> out;
-  for (int k : zero_based) out.push_back(k + 1);
-  return out;
-}
-
 std::string vec3(const Eigen::Vector3d& v) {
   return "[" + strf("%.4f", v.x()) + ", " + strf("%.4f", v.y()) + ", " + strf("%.4f", v.z()) + "]";
 }
@@ -48,115 +45,6 @@ std::string vec3(const Eigen::Vector3d& v) {
 const char* yes(bool b) { return b ? "yes" : "no"; }
 
 std::string margin_text(double m) { return std::isfinite(m) ? strf("%.4g", m) : std::string("none (no u in ker F2 with sum 1)"); }
-
-json matrix_json(const Eigen::MatrixXd& M) {
-  json rows = json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-json vec_json(const Eigen::VectorXd& v) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
-
-json margin_json(double m) { return std::isfinite(m) ? json(m) : json(nullptr); }
-
-// The limit-aware prediction is made for a hover this high above the ground (the drills' 1 m).
-constexpr double kHoverHeightM = 1.0;
-
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json authority_json(const core::HoverAuthority& a) {
-  if (!a.defined) return nullptr;
-  json j;
-  j["within_limits"] = a.within_limits;
-  j["angular_acceleration_margin_radps2"] = number_or_null(a.angular_acceleration_margin_radps2);
-  j["weakest_direction"] = a.weakest_direction_B.isZero() ? json(nullptr) : vec_json(a.weakest_direction_B);
-  j["tilt_deg"] = a.tilt_rad * 180.0 / std::numbers::pi;
-  j["tilt_axis_acceleration_radps2"] = a.tilt_axis_acceleration_radps2;
-  const bool interval = a.thrust_min_N <= a.thrust_max_N;
-  j["thrust_range_N"] = interval ? json::array({a.thrust_min_N, a.thrust_max_N}) : json(nullptr);
-  return j;
-}
-
-json loss_json(const LossCase& lc, const core::Airframe& af) {
-  json j;
-  if (lc.lost.size() == 1) {
-    j["rotor"] = lc.lost[0] + 1;
-  } else {
-    j["rotors"] = one_based(lc.lost);
-  }
-  j["statically_hoverable"] = lc.hover.statically_hoverable;
-  j["hover_margin"] = margin_json(lc.hover.hover_margin);
-  j["rank_F2"] = lc.actuation.rank_F2;
-  j["coupling"] = core::to_string(lc.actuation.coupling);
-  j["preferential_direction"] = lc.hover.d_star_B.isZero() ? json(nullptr) : vec_json(lc.hover.d_star_B);
-  j["authority"] = authority_json(lc.authority);
-  j["limit_verdict"] = core::to_string(core::limit_verdict(lc.hover, lc.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM));
-  return j;
-}
-
-// Columns of the full airframe's F1/F2 for reporting (failed rotors keep their columns
-// out: the matrices are those of the healthy rotors, as in seed 000's kG1, kG2).
-json analysis_json(const config::AirframeFile& file, const AirframeAnalysis& r, bool pairs) {
-  const core::Airframe& af = file.airframe;
-  const int n = af.n_rotors();
-  json j;
-  j["airframe"] = af.name;
-  j["source"] = file.source;
-  j["n_rotors"] = n;
-  j["failed_rotors"] = one_based(r.failed);
-  j["healthy_rotors"] = one_based(r.active);
-  j["mass_kg"] = af.mass_kg;
-  j["weight_N"] = af.weight_N();
-  j["rank_F1"] = r.actuation.rank_F1;
-  j["rank_F2"] = r.actuation.rank_F2;
-  j["rank_F"] = r.actuation.rank_F;
-  j["coupling"] = core::to_string(r.actuation.coupling);
-  j["free_force_dim"] = r.actuation.free_force_dim;
-  j["force_dim"] = r.actuation.force_dim;
-  j["decoupled"] = {
-      {"D1", r.actuation.D1}, {"D2", r.actuation.D2}, {"D3", r.actuation.D3}, {"SD1", r.actuation.SD1}, {"SD2", r.actuation.SD2}};
-  j["conditions"] = {{"rank_F2_full", r.hover.rank_F2_full},
-                     {"positive_kernel", r.hover.positive_kernel},
-                     {"force_in_kernel", r.hover.force_in_kernel}};
-  j["statically_hoverable"] = r.hover.statically_hoverable;
-  j["hover_margin"] = margin_json(r.hover.hover_margin);
-  j["preferential_direction"] = r.hover.d_star_B.isZero() ? json(nullptr) : vec_json(r.hover.d_star_B);
-  // u_bar (sum 1 over the healthy rotors, failed ones 0): d* = F1 u_bar / |F1 u_bar|.
-  j["u_bar"] = r.hover.u_bar.size() == static_cast<Eigen::Index>(r.active.size()) && !r.active.empty()
-                   ? vec_json(core::expand_to_all(r.hover.u_bar, r.active, n))
-                   : json(nullptr);
-  if (r.hover_input.defined) {
-    j["hover_speeds_radps"] = vec_json(core::expand_to_all(r.hover_input.speed_radps, r.active, n));
-    j["hover_percent_of_max"] = vec_json(core::expand_to_all(r.hover_input.percent_of_max, r.active, n));
-    j["hover_within_limits"] = r.hover_input.within_limits;
-  } else {
-    j["hover_speeds_radps"] = nullptr;
-    j["hover_percent_of_max"] = nullptr;
-    j["hover_within_limits"] = false;
-  }
-  j["authority"] = authority_json(r.authority);
-  j["limit_verdict"] = core::to_string(core::limit_verdict(r.hover, r.authority, af.mass_kg, af.gravity_mps2, kHoverHeightM));
-  json losses = json::array();
-  for (const auto& lc : r.single_losses) losses.push_back(loss_json(lc, af));
-  j["rotor_loss"] = losses;
-  j["robustness"] = core::to_string(r.robustness);
-  if (pairs) {
-    json p = json::array();
-    for (const auto& lc : r.pair_losses) p.push_back(loss_json(lc, af));
-    j["pair_loss"] = p;
-  }
-  j["F1"] = matrix_json(r.allocation.F1);
-  j["F2"] = matrix_json(r.allocation.F2);
-  return j;
-}
 
 void print_matrix(std::ostream& out, const char* title, const Eigen::MatrixXd& M, const std::vector<int>& active) {
   out << title << "\n       ";
@@ -296,7 +184,7 @@ int run_single(const AnalyzeOptions& o, const std::string& airframes_dir) {
   }
   const AirframeAnalysis r = core::analyze_airframe(file.airframe, failed, o.pairs);
   if (o.json) {
-    std::cout << analysis_json(file, r, o.pairs).dump(2) << "\n";
+    std::cout << analysis::analysis_json(file, r, o.pairs).dump(2) << "\n";
   } else {
     print_analysis(std::cout, file, r, o.pairs);
   }
@@ -305,41 +193,11 @@ int run_single(const AnalyzeOptions& o, const std::string& airframes_dir) {
 
 }  // namespace
 
-int SweepRange::count() const { return static_cast<int>(std::floor((stop - start) / step + 1e-9)) + 1; }
-double SweepRange::value(int i) const { return start + i * step; }
-
-std::string sweep_base(const std::string& family) {
-  if (family == "hexarotor") return "tilt-hex";
-  if (family == "tilted_multirotor") return "tilted-quad";
-  if (family == "dual_tilt_hexarotor") return "fast-hex";
-  return "";
-}
-
-SweepRange parse_sweep(const std::string& spec) {
-  SweepRange s;
-  const auto eq = spec.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw config::ConfigError("--sweep '" + spec + "': expected NAME=START:STOP:STEP, e.g. beta=-60:60:5");
-  s.name = spec.substr(0, eq);
-  std::string range = spec.substr(eq + 1);
-  std::replace(range.begin(), range.end(), ':', ' ');
-  std::istringstream in(range);
-  std::string rest;
-  if (!(in >> s.start >> s.stop >> s.step) || (in >> rest)) {
-    throw config::ConfigError("--sweep '" + spec + "': expected NAME=START:STOP:STEP with three numbers");
-  }
-  if (!(s.step > 0) || !std::isfinite(s.start) || !std::isfinite(s.stop) || s.stop < s.start) {
-    throw config::ConfigError("--sweep '" + spec + "': need START <= STOP and STEP > 0");
-  }
-  if ((s.stop - s.start) / s.step > 10000) throw config::ConfigError("--sweep '" + spec + "': more than 10000 points");
-  return s;
-}
-
 namespace {
 
 int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
   // The sweep starts from a shipped member of the family: its mass and propulsion stay.
-  const std::string base = o.base.empty() ? sweep_base(o.family) : o.base;
+  const std::string base = o.base.empty() ? analysis::sweep_base(o.family) : o.base;
   if (base.empty()) return error("--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor");
   config::AirframeFile file = config::load_airframe_file(config::resolve_airframe(base, airframes_dir));
   if (!file.generator || o.family != config::family_name(file.generator->geometry)) {
@@ -358,7 +216,7 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
     }
     config::set_generator_parameter(file, kv.substr(0, eq), v);
   }
-  const SweepRange s = parse_sweep(o.sweep);
+  const analysis::SweepRange s = analysis::parse_sweep(o.sweep);
   const std::string csv_path = o.csv.empty() ? "sweep-" + o.family + "-" + s.name + ".csv" : o.csv;
   std::ofstream csv(csv_path);
   if (!csv) return error("cannot write " + csv_path);
@@ -369,12 +227,10 @@ int run_sweep(const AnalyzeOptions& o, const std::string& airframes_dir) {
   std::cout << "Sweep of " << s.name << " for the " << o.family << " family (other parameters from " << file.source << ")\n";
   std::cout << strf("%10s", s.name.c_str())
             << "  rank F1  rank F2  rank F  class  dim F_B  hoverable  margin     robust  robustness\n";
-  for (int i = 0; i < s.count(); ++i) {
-    const double v = s.value(i);
-    config::set_generator_parameter(file, s.name, v);
-    const AirframeAnalysis r = core::analyze_airframe(file.airframe, {}, false);
-    int robust = 0;
-    for (const auto& lc : r.single_losses) robust += lc.hover.statically_hoverable ? 1 : 0;
+  for (const analysis::SweepPoint& p : analysis::sweep_generator(file, s)) {
+    const double v = p.value;
+    const AirframeAnalysis& r = p.analysis;
+    const int robust = p.robust_single_losses;
     const std::string margin = std::isfinite(r.hover.hover_margin) ? strf("%.4g", r.hover.hover_margin) : "none";
     std::cout << strf("%10g", v) << strf("%9d", r.actuation.rank_F1) << strf("%9d", r.actuation.rank_F2)
               << strf("%8d", r.actuation.rank_F) << "  " << strf("%-5s", core::to_string(r.actuation.coupling))

@@ -21,17 +21,6 @@ struct AnalyzeOptions {
 
 void add_analyze_command(CLI::App& app, AnalyzeOptions& opts);
 
-// A generator sweep, NAME=START:STOP:STEP (hil analyze, hil campaign).
-struct SweepRange {
-  std::string name;
-  double start = 0, stop = 0, step = 0;
-  int count() const;         // the values start, start + step, ... up to stop
-  double value(int i) const;
-};
-SweepRange parse_sweep(const std::string& spec);  // throws config::ConfigError
-// The shipped member of `family` a sweep starts from (tilt-hex, tilted-quad, fast-hex); "" unknown.
-std::string sweep_base(const std::string& family);
-
 // Returns the process exit code; errors go to stderr.
 int run_analyze(const AnalyzeOptions& opts, const std::string& airframes_dir);
 

@@ -10,16 +10,18 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "hil/config/campaign_file.hpp"
 #include <yaml-cpp/yaml.h>
+
+#include "hil/analysis/sweep.hpp"
+#include "hil/config/campaign_file.hpp"
 
 #include "analyze_command.hpp"
 #include "drill_command.hpp"
-#include "hil/postrun/html.hpp"
 #include "hil/launch/campaign.hpp"
 #include "hil/launch/in_process.hpp"
 #include "hil/launch/prepare.hpp"
 #include "hil/postrun/campaign_table.hpp"
+#include "hil/postrun/html.hpp"
 #include "hil/postrun/run_summary.hpp"
 
 namespace hil::cli {
@@ -132,13 +134,13 @@ struct SweepMember {
 // airframes; a member that cannot hover statically is left out, saying so. An error, or "".
 std::string sweep_airframes(const CampaignOptions& o, const std::string& airframes_dir, const std::string& dir,
                             config::CampaignFile& c, std::vector<SweepMember>& members) {
-  const std::string base = o.base.empty() ? sweep_base(o.family) : o.base;
+  const std::string base = o.base.empty() ? analysis::sweep_base(o.family) : o.base;
   if (base.empty()) return "--family '" + o.family + "': expected hexarotor, tilted_multirotor or dual_tilt_hexarotor";
   const std::string base_path = config::resolve_airframe(base, airframes_dir);
   config::AirframeFile file = config::load_airframe_file(base_path);
   if (!file.generator || o.family != config::family_name(file.generator->geometry))
     return "--base " + file.source + " is not a " + o.family + " generator airframe";
-  const SweepRange s = parse_sweep(o.sweep);
+  const analysis::SweepRange s = analysis::parse_sweep(o.sweep);
   const YAML::Node base_yaml = YAML::LoadFile(base_path);
   fs::create_directories(dir + "/airframes");
   c.airframes.clear();
