@@ -26,7 +26,6 @@ void SilMotors::substep(int, std::vector<double>& speeds_radps) {
 WiredMotors::WiredMotors(const config::RunConfig& rc, const std::vector<core::MotorModel>& motors, int substeps,
                          double substep_s, node::Events& events, std::ostream& log)
     : n_(static_cast<int>(motors.size())),
-      substeps_(substeps),
       substep_s_(substep_s),
       lockstep_(rc.time_mode == config::TimeMode::kLockstep),
       late_after_ms_(static_cast<int>(500 * rc.peer_timeout_s)),
@@ -120,7 +119,8 @@ void WiredMotors::fly_on_telemetry(std::int64_t t_end_ns, const std::vector<doub
       const std::int64_t measured_ns = stamp_ns - 1000 * static_cast<std::int64_t>(r.status_age_us());
       if (r.status_age_us() != 0xFFFFFFFFu && measured_ns > o.report_ns) {  // 0xFFFFFFFF: never heard
         o.report_ns = measured_ns;
-        report = core::ReportedMotor::Report{r.omega_radps(), 1e-9 * static_cast<double>(std::max<std::int64_t>(0, t_end_ns - measured_ns))};
+        const double age_s = 1e-9 * static_cast<double>(std::max<std::int64_t>(0, t_end_ns - measured_ns));
+        report = core::ReportedMotor::Report{r.omega_radps(), age_s};
       }
     }
     o.motor.tick(commanded_radps[k], powered, report, substep_s_, o.speeds_radps);

@@ -71,7 +71,6 @@ class WiredMotors final : public RotorActuation {
   void fly_on_telemetry(std::int64_t t_end_ns, const std::vector<double>& commanded_radps);
 
   const int n_;
-  const int substeps_;
   const double substep_s_;
   const bool lockstep_;
   const int late_after_ms_;
