@@ -211,8 +211,9 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
 // motor, 20 ms time constant, reporting 16 V and 300 K where ours report the airframe's
 // battery and 298.25 K); `--foreign-escs 1` starts no virtual ESC for it. Our bridge finds
 // it by GetNodeInfo and commands it; the plant flies rotor 1 on the esc.Status it sends.
-// Real time in the sandbox's one CPU is not held (the run ends "real time not held", exit
-// status 3, as RealTimeHilInTheSandbox... says): the flight is not the point, the protocol is.
+// Real time in the sandbox's one CPU is mostly not held (the run then ends "real time not
+// held", exit status 3; Realtime.RealTimeHilInTheSandbox...): the flight is not the point,
+// the protocol is.
 TEST(PyDroneCan, ForeignEscIsCommandedByTheBridgeAndItsRotorFlownOnItsTelemetry) {
   ASSERT_TRUE(have_pydronecan()) << HIL_PYTHON << " missing: `./hil test` makes build/pyenv with pydronecan";
   const fs::path dir = fresh_dir("foreign-esc");

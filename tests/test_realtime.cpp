@@ -102,16 +102,26 @@ TEST(Realtime, RealTimeHilInTheSandboxIsRefusedWithoutTheOverride) {
   EXPECT_NE(r.out.find("sandbox"), std::string::npos) << r.out;
 }
 
-// ... and with the override it runs, and ends with "real time not held" and exit status 3.
-TEST(Realtime, RealTimeHilInTheSandboxWithTheOverrideEndsWithRealTimeNotHeld) {
+// ... and with the override it runs, says so, and judges real time truthfully: the sandbox's
+// bus usually cannot keep up (the bridge supersedes a quarter of the commands: "real time not
+// held", exit status 3), but a 1 s hover now and then does (exit 0); the verdict must be the
+// one the nodes' own figures give (README "Real time": at most 5 % of the ticks late, none by
+// more than 50 ms, at most 5 % of the commands superseded).
+TEST(Realtime, RealTimeHilInTheSandboxWithTheOverrideIsJudgedOnItsFigures) {
   if (access("/sys/module/vcan", F_OK) == 0) GTEST_SKIP() << "this kernel has vcan: real-time HIL runs natively";
   const fs::path dir = fresh_dir("hil-anyway");
   const auto r =
       run_hil("fly tilt-hex --manoeuvre hover --duration 1 --realtime --hil --realtime-anyway --quiet --run-dir " + dir.string());
-  EXPECT_EQ(r.exit_code, 3) << r.out;
   const auto s = read_json(dir / "summary.json");
-  EXPECT_EQ(s["exit_reason"].get<std::string>().rfind("real time not held", 0), 0u)
-      << s["exit_reason"] << "\n" << hil::test::node_logs(dir);
+  ASSERT_TRUE(s.is_object()) << r.out;
   EXPECT_TRUE(s["realtime"]["override"].get<bool>());
-  EXPECT_FALSE(s["realtime"]["held"].get<bool>());
+  const auto plant = read_json(dir / "plant_stats.json"), bridge = read_json(dir / "bridge_stats.json");
+  const double ticks = 500.0;  // 1 s at 500 Hz
+  const bool held = plant["deadline_misses"].get<double>() <= 0.05 * ticks && plant["max_late_ms"].get<double>() <= 50.0 &&
+                    bridge["superseded_commands"].get<double>() <= 0.05 * ticks;
+  SCOPED_TRACE(plant.dump() + "\n" + bridge.dump() + "\n" + s["realtime"].dump());
+  EXPECT_EQ(s["realtime"]["held"].get<bool>(), held);
+  EXPECT_EQ(r.exit_code, held ? 0 : 3) << r.out;
+  EXPECT_EQ(s["exit_reason"].get<std::string>().rfind(held ? "completed" : "real time not held", 0), 0u)
+      << s["exit_reason"] << "\n" << hil::test::node_logs(dir);
 }
