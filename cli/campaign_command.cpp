@@ -341,6 +341,21 @@ bool drop_log_if_agreeing(const CampaignOptions& o, const launch::CampaignDrill&
   return fs::remove(d.run_dir + "/run.hlog", ec);
 }
 
+namespace {
+// What is wrong with the options for this campaign (its controller applied), or "".
+std::string options_refusal(const CampaignOptions& o, config::CampaignFile& c) {
+  if (const std::string why = apply_controller_option(o.controller, c.controller); !why.empty()) return why;
+  if (o.family.empty() != o.sweep.empty()) return "an atlas needs both --family and --sweep";
+  if (!o.sweep.empty() && o.list) return "--sweep: not with --list (the drills' airframes are made in the run directory)";
+  config::RunConfig probe;  // the campaign's nodes, to check their security files once
+  probe.wiring = c.wiring;
+  if (const std::string why = apply_secure_run(o.secure, probe); !why.empty()) return why;
+  probe.controller_command = c.controller.command;
+  if (const std::string why = o.in_process ? launch::in_process_refusal(probe) : ""; !why.empty()) return c.name + ": " + why;
+  return "";
+}
+}  // namespace
+
 int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, const std::string& data_root) {
   if (!o.merge_dirs.empty()) return merge_campaign(o, airframes_dir);
   if (o.file.empty()) return error("a campaign file is needed, e.g. hil campaign campaigns/hexarotors-single.yaml");
@@ -350,16 +365,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
   } catch (const config::ConfigError& e) {
     return error(e.what());
   }
-  if (const std::string why = apply_controller_option(o.controller, c.controller); !why.empty()) return error(why);
-  if (o.family.empty() != o.sweep.empty()) return error("an atlas needs both --family and --sweep");
-  if (!o.sweep.empty() && o.list) return error("--sweep: not with --list (the drills' airframes are made in the run directory)");
-  config::RunConfig secure_probe;  // the campaign's nodes, to check their security files once
-  secure_probe.wiring = c.wiring;
-  if (const std::string why = apply_secure_run(o.secure, secure_probe); !why.empty()) return error(why);
-  if (o.in_process) {
-    secure_probe.controller_command = c.controller.command;
-    if (const std::string why = launch::in_process_refusal(secure_probe); !why.empty()) return error(c.name + ": " + why);
-  }
+  if (const std::string why = options_refusal(o, c); !why.empty()) return error(why);
   const auto plan_t0 = std::chrono::steady_clock::now();
   std::string dir;
   if (const std::string e = launch::make_run_dir(o.run_dir, o.runs_root, "campaign-" + c.name, dir); !e.empty()) return error(e);

@@ -172,9 +172,10 @@ bool valid_motor_wiring(const std::string& w) {
   return port >= 1 && port <= 65535;
 }
 
-const std::vector<Field>& run_config_fields() {
+// The run, its vehicle and sensor (the first rows of the file).
+std::vector<Field> run_and_vehicle_fields() {
   using C = RunConfig;
-  static const std::vector<Field> fields = {
+  return {
       text("airframe", &C::airframe_path, true, true),
       text("manoeuvre", &C::manoeuvre, false, true),
       text("run_dir", &C::run_dir, true, true),
@@ -211,6 +212,13 @@ const std::vector<Field>& run_config_fields() {
       number("motor_quantization_bits", &C::motor_quantization_bits,
              [](double v, const C&) { return unless(v >= 0 && v <= 24 && whole(v), "must be 0-24"); }),
       flag("motor_noise", &C::motor_noise),
+  };
+}
+
+// The bus, the nodes, the drill (the file's last rows).
+std::vector<Field> bus_node_and_drill_fields() {
+  using C = RunConfig;
+  return {
       text("can_iface", &C::can_iface, false, true,
            [](const std::string& v) { return unless(!v.empty() && v.size() < 16, "must be an interface name (1-15 characters)"); }),
       number("bridge_node_id", &C::bridge_node_id,
@@ -263,6 +271,14 @@ const std::vector<Field>& run_config_fields() {
          e << YAML::EndSeq;
        }},
   };
+}
+
+const std::vector<Field>& run_config_fields() {
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> all = run_and_vehicle_fields();
+    for (Field& f : bus_node_and_drill_fields()) all.push_back(std::move(f));
+    return all;
+  }();
   return fields;
 }
 
