@@ -1,5 +1,5 @@
 # hil_config: YAML configuration files -> validated core structs.
-add_library(hil_config src/airframe_file.cpp src/run_config.cpp src/drill_file.cpp src/campaign_file.cpp src/controller_command.cpp)
+add_library(hil_config src/airframe_file.cpp src/run_config.cpp src/drill_file.cpp src/campaign_file.cpp src/controller_command.cpp src/loaded_run.cpp)
 target_include_directories(hil_config PUBLIC include)
 target_link_libraries(hil_config PUBLIC hil_core PRIVATE yaml-cpp hil_warnings)
 

@@ -1,5 +1,7 @@
 // The shared main() of the hil node processes: `hil-<node> --run-config RUN/config.yaml`.
-// SIGINT/SIGTERM ask the node to stop cleanly; configuration errors exit with status 2.
+// The run is loaded once (configuration, airframe, analysis) and handed to the node's run
+// function. SIGINT/SIGTERM ask the node to stop cleanly; configuration errors exit with
+// status 2.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,24 +12,35 @@
 #include <iostream>
 #include <string>
 
-#include "hil/config/airframe_file.hpp"
-#include "hil/config/run_config.hpp"
+#include "hil/config/loaded_run.hpp"
+#include "hil/node/node.hpp"
 
 namespace hil::nodes {
 
 inline std::atomic<bool> g_stop{false};
 
-inline int node_main(int argc, char** argv, const char* name, const char* description,
-                     const std::function<int(const config::RunConfig&, const std::atomic<bool>&, std::ostream&)>& run) {
-  CLI::App app{description, name};
+struct NodeProgram {
+  const char* name;
+  const char* description;
+  std::function<int(const node::ProcessContext&)> run;
+  std::function<void(CLI::App&)> options = nullptr;          // the program's own options
+  std::function<void(config::RunConfig&)> adjust = nullptr;  // by those options, before the run is loaded
+};
+
+inline int node_main(int argc, char** argv, const NodeProgram& program) {
+  CLI::App app{program.description, program.name};
   std::string config_path, run_dir;
-  int domain = -1, participant_id = -1;
+  int domain = -1, participant_id = -1, progress_fd = -1;
   app.add_option("--run-config", config_path, "The run's config.yaml (written by hil fly)")->required();
   app.add_option("--domain", domain, "DDS domain id, instead of the configuration's (hil node)")->check(CLI::Range(0, 232));
   app.add_option("--participant-id", participant_id,
                  "DDS participant id (a node restarted by the launcher: not the killed one's)")
       ->check(CLI::Range(0, 31));
   app.add_option("--run-dir", run_dir, "Where the node's log, stats (and run.hlog) go, instead of the configuration's (hil node)");
+  app.add_option("--progress-fd", progress_fd,
+                 "An open pipe on which the node reports its simulated time every 50 ms (the launcher's, for the plant)")
+      ->check(CLI::NonNegativeNumber);
+  if (program.options) program.options(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -40,12 +53,11 @@ inline int node_main(int argc, char** argv, const char* name, const char* descri
     config::RunConfig rc = config::load_run_config(config_path);
     if (domain >= 0) rc.domain_id = static_cast<std::uint32_t>(domain);
     if (!run_dir.empty()) rc.run_dir = run_dir;
-    return run(rc, g_stop, std::cout);
-  } catch (const config::ConfigError& e) {
-    std::cerr << name << ": error: " << e.what() << "\n";
-    return 2;
+    if (program.adjust) program.adjust(rc);
+    const config::LoadedRun run = config::load_run(std::move(rc));
+    return program.run({run, g_stop, std::cout, progress_fd});
   } catch (const std::exception& e) {
-    std::cerr << name << ": error: " << e.what() << "\n";
+    std::cerr << program.name << ": error: " << e.what() << "\n";
     return 2;
   }
 }

@@ -43,25 +43,25 @@ Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::dur
 
 }  // namespace
 
-ControllerNode::ControllerNode(const config::RunConfig& rc, node::Ports& ports, std::ostream& log)
-    : rc_(rc),
+ControllerNode::ControllerNode(const config::LoadedRun& run, node::Ports& ports, std::ostream& log)
+    : rc_(run.config),
       log_(log),
-      af_(config::load_airframe_file(rc.airframe_path)),
-      failsafe_cfg_(config::failsafe_for(af_.failsafe, rc)),
+      af_(run.airframe),
+      failsafe_cfg_(config::failsafe_for(af_.failsafe, rc_)),
       controller_(af_.airframe, af_.controller, failsafe_cfg_),
-      analysis_(core::analyze_airframe(af_.airframe, {}, false)),
+      analysis_(run.analysis),
       n_(af_.airframe.n_rotors()),
-      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
-      dt_s_(1.0 / rc.control_rate_hz),
-      peer_timeout_(seconds(rc.peer_timeout_s)),
+      lockstep_(rc_.time_mode == config::TimeMode::kLockstep),
+      dt_s_(1.0 / rc_.control_rate_hz),
+      peer_timeout_(seconds(rc_.peer_timeout_s)),
       telemetry_wait_(std::min(peer_timeout_ / 4, Clock::duration(500ms))),
       measurements_(ports.input<node::topic::StateMeasurement>()),
       telemetry_(ports.input<node::topic::EscTelemetry>()),
       commands_(ports.output<node::topic::RotorCommand>()),
       status_(ports.output<node::topic::ControllerStatus>()),
       events_(ports, "controller") {
-  ref_.p_W_m = rc.p_ref_W_m;
-  ref_.R_WR = rc.q_ref_WR.normalized().toRotationMatrix();
+  ref_.p_W_m = rc_.p_ref_W_m;
+  ref_.R_WR = rc_.q_ref_WR.normalized().toRotationMatrix();
   reports_.reserve(static_cast<size_t>(n_));
   cmd_.omega_cmd_radps().resize(static_cast<size_t>(n_));
   cpu_us_.reserve(1 << 16);
@@ -71,13 +71,12 @@ ControllerNode::ControllerNode(const config::RunConfig& rc, node::Ports& ports, 
 // The ports matched (the framework checked them against the wiring table): in particular
 // every reader of the commands, because each measurement is answered once and an answer
 // lost to a reader that had not matched yet would stall the run.
-bool ControllerNode::ready(Clock::time_point now, std::string&) {
+void ControllerNode::activate(Clock::time_point now) {
   last_heard_ = now;
   log_ << "controller: " << af_.airframe.name << ", law "
        << (controller_.active().full_pose_capable() ? "full pose (fallback static hover)" : "static hover") << ", d* = ["
        << controller_.active().d_star_B().transpose()
        << "], on a rotor loss stop the opposite rotor: " << core::to_string(failsafe_cfg_.stop_opposite) << "\n";
-  return true;
 }
 
 bool ControllerNode::take_telemetry() {
@@ -137,18 +136,9 @@ node::Wake ControllerNode::step(Clock::time_point now) {
   }
   // Before the first measurement the plant may still be starting (30 s, as its barrier).
   if (now - last_heard_ > (heard_plant_ ? peer_timeout_ : Clock::duration(30s))) {
-    events_.error(m_.sim_time_ns(), "peer_silent",
-                  "no state measurement from the plant for " + std::to_string(rc_.peer_timeout_s) + " s");
-    log_ << "controller: plant silent for " << rc_.peer_timeout_s << " s, stopping\n";
-    exit_code_ = 3;
+    fail("peer_silent", "no state measurement from the plant for " + std::to_string(rc_.peer_timeout_s) + " s");
   }
   return {&measurements_, 50ms};
-}
-
-void ControllerNode::intruded(Clock::time_point, const std::string& who) {
-  events_.error(m_.sim_time_ns(), "intruder", who);
-  log_ << "controller: intruder, stopping\n";
-  exit_code_ = 3;
 }
 
 void ControllerNode::publish_failsafe_events() {
@@ -227,11 +217,11 @@ void ControllerNode::stats(nlohmann::json& j) const {
   j["deadline_misses"] = std::count_if(period_us_.begin(), period_us_.end(), [&](double p) { return p > 2.0 * nominal_us; });
 }
 
-int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  node::DdsProcess process(rc, node::NodeName::kController);
-  ControllerNode controller(rc, process.ports, log);
-  const int exit_code = process.run(controller, stop, log);
-  log << "controller: " << controller.stats_cycles() << " cycles, exit " << exit_code << std::endl;
+int run_controller_node(const node::ProcessContext& context) {
+  node::DdsProcess process(context, node::NodeName::kController);
+  ControllerNode controller(context.run, process.ports, context.log);
+  const int exit_code = process.run(controller);
+  context.log << "controller: " << controller.stats_cycles() << " cycles, exit " << exit_code << std::endl;
   return exit_code;
 }
 

@@ -268,13 +268,13 @@ void GroundStationNode::stats(nlohmann::json& j) const {
   j["cpu_s"] = seconds(ru.ru_utime) + seconds(ru.ru_stime);
 }
 
-int run_ground_station(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  node::DdsProcess process(rc, node::NodeName::kGroundStation);
-  GroundStationNode gs(rc, process.wiring(), process.ports, log);
+int run_ground_station(const node::ProcessContext& context) {
+  node::DdsProcess process(context, node::NodeName::kGroundStation);
+  GroundStationNode gs(context.run.config, process.wiring(), process.ports, context.log);
   process.options.ends_with_plant = false;  // it records what the others flush at their end
-  const int exit_code = process.run(gs, stop, log);
+  const int exit_code = process.run(gs);
   gs.close_log();  // also when the run never got to run (not ready, stopped before)
-  log << "ground station: recorded " << gs.recorded() << " samples into " << gs.path() << std::endl;
+  context.log << "ground station: recorded " << gs.recorded() << " samples into " << gs.path() << std::endl;
   return exit_code;
 }
 

@@ -113,6 +113,7 @@ SessionResult run_in_process(const config::RunConfig& rc, bool quiet) {
   node::Lifecycle controller_state(controller_ports, node::NodeName::kController);
   std::optional<node::Lifecycle> gs_state;
   node::InProcessRun run(bus, rc.run_dir);
+  std::optional<config::LoadedRun> loaded;  // the nodes' one loaded run
   std::optional<plant::PlantNode> plant;
   std::optional<controller::ControllerNode> controller;
   std::optional<ground_station::GroundStationNode> recorder;
@@ -124,8 +125,9 @@ SessionResult run_in_process(const config::RunConfig& rc, bool quiet) {
       recorder.emplace(rc, node::Wiring::of(rc), gs_ports, gs_log);
       names.push_back("ground_station");
     }
-    plant.emplace(rc, plant_ports, plant_state, plant_log, run.clock(), Clock::now);
-    controller.emplace(rc, controller_ports, controller_log);
+    loaded.emplace(config::load_run(rc));
+    plant.emplace(*loaded, plant_ports, plant_state, plant_log, run.clock(), Clock::now);
+    controller.emplace(*loaded, controller_ports, controller_log);
   } catch (const std::exception& e) {
     result.exit_reason = std::string("cannot start the nodes: ") + e.what();
     return result;

@@ -24,7 +24,7 @@ std::string Child::describe() const {
 }
 
 Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
-            bool pipe_stdout, const SpawnOptions& where) {
+            bool progress_pipe, const SpawnOptions& where) {
   // Built before fork(): the child of a threaded launcher must not allocate.
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(exe.c_str()));
@@ -40,8 +40,8 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
   }
   for (const auto& e : where.env) envp.push_back(const_cast<char*>(e.c_str()));
   envp.push_back(nullptr);
-  int out_pipe[2] = {-1, -1};
-  if (pipe_stdout && pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(strerror(errno)));
+  int progress[2] = {-1, -1};
+  if (progress_pipe && pipe2(progress, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(strerror(errno)));
   const int log_fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0) throw std::runtime_error("cannot write " + log_path + ": " + strerror(errno));
   const pid_t parent = getpid();
@@ -50,10 +50,14 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGKILL);     // no orphan if the launcher dies
     if (getppid() != parent) _exit(127);  // it died before prctl took effect
-    dup2(pipe_stdout ? out_pipe[1] : log_fd, STDOUT_FILENO);
+    dup2(log_fd, STDOUT_FILENO);
     dup2(log_fd, STDERR_FILENO);
     const int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    if (progress_pipe) {  // dup2 onto itself would keep close-on-exec
+      if (progress[1] == kChildProgressFd) fcntl(kChildProgressFd, F_SETFD, 0);
+      else dup2(progress[1], kChildProgressFd);
+    }
     if (where.cpu >= 0) {
       cpu_set_t one;
       CPU_ZERO(&one);
@@ -79,10 +83,10 @@ Child spawn(const std::string& name, const std::string& exe, const std::vector<s
   c.name = name;
   c.pid = pid;
   c.running = true;
-  if (pipe_stdout) {
-    close(out_pipe[1]);
-    c.stdout_fd = out_pipe[0];
-    fcntl(c.stdout_fd, F_SETFL, fcntl(c.stdout_fd, F_GETFL) | O_NONBLOCK);
+  if (progress_pipe) {
+    close(progress[1]);
+    c.progress_fd = progress[0];
+    fcntl(c.progress_fd, F_SETFL, fcntl(c.progress_fd, F_GETFL) | O_NONBLOCK);
   }
   return c;
 }

@@ -24,6 +24,7 @@
 #include "hil/config/controller_command.hpp"
 #include "hil/config/run_nodes.hpp"
 #include "hil/dds/dds.hpp"
+#include "hil/node/progress.hpp"
 #include "hil/node/wiring.hpp"
 
 namespace hil::launch {
@@ -34,51 +35,34 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Forwards the plant's progress lines to the terminal, keeps them in plant.log and tracks
-// the simulation time (which times the drill's process faults).
+// Follows the plant's progress reports (node/progress.hpp): the simulated time (which times
+// the drill's process faults) and the line on the terminal.
 class Progress {
  public:
-  Progress(bool quiet, const std::string& log_path) : quiet_(quiet), tty_(isatty(STDERR_FILENO)), log_(log_path, std::ios::app) {}
-  void pump(int fd) {
-    char buf[4096];
-    ssize_t got = 0;
-    while ((got = read(fd, buf, sizeof buf)) > 0) {
-      pending_.append(buf, static_cast<size_t>(got));
-      size_t nl = 0;
-      while ((nl = pending_.find('\n')) != std::string::npos) {
-        line(pending_.substr(0, nl));
-        pending_.erase(0, nl + 1);
-      }
-    }
+  Progress(bool quiet, int fd, double duration_s) : quiet_(quiet), tty_(isatty(STDERR_FILENO)), reader_(fd), duration_s_(duration_s) {}
+  void pump() {
+    const std::optional<node::ProgressReport>& r = reader_.poll();
+    if (!r) return;
+    sim_s_ = 1e-9 * static_cast<double>(r->sim_ns);
+    const double wall_s = 1e-9 * static_cast<double>(r->wall_ns);
+    const auto now = Clock::now();
+    if (quiet_ || now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000)) return;
+    last_ = now;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "  sim %6.2f / %.2f s  wall %6.2f s  real-time factor %5.2f", sim_s_, duration_s_, wall_s,
+                  wall_s > 0 ? sim_s_ / wall_s : 0.0);
+    std::cerr << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
+    shown_ = true;
   }
   void finish() {
     if (tty_ && shown_) std::cerr << "\n";
   }
   double sim_s() const { return sim_s_; }
-  // The plant's "not ready within" line: the run never started (a peer was not ready).
-  const std::string& not_ready() const { return not_ready_; }
 
  private:
-  void line(const std::string& l) {
-    log_ << l << "\n";
-    log_.flush();
-    if (l.rfind("plant: not ready within", 0) == 0) not_ready_ = l;
-    if (l.rfind("progress ", 0) != 0) return;
-    double sim = 0, wall = 0, total = 0;
-    if (std::sscanf(l.c_str(), "progress sim_s=%lf wall_s=%lf of %lf", &sim, &wall, &total) != 3) return;
-    sim_s_ = sim;
-    const auto now = Clock::now();
-    if (quiet_ || now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000)) return;
-    last_ = now;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "  sim %6.2f / %.2f s  wall %6.2f s  real-time factor %5.2f", sim, total, wall,
-                  wall > 0 ? sim / wall : 0.0);
-    std::cerr << (tty_ ? "\r" : "") << buf << (tty_ ? "" : "\n") << std::flush;
-    shown_ = true;
-  }
   bool quiet_, tty_, shown_ = false;
-  std::ofstream log_;
-  std::string pending_, not_ready_;
+  node::ProgressReader reader_;
+  const double duration_s_;
   Clock::time_point last_{};
   double sim_s_ = 0.0;
 };
@@ -184,7 +168,7 @@ class Session {
       result_.exit_reason = "cannot start the nodes: " + e;
       return result_;
     }
-    progress_.emplace(quiet_, rc_.run_dir + "/plant.log");
+    progress_.emplace(quiet_, plant_.progress_fd, rc_.duration_s);
     supervise(t0);
     shut_down();
     explain_not_ready();
@@ -233,7 +217,7 @@ class Session {
   // station's words for it; when they name the user's controller, the run's reason is it.
   void explain_not_ready() {
     if (result_.exit_reason == "completed" || result_.exit_reason == "interrupted" || !progress_) return;
-    const std::string plant = progress_->not_ready(), gs = not_ready_line(rc_.run_dir + "/ground_station.log");
+    const std::string plant = not_ready_line(rc_.run_dir + "/plant.log"), gs = not_ready_line(rc_.run_dir + "/ground_station.log");
     if (foreign() && (plant.find("controller") != std::string::npos || gs.find("(controller") != std::string::npos)) {
       result_.exit_reason = "the " + who("controller") + " never became ready within " + std::to_string(std::lround(rc_.ready_timeout_s)) +
                             " s (it must match every topic of docs/controller.md and then publish NODE_READY on hil/node_state)";
@@ -281,7 +265,9 @@ class Session {
         std::cerr << "  waiting up to " << rc_.ready_timeout_s << " s for " << name << ", started by hand: hil node " << name
                   << " --config " << rc_.run_dir << "/config.yaml [--profile XML]\n";
       }
-      plant_ = spawn("plant", bin_ + "/hil-plant", args_, rc_.run_dir + "/plant.log", true, on_host("plant"));
+      std::vector<std::string> plant_args = args_;
+      plant_args.insert(plant_args.end(), {"--progress-fd", std::to_string(kChildProgressFd)});
+      plant_ = spawn("plant", bin_ + "/hil-plant", plant_args, rc_.run_dir + "/plant.log", true, on_host("plant"));
     } catch (const std::exception& e) {
       for (auto& [name, c] : nodes_) stop_node(c, std::chrono::milliseconds(2000));
       return e.what();
@@ -292,7 +278,7 @@ class Session {
   // Runs until the plant is done, a node fails, or the user interrupts.
   void supervise(Clock::time_point t0) {
     while (true) {
-      progress_->pump(plant_.stdout_fd);
+      progress_->pump();
       poll(plant_);
       for (auto& [name, c] : nodes_) poll_node(c);
       if (g_interrupted) {
@@ -387,7 +373,7 @@ class Session {
     if (segment_) segment_->shut_down();
     if (nodes_.count("ground_station")) stop(nodes_["ground_station"], std::chrono::milliseconds(10000));
     if (is_remote(rc_, "ground_station")) wait_for_remote_recorder();
-    progress_->pump(plant_.stdout_fd);
+    progress_->pump();
     progress_->finish();
     // What the nodes killed on purpose (drill faults) or after the grace left; the ports of
     // this run's domain too (its claim, still held, keeps clean_stale_shm away from them).
@@ -412,7 +398,7 @@ class Session {
     const auto deadline = Clock::now() + grace;
     while (c.running && Clock::now() < deadline && !g_interrupted) {
       poll_node(c);
-      progress_->pump(plant_.stdout_fd);
+      progress_->pump();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }

@@ -24,15 +24,18 @@ bool InProcessRun::await_ready(Result& r, Clock::duration timeout) {
   std::vector<bool> ready(members_.size(), false);
   const Clock::time_point deadline = now_ + timeout;
   std::vector<std::string> why(members_.size());
+  for (Member& m : members_) m.node->configure(now_);
   while (now_ <= deadline) {
     for (std::size_t i = 0; i < members_.size(); ++i) {
       Member& m = members_[i];
       if (ready[i]) continue;
       m.lifecycle->poll();
-      if (!m.node->ready(now_, why[i])) continue;
+      m.node->prepare(now_);
+      if (!m.node->ready(why[i])) continue;
       ready[i] = true;
       m.lifecycle->set(msg::NODE_READY, 0);
       *m.log << m.node->name() << ": ready (in process)" << std::endl;
+      m.node->activate(now_);
     }
     if (std::all_of(ready.begin(), ready.end(), [](bool b) { return b; })) return true;
     now_ += 1ms;
@@ -47,6 +50,7 @@ bool InProcessRun::await_ready(Result& r, Clock::duration timeout) {
 
 // run -> end, as run_node: the last outputs, the final state, the stats.
 void InProcessRun::finish(Member& m, bool stopped) {
+  if (m.node->failure()) report_failure(*m.node, *m.log);
   m.node->end(now_);
   m.exit_code = m.node->exit_code();
   const bool normal = m.exit_code == 0 && (!stopped || !m.ends_with_plant);
@@ -82,7 +86,7 @@ InProcessRun::Result InProcessRun::run(const std::atomic<bool>& stop, Clock::dur
       const bool others_ended =
           std::all_of(members_.begin(), members_.end(), [&](const Member& o) { return &o == &m || o.ended; });
       if ((m.ends_with_plant && m.as != NodeName::kPlant && plant_ended()) || (!m.ends_with_plant && others_ended) ||
-          m.node->done()) {
+          m.node->done() || m.node->failure()) {
         finish(m, false);
         continue;
       }
@@ -92,7 +96,7 @@ InProcessRun::Result InProcessRun::run(const std::atomic<bool>& stop, Clock::dur
           m.lifecycle->set(msg::NODE_RUNNING, m.node->sim_time_ns());
           m.running = true;
         }
-        if (m.node->done()) {
+        if (m.node->done() || m.node->failure()) {
           finish(m, false);
           break;
         }

@@ -11,6 +11,9 @@
 #include <iostream>
 #include <thread>
 
+#include "hil/node/events.hpp"
+#include "hil/node/progress.hpp"
+
 namespace hil::node {
 
 nlohmann::json Ports::published() const {
@@ -88,12 +91,17 @@ std::optional<dds::SecurityFiles> security_of(const config::RunConfig& rc, NodeN
 }
 }  // namespace
 
-DdsProcess::DdsProcess(const config::RunConfig& rc, NodeName as)
+DdsProcess::DdsProcess(const ProcessContext& context, NodeName as)
+    : DdsProcess(context, context.run.config, as) {}
+
+DdsProcess::DdsProcess(const ProcessContext& context, const config::RunConfig& rc, NodeName as)
     : ports(rc.domain_id, to_string(as),
             std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(rc.discovery_announcement_s)),
             security_of(rc, as), rc.time_mode == config::TimeMode::kLockstep ? dds::Pace::kLockstep : dds::Pace::kRealtime),
       lifecycle(ports, as),
+      context_(context),
       wiring_(Wiring::of(rc)) {
+  options.progress_fd = context.progress_fd;
   options.run_dir = rc.run_dir;
   options.wiring = &wiring_;
   options.lifecycle = &lifecycle;
@@ -111,8 +119,8 @@ namespace {
 volatile std::sig_atomic_t g_exit_code = 0;
 }  // namespace
 
-int DdsProcess::run(Node& node, const std::atomic<bool>& stop, std::ostream& log) {
-  const int exit_code = run_node(node, ports, options, stop, log);
+int DdsProcess::run(Node& node) {
+  const int exit_code = run_node(node, ports, options, context_.stop, context_.log);
   g_exit_code = exit_code;
   return exit_code;
 }
@@ -204,12 +212,15 @@ bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomi
   const auto start = Clock::now();
   const auto deadline = start + o.match_timeout;
   std::string why;
+  node.configure(start);
   while (!stop) {
     if (o.lifecycle) o.lifecycle->poll();
+    node.prepare(Clock::now());
     why = o.wiring ? unmatched(ports, *o.wiring, o.as) : "";
-    if (why.empty() && node.ready(Clock::now(), why)) {
+    if (why.empty() && node.ready(why)) {
       if (o.lifecycle) o.lifecycle->set(msg::NODE_READY, 0);
       log << node.name() << ": ready after " << std::chrono::duration<double>(Clock::now() - start).count() << " s" << std::endl;
+      node.activate(Clock::now());
       return true;
     }
     if (Clock::now() > deadline) {
@@ -222,6 +233,24 @@ bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomi
   }
   return false;
 }
+
+// The node's simulated time for the launcher, every 50 ms of wall time while it runs
+// (a drill's process faults are timed by it).
+class ProgressReports {
+ public:
+  explicit ProgressReports(int fd) : writer_(fd), enabled_(fd >= 0) {}
+  void after_step(const Node& node, Clock::time_point now) {
+    if (!enabled_ || now < next_) return;
+    if (next_ == Clock::time_point{}) start_ = now;
+    next_ = now + 50ms;
+    writer_.report({node.sim_time_ns(), static_cast<std::uint64_t>(std::chrono::nanoseconds(now - start_).count())});
+  }
+
+ private:
+  ProgressWriter writer_;
+  const bool enabled_;
+  Clock::time_point start_{}, next_{};
+};
 
 void write_stats(const Node& node, const Ports& ports, const RunOptions& o, int exit_code) {
   write_node_stats(node, ports, o.run_dir, exit_code);
@@ -241,6 +270,13 @@ void write_node_stats(const Node& node, const Ports& ports, const std::string& r
   std::ofstream(run_dir + "/" + node.name() + "_stats.json") << j.dump(2) << "\n";
 }
 
+void report_failure(Node& node, std::ostream& log) {
+  const Failure& f = *node.failure();
+  if (Events* e = node.events()) e->error(node.sim_time_ns(), f.kind, f.text);
+  log << node.name() << ": " << f.kind << " at t = " << 1e-9 * static_cast<double>(node.sim_time_ns()) << " s: " << f.text
+      << ", stopping" << std::endl;
+}
+
 int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bool>& stop, std::ostream& log) {
   if (!await_ready(node, ports, o, stop, log)) {
     if (o.lifecycle) o.lifecycle->set(msg::NODE_ABORTED, 0, "not ready");
@@ -249,8 +285,9 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
   }
   bool running = false;
   IntruderWatch watch;
+  ProgressReports progress(o.progress_fd);
   std::optional<Clock::time_point> others_ended;
-  while (!stop && !node.done()) {
+  while (!stop && !node.done() && !node.failure()) {
     if (o.lifecycle) {
       o.lifecycle->poll();
       if (o.ends_with_plant && o.as != NodeName::kPlant && o.lifecycle->plant_done()) break;
@@ -258,19 +295,21 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
       if (others_ended && Clock::now() - *others_ended > 2s) break;
     }
     watch.check(node, ports, o, Clock::now(), log);
-    if (node.done()) break;
+    if (node.done() || node.failure()) break;
     const Wake w = node.step(Clock::now());
     if (!running && o.lifecycle) {
       o.lifecycle->set(msg::NODE_RUNNING, node.sim_time_ns());
       running = true;
     }
-    if (node.done()) break;
+    progress.after_step(node, Clock::now());
+    if (node.done() || node.failure()) break;
     if (w.on != nullptr) {
       w.on->wait(w.within);
     } else if (w.within > Clock::duration::zero()) {
       std::this_thread::sleep_for(w.within);
     }
   }
+  if (node.failure()) report_failure(node, log);
   node.end(Clock::now());
   const int exit_code = node.exit_code();
   // The state goes out before the flush: followers end on it, and a reader that died

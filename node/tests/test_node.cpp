@@ -1,5 +1,6 @@
 // The node framework: the wiring table against the topic flows of docs/architecture, typed
 // ports in memory and on real DDS, the lifecycle state and the runner.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,7 +11,9 @@
 #include "../../tests/scratch_dir.hpp"
 #include "hil/node/in_process.hpp"
 #include "hil/config/run_nodes.hpp"
+#include "hil/node/events.hpp"
 #include "hil/node/node.hpp"
+#include "hil/node/progress.hpp"
 #include "hil/node/testing.hpp"
 
 using namespace hil;
@@ -144,7 +147,7 @@ class Counter final : public node::Node {
  public:
   Counter(node::Ports& p, int n, const bool& gate) : out_(p.output<node::topic::RotorCommand>()), n_(n), gate_(gate) {}
   std::string name() const override { return "counter"; }
-  bool ready(node::Clock::time_point, std::string& why) override {
+  bool ready(std::string& why) const override {
     why = "gate closed";
     return gate_;
   }
@@ -210,6 +213,114 @@ TEST(Runner, RunsToDoneAndWritesStats) {
   EXPECT_EQ(j["count"], 3);
   EXPECT_EQ(j["published"]["hil/rotor_command"], 3);
   EXPECT_EQ(j["exit_code"], 0);
+}
+
+namespace {
+// Writes down the lifecycle calls it gets; ready after its third prepare; on its fifth step
+// it fails as a node does whose peer went silent. Its simulated time is 10 ms a step.
+class Recorder final : public node::Node {
+ public:
+  explicit Recorder(node::Ports& p) : events_(p, "recorder") {}
+  std::string name() const override { return "recorder"; }
+  void configure(node::Clock::time_point) override { calls += "configure "; }
+  void prepare(node::Clock::time_point) override {
+    ++prepared_;
+    calls += "prepare ";
+  }
+  bool ready(std::string& why) const override {
+    why = "prepared " + std::to_string(prepared_) + " of 3 times";
+    return prepared_ >= 3;
+  }
+  void activate(node::Clock::time_point) override { calls += "activate "; }
+  node::Wake step(node::Clock::time_point) override {
+    calls += "step ";
+    if (++steps_ == 5) fail("peer_silent", "no answer for 2 s");
+    return {nullptr, 20ms};
+  }
+  bool done() const override { return false; }
+  void end(node::Clock::time_point) override { calls += "end"; }
+  std::uint64_t sim_time_ns() const override { return static_cast<std::uint64_t>(steps_) * 10'000'000; }
+  node::Events* events() override { return &events_; }
+  std::string calls;
+
+ private:
+  node::Events events_;
+  int prepared_ = 0, steps_ = 0;
+};
+}  // namespace
+
+// The lifecycle hooks in their order (configure once, prepare until ready, activate once
+// before the first step); a failure ends the run after its step with the node's error
+// event, a line in its log and exit status 3, in its stats too.
+TEST(Runner, CallsTheHooksInOrderAndEndsAFailedNodeWithStatusThree) {
+  node::MemoryBus bus;
+  node::Ports p(bus), watcher(bus);
+  auto& events = watcher.input<node::topic::RunEvent>();
+  Recorder r(p);
+  node::RunOptions o;
+  o.run_dir = hil::test::scratch_dir("hil-node-test-fail").string();
+  std::atomic<bool> stop{false};
+  std::ostringstream log;
+  EXPECT_EQ(node::run_node(r, p, o, stop, log), 3);
+  EXPECT_EQ(r.calls, "configure prepare prepare prepare activate step step step step step end");
+  const auto e = events.take_all();
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(std::string(e[0].kind()), "peer_silent");
+  EXPECT_EQ(std::string(e[0].text()), "no answer for 2 s");
+  EXPECT_EQ(e[0].severity(), msg::EVENT_ERROR);
+  EXPECT_EQ(e[0].sim_time_ns(), 50'000'000u);
+  EXPECT_NE(log.str().find("recorder: peer_silent at t = 0.05 s: no answer for 2 s, stopping\n"), std::string::npos) << log.str();
+  std::ifstream in(o.run_dir + "/recorder_stats.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["exit_code"], 3);
+}
+
+// The progress pipe (node/progress.hpp): whole 16-byte records, the newest one read; a full
+// pipe never blocks the node: what it cannot take is dropped and counted.
+TEST(Progress, RecordsArriveWholeAndAFullPipeDropsWithoutBlocking) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  ASSERT_EQ(fcntl(fds[1], F_SETPIPE_SZ, 4096), 4096);  // room for 256 records
+  node::ProgressWriter w(fds[1]);
+  node::ProgressReader r(fds[0]);
+  fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+  EXPECT_FALSE(r.poll().has_value());
+  for (std::uint64_t k = 1; k <= 300; ++k) w.report({k * 1000, k});
+  EXPECT_EQ(w.dropped(), 44u);
+  ASSERT_TRUE(r.poll().has_value());
+  EXPECT_EQ(r.poll()->sim_ns, 256'000u);
+  EXPECT_EQ(r.poll()->wall_ns, 256u);
+  // A record written by hand in two halves (as a reader may see it) is taken once whole.
+  const node::ProgressReport half{7, 8};
+  ASSERT_EQ(write(fds[1], &half, 8), 8);
+  EXPECT_EQ(r.poll()->sim_ns, 256'000u);
+  ASSERT_EQ(write(fds[1], reinterpret_cast<const char*>(&half) + 8, 8), 8);
+  EXPECT_EQ(r.poll()->sim_ns, 7u);
+  EXPECT_EQ(r.poll()->wall_ns, 8u);
+  close(fds[1]);
+  w.report({1, 1});  // the fd is gone: dropped, no signal, no block
+  close(fds[0]);
+}
+
+// The framework reports a running node's simulated time on its progress pipe.
+TEST(Runner, ReportsTheNodesSimulatedTimeOnTheProgressPipe) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+  node::MemoryBus bus;
+  node::Ports p(bus);
+  Recorder r(p);  // 5 steps of 20 ms: at least two reports 50 ms apart
+  node::RunOptions o;
+  o.progress_fd = fds[1];
+  std::atomic<bool> stop{false};
+  std::ostringstream log;
+  node::run_node(r, p, o, stop, log);
+  node::ProgressReader reader(fds[0]);
+  ASSERT_TRUE(reader.poll().has_value());
+  EXPECT_GE(reader.poll()->sim_ns, 20'000'000u);
+  EXPECT_LE(reader.poll()->sim_ns, 50'000'000u);
+  EXPECT_GT(reader.poll()->wall_ns, 0u);
+  close(fds[0]);
+  close(fds[1]);
 }
 
 // On real DDS: the node state is TRANSIENT_LOCAL, so a participant that comes later still
@@ -321,14 +432,10 @@ class Pinger final : public node::Node {
       if (++answered_ == ticks_) done_ = true;
       return {};
     }
-    if (now - since_ > 2s) {
-      exit_ = 3;
-      done_ = true;
-    }
+    if (now - since_ > 2s) fail("peer_silent", "no answer for 2 s");
     return {&in_, 100ms};
   }
   bool done() const override { return done_; }
-  int exit_code() const override { return exit_; }
   int answered_ = 0;
 
  private:
@@ -336,7 +443,6 @@ class Pinger final : public node::Node {
   node::Input<node::topic::RotorCommand>& in_;
   const int ticks_;
   bool waiting_ = false, done_ = false;
-  int exit_ = 0;
   node::Clock::time_point since_{};
 };
 

@@ -43,21 +43,27 @@ struct ControllerOnBus {
   node::Input<node::topic::RunEvent>& events = plant.ports.input<node::topic::RunEvent>();
   node::Ports ports{bus};
   std::ostringstream log;
-  controller::ControllerNode ctl{rc, ports, log};
+  const config::LoadedRun run = config::load_run(rc);
+  controller::ControllerNode ctl{run, ports, log};
   node::testing::Harness h{bus};
   ControllerOnBus() { h.add(ctl); }
 };
 
-// A plant on the bus, on the harness' clock; the test plays its peers.
+// A plant on the bus, on the harness' clock; the test plays its peers (the controller is
+// ready at once).
 struct PlantOnBus {
-  explicit PlantOnBus(config::RunConfig c) : rc(std::move(c)) { h.add(plant); }
+  explicit PlantOnBus(config::RunConfig c) : rc(std::move(c)) {
+    controller_state.set(msg::NODE_READY, 0);
+    h.add(plant, &lifecycle);
+  }
   const config::RunConfig rc;
+  const config::LoadedRun run = config::load_run(rc);
   node::MemoryBus bus;
-  node::Ports ports{bus};
-  node::Lifecycle lifecycle{ports, NodeName::kPlant};
+  node::Ports ports{bus}, peer_ports{bus};
+  node::Lifecycle lifecycle{ports, NodeName::kPlant}, controller_state{peer_ports, NodeName::kController};
   std::ostringstream log;
   node::testing::Harness h{bus};
-  plant::PlantNode plant{rc, ports, lifecycle, log, [this] { return h.now(); }};
+  plant::PlantNode plant{run, ports, lifecycle, log, [this] { return h.now(); }};
 };
 
 }  // namespace
@@ -117,12 +123,10 @@ TEST(ControllerNode, ASilentPlantEndsTheRunWithStatusThree) {
   ControllerOnBus b;
   auto [meas, tel, commands, events, ctl, h] = std::tie(b.meas, b.tel, b.commands, b.events, b.ctl, b.h);
   const config::RunConfig& rc = b.rc;
-  std::string why;
-  ctl.ready(h.now(), why);
   msg::StateMeasurement m;
   meas.write(m);
   const auto t0 = h.now();
-  ASSERT_TRUE(h.run([&] { return ctl.done(); }, 10s));
+  ASSERT_TRUE(h.run([&] { return ctl.failure().has_value(); }, 10s));
   EXPECT_EQ(ctl.exit_code(), 3);
   EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s, 0.06);
   const auto e = events.take_all();
@@ -137,16 +141,17 @@ TEST(PlantNode, StartsOnlyWhenEveryPeerIsReady) {
   node::Ports ports(bus);
   node::Lifecycle lifecycle(ports, NodeName::kPlant);
   std::ostringstream log;
-  plant::PlantNode plant(rc, ports, lifecycle, log);
+  const config::LoadedRun run = config::load_run(rc);
+  plant::PlantNode plant(run, ports, lifecycle, log);
   std::string why;
   lifecycle.poll();
-  EXPECT_FALSE(plant.ready(node::Clock::now(), why));
+  EXPECT_FALSE(plant.ready(why));
   EXPECT_EQ(why, "controller not ready");
   node::Ports c(bus);
   node::Lifecycle ctl(c, NodeName::kController);
   ctl.set(msg::NODE_READY, 0);
   lifecycle.poll();
-  EXPECT_TRUE(plant.ready(node::Clock::now(), why));
+  EXPECT_TRUE(plant.ready(why));
 }
 
 // Lockstep: no command for the tick, the measurement goes out again every 100 ms, and after
@@ -160,7 +165,7 @@ TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
   auto& meas = ctl.ports.input<node::topic::StateMeasurement>();
   auto& events = ctl.ports.input<node::topic::RunEvent>();
   const auto t0 = h.now();
-  ASSERT_TRUE(h.run([&] { return plant.done(); }, 10s));
+  ASSERT_TRUE(h.run([&] { return plant.failure().has_value(); }, 10s));
   EXPECT_EQ(plant.exit_code(), 3);
   EXPECT_NEAR(std::chrono::duration<double>(h.now() - t0).count(), rc.peer_timeout_s, 0.11);
   const auto sent = meas.take_all();
@@ -169,7 +174,7 @@ TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
   const auto e = events.take_all();
   ASSERT_FALSE(e.empty());
   EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
-  EXPECT_NE(p.log.str().find("rotor command from the controller silent for 2 s"), std::string::npos) << p.log.str();
+  EXPECT_EQ(std::string(e.back().text()), "no rotor command from the controller for 2.000000 s");
 }
 
 // Real time, a drill that kills the ground station at 0.2 s and restarts it 0.1 s later: the
@@ -256,11 +261,13 @@ TEST(ClosedLoop, PlantAndControllerInProcessConvergeAndRepeat) {
     node::Ports pp(bus), cp(bus);
     node::Lifecycle lifecycle(pp, NodeName::kPlant);
     std::ostringstream log;
+    node::Lifecycle controller_state(cp, NodeName::kController);
     node::testing::Harness h(bus);
-    plant::PlantNode plant(rc, pp, lifecycle, log, [&] { return h.now(); });
-    controller::ControllerNode ctl(rc, cp, log);
-    h.add(plant);
-    h.add(ctl);
+    const config::LoadedRun run = config::load_run(rc);
+    plant::PlantNode plant(run, pp, lifecycle, log, [&] { return h.now(); });
+    controller::ControllerNode ctl(run, cp, log);
+    h.add(plant, &lifecycle);
+    h.add(ctl, &controller_state);
     ASSERT_TRUE(h.run([&] { return plant.done(); }, 60s)) << log.str();
     plant.end(h.now());
     EXPECT_EQ(plant.exit_code(), 0);

@@ -46,9 +46,11 @@ core::StateSensorConfig sensor_config(const config::RunConfig& rc) {
 }
 
 // The shared motor model, one per rotor, at hover speed or at rest as the run starts.
-std::vector<core::MotorModel> motor_models(const core::Airframe& airframe, const config::RunConfig& rc) {
+std::vector<core::MotorModel> motor_models(const config::LoadedRun& run) {
+  const core::Airframe& airframe = run.airframe.airframe;
+  const config::RunConfig& rc = run.config;
+  const core::AirframeAnalysis& analysis = run.analysis;
   const int n = airframe.n_rotors();
-  const core::AirframeAnalysis analysis = core::analyze_airframe(airframe, {}, false);
   const Eigen::VectorXd hover = core::expand_to_all(analysis.hover_input.speed_radps, analysis.active, n);
   std::vector<core::MotorModel> motors;
   for (int i = 0; i < n; ++i) {
@@ -61,52 +63,51 @@ std::vector<core::MotorModel> motor_models(const core::Airframe& airframe, const
 
 }  // namespace
 
-PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
+PlantNode::PlantNode(const config::LoadedRun& run, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
                      std::function<Clock::time_point()> clock, std::function<Clock::time_point()> wall_clock)
-    : rc_(rc),
+    : rc_(run.config),
       lifecycle_(lifecycle),
       log_(log),
       clock_(std::move(clock)),
       wall_clock_(wall_clock ? std::move(wall_clock) : clock_),
-      af_(config::load_airframe_file(rc.airframe_path)),
+      af_(run.airframe),
       n_(af_.airframe.n_rotors()),
-      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
-      hil_(rc.wiring == config::Wiring::kHil),
-      dt_ns_(static_cast<std::int64_t>(std::llround(1e9 / rc.control_rate_hz))),
-      sub_ns_(static_cast<std::int64_t>(std::llround(1e9 / rc.physics_rate_hz))),
+      lockstep_(rc_.time_mode == config::TimeMode::kLockstep),
+      dt_ns_(static_cast<std::int64_t>(std::llround(1e9 / rc_.control_rate_hz))),
+      sub_ns_(static_cast<std::int64_t>(std::llround(1e9 / rc_.physics_rate_hz))),
       substeps_(static_cast<int>(dt_ns_ / sub_ns_)),
-      ticks_(static_cast<std::uint32_t>(std::llround(rc.duration_s * rc.control_rate_hz))),
-      peer_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc.peer_timeout_s))),
-      plant_(af_.airframe, plant_config(rc)),
-      sensor_(sensor_config(rc)),
+      ticks_(static_cast<std::uint32_t>(std::llround(rc_.duration_s * rc_.control_rate_hz))),
+      peer_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc_.peer_timeout_s))),
+      plant_(af_.airframe, plant_config(rc_)),
+      sensor_(sensor_config(rc_)),
       truth_out_(ports.output<node::topic::VehicleState>()),
       meas_out_(ports.output<node::topic::StateMeasurement>()),
       events_(ports, "plant") {
   // Who the plant talks to is the wiring table's: SIL it runs and reports the motors and
   // takes the commands; HIL it takes the bridge's telemetry (the lockstep handshake).
-  const node::Wiring wiring = node::Wiring::of(rc);
+  const node::Wiring wiring = node::Wiring::of(rc_);
   if (wiring.publishes(node::NodeName::kPlant, node::topic::EscTelemetry::name))
     esc_out_ = &ports.output<node::topic::EscTelemetry>();
   if (wiring.takes(node::NodeName::kPlant, node::topic::EscTelemetry::name)) esc_in_ = &ports.input<node::topic::EscTelemetry>();
   if (wiring.takes(node::NodeName::kPlant, node::topic::RotorCommand::name)) cmd_in_ = &ports.input<node::topic::RotorCommand>();
-  std::vector<core::MotorModel> motors = motor_models(af_.airframe, rc);
+  std::vector<core::MotorModel> motors = motor_models(run);
   speeds_.resize(static_cast<size_t>(n_));
   commanded_.resize(static_cast<size_t>(n_));
   for (int i = 0; i < n_; ++i) {
     speeds_[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].effective_speed_radps();
     commanded_[static_cast<size_t>(i)] = motors[static_cast<size_t>(i)].state().setpoint_radps;
   }
-  if (hil_) {
-    auto w = std::make_unique<WiredMotors>(rc, motors, substeps_, 1e-9 * static_cast<double>(sub_ns_), events_, log_);
+  if (esc_in_) {  // the motors are the ESCs': wired to them, or flown on their telemetry
+    auto w = std::make_unique<WiredMotors>(rc_, motors, substeps_, 1e-9 * static_cast<double>(sub_ns_), events_, log_);
     wired_ = w.get();
     rotors_ = std::move(w);
   } else {
-    auto s = std::make_unique<SilMotors>(std::move(motors), rc.seed, 1e-9 * static_cast<double>(sub_ns_));
+    auto s = std::make_unique<SilMotors>(std::move(motors), rc_.seed, 1e-9 * static_cast<double>(sub_ns_));
     sil_ = s.get();
     rotors_ = std::move(s);
   }
   esc_.rotors().resize(static_cast<size_t>(n_));
-  for (const config::Fault& f : rc.faults) {
+  for (const config::Fault& f : rc_.faults) {
     if (f.kind != config::FaultKind::kProcessKill && f.kind != config::FaultKind::kProcessFreeze) continue;
     ProcessOutage o;
     o.from_s = f.t_s;
@@ -119,7 +120,11 @@ PlantNode::PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Life
 
 // The start barrier: every peer of the run is ready (so the controller and the recorder
 // hear the first sample), and in HIL every ESC's motor is wired.
-bool PlantNode::ready(Clock::time_point, std::string& waiting_for) {
+void PlantNode::prepare(Clock::time_point) {
+  if (wired_) wired_->accept_connections();
+}
+
+bool PlantNode::ready(std::string& waiting_for) const {
   if (!lifecycle_.ready(node::Wiring::of(rc_).nodes(), waiting_for)) return false;
   if (wired_ && !wired_->all_connected()) {
     waiting_for = "motors wired: " + std::to_string(wired_->connected()) + " of " + std::to_string(wired_->wired());
@@ -208,26 +213,15 @@ void PlantNode::start_tick(Clock::time_point now) {
   phase_ = Phase::kAwaitAnswer;
 }
 
-void PlantNode::intruded(Clock::time_point, const std::string& who) {
-  events_.error(static_cast<uint64_t>(t_ns()), "intruder", who);
-  log_ << "plant: intruder at t = " << 1e-9 * static_cast<double>(t_ns()) << " s, stopping\n";
-  exit_code_ = 3;
-  done_ = true;
-}
-
 void PlantNode::silent(const std::string& what) {
-  events_.error(static_cast<uint64_t>(t_ns()), "peer_silent", "no " + what + " for " + std::to_string(rc_.peer_timeout_s) + " s");
-  log_ << "plant: " << what << " silent for " << rc_.peer_timeout_s << " s at t = " << 1e-9 * static_cast<double>(t_ns())
-       << " s, stopping\n";
-  exit_code_ = 3;
-  done_ = true;
+  fail("peer_silent", "no " + what + " for " + std::to_string(rc_.peer_timeout_s) + " s");
 }
 
 // Lockstep: the tick's answer (SIL: the command of tick k; HIL: the bridge's telemetry of
 // tick k). The measurement is sent again now and then in case its reader missed it while
 // (re)matching; a peer silent for the peer timeout ends the run (exit status 3).
 bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
-  if (hil_) {
+  if (esc_in_) {
     while (esc_in_->take(esc_)) {
       if (esc_.seq() != k_) continue;
       got_telemetry_ = true;
@@ -244,12 +238,12 @@ bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
       }
     }
   }
-  if ((got_telemetry_ || !hil_) && (got_command_ || !cmd_in_)) {
+  if ((got_telemetry_ || !esc_in_) && (got_command_ || !cmd_in_)) {
     got_telemetry_ = got_command_ = false;
     return true;
   }
   if (now - await_since_ > peer_timeout_) {
-    silent(hil_ && !got_telemetry_ ? "ESC telemetry from the CAN bridge" : "rotor command from the controller");
+    silent(esc_in_ && !got_telemetry_ ? "ESC telemetry from the CAN bridge" : "rotor command from the controller");
     return false;
   }
   if (now - last_send_ >= 100ms) {
@@ -257,7 +251,7 @@ bool PlantNode::await_answer(Clock::time_point now, node::Wake& wake) {
     ++resent_;
     last_send_ = now;
   }
-  wake = {hil_ && !got_telemetry_ ? static_cast<node::Waitable*>(esc_in_) : cmd_in_, last_send_ + 100ms - now};
+  wake = {esc_in_ && !got_telemetry_ ? static_cast<node::Waitable*>(esc_in_) : cmd_in_, last_send_ + 100ms - now};
   return false;
 }
 
@@ -285,7 +279,7 @@ bool PlantNode::drill_outage(double t_s) {
 // to zero.
 void PlantNode::take_realtime_commands() {
   const std::int64_t t = t_ns();
-  if (hil_) {
+  if (esc_in_) {
     bool any = false;
     while (esc_in_->take(esc_)) any = true;
     if (any) wired_->telemetry(esc_);
@@ -338,7 +332,7 @@ node::Wake PlantNode::step(Clock::time_point) {
   if (!started_) {
     started_ = true;
     wall0_ = now;
-    wall_start_ = next_progress_ = wall_clock_();
+    wall_start_ = wall_clock_();
     events_.info(0, "start",
                  std::string("plant started: ") + af_.airframe.name + ", " + config::to_string(rc_.time_mode) + ", " +
                      std::to_string(rc_.duration_s) + " s");
@@ -360,11 +354,6 @@ node::Wake PlantNode::step(Clock::time_point) {
   finish_tick();
   now = clock_();
   if (!lockstep_) keep_pace(now);
-  if (const Clock::time_point wall = wall_clock_(); wall >= next_progress_) {
-    log_ << "progress sim_s=" << 1e-9 * static_cast<double>(t_ns() + dt_ns_)
-         << " wall_s=" << std::chrono::duration<double>(wall - wall_start_).count() << " of " << rc_.duration_s << std::endl;
-    next_progress_ = wall + (rc_.faults.empty() ? 500ms : 50ms);  // drills time process faults by these
-  }
   ++k_;
   phase_ = lockstep_ ? Phase::kStartTick : Phase::kSleep;
   return {};
@@ -373,12 +362,12 @@ node::Wake PlantNode::step(Clock::time_point) {
 void PlantNode::end(Clock::time_point) {
   wall_s_ = std::chrono::duration<double>(wall_clock_() - wall_start_).count();
   const std::int64_t t_end_ns = static_cast<std::int64_t>(plant_.time_ns());
-  if (done_ && exit_code_ == 0) {
+  if (done_ && !failure()) {
     publish_truth(ticks_, t_end_ns, plant_.state());  // the final state, at t = duration
     publish_esc(ticks_, t_end_ns);
     events_.info(static_cast<uint64_t>(t_end_ns), "end", "run complete");
   } else {
-    events_.warn(static_cast<uint64_t>(t_end_ns), "end", exit_code_ == 0 ? "run stopped by request" : "run aborted");
+    events_.warn(static_cast<uint64_t>(t_end_ns), "end", failure() ? "run aborted" : "run stopped by request");
   }
 }
 
@@ -398,7 +387,7 @@ void PlantNode::stats(nlohmann::json& j) const {
     j["deadline_misses"] = deadline_misses_;
     j["deadline_misses_in_drill_outages"] = outage_deadline_misses_;
     j["max_late_ms"] = 1e3 * max_late_s_;
-    if (!hil_) {
+    if (!esc_in_) {
       j["late_commands"] = late_commands_;
       j["late_commands_in_drill_outages"] = outage_late_commands_;
     }
@@ -406,11 +395,11 @@ void PlantNode::stats(nlohmann::json& j) const {
   rotors_->stats(j);
 }
 
-int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  node::DdsProcess process(rc, node::NodeName::kPlant);
-  PlantNode plant(rc, process.ports, process.lifecycle, log);
-  const int exit_code = process.run(plant, stop, log);
-  log << "plant: " << 1e-9 * static_cast<double>(plant.body().time_ns()) << " s simulated in " << plant.wall_s()
+int run_plant_node(const node::ProcessContext& context) {
+  node::DdsProcess process(context, node::NodeName::kPlant);
+  PlantNode plant(context.run, process.ports, process.lifecycle, context.log);
+  const int exit_code = process.run(plant);
+  context.log << "plant: " << 1e-9 * static_cast<double>(plant.body().time_ns()) << " s simulated in " << plant.wall_s()
       << " s wall, exit " << exit_code << std::endl;
   return exit_code;
 }

@@ -48,10 +48,7 @@ WiredMotors::WiredMotors(const config::RunConfig& rc, const std::vector<core::Mo
   }
 }
 
-bool WiredMotors::all_connected() {
-  wiring_.poll(0);
-  return wiring_.connected_count() == wired();
-}
+void WiredMotors::accept_connections() { wiring_.poll(0); }
 
 void WiredMotors::wait_in_lockstep(std::int64_t t_end_ns) {
   const auto t_end_us = static_cast<std::uint64_t>(t_end_ns / 1000);

@@ -369,7 +369,8 @@ bool replay_controller(const config::RunConfig& rc, const LogContents& log, std:
   auto& status_in = feeder.input<node::topic::ControllerStatus>();
   auto& events_in = feeder.input<node::topic::RunEvent>();
   node::Ports ports(bus);
-  controller::ControllerNode ctl(rc, ports, node_log);
+  const config::LoadedRun run = config::load_run(rc);
+  controller::ControllerNode ctl(run, ports, node_log);
 
   std::vector<msg::RotorCommand> commands;
   std::vector<msg::ControllerStatus> status;
@@ -378,8 +379,7 @@ bool replay_controller(const config::RunConfig& rc, const LogContents& log, std:
   // are measured on it); it moves on by at least 1 us a step.
   const Clock::time_point base = Clock::time_point{} + 1h;
   Clock::time_point now = base;
-  std::string why;
-  ctl.ready(now, why);
+  ctl.activate(now);
   std::size_t next_tel = 0;
   std::uint64_t answers_due = 0;
   bool first = true;
@@ -399,21 +399,23 @@ bool replay_controller(const config::RunConfig& rc, const LogContents& log, std:
     node::Wake w = ctl.step(now);
     append(commands, cmd_in.take_all());
     // Waiting for the tick's telemetry (the log has none: the controller timed out live too).
-    for (int guard = 0; commands.size() < answers_due && !ctl.done() && guard < 1000; ++guard) {
+    for (int guard = 0; commands.size() < answers_due && !ctl.failure() && guard < 1000; ++guard) {
       now += std::max<Clock::duration>(w.within, 1us);
       w = ctl.step(now);
       append(commands, cmd_in.take_all());
     }
     append(status, status_in.take_all());
     append(events, events_in.take_all());
-    if (ctl.done()) {
+    if (ctl.failure()) {
+      node::report_failure(ctl, node_log);
+      append(events, events_in.take_all());
       r.notes.push_back("the replayed controller stopped with exit status " + std::to_string(ctl.exit_code()) +
                         " at t = " + seconds_text(1e-9 * static_cast<double>(m.sim_time_ns())));
       break;
     }
   }
   r.compared_until_s = until_ns == std::numeric_limits<std::int64_t>::max() ? -1.0 : 1e-9 * static_cast<double>(until_ns);
-  const int n = static_cast<int>(config::load_airframe_file(rc.airframe_path).airframe.n_rotors());
+  const int n = run.airframe.airframe.n_rotors();
   r.streams.push_back(compare<node::topic::RotorCommand>("rad/s", rotor_channels(n), log.commands, commands, until_ns));
   r.streams.push_back(compare<node::topic::ControllerStatus>("", {}, log.status, status, until_ns));
   r.streams.push_back(compare<node::topic::RunEvent>("", {}, events_of(log.events, "controller"), events, until_ns));
@@ -451,7 +453,8 @@ bool replay_plant(const config::RunConfig& rc, const LogContents& log, std::ostr
   node::Ports ports(bus);
   node::Lifecycle lifecycle(ports, node::NodeName::kPlant);
   Clock::time_point now = Clock::time_point{} + 1h;
-  plant::PlantNode plant(rc, ports, lifecycle, node_log, [&now] { return now; });
+  const config::LoadedRun run = config::load_run(rc);
+  plant::PlantNode plant(run, ports, lifecycle, node_log, [&now] { return now; });
 
   std::vector<msg::VehicleState> truth;
   std::vector<msg::StateMeasurement> meas;
@@ -459,7 +462,7 @@ bool replay_plant(const config::RunConfig& rc, const LogContents& log, std::ostr
   std::vector<msg::RunEvent> events;
   std::int64_t until_ns = std::numeric_limits<std::int64_t>::max();
   std::size_t answered = 0;
-  while (!plant.done()) {
+  while (!plant.done() && !plant.failure()) {
     plant.step(now);
     now += 1us;
     append(truth, truth_in.take_all());
@@ -477,13 +480,14 @@ bool replay_plant(const config::RunConfig& rc, const LogContents& log, std::ostr
     cmd_out.write(it->second);
     ++r.inputs_fed;
   }
-  if (plant.done()) plant.end(now);
+  if (plant.failure()) node::report_failure(plant, node_log);
+  if (plant.done() || plant.failure()) plant.end(now);
   append(truth, truth_in.take_all());
   append(tel, tel_in.take_all());
   append(events, events_in.take_all());
   if (plant.exit_code() != 0) r.notes.push_back("the replayed plant ended with exit status " + std::to_string(plant.exit_code()));
   r.compared_until_s = until_ns == std::numeric_limits<std::int64_t>::max() ? -1.0 : 1e-9 * static_cast<double>(until_ns);
-  const int n = static_cast<int>(config::load_airframe_file(rc.airframe_path).airframe.n_rotors());
+  const int n = run.airframe.airframe.n_rotors();
   r.streams.push_back(compare<node::topic::VehicleState>("", kStateChannels, log.truth, truth, until_ns));
   r.streams.push_back(compare<node::topic::StateMeasurement>("", kStateChannels, log.measurements, meas, until_ns));
   r.streams.push_back(compare<node::topic::EscTelemetry>("rad/s", rotor_channels(n), log.telemetry, tel, until_ns));

@@ -70,13 +70,14 @@ Recording fly(const config::RunConfig& rc) {
   auto& status = rec.input<node::topic::ControllerStatus>();
   auto& events = rec.input<node::topic::RunEvent>();
   node::Ports pp(bus), cp(bus);
-  node::Lifecycle lifecycle(pp, node::NodeName::kPlant);
+  node::Lifecycle lifecycle(pp, node::NodeName::kPlant), controller_state(cp, node::NodeName::kController);
   std::ostringstream log;
   node::testing::Harness h(bus);
-  plant::PlantNode plant(rc, pp, lifecycle, log, [&] { return h.now(); });
-  controller::ControllerNode ctl(rc, cp, log);
-  h.add(plant);
-  h.add(ctl);
+  const config::LoadedRun run = config::load_run(rc);
+  plant::PlantNode plant(run, pp, lifecycle, log, [&] { return h.now(); });
+  controller::ControllerNode ctl(run, cp, log);
+  h.add(plant, &lifecycle);
+  h.add(ctl, &controller_state);
   EXPECT_TRUE(h.run([&] { return plant.done(); }, 600s)) << log.str();
   plant.end(h.now());
   return {truth.take_all(), meas.take_all(), commands.take_all(), tel.take_all(), status.take_all(), events.take_all()};
@@ -151,7 +152,8 @@ std::vector<msg::RotorCommand> commands_of(const config::RunConfig& rc, const Re
   auto& commands = feeder.input<node::topic::RotorCommand>();
   node::Ports ports(bus);
   std::ostringstream log;
-  controller::ControllerNode ctl(rc, ports, log);
+  const config::LoadedRun run = config::load_run(rc);
+  controller::ControllerNode ctl(run, ports, log);
   auto now = node::Clock::time_point{} + 1h;
   for (std::size_t k = 0; k < r.meas.size(); ++k) {
     tel.write(r.tel[k]);

@@ -32,20 +32,20 @@ BridgeConfig bridge_config(const config::RunConfig& rc, const core::Airframe& ai
 Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
 }  // namespace
 
-BridgeNode::BridgeNode(const config::RunConfig& rc, node::Ports& ports, CanBus& bus, std::ostream& log)
-    : rc_(rc),
+BridgeNode::BridgeNode(const config::LoadedRun& run, node::Ports& ports, CanBus& bus, std::ostream& log)
+    : rc_(run.config),
       log_(log),
-      cfg_(bridge_config(rc, config::load_airframe_file(rc.airframe_path).airframe)),
+      cfg_(bridge_config(rc_, run.airframe.airframe)),
       n_(static_cast<int>(cfg_.esc_node_ids.size())),
-      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
-      dt_us_(static_cast<std::uint64_t>(std::llround(1e6 / rc.control_rate_hz))),
-      status_period_us_(static_cast<std::uint64_t>(std::llround(1e6 / rc.esc_status_rate_hz))),
-      peer_timeout_(seconds(rc.peer_timeout_s)),
+      lockstep_(rc_.time_mode == config::TimeMode::kLockstep),
+      dt_us_(static_cast<std::uint64_t>(std::llround(1e6 / rc_.control_rate_hz))),
+      status_period_us_(static_cast<std::uint64_t>(std::llround(1e6 / rc_.esc_status_rate_hz))),
+      peer_timeout_(seconds(rc_.peer_timeout_s)),
       bridge_(cfg_),
       bus_(bus),
       readable_(bus),
       monitor_(cfg_.node_id, cfg_.esc_node_ids),
-      faults_(rc.seed, cfg_.esc_node_ids),
+      faults_(rc_.seed, cfg_.esc_node_ids),
       commands_(ports.input<node::topic::RotorCommand>()),
       telemetry_(ports.output<node::topic::EscTelemetry>()),
       frames_out_(ports.output<node::topic::CanFrames>()),
@@ -57,7 +57,7 @@ BridgeNode::BridgeNode(const config::RunConfig& rc, node::Ports& ports, CanBus& 
   wanted_.assign(n, 0);  // per tick; sized once (no allocation in the loop)
   late_count_.assign(n, 0);
   late_.assign(n, false);
-  restart_sent_.assign(rc.faults.size(), false);
+  restart_sent_.assign(rc_.faults.size(), false);
   due_.assign(n, false);
   chunk_.reserve(FrameRecorder::kBatchFrames);
   bus_latency_us_.reserve(1 << 16);
@@ -70,34 +70,30 @@ std::uint64_t BridgeNode::wall_us(Clock::time_point now) const {
 // Discovery: every ESC must answer GetNodeInfo before the run starts (the framework gives
 // up after its match timeout, exit 3). The discovery's frames stay in the recorder until the
 // run log's recorder has matched.
-bool BridgeNode::ready(Clock::time_point now, std::string& waiting_for) {
-  if (!started_) {
-    started_ = true;
-    t0_ = now;
-    next_request_ = now;
-    bridge_.set_mode(NodeStatus::kModeInitialization);
-  }
-  // Lockstep: simulation time has not started (uptime 0); real time: wall time.
-  const std::uint32_t uptime_s = lockstep_ ? 0 : static_cast<std::uint32_t>(wall_us(now) / 1'000'000);
-  if (bridge_.node_status_due(wall_us(now))) last_node_status_ = now;
-  send_node_status(wall_us(now), uptime_s);
+void BridgeNode::configure(Clock::time_point now) {
+  t0_ = now;
+  next_request_ = now;
+  bridge_.set_mode(NodeStatus::kModeInitialization);
+}
+
+// Lockstep: simulation time has not started (uptime 0); real time: wall time.
+std::uint32_t BridgeNode::discovery_uptime_s(Clock::time_point now) const {
+  return lockstep_ ? 0 : static_cast<std::uint32_t>(wall_us(now) / 1'000'000);
+}
+
+// The rotors (1-based) whose ESC has not answered GetNodeInfo yet, e.g. "2, 5"; "" for none.
+std::string BridgeNode::missing_escs() const {
   std::string missing;
   for (int i = 0; i < n_; ++i) {
     if (!bridge_.rotor(static_cast<size_t>(i)).node_info) missing += (missing.empty() ? "" : ", ") + std::to_string(i + 1);
   }
-  if (missing.empty()) {
-    discovered_ = true;
-    bridge_.set_mode(NodeStatus::kModeOperational);
-    // The new mode at once, but never two NodeStatus within 2 ms (DSDL MIN_BROADCASTING_PERIOD_MS).
-    if (now - last_node_status_ >= std::chrono::milliseconds(NodeStatus::kMinBroadcastingPeriodMs)) {
-      TxFrames ns;
-      bridge_.node_status(wall_us(now), uptime_s, ns);
-      send_all(ns);
-    }
-    if (lockstep_) bridge_.restart_node_status_clock();  // from here on simulation time
-    log_ << "can bridge: " << n_ << " ESCs found on " << rc_.can_iface << std::endl;
-    return true;
-  }
+  return missing;
+}
+
+void BridgeNode::prepare(Clock::time_point now) {
+  if (bridge_.node_status_due(wall_us(now))) last_node_status_ = now;
+  send_node_status(wall_us(now), discovery_uptime_s(now));
+  if (missing_escs().empty()) return;
   // A request to each ESC that has not answered yet, every 200 ms (the echo of every frame
   // sent wakes the receive, so the pace is the clock's).
   if (now >= next_request_) {
@@ -110,8 +106,25 @@ bool BridgeNode::ready(Clock::time_point now, std::string& waiting_for) {
     }
   }
   pump(0);
-  waiting_for = "the ESCs of rotors " + missing + " did not answer GetNodeInfo on " + rc_.can_iface;
-  return false;
+}
+
+bool BridgeNode::ready(std::string& waiting_for) const {
+  const std::string missing = missing_escs();
+  if (!missing.empty()) waiting_for = "the ESCs of rotors " + missing + " did not answer GetNodeInfo on " + rc_.can_iface;
+  return missing.empty();
+}
+
+void BridgeNode::activate(Clock::time_point now) {
+  discovered_ = true;
+  bridge_.set_mode(NodeStatus::kModeOperational);
+  // The new mode at once, but never two NodeStatus within 2 ms (DSDL MIN_BROADCASTING_PERIOD_MS).
+  if (now - last_node_status_ >= std::chrono::milliseconds(NodeStatus::kMinBroadcastingPeriodMs)) {
+    TxFrames ns;
+    bridge_.node_status(wall_us(now), discovery_uptime_s(now), ns);
+    send_all(ns);
+  }
+  if (lockstep_) bridge_.restart_node_status_clock();  // from here on simulation time
+  log_ << "can bridge: " << n_ << " ESCs found on " << rc_.can_iface << std::endl;
 }
 
 // Sent frames are recorded when their echo comes back (pump), in bus order.
@@ -204,8 +217,6 @@ void BridgeNode::real_time_housekeeping(Clock::time_point now) {
 }
 
 node::Wake BridgeNode::step(Clock::time_point now) {
-  std::string why;
-  if (!discovered_ && !ready(now, why)) return {&readable_, 2ms};  // stepped without the runner (tests)
   if (!lockstep_) return real_time_step(now);
   // Lockstep: one tick per command, each closed once every Status due by its end is in.
   while (true) {
@@ -241,10 +252,7 @@ node::Wake BridgeNode::real_time_step(Clock::time_point now) {
 }
 
 void BridgeNode::check_commands_alive(Clock::time_point now) {
-  if (commanded_ && now - last_command_ > peer_timeout_) {
-    events_.error(sim_end_us_ * 1000, "peer_silent", "no rotor command for " + std::to_string(rc_.peer_timeout_s) + " s");
-    exit_code_ = 3;
-  }
+  if (commanded_ && now - last_command_ > peer_timeout_) fail("peer_silent", "no rotor command for " + std::to_string(rc_.peer_timeout_s) + " s");
 }
 
 void BridgeNode::start_tick(const msg::RotorCommand& cmd, Clock::time_point now) {
@@ -394,12 +402,6 @@ std::uint64_t BridgeNode::frames_not_recorded() const {
   return frames_write_failed_ + recorder_.frames_dropped() + bus_.counters().rx_dropped;
 }
 
-void BridgeNode::intruded(node::Clock::time_point, const std::string& who) {
-  events_.error(sim_end_us_ * 1000, "intruder", who);
-  log_ << "can bridge: intruder, stopping\n";
-  exit_code_ = 3;
-}
-
 // The last frames (echoes of the last tick) and the final count of what the log lacks.
 void BridgeNode::end(Clock::time_point now) {
   pump(sim_end_us_, kFramesAtEnd);
@@ -415,12 +417,12 @@ void BridgeNode::end(Clock::time_point now) {
                      std::to_string(frames_write_failed_) + ", socket overruns " + std::to_string(bus_.counters().rx_dropped) +
                      ", recorder queue full " + std::to_string(recorder_.frames_dropped()) + ")");
   }
-  wall_s_ = started_ ? 1e-6 * static_cast<double>(wall_us(now)) : 0.0;
+  wall_s_ = 1e-6 * static_cast<double>(wall_us(now));
   nlohmann::json j;
   stats(j);
   log_ << "can bridge: vehicle bus load " << 100 * j["vehicle_bus_load_per_sim_s"].get<double>()
        << " % per simulated second, bus " << 100 * j["bus_load_per_wall_s"].get<double>() << " % per wall second, "
-       << not_recorded_ << " frames not recorded, exit " << exit_code_ << std::endl;
+       << not_recorded_ << " frames not recorded, exit " << exit_code() << std::endl;
   for (const auto& o : j["other_nodes"]) {
     log_ << "can bridge: another node on the bus: node " << o["node_id"] << ", " << o["frames"] << " frames ("
          << o["command_frames"] << " ESC commands, " << o["request_frames"] << " service requests), "
@@ -491,7 +493,8 @@ nlohmann::json BridgeNode::other_nodes_json() const {
   return a;
 }
 
-int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
+int run_bridge_node(const node::ProcessContext& context) {
+  const config::RunConfig& rc = context.run.config;
   // Its own frames come back (in bus order, with the kernel's stamp): the log records every
   // frame once, as the bus carried it, and the real-time time sync learns when it went out.
   SocketCanOptions bus_options;
@@ -500,9 +503,9 @@ int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, 
   // delays what the bridge reads (in the sandbox, by seconds: the time sync's echoes came
   // too late to carry). What overflows is counted (socket_rx_dropped).
   SocketCan bus(rc.can_iface, bus_options);
-  node::DdsProcess process(rc, node::NodeName::kCanBridge);
-  BridgeNode bridge(rc, process.ports, bus, log);
-  return process.run(bridge, stop, log);
+  node::DdsProcess process(context, node::NodeName::kCanBridge);
+  BridgeNode bridge(context.run, process.ports, bus, context.log);
+  return process.run(bridge);
 }
 
 }  // namespace hil::can

@@ -92,15 +92,15 @@ class Driver final : public node::Node {
 // killed (its endpoint leaves the bus) and be restarted (a new ESC, --restarted).
 class EscSlot final : public node::Node {
  public:
-  EscSlot(const config::RunConfig& rc, int rotor, MemoryCanBus& bus, std::ostream& log)
-      : rc_(rc), rotor_(rotor), bus_(bus), log_(log) {
+  EscSlot(const config::LoadedRun& run, int rotor, MemoryCanBus& bus, std::ostream& log)
+      : run_(run), rotor_(rotor), bus_(bus), log_(log) {
     start(false);
   }
   void start(bool restarted) {
     MemoryCanEndpointOptions o;
-    o.filters = esc_filters(static_cast<std::uint8_t>(rc_.esc_node_id_base + rotor_));  // as hil-virtual-esc
+    o.filters = esc_filters(static_cast<std::uint8_t>(run_.config.esc_node_id_base + rotor_));  // as hil-virtual-esc
     end_ = std::make_unique<MemoryCanEndpoint>(bus_, o);
-    esc_ = std::make_unique<EscNode>(rc_, rotor_, restarted, *end_, nullptr, log_);
+    esc_ = std::make_unique<EscNode>(run_, rotor_, restarted, *end_, nullptr, log_);
   }
   void kill() {
     esc_.reset();
@@ -116,7 +116,7 @@ class EscSlot final : public node::Node {
   bool frozen = false;
 
  private:
-  const config::RunConfig& rc_;
+  const config::LoadedRun& run_;
   int rotor_;
   MemoryCanBus& bus_;
   std::ostream& log_;
@@ -126,6 +126,7 @@ class EscSlot final : public node::Node {
 
 struct Rig {
   config::RunConfig rc;
+  const config::LoadedRun run = config::load_run(rc);
   std::ostringstream log;
   node::MemoryBus ports;
   node::testing::Harness h{ports};
@@ -134,7 +135,7 @@ struct Rig {
   }};
   MemoryCanEndpoint bridge_end{can, own_echo()};
   node::Ports bridge_ports{ports}, driver_ports{ports};
-  BridgeNode bridge{rc, bridge_ports, bridge_end, log};
+  BridgeNode bridge{run, bridge_ports, bridge_end, log};
   Driver driver{driver_ports};
   std::vector<std::unique_ptr<EscSlot>> escs;
 
@@ -145,7 +146,7 @@ struct Rig {
   }
   explicit Rig(config::TimeMode mode = config::TimeMode::kLockstep, std::vector<config::Fault> faults = {})
       : rc(run_config(mode, std::move(faults))) {
-    for (int i = 0; i < 6; ++i) escs.push_back(std::make_unique<EscSlot>(rc, i, can, log));
+    for (int i = 0; i < 6; ++i) escs.push_back(std::make_unique<EscSlot>(run, i, can, log));
     h.add(bridge);
     for (auto& e : escs) h.add(*e);
     h.add(driver);
@@ -267,7 +268,7 @@ TEST(BridgeNode, ASilentCommandSourceEndsTheBridgeWithExitStatus3) {
   Rig rig;
   ASSERT_TRUE(rig.run_ticks(30));
   const auto silent_at = rig.h.now();
-  ASSERT_TRUE(rig.h.run([&] { return rig.bridge.done(); }, 5s));
+  ASSERT_TRUE(rig.h.run([&] { return rig.bridge.failure().has_value(); }, 5s));
   EXPECT_EQ(rig.bridge.exit_code(), 3);
   EXPECT_NEAR(std::chrono::duration<double>(rig.h.now() - silent_at).count(), 2.0, 0.06);
   rig.h.run([] { return false; }, 1ms);  // the driver takes the event

@@ -26,8 +26,9 @@ std::uint64_t micros(Clock::duration d) {
 }  // namespace
 
 
-VirtualEsc EscNode::make_esc(const config::RunConfig& rc, int rotor_index, bool restarted) {
-  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
+VirtualEsc EscNode::make_esc(const config::LoadedRun& run, int rotor_index, bool restarted) {
+  const config::RunConfig& rc = run.config;
+  const config::AirframeFile& af = run.airframe;
   const core::Rotor& rotor = af.airframe.rotors[static_cast<size_t>(rotor_index)];
   VirtualEscConfig cfg;
   cfg.node_id = static_cast<std::uint8_t>(rc.esc_node_id_base + rotor_index);
@@ -46,7 +47,7 @@ VirtualEsc EscNode::make_esc(const config::RunConfig& rc, int rotor_index, bool 
   // Lockstep starts as a simulation does, at hover speed; in real time nothing moves before
   // a first command, as on a real ESC.
   if (rc.start_at_hover_speed && cfg.lockstep && !restarted) {
-    const core::AirframeAnalysis a = core::analyze_airframe(af.airframe, {}, false);
+    const core::AirframeAnalysis& a = run.analysis;
     if (a.hover_input.defined) {
       esc.motor().reset(core::expand_to_all(a.hover_input.speed_radps, a.active, af.airframe.n_rotors())[rotor_index]);
     }
@@ -57,21 +58,21 @@ VirtualEsc EscNode::make_esc(const config::RunConfig& rc, int rotor_index, bool 
 // Lockstep without a GlobalTimeSync for 3/4 of the peer timeout (longer than the bridge
 // ever waits for a late ESC, shorter than the plant waits for the bridge): the bridge is
 // gone, and the ESC runs on its own clock from the last synchronised time.
-EscNode::EscNode(const config::RunConfig& rc, int rotor_index, bool restarted, CanBus& bus, plant::MotorWiringClient* wiring,
+EscNode::EscNode(const config::LoadedRun& run, int rotor_index, bool restarted, CanBus& bus, plant::MotorWiringClient* wiring,
                  std::ostream& log)
-    : rc_(rc),
+    : rc_(run.config),
       rotor_(rotor_index),
-      lockstep_(rc.time_mode == config::TimeMode::kLockstep),
+      lockstep_(rc_.time_mode == config::TimeMode::kLockstep),
       me_("virtual ESC of rotor " + std::to_string(rotor_index + 1)),
       log_(log),
-      esc_(make_esc(rc, rotor_index, restarted)),
+      esc_(make_esc(run, rotor_index, restarted)),
       bus_(bus),
       readable_(bus),
       wiring_(wiring),
       filtered_node_id_(esc_.node_id()),
-      sync_lost_after_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(0.75 * rc.peer_timeout_s))) {
+      sync_lost_after_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(0.75 * rc_.peer_timeout_s))) {
   schedule_faults();
-  log_ << me_ << ": node " << int(rc.esc_node_id_base + rotor_index) << " on " << rc.can_iface << ", "
+  log_ << me_ << ": node " << int(rc_.esc_node_id_base + rotor_index) << " on " << rc_.can_iface << ", "
        << (lockstep_ ? "lockstep" : "real time") << std::endl;
 }
 
@@ -245,24 +246,21 @@ SocketCanOptions esc_socket_options(const config::RunConfig& rc, int rotor_index
 }
 }  // namespace
 
-int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, const std::atomic<bool>& stop, std::ostream& log) {
-  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
-  if (rotor_index < 0 || rotor_index >= af.airframe.n_rotors()) {
-    log << "hil-virtual-esc: --rotor " << rotor_index << ": " << af.airframe.name << " has rotors 0 to "
-        << af.airframe.n_rotors() - 1 << "\n";
-    return 2;
-  }
+int run_esc_node(const node::ProcessContext& context, int rotor_index, bool restarted) {
+  const config::RunConfig& rc = context.run.config;
+  const config::AirframeFile& af = context.run.airframe;
+  std::ostream& log = context.log;
+  if (rotor_index < 0 || rotor_index >= af.airframe.n_rotors())
+    throw config::ConfigError("--rotor " + std::to_string(rotor_index) + ": " + af.airframe.name + " has rotors 0 to " +
+                              std::to_string(af.airframe.n_rotors() - 1));
   SocketCan bus(rc.can_iface, esc_socket_options(rc, rotor_index));
   plant::MotorWiringClient wiring(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), rotor_index);
-  EscNode esc(rc, rotor_index, restarted, bus, rc.on_telemetry(rotor_index) ? nullptr : &wiring, log);
-  if (!esc.configuration_error().empty()) {
-    log << esc.configuration_error() << "\n";
-    return 2;
-  }
+  EscNode esc(context.run, rotor_index, restarted, bus, rc.on_telemetry(rotor_index) ? nullptr : &wiring, log);
+  if (!esc.configuration_error().empty()) throw config::ConfigError(esc.configuration_error());
   node::Ports none;  // an ESC has no DDS ports
   node::RunOptions o;
   o.run_dir = rc.run_dir;
-  return node::run_node(esc, none, o, stop, log);
+  return node::run_node(esc, none, o, context.stop, log);
 }
 
 EscGroupNode::EscGroupNode(std::vector<EscNode*> escs, std::vector<int> fds, plant::MotorWiringClient* wiring,
@@ -320,8 +318,10 @@ void EscGroupNode::stats(nlohmann::json& j) const {
   j["esc_steps"] = esc_steps_;  // steps of its ESCs
 }
 
-int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log) {
-  const config::AirframeFile af = config::load_airframe_file(rc.airframe_path);
+int run_esc_group(const node::ProcessContext& context) {
+  const config::RunConfig& rc = context.run.config;
+  const config::AirframeFile& af = context.run.airframe;
+  std::ostream& log = context.log;
   const int n = af.airframe.n_rotors();
   // Every rotor but the foreign ESCs' (the user's own on the bus); the wired ones share one
   // motor wiring connection: a flush after each step sends every ESC's sample.
@@ -331,10 +331,7 @@ int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, st
     served.push_back(i);
     if (!rc.on_telemetry(i)) wired.push_back(i);
   }
-  if (served.empty()) {
-    log << "hil-virtual-esc: every rotor's ESC is foreign (foreign_escs): nothing to serve\n";
-    return 2;
-  }
+  if (served.empty()) throw config::ConfigError("every rotor's ESC is foreign (foreign_escs): nothing to serve");
   std::optional<plant::MotorWiringClient> wiring;
   if (!wired.empty()) wiring.emplace(plant::motor_wiring_address(rc.domain_id, rc.motor_wiring), wired);
   plant::MotorWiringClient* const wiring_or_none = wiring ? &*wiring : nullptr;
@@ -344,11 +341,8 @@ int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, st
   std::vector<int> fds;
   for (const int i : served) {
     buses.push_back(std::make_unique<SocketCan>(rc.can_iface, esc_socket_options(rc, i)));
-    escs.push_back(std::make_unique<EscNode>(rc, i, false, *buses.back(), rc.on_telemetry(i) ? nullptr : wiring_or_none, log));
-    if (!escs.back()->configuration_error().empty()) {
-      log << escs.back()->configuration_error() << "\n";
-      return 2;
-    }
+    escs.push_back(std::make_unique<EscNode>(context.run, i, false, *buses.back(), rc.on_telemetry(i) ? nullptr : wiring_or_none, log));
+    if (!escs.back()->configuration_error().empty()) throw config::ConfigError(escs.back()->configuration_error());
     members.push_back(escs.back().get());
     fds.push_back(buses.back()->fd());
   }
@@ -356,7 +350,7 @@ int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, st
   node::Ports none;  // ESCs have no DDS ports
   node::RunOptions o;
   o.run_dir = rc.run_dir;
-  return node::run_node(group, none, o, stop, log);
+  return node::run_node(group, none, o, context.stop, log);
 }
 
 }  // namespace hil::can

@@ -6,8 +6,7 @@
 #include <iosfwd>
 #include <vector>
 
-#include "hil/config/airframe_file.hpp"
-#include "hil/config/run_config.hpp"
+#include "hil/config/loaded_run.hpp"
 #include "hil/core/analysis.hpp"
 #include "hil/core/failsafe.hpp"
 #include "hil/node/events.hpp"
@@ -17,13 +16,12 @@ namespace hil::controller {
 
 class ControllerNode final : public node::Node {
  public:
-  ControllerNode(const config::RunConfig& rc, node::Ports& ports, std::ostream& log);
+  ControllerNode(const config::LoadedRun& run, node::Ports& ports, std::ostream& log);
   std::string name() const override { return "controller"; }
-  bool ready(node::Clock::time_point now, std::string& waiting_for) override;
+  void activate(node::Clock::time_point now) override;
   node::Wake step(node::Clock::time_point now) override;
-  bool done() const override { return exit_code_ != 0; }
-  int exit_code() const override { return exit_code_; }
-  void intruded(node::Clock::time_point now, const std::string& who) override;
+  bool done() const override { return false; }  // until the plant has ended
+  node::Events* events() override { return &events_; }
   std::uint64_t sim_time_ns() const override { return m_.sim_time_ns(); }
   void stats(nlohmann::json& j) const override;
   std::uint64_t stats_cycles() const { return cycles_; }
@@ -38,10 +36,10 @@ class ControllerNode final : public node::Node {
 
   const config::RunConfig& rc_;
   std::ostream& log_;
-  const config::AirframeFile af_;
+  const config::AirframeFile& af_;
   const core::FailsafeConfig failsafe_cfg_;
   core::FailsafeController controller_;
-  const core::AirframeAnalysis analysis_;
+  const core::AirframeAnalysis& analysis_;
   const int n_;
   const bool lockstep_;
   const double dt_s_;
@@ -69,11 +67,10 @@ class ControllerNode final : public node::Node {
   node::Clock::time_point last_cycle_{}, last_heard_{};
   std::uint32_t status_seq_ = 0, last_seq_ = 0;
   bool heard_plant_ = false, answered_ = false;
-  int exit_code_ = 0;
 };
 
 // The controller process: runs the node until the plant has ended, `stop` is set, or the
 // plant is silent for peer_timeout_s. Returns the exit status (0 done, 3 peer lost).
-int run_controller_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
+int run_controller_node(const node::ProcessContext& context);
 
 }  // namespace hil::controller

@@ -58,6 +58,6 @@ class GroundStationNode final : public node::Node {
 // The ground station process: records until `stop` (SIGTERM/SIGINT), then takes what is
 // still queued and closes the log with its index. Returns 0, 3 when a publisher of the
 // wiring table did not match within the timeout (the log cannot be opened: throws).
-int run_ground_station(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
+int run_ground_station(const node::ProcessContext& context);
 
 }  // namespace hil::ground_station

@@ -13,7 +13,7 @@ namespace hil::launch {
 struct Child {
   std::string name;
   pid_t pid = -1;
-  int stdout_fd = -1;  // read end of the child's stdout when piped, else -1
+  int progress_fd = -1;  // read end of the child's progress pipe (node/progress.hpp), else -1
   bool running = false;
   int exit_status = -1;     // valid when !running and signal == 0
   int signal = 0;           // the signal that ended it, 0 if it exited
@@ -37,9 +37,13 @@ struct SpawnOptions {
 // The CPUs this process may run on (its affinity mask), lowest first.
 std::vector<int> allowed_cpus();
 
-// Starts `exe args...`; stderr (and stdout unless piped) go to log_path.
+// The child's end of its progress pipe: pass `--progress-fd 3` to a node spawned with one.
+inline constexpr int kChildProgressFd = 3;
+
+// Starts `exe args...`; stdout and stderr go to log_path. With `progress_pipe`, the child's
+// fd kChildProgressFd is the write end of a pipe whose read end is Child::progress_fd.
 Child spawn(const std::string& name, const std::string& exe, const std::vector<std::string>& args, const std::string& log_path,
-            bool pipe_stdout, const SpawnOptions& where = {});
+            bool progress_pipe, const SpawnOptions& where = {});
 
 // Non-blocking: updates `c` if it has ended. Returns true when it is no longer running.
 bool poll(Child& c);

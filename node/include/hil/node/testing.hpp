@@ -1,13 +1,18 @@
 // Node logic in one process: nodes on a MemoryBus, stepped in turn on a simulated clock.
 // When a whole round of steps wrote nothing, every node waits: the clock jumps to the
 // earliest time a node asked to be woken (its Wake::within), so a 10 s peer timeout costs
-// no wall time. Deterministic: the same nodes and inputs give the same run.
+// no wall time. Deterministic: the same nodes and inputs give the same run. Each node goes
+// through the framework's lifecycle: configured when added, prepared until ready, activated,
+// then stepped until done or failed (its failure reported as run_node reports it); a node
+// added with its Lifecycle publishes its states as under run_node (the plant waits for them).
 #pragma once
 
 #include <algorithm>
 #include <functional>
+#include <sstream>
 #include <vector>
 
+#include "hil/node/events.hpp"
 #include "hil/node/node.hpp"
 
 namespace hil::node::testing {
@@ -15,7 +20,10 @@ namespace hil::node::testing {
 class Harness {
  public:
   explicit Harness(MemoryBus& bus, Clock::time_point start = Clock::time_point{} + 1h) : bus_(bus), now_(start) {}
-  void add(Node& n) { nodes_.push_back(&n); }
+  void add(Node& n, Lifecycle* lifecycle = nullptr) {
+    n.configure(now_);
+    nodes_.push_back({&n, lifecycle});
+  }
   Clock::time_point now() const { return now_; }
   void advance(Clock::duration d) { now_ += d; }
 
@@ -28,10 +36,30 @@ class Harness {
       const std::uint64_t writes = bus_.writes();
       Clock::duration sleep = Clock::duration::max();
       bool any = false;
-      for (Node* n : nodes_) {
-        if (n->done()) continue;
+      for (Member& m : nodes_) {
+        Node* n = m.node;
+        if (n->done() || m.failed) continue;
         any = true;
+        if (m.lifecycle) m.lifecycle->poll();
+        if (!m.active) {
+          std::string why;
+          n->prepare(now_);
+          if (!n->ready(why)) {
+            sleep = std::min(sleep, Clock::duration(1ms));
+            continue;
+          }
+          if (m.lifecycle) m.lifecycle->set(msg::NODE_READY, 0);
+          n->activate(now_);
+          m.active = true;
+        }
         const Wake w = n->step(now_);
+        if (m.lifecycle && !m.running) m.lifecycle->set(msg::NODE_RUNNING, n->sim_time_ns());
+        m.running = true;
+        if (n->failure()) {
+          report_failure(*n, log_);
+          m.failed = true;
+          continue;
+        }
         const bool has_data = w.on != nullptr && w.on->wait(Clock::duration::zero());
         sleep = std::min(sleep, has_data ? Clock::duration::zero() : w.within);
       }
@@ -46,9 +74,15 @@ class Harness {
   }
 
  private:
+  struct Member {
+    Node* node;
+    Lifecycle* lifecycle = nullptr;
+    bool active = false, running = false, failed = false;
+  };
   MemoryBus& bus_;
   Clock::time_point now_;
-  std::vector<Node*> nodes_;
+  std::vector<Member> nodes_;
+  std::ostringstream log_;  // the failures' lines
 };
 
 }  // namespace hil::node::testing

@@ -22,7 +22,7 @@
 #include "hil/can/can_fault_link.hpp"
 #include "hil/can/can_readable.hpp"
 #include "hil/can/frame_recorder.hpp"
-#include "hil/config/run_config.hpp"
+#include "hil/config/loaded_run.hpp"
 #include "hil/node/events.hpp"
 #include "hil/node/node.hpp"
 
@@ -32,14 +32,18 @@ class BridgeNode final : public node::Node {
  public:
   // `bus` must receive its own frames (receive own messages): the bridge records the bus
   // once, in bus order, and the real-time time sync learns when its message went out.
-  BridgeNode(const config::RunConfig& rc, node::Ports& ports, CanBus& bus, std::ostream& log);
+  BridgeNode(const config::LoadedRun& run, node::Ports& ports, CanBus& bus, std::ostream& log);
   std::string name() const override { return "bridge"; }  // RUN/bridge_stats.json
-  bool ready(node::Clock::time_point now, std::string& waiting_for) override;
+  // Discovery: INITIALIZATION, GetNodeInfo to every ESC until each has answered, then
+  // OPERATIONAL (the framework gives up after its match timeout, exit 3).
+  void configure(node::Clock::time_point now) override;
+  void prepare(node::Clock::time_point now) override;
+  bool ready(std::string& waiting_for) const override;
+  void activate(node::Clock::time_point now) override;
   node::Wake step(node::Clock::time_point now) override;
-  bool done() const override { return exit_code_ != 0; }
+  bool done() const override { return false; }  // until the plant has ended
   void end(node::Clock::time_point now) override;
-  int exit_code() const override { return exit_code_; }
-  void intruded(node::Clock::time_point now, const std::string& who) override;
+  node::Events* events() override { return &events_; }
   std::uint64_t sim_time_ns() const override { return sim_end_us_ * 1000; }
   void stats(nlohmann::json& j) const override;
 
@@ -59,6 +63,8 @@ class BridgeNode final : public node::Node {
   };
 
   std::uint64_t wall_us(node::Clock::time_point now) const;
+  std::uint32_t discovery_uptime_s(node::Clock::time_point now) const;
+  std::string missing_escs() const;
   static constexpr std::size_t kFramesPerPump = 256;  // about 25 ms of reading in the sandbox
   static constexpr std::size_t kFramesAtEnd = 65536;  // the last echoes, and what queued behind them
   std::size_t pump(std::uint64_t stamp_us, std::size_t max_frames = kFramesPerPump);  // frames read
@@ -101,7 +107,6 @@ class BridgeNode final : public node::Node {
   std::vector<bool> restart_sent_;  // per rc_.faults entry: its esc_restart requests went out
 
   node::Clock::time_point t0_{}, next_request_{}, last_node_status_{};  // last: the last NodeStatus of discovery
-  bool started_ = false;     // t0_ set (the first call of ready or step)
   bool discovered_ = false;  // every ESC answered GetNodeInfo
   msg::RotorCommand cmd_;
   msg::EscTelemetry tel_;
@@ -119,12 +124,11 @@ class BridgeNode final : public node::Node {
   std::uint64_t superseded_commands_ = 0;  // real time: stale commands not sent
   double wall_s_ = 0.0;
   std::vector<double> bus_latency_us_;  // command frames out -> every due Status back (wall)
-  int exit_code_ = 0;
 };
 
 // The hil-can-bridge process: SocketCAN on rc.can_iface, ports on DDS. Returns 0 when the
 // run ended, 3 when a peer (controller, plant or an ESC at start) was lost, 2 for a bad
 // configuration or a missing CAN interface.
-int run_bridge_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
+int run_bridge_node(const node::ProcessContext& context);
 
 }  // namespace hil::can

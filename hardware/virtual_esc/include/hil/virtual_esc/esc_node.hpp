@@ -30,7 +30,7 @@ class EscNode final : public node::Node {
  public:
   // `wiring` may be null (no plant: unit tests). configuration_error() says what is wrong
   // with the run's configuration for this ESC ("" when nothing).
-  EscNode(const config::RunConfig& rc, int rotor_index, bool restarted, CanBus& bus, plant::MotorWiringClient* wiring,
+  EscNode(const config::LoadedRun& run, int rotor_index, bool restarted, CanBus& bus, plant::MotorWiringClient* wiring,
           std::ostream& log);
   const std::string& configuration_error() const { return config_error_; }
   // Users read rotors 1-based (rotor 1 = index 0): RUN/esc1_stats.json is rotor 1's.
@@ -44,7 +44,7 @@ class EscNode final : public node::Node {
   bool own_clock() const { return own_clock_; }
 
  private:
-  static VirtualEsc make_esc(const config::RunConfig& rc, int rotor_index, bool restarted);
+  static VirtualEsc make_esc(const config::LoadedRun& run, int rotor_index, bool restarted);
   void schedule_faults();
   std::uint64_t now_us(node::Clock::time_point now) const;
   void follow_time_sync(node::Clock::time_point now);
@@ -119,10 +119,10 @@ class EscGroupNode final : public node::Node {
 };
 
 // The hil-virtual-esc process: serves rotor `rotor_index` of the run's airframe as DroneCAN
-// node esc_node_id_base + index on rc.can_iface until `stop`. Returns 0, or 2 for a bad
-// configuration or a missing interface.
-int run_esc_node(const config::RunConfig& rc, int rotor_index, bool restarted, const std::atomic<bool>& stop, std::ostream& log);
+// node esc_node_id_base + index on rc.can_iface until `stop`. Returns 0; throws ConfigError
+// for a configuration it cannot serve (the process exits with status 2).
+int run_esc_node(const node::ProcessContext& context, int rotor_index, bool restarted);
 // `hil-virtual-esc --all-rotors`: every rotor of the airframe in one EscGroupNode.
-int run_esc_group(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
+int run_esc_group(const node::ProcessContext& context);
 
 }  // namespace hil::can

@@ -12,8 +12,7 @@
 #include <optional>
 #include <vector>
 
-#include "hil/config/airframe_file.hpp"
-#include "hil/config/run_config.hpp"
+#include "hil/config/loaded_run.hpp"
 #include "hil/core/sensor.hpp"
 #include "hil/node/events.hpp"
 #include "hil/node/node.hpp"
@@ -25,19 +24,19 @@ namespace hil::plant {
 class PlantNode final : public node::Node {
  public:
   // `clock` times the real-time deadlines and the lockstep waits (tests and in-process runs:
-  // the simulated clock); `wall_clock` the progress lines and wall_s (default: `clock`).
-  PlantNode(const config::RunConfig& rc, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
+  // the simulated clock); `wall_clock` wall_s (default: `clock`).
+  PlantNode(const config::LoadedRun& run, node::Ports& ports, node::Lifecycle& lifecycle, std::ostream& log,
             std::function<node::Clock::time_point()> clock = node::Clock::now,
             std::function<node::Clock::time_point()> wall_clock = nullptr);
   std::string name() const override { return "plant"; }
-  bool ready(node::Clock::time_point now, std::string& waiting_for) override;
+  void prepare(node::Clock::time_point now) override;
+  bool ready(std::string& waiting_for) const override;
   node::Wake step(node::Clock::time_point now) override;
   bool done() const override { return done_; }
   void end(node::Clock::time_point now) override;
-  int exit_code() const override { return exit_code_; }
   std::uint64_t sim_time_ns() const override { return static_cast<std::uint64_t>(t_ns()); }
   void stats(nlohmann::json& j) const override;
-  void intruded(node::Clock::time_point now, const std::string& who) override;
+  node::Events* events() override { return &events_; }
   const BulletPlant& body() const { return plant_; }
   double wall_s() const { return wall_s_; }
 
@@ -61,9 +60,9 @@ class PlantNode final : public node::Node {
   node::Lifecycle& lifecycle_;
   std::ostream& log_;
   std::function<node::Clock::time_point()> clock_, wall_clock_;
-  const config::AirframeFile af_;
+  const config::AirframeFile& af_;
   const int n_;
-  const bool lockstep_, hil_;
+  const bool lockstep_;
   const std::int64_t dt_ns_, sub_ns_;
   const int substeps_;
   const std::uint32_t ticks_;
@@ -90,9 +89,8 @@ class PlantNode final : public node::Node {
   std::uint32_t k_ = 0;
   bool started_ = false, done_ = false;
   bool got_telemetry_ = false, got_command_ = false;  // lockstep: this tick's answers so far
-  int exit_code_ = 0;
   node::Clock::time_point wall0_{}, await_since_{}, last_send_{}, deadline_{};
-  node::Clock::time_point wall_start_{}, next_progress_{};  // on wall_clock_
+  node::Clock::time_point wall_start_{};  // on wall_clock_
   double cpu_s_ = 0.0, max_late_s_ = 0.0;
   std::uint64_t cpu_ticks_ = 0;  // the ticks cpu_s_ sums (dds::cpu_sampled)
   std::uint64_t deadline_misses_ = 0, late_commands_ = 0, outage_late_commands_ = 0, outage_deadline_misses_ = 0;
@@ -115,7 +113,7 @@ class PlantNode final : public node::Node {
 };
 
 // The plant process. Returns the exit status: 0 run complete, 3 a peer was lost (event
-// logged). Prints "progress sim_s=... wall_s=..." lines to `log` about twice a second.
-int run_plant_node(const config::RunConfig& rc, const std::atomic<bool>& stop, std::ostream& log);
+// logged).
+int run_plant_node(const node::ProcessContext& context);
 
 }  // namespace hil::plant

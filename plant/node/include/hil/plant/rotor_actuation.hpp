@@ -56,8 +56,9 @@ class WiredMotors final : public RotorActuation {
   WiredMotors(const config::RunConfig& rc, const std::vector<core::MotorModel>& motors, int substeps, double substep_s,
               node::Events& events, std::ostream& log);
   // Every wired ESC connected (the plant's readiness in HIL; rotors on telemetry have none).
-  bool all_connected();
+  void accept_connections();  // takes the ESCs' connections (never blocks)
   int connected() const { return wiring_.connected_count(); }
+  bool all_connected() const { return connected() == wired(); }
   int wired() const { return n_ - static_cast<int>(on_telemetry_.size()); }
   // The bridge's newest telemetry (its reports for the rotors on telemetry).
   void telemetry(const msg::EscTelemetry& t) { telemetry_ = t; }
