@@ -94,26 +94,20 @@ bool ControllerNode::take_telemetry() {
   return got;
 }
 
-// Lockstep: use the telemetry of this tick's time (SIL: the plant publishes it with the
-// measurement; HIL: the bridge, once every Status due by then is in), so a run is
-// deterministic; a source that stops answering is waited for once, then no more until
-// heard again.
+// Lockstep: the telemetry of this tick's time, waited for by the rule (telemetry_rule.hpp).
 bool ControllerNode::telemetry_due(Clock::time_point now) {
   take_telemetry();
   const std::uint64_t t = m_.sim_time_ns();
   if (!waiting_for_telemetry_) {
-    if (lockstep_ && t > 0 && tel_time_ns_ < t && tel_live_) {
-      waiting_for_telemetry_ = true;
-      telemetry_deadline_ = now + telemetry_wait_;
-      return false;
-    }
-    if (!tel_live_ && tel_time_ns_ >= t) tel_live_ = true;
-    return true;
+    if (!lockstep_ || !telemetry_rule_.must_wait(t, tel_time_ns_)) return true;
+    waiting_for_telemetry_ = true;
+    telemetry_deadline_ = now + telemetry_wait_;
+    return false;
   }
   if (tel_time_ns_ < t && now < telemetry_deadline_) return false;
   waiting_for_telemetry_ = false;
   if (tel_time_ns_ < t) {
-    tel_live_ = false;
+    telemetry_rule_.silent();
     events_.warn(t, "telemetry_silent", "no ESC telemetry for this tick: continuing without waiting for it");
   }
   return true;

@@ -14,6 +14,7 @@
 
 #include "hil/config/airframe_file.hpp"
 #include "hil/controller/controller_node.hpp"
+#include "hil/controller/telemetry_rule.hpp"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/fields.hpp"
 #include "hil/logs/run_log_reader.hpp"
@@ -303,10 +304,9 @@ void find_input_gaps(const std::vector<msg::StateMeasurement>& meas, const LogCo
     break;
   }
   if (!lockstep || log.telemetry.msg.empty()) return;
-  // Lockstep: the controller answers a measurement of t > 0 with the telemetry of t (SIL: the
-  // plant's of tick t; HIL: the bridge's of the tick ending at t), or, when that source stopped,
-  // says telemetry_silent once and goes on without it until it is heard again (as
-  // ControllerNode::telemetry_due). A tick without it otherwise is a gap in the log.
+  // Lockstep: the controller waited for the telemetry of each tick as TelemetryRule says, and
+  // where it raised telemetry_silent it went on without. A tick it waited for whose telemetry
+  // the log lacks, without that event, is a gap in the log.
   std::vector<std::int64_t> tel_t;
   for (const auto& t : log.telemetry.msg) tel_t.push_back(static_cast<std::int64_t>(t.sim_time_ns()));
   std::sort(tel_t.begin(), tel_t.end());
@@ -314,15 +314,15 @@ void find_input_gaps(const std::vector<msg::StateMeasurement>& meas, const LogCo
   for (const auto& e : log.events.msg)
     if (std::string(e.node()) == "controller" && std::string(e.kind()) == "telemetry_silent")
       silent_t.push_back(static_cast<std::int64_t>(e.sim_time_ns()));
-  bool live = true;
+  controller::TelemetryRule rule;
   for (const auto& m : meas) {
     const auto t = static_cast<std::int64_t>(m.sim_time_ns());
     if (t >= until_ns) break;
+    // Whether the telemetry of t was heard is all the rule asks of the newest one.
     const bool heard = std::binary_search(tel_t.begin(), tel_t.end(), t);
-    if (!live && heard) live = true;
-    if (t == 0 || heard || !live) continue;
+    if (!rule.must_wait(m.sim_time_ns(), heard ? m.sim_time_ns() : 0)) continue;
     if (std::find(silent_t.begin(), silent_t.end(), t) != silent_t.end()) {
-      live = false;
+      rule.silent();
       continue;
     }
     until_ns = t;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "hil/config/loaded_run.hpp"
+#include "hil/controller/telemetry_rule.hpp"
 #include "hil/core/analysis.hpp"
 #include "hil/core/failsafe.hpp"
 #include "hil/node/events.hpp"
@@ -59,7 +60,7 @@ class ControllerNode final : public node::Node {
   std::vector<core::RotorReport> reports_;
   core::ControllerOutput out_;
   std::uint64_t tel_time_ns_ = 0;
-  bool tel_live_ = true;  // false after a wait for telemetry timed out (bridge gone)
+  TelemetryRule telemetry_rule_;
   bool waiting_for_telemetry_ = false;
   node::Clock::time_point telemetry_deadline_{};
   std::vector<double> cpu_us_, period_us_;  // cpu_us_: the cycles dds::cpu_sampled picks
