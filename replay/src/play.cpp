@@ -1,9 +1,7 @@
 // `hil replay RUN` (play): every recorded DATA sample republished on DDS with its recorded
 // topic and type name, byte for byte, in simulated-time order, paced by simulated time x
 // --rate, with the replay's clock on hil/clock (docs/replay.md "Play").
-#include <fastdds/rtps/common/SerializedPayload.h>
 #include <unistd.h>
-#include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -23,6 +21,7 @@
 
 #include "ClockPubSubTypes.h"
 #include "hil/dds/dds.hpp"
+#include "hil/dds/raw_writer.hpp"
 #include "hil/dds/topics.hpp"
 #include "hil/launch/domain.hpp"
 #include "hil/logs/run_log_reader.hpp"
@@ -43,43 +42,6 @@ using namespace std::chrono_literals;
 constexpr std::int64_t kClockPeriodNs = 10'000'000;  // hil/clock at least every 10 ms of simulated time
 constexpr auto kDiscoveryWait = 5s;                  // for the readers of every topic before the first sample
 
-// One recorded sample as DDS carried it: SerializedPayload_t bytes (encapsulation + CDR).
-struct RawSample {
-  const std::uint8_t* bytes = nullptr;
-  std::uint32_t size = 0;
-};
-
-// A type that publishes recorded bytes as they are: its name is the recorded type name, so
-// a typed reader of that type (the ground station, a user's tool) matches and decodes the
-// samples. Writer side only: nothing in the replay reads with it.
-class PassThroughType final : public fdds::TopicDataType {
- public:
-  PassThroughType(const std::string& type_name, std::uint32_t max_bytes) {
-    setName(type_name.c_str());
-    m_typeSize = max_bytes;
-    m_isGetKeyDefined = false;  // no hil type has a key
-    auto_fill_type_object(false);
-    auto_fill_type_information(false);
-  }
-  bool serialize(void* data, SerializedPayload_t* payload) override {
-    const auto* s = static_cast<const RawSample*>(data);
-    if (s->size > payload->max_size || s->size < 4) return false;
-    std::memcpy(payload->data, s->bytes, s->size);
-    payload->length = s->size;
-    // The encapsulation header's representation id: 0x0001 CDR little-endian, 0x0000 big.
-    payload->encapsulation = s->bytes[1] == 0 ? CDR_BE : CDR_LE;
-    return true;
-  }
-  bool deserialize(SerializedPayload_t*, void*) override { return false; }
-  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
-    const std::uint32_t size = static_cast<const RawSample*>(data)->size;
-    return [size] { return size; };
-  }
-  void* createData() override { return new RawSample(); }
-  void deleteData(void* data) override { delete static_cast<RawSample*>(data); }
-  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
-};
-
 struct Sample {
   std::int64_t source_time_ns = 0;
   std::size_t offset = 0;  // into Recording::bytes
@@ -92,7 +54,7 @@ struct PlayedTopic {
   std::uint32_t max_bytes = 0;
   std::uint64_t recorded = 0, in_window = 0, published = 0, failed = 0;
   bool selected = true;
-  fdds::DataWriter* writer = nullptr;
+  std::unique_ptr<dds::RawWriter> writer;
   int readers = 0;
 };
 
@@ -133,7 +95,9 @@ bool load(const ReplayOptions& o, Recording& rec, std::ostream& err) {
       if (it == topic_of_name.end()) {
         topic_of_name[schema->topic_name] = static_cast<int>(rec.topics.size());
         topic_of_id[schema->topic_id] = static_cast<int>(rec.topics.size());
-        rec.topics.push_back({schema->topic_name, schema->type_name});
+        PlayedTopic& t = rec.topics.emplace_back();
+        t.name = schema->topic_name;
+        t.type = schema->type_name;
       } else {
         // One DDS topic has one type: a name recorded again with another type is not played.
         topic_of_id[schema->topic_id] = rec.topics[static_cast<size_t>(it->second)].type == schema->type_name ? it->second : -1;
@@ -238,11 +202,6 @@ class Progress {
   Clock::time_point last_{};
 };
 
-int matched_readers(fdds::DataWriter* w) {
-  fdds::PublicationMatchedStatus s;
-  w->get_publication_matched_status(s);
-  return s.current_count;
-}
 
 // The play's DDS side: one pass-through writer per selected topic (in rec.topics) and the clock.
 struct Writers {
@@ -261,15 +220,9 @@ bool open_writers(const ReplayOptions& o, std::uint32_t domain, Recording& rec, 
       if (t.selected) type_bytes[t.type] = std::max(type_bytes[t.type], t.max_bytes);
     }
     std::map<std::string, fdds::TypeSupport> types;
-    for (const auto& [name, bytes] : type_bytes)
-      types.emplace(name, fdds::TypeSupport(new PassThroughType(name, std::max(bytes, 4u))));
+    for (const auto& [name, bytes] : type_bytes) types.emplace(name, dds::raw_type(name, bytes));
     for (PlayedTopic& t : rec.topics) {
-      if (!t.selected) continue;
-      t.writer =
-          w.participant->publisher()->create_datawriter(w.participant->topic(t.name, types.at(t.type)), qos_for(t.name, o.rate));
-      if (t.writer == nullptr)
-        throw dds::Error("cannot create a DDS writer for topic '" + t.name + "' of type " + t.type +
-                         w.participant->refusal_hint("publish", t.name));
+      if (t.selected) t.writer = std::make_unique<dds::RawWriter>(*w.participant, t.name, types.at(t.type), qos_for(t.name, o.rate));
     }
     w.clock = std::make_unique<dds::Writer<msg::ClockPubSubType>>(*w.participant, dds::topics::kClock, dds::Delivery::kLatest);
     return true;
@@ -280,10 +233,7 @@ bool open_writers(const ReplayOptions& o, std::uint32_t domain, Recording& rec, 
 }
 
 void close_writers(Recording& rec, Writers& w) {
-  for (PlayedTopic& t : rec.topics) {
-    if (t.writer != nullptr) w.participant->publisher()->delete_datawriter(t.writer);
-    t.writer = nullptr;
-  }
+  for (PlayedTopic& t : rec.topics) t.writer.reset();
   w.clock.reset();
 }
 
@@ -294,7 +244,7 @@ void wait_for_readers(const ReplayOptions& o, const Recording& rec, std::uint32_
   const auto discovery_end = Clock::now() + kDiscoveryWait;
   while (!stop && Clock::now() < discovery_end) {
     bool all = true;
-    for (const PlayedTopic& t : rec.topics) all = all && (t.writer == nullptr || matched_readers(t.writer) > 0);
+    for (const PlayedTopic& t : rec.topics) all = all && (t.writer == nullptr || t.writer->matched_readers() > 0);
     if (all) break;
     std::this_thread::sleep_for(10ms);
   }
@@ -302,7 +252,7 @@ void wait_for_readers(const ReplayOptions& o, const Recording& rec, std::uint32_
   err << "hil replay: playing " << rec.path << " on DDS domain " << domain << " (" << rec.samples.size()
       << " samples); readers matched:";
   for (const PlayedTopic& t : rec.topics) {
-    if (t.writer != nullptr) err << " " << t.name << " " << matched_readers(t.writer) << ";";
+    if (t.writer != nullptr) err << " " << t.name << " " << t.writer->matched_readers() << ";";
   }
   err << "\n";
 }
@@ -357,11 +307,10 @@ void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockP
       for (; i < rec.samples.size() && rec.samples[i].source_time_ns == t; ++i) {
         const Sample& s = rec.samples[i];
         PlayedTopic& topic = rec.topics[static_cast<size_t>(s.topic)];
-        RawSample raw{rec.bytes.data() + s.offset, s.size};
-        dds::ReturnCode rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
+        const std::uint8_t* bytes = rec.bytes.data() + s.offset;
+        dds::ReturnCode rc = topic.writer->write(bytes, s.size);
         // A reader lags and the history is full: --rate 0 waits for it, a paced play counts it.
-        while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !stop)
-          rc = topic.writer->write(&raw, fdds::HANDLE_NIL);
+        while (rc == dds::ReturnCode::RETCODE_TIMEOUT && o.rate == 0.0 && !stop) rc = topic.writer->write(bytes, s.size);
         ++(rc == dds::ReturnCode::RETCODE_OK ? topic.published : topic.failed);
       }
       progress.show(p.sim_ns, p.end_ns, o.rate, p.passes);
@@ -377,10 +326,8 @@ void await_acknowledgments(const ReplayOptions& o, Recording& rec, PlayOutcome& 
   p.ack_timeout = o.rate == 0.0 ? 30s : 5s;
   for (PlayedTopic& t : rec.topics) {
     if (t.writer == nullptr) continue;
-    t.readers = matched_readers(t.writer);
-    if (t.writer->wait_for_acknowledgments(dds::to_duration(p.ack_timeout)) != dds::ReturnCode::RETCODE_OK) {
-      p.unacknowledged.push_back(t.name);
-    }
+    t.readers = t.writer->matched_readers();
+    if (!t.writer->wait_acknowledged(p.ack_timeout)) p.unacknowledged.push_back(t.name);
   }
 }
 
