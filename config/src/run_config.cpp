@@ -52,68 +52,10 @@ std::vector<int> read_node_ids(const Map& m, const std::string& key) {
   return ids;
 }
 
-// One row per key of config.yaml, in the file's order: how the key is read and checked, and
-// how it is written. The unknown-key check, the load and the save all walk this table; a
-// row may check against the rows before it (the rates against control_rate_hz). `read` is
-// called whether or not the key is there (a required key fails when absent).
-struct Field {
-  const char* key;
-  std::function<void(const Map&, const char*, RunConfig&)> read;
-  std::function<void(YAML::Emitter&, const char*, const RunConfig&)> write;
-};
+// config.yaml's key table, in the file's order: the rates check against control_rate_hz.
+using RunField = Field<RunConfig>;
 
-// A number member (double, int, or whole number): `check` returns what is wrong ("" if fine).
-template <class T>
-Field number(const char* key, T RunConfig::*member, std::function<std::string(double, const RunConfig&)> check, bool required = false) {
-  return {key,
-          [=](const Map& m, const char* k, RunConfig& c) {
-            if (!required && !m.has(k)) return;
-            const double v = m.number(k);
-            if (const std::string why = check(v, c); !why.empty()) fail(m.where(k), why);
-            c.*member = static_cast<T>(v);
-          },
-          [=](YAML::Emitter& e, const char* k, const RunConfig& c) { e << YAML::Key << k << YAML::Value << c.*member; }};
-}
-
-bool whole(double v) { return v == std::floor(v); }
-std::string unless(bool ok, const std::string& why) { return ok ? "" : why; }
-
-// A flag; `always` false: written only when set (runs without it unchanged).
-Field flag(const char* key, bool RunConfig::*member, bool always = true) {
-  return {key,
-          [=](const Map& m, const char* k, RunConfig& c) {
-            if (m.has(k)) c.*member = m.get(k).as<bool>();
-          },
-          [=](YAML::Emitter& e, const char* k, const RunConfig& c) {
-            if (always || c.*member) e << YAML::Key << k << YAML::Value << c.*member;
-          }};
-}
-
-// A text; `check` as for numbers; not written when empty unless `always`.
-Field text(const char* key, std::string RunConfig::*member, bool required = false, bool always = false,
-           std::function<std::string(const std::string&)> check = nullptr) {
-  return {key,
-          [=](const Map& m, const char* k, RunConfig& c) {
-            if (!required && !m.has(k)) return;
-            c.*member = m.text(k);
-            if (check) {
-              if (const std::string why = check(c.*member); !why.empty()) fail(m.where(k), why);
-            }
-          },
-          [=](YAML::Emitter& e, const char* k, const RunConfig& c) {
-            if (always || !(c.*member).empty()) e << YAML::Key << k << YAML::Value << c.*member;
-          }};
-}
-
-Field vec3(const char* key, Eigen::Vector3d RunConfig::*member) {
-  return {key,
-          [=](const Map& m, const char* k, RunConfig& c) {
-            if (m.has(k)) c.*member = m.vec3(k);
-          },
-          [=](YAML::Emitter& e, const char* k, const RunConfig& c) { emit_vec(e, k, c.*member); }};
-}
-
-Field quaternion(const char* key, Eigen::Quaterniond RunConfig::*member) {
+RunField quaternion(const char* key, Eigen::Quaterniond RunConfig::*member) {
   return {key,
           [=](const Map& m, const char* k, RunConfig& c) {
             if (m.has(k)) c.*member = read_quaternion(m, k);
@@ -126,8 +68,8 @@ Field quaternion(const char* key, Eigen::Quaterniond RunConfig::*member) {
 
 // A list (of node names, node ids, rotors) written in flow style, and only when not empty.
 template <class T>
-Field list(const char* key, std::vector<T> RunConfig::*member, std::function<std::vector<T>(const Map&, const char*, const RunConfig&)> read,
-           int written_offset = 0) {
+RunField list(const char* key, std::vector<T> RunConfig::*member,
+              std::function<std::vector<T>(const Map&, const char*, const RunConfig&)> read, int written_offset = 0) {
   return {key,
           [=](const Map& m, const char* k, RunConfig& c) {
             if (m.has(k)) c.*member = read(m, k, c);
@@ -173,7 +115,7 @@ bool valid_motor_wiring(const std::string& w) {
 }
 
 // The run, its vehicle and sensor (the first rows of the file).
-std::vector<Field> run_and_vehicle_fields() {
+std::vector<RunField> run_and_vehicle_fields() {
   using C = RunConfig;
   return {
       text("airframe", &C::airframe_path, true, true),
@@ -181,14 +123,12 @@ std::vector<Field> run_and_vehicle_fields() {
       text("run_dir", &C::run_dir, true, true),
       number("domain_id", &C::domain_id,
              [](double v, const C&) { return unless(v >= 0 && v <= 232 && whole(v), "DDS domain id must be a whole number 0-232, got " + fmt(v)); },
-             true),
-      {"time_mode", [](const Map& m, const char* k, C& c) { c.time_mode = read_time_mode(m, k); },
-       [](YAML::Emitter& e, const char* k, const C& c) { e << YAML::Key << k << YAML::Value << to_string(c.time_mode); }},
-      flag("realtime_override", &C::realtime_override, false),
-      {"wiring", [](const Map& m, const char* k, C& c) { if (m.has(k)) c.wiring = read_wiring(m, k); },
-       [](YAML::Emitter& e, const char* k, const C& c) { e << YAML::Key << k << YAML::Value << to_string(c.wiring); }},
+             IfAbsent::kFail),
+      choice("time_mode", &C::time_mode, read_time_mode, true),
+      boolean("realtime_override", &C::realtime_override, false),
+      choice("wiring", &C::wiring, read_wiring),
       number("duration_s", &C::duration_s,
-             [](double v, const C&) { return unless(v > 0 && v <= 86400, "must be in (0, 86400] s, got " + fmt(v)); }, true),
+             [](double v, const C&) { return unless(v > 0 && v <= 86400, "must be in (0, 86400] s, got " + fmt(v)); }, IfAbsent::kFail),
       number("seed", &C::seed, [](double v, const C&) { return unless(v >= 0 && whole(v), "must be a whole number >= 0"); }),
       number("control_rate_hz", &C::control_rate_hz, [](double v, const C&) { return unless(v >= 10 && v <= 10000, "must be 10-10000 Hz"); }),
       number("physics_rate_hz", &C::physics_rate_hz,
@@ -202,7 +142,7 @@ std::vector<Field> run_and_vehicle_fields() {
       vec3("v0_W_mps", &C::v0_W_mps),
       quaternion("q0_WB", &C::q0_WB),
       vec3("omega0_B_radps", &C::omega0_B_radps),
-      flag("start_at_hover_speed", &C::start_at_hover_speed),
+      boolean("start_at_hover_speed", &C::start_at_hover_speed),
       vec3("p_ref_W_m", &C::p_ref_W_m),
       quaternion("q_ref_WR", &C::q_ref_WR),
       number("sensor_rate_hz", &C::sensor_rate_hz,
@@ -211,12 +151,12 @@ std::vector<Field> run_and_vehicle_fields() {
       number("sensor_noise_scale", &C::sensor_noise_scale, [](double v, const C&) { return unless(v >= 0, "must be >= 0"); }),
       number("motor_quantization_bits", &C::motor_quantization_bits,
              [](double v, const C&) { return unless(v >= 0 && v <= 24 && whole(v), "must be 0-24"); }),
-      flag("motor_noise", &C::motor_noise),
+      boolean("motor_noise", &C::motor_noise),
   };
 }
 
 // The bus, the nodes, the drill (the file's last rows).
-std::vector<Field> bus_node_and_drill_fields() {
+std::vector<RunField> bus_node_and_drill_fields() {
   using C = RunConfig;
   return {
       text("can_iface", &C::can_iface, false, true,
@@ -225,7 +165,7 @@ std::vector<Field> bus_node_and_drill_fields() {
              [](double v, const C&) { return unless(v >= 1 && v <= 127, "DroneCAN node ids are 1-127"); }),
       number("esc_node_id_base", &C::esc_node_id_base,
              [](double v, const C&) { return unless(v >= 1 && v + 15 <= 127, "ESC node ids base..base+15 must be within 1-127"); }),
-      flag("raw_command", &C::raw_command),
+      boolean("raw_command", &C::raw_command),
       number("esc_status_rate_hz", &C::esc_status_rate_hz,
              [](double v, const C& c) { return unless(v > 0 && v <= c.control_rate_hz, "must be > 0 and at most control_rate_hz"); }),
       text("motor_wiring", &C::motor_wiring, false, false, [](const std::string& v) {  // SIL logs unchanged
@@ -248,15 +188,15 @@ std::vector<Field> bus_node_and_drill_fields() {
              [](double v, const C&) { return unless(v >= 1 && v <= 3600, "must be in [1, 3600] s"); }),
       number("discovery_announcement_s", &C::discovery_announcement_s,
              [](double v, const C&) { return unless(v >= 0.05 && v <= 60, "must be in [0.05, 60] s"); }),
-      flag("ground_station", &C::ground_station),
-      flag("replay", &C::replay, false),
+      boolean("ground_station", &C::ground_station),
+      boolean("replay", &C::replay, false),
       text("drill", &C::drill),
       {"stop_opposite", [](const Map& m, const char* k, C& c) { if (m.has(k)) { read_stop_opposite(m, k); c.stop_opposite = m.text(k); } },
        text("stop_opposite", &C::stop_opposite).write},
       {"failsafe_allocation",
        [](const Map& m, const char* k, C& c) { if (m.has(k)) { read_allocation(m, k); c.failsafe_allocation = m.text(k); } },
        text("failsafe_allocation", &C::failsafe_allocation).write},
-      flag("hold_position_on_failure", &C::hold_position_on_failure),
+      boolean("hold_position_on_failure", &C::hold_position_on_failure),
       {"faults",
        [](const Map& m, const char* k, C& c) {
          if (!m.has(k)) return;
@@ -273,10 +213,10 @@ std::vector<Field> bus_node_and_drill_fields() {
   };
 }
 
-const std::vector<Field>& run_config_fields() {
-  static const std::vector<Field> fields = [] {
-    std::vector<Field> all = run_and_vehicle_fields();
-    for (Field& f : bus_node_and_drill_fields()) all.push_back(std::move(f));
+const std::vector<RunField>& run_config_fields() {
+  static const std::vector<RunField> fields = [] {
+    std::vector<RunField> all = run_and_vehicle_fields();
+    for (RunField& f : bus_node_and_drill_fields()) all.push_back(std::move(f));
     return all;
   }();
   return fields;
@@ -285,19 +225,9 @@ const std::vector<Field>& run_config_fields() {
 }  // namespace
 
 RunConfig load_run_config(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the run configuration");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
-  std::vector<std::string> keys;
-  for (const Field& f : run_config_fields()) keys.push_back(f.key);
-  const Map m(root, path, "", keys);
+  const YAML::Node root = load_yaml_file(path, "the run configuration");
   RunConfig c;
-  for (const Field& f : run_config_fields()) f.read(m, f.key, c);
+  const Map m = read_fields(root, path, "", run_config_fields(), c);
   if (const std::string why = foreign_esc_conflict(c); !why.empty()) fail(m.where("foreign_escs"), why);
   return c;
 }
@@ -332,7 +262,7 @@ void save_run_config(const RunConfig& c, const std::string& path) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap;
-  for (const Field& f : run_config_fields()) f.write(e, f.key, c);
+  write_fields(e, run_config_fields(), c);
   e << YAML::EndMap;
   std::ofstream out(path);
   out << "# hil run configuration (written by hil fly; every node of the run reads it)\n" << e.c_str() << "\n";

@@ -7,8 +7,12 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <functional>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "hil/config/airframe_file.hpp"
@@ -105,6 +109,147 @@ class Map {
 
 inline void require(bool ok, const Where& w, const std::string& problem) {
   if (!ok) fail(w, problem);
+}
+
+inline bool whole(double v) { return v == std::floor(v); }
+inline std::string unless(bool ok, const std::string& why) { return ok ? "" : why; }
+
+// The YAML of a configuration file; `what` names it in the error ("the drill file").
+inline YAML::Node load_yaml_file(const std::string& path, const std::string& what) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open " + what);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+}
+
+// One row of a configuration file's key table (each key stated once): the key, how it is
+// read and checked into the struct S, and how it is written (empty for files never
+// written). The unknown-key check, the load and the save all walk the table in its order, so
+// a row may check against the rows before it. `read` is called whether or not the key is
+// there: a required key fails when absent, an optional one keeps the struct's default.
+template <class S>
+struct Field {
+  const char* key;
+  std::function<void(const Map&, const char*, S&)> read;
+  std::function<void(YAML::Emitter&, const char*, const S&)> write = nullptr;
+};
+
+// `node` as a mapping of the table's keys (any other key is refused), read row by row; the
+// mapping is returned for checks across rows.
+template <class S>
+Map read_fields(const YAML::Node& node, const std::string& source, const std::string& path, const std::vector<Field<S>>& fields,
+                S& s) {
+  std::vector<std::string> keys;
+  for (const Field<S>& f : fields) keys.push_back(f.key);
+  const Map m(node, source, path, keys);
+  for (const Field<S>& f : fields) f.read(m, f.key, s);
+  return m;
+}
+
+template <class S>
+void write_fields(YAML::Emitter& e, const std::vector<Field<S>>& fields, const S& s) {
+  for (const Field<S>& f : fields) f.write(e, f.key, s);
+}
+
+// A nested mapping with a table of its own (e.g. a drill's `failsafe:`), read when present.
+template <class S>
+Field<S> section(const char* key, std::vector<Field<S>> fields) {
+  return {key, [=](const Map& m, const char* k, S& s) {
+            if (m.has(k)) read_fields(m.get(k), m.source(), m.field(k), fields, s);
+          }};
+}
+
+// What a number row does when its key is absent: keeps the struct's default, checks that
+// default too (it may not fit a row before it), or refuses.
+enum class IfAbsent { kKeepDefault, kCheckDefault, kFail };
+
+// A number member (double, int, or whole number): `check` returns what is wrong ("" if fine).
+template <class S, class T>
+Field<S> number(const char* key, T S::*member, std::type_identity_t<std::function<std::string(double, const S&)>> check,
+                IfAbsent absent = IfAbsent::kKeepDefault) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (absent == IfAbsent::kKeepDefault && !m.has(k)) return;
+            const double v = absent == IfAbsent::kCheckDefault && !m.has(k) ? static_cast<double>(s.*member) : m.number(k);
+            if (const std::string why = check(v, s); !why.empty()) fail(m.where(k), why);
+            s.*member = static_cast<T>(v);
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) { e << YAML::Key << k << YAML::Value << s.*member; }};
+}
+
+// A flag; `always` false: written only when set (files without it unchanged).
+template <class S>
+Field<S> boolean(const char* key, bool S::*member, bool always = true) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (m.has(k)) s.*member = m.get(k).as<bool>();
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) {
+            if (always || s.*member) e << YAML::Key << k << YAML::Value << s.*member;
+          }};
+}
+
+// A text; `check` as for numbers; not written when empty unless `always`.
+template <class S>
+Field<S> text(const char* key, std::string S::*member, bool required = false, bool always = false,
+              std::function<std::string(const std::string&)> check = nullptr) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (!required && !m.has(k)) return;
+            s.*member = m.text(k);
+            if (check) {
+              if (const std::string why = check(s.*member); !why.empty()) fail(m.where(k), why);
+            }
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) {
+            if (always || !(s.*member).empty()) e << YAML::Key << k << YAML::Value << s.*member;
+          }};
+}
+
+template <class S>
+Field<S> vec3(const char* key, Eigen::Vector3d S::*member) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (m.has(k)) s.*member = m.vec3(k);
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) {
+            e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq;
+            for (int i = 0; i < 3; ++i) e << (s.*member)[i];
+            e << YAML::EndSeq;
+          }};
+}
+
+// One of an enum's names: `parse` reads and checks it, to_string(E) writes it back.
+template <class S, class E>
+Field<S> choice(const char* key, E S::*member, E (*parse)(const Map&, const std::string&), bool required = false) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (required || m.has(k)) s.*member = parse(m, k);
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) { e << YAML::Key << k << YAML::Value << to_string(s.*member); }};
+}
+
+// As choice, for a setting that may be left to another file (absent: not written).
+template <class S, class E>
+Field<S> optional_choice(const char* key, std::optional<E> S::*member, E (*parse)(const Map&, const std::string&)) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (m.has(k)) s.*member = parse(m, k);
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) {
+            if (s.*member) e << YAML::Key << k << YAML::Value << to_string(*(s.*member));
+          }};
+}
+
+// `name:`, by default the file's stem (drill and campaign files; S has `source`).
+template <class S>
+Field<S> name_or_file_stem(const char* key, std::string S::*member) {
+  return {key, [=](const Map& m, const char* k, S& s) {
+            s.*member = m.has(k) ? m.text(k) : std::filesystem::path(s.source).stem().string();
+          }};
 }
 
 inline core::SpinDirection spin_from(const Map& m, const std::string& key) {
