@@ -16,79 +16,86 @@ using namespace detail;
 namespace fs = std::filesystem;
 
 namespace {
+using DrillField = Field<DrillFile>;
+
+// Airframe names resolve against the shipped ones; relative paths against the drill file.
+// The airframe must load; `n_rotors` is its rotor count (the faults' rotors are checked on it).
+DrillField airframe_row(const std::string& airframes_dir, int& n_rotors) {
+  return {"airframe", [&airframes_dir, &n_rotors](const Map& m, const char* k, DrillFile& d) {
+            std::string af = m.text(k);
+            if (af.find('/') != std::string::npos && fs::path(af).is_relative()) af = (fs::path(d.source).parent_path() / af).string();
+            try {
+              d.airframe = resolve_airframe(af, airframes_dir);
+            } catch (const ConfigError& e) {
+              fail(m.where(k), e.what());
+            }
+            n_rotors = load_airframe_file(d.airframe).airframe.n_rotors();
+          }};
+}
+
 // faults: each within the drill's duration, and none that needs the bus in a SIL drill.
-void read_drill_faults(const Map& m, const std::string& path, int n, DrillFile& d) {
-  const YAML::Node f = m.get("faults");
-  if (!f.IsSequence()) fail(m.where("faults"), "expected a list of faults");
+void read_drill_faults(const Map& m, const char* key, int n, DrillFile& d) {
+  const YAML::Node f = m.get(key);
+  if (!f.IsSequence()) fail(m.where(key), "expected a list of faults");
   for (std::size_t i = 0; i < f.size(); ++i) {
-    Fault fault = read_fault(f[i], path, "faults[" + std::to_string(i) + "]", n);
-    require(fault.t_s < d.duration_s, {path, f[i].Mark(), "faults[" + std::to_string(i) + "].at_s"},
+    const std::string at = std::string(key) + "[" + std::to_string(i) + "]";
+    Fault fault = read_fault(f[i], m.source(), at, n);
+    require(fault.t_s < d.duration_s, {m.source(), f[i].Mark(), at + ".at_s"},
             "at " + fmt(fault.t_s) + " s is not within the drill's " + fmt(d.duration_s) + " s");
     if (fault.needs_can_bus() && d.wiring == Wiring::kSil) {
-      fail({path, f[i].Mark(), "faults[" + std::to_string(i) + "].kind"}, std::string(to_string(fault.kind)) +
-                                                                              (fault.node.empty() ? "" : " of " + fault.node) +
-                                                                              " needs the CAN bus: set wiring: hil");
+      fail({m.source(), f[i].Mark(), at + ".kind"},
+           std::string(to_string(fault.kind)) + (fault.node.empty() ? "" : " of " + fault.node) + " needs the CAN bus: set wiring: hil");
     }
     d.faults.push_back(fault);
   }
 }
+
+// The drill file's keys (docs/drills.md "Drill file"), in the order they are read.
+std::vector<DrillField> drill_fields(const std::string& airframes_dir, int& n_rotors) {
+  using D = DrillFile;
+  return {
+      name_or_file_stem("name", &D::name),
+      text("description", &D::description),
+      airframe_row(airframes_dir, n_rotors),
+      choice("wiring", &D::wiring, read_wiring),
+      choice("time_mode", &D::time_mode, read_time_mode),
+      number("duration_s", &D::duration_s,
+             [](double v, const D&) { return unless(v > 0 && v <= 3600, "must be in (0, 3600] s, got " + fmt(v)); }),
+      number("seed", &D::seed, [](double v, const D&) { return unless(v >= 0 && whole(v), "must be a whole number >= 0, got " + fmt(v)); }),
+      vec3("start_W_m", &D::start_W_m),
+      {"reference_W_m", [](const Map& m, const char* k, D& d) { d.reference_W_m = m.has(k) ? m.vec3(k) : d.start_W_m; }},
+      vec3("reference_rpy_deg", &D::reference_rpy_deg),
+      boolean("ideal_sensor", &D::ideal_sensor),
+      boolean("ideal_motors", &D::ideal_motors),
+      section<D>("failsafe",
+                 {{"stop_opposite",
+                   [](const Map& m, const char* k, D& d) {
+                     if (m.has(k)) {
+                       read_stop_opposite(m, k);
+                       d.stop_opposite = m.text(k);
+                     }
+                   }},
+                  {"hold_position_on_failure",
+                   [](const Map& m, const char* k, D& d) {
+                     if (!m.has(k)) return;
+                     d.hold_position_on_failure = m.get(k).as<bool>();
+                     d.hold_position_given = true;
+                   }}}),
+      {"faults", [&n_rotors](const Map& m, const char* k, D& d) { if (m.has(k)) read_drill_faults(m, k, n_rotors, d); }},
+      {"controller", [](const Map& m, const char* k, D& d) { if (m.has(k)) d.controller = read_controller(m, k); }},
+  };
+}
 }  // namespace
 
 DrillFile load_drill_file(const std::string& path, const std::string& airframes_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the drill file");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
-  const Map m(root, path, "",
-              {"name", "description", "airframe", "wiring", "time_mode", "duration_s", "seed", "start_W_m", "reference_W_m",
-               "reference_rpy_deg", "ideal_sensor", "ideal_motors", "failsafe", "faults", "controller"});
+  const YAML::Node root = load_yaml_file(path, "the drill file");
   DrillFile d;
   d.source = path;
-  d.name = m.has("name") ? m.text("name") : fs::path(path).stem().string();
-  if (m.has("description")) d.description = m.text("description");
-  // Airframe names resolve against the shipped ones; relative paths against the drill file.
-  std::string af = m.text("airframe");
-  if (af.find('/') != std::string::npos && fs::path(af).is_relative()) af = (fs::path(path).parent_path() / af).string();
-  try {
-    d.airframe = resolve_airframe(af, airframes_dir);
-  } catch (const ConfigError& e) {
-    fail(m.where("airframe"), e.what());
-  }
-  const AirframeFile airframe = load_airframe_file(d.airframe);
-  const int n = airframe.airframe.n_rotors();
-  if (m.has("wiring")) d.wiring = read_wiring(m, "wiring");
-  if (m.has("time_mode")) d.time_mode = read_time_mode(m, "time_mode");
-  d.duration_s = m.number_or("duration_s", d.duration_s);
-  require(d.duration_s > 0 && d.duration_s <= 3600, m.where("duration_s"), "must be in (0, 3600] s, got " + fmt(d.duration_s));
-  const double seed = m.number_or("seed", 1);
-  require(seed >= 0 && seed == std::floor(seed), m.where("seed"), "must be a whole number >= 0, got " + fmt(seed));
-  d.seed = static_cast<std::uint64_t>(seed);
-  if (m.has("start_W_m")) d.start_W_m = m.vec3("start_W_m");
-  d.reference_W_m = m.has("reference_W_m") ? m.vec3("reference_W_m") : d.start_W_m;
-  if (m.has("reference_rpy_deg")) d.reference_rpy_deg = m.vec3("reference_rpy_deg");
-  if (m.has("ideal_sensor")) d.ideal_sensor = m.get("ideal_sensor").as<bool>();
-  if (m.has("ideal_motors")) d.ideal_motors = m.get("ideal_motors").as<bool>();
-  if (m.has("controller")) d.controller = read_controller(m, "controller");
-  if (m.has("failsafe")) {
-    const Map f(m.get("failsafe"), path, "failsafe", {"stop_opposite", "hold_position_on_failure"});
-    if (f.has("stop_opposite")) {
-      read_stop_opposite(f, "stop_opposite");
-      d.stop_opposite = f.text("stop_opposite");
-    }
-    if (f.has("hold_position_on_failure")) {
-      d.hold_position_on_failure = f.get("hold_position_on_failure").as<bool>();
-      d.hold_position_given = true;
-    }
-  }
-  if (m.has("faults")) read_drill_faults(m, path, n, d);
+  int n_rotors = 0;
+  read_fields(root, path, "", drill_fields(airframes_dir, n_rotors), d);
   std::stable_sort(d.faults.begin(), d.faults.end(), [](const Fault& a, const Fault& b) { return a.t_s < b.t_s; });
   return d;
 }
-
 std::string resolve_drill(const std::string& name_or_path, const std::string& drills_dir) {
   const bool looks_like_path = name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".yaml" ||
                                fs::path(name_or_path).extension() == ".yml";
