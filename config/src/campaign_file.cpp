@@ -13,71 +13,82 @@ namespace hil::config {
 
 using namespace detail;
 
-CampaignFile load_campaign_file(const std::string& path, const std::string& airframes_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the campaign file");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+namespace {
+using CampaignField = Field<CampaignFile>;
+
+// airframes: names or paths, each resolved and loaded (a bad one is named by its entry).
+CampaignField airframes_row(const std::string& airframes_dir) {
+  return {"airframes", [&airframes_dir](const Map& m, const char* k, CampaignFile& c) {
+            const YAML::Node a = m.get(k);
+            if (!a.IsSequence() || a.size() == 0) fail(m.where(k), "expected a list of airframe names or paths");
+            for (std::size_t i = 0; i < a.size(); ++i) {
+              const Where w{m.source(), a[i].Mark(), std::string(k) + "[" + std::to_string(i) + "]"};
+              if (!a[i].IsScalar()) fail(w, "expected an airframe name or path");
+              try {
+                const std::string p = resolve_airframe(a[i].as<std::string>(), airframes_dir);
+                load_airframe_file(p);
+                c.airframes.push_back(p);
+              } catch (const ConfigError& e) {
+                fail(w, e.what());
+              }
+            }
+          }};
+}
+
+void read_losses(const Map& m, const char* k, CampaignFile& c) {
+  if (!m.has(k)) return;
+  const std::string l = m.text(k);
+  if (l != "single" && l != "pairs" && l != "both") fail(m.where(k), "expected single, pairs or both, got '" + l + "'");
+  c.single = l != "pairs";
+  c.pairs = l != "single";
+}
+
+void read_seeds(const Map& m, const char* k, CampaignFile& c) {
+  if (!m.has(k)) return;
+  const YAML::Node s = m.get(k);
+  if (!s.IsSequence() || s.size() == 0) fail(m.where(k), "expected a list of seeds, e.g. [1, 2, 3]");
+  c.seeds.clear();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double v = Map::to_number(s[i], m.where(k));
+    require(v >= 0 && whole(v), m.where(k), "seeds are whole numbers >= 0, got " + fmt(v));
+    c.seeds.push_back(static_cast<std::uint64_t>(v));
   }
-  const Map m(
-      root, path, "",
-      {"name", "airframes", "losses", "seeds", "wiring", "time_mode", "duration_s", "fault_at_s", "parallel", "stop_opposite",
-       "controller"});
+}
+
+// The campaign file's keys (docs/drills.md "Campaign file"), in the order they are read.
+std::vector<CampaignField> campaign_fields(const std::string& airframes_dir) {
+  using C = CampaignFile;
+  return {
+      name_or_file_stem("name", &C::name),
+      airframes_row(airframes_dir),
+      {"losses", read_losses},
+      {"seeds", read_seeds},
+      choice("wiring", &C::wiring, read_wiring),
+      choice("time_mode", &C::time_mode, read_time_mode),
+      number("duration_s", &C::duration_s,
+             [](double v, const C&) { return unless(v > 0 && v <= 3600, "must be in (0, 3600] s, got " + fmt(v)); }),
+      number(
+          "fault_at_s", &C::fault_at_s,
+          [](double v, const C& c) { return unless(v >= 0 && v < c.duration_s, "must be within [0, duration_s), got " + fmt(v)); },
+          IfAbsent::kCheckDefault),
+      number("parallel", &C::parallel,
+             [](double v, const C&) { return unless(v >= 1 && v <= 64 && whole(v), "must be a whole number 1-64, got " + fmt(v)); }),
+      {"stop_opposite",
+       [](const Map& m, const char* k, C& c) {
+         if (!m.has(k)) return;
+         read_stop_opposite(m, k);
+         c.stop_opposite = m.text(k);
+       }},
+      {"controller", [](const Map& m, const char* k, C& c) { if (m.has(k)) c.controller = read_controller(m, k); }},
+  };
+}
+}  // namespace
+
+CampaignFile load_campaign_file(const std::string& path, const std::string& airframes_dir) {
+  const YAML::Node root = load_yaml_file(path, "the campaign file");
   CampaignFile c;
   c.source = path;
-  c.name = m.has("name") ? m.text("name") : std::filesystem::path(path).stem().string();
-  const YAML::Node a = m.get("airframes");
-  if (!a.IsSequence() || a.size() == 0) fail(m.where("airframes"), "expected a list of airframe names or paths");
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const Where w{path, a[i].Mark(), "airframes[" + std::to_string(i) + "]"};
-    if (!a[i].IsScalar()) fail(w, "expected an airframe name or path");
-    try {
-      const std::string p = resolve_airframe(a[i].as<std::string>(), airframes_dir);
-      load_airframe_file(p);
-      c.airframes.push_back(p);
-    } catch (const ConfigError& e) {
-      fail(w, e.what());
-    }
-  }
-  if (m.has("losses")) {
-    const std::string l = m.text("losses");
-    if (l == "single")
-      c.single = true, c.pairs = false;
-    else if (l == "pairs")
-      c.single = false, c.pairs = true;
-    else if (l == "both")
-      c.single = true, c.pairs = true;
-    else
-      fail(m.where("losses"), "expected single, pairs or both, got '" + l + "'");
-  }
-  if (m.has("seeds")) {
-    const YAML::Node s = m.get("seeds");
-    if (!s.IsSequence() || s.size() == 0) fail(m.where("seeds"), "expected a list of seeds, e.g. [1, 2, 3]");
-    c.seeds.clear();
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      const double v = Map::to_number(s[i], m.where("seeds"));
-      require(v >= 0 && v == std::floor(v), m.where("seeds"), "seeds are whole numbers >= 0, got " + fmt(v));
-      c.seeds.push_back(static_cast<std::uint64_t>(v));
-    }
-  }
-  if (m.has("wiring")) c.wiring = read_wiring(m, "wiring");
-  if (m.has("time_mode")) c.time_mode = read_time_mode(m, "time_mode");
-  c.duration_s = m.number_or("duration_s", c.duration_s);
-  c.fault_at_s = m.number_or("fault_at_s", c.fault_at_s);
-  require(c.duration_s > 0 && c.duration_s <= 3600, m.where("duration_s"), "must be in (0, 3600] s, got " + fmt(c.duration_s));
-  require(c.fault_at_s >= 0 && c.fault_at_s < c.duration_s, m.where("fault_at_s"),
-          "must be within [0, duration_s), got " + fmt(c.fault_at_s));
-  const double p = m.number_or("parallel", c.parallel);
-  require(p >= 1 && p <= 64 && p == std::floor(p), m.where("parallel"), "must be a whole number 1-64, got " + fmt(p));
-  c.parallel = static_cast<int>(p);
-  if (m.has("stop_opposite")) {
-    read_stop_opposite(m, "stop_opposite");
-    c.stop_opposite = m.text("stop_opposite");
-  }
-  if (m.has("controller")) c.controller = read_controller(m, "controller");
+  read_fields(root, path, "", campaign_fields(airframes_dir), c);
   return c;
 }
 

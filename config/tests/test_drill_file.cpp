@@ -111,3 +111,59 @@ TEST(DrillFile, BadKeysAndValuesNameTheFileLineAndField) {
   EXPECT_EQ(error(af + "faults:\n  - {at_s: 1, kind: can_loss, rate: 0.1}\n"),
             ":4: field 'faults[0].kind': can_loss needs the CAN bus: set wiring: hil");
 }
+
+TEST(CampaignFile, TheAirframesAloneTakeTheDefaultsOfTheDocsTable) {
+  const Scratch s;
+  const CampaignFile c = load_campaign_file(s.write("camp.yaml", "airframes: [tilt-hex, y-hex]\n"), kAirframes);
+  EXPECT_EQ(c.name, "camp");
+  EXPECT_EQ(c.airframes, (std::vector<std::string>{kAirframes + "/tilt-hex.yaml", kAirframes + "/y-hex.yaml"}));
+  EXPECT_TRUE(c.single);  // losses: single
+  EXPECT_FALSE(c.pairs);
+  EXPECT_EQ(c.seeds, std::vector<std::uint64_t>{1});
+  EXPECT_EQ(c.wiring, Wiring::kSil);
+  EXPECT_EQ(c.time_mode, TimeMode::kLockstep);
+  EXPECT_EQ(c.duration_s, 8.0);
+  EXPECT_EQ(c.fault_at_s, 2.0);
+  EXPECT_EQ(c.parallel, 2);
+  EXPECT_FALSE(c.controller.given());
+}
+
+TEST(CampaignFile, EveryKeyIsRead) {
+  const Scratch s;
+  const std::string base = "airframes: [tilt-hex]\n";
+  const CampaignFile c = load_campaign_file(
+      s.write("c.yaml", base + "name: c1\nlosses: both\nseeds: [3, 1]\nwiring: hil\ntime_mode: realtime\nduration_s: 20\n"
+                               "fault_at_s: 9\nparallel: 7\n"),
+      kAirframes);
+  EXPECT_EQ(c.name, "c1");
+  EXPECT_TRUE(c.single && c.pairs);
+  EXPECT_EQ(c.seeds, (std::vector<std::uint64_t>{3, 1}));
+  EXPECT_EQ(c.wiring, Wiring::kHil);
+  EXPECT_EQ(c.time_mode, TimeMode::kRealtime);
+  EXPECT_EQ(c.duration_s, 20.0);
+  EXPECT_EQ(c.fault_at_s, 9.0);
+  EXPECT_EQ(c.parallel, 7);
+  const CampaignFile p = load_campaign_file(s.write("p.yaml", base + "losses: pairs\n"), kAirframes);
+  EXPECT_TRUE(!p.single && p.pairs);
+}
+
+TEST(CampaignFile, BadKeysAndValuesNameTheFileLineAndField) {
+  const Scratch s;
+  auto error = [&](const std::string& text) {
+    const std::string path = s.write("bad.yaml", text);
+    return error_of([&] { load_campaign_file(path, kAirframes); }).substr(path.size());
+  };
+  const std::string base = "airframes: [tilt-hex]\n";
+  EXPECT_EQ(error(base + "colour: red\n"),
+            ":2: field 'colour': unknown key (allowed here: name, airframes, losses, seeds, wiring, time_mode, duration_s, "
+            "fault_at_s, parallel, stop_opposite, controller)");
+  EXPECT_EQ(error("losses: single\n"), ":1: field 'airframes': missing (required)");
+  EXPECT_EQ(error("airframes: [[1]]\n"), ":1: field 'airframes[0]': expected an airframe name or path");
+  EXPECT_EQ(error(base + "losses: triple\n"), ":2: field 'losses': expected single, pairs or both, got 'triple'");
+  EXPECT_EQ(error(base + "seeds: [1, -2]\n"), ":2: field 'seeds': seeds are whole numbers >= 0, got -2");
+  EXPECT_EQ(error(base + "parallel: 65\n"), ":2: field 'parallel': must be a whole number 1-64, got 65");
+  EXPECT_EQ(error(base + "stop_opposite: x\n"), ":2: field 'stop_opposite': expected auto, always or never, got 'x'");
+  // The default failure time (2 s) must lie within a shorter duration too.
+  EXPECT_EQ(error(base + "duration_s: 1\n"), ":1: field 'fault_at_s': must be within [0, duration_s), got 2");
+  EXPECT_EQ(error(base + "duration_s: 20\nfault_at_s: 20\n"), ":3: field 'fault_at_s': must be within [0, duration_s), got 20");
+}
