@@ -73,12 +73,7 @@ std::vector<CampaignField> campaign_fields(const std::string& airframes_dir) {
           IfAbsent::kCheckDefault),
       number("parallel", &C::parallel,
              [](double v, const C&) { return unless(v >= 1 && v <= 64 && whole(v), "must be a whole number 1-64, got " + fmt(v)); }),
-      {"stop_opposite",
-       [](const Map& m, const char* k, C& c) {
-         if (!m.has(k)) return;
-         read_stop_opposite(m, k);
-         c.stop_opposite = m.text(k);
-       }},
+      optional_choice("stop_opposite", &C::stop_opposite, read_stop_opposite),
       {"controller", [](const Map& m, const char* k, C& c) { if (m.has(k)) c.controller = read_controller(m, k); }},
   };
 }

@@ -68,18 +68,10 @@ std::vector<DrillField> drill_fields(const std::string& airframes_dir, int& n_ro
       boolean("ideal_sensor", &D::ideal_sensor),
       boolean("ideal_motors", &D::ideal_motors),
       section<D>("failsafe",
-                 {{"stop_opposite",
-                   [](const Map& m, const char* k, D& d) {
-                     if (m.has(k)) {
-                       read_stop_opposite(m, k);
-                       d.stop_opposite = m.text(k);
-                     }
-                   }},
+                 {optional_choice("stop_opposite", &D::stop_opposite, read_stop_opposite),
                   {"hold_position_on_failure",
                    [](const Map& m, const char* k, D& d) {
-                     if (!m.has(k)) return;
-                     d.hold_position_on_failure = m.get(k).as<bool>();
-                     d.hold_position_given = true;
+                     if (m.has(k)) d.hold_position_on_failure = m.get(k).as<bool>();
                    }}}),
       {"faults", [&n_rotors](const Map& m, const char* k, D& d) { if (m.has(k)) read_drill_faults(m, k, n_rotors, d); }},
       {"controller", [](const Map& m, const char* k, D& d) { if (m.has(k)) d.controller = read_controller(m, k); }},

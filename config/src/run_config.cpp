@@ -191,11 +191,8 @@ std::vector<RunField> bus_node_and_drill_fields() {
       boolean("ground_station", &C::ground_station),
       boolean("replay", &C::replay, false),
       text("drill", &C::drill),
-      {"stop_opposite", [](const Map& m, const char* k, C& c) { if (m.has(k)) { read_stop_opposite(m, k); c.stop_opposite = m.text(k); } },
-       text("stop_opposite", &C::stop_opposite).write},
-      {"failsafe_allocation",
-       [](const Map& m, const char* k, C& c) { if (m.has(k)) { read_allocation(m, k); c.failsafe_allocation = m.text(k); } },
-       text("failsafe_allocation", &C::failsafe_allocation).write},
+      optional_choice("stop_opposite", &C::stop_opposite, read_stop_opposite),
+      optional_choice("failsafe_allocation", &C::failsafe_allocation, read_allocation),
       boolean("hold_position_on_failure", &C::hold_position_on_failure),
       {"faults",
        [](const Map& m, const char* k, C& c) {

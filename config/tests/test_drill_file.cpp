@@ -56,8 +56,23 @@ TEST(DrillFile, AnAirframeAloneTakesTheDefaultsOfTheDocsTable) {
   EXPECT_EQ(d.reference_rpy_deg, Eigen::Vector3d::Zero());
   EXPECT_FALSE(d.ideal_sensor);
   EXPECT_FALSE(d.ideal_motors);
+  EXPECT_FALSE(d.stop_opposite.has_value());  // the airframe's policy
+  EXPECT_FALSE(d.hold_position_on_failure.has_value());
   EXPECT_TRUE(d.faults.empty());
   EXPECT_FALSE(d.controller.given());
+}
+
+TEST(DrillFile, TheFailsafeSectionOverridesTheAirframesPolicyOnlyWhereGiven) {
+  const Scratch s;
+  const std::string af = "airframe: tilt-hex\n";
+  const DrillFile both = load_drill_file(s.write("a.yaml", af + "failsafe: {stop_opposite: never, hold_position_on_failure: false}\n"), kAirframes);
+  EXPECT_EQ(both.stop_opposite, core::StopOpposite::kNever);
+  EXPECT_EQ(both.hold_position_on_failure, false);  // given, even though false
+  const DrillFile one = load_drill_file(s.write("b.yaml", af + "failsafe:\n  stop_opposite: always\n"), kAirframes);
+  EXPECT_EQ(one.stop_opposite, core::StopOpposite::kAlways);
+  EXPECT_FALSE(one.hold_position_on_failure.has_value());
+  EXPECT_EQ(load_drill_file(s.write("c.yaml", af + "failsafe: {stop_opposite: auto}\n"), kAirframes).stop_opposite,
+            core::StopOpposite::kAuto);
 }
 
 TEST(DrillFile, EveryKeyIsRead) {
@@ -125,6 +140,7 @@ TEST(CampaignFile, TheAirframesAloneTakeTheDefaultsOfTheDocsTable) {
   EXPECT_EQ(c.duration_s, 8.0);
   EXPECT_EQ(c.fault_at_s, 2.0);
   EXPECT_EQ(c.parallel, 2);
+  EXPECT_FALSE(c.stop_opposite.has_value());  // each airframe's policy
   EXPECT_FALSE(c.controller.given());
 }
 
@@ -133,7 +149,7 @@ TEST(CampaignFile, EveryKeyIsRead) {
   const std::string base = "airframes: [tilt-hex]\n";
   const CampaignFile c = load_campaign_file(
       s.write("c.yaml", base + "name: c1\nlosses: both\nseeds: [3, 1]\nwiring: hil\ntime_mode: realtime\nduration_s: 20\n"
-                               "fault_at_s: 9\nparallel: 7\n"),
+                               "fault_at_s: 9\nparallel: 7\nstop_opposite: never\n"),
       kAirframes);
   EXPECT_EQ(c.name, "c1");
   EXPECT_TRUE(c.single && c.pairs);
@@ -143,6 +159,7 @@ TEST(CampaignFile, EveryKeyIsRead) {
   EXPECT_EQ(c.duration_s, 20.0);
   EXPECT_EQ(c.fault_at_s, 9.0);
   EXPECT_EQ(c.parallel, 7);
+  EXPECT_EQ(c.stop_opposite, core::StopOpposite::kNever);
   const CampaignFile p = load_campaign_file(s.write("p.yaml", base + "losses: pairs\n"), kAirframes);
   EXPECT_TRUE(!p.single && p.pairs);
 }

@@ -77,6 +77,42 @@ TEST(RunConfig, SaveThenLoadGivesTheSameRun) {
 
 // ESCs not wired to the plant: HIL only, rotors 1-based and once each; a foreign ESC (not
 // ours) runs on its own clock and cannot be faulted by the run.
+// A drill's failsafe overrides reach every node as config.yaml's stop_opposite and
+// failsafe_allocation, written as the drill file spells them and absent when not overridden.
+TEST(RunConfig, FailsafeOverridesAreWrittenByNameAndOverrideTheAirframes) {
+  RunConfig c;
+  c.airframe_path = "/a.yaml";
+  c.run_dir = "/tmp/x";
+  const std::string path = temp_file("failsafe.yaml");
+  save_run_config(c, path);
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find("stop_opposite"), std::string::npos) << text;
+  EXPECT_EQ(text.find("failsafe_allocation"), std::string::npos) << text;
+  hil::core::FailsafeConfig airframe;
+  airframe.stop_opposite = hil::core::StopOpposite::kAlways;
+  airframe.allocation = hil::core::AllocationMethod::kLimits;
+  const hil::core::FailsafeConfig kept = failsafe_for(airframe, load_run_config(path));
+  EXPECT_EQ(kept.stop_opposite, hil::core::StopOpposite::kAlways);
+  EXPECT_EQ(kept.allocation, hil::core::AllocationMethod::kLimits);
+
+  c.stop_opposite = hil::core::StopOpposite::kNever;
+  c.failsafe_allocation = hil::core::AllocationMethod::kThesis;
+  save_run_config(c, path);
+  text.assign((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\nstop_opposite: never\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nfailsafe_allocation: thesis\n"), std::string::npos) << text;
+  const RunConfig r = load_run_config(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(r.stop_opposite, hil::core::StopOpposite::kNever);
+  EXPECT_EQ(r.failsafe_allocation, hil::core::AllocationMethod::kThesis);
+  const hil::core::FailsafeConfig overridden = failsafe_for(airframe, r);
+  EXPECT_EQ(overridden.stop_opposite, hil::core::StopOpposite::kNever);
+  EXPECT_EQ(overridden.allocation, hil::core::AllocationMethod::kThesis);
+  EXPECT_NE(error_of(std::string(kMinimal) + "failsafe_allocation: lp\n")
+                .find(":6: field 'failsafe_allocation': expected thesis or limits, got 'lp'"),
+            std::string::npos);
+}
+
 TEST(RunConfig, UnwiredAndForeignEscsAreCheckedAtLoad) {
   const std::string hil = std::string(kMinimal) + "wiring: hil\n";
   std::string realtime = hil;

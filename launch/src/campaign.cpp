@@ -39,13 +39,6 @@ std::vector<std::vector<int>> loss_sets(int n, bool single, bool pairs) {
   return sets;
 }
 
-core::StopOpposite stop_policy(const config::AirframeFile& af, const std::string& campaign_policy) {
-  if (campaign_policy == "auto") return core::StopOpposite::kAuto;
-  if (campaign_policy == "always") return core::StopOpposite::kAlways;
-  if (campaign_policy == "never") return core::StopOpposite::kNever;
-  return af.failsafe.stop_opposite;
-}
-
 // A YAML double-quoted scalar.
 std::string yaml_quoted(const std::string& s) {
   std::string q = "\"";
@@ -59,7 +52,7 @@ void write_drill_file(const config::CampaignFile& c, const CampaignDrill& d) {
     << "\nairframe: " << fs::absolute(d.airframe_path).string() << "\nwiring: " << config::to_string(c.wiring)
     << "\ntime_mode: " << config::to_string(c.time_mode) << "\nduration_s: " << c.duration_s << "\nseed: " << d.seed
     << "\nstart_W_m: [0, 0, 1]\n";
-  if (!c.stop_opposite.empty()) f << "failsafe: {stop_opposite: " << c.stop_opposite << "}\n";
+  if (c.stop_opposite) f << "failsafe: {stop_opposite: " << core::to_string(*c.stop_opposite) << "}\n";
   if (c.controller.given()) {
     f << "controller: {command: " << yaml_quoted(c.controller.command);
     if (!c.controller.version.empty()) f << ", version: " << yaml_quoted(c.controller.version);
@@ -100,7 +93,7 @@ std::string plan_campaign(const config::CampaignFile& c, const std::string& dir,
   for (const std::string& path : c.airframes) {
     const config::AirframeFile af = config::load_airframe_file(path);
     if (const std::string why = cannot_hover(af, path); !why.empty()) return why;
-    const core::StopOpposite policy = stop_policy(af, c.stop_opposite);
+    const core::StopOpposite policy = c.stop_opposite.value_or(af.failsafe.stop_opposite);
     for (const auto& set : loss_sets(af.airframe.n_rotors(), c.single, c.pairs)) {
       const CampaignDrill predicted = predicted_drill(path, af, set, policy);
       for (std::uint64_t seed : c.seeds) {
@@ -204,7 +197,7 @@ std::string fork_campaign_drills(const std::vector<CampaignDrill>& drills, int p
       on_done);
 }
 
-void warm_analyses(const std::vector<std::string>& airframe_paths, const std::string& stop_opposite) {
+void warm_analyses(const std::vector<std::string>& airframe_paths, const std::optional<core::StopOpposite>& stop_opposite) {
   config::RunConfig rc;
   rc.stop_opposite = stop_opposite;
   for (const std::string& path : airframe_paths) {

@@ -92,7 +92,7 @@ config::RunConfig drill_run_config(const config::DrillFile& d, const config::Air
   }
   rc.faults = d.faults;
   rc.stop_opposite = d.stop_opposite;
-  rc.hold_position_on_failure = d.hold_position_given ? d.hold_position_on_failure : af.failsafe.hold_position_on_failure;
+  rc.hold_position_on_failure = d.hold_position_on_failure.value_or(af.failsafe.hold_position_on_failure);
   rc.can_iface = can_iface;
   rc.controller_command = d.controller.command;
   rc.controller_version = d.controller.version;

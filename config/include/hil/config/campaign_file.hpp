@@ -2,6 +2,7 @@
 // losses, pairs or both) x seeds, run in parallel and compared with the analysis.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,7 @@ struct CampaignFile {
   double duration_s = 8.0;
   double fault_at_s = 2.0;
   int parallel = 2;
-  std::string stop_opposite;  // empty: each airframe's policy
+  std::optional<core::StopOpposite> stop_opposite;  // none: each airframe's policy
   ControllerCommand controller;  // `controller:`: flies every drill (docs/controller.md)
 };
 

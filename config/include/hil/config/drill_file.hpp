@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,9 +27,8 @@ struct DrillFile {
   Eigen::Vector3d reference_rpy_deg = Eigen::Vector3d::Zero();
   bool ideal_sensor = false;
   bool ideal_motors = false;
-  std::string stop_opposite;  // empty: the airframe's policy
-  bool hold_position_on_failure = false;
-  bool hold_position_given = false;
+  std::optional<core::StopOpposite> stop_opposite;  // none: the airframe's policy
+  std::optional<bool> hold_position_on_failure;     // none: the airframe's
   std::vector<Fault> faults;  // sorted by time
   ControllerCommand controller;  // `controller:` (docs/controller.md); none: hil-controller
 };

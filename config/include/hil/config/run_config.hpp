@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -117,9 +118,9 @@ struct RunConfig {
   // Fault drill: the schedule, and the failsafe policy (the airframe's, unless the drill overrides).
   std::string drill;  // drill name; empty for `hil fly`
   std::vector<Fault> faults;
-  std::string stop_opposite;  // empty: the airframe file's; else auto, always, never
+  std::optional<core::StopOpposite> stop_opposite;  // none: the airframe file's
   bool hold_position_on_failure = false;
-  std::string failsafe_allocation;  // empty: the airframe file's; else thesis, limits (issue 13)
+  std::optional<core::AllocationMethod> failsafe_allocation;  // none: the airframe file's (issue 13)
 
   double peer_timeout_s = 2.0;   // a peer silent this long is reported and the node exits
   double ready_timeout_s = 30.0;  // every node ready (matched, peers found) within this, or exit 3
@@ -145,12 +146,9 @@ std::string foreign_esc_conflict(const RunConfig& rc);
 
 // The failsafe settings of a run: the airframe file's, overridden by the drill's.
 inline core::FailsafeConfig failsafe_for(core::FailsafeConfig airframe, const RunConfig& rc) {
-  if (rc.stop_opposite == "auto") airframe.stop_opposite = core::StopOpposite::kAuto;
-  if (rc.stop_opposite == "always") airframe.stop_opposite = core::StopOpposite::kAlways;
-  if (rc.stop_opposite == "never") airframe.stop_opposite = core::StopOpposite::kNever;
+  airframe.stop_opposite = rc.stop_opposite.value_or(airframe.stop_opposite);
   airframe.hold_position_on_failure = airframe.hold_position_on_failure || rc.hold_position_on_failure;
-  if (rc.failsafe_allocation == "thesis") airframe.allocation = core::AllocationMethod::kThesis;
-  if (rc.failsafe_allocation == "limits") airframe.allocation = core::AllocationMethod::kLimits;
+  airframe.allocation = rc.failsafe_allocation.value_or(airframe.allocation);
   return airframe;
 }
 

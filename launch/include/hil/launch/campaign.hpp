@@ -48,8 +48,8 @@ std::string fork_campaign_drills(const std::vector<CampaignDrill>& drills, int p
                                  const std::function<void(std::size_t, const Child&)>& on_done);
 
 // Computes the analyses the drills' nodes will ask for (analyze_airframe keeps them): the
-// airframe whole, and the controller's prebuilt failsafe laws under `stop_opposite` ("" the
-// airframe file's, auto, always, never), so that forked drills start with them.
-void warm_analyses(const std::vector<std::string>& airframe_paths, const std::string& stop_opposite);
+// airframe whole, and the controller's prebuilt failsafe laws under `stop_opposite` (none: the
+// airframe file's), so that forked drills start with them.
+void warm_analyses(const std::vector<std::string>& airframe_paths, const std::optional<core::StopOpposite>& stop_opposite);
 
 }  // namespace hil::launch
