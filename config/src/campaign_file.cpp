@@ -69,10 +69,14 @@ std::vector<CampaignField> campaign_fields(const std::string& airframes_dir) {
              [](double v, const C&) { return unless(v > 0 && v <= 3600, "must be in (0, 3600] s, got " + fmt(v)); }),
       number(
           "fault_at_s", &C::fault_at_s,
-          [](double v, const C& c) { return unless(v >= 0 && v < c.duration_s, "must be within [0, duration_s), got " + fmt(v)); },
+          [](double v, const C& c) {
+            return unless(v >= 0 && v < c.duration_s, "must be within [0, duration_s), got " + fmt(v));
+          },
           IfAbsent::kCheckDefault),
       number("parallel", &C::parallel,
-             [](double v, const C&) { return unless(v >= 1 && v <= 64 && whole(v), "must be a whole number 1-64, got " + fmt(v)); }),
+             [](double v, const C&) {
+               return unless(v >= 1 && v <= 64 && whole(v), "must be a whole number 1-64, got " + fmt(v));
+             }),
       optional_choice("stop_opposite", &C::stop_opposite, read_stop_opposite),
       {"controller", [](const Map& m, const char* k, C& c) { if (m.has(k)) c.controller = read_controller(m, k); }},
   };

@@ -23,7 +23,8 @@ using DrillField = Field<DrillFile>;
 DrillField airframe_row(const std::string& airframes_dir, int& n_rotors) {
   return {"airframe", [&airframes_dir, &n_rotors](const Map& m, const char* k, DrillFile& d) {
             std::string af = m.text(k);
-            if (af.find('/') != std::string::npos && fs::path(af).is_relative()) af = (fs::path(d.source).parent_path() / af).string();
+            if (af.find('/') != std::string::npos && fs::path(af).is_relative())
+              af = (fs::path(d.source).parent_path() / af).string();
             try {
               d.airframe = resolve_airframe(af, airframes_dir);
             } catch (const ConfigError& e) {
@@ -43,8 +44,8 @@ void read_drill_faults(const Map& m, const char* key, int n, DrillFile& d) {
     require(fault.t_s < d.duration_s, {m.source(), f[i].Mark(), at + ".at_s"},
             "at " + fmt(fault.t_s) + " s is not within the drill's " + fmt(d.duration_s) + " s");
     if (fault.needs_can_bus() && d.wiring == Wiring::kSil) {
-      fail({m.source(), f[i].Mark(), at + ".kind"},
-           std::string(to_string(fault.kind)) + (fault.node.empty() ? "" : " of " + fault.node) + " needs the CAN bus: set wiring: hil");
+      const std::string what = std::string(to_string(fault.kind)) + (fault.node.empty() ? "" : " of " + fault.node);
+      fail({m.source(), f[i].Mark(), at + ".kind"}, what + " needs the CAN bus: set wiring: hil");
     }
     d.faults.push_back(fault);
   }
@@ -61,7 +62,8 @@ std::vector<DrillField> drill_fields(const std::string& airframes_dir, int& n_ro
       choice("time_mode", &D::time_mode, read_time_mode),
       number("duration_s", &D::duration_s,
              [](double v, const D&) { return unless(v > 0 && v <= 3600, "must be in (0, 3600] s, got " + fmt(v)); }),
-      number("seed", &D::seed, [](double v, const D&) { return unless(v >= 0 && whole(v), "must be a whole number >= 0, got " + fmt(v)); }),
+      number("seed", &D::seed,
+             [](double v, const D&) { return unless(v >= 0 && whole(v), "must be a whole number >= 0, got " + fmt(v)); }),
       vec3("start_W_m", &D::start_W_m),
       {"reference_W_m", [](const Map& m, const char* k, D& d) { d.reference_W_m = m.has(k) ? m.vec3(k) : d.start_W_m; }},
       vec3("reference_rpy_deg", &D::reference_rpy_deg),

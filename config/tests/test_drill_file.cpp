@@ -65,7 +65,8 @@ TEST(DrillFile, AnAirframeAloneTakesTheDefaultsOfTheDocsTable) {
 TEST(DrillFile, TheFailsafeSectionOverridesTheAirframesPolicyOnlyWhereGiven) {
   const Scratch s;
   const std::string af = "airframe: tilt-hex\n";
-  const DrillFile both = load_drill_file(s.write("a.yaml", af + "failsafe: {stop_opposite: never, hold_position_on_failure: false}\n"), kAirframes);
+  const DrillFile both =
+      load_drill_file(s.write("a.yaml", af + "failsafe: {stop_opposite: never, hold_position_on_failure: false}\n"), kAirframes);
   EXPECT_EQ(both.stop_opposite, core::StopOpposite::kNever);
   EXPECT_EQ(both.hold_position_on_failure, false);  // given, even though false
   const DrillFile one = load_drill_file(s.write("b.yaml", af + "failsafe:\n  stop_opposite: always\n"), kAirframes);
@@ -81,7 +82,8 @@ TEST(DrillFile, EveryKeyIsRead) {
       s.write("d.yaml",
               "name: n1\ndescription: text\nairframe: y-hex\nwiring: sil\ntime_mode: realtime\nduration_s: 7.5\nseed: 42\n"
               "start_W_m: [1, 2, 3]\nreference_rpy_deg: [0, 10, 90]\nideal_sensor: true\nideal_motors: true\n"
-              "faults:\n  - {at_s: 3, kind: rotor_fail, rotors: [2]}\n  - {at_s: 1, kind: rotor_degrade, rotors: [4], thrust_fraction: 0.5}\n"),
+              "faults:\n  - {at_s: 3, kind: rotor_fail, rotors: [2]}\n"
+              "  - {at_s: 1, kind: rotor_degrade, rotors: [4], thrust_fraction: 0.5}\n"),
       kAirframes);
   EXPECT_EQ(d.name, "n1");
   EXPECT_EQ(d.description, "text");
