@@ -340,19 +340,26 @@ void sort_by_sim_time(std::vector<Msg>& v) {
 // ---------------------------------------------------------------------------------------
 // The controller: measurements and ESC telemetry in; rotor commands, status, events out.
 
-bool replay_controller(const config::RunConfig& rc, const LogContents& log, std::ostream& node_log, NodeReplayResult& r,
-                       std::string& error) {
+// What a replay of the controller can promise: nothing without measurements, and in real
+// time not the live answers bit for bit.
+bool controller_replayable(const config::RunConfig& rc, const LogContents& log, NodeReplayResult& r, std::string& error) {
   if (log.measurements.msg.empty()) {
     error = r.run_log + ": no hil/state_measurement samples: nothing to feed the controller";
     return false;
   }
-  const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
-  if (!lockstep) {
+  if (rc.time_mode != config::TimeMode::kLockstep) {
     r.reproducible = false;
     r.notes.push_back(
         "real time: the controller answered each measurement with whatever ESC telemetry had arrived by then, which the "
         "log does not record; the replay uses the telemetry of the measurement's time, so a difference is not a fault");
   }
+  return true;
+}
+
+bool replay_controller(const config::RunConfig& rc, const LogContents& log, std::ostream& node_log, NodeReplayResult& r,
+                       std::string& error) {
+  if (!controller_replayable(rc, log, r, error)) return false;
+  const bool lockstep = rc.time_mode == config::TimeMode::kLockstep;
   std::vector<msg::StateMeasurement> meas = log.measurements.msg;
   std::vector<msg::EscTelemetry> tel = log.telemetry.msg;
   sort_by_sim_time(meas);
