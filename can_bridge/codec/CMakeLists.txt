@@ -3,6 +3,7 @@
 #   hil_can_codec        the library (include "hil/can/codec.hpp")
 #   test_can_codec       unit, vector, round-trip and bounded fuzz tests (ctest labels: quick, can)
 #   fuzz_can_receiver    libFuzzer target, only with -DHIL_FUZZ=ON and clang (not run in CI)
+#   bench_can_receiver   frames/s through Receiver::accept (Google Benchmark; run by hand)
 set(HIL_CAN_CODEC_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/bits.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/dsdl_types.cpp
@@ -30,6 +31,10 @@ target_compile_definitions(test_can_codec PRIVATE HIL_DSDL_DIR="${CMAKE_CURRENT_
 target_compile_definitions(test_can_codec PRIVATE HIL_PYTHON="${HIL_PYTHON}" HIL_CODEC_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
 target_link_libraries(test_can_codec PRIVATE hil_can_codec hil_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 hil_gtest(test_can_codec quick can)  # cmake/HilTest.cmake
+
+find_package(benchmark REQUIRED)
+add_executable(bench_can_receiver bench/bench_receiver.cpp)
+target_link_libraries(bench_can_receiver PRIVATE hil_can_codec benchmark::benchmark hil_warnings)
 
 option(HIL_FUZZ "Build the libFuzzer target for the CAN receiver (clang only)" OFF)
 if(HIL_FUZZ)
