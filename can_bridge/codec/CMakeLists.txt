@@ -14,6 +14,10 @@ add_library(hil_can_codec ${HIL_CAN_CODEC_SOURCES})
 target_include_directories(hil_can_codec PUBLIC include)
 target_compile_features(hil_can_codec PUBLIC cxx_std_20)
 target_link_libraries(hil_can_codec PRIVATE hil_warnings)
+# Loops on 32-byte boundaries: the receive path's slot scan (receiver.cpp) otherwise runs a
+# quarter slower or faster depending on where the code around it happens to land (measured with
+# bench_can_receiver, SingleFrame).
+set_source_files_properties(src/receiver.cpp PROPERTIES COMPILE_OPTIONS -falign-loops=32)
 
 add_executable(test_can_codec
   tests/test_bits.cpp

@@ -142,87 +142,74 @@ void Receiver::release_stale(std::uint64_t now_us) {
   }
 }
 
-RxResult Receiver::accept(const Frame& frame, std::uint64_t timestamp_us, Transfer& out) {
-  ++counters_.frames;
-  if (frame.len == 0) return drop(RxResult::kMissingTail);
-  if (frame.len > kFrameMaxDataBytes) return drop(RxResult::kBadLength);
+// The steps of accept(), inline here: this is the receive path of every node on the bus.
 
-  const CanIdFields id = parse_can_id(frame.id);
-  if (id.kind == TransferKind::kMessage) {
-    if (id.source_node_id == 0) return drop(RxResult::kAnonymous);
-  } else {
-    if (id.source_node_id == 0 || id.destination_node_id == 0) return drop(RxResult::kBadHeader);
-    if (local_node_id_ != 0 && id.destination_node_id != local_node_id_) return drop(RxResult::kNotForUs);
-  }
-  const AcceptedType* type = find_type(id.kind, id.data_type_id);
-  if (type == nullptr) return drop(RxResult::kUnknownType);
-
-  const std::uint8_t tail = frame.data[frame.len - 1];
-  const bool sot = tail_start_of_transfer(tail);
-  const bool eot = tail_end_of_transfer(tail);
-  const bool toggle = tail_toggle(tail);
-  const std::uint8_t transfer_id = tail_transfer_id(tail);
+// A single-frame transfer: complete at once.
+inline RxResult Receiver::accept_single(const CanIdFields& id, const AcceptedType& type, Slot* slot, const Frame& frame,
+                                        std::uint8_t transfer_id, std::uint64_t timestamp_us, Transfer& out) {
   const std::size_t data_bytes = frame.len - 1u;  // bytes before the tail
-  Slot* slot = find_slot(id.kind, id.data_type_id, id.source_node_id, id.destination_node_id);
-
-  if (sot) {
-    if (toggle) return drop(RxResult::kWrongToggle);
-    if (eot) {  // single-frame transfer
-      if (data_bytes > type->max_payload_bytes) return drop(RxResult::kOversize);
-      if (slot != nullptr) {  // a new transfer from the same sender: the old one is dead
-        slot->in_use = false;
-        ++counters_.transfers_abandoned;
-      }
-      out.kind = id.kind;
-      out.data_type_id = id.data_type_id;
-      out.source_node_id = id.source_node_id;
-      out.destination_node_id = id.destination_node_id;
-      out.priority = id.priority;
-      out.transfer_id = transfer_id;
-      out.timestamp_us = timestamp_us;
-      out.payload_size = static_cast<std::uint16_t>(data_bytes);
-      for (std::size_t i = 0; i < data_bytes; ++i) out.payload[i] = frame.data[i];
-      ++counters_.frames_accepted;
-      ++counters_.transfers_completed;
-      return RxResult::kTransferComplete;
-    }
-    // First frame of a multi-frame transfer: CRC (low byte first), then payload.
-    if (frame.len < 4) return drop(RxResult::kShortFirstFrame);
-    const std::size_t payload_bytes = data_bytes - 2;
-    if (payload_bytes > type->max_payload_bytes) return drop(RxResult::kOversize);
-    if (slot != nullptr) {
-      ++counters_.transfers_abandoned;  // restarted in place
-    } else {
-      slot = allocate_slot(timestamp_us);
-      if (slot == nullptr) return drop(RxResult::kNoFreeSlot);
-    }
-    slot->in_use = true;
-    slot->kind = id.kind;
-    slot->data_type_id = id.data_type_id;
-    slot->source_node_id = id.source_node_id;
-    slot->destination_node_id = id.destination_node_id;
-    slot->priority = id.priority;
-    slot->transfer_id = transfer_id;
-    slot->next_toggle = true;
-    slot->crc_expected = static_cast<std::uint16_t>(frame.data[0] | frame.data[1] << 8);
-    slot->first_frame_us = timestamp_us;
-    slot->last_frame_us = timestamp_us;
-    for (std::size_t i = 0; i < payload_bytes; ++i) slot->payload[i] = frame.data[2 + i];
-    slot->payload_size = static_cast<std::uint16_t>(payload_bytes);
-    slot->crc_running = crc16_add(crc16_add_signature(kCrc16Initial, type->data_type_signature), {frame.data + 2, payload_bytes});
-    ++counters_.frames_accepted;
-    return RxResult::kFrameAccepted;
+  if (data_bytes > type.max_payload_bytes) return drop(RxResult::kOversize);
+  if (slot != nullptr) {  // a new transfer from the same sender: the old one is dead
+    slot->in_use = false;
+    ++counters_.transfers_abandoned;
   }
+  out.kind = id.kind;
+  out.data_type_id = id.data_type_id;
+  out.source_node_id = id.source_node_id;
+  out.destination_node_id = id.destination_node_id;
+  out.priority = id.priority;
+  out.transfer_id = transfer_id;
+  out.timestamp_us = timestamp_us;
+  out.payload_size = static_cast<std::uint16_t>(data_bytes);
+  for (std::size_t i = 0; i < data_bytes; ++i) out.payload[i] = frame.data[i];
+  ++counters_.frames_accepted;
+  ++counters_.transfers_completed;
+  return RxResult::kTransferComplete;
+}
 
-  // Continuation or last frame.
+// First frame of a multi-frame transfer: CRC (low byte first), then payload, into a slot.
+inline RxResult Receiver::accept_first(const CanIdFields& id, const AcceptedType& type, Slot* slot, const Frame& frame,
+                                       std::uint8_t transfer_id, std::uint64_t timestamp_us) {
+  if (frame.len < 4) return drop(RxResult::kShortFirstFrame);
+  const std::size_t payload_bytes = frame.len - 3u;  // before: CRC; after: the tail
+  if (payload_bytes > type.max_payload_bytes) return drop(RxResult::kOversize);
+  if (slot != nullptr) {
+    ++counters_.transfers_abandoned;  // restarted in place
+  } else {
+    slot = allocate_slot(timestamp_us);
+    if (slot == nullptr) return drop(RxResult::kNoFreeSlot);
+  }
+  slot->in_use = true;
+  slot->kind = id.kind;
+  slot->data_type_id = id.data_type_id;
+  slot->source_node_id = id.source_node_id;
+  slot->destination_node_id = id.destination_node_id;
+  slot->priority = id.priority;
+  slot->transfer_id = transfer_id;
+  slot->next_toggle = true;
+  slot->crc_expected = static_cast<std::uint16_t>(frame.data[0] | frame.data[1] << 8);
+  slot->first_frame_us = timestamp_us;
+  slot->last_frame_us = timestamp_us;
+  for (std::size_t i = 0; i < payload_bytes; ++i) slot->payload[i] = frame.data[2 + i];
+  slot->payload_size = static_cast<std::uint16_t>(payload_bytes);
+  slot->crc_running = crc16_add(crc16_add_signature(kCrc16Initial, type.data_type_signature), {frame.data + 2, payload_bytes});
+  ++counters_.frames_accepted;
+  return RxResult::kFrameAccepted;
+}
+
+// Continuation or last frame of the transfer in `slot` (nullptr: none started).
+inline RxResult Receiver::accept_next(const AcceptedType& type, Slot* slot, const Frame& frame, std::uint64_t timestamp_us,
+                                      Transfer& out) {
+  const std::uint8_t tail = frame.data[frame.len - 1];
+  const std::size_t data_bytes = frame.len - 1u;  // bytes before the tail
   if (slot == nullptr) return drop(RxResult::kMissingStart);
   if (stale(*slot, timestamp_us)) {
     slot->in_use = false;
     return drop(RxResult::kTimeout);
   }
-  if (transfer_id != slot->transfer_id) return drop(RxResult::kUnexpectedTransferId);
-  if (toggle != slot->next_toggle) return drop(RxResult::kWrongToggle);
-  if (slot->payload_size + data_bytes > type->max_payload_bytes) {
+  if (tail_transfer_id(tail) != slot->transfer_id) return drop(RxResult::kUnexpectedTransferId);
+  if (tail_toggle(tail) != slot->next_toggle) return drop(RxResult::kWrongToggle);
+  if (slot->payload_size + data_bytes > type.max_payload_bytes) {
     slot->in_use = false;
     return drop(RxResult::kOversize);
   }
@@ -232,7 +219,7 @@ RxResult Receiver::accept(const Frame& frame, std::uint64_t timestamp_us, Transf
   slot->last_frame_us = timestamp_us;
   slot->next_toggle = !slot->next_toggle;
 
-  if (!eot) {
+  if (!tail_end_of_transfer(tail)) {
     ++counters_.frames_accepted;
     return RxResult::kFrameAccepted;
   }
@@ -250,6 +237,31 @@ RxResult Receiver::accept(const Frame& frame, std::uint64_t timestamp_us, Transf
   ++counters_.frames_accepted;
   ++counters_.transfers_completed;
   return RxResult::kTransferComplete;
+}
+
+RxResult Receiver::accept(const Frame& frame, std::uint64_t timestamp_us, Transfer& out) {
+  ++counters_.frames;
+  if (frame.len == 0) return drop(RxResult::kMissingTail);
+  if (frame.len > kFrameMaxDataBytes) return drop(RxResult::kBadLength);
+
+  const CanIdFields id = parse_can_id(frame.id);
+  if (id.kind == TransferKind::kMessage) {
+    if (id.source_node_id == 0) return drop(RxResult::kAnonymous);
+  } else {
+    if (id.source_node_id == 0 || id.destination_node_id == 0) return drop(RxResult::kBadHeader);
+    if (local_node_id_ != 0 && id.destination_node_id != local_node_id_) return drop(RxResult::kNotForUs);
+  }
+  const AcceptedType* type = find_type(id.kind, id.data_type_id);
+  if (type == nullptr) return drop(RxResult::kUnknownType);
+
+  const std::uint8_t tail = frame.data[frame.len - 1];
+  Slot* slot = find_slot(id.kind, id.data_type_id, id.source_node_id, id.destination_node_id);
+  if (tail_start_of_transfer(tail)) {
+    if (tail_toggle(tail)) return drop(RxResult::kWrongToggle);
+    if (tail_end_of_transfer(tail)) return accept_single(id, *type, slot, frame, tail_transfer_id(tail), timestamp_us, out);
+    return accept_first(id, *type, slot, frame, tail_transfer_id(tail), timestamp_us);
+  }
+  return accept_next(*type, slot, frame, timestamp_us, out);
 }
 
 }  // namespace hil::can

@@ -183,6 +183,12 @@ class Receiver {
   Slot* find_slot(TransferKind kind, std::uint16_t data_type_id, std::uint8_t source, std::uint8_t destination);
   Slot* allocate_slot(std::uint64_t now_us);
   static bool stale(const Slot& slot, std::uint64_t now_us);
+  // The branches of accept() by the tail byte (receiver.cpp).
+  RxResult accept_single(const CanIdFields& id, const AcceptedType& type, Slot* slot, const Frame& frame, std::uint8_t transfer_id,
+                         std::uint64_t timestamp_us, Transfer& out);
+  RxResult accept_first(const CanIdFields& id, const AcceptedType& type, Slot* slot, const Frame& frame, std::uint8_t transfer_id,
+                        std::uint64_t timestamp_us);
+  RxResult accept_next(const AcceptedType& type, Slot* slot, const Frame& frame, std::uint64_t timestamp_us, Transfer& out);
 
   std::uint8_t local_node_id_ = 0;
   std::array<AcceptedType, kMaxAcceptedTypes> types_{};
