@@ -154,10 +154,118 @@ void GeometricController::map_limits(const Eigen::Vector3d& f_r_W, const Eigen::
   out.spurious_force_W_N = f - Rd * Rd.dot(f);  // (5.21) for this input
 }
 
-void GeometricController::update(const MeasuredState& x, const ControllerReference& ref, double dt_s,
-                                 ControllerOutput& out) noexcept {
+// (5.9): e_R = 1/2 vee(R_d^T R - R^T R_d).
+Eigen::Vector3d GeometricController::attitude_error(const Eigen::Matrix3d& Rd, const Eigen::Matrix3d& R) {
+  return 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);
+}
+
+// (5.10): tau_r = w x J w - K_R e_R - K_w e_w (e_w = w when the reference turns not).
+Eigen::Vector3d GeometricController::attitude_moment(const Eigen::Vector3d& w, const Eigen::Vector3d& e_R,
+                                                     const Eigen::Vector3d& e_w) const {
+  return w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(e_R) - cfg_.gains.k_omega.cwiseProduct(e_w);
+}
+
+// Full pose: R_d = R_r, wrench [R^T f_r; tau_r] through F^+; the switch to and from the static
+// hover law on the rotor limits. True (u and out written) while the full-pose law flies.
+bool GeometricController::full_pose_step(const MeasuredState& x, const ControllerReference& ref, double dt_s, RotorVector& u,
+                                         ControllerOutput& out) noexcept {
   const Eigen::Matrix3d& R = x.R_WB;
   const Eigen::Vector3d& w = x.omega_B_radps;
+  const Eigen::Matrix3d& Rd = ref.R_WR;
+  const Eigen::Vector3d e_R = attitude_error(Rd, R);
+  const Eigen::Vector3d tau = attitude_moment(w, e_R, w);
+  Eigen::Matrix<double, 6, 1> wrench;
+  wrench << R.transpose() * out.f_r_W_N, tau;
+  u = F_pinv_ * wrench;
+  const bool fits = within_limits(u, 0.0);
+  const bool fits_with_margin = within_limits(u, cfg_.full_pose_resume_margin);
+  if (full_pose_active_ && !fits) {
+    full_pose_active_ = false;  // fall back: the rotors cannot give this lateral force
+    full_pose_ok_s_ = 0.0;
+  } else if (!full_pose_active_) {
+    full_pose_ok_s_ = fits_with_margin ? full_pose_ok_s_ + dt_s : 0.0;
+    if (full_pose_ok_s_ >= cfg_.full_pose_resume_s || cfg_.law == ControlLawChoice::kFullPose) {
+      full_pose_active_ = fits;
+    }
+  }
+  if (!full_pose_active_) return false;
+  out.R_WD = Rd;
+  out.e_R = e_R;
+  out.tau_r_B_Nm = tau;
+  out.spurious_force_W_N.setZero();  // D3: no force is tied to the moment
+  return true;
+}
+
+// (5.5)-(5.6): R_d = R_w R_b with R_b d* = e3 and R_w e3 = f_r / |f_r|, heading from R_r.
+Eigen::Matrix3d GeometricController::hover_attitude(const Eigen::Vector3d& f_r_W, const Eigen::Matrix3d& R_WR) const {
+  const Eigen::Matrix3d R_b = Eigen::Quaterniond::FromTwoVectors(hover_.d_star_B, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double f_norm = f_r_W.norm();
+  const Eigen::Vector3d w3 = f_norm > 1e-9 ? Eigen::Vector3d(f_r_W / f_norm) : Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d y = w3.cross(R_WR.col(0));
+  if (y.norm() < 1e-6) y = w3.cross(R_WR.col(1));  // heading along the thrust: use e2
+  y.normalize();
+  Eigen::Matrix3d R_w;
+  R_w << y.cross(w3), y, w3;
+  return R_w * R_b;
+}
+
+// Limit-aware: the turn from the attitude at the switch to the hover attitude R_d = R_w R_b is
+// paced so that its angular acceleration stays within the authority left (issue 13). Turns
+// R_d by the offset still left; w_d, a_d: the turn's rate and acceleration in the frame of R_d.
+void GeometricController::paced_turn(const Eigen::Matrix3d& R, double dt_s, Eigen::Matrix3d& R_WD, Eigen::Vector3d& w_d,
+                                     Eigen::Vector3d& a_d) noexcept {
+  if (transition_pending_) {
+    transition_pending_ = false;
+    const Eigen::AngleAxisd offset(Eigen::Matrix3d(R_WD.transpose() * R));  // R = R_d(0): no jump
+    const double a_max = cfg_.transition_acceleration_fraction *
+                         std::max(authority_.tilt_axis_acceleration_radps2, authority_.angular_acceleration_margin_radps2);
+    transition_angle_rad_ = offset.angle();
+    transition_axis_ = offset.axis();
+    transition_t_s_ = 0.0;
+    // Quintic blend: peak |phi''| = 10 / sqrt(3) theta / T^2 at a_max.
+    transition_T_s_ =
+        a_max > 0.0 && transition_angle_rad_ > 1e-3 ? std::sqrt(10.0 / std::sqrt(3.0) * transition_angle_rad_ / a_max) : 0.0;
+    transition_active_ = transition_T_s_ > 0.0;
+  }
+  if (!transition_active_) return;
+  const double T = transition_T_s_, tau_n = std::clamp(transition_t_s_ / T, 0.0, 1.0);
+  const double sigma = tau_n * tau_n * tau_n * (10.0 - 15.0 * tau_n + 6.0 * tau_n * tau_n);
+  const double dsigma = 30.0 * tau_n * tau_n * (1.0 - tau_n) * (1.0 - tau_n) / T;
+  const double ddsigma = 60.0 * tau_n * (1.0 - tau_n) * (1.0 - 2.0 * tau_n) / (T * T);
+  // R_d = R_w R_b Exp((1 - sigma) theta a): the offset left shrinks to zero.
+  R_WD = R_WD * Eigen::AngleAxisd((1.0 - sigma) * transition_angle_rad_, transition_axis_).toRotationMatrix();
+  w_d = -dsigma * transition_angle_rad_ * transition_axis_;
+  a_d = -ddsigma * transition_angle_rad_ * transition_axis_;
+  transition_t_s_ += dt_s;
+  transition_active_ = transition_t_s_ < T;
+}
+
+// The static-hover law: R_d (5.5)-(5.6), e_R (5.9), tau_r (5.10) and the wrench mapper, the
+// thesis' (5.12)-(5.17) or the limit-respecting one with the paced turn's feed-forward.
+void GeometricController::static_hover_step(const MeasuredState& x, const ControllerReference& ref, double dt_s,
+                                            RotorVector& u, ControllerOutput& out) noexcept {
+  const Eigen::Matrix3d& R = x.R_WB;
+  const Eigen::Vector3d& w = x.omega_B_radps;
+  out.R_WD = hover_attitude(out.f_r_W_N, ref.R_WR);
+  if (!limits_) {
+    out.e_R = attitude_error(out.R_WD, R);
+    // (5.10) drives w itself to zero.
+    map_static_hover(out.f_r_W_N, attitude_moment(w, out.e_R, w), R, u, out);
+    return;
+  }
+  Eigen::Vector3d w_d = Eigen::Vector3d::Zero(), a_d = Eigen::Vector3d::Zero();  // in the frame of R_d
+  paced_turn(R, dt_s, out.R_WD, w_d, a_d);
+  const Eigen::Matrix3d& Rd = out.R_WD;
+  out.e_R = attitude_error(Rd, R);
+  // (5.10) with the turn's feed-forward (the reference's own rate and acceleration).
+  const Eigen::Matrix3d RtRd = R.transpose() * Rd;
+  const Eigen::Vector3d e_w = w - RtRd * w_d;
+  const Eigen::Vector3d tau = attitude_moment(w, out.e_R, e_w) + J_B_ * (RtRd * a_d);
+  map_limits(out.f_r_W_N, tau, R, u, out);
+}
+
+void GeometricController::update(const MeasuredState& x, const ControllerReference& ref, double dt_s,
+                                 ControllerOutput& out) noexcept {
   out.moment_scaled = false;
   out.saturated_mask = 0;
   out.e_p_W_m = x.p_W_m - ref.p_W_m;
@@ -166,92 +274,10 @@ void GeometricController::update(const MeasuredState& x, const ControllerReferen
                 mass_kg_ * gravity_mps2_ * Eigen::Vector3d::UnitZ();
 
   RotorVector u(n_);
-  bool use_full_pose = false;
-  if (full_pose_capable_ && cfg_.law != ControlLawChoice::kStaticHover) {
-    // Full pose: R_d = R_r, wrench [R^T f_r; tau_r] through F^+.
-    const Eigen::Matrix3d& Rd = ref.R_WR;
-    const Eigen::Vector3d e_R = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);
-    const Eigen::Vector3d tau = w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(e_R) - cfg_.gains.k_omega.cwiseProduct(w);
-    Eigen::Matrix<double, 6, 1> wrench;
-    wrench << R.transpose() * out.f_r_W_N, tau;
-    u = F_pinv_ * wrench;
-    const bool fits = within_limits(u, 0.0);
-    const bool fits_with_margin = within_limits(u, cfg_.full_pose_resume_margin);
-    if (full_pose_active_ && !fits) {
-      full_pose_active_ = false;  // fall back: the rotors cannot give this lateral force
-      full_pose_ok_s_ = 0.0;
-    } else if (!full_pose_active_) {
-      full_pose_ok_s_ = fits_with_margin ? full_pose_ok_s_ + dt_s : 0.0;
-      if (full_pose_ok_s_ >= cfg_.full_pose_resume_s || cfg_.law == ControlLawChoice::kFullPose) {
-        full_pose_active_ = fits;
-      }
-    }
-    if (full_pose_active_) {
-      use_full_pose = true;
-      out.R_WD = Rd;
-      out.e_R = e_R;
-      out.tau_r_B_Nm = tau;
-      out.spurious_force_W_N.setZero();  // D3: no force is tied to the moment
-    }
-  }
-  if (!use_full_pose) {
-    // (5.5)-(5.6): R_d = R_w R_b with R_b d* = e3 and R_w e3 = f_r / |f_r|.
-    const Eigen::Matrix3d R_b = Eigen::Quaterniond::FromTwoVectors(hover_.d_star_B, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const double f_norm = out.f_r_W_N.norm();
-    const Eigen::Vector3d w3 = f_norm > 1e-9 ? Eigen::Vector3d(out.f_r_W_N / f_norm) : Eigen::Vector3d::UnitZ();
-    Eigen::Vector3d y = w3.cross(ref.R_WR.col(0));
-    if (y.norm() < 1e-6) y = w3.cross(ref.R_WR.col(1));  // heading along the thrust: use e2
-    y.normalize();
-    Eigen::Matrix3d R_w;
-    R_w << y.cross(w3), y, w3;
-    out.R_WD = R_w * R_b;
-    if (!limits_) {
-      const Eigen::Matrix3d& Rd = out.R_WD;
-      out.e_R = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);  // (5.9)
-      // (5.10): tau_r = w x J w - K_R e_R - K_w w (drives w itself to zero).
-      const Eigen::Vector3d tau = w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) - cfg_.gains.k_omega.cwiseProduct(w);
-      map_static_hover(out.f_r_W_N, tau, R, u, out);
-    } else {
-      // Limit-aware: the turn from the attitude at the switch to the hover attitude R_w R_b is
-      // paced so that its angular acceleration stays within the authority left (issue 13).
-      Eigen::Vector3d w_d = Eigen::Vector3d::Zero(), a_d = Eigen::Vector3d::Zero();  // in the frame of R_d
-      if (transition_pending_) {
-        transition_pending_ = false;
-        const Eigen::AngleAxisd offset(Eigen::Matrix3d(out.R_WD.transpose() * R));  // R = R_d(0): no jump
-        const double a_max = cfg_.transition_acceleration_fraction *
-                             std::max(authority_.tilt_axis_acceleration_radps2, authority_.angular_acceleration_margin_radps2);
-        transition_angle_rad_ = offset.angle();
-        transition_axis_ = offset.axis();
-        transition_t_s_ = 0.0;
-        // Quintic blend: peak |phi''| = 10 / sqrt(3) theta / T^2 at a_max.
-        transition_T_s_ =
-            a_max > 0.0 && transition_angle_rad_ > 1e-3 ? std::sqrt(10.0 / std::sqrt(3.0) * transition_angle_rad_ / a_max) : 0.0;
-        transition_active_ = transition_T_s_ > 0.0;
-      }
-      if (transition_active_) {
-        const double T = transition_T_s_, tau_n = std::clamp(transition_t_s_ / T, 0.0, 1.0);
-        const double sigma = tau_n * tau_n * tau_n * (10.0 - 15.0 * tau_n + 6.0 * tau_n * tau_n);
-        const double dsigma = 30.0 * tau_n * tau_n * (1.0 - tau_n) * (1.0 - tau_n) / T;
-        const double ddsigma = 60.0 * tau_n * (1.0 - tau_n) * (1.0 - 2.0 * tau_n) / (T * T);
-        // R_d = R_w R_b Exp((1 - sigma) theta a): the offset left shrinks to zero.
-        out.R_WD = out.R_WD * Eigen::AngleAxisd((1.0 - sigma) * transition_angle_rad_, transition_axis_).toRotationMatrix();
-        w_d = -dsigma * transition_angle_rad_ * transition_axis_;
-        a_d = -ddsigma * transition_angle_rad_ * transition_axis_;
-        transition_t_s_ += dt_s;
-        transition_active_ = transition_t_s_ < T;
-      }
-      const Eigen::Matrix3d& Rd = out.R_WD;
-      out.e_R = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);  // (5.9)
-      // (5.10) with the turn's feed-forward (the reference's own rate and acceleration).
-      const Eigen::Matrix3d RtRd = R.transpose() * Rd;
-      const Eigen::Vector3d e_w = w - RtRd * w_d;
-      const Eigen::Vector3d tau =
-          w.cross(J_B_ * w) - cfg_.gains.k_R.cwiseProduct(out.e_R) - cfg_.gains.k_omega.cwiseProduct(e_w) + J_B_ * (RtRd * a_d);
-      map_limits(out.f_r_W_N, tau, R, u, out);
-    }
-  }
+  const bool use_full_pose = full_pose_capable_ && cfg_.law != ControlLawChoice::kStaticHover && full_pose_step(x, ref, dt_s, u, out);
+  if (!use_full_pose) static_hover_step(x, ref, dt_s, u, out);
   out.law = use_full_pose ? ControlLaw::kFullPose : ControlLaw::kStaticHover;
-  out.psi = 0.5 * (3.0 - (out.R_WD.transpose() * R).trace());  // (5.8)
+  out.psi = 0.5 * (3.0 - (out.R_WD.transpose() * x.R_WB).trace());  // (5.8)
 
   out.omega_cmd_radps.setZero(n_all_);
   for (int j = 0; j < n_; ++j) {

@@ -125,6 +125,16 @@ class GeometricController {
   // kLimits: the programs of limit_allocator.hpp for (tau_r, f_r . R d*).
   void map_limits(const Eigen::Vector3d& f_r_W, const Eigen::Vector3d& tau_r, const Eigen::Matrix3d& R, RotorVector& u,
                   ControllerOutput& out) const noexcept;
+  // The steps of update(), each named after the thesis equations it implements (controller.cpp).
+  static Eigen::Vector3d attitude_error(const Eigen::Matrix3d& Rd, const Eigen::Matrix3d& R);
+  Eigen::Vector3d attitude_moment(const Eigen::Vector3d& w, const Eigen::Vector3d& e_R, const Eigen::Vector3d& e_w) const;
+  bool full_pose_step(const MeasuredState& x, const ControllerReference& ref, double dt_s, RotorVector& u,
+                      ControllerOutput& out) noexcept;
+  Eigen::Matrix3d hover_attitude(const Eigen::Vector3d& f_r_W, const Eigen::Matrix3d& R_WR) const;
+  void paced_turn(const Eigen::Matrix3d& R, double dt_s, Eigen::Matrix3d& R_WD, Eigen::Vector3d& w_d,
+                  Eigen::Vector3d& a_d) noexcept;
+  void static_hover_step(const MeasuredState& x, const ControllerReference& ref, double dt_s, RotorVector& u,
+                         ControllerOutput& out) noexcept;
 
   double mass_kg_;
   double gravity_mps2_;
