@@ -12,6 +12,41 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Moment planes whose normal has no component along tau (|n . tau| below this times |tau|)
 // do not bound s; thrust planes with |n_T| below this do not bound T.
 constexpr double kParallel = 1e-12;
+
+// Moore-Penrose pseudo-inverse through the SVD (construction time only).
+Eigen::MatrixXd pinv(const Eigen::MatrixXd& M) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto& sv = svd.singularValues();
+  Eigen::VectorXd inv = sv;
+  for (Eigen::Index i = 0; i < sv.size(); ++i) inv[i] = sv[i] > 1e-12 * sv[0] ? 1.0 / sv[i] : 0.0;
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+}
+
+// Support function of the zonotope {gens u : lo <= u <= hi} in the direction `normal`.
+template <typename Normal, typename Generators>
+double support(const Normal& normal, const Generators& gens, const LimitAllocator::VectorN& lo,
+               const LimitAllocator::VectorN& hi) {
+  double h = 0.0;
+  for (Eigen::Index l = 0; l < gens.cols(); ++l) {
+    const double g = normal.dot(gens.col(l));
+    h += std::max(g * lo[l], g * hi[l]);
+  }
+  return h;
+}
+
+// The normal of the hyperplane through three 4-D generators (generalised cross product, as
+// hover_authority: the signed 3x3 minors); not normalised.
+Eigen::Vector4d normal_to(const Eigen::Matrix<double, 4, 3>& C) {
+  Eigen::Vector4d nu;
+  for (int m = 0; m < 4; ++m) {
+    Eigen::Matrix3d minor;
+    for (int r = 0, q = 0; r < 4; ++r) {
+      if (r != m) minor.row(q++) = C.row(r);
+    }
+    nu[m] = ((m % 2) ? -1.0 : 1.0) * minor.determinant();
+  }
+  return nu;
+}
 }  // namespace
 
 LimitAllocator::LimitAllocator(const Eigen::MatrixXd& F1, const Eigen::MatrixXd& F2, const Eigen::Vector3d& d_star_B,
@@ -33,26 +68,16 @@ LimitAllocator::LimitAllocator(const Eigen::MatrixXd& F1, const Eigen::MatrixXd&
   Eigen::Matrix<double, 4, Eigen::Dynamic> G(4, n_);  // scaled generators
   G.topRows(3) = A_.topRows(3) / scale_tau_;
   G.row(3) = A_.row(3) / scale_T_;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(G, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const auto& sv = svd.singularValues();
-  Eigen::VectorXd inv = sv;
-  for (Eigen::Index i = 0; i < sv.size(); ++i) inv[i] = sv[i] > 1e-12 * sv[0] ? 1.0 / sv[i] : 0.0;
-  const Eigen::MatrixXd G_pinv = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
   // A^+ = (S A)^+ S with S = diag(1/scale_tau (x3), 1/scale_T).
-  A_pinv_ = G_pinv;
+  A_pinv_ = pinv(G);
   A_pinv_.leftCols(3) /= scale_tau_;
   A_pinv_.col(3) /= scale_T_;
+  add_moment_planes(G.topRows(3));
+  add_thrust_planes(G);
+}
 
-  auto support = [&](const auto& normal, const auto& gens) {
-    double h = 0.0;
-    for (int l = 0; l < n_; ++l) {
-      const double g = normal.dot(gens.col(l));
-      h += std::max(g * lo_[l], g * hi_[l]);
-    }
-    return h;
-  };
-  // Facets of the moment zonotope {F2 u}: normals orthogonal to 2 generators.
-  const Eigen::Matrix<double, 3, Eigen::Dynamic> M = G.topRows(3);
+// Facets of the moment zonotope {F2 u}: normals orthogonal to 2 generators. M: the scaled F2.
+void LimitAllocator::add_moment_planes(const Eigen::Matrix<double, 3, Eigen::Dynamic>& M) {
   moment_planes_.reserve(static_cast<size_t>(n_ * (n_ - 1)));
   for (int i = 0; i < n_; ++i) {
     for (int j = i + 1; j < n_; ++j) {
@@ -61,26 +86,23 @@ LimitAllocator::LimitAllocator(const Eigen::MatrixXd& F1, const Eigen::MatrixXd&
       v.normalize();
       for (double sign : {1.0, -1.0}) {
         const Eigen::Vector3d nv = sign * v;
-        moment_planes_.push_back({nv / scale_tau_, support(nv, M)});
+        moment_planes_.push_back({nv / scale_tau_, support(nv, M, lo_, hi_)});
       }
     }
   }
-  // Facets of the 4-D zonotope {[F2 u; d*^T F1 u]}: normals orthogonal to 3 generators
-  // (generalised cross product, as hover_authority).
+}
+
+// Facets of the 4-D zonotope {[F2 u; d*^T F1 u]}: normals orthogonal to 3 generators, each
+// with the rotors it holds at a limit. G: the scaled generators. With fewer than 3 independent
+// columns the zonotope is flat and T is bounded by its extremes.
+void LimitAllocator::add_thrust_planes(const Eigen::Matrix<double, 4, Eigen::Dynamic>& G) {
   planes_.reserve(static_cast<size_t>(n_ * (n_ - 1) * (n_ - 2) / 3 + 2));
   for (int i = 0; i < n_; ++i) {
     for (int j = i + 1; j < n_; ++j) {
       for (int k = j + 1; k < n_; ++k) {
         Eigen::Matrix<double, 4, 3> C;
         C << G.col(i), G.col(j), G.col(k);
-        Eigen::Vector4d nu;
-        for (int m = 0; m < 4; ++m) {
-          Eigen::Matrix3d minor;
-          for (int r = 0, q = 0; r < 4; ++r) {
-            if (r != m) minor.row(q++) = C.row(r);
-          }
-          nu[m] = ((m % 2) ? -1.0 : 1.0) * minor.determinant();
-        }
+        Eigen::Vector4d nu = normal_to(C);
         if (!(nu.norm() > 1e-9)) continue;
         nu.normalize();
         for (double sign : {1.0, -1.0}) {
@@ -91,21 +113,19 @@ LimitAllocator::LimitAllocator(const Eigen::MatrixXd& F1, const Eigen::MatrixXd&
             if (l == i || l == j || l == k || std::abs(g) <= 1e-9 * G.col(l).norm()) continue;
             (g > 0.0 ? at_max : at_min) |= 1u << l;
           }
-          planes_.push_back({v.head<3>() / scale_tau_, v[3] / scale_T_, support(v, G), at_max, at_min});
+          planes_.push_back({v.head<3>() / scale_tau_, v[3] / scale_T_, support(v, G, lo_, hi_), at_max, at_min});
         }
       }
     }
   }
-  // Fewer than 3 independent columns: the zonotope is flat; bound T by its extremes.
-  if (planes_.empty()) {
-    double t_lo = 0.0, t_hi = 0.0;
-    for (int l = 0; l < n_; ++l) {
-      t_lo += std::min(A_(3, l) * lo_[l], A_(3, l) * hi_[l]);
-      t_hi += std::max(A_(3, l) * lo_[l], A_(3, l) * hi_[l]);
-    }
-    planes_.push_back({Eigen::Vector3d::Zero(), 1.0, t_hi, 0u, 0u});
-    planes_.push_back({Eigen::Vector3d::Zero(), -1.0, -t_lo, 0u, 0u});
+  if (!planes_.empty()) return;
+  double t_lo = 0.0, t_hi = 0.0;
+  for (int l = 0; l < n_; ++l) {
+    t_lo += std::min(A_(3, l) * lo_[l], A_(3, l) * hi_[l]);
+    t_hi += std::max(A_(3, l) * lo_[l], A_(3, l) * hi_[l]);
   }
+  planes_.push_back({Eigen::Vector3d::Zero(), 1.0, t_hi, 0u, 0u});
+  planes_.push_back({Eigen::Vector3d::Zero(), -1.0, -t_lo, 0u, 0u});
 }
 
 double LimitAllocator::max_moment_scale(const Eigen::Vector3d& tau) const noexcept {

@@ -78,6 +78,9 @@ class LimitAllocator {
     double h;
     std::uint32_t at_max, at_min;  // rotors at u_max / u_min on this facet; the others free
   };
+  // Construction: the facets of the two zonotopes (limit_allocator.cpp).
+  void add_moment_planes(const Eigen::Matrix<double, 3, Eigen::Dynamic>& M);
+  void add_thrust_planes(const Eigen::Matrix<double, 4, Eigen::Dynamic>& G);
   // Stage 3 fallback: the facet decomposition (above).
   void decompose(const Eigen::Vector4d& y, VectorN& u) const noexcept;
   int n_;
