@@ -45,6 +45,75 @@ std::string check_index(const IndexRecord& index, const LogSummary& s) {
   return "";
 }
 
+using TopicsById = std::map<std::uint16_t, TopicSummary>;
+
+void note_schema(const SchemaRecord& schema, TopicsById& topics) {
+  TopicSummary& t = topics[schema.topic_id];
+  t.topic_id = schema.topic_id;
+  t.schema_seen = true;
+  t.name = schema.topic_name;
+  t.type_name = schema.type_name;
+  t.definition = schema.definition;
+}
+
+// A sample: its topic's, its session's and the whole log's counts and time spans.
+void note_data(const DataRecord& data, TopicsById& topics, SessionSummary& session, LogSummary& s) {
+  TopicSummary& t = topics[data.topic_id];
+  t.topic_id = data.topic_id;
+  ++t.count;
+  t.sample_bytes += data.payload.size();
+  note_time(data.source_time_ns, t.first_source_time_ns, t.last_source_time_ns);
+  note_time(data.recv_time_ns, t.first_recv_time_ns, t.last_recv_time_ns);
+  note_time(data.source_time_ns, session.first_source_time_ns, session.last_source_time_ns);
+  note_time(data.recv_time_ns, session.first_recv_time_ns, session.last_recv_time_ns);
+  ++session.data_records;
+  ++s.data_count;
+  if (s.min_source_time_ns == kNoTime || data.source_time_ns < s.min_source_time_ns) {
+    s.min_source_time_ns = data.source_time_ns;
+  }
+  if (s.max_source_time_ns == kNoTime || data.source_time_ns > s.max_source_time_ns) {
+    s.max_source_time_ns = data.source_time_ns;
+  }
+}
+
+// One record read in file order into the summary (a SESSION record starts a session).
+void note_record(const Record& record, TopicsById& topics, std::size_t max_events, LogSummary& s) {
+  if (record.type != RecordType::kIndex) s.end_of_records_offset = record.offset + record.size_bytes;
+  if (record.type == RecordType::kSession) {
+    SessionSummary session;
+    session.start_seen = true;
+    session.start = std::get<SessionRecord>(record.body);
+    session.offset = record.offset;
+    s.sessions.push_back(session);
+  }
+  SessionSummary& session = current_session(s, record.offset);
+  ++session.records;
+  switch (record.type) {
+    case RecordType::kSchema: note_schema(std::get<SchemaRecord>(record.body), topics); break;
+    case RecordType::kData: note_data(std::get<DataRecord>(record.body), topics, session, s); break;
+    case RecordType::kEvent: {
+      const auto& event = std::get<EventRecord>(record.body);
+      ++s.event_count;
+      ++session.event_records;
+      if (s.events.size() < max_events) s.events.push_back(event);
+      break;
+    }
+    case RecordType::kSync: {
+      const auto& sync = std::get<SyncRecord>(record.body);
+      s.syncs.push_back({record.offset, sync.max_source_time_ns});
+      break;
+    }
+    case RecordType::kAttachment: {
+      const auto& a = std::get<AttachmentRecord>(record.body);
+      s.attachments.push_back({a.name, a.content.size(), record.offset});
+      break;
+    }
+    case RecordType::kSession:
+    case RecordType::kIndex:
+    case RecordType::kChunk: break;  // a CHUNK is never returned: its records are
+  }
+}
+
 }  // namespace
 
 LogSummary summarize_run_log(const std::string& path, std::size_t max_events) {
@@ -56,72 +125,9 @@ LogSummary summarize_run_log(const std::string& path, std::size_t max_events) {
   s.header = reader.header();
   s.end_of_records_offset = reader.stats().header_damaged ? s.file_size_bytes : s.header.header_bytes;
 
-  std::map<std::uint16_t, TopicSummary> topics;
+  TopicsById topics;
   Record record;
-  while (reader.next(record)) {
-    if (record.type != RecordType::kIndex) s.end_of_records_offset = record.offset + record.size_bytes;
-    if (record.type == RecordType::kSession) {
-      SessionSummary session;
-      session.start_seen = true;
-      session.start = std::get<SessionRecord>(record.body);
-      session.offset = record.offset;
-      s.sessions.push_back(session);
-    }
-    SessionSummary& session = current_session(s, record.offset);
-    ++session.records;
-    switch (record.type) {
-      case RecordType::kSchema: {
-        const auto& schema = std::get<SchemaRecord>(record.body);
-        TopicSummary& t = topics[schema.topic_id];
-        t.topic_id = schema.topic_id;
-        t.schema_seen = true;
-        t.name = schema.topic_name;
-        t.type_name = schema.type_name;
-        t.definition = schema.definition;
-        break;
-      }
-      case RecordType::kData: {
-        const auto& data = std::get<DataRecord>(record.body);
-        TopicSummary& t = topics[data.topic_id];
-        t.topic_id = data.topic_id;
-        ++t.count;
-        t.sample_bytes += data.payload.size();
-        note_time(data.source_time_ns, t.first_source_time_ns, t.last_source_time_ns);
-        note_time(data.recv_time_ns, t.first_recv_time_ns, t.last_recv_time_ns);
-        note_time(data.source_time_ns, session.first_source_time_ns, session.last_source_time_ns);
-        note_time(data.recv_time_ns, session.first_recv_time_ns, session.last_recv_time_ns);
-        ++session.data_records;
-        ++s.data_count;
-        if (s.min_source_time_ns == kNoTime || data.source_time_ns < s.min_source_time_ns) {
-          s.min_source_time_ns = data.source_time_ns;
-        }
-        if (s.max_source_time_ns == kNoTime || data.source_time_ns > s.max_source_time_ns) {
-          s.max_source_time_ns = data.source_time_ns;
-        }
-        break;
-      }
-      case RecordType::kEvent: {
-        const auto& event = std::get<EventRecord>(record.body);
-        ++s.event_count;
-        ++session.event_records;
-        if (s.events.size() < max_events) s.events.push_back(event);
-        break;
-      }
-      case RecordType::kSync: {
-        const auto& sync = std::get<SyncRecord>(record.body);
-        s.syncs.push_back({record.offset, sync.max_source_time_ns});
-        break;
-      }
-      case RecordType::kAttachment: {
-        const auto& a = std::get<AttachmentRecord>(record.body);
-        s.attachments.push_back({a.name, a.content.size(), record.offset});
-        break;
-      }
-      case RecordType::kSession:
-      case RecordType::kIndex:
-      case RecordType::kChunk: break;  // a CHUNK is never returned: its records are
-    }
-  }
+  while (reader.next(record)) note_record(record, topics, max_events, s);
   for (auto& [id, t] : topics) {
     if (!t.schema_seen) t.name = "<unknown topic " + std::to_string(id) + ">";
     s.topics.push_back(std::move(t));
