@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("reproduce")) return hil::cli::run_reproduce(reproduce, airframes, drills);
   if (app.got_subcommand("campaign")) return hil::cli::run_campaign(campaign, airframes, data_root());
   if (app.got_subcommand("log")) return hil::cli::run_log(log);
-  if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, replay_secure, airframes);
+  if (app.got_subcommand("replay")) return hil::cli::run_replay(replay, replay_secure);
   if (app.got_subcommand("node")) return hil::cli::run_node_command(node);
   if (app.got_subcommand("security")) return hil::cli::run_security(app, security);
   if (app.got_subcommand("bench")) return hil::cli::run_bench(bench, airframes);

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "node_replay_command.hpp"
+#include "rerun_command.hpp"
 
 namespace hil::cli {
 
@@ -69,7 +70,7 @@ void add_replay_command(CLI::App& app, replay::ReplayOptions& o, SecureRun& secu
   add_secure_options(cmd, secure);
 }
 
-int run_replay(replay::ReplayOptions o, const SecureRun& secure, const std::string& airframes_dir) {
+int run_replay(replay::ReplayOptions o, const SecureRun& secure) {
   if (secure.on) {  // the player joins as identity "replay"; a rerun's nodes each as themselves
     if (const std::string why = secure.absolute_dir(o.security_dir); !why.empty()) {
       std::cerr << "hil replay: " << why << "\n";
@@ -85,7 +86,7 @@ int run_replay(replay::ReplayOptions o, const SecureRun& secure, const std::stri
     std::cerr << "hil replay: --set changes a --rerun or a --node replay\n";
     return 2;
   }
-  if (o.rerun) return replay::rerun(o, airframes_dir, std::cout, std::cerr);
+  if (o.rerun) return run_rerun(o, std::cout, std::cerr);
   if (!o.node.empty()) return run_node_replay(o, std::cout, std::cerr);
   if (o.can) return replay::bus_replay(o, std::cout, std::cerr);
   const StopOnSignals signals;

@@ -9,6 +9,7 @@
 namespace hil::cli {
 
 void add_replay_command(CLI::App& app, replay::ReplayOptions& opts, SecureRun& secure);
-int run_replay(replay::ReplayOptions opts, const SecureRun& secure, const std::string& airframes_dir);
+// The log carries the airframe: a rerun does not read the airframes directory of today.
+int run_replay(replay::ReplayOptions opts, const SecureRun& secure);
 
 }  // namespace hil::cli

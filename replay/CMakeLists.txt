@@ -1,12 +1,12 @@
 # hil_replay: `hil replay RUN` (replay.hpp): play a recorded run back onto DDS, re-run it from
-# what its log holds and compare, replay one node against its recorded inputs, put its CAN
+# what its log holds and compare (rerun.hpp), replay one node against its recorded inputs, put its CAN
 # frames back on a bus. The log's attachments (run_source.hpp) make a lone run.hlog enough.
 add_library(hil_replay src/run_source.cpp src/log_compare.cpp src/play.cpp src/rerun.cpp src/node_replay.cpp src/node_replay_report.cpp
             src/bus_replay.cpp)
 target_include_directories(hil_replay PUBLIC include)
-target_link_libraries(hil_replay PUBLIC hil_config hil_logs PRIVATE hil_core hil_logs_export hil_idl hil_dds hil_node hil_launch hil_postrun hil_socketcan
-                      hil_controller_node hil_plant_node yaml-cpp
-                      nlohmann_json::nlohmann_json hil_warnings)
+target_link_libraries(hil_replay PUBLIC hil_config hil_logs nlohmann_json::nlohmann_json
+                      PRIVATE hil_core hil_logs_export hil_idl hil_dds hil_node hil_launch hil_postrun hil_socketcan
+                      hil_controller_node hil_plant_node yaml-cpp hil_warnings)
 target_compile_definitions(hil_replay PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}" HIL_VERSION="${PROJECT_VERSION}")
 
 # Node replay in-process: a closed loop recorded on a MemoryBus, one node replayed against it

@@ -82,4 +82,3 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 # (label "sim"); its refusals.
 hil_binary_test(test_in_process sim multiprocess drill)
 target_link_libraries(test_in_process PRIVATE hil_logs hil_replay)
-target_include_directories(test_in_process PRIVATE ${HIL_SOURCE_DIR}/replay/src)

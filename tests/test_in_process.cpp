@@ -13,7 +13,7 @@
 #include "drill_util.hpp"
 #include "hil/logs/decoders.hpp"
 #include "hil/logs/run_log_reader.hpp"
-#include "log_compare.hpp"
+#include "hil/replay/log_compare.hpp"
 #include "test_util.hpp"
 
 namespace hil::test {

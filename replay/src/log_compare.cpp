@@ -1,4 +1,4 @@
-#include "log_compare.hpp"
+#include "hil/replay/log_compare.hpp"
 
 #include <algorithm>
 #include <cstdlib>

@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "../src/log_compare.hpp"
+#include "hil/replay/log_compare.hpp"
 #include "CanFramesPubSubTypes.h"
 #include "NodeStatePubSubTypes.h"
 #include "VehicleStatePubSubTypes.h"

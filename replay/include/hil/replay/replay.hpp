@@ -1,12 +1,13 @@
-// `hil replay RUN`: a recorded run played back (docs/replay.md). Four modes, one entry
-// point each; the CLI only parses options into ReplayOptions.
-//   play    republish every recorded sample on DDS, paced by simulated time (play.cpp)
-//   rerun   fly the run again from what its log holds, in lockstep, and compare (rerun.cpp)
+// `hil replay RUN`: a recorded run played back (docs/replay.md). Four modes, a library API
+// each; the commands in cli/ parse the options into ReplayOptions, print and exit:
+//   play    republish every recorded sample on DDS, paced by simulated time (play() below)
+//   rerun   fly the run again from what its log holds, in lockstep, and compare
+//           (rerun.hpp; the command: cli/rerun_command)
 //   node    feed one node its recorded inputs, open loop, and compare its outputs
-//           (node_replay.hpp; the command with its output directory is in cli/)
+//           (node_replay.hpp; the command: cli/node_replay_command)
 //   can     put the recorded CAN frames back on a bus at their recorded pace (bus_replay.cpp)
-// Each returns the process exit status: 0 done (rerun: identical), 1 a divergence,
-// 2 bad input (named in the message), 3 the run or the bus failed.
+// The commands' exit status: 0 done (rerun: identical), 1 a divergence, 2 bad input (named
+// in the message), 3 the run or the bus failed.
 #pragma once
 
 #include <atomic>
@@ -44,9 +45,8 @@ struct ReplayOptions {
 };
 
 // Plays until the end (with --loop: again and again) or until `stop` is raised; the caller
-// owns the signals (the CLI raises it on SIGINT/SIGTERM).
+// owns the signals (the CLI raises it on SIGINT/SIGTERM). Returns the exit status.
 int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err);
-int rerun(const ReplayOptions& o, const std::string& airframes_dir, std::ostream& out, std::ostream& err);
 int bus_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err);
 
 }  // namespace hil::replay
