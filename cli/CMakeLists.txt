@@ -10,7 +10,7 @@ target_include_directories(hil_node_replay_command PUBLIC .)
 target_link_libraries(hil_node_replay_command PUBLIC hil_replay PRIVATE hil_config hil_launch hil_warnings)
 
 add_executable(hil main.cpp analyze_command.cpp fly_command.cpp bench_command.cpp drill_command.cpp campaign_command.cpp
-               replay_command.cpp rerun_command.cpp view_command.cpp security_command.cpp reproduce_command.cpp
+               replay_command.cpp rerun_command.cpp bus_replay_command.cpp view_command.cpp security_command.cpp reproduce_command.cpp
                node_command.cpp runs_command.cpp)
 target_link_libraries(hil PRIVATE hil_analysis hil_config hil_core hil_dds hil_node hil_log_command hil_node_replay_command hil_launch hil_in_process hil_postrun hil_reproduce hil_replay hil_view CLI11::CLI11 yaml-cpp
                       nlohmann_json::nlohmann_json hil_warnings)

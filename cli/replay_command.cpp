@@ -5,6 +5,7 @@
 #include <atomic>
 #include <iostream>
 
+#include "bus_replay_command.hpp"
 #include "node_replay_command.hpp"
 #include "rerun_command.hpp"
 
@@ -88,7 +89,7 @@ int run_replay(replay::ReplayOptions o, const SecureRun& secure) {
   }
   if (o.rerun) return run_rerun(o, std::cout, std::cerr);
   if (!o.node.empty()) return run_node_replay(o, std::cout, std::cerr);
-  if (o.can) return replay::bus_replay(o, std::cout, std::cerr);
+  if (o.can) return run_bus_replay(o, std::cout, std::cerr);
   const StopOnSignals signals;
   return replay::play(o, g_stop_playing, std::cout, std::cerr);
 }

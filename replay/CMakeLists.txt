@@ -4,8 +4,8 @@
 add_library(hil_replay src/run_source.cpp src/log_compare.cpp src/play.cpp src/rerun.cpp src/node_replay.cpp src/node_replay_report.cpp
             src/bus_replay.cpp)
 target_include_directories(hil_replay PUBLIC include)
-target_link_libraries(hil_replay PUBLIC hil_config hil_logs nlohmann_json::nlohmann_json
-                      PRIVATE hil_core hil_logs_export hil_idl hil_dds hil_node hil_launch hil_postrun hil_socketcan
+target_link_libraries(hil_replay PUBLIC hil_config hil_logs hil_socketcan nlohmann_json::nlohmann_json
+                      PRIVATE hil_core hil_logs_export hil_idl hil_dds hil_node hil_launch hil_postrun
                       hil_controller_node hil_plant_node yaml-cpp hil_warnings)
 target_compile_definitions(hil_replay PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}" HIL_VERSION="${PROJECT_VERSION}")
 
@@ -36,8 +36,9 @@ endforeach()
 hil_gtest(test_replay_play sim multiprocess replay)
 hil_gtest(test_replay_bus sim sandbox can replay)
 
-# Rerun pieces in process: the run source (attachments, --set) and the log comparison.
-add_executable(test_rerun_unit tests/test_run_source.cpp tests/test_log_compare.cpp)
+# Rerun pieces in process: the run source (attachments, --set), the log comparison, and the
+# re-run's and the bus replay's library steps.
+add_executable(test_rerun_unit tests/test_run_source.cpp tests/test_log_compare.cpp tests/test_rerun_bus_api.cpp)
 target_link_libraries(test_rerun_unit PRIVATE hil_replay hil_config hil_logs hil_idl hil_warnings GTest::gtest_main)
 target_compile_definitions(test_rerun_unit PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 hil_gtest(test_rerun_unit quick replay)

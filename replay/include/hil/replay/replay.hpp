@@ -5,7 +5,8 @@
 //           (rerun.hpp; the command: cli/rerun_command)
 //   node    feed one node its recorded inputs, open loop, and compare its outputs
 //           (node_replay.hpp; the command: cli/node_replay_command)
-//   can     put the recorded CAN frames back on a bus at their recorded pace (bus_replay.cpp)
+//   can     put the recorded CAN frames back on a bus at their recorded pace
+//           (bus_replay.hpp; the command: cli/bus_replay_command)
 // The commands' exit status: 0 done (rerun: identical), 1 a divergence, 2 bad input (named
 // in the message), 3 the run or the bus failed.
 #pragma once
@@ -47,6 +48,5 @@ struct ReplayOptions {
 // Plays until the end (with --loop: again and again) or until `stop` is raised; the caller
 // owns the signals (the CLI raises it on SIGINT/SIGTERM). Returns the exit status.
 int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err);
-int bus_replay(const ReplayOptions& o, std::ostream& out, std::ostream& err);
 
 }  // namespace hil::replay
