@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <string>
 
 namespace hil::test {
@@ -59,6 +60,12 @@ class ScratchDir {
 inline const std::filesystem::path& scratch_dir(const std::string& prefix) {
   static const ScratchDir dir(prefix);
   return dir.path();
+}
+
+// A file's whole text ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // A path NAME in the scratch directory that does not exist (for --run-dir).

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "netns_util.hpp"
+#include "scratch_dir.hpp"
 #include "test_util.hpp"
 #include "required.hpp"
 
@@ -28,15 +29,10 @@ namespace {
 fs::path scratch() { return hil::test::scratch_dir("hil-multihost"); }
 fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-multihost", name); }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // The shipped template for host N (1-3): its own address where the template has 192.0.2.1,
 // and the three hosts as the initial peers.
 fs::path profile_for(int n) {
-  std::string xml = read_file(fs::path(HIL_SOURCE_DIR) / "dds" / "network_profile.xml");
+  std::string xml = hil::test::read_text(fs::path(HIL_SOURCE_DIR) / "dds" / "network_profile.xml");
   const auto peers_at = xml.find("<initialPeersList>"), peers_end = xml.find("</initialPeersList>");
   std::string head = xml.substr(0, peers_at), peers = xml.substr(peers_at, peers_end - peers_at), tail = xml.substr(peers_end);
   auto replace_all = [](std::string& s, const std::string& from, const std::string& to) {
@@ -66,7 +62,6 @@ struct Rig {
     }
   }
 };
-
 
 // Packets received so far on `iface` inside `host` (/proc/net/dev there).
 long packets_received(const Netns& host, const std::string& iface) {
@@ -105,9 +100,9 @@ fs::path fly_spread(Rig& rig, const std::string& name, const std::string& extra)
   launcher.join();
   ctl.join();
   gs.join();
-  EXPECT_EQ(fly_status, 0) << read_file(dir.string() + ".out");
-  EXPECT_EQ(ctl_status, 0) << read_file(dir / "controller.out");
-  EXPECT_EQ(gs_status, 0) << read_file(dir / "ground_station.out");
+  EXPECT_EQ(fly_status, 0) << hil::test::read_text(dir.string() + ".out");
+  EXPECT_EQ(ctl_status, 0) << hil::test::read_text(dir / "controller.out");
+  EXPECT_EQ(gs_status, 0) << hil::test::read_text(dir / "ground_station.out");
   return dir;
 }
 
@@ -137,5 +132,5 @@ TEST(MultiHost, PlantControllerAndGroundStationOnThreeHostsRecordTheSingleHostLo
     EXPECT_TRUE(hil::test::lockstep_records(spread, topic) == expected) << topic << ": the spread run differs from the single-host one";
     EXPECT_TRUE(hil::test::lockstep_records(secure, topic) == expected) << topic << ": the secure spread run differs from the single-host one";
   }
-  EXPECT_NE(read_file(spread / "controller.out").find("hil node: controller"), std::string::npos);
+  EXPECT_NE(hil::test::read_text(spread / "controller.out").find("hil node: controller"), std::string::npos);
 }

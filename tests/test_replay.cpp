@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hil/logs/run_log_reader.hpp"
+#include "scratch_dir.hpp"
 #include "hil/logs/run_log_writer.hpp"
 #include "test_util.hpp"
 
@@ -23,13 +24,6 @@ bool has_line(const std::string& text, const std::string& line) {
     if (l == line) return true;
   }
   return false;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A short SIL drill (8 s, rotor 1 fails at 3 s): the shipped default drill shortened.
@@ -68,8 +62,8 @@ TEST(Rerun, ASilDrillReRunsIdentically) {
   EXPECT_TRUE(has_line(r.out, "identical")) << r.out;
   EXPECT_TRUE(has_line(r.out, again.string())) << r.out;
   // The re-run is a run directory of its own, from the documents the log carried.
-  EXPECT_EQ(read_text(again / "drill.yaml"), read_text(run / "drill.yaml"));
-  EXPECT_EQ(read_text(again / "airframe.yaml"), read_text(std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml"));
+  EXPECT_EQ(hil::test::read_text(again / "drill.yaml"), hil::test::read_text(run / "drill.yaml"));
+  EXPECT_EQ(hil::test::read_text(again / "airframe.yaml"), hil::test::read_text(std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml"));
   EXPECT_TRUE(fs::exists(again / "report.json"));
   const auto info = hil::test::run_hil("log info " + (again / "run.hlog").string());
   EXPECT_NE(info.out.find("attachments: 4"), std::string::npos) << info.out;
@@ -89,7 +83,7 @@ TEST(Rerun, AGainWhatIfDivergesAndShowsBothReports) {
   for (const char* row : {"verdict", "detection latency", "peak position error", "recovery time", "recorded", "re-run"}) {
     EXPECT_NE(r.out.find(row), std::string::npos) << row << "\n" << r.out;
   }
-  EXPECT_NE(read_text(whatif / "airframe.yaml").find("k_p: 8"), std::string::npos) << read_text(whatif / "airframe.yaml");
+  EXPECT_NE(hil::test::read_text(whatif / "airframe.yaml").find("k_p: 8"), std::string::npos) << hil::test::read_text(whatif / "airframe.yaml");
 }
 
 TEST(Rerun, ALoneCopiedLogReRuns) {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "netns_util.hpp"
+#include "scratch_dir.hpp"
 #include "test_util.hpp"
 #include "required.hpp"
 
@@ -26,11 +27,6 @@ fs::path scratch() { return hil::test::scratch_dir("hil-secure"); }
 fs::path fresh_dir(const std::string& name) { return hil::test::fresh_dir("hil-secure", name); }
 std::string bin(const std::string& exe) { return (fs::path(HIL_BINARY).parent_path() / exe).string(); }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // One security directory for this test process, made by the CLI as a user would.
 const fs::path& security_dir() {
   static const fs::path d = [] {
@@ -44,12 +40,12 @@ const fs::path& security_dir() {
 
 void wait_for(const fs::path& file, const std::string& what, std::chrono::seconds within) {
   const auto end = std::chrono::steady_clock::now() + within;
-  while (read_file(file).find(what) == std::string::npos && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
+  while (hil::test::read_text(file).find(what) == std::string::npos && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
 }
 
 // A copy of the run's config.yaml with `security_dir` replaced (or removed when "").
 fs::path config_with_security(const fs::path& run_dir, const std::string& security, const std::string& name) {
-  std::istringstream in(read_file(run_dir / "config.yaml"));
+  std::istringstream in(hil::test::read_text(run_dir / "config.yaml"));
   std::ostringstream out;
   for (std::string line; std::getline(in, line);) {
     if (line.rfind("security_dir:", 0) == 0) {
@@ -97,15 +93,15 @@ TEST(Secure, IntrudersCannotDisturbASecureRun) {
   flight.join();
   rogue.join();
 
-  EXPECT_EQ(b.exit_code, 0) << b.out << read_file(intruded / "plant.log");
+  EXPECT_EQ(b.exit_code, 0) << b.out << hil::test::read_text(intruded / "plant.log");
   // The one with a valid identity was refused the writer its node needs.
   EXPECT_NE(WEXITSTATUS(posing_status), 0);
-  EXPECT_NE(read_file(intruded / "posing.log").find("cannot create a DDS writer for topic 'hil/"), std::string::npos)
-      << read_file(intruded / "posing.log");
+  EXPECT_NE(hil::test::read_text(intruded / "posing.log").find("cannot create a DDS writer for topic 'hil/"), std::string::npos)
+      << hil::test::read_text(intruded / "posing.log");
   // The one without certificates ran until its timeout, and never found a peer.
-  EXPECT_NE(read_file(intruded / "rogue.log").find("controller: 0 cycles"), std::string::npos) << read_file(intruded / "rogue.log");
-  EXPECT_EQ(read_file(intruded / "rogue.log").find("ready after"), std::string::npos) << read_file(intruded / "rogue.log");
-  EXPECT_EQ(read_file(intruded / "plant.log").find("intruder"), std::string::npos);
+  EXPECT_NE(hil::test::read_text(intruded / "rogue.log").find("controller: 0 cycles"), std::string::npos) << hil::test::read_text(intruded / "rogue.log");
+  EXPECT_EQ(hil::test::read_text(intruded / "rogue.log").find("ready after"), std::string::npos) << hil::test::read_text(intruded / "rogue.log");
+  EXPECT_EQ(hil::test::read_text(intruded / "plant.log").find("intruder"), std::string::npos);
   for (const char* topic : {"hil/vehicle_state", "hil/rotor_command", "hil/state_measurement"}) {
     const std::string expected = hil::test::lockstep_records(alone, topic);
     EXPECT_GT(expected.size(), 1000u) << topic;
@@ -118,7 +114,7 @@ TEST(Secure, ATamperedDocumentStopsTheRunAndIsNamed) {
   const fs::path broken = scratch() / "tampered";
   fs::remove_all(broken);
   fs::copy(security_dir(), broken, fs::copy_options::recursive);
-  std::string doc = read_file(broken / "governance.p7s");
+  std::string doc = hil::test::read_text(broken / "governance.p7s");
   doc.replace(doc.find("ENCRYPT"), 7, "NONE\n\n\n");
   std::ofstream(broken / "governance.p7s") << doc;
   const fs::path dir = fresh_dir("tampered-run");
@@ -138,7 +134,7 @@ TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
   hil::test::Netns ns("capture");
   ASSERT_TRUE(ns.ok());
   const fs::path profile = scratch() / "udp-only.xml";
-  std::string xml = read_file(fs::path(HIL_SOURCE_DIR) / "dds" / "loopback_profile.xml");
+  std::string xml = hil::test::read_text(fs::path(HIL_SOURCE_DIR) / "dds" / "loopback_profile.xml");
   const std::string shm = "          <transport_id>hil_shm</transport_id>\n";  // the participant's, not the descriptor's
   ASSERT_NE(xml.find(shm), std::string::npos);
   xml.erase(xml.find(shm), shm.size());
@@ -166,7 +162,7 @@ TEST(Secure, ACaptureOfASecureRunHoldsNoPlaintextSample) {
     EXPECT_TRUE(cap.ok());
     const std::string cmd = ns.exec(env + HIL_BINARY + " fly tilt-hex --manoeuvre hover --duration 4 --quiet --run-dir " +
                                     dir.string() + secure + " > " + dir.string() + ".out 2>&1");
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << read_file(dir.string() + ".out");
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << hil::test::read_text(dir.string() + ".out");
     captured = cap.stop();
     EXPECT_GT(cap.packets(), 1000) << name;
     return dir;

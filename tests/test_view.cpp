@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "test_util.hpp"
+#include "scratch_dir.hpp"
 #include "webdriver.hpp"
 #include "required.hpp"
 
@@ -29,13 +30,6 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 const fs::path& scratch() { return scratch_dir("hil-test-view"); }
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // `hil ARGS` in the background, its stdout and stderr into `out`.
 class Background {
@@ -62,7 +56,7 @@ class Background {
     const std::regex re("http://127\\.0\\.0\\.1:[0-9]+/");
     for (auto end = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < end;) {
       std::smatch m;
-      const std::string text = read_file(out_);
+      const std::string text = hil::test::read_text(out_);
       if (std::regex_search(text, m, re)) return m.str();
       std::this_thread::sleep_for(50ms);
     }
@@ -81,7 +75,7 @@ class Background {
     }
     return -1;
   }
-  std::string output() const { return read_file(out_); }
+  std::string output() const { return hil::test::read_text(out_); }
 
  private:
   fs::path out_;
@@ -96,7 +90,7 @@ std::uint16_t port_of(const std::string& url) {
 void keep_screenshot(WebDriver& wd, const std::string& name) {
   const fs::path shot = scratch() / (name + ".png");
   wd.screenshot_png(shot);
-  const std::string head = read_file(shot).substr(0, 8);
+  const std::string head = hil::test::read_text(shot).substr(0, 8);
   EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8));
   if (const char* dir = std::getenv("HIL_VIEW_SHOTS"); dir != nullptr && *dir != '\0')
     fs::copy_file(shot, fs::path(dir) / (name + ".png"), fs::copy_options::overwrite_existing);
@@ -134,7 +128,7 @@ TEST(View, ALiveSilDrillShowsTimeAdvancingTheFaultAndTheReportsVerdict) {
       " Math.abs(+e.dataset.t - 5.0) < 1e-6)",
       10s));
   // The verdict is the one the drill's report.json holds; the run's end time is the drill's 20 s.
-  const nlohmann::json report = nlohmann::json::parse(read_file(run / "report.json"));
+  const nlohmann::json report = nlohmann::json::parse(hil::test::read_text(run / "report.json"));
   EXPECT_EQ(wd.execute("return document.querySelector('#verdict').dataset.verdict;"), report["verdict"]);
   EXPECT_EQ(report["verdict"], "recovered");
   EXPECT_TRUE(wd.wait_until("document.querySelector('#state').dataset.state === 'ended'", 10s));
@@ -183,7 +177,7 @@ TEST(View, ARecordedRunPlaysPausesAndSeeksToWhatTheLogHolds) {
       "const s = document.querySelector('#seek'); s.value = '1.5'; s.dispatchEvent(new Event('input', {bubbles: true}));");
   ASSERT_TRUE(wd.wait_until("Math.abs(+document.querySelector('#sim-time').dataset.t - 1.5) < 0.011", 5s));
   // The position shown is the plant's state at 1.5 s in the log, as `hil log export` reads it.
-  std::istringstream rows(read_file(csv));
+  std::istringstream rows(hil::test::read_text(csv));
   std::string header, line;
   std::getline(rows, header);
   std::vector<std::string> names;

@@ -12,31 +12,12 @@
 #include "hil/config/controller_command.hpp"
 #include "hil/config/drill_file.hpp"
 #include "hil/config/run_config.hpp"
+#include "config_test_util.hpp"
 
 using namespace hil::config;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-// A scratch directory of this test process, removed at the end.
-struct Scratch {
-  fs::path dir = fs::temp_directory_path() / ("hil-ctl-" + std::to_string(getpid()));
-  Scratch() { fs::create_directories(dir); }
-  ~Scratch() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir / name) << text;
-    return (dir / name).string();
-  }
-};
 
 const std::string kAirframes = std::string(HIL_SOURCE_DIR) + "/airframes";
 

@@ -10,6 +10,7 @@
 #include "hil/config/airframe_file.hpp"
 #include "hil/config/campaign_file.hpp"
 #include "hil/config/drill_file.hpp"
+#include "config_test_util.hpp"
 
 using namespace hil;
 using namespace hil::config;
@@ -18,26 +19,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kAirframes = std::string(HIL_SOURCE_DIR) + "/airframes";
-
-// A file in a scratch directory of this test process (removed at the end).
-struct Scratch {
-  fs::path dir = fs::temp_directory_path() / ("hil-drill-file-" + std::to_string(getpid()));
-  Scratch() { fs::create_directories(dir); }
-  ~Scratch() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir / name) << text;
-    return (dir / name).string();
-  }
-};
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 }  // namespace
 

@@ -258,7 +258,7 @@ TEST(Runner, CallsTheHooksInOrderAndEndsAFailedNodeWithStatusThree) {
   auto& events = watcher.input<node::topic::RunEvent>();
   Recorder r(p);
   node::RunOptions o;
-  o.run_dir = hil::test::scratch_dir("hil-node-test-fail").string();
+  o.run_dir = hil::test::scratch_dir("hil-node-test").string();
   std::atomic<bool> stop{false};
   std::ostringstream log;
   EXPECT_EQ(node::run_node(r, p, o, stop, log), 3);

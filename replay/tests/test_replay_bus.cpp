@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "test_util.hpp"
+#include "../../tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -36,11 +37,6 @@ std::vector<std::string> frames_of(const fs::path& candump_log) {
     if (space != std::string::npos) out.push_back(line.substr(space + 1));
   }
   return out;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 }  // namespace
@@ -73,8 +69,8 @@ TEST(ReplayBus, CandumpSeesTheRecordedFramesInOrder) {
   const auto cap = sh(lock + HIL_SOURCE_DIR + "/sandbox/run-in-vcan-sandbox --timeout 600 -- " + (dir / "capture.sh").string());
   ASSERT_EQ(cap.exit_code, 0) << cap.out;
 
-  const std::string replay_out = slurp(dir / "replay.out");
-  EXPECT_EQ(slurp(dir / "replay.status"), "0\n") << replay_out;
+  const std::string replay_out = hil::test::read_text(dir / "replay.out");
+  EXPECT_EQ(hil::test::read_text(dir / "replay.status"), "0\n") << replay_out;
   EXPECT_NE(replay_out.find(": " + std::to_string(recorded.size()) + " frames sent, 0 failed"), std::string::npos) << replay_out;
   const std::vector<std::string> replayed = frames_of(dir / "replay.candump");
   ASSERT_EQ(replayed.size(), recorded.size()) << replay_out;
@@ -86,7 +82,7 @@ TEST(ReplayBus, CandumpSeesTheRecordedFramesInOrder) {
   ASSERT_NE(sent, std::string::npos) << replay_out;
   EXPECT_GE(std::stod(replay_out.substr(sent + 8)), 0.95 * std::stod(replay_out.substr(span + 14))) << replay_out;
 
-  EXPECT_EQ(slurp(dir / "canplayer.status"), "0\n") << slurp(dir / "canplayer.out");
+  EXPECT_EQ(hil::test::read_text(dir / "canplayer.status"), "0\n") << hil::test::read_text(dir / "canplayer.out");
   EXPECT_EQ(frames_of(dir / "canplayer.candump"), recorded);
 }
 

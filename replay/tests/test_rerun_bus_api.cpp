@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "CanFramesPubSubTypes.h"
+#include "../../tests/scratch_dir.hpp"
 #include "hil/config/run_config.hpp"
 #include "hil/logs/cdr_payload.hpp"
 #include "hil/logs/run_log_writer.hpp"
@@ -20,13 +21,6 @@ namespace hil::replay {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class ReplayApiTest : public ::testing::Test {
  protected:
@@ -61,9 +55,9 @@ class ReplayApiTest : public ::testing::Test {
     rc.faults.push_back(f);
     config::save_run_config(rc, (dir_ / "config.yaml").string());
     logs::RunLogWriter& w = open_log();
-    w.attach("config.yaml", read_text(dir_ / "config.yaml"));
-    w.attach("airframe.yaml", read_text(fs::path(HIL_SOURCE_DIR) / "airframes/tilt-hex.yaml"));
-    w.attach("drill.yaml", read_text(fs::path(HIL_SOURCE_DIR) / "drills/tilt-hex-rotor1.yaml"));
+    w.attach("config.yaml", hil::test::read_text(dir_ / "config.yaml"));
+    w.attach("airframe.yaml", hil::test::read_text(fs::path(HIL_SOURCE_DIR) / "airframes/tilt-hex.yaml"));
+    w.attach("drill.yaml", hil::test::read_text(fs::path(HIL_SOURCE_DIR) / "drills/tilt-hex-rotor1.yaml"));
     w.close();
   }
   std::string run_dir() const { return (dir_ / "run").string(); }
@@ -111,8 +105,8 @@ TEST_F(ReplayApiTest, RerunDirectoryGetsTheRecordedDocuments) {
   fs::create_directories(r.config.run_dir);
   ASSERT_TRUE(prepare_rerun_dir(r, "", error)) << error;
   const fs::path out = r.config.run_dir;
-  EXPECT_EQ(read_text(out / "airframe.yaml"), read_text(fs::path(HIL_SOURCE_DIR) / "airframes/tilt-hex.yaml"));
-  EXPECT_EQ(read_text(out / "drill.yaml"), read_text(fs::path(HIL_SOURCE_DIR) / "drills/tilt-hex-rotor1.yaml"));
+  EXPECT_EQ(hil::test::read_text(out / "airframe.yaml"), hil::test::read_text(fs::path(HIL_SOURCE_DIR) / "airframes/tilt-hex.yaml"));
+  EXPECT_EQ(hil::test::read_text(out / "drill.yaml"), hil::test::read_text(fs::path(HIL_SOURCE_DIR) / "drills/tilt-hex-rotor1.yaml"));
   EXPECT_EQ(r.airframe.airframe.name, "tilt-hex");
   const config::RunConfig saved = config::load_run_config((out / "config.yaml").string());
   EXPECT_EQ(saved.seed, 3u);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hil/config/airframe_file.hpp"
+#include "../../tests/scratch_dir.hpp"
 #include "hil/config/run_config.hpp"
 #include "hil/logs/run_log_writer.hpp"
 #include "hil/replay/run_source.hpp"
@@ -14,13 +15,6 @@ namespace hil::replay {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class RunSourceTest : public ::testing::Test {
  protected:
@@ -39,9 +33,9 @@ class RunSourceTest : public ::testing::Test {
     f.rotors = {1};
     rc.faults.push_back(f);
     config::save_run_config(rc, (dir_ / "config.yaml").string());
-    config_text_ = read_text((dir_ / "config.yaml").string());
-    airframe_text_ = read_text(std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml");
-    drill_text_ = read_text(std::string(HIL_SOURCE_DIR) + "/drills/tilt-hex-rotor1.yaml");
+    config_text_ = hil::test::read_text((dir_ / "config.yaml").string());
+    airframe_text_ = hil::test::read_text(std::string(HIL_SOURCE_DIR) + "/airframes/tilt-hex.yaml");
+    drill_text_ = hil::test::read_text(std::string(HIL_SOURCE_DIR) + "/drills/tilt-hex-rotor1.yaml");
   }
   void TearDown() override { fs::remove_all(dir_); }
 
