@@ -175,6 +175,7 @@ TEST(PlantNode, ASilentControllerEndsTheRunWithStatusThree) {
   ASSERT_FALSE(e.empty());
   EXPECT_EQ(std::string(e.back().kind()), "peer_silent");
   EXPECT_EQ(std::string(e.back().text()), "no rotor command from the controller for 2.000000 s");
+  EXPECT_EQ(h.failures(), "plant: peer_silent at t = 0 s: no rotor command from the controller for 2.000000 s, stopping\n");
 }
 
 // Real time, a drill that kills the ground station at 0.2 s and restarts it 0.1 s later: the

@@ -25,6 +25,8 @@ class Harness {
     nodes_.push_back({&n, lifecycle});
   }
   Clock::time_point now() const { return now_; }
+  // The lines run_node would have logged for the nodes' failures.
+  std::string failures() const { return log_.str(); }
   void advance(Clock::duration d) { now_ += d; }
 
   // Steps until `until()` holds (true), every node is done, or `limit` of simulated clock
