@@ -1,11 +1,17 @@
 #include "replay_command.hpp"
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <iostream>
 
 #include "bus_replay_command.hpp"
+#include "hil/launch/domain.hpp"
+#include "hil/logs/summary.hpp"
+#include "hil/replay/replay.hpp"
+#include "hil/replay/run_source.hpp"
 #include "node_replay_command.hpp"
 #include "rerun_command.hpp"
 
@@ -38,6 +44,72 @@ class StopOnSignals {
   struct sigaction old_int_ {
   }, old_term_{};
 };
+
+// The play's summary: per topic, what was published and why anything was not; the exit
+// status (3 when a sample was not published or not acknowledged).
+int print_play_summary(const replay::ReplayOptions& o, std::uint32_t domain, const replay::PlayResult& p, std::ostream& out) {
+  std::uint64_t published = 0, failed = 0;
+  for (const replay::PlayedTopicCounts& t : p.topics) {
+    published += t.published;
+    failed += t.failed;
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.3f", p.play_s);
+  out << "hil replay: played " << p.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
+  if (p.play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / p.play_s) << " samples/s)";
+  out << ", sim " << logs::seconds_text(p.begin_ns) << " .. " << logs::seconds_text(p.end_ns) << " s, rate "
+      << replay::rate_text(o.rate);
+  if (p.passes > 1) out << ", " << p.passes << " passes";
+  out << (p.interrupted ? ", interrupted" : "") << "\n";
+  std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",
+                "failed");
+  out << buf;
+  for (const replay::PlayedTopicCounts& t : p.topics) {
+    std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10llu %10llu %8llu\n", t.name.c_str(), t.type.c_str(),
+                  t.played ? std::to_string(t.readers).c_str() : "-", static_cast<unsigned long long>(t.recorded),
+                  static_cast<unsigned long long>(t.published), static_cast<unsigned long long>(t.failed));
+    out << buf;
+  }
+  out << "  skipped: " << p.filtered << " not in --topics, " << p.outside_window << " outside --from/--to";
+  if (p.no_schema > 0) out << ", " << p.no_schema << " of a topic whose SCHEMA record was lost";
+  if (p.type_conflict > 0) out << ", " << p.type_conflict << " of a topic recorded again with another type";
+  out << "\n";
+  replay::print_log_damage(p.read, out);
+  int status = 0;
+  if (failed > 0) {
+    out << "  " << failed << " sample(s) could not be published (a reader too slow for --rate; --rate 0 waits for it)\n";
+    status = 3;
+  }
+  if (!p.unacknowledged.empty()) {
+    out << "  not acknowledged by every reader within " << p.ack_timeout.count() << " s:";
+    for (const std::string& n : p.unacknowledged) out << " " << n;
+    out << "\n";
+    status = 3;
+  }
+  return status;
+}
+
+// Play: the window checked, a DDS domain of its own (unless --domain), the play, the summary.
+int run_play(const replay::ReplayOptions& o) {
+  if (o.to_s >= 0 && o.to_s < o.from_s) {
+    std::cerr << "hil replay: --to " << o.to_s << " is before --from " << o.from_s << "\n";
+    return 2;
+  }
+  std::uint32_t domain = 0;
+  int domain_lock = -1;
+  if (o.domain >= 0) {
+    domain = static_cast<std::uint32_t>(o.domain);
+  } else if (std::string why; (domain_lock = launch::claim_domain(domain, why)) < 0) {
+    std::cerr << "hil replay: " << why << "\n";
+    return 3;
+  }
+  const StopOnSignals signals;
+  replay::PlayResult result;
+  int status = replay::play(o, domain, g_stop_playing, result, std::cerr);
+  if (status == 0) status = print_play_summary(o, domain, result, std::cout);
+  if (domain_lock >= 0) close(domain_lock);
+  return status;
+}
 
 }  // namespace
 
@@ -90,8 +162,7 @@ int run_replay(replay::ReplayOptions o, const SecureRun& secure) {
   if (o.rerun) return run_rerun(o, std::cout, std::cerr);
   if (!o.node.empty()) return run_node_replay(o, std::cout, std::cerr);
   if (o.can) return run_bus_replay(o, std::cout, std::cerr);
-  const StopOnSignals signals;
-  return replay::play(o, g_stop_playing, std::cout, std::cerr);
+  return run_play(o);
 }
 
 }  // namespace hil::cli

@@ -23,11 +23,8 @@
 #include "hil/dds/dds.hpp"
 #include "hil/dds/raw_writer.hpp"
 #include "hil/dds/topics.hpp"
-#include "hil/launch/domain.hpp"
 #include "hil/logs/run_log_reader.hpp"
-#include "hil/logs/summary.hpp"
 #include "hil/replay/replay.hpp"
-#include "hil/replay/run_source.hpp"
 
 namespace hil::replay {
 
@@ -169,12 +166,16 @@ fdds::DataWriterQos qos_for(const std::string& topic, double rate) {
   return q;
 }
 
+}  // namespace
+
 std::string rate_text(double rate) {
   if (rate == 0.0) return "0 (as fast as the readers take them)";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", rate);
   return buf;
 }
+
+namespace {
 
 class Progress {
  public:
@@ -257,19 +258,10 @@ void wait_for_readers(const ReplayOptions& o, const Recording& rec, std::uint32_
   err << "\n";
 }
 
-struct PlayOutcome {
-  std::int64_t begin_ns = 0, end_ns = 0, sim_ns = 0;  // the window played, the last time reached
-  int passes = 0;
-  double play_s = 0.0;  // until every reader acknowledged
-  std::chrono::seconds ack_timeout{5};
-  std::vector<std::string> unacknowledged;
-  bool interrupted = false;  // the caller's stop flag was raised
-};
-
 // The samples in simulated-time order, each batch of one time after its clock sample, paced
 // by --rate; again with --loop until stopped.
 void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockPubSubType>& clock, const std::atomic<bool>& stop,
-                 PlayOutcome& p, std::ostream& err) {
+                 PlayResult& p, std::ostream& err) {
   p.begin_ns = rec.samples.empty() ? 0 : std::max(rec.samples.front().source_time_ns, static_cast<std::int64_t>(o.from_s * 1e9));
   p.end_ns = rec.samples.empty() ? p.begin_ns : rec.samples.back().source_time_ns;
   p.sim_ns = p.begin_ns;
@@ -322,7 +314,7 @@ void play_passes(const ReplayOptions& o, Recording& rec, dds::Writer<msg::ClockP
 }
 
 // Every reader gets every sample before the writers go (at --rate 0 that is the point).
-void await_acknowledgments(const ReplayOptions& o, Recording& rec, PlayOutcome& p) {
+void await_acknowledgments(const ReplayOptions& o, Recording& rec, PlayResult& p) {
   p.ack_timeout = o.rate == 0.0 ? 30s : 5s;
   for (PlayedTopic& t : rec.topics) {
     if (t.writer == nullptr) continue;
@@ -331,87 +323,36 @@ void await_acknowledgments(const ReplayOptions& o, Recording& rec, PlayOutcome& 
   }
 }
 
-// The summary: per topic, what was published and why anything was not; the exit status.
-int print_summary(const ReplayOptions& o, const Recording& rec, std::uint32_t domain, const PlayOutcome& p, std::ostream& out) {
-  std::uint64_t published = 0, failed = 0;
-  for (const PlayedTopic& t : rec.topics) {
-    published += t.published;
-    failed += t.failed;
-  }
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%.3f", p.play_s);
-  out << "hil replay: played " << rec.path << " on DDS domain " << domain << ": " << published << " samples in " << buf << " s";
-  if (p.play_s > 0) out << " (" << static_cast<long long>(static_cast<double>(published) / p.play_s) << " samples/s)";
-  out << ", sim " << logs::seconds_text(p.begin_ns) << " .. " << logs::seconds_text(p.end_ns) << " s, rate " << rate_text(o.rate);
-  if (p.passes > 1) out << ", " << p.passes << " passes";
-  out << (p.interrupted ? ", interrupted" : "") << "\n";
-  std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10s %10s %8s\n", "topic", "type", "readers", "recorded", "published",
-                "failed");
-  out << buf;
-  for (const PlayedTopic& t : rec.topics) {
-    std::snprintf(buf, sizeof buf, "  %-26s %-30s %8s %10llu %10llu %8llu\n", t.name.c_str(), t.type.c_str(),
-                  t.writer == nullptr ? "-" : std::to_string(t.readers).c_str(), static_cast<unsigned long long>(t.recorded),
-                  static_cast<unsigned long long>(t.published), static_cast<unsigned long long>(t.failed));
-    out << buf;
-  }
-  out << "  skipped: " << rec.filtered << " not in --topics, " << rec.outside_window << " outside --from/--to";
-  if (rec.no_schema > 0) out << ", " << rec.no_schema << " of a topic whose SCHEMA record was lost";
-  if (rec.type_conflict > 0) out << ", " << rec.type_conflict << " of a topic recorded again with another type";
-  out << "\n";
-  print_log_damage(rec.read, out);
-  int status = 0;
-  if (failed > 0) {
-    out << "  " << failed << " sample(s) could not be published (a reader too slow for --rate; --rate 0 waits for it)\n";
-    status = 3;
-  }
-  if (!p.unacknowledged.empty()) {
-    out << "  not acknowledged by every reader within " << p.ack_timeout.count() << " s:";
-    for (const std::string& n : p.unacknowledged) out << " " << n;
-    out << "\n";
-    status = 3;
-  }
-  return status;
+// What the command prints: the recording's counts beside the play's.
+void fill_result(const Recording& rec, PlayResult& p) {
+  p.path = rec.path;
+  for (const PlayedTopic& t : rec.topics)
+    p.topics.push_back({t.name, t.type, t.writer != nullptr, t.readers, t.recorded, t.published, t.failed});
+  p.filtered = rec.filtered;
+  p.outside_window = rec.outside_window;
+  p.no_schema = rec.no_schema;
+  p.type_conflict = rec.type_conflict;
+  p.read = rec.read;
 }
 
 }  // namespace
 
-int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err) {
-  if (o.rate < 0.0) {
-    err << "hil replay: --rate " << o.rate << ": must be >= 0 (0: as fast as the readers take them)\n";
-    return 2;
-  }
-  if (o.to_s >= 0 && o.to_s < o.from_s) {
-    err << "hil replay: --to " << o.to_s << " is before --from " << o.from_s << "\n";
-    return 2;
-  }
+int play(const ReplayOptions& o, std::uint32_t domain, const std::atomic<bool>& stop, PlayResult& p, std::ostream& err) {
   Recording rec;
   if (!load(o, rec, err)) return 2;
-
-  std::uint32_t domain = 0;
-  int domain_lock = -1;
-  if (o.domain >= 0) {
-    domain = static_cast<std::uint32_t>(o.domain);
-  } else {
-    std::string why;
-    if ((domain_lock = launch::claim_domain(domain, why)) < 0) {
-      err << "hil replay: " << why << "\n";
-      return 3;
-    }
-  }
-  int status = 3;
   Writers w;
+  int status = 3;
   if (open_writers(o, domain, rec, w, err)) {
     wait_for_readers(o, rec, domain, stop, err);
-    PlayOutcome p;
     const auto wall_start = Clock::now();
     play_passes(o, rec, *w.clock, stop, p, err);
     await_acknowledgments(o, rec, p);
     p.play_s = std::chrono::duration<double>(Clock::now() - wall_start).count();  // what the readers took, not what was queued
     p.interrupted = stop;
-    status = print_summary(o, rec, domain, p, out);
+    fill_result(rec, p);
+    status = 0;
   }
   if (w.participant) close_writers(rec, w);
-  if (domain_lock >= 0) close(domain_lock);
   return status;
 }
 

@@ -1,6 +1,7 @@
 // `hil replay RUN`: a recorded run played back (docs/replay.md). Four modes, a library API
 // each; the commands in cli/ parse the options into ReplayOptions, print and exit:
-//   play    republish every recorded sample on DDS, paced by simulated time (play() below)
+//   play    republish every recorded sample on DDS, paced by simulated time (play() below;
+//           the command: cli/replay_command)
 //   rerun   fly the run again from what its log holds, in lockstep, and compare
 //           (rerun.hpp; the command: cli/rerun_command)
 //   node    feed one node its recorded inputs, open loop, and compare its outputs
@@ -12,10 +13,13 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
+
+#include "hil/logs/run_log_reader.hpp"
 
 namespace hil::replay {
 
@@ -45,8 +49,37 @@ struct ReplayOptions {
   std::vector<std::string> argv;  // the command line, to re-run inside the vcan sandbox
 };
 
-// Plays until the end (with --loop: again and again) or until `stop` is raised; the caller
-// owns the signals (the CLI raises it on SIGINT/SIGTERM). Returns the exit status.
-int play(const ReplayOptions& o, const std::atomic<bool>& stop, std::ostream& out, std::ostream& err);
+// One recorded topic, as played.
+struct PlayedTopicCounts {
+  std::string name, type;
+  bool played = false;  // selected (--topics): it had a writer
+  int readers = 0;      // matched at the end
+  std::uint64_t recorded = 0, published = 0, failed = 0;
+};
+
+// What a play did; the command prints it and decides the exit status.
+struct PlayResult {
+  std::string path;  // the log played
+  std::vector<PlayedTopicCounts> topics;
+  std::uint64_t filtered = 0, outside_window = 0;  // not played: not in --topics, outside --from/--to
+  std::uint64_t no_schema = 0;                     // DATA of a topic id without a SCHEMA (lost to damage)
+  std::uint64_t type_conflict = 0;                 // DATA of a topic name recorded again with another type
+  logs::ReadStats read;
+  std::int64_t begin_ns = 0, end_ns = 0, sim_ns = 0;  // the window played, the last time reached
+  int passes = 0;
+  double play_s = 0.0;  // until every reader acknowledged
+  std::chrono::seconds ack_timeout{5};
+  std::vector<std::string> unacknowledged;
+  bool interrupted = false;  // the caller's stop flag was raised
+};
+
+// Plays o.run on DDS domain `domain` until the end (with --loop: again and again) or until
+// `stop` is raised; the caller owns the signals and the domain. The progress line and the
+// readers found go to `err`. Returns 0 played (`result`), 2 the log cannot be played, 3 DDS
+// failed (both said on `err`).
+int play(const ReplayOptions& o, std::uint32_t domain, const std::atomic<bool>& stop, PlayResult& result, std::ostream& err);
+
+// "0 (as fast as the readers take them)", or the rate as %g.
+std::string rate_text(double rate);
 
 }  // namespace hil::replay
