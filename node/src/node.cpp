@@ -241,17 +241,16 @@ bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomi
 // (a drill's process faults are timed by it).
 class ProgressReports {
  public:
-  explicit ProgressReports(int fd) : writer_(fd), enabled_(fd >= 0) {}
+  explicit ProgressReports(int fd) : writer_(fd) {}
   void after_step(const Node& node, Clock::time_point now) {
-    if (!enabled_ || now < next_) return;
+    if (now < next_) return;
     if (next_ == Clock::time_point{}) start_ = now;
     next_ = now + 50ms;
     writer_.report({node.sim_time_ns(), static_cast<std::uint64_t>(std::chrono::nanoseconds(now - start_).count())});
   }
 
  private:
-  ProgressWriter writer_;
-  const bool enabled_;
+  ProgressWriter writer_;  // fd -1: the reports go nowhere
   Clock::time_point start_{}, next_{};
 };
 
@@ -299,12 +298,13 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
     }
     watch.check(node, ports, o, Clock::now(), log);
     if (node.done() || node.failure()) break;
-    const Wake w = node.step(Clock::now());
+    const Clock::time_point now = Clock::now();
+    const Wake w = node.step(now);
     if (!running && o.lifecycle) {
       o.lifecycle->set(msg::NODE_RUNNING, node.sim_time_ns());
       running = true;
     }
-    progress.after_step(node, Clock::now());
+    progress.after_step(node, now);
     if (node.done() || node.failure()) break;
     if (w.on != nullptr) {
       w.on->wait(w.within);

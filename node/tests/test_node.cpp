@@ -297,7 +297,8 @@ TEST(Progress, RecordsArriveWholeAndAFullPipeDropsWithoutBlocking) {
   EXPECT_EQ(r.poll()->sim_ns, 7u);
   EXPECT_EQ(r.poll()->wall_ns, 8u);
   close(fds[1]);
-  w.report({1, 1});  // the fd is gone: dropped, no signal, no block
+  w.report({1, 1});  // the fd is gone: dropped and counted, no signal, no block
+  EXPECT_EQ(w.dropped(), 45u);
   close(fds[0]);
 }
 
