@@ -49,6 +49,7 @@ inline int node_main(int argc, char** argv, const NodeProgram& program) {
   if (participant_id >= 0) setenv("HIL_DDS_PARTICIPANT_ID", std::to_string(participant_id).c_str(), 1);  // dds::Participant
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
+  std::signal(SIGPIPE, SIG_IGN);  // a progress pipe whose reader has gone: the report is dropped, not the node
   try {
     config::RunConfig rc = config::load_run_config(config_path);
     if (domain >= 0) rc.domain_id = static_cast<std::uint32_t>(domain);

@@ -248,6 +248,7 @@ class ProgressReports {
     next_ = now + 50ms;
     writer_.report({node.sim_time_ns(), static_cast<std::uint64_t>(std::chrono::nanoseconds(now - start_).count())});
   }
+  std::uint64_t dropped() const { return writer_.dropped(); }
 
  private:
   ProgressWriter writer_;  // fd -1: the reports go nowhere
@@ -313,6 +314,9 @@ int run_node(Node& node, Ports& ports, const RunOptions& o, const std::atomic<bo
     }
   }
   if (node.failure()) report_failure(node, log);
+  if (progress.dropped() > 0)
+    log << node.name() << ": " << progress.dropped() << " progress reports not taken (the launcher's pipe was full or closed)"
+        << std::endl;
   node.end(Clock::now());
   const int exit_code = node.exit_code();
   // The state goes out before the flush: followers end on it, and a reader that died

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -296,10 +297,12 @@ TEST(Progress, RecordsArriveWholeAndAFullPipeDropsWithoutBlocking) {
   ASSERT_EQ(write(fds[1], reinterpret_cast<const char*>(&half) + 8, 8), 8);
   EXPECT_EQ(r.poll()->sim_ns, 7u);
   EXPECT_EQ(r.poll()->wall_ns, 8u);
-  close(fds[1]);
-  w.report({1, 1});  // the fd is gone: dropped and counted, no signal, no block
-  EXPECT_EQ(w.dropped(), 45u);
   close(fds[0]);
+  const auto old_handler = std::signal(SIGPIPE, SIG_IGN);  // as the node processes
+  w.report({1, 1});  // the reader has gone: dropped and counted, the writer goes on
+  std::signal(SIGPIPE, old_handler);
+  EXPECT_EQ(w.dropped(), 45u);
+  close(fds[1]);
 }
 
 // The framework reports a running node's simulated time on its progress pipe.

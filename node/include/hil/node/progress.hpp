@@ -15,7 +15,8 @@ struct ProgressReport {
 };
 
 // The write end. Never blocks: a report the pipe has no room for is dropped and counted
-// (the next one says more), as is every report once the reader has gone.
+// (the next one says more), as is every report once the reader has gone (the process must
+// ignore SIGPIPE for that, as the node processes do: nodes/node_main.hpp).
 class ProgressWriter {
  public:
   explicit ProgressWriter(int fd);  // -1: reports go nowhere
