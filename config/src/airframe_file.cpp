@@ -6,12 +6,12 @@
 #include "yaml_fields.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <numbers>
-#include <set>
-#include <sstream>
+#include <utility>
 #include <vector>
 
 namespace hil::config {
@@ -21,11 +21,6 @@ namespace {
 using namespace detail;
 namespace fs = std::filesystem;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-// ---- propulsion ---------------------------------------------------------------
-
-const std::vector<std::string> kPropulsionKeys = {"c_f_Ns2", "c_tau_Nms2", "min_speed_radps", "max_speed_radps",
-                                                  "time_constant_s"};
 
 // Physically plausible ranges (docs/airframes.md, "Limits"): wide enough for any multirotor
 // from a sub-gram micro drone to a 100 t lifter, narrow enough that every number derived from
@@ -47,94 +42,150 @@ constexpr double kGainMax = 1e9;  // controller gains (SI units of each gain)
 
 std::string range_text(const Limit& l) { return "[" + fmt(l.lo) + ", " + fmt(l.hi) + "] " + l.unit; }
 bool within(double v, const Limit& l) { return v >= l.lo && v <= l.hi; }
-void require_within(double v, const Limit& l, const Where& w, const std::string& what) {
-  require(within(v, l), w, what + " must be within " + range_text(l) + ", got " + fmt(v));
+// What is wrong with `v` as `what` ("" if it is within the limit).
+std::string outside(double v, const Limit& l, const std::string& what) {
+  return unless(within(v, l), what + " must be within " + range_text(l) + ", got " + fmt(v));
+}
+// The number at `key` (`fallback` when absent, if given), within `l`.
+double number_in(const Map& m, const char* key, const Limit& l, const std::string& what, std::optional<double> fallback = {}) {
+  const double v = fallback ? m.number_or(key, *fallback) : m.number(key);
+  if (const std::string why = outside(v, l, what); !why.empty()) fail(m.where(key), why);
+  return v;
+}
+// A number row's check that the value is within `l`.
+template <class S>
+std::function<std::string(double, const S&)> in(const Limit& l, std::string what) {
+  return [l, what](double v, const S&) { return outside(v, l, what); };
 }
 
-// Reads the propulsion fields of `m`; fields missing in `m` come from `fallback` when given.
-core::Propulsion read_propulsion(const Map& m, const core::Propulsion* fallback) {
-  core::Propulsion p;
-  // Required unless a fallback is given; `optional_default` makes a field optional anyway.
-  auto read = [&](const std::string& key, double fb_value, std::optional<double> optional_default = {}) {
-    if (m.has(key)) return m.number(key);
-    if (fallback != nullptr) return fb_value;
-    if (optional_default) return *optional_default;
-    return m.number(key);  // reports the missing field
+// While the file is read: the airframe file, and the top-level propulsion its rotors share.
+struct Parsed {
+  AirframeFile file;
+  std::optional<core::Propulsion> propulsion;
+  core::Airframe& af() { return file.airframe; }
+};
+using Row = Field<Parsed>;
+
+// ---- propulsion ---------------------------------------------------------------------------
+
+// The propulsion keys, in `propulsion:` (S = core::Propulsion) and in each explicit rotor
+// (S = core::Rotor, the same member names). `required`: c_f, c_tau and the max speed must be
+// given; otherwise the struct's values (the top-level propulsion) stand for a missing key.
+template <class S>
+std::vector<Field<S>> propulsion_fields(bool required) {
+  const IfAbsent need = required ? IfAbsent::kFail : IfAbsent::kCheckDefault;
+  return {
+      number("c_f_Ns2", &S::c_f_Ns2, in<S>(kThrustCoefficient, "thrust coefficient"), need),
+      number("c_tau_Nms2", &S::c_tau_Nms2, in<S>(kDragCoefficient, "drag coefficient (> 0: the spin direction gives its sign)"), need),
+      number("min_speed_radps", &S::min_speed_radps, in<S>(kSpeed, "min speed (rotors spin one way)"), IfAbsent::kCheckDefault),
+      number(
+          "max_speed_radps", &S::max_speed_radps,
+          [](double v, const S& p) {
+            if (!(v > p.min_speed_radps))
+              return "must be above min_speed_radps (" + fmt(p.min_speed_radps) + "), got " + fmt(v);
+            return outside(v, kSpeed, "max speed");
+          },
+          need),
+      number("time_constant_s", &S::time_constant_s, in<S>(kTimeConstant, "motor time constant"), IfAbsent::kCheckDefault),
   };
-  p.c_f_Ns2 = read("c_f_Ns2", fallback ? fallback->c_f_Ns2 : 0.0);
-  require_within(p.c_f_Ns2, kThrustCoefficient, m.where("c_f_Ns2"), "thrust coefficient");
-  p.c_tau_Nms2 = read("c_tau_Nms2", fallback ? fallback->c_tau_Nms2 : 0.0);
-  require_within(p.c_tau_Nms2, kDragCoefficient, m.where("c_tau_Nms2"),
-                 "drag coefficient (> 0: the spin direction gives its sign)");
-  p.min_speed_radps = read("min_speed_radps", fallback ? fallback->min_speed_radps : 0.0, 0.0);
-  require_within(p.min_speed_radps, kSpeed, m.where("min_speed_radps"), "min speed (rotors spin one way)");
-  p.max_speed_radps = read("max_speed_radps", fallback ? fallback->max_speed_radps : 0.0);
-  require(p.max_speed_radps > p.min_speed_radps, m.where("max_speed_radps"),
-          "must be above min_speed_radps (" + fmt(p.min_speed_radps) + "), got " + fmt(p.max_speed_radps));
-  require_within(p.max_speed_radps, kSpeed, m.where("max_speed_radps"), "max speed");
-  p.time_constant_s = read("time_constant_s", fallback ? fallback->time_constant_s : 0.005, 0.005);
-  require_within(p.time_constant_s, kTimeConstant, m.where("time_constant_s"), "motor time constant");
-  return p;
 }
 
-// ---- generators -------------------------------------------------------------------
-
-const std::vector<std::string>& geometry_keys(const std::string& type) {
-  static const std::vector<std::string> hex = {"type",         "alpha_deg",        "beta_deg",   "gamma_deg",
-                                               "arm_length_m", "coaxial_offset_m", "rotor1_spin"};
-  static const std::vector<std::string> tilted = {"type", "n", "phi_deg", "alpha_deg", "beta_deg", "arm_length_m", "rotor1_spin"};
-  static const std::vector<std::string> dual = {"type", "alpha_deg", "beta_deg", "arm_length_m", "rotor1_spin"};
-  static const std::vector<std::string> none;
-  if (type == "hexarotor") return hex;
-  if (type == "tilted_multirotor") return tilted;
-  if (type == "dual_tilt_hexarotor") return dual;
-  return none;
+// `propulsion:`, shared by the generator's rotors and the defaults of explicit ones.
+void read_propulsion(const Map& top, const char* key, Parsed& p) {
+  if (!top.has(key)) return;
+  p.propulsion.emplace();
+  read_fields(top.get(key), top.source(), key, propulsion_fields<core::Propulsion>(true), *p.propulsion);
 }
 
-// Sets one numeric geometry key; returns an error text when the value is out of range.
-std::optional<std::string> apply_geometry(Geometry& g, const std::string& key, double v) {
-  auto tilt = [&](double& target) -> std::optional<std::string> {
-    if (std::abs(v) > 90.0) return "tilt angle must be within [-90, 90] deg, got " + fmt(v);
-    target = v * kDeg;
-    return std::nullopt;
-  };
-  auto arrangement = [&](double& target) -> std::optional<std::string> {
-    if (v < 0.0 || v > 60.0) return "arrangement angle must be within [0, 60] deg, got " + fmt(v);
-    target = v * kDeg;
-    return std::nullopt;
-  };
-  auto arm = [&](double& target) -> std::optional<std::string> {
-    if (!within(v, kLength)) return "arm length must be within " + range_text(kLength) + ", got " + fmt(v);
-    target = v;
-    return std::nullopt;
-  };
-  return std::visit(
-      [&](auto& geo) -> std::optional<std::string> {
-        using T = std::decay_t<decltype(geo)>;
-        if (key == "alpha_deg") return tilt(geo.alpha_rad);
-        if (key == "beta_deg") return tilt(geo.beta_rad);
-        if (key == "arm_length_m") return arm(geo.arm_length_m);
-        if constexpr (std::is_same_v<T, core::HexarotorGeometry>) {
-          if (key == "gamma_deg") return arrangement(geo.gamma_rad);
-          if (key == "coaxial_offset_m") {
-            if (!within(v, kPosition)) return "coaxial offset must be within " + range_text(kPosition) + ", got " + fmt(v);
-            geo.coaxial_offset_m = v;
-            return std::nullopt;
-          }
-        }
-        if constexpr (std::is_same_v<T, core::TiltedMultirotorGeometry>) {
-          if (key == "phi_deg") return arrangement(geo.phi_rad);
-          if (key == "n") {
-            if (v < 1.0 || v > 16.0 || v != std::floor(v)) {
-              return "rotor count must be a whole number from 1 to 16, got " + fmt(v);
-            }
-            geo.n = static_cast<int>(v);
-            return std::nullopt;
-          }
-        }
-        return "not a parameter of this generator";
-      },
-      g);
+// ---- generators ---------------------------------------------------------------------------
+
+// The generator families as written in the files, in the order of the Geometry variant.
+constexpr std::array<const char*, std::variant_size_v<Geometry>> kFamilies = {"hexarotor", "tilted_multirotor",
+                                                                              "dual_tilt_hexarotor"};
+
+// The family named `type`, with its geometry's defaults (rotor 1 is CW in seed 000 and seed
+// 003, CCW in the thesis); none for an unknown name.
+std::optional<Geometry> family_named(const std::string& type) {
+  std::optional<Geometry> g;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    ((type == kFamilies[I] ? (void)g.emplace(std::in_place_index<I>) : void()), ...);
+  }(std::make_index_sequence<kFamilies.size()>{});
+  return g;
+}
+
+std::string set_tilt(double& rad, double deg) {
+  if (std::abs(deg) > 90.0) return "tilt angle must be within [-90, 90] deg, got " + fmt(deg);
+  rad = deg * kDeg;
+  return "";
+}
+std::string set_arrangement(double& rad, double deg) {
+  if (deg < 0.0 || deg > 60.0) return "arrangement angle must be within [0, 60] deg, got " + fmt(deg);
+  rad = deg * kDeg;
+  return "";
+}
+std::string set_within(double& target, double v, const Limit& l, const std::string& what) {
+  const std::string why = outside(v, l, what);
+  if (why.empty()) target = v;
+  return why;
+}
+
+// One numeric generator parameter: its key, whether the file must give it, and how a value is
+// checked and set (returns what is wrong, "" when set). Used by the file and by sweeps.
+template <class G>
+struct Param {
+  const char* key;
+  bool required;
+  std::string (*set)(G&, double);
+};
+
+// Seed 000 eqs. 31-33.
+std::vector<Param<core::HexarotorGeometry>> params(const core::HexarotorGeometry&) {
+  using G = core::HexarotorGeometry;
+  return {{"alpha_deg", false, [](G& g, double v) { return set_tilt(g.alpha_rad, v); }},
+          {"beta_deg", false, [](G& g, double v) { return set_tilt(g.beta_rad, v); }},
+          {"gamma_deg", false, [](G& g, double v) { return set_arrangement(g.gamma_rad, v); }},
+          {"arm_length_m", true, [](G& g, double v) { return set_within(g.arm_length_m, v, kLength, "arm length"); }},
+          {"coaxial_offset_m", false, [](G& g, double v) { return set_within(g.coaxial_offset_m, v, kPosition, "coaxial offset"); }}};
+}
+
+// Thesis eqs. 2.3-2.4.
+std::vector<Param<core::TiltedMultirotorGeometry>> params(const core::TiltedMultirotorGeometry&) {
+  using G = core::TiltedMultirotorGeometry;
+  return {{"n", true,
+           [](G& g, double v) {
+             if (v < 1.0 || v > 16.0 || v != std::floor(v)) return "rotor count must be a whole number from 1 to 16, got " + fmt(v);
+             g.n = static_cast<int>(v);
+             return std::string();
+           }},
+          {"phi_deg", false, [](G& g, double v) { return set_arrangement(g.phi_rad, v); }},
+          {"alpha_deg", false, [](G& g, double v) { return set_tilt(g.alpha_rad, v); }},
+          {"beta_deg", false, [](G& g, double v) { return set_tilt(g.beta_rad, v); }},
+          {"arm_length_m", true, [](G& g, double v) { return set_within(g.arm_length_m, v, kLength, "arm length"); }}};
+}
+
+// Seed 003 eq. 4.
+std::vector<Param<core::DualTiltHexarotorGeometry>> params(const core::DualTiltHexarotorGeometry&) {
+  using G = core::DualTiltHexarotorGeometry;
+  return {{"alpha_deg", false, [](G& g, double v) { return set_tilt(g.alpha_rad, v); }},
+          {"beta_deg", false, [](G& g, double v) { return set_tilt(g.beta_rad, v); }},
+          {"arm_length_m", true, [](G& g, double v) { return set_within(g.arm_length_m, v, kLength, "arm length"); }}};
+}
+
+// `generator:` of family G: its type (read before, it chose the table), its parameters and
+// the spin of rotor 1.
+template <class G>
+std::vector<Field<G>> generator_fields() {
+  std::vector<Field<G>> rows;
+  rows.push_back(Field<G>{"type", [](const Map&, const char*, G&) {}, nullptr});
+  for (const Param<G>& p : params(G{})) {
+    const auto read = [p](const Map& m, const char* k, G& g) {
+      if (!p.required && !m.has(k)) return;
+      if (const std::string why = p.set(g, m.number(k)); !why.empty()) fail(m.where(k), why);
+    };
+    rows.push_back(Field<G>{p.key, read, nullptr});
+  }
+  rows.push_back(choice("rotor1_spin", &G::rotor1_spin, spin_from));
+  return rows;
 }
 
 std::vector<core::Rotor> generate(const Generator& gen) {
@@ -152,40 +203,28 @@ std::vector<core::Rotor> generate(const Generator& gen) {
       gen.geometry);
 }
 
-Generator read_generator(const YAML::Node& node, const std::string& source, const core::Propulsion& prop) {
-  if (!node.IsMap()) fail({source, node.Mark(), "generator"}, "expected a mapping with a 'type'");
-  const YAML::Node type_node = node["type"];
-  if (!type_node.IsDefined() || !type_node.IsScalar()) {
-    fail({source, node.Mark(), "generator.type"}, "missing (required): one of hexarotor, tilted_multirotor, dual_tilt_hexarotor");
+// `generator:` with the top-level propulsion: exactly one of it and `rotors:` is given.
+void read_generator(const Map& top, const char* key, Parsed& p) {
+  if (top.has(key) == top.has("rotors")) {
+    fail(top.where(top.has(key) ? "rotors" : key), "give exactly one of 'generator' (a family) or 'rotors' (an explicit list)");
   }
-  const std::string type = type_node.as<std::string>();
-  const auto& keys = geometry_keys(type);
-  if (keys.empty()) {
-    fail({source, type_node.Mark(), "generator.type"},
-         "unknown generator '" + type + "' (known: hexarotor, tilted_multirotor, dual_tilt_hexarotor)");
+  if (!top.has(key)) return;
+  if (!p.propulsion) fail(top.where("propulsion"), "missing (required with a generator)");
+  const YAML::Node node = top.get(key);
+  const std::string known = join({kFamilies.begin(), kFamilies.end()});
+  if (!node.IsMap()) fail(top.where(key), "expected a mapping with a 'type'");
+  const YAML::Node type = node["type"];
+  if (!type.IsDefined() || !type.IsScalar()) fail({top.source(), node.Mark(), "generator.type"}, "missing (required): one of " + known);
+  std::optional<Geometry> geometry = family_named(type.as<std::string>());
+  if (!geometry) {
+    fail({top.source(), type.Mark(), "generator.type"}, "unknown generator '" + type.as<std::string>() + "' (known: " + known + ")");
   }
-  const Map m(node, source, "generator", keys);
-  Generator gen;
-  gen.propulsion = prop;
-  // Family defaults follow the papers: seed 000 and seed 003 rotor 1 is CW, the thesis' CCW.
-  if (type == "hexarotor") gen.geometry = core::HexarotorGeometry{};
-  if (type == "tilted_multirotor") gen.geometry = core::TiltedMultirotorGeometry{};
-  if (type == "dual_tilt_hexarotor") gen.geometry = core::DualTiltHexarotorGeometry{};
-  m.get("arm_length_m");  // required; the angles default to 0
-  if (type == "tilted_multirotor") m.get("n");
-  for (const std::string& key : keys) {
-    if (key == "type" || key == "rotor1_spin" || !m.has(key)) continue;
-    const double v = m.number(key);
-    if (auto err = apply_geometry(gen.geometry, key, v)) fail(m.where(key), *err);
-  }
-  if (m.has("rotor1_spin")) {
-    const core::SpinDirection s = spin_from(m, "rotor1_spin");
-    std::visit([&](auto& geo) { geo.rotor1_spin = s; }, gen.geometry);
-  }
-  return gen;
+  std::visit([&](auto& g) { read_fields(node, top.source(), key, generator_fields<std::decay_t<decltype(g)>>(), g); }, *geometry);
+  p.file.generator = Generator{*geometry, *p.propulsion};
+  p.af().rotors = generate(*p.file.generator);
 }
 
-// ---- explicit rotors ------------------------------------------------------------------
+// ---- explicit rotors ----------------------------------------------------------------------
 
 std::string vec3_text(const Eigen::Vector3d& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
 
@@ -203,37 +242,49 @@ Eigen::Vector3d unit_axis(const Map& m, const std::string& key) {
   return scaled / scaled.norm();
 }
 
-std::vector<core::Rotor> read_rotors(const YAML::Node& node, const std::string& source, const core::Propulsion* defaults) {
-  if (!node.IsSequence() || node.size() == 0) {
-    fail({source, node.Mark(), "rotors"}, "expected a non-empty list of rotors");
-  }
-  if (node.size() > 16) fail({source, node.Mark(), "rotors"}, "at most 16 rotors, got " + std::to_string(node.size()));
-  std::vector<std::string> keys = {"position_m", "axis", "spin"};
-  keys.insert(keys.end(), kPropulsionKeys.begin(), kPropulsionKeys.end());
-  std::vector<core::Rotor> rotors;
-  for (size_t i = 0; i < node.size(); ++i) {
-    const Map m(node[i], source, "rotors[" + std::to_string(i) + "]", keys);
-    core::Rotor r;
-    r.p_B_m = m.vec3("position_m");
-    require(
-        r.p_B_m.cwiseAbs().maxCoeff() <= kPosition.hi, m.where("position_m"),
-        "every coordinate must be within [-" + fmt(kPosition.hi) + ", " + fmt(kPosition.hi) + "] m, got " + vec3_text(r.p_B_m));
-    r.z_B = unit_axis(m, "axis");
-    r.spin = spin_from(m, "spin");
-    const core::Propulsion p = read_propulsion(m, defaults);
-    r.c_f_Ns2 = p.c_f_Ns2;
-    r.c_tau_Nms2 = p.c_tau_Nms2;
-    r.min_speed_radps = p.min_speed_radps;
-    r.max_speed_radps = p.max_speed_radps;
-    r.time_constant_s = p.time_constant_s;
-    rotors.push_back(r);
-  }
-  return rotors;
+// One entry of `rotors:`; its propulsion keys may be left to the top-level `propulsion:`.
+std::vector<Field<core::Rotor>> rotor_fields(bool propulsion_required) {
+  using R = core::Rotor;
+  std::vector<Field<R>> rows = {
+      {"position_m",
+       [](const Map& m, const char* k, R& r) {
+         r.p_B_m = m.vec3(k);
+         require(r.p_B_m.cwiseAbs().maxCoeff() <= kPosition.hi, m.where(k),
+                 "every coordinate must be within [-" + fmt(kPosition.hi) + ", " + fmt(kPosition.hi) + "] m, got " +
+                     vec3_text(r.p_B_m));
+       }},
+      {"axis", [](const Map& m, const char* k, R& r) { r.z_B = unit_axis(m, k); }},
+      choice("spin", &R::spin, spin_from, true),
+  };
+  for (Field<R>& f : propulsion_fields<R>(propulsion_required)) rows.push_back(std::move(f));
+  return rows;
 }
 
-Eigen::Matrix3d read_inertia(const Map& top) {
-  const YAML::Node n = top.get("inertia_kgm2");
-  const Where w = top.where("inertia_kgm2");
+void read_rotors(const Map& top, const char* key, Parsed& p) {
+  if (!top.has(key)) return;
+  const YAML::Node node = top.get(key);
+  if (!node.IsSequence() || node.size() == 0) fail(top.where(key), "expected a non-empty list of rotors");
+  if (node.size() > 16) fail(top.where(key), "at most 16 rotors, got " + std::to_string(node.size()));
+  const std::vector<Field<core::Rotor>> fields = rotor_fields(!p.propulsion);
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    core::Rotor r;
+    if (p.propulsion) {
+      r.c_f_Ns2 = p.propulsion->c_f_Ns2;
+      r.c_tau_Nms2 = p.propulsion->c_tau_Nms2;
+      r.min_speed_radps = p.propulsion->min_speed_radps;
+      r.max_speed_radps = p.propulsion->max_speed_radps;
+      r.time_constant_s = p.propulsion->time_constant_s;
+    }
+    read_fields(node[i], top.source(), std::string(key) + "[" + std::to_string(i) + "]", fields, r);
+    p.af().rotors.push_back(r);
+  }
+}
+
+// ---- mass properties, controller, failsafe -------------------------------------------------
+
+Eigen::Matrix3d read_inertia(const Map& top, const char* key) {
+  const YAML::Node n = top.get(key);
+  const Where w = top.where(key);
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
   const auto item = [&](const YAML::Node& x, const std::string& suffix) {
     return Map::to_number(x, {top.source(), x.Mark(), w.field + suffix});
@@ -257,83 +308,69 @@ Eigen::Matrix3d read_inertia(const Map& top) {
   return J;
 }
 
-// A gain: one positive number for all three axes, or [x, y, z].
-Eigen::Vector3d read_gain(const Map& m, const std::string& key, const Eigen::Vector3d& fallback) {
-  if (!m.has(key)) return fallback;
-  const YAML::Node n = m.get(key);
-  Eigen::Vector3d k = n.IsSequence() ? m.vec3(key) : Eigen::Vector3d::Constant(m.number(key));
-  require(k.minCoeff() > 0.0, m.where(key), "gains must be > 0, got " + fmt(k.minCoeff()));
-  require(k.maxCoeff() <= kGainMax, m.where(key), "gains must be at most " + fmt(kGainMax) + ", got " + fmt(k.maxCoeff()));
-  return k;
+// A gain: one positive number for all three axes, or [x, y, z]; absent: the default gain.
+Field<core::ControllerConfig> gain(const char* key, Eigen::Vector3d core::ControllerGains::*member) {
+  return {key, [member](const Map& m, const char* k, core::ControllerConfig& c) {
+            if (!m.has(k)) return;
+            const Eigen::Vector3d g = m.get(k).IsSequence() ? m.vec3(k) : Eigen::Vector3d::Constant(m.number(k));
+            require(g.minCoeff() > 0.0, m.where(k), "gains must be > 0, got " + fmt(g.minCoeff()));
+            require(g.maxCoeff() <= kGainMax, m.where(k), "gains must be at most " + fmt(kGainMax) + ", got " + fmt(g.maxCoeff()));
+            c.gains.*member = g;
+          }};
 }
 
-core::ControllerConfig read_controller(const Map& top, const core::Airframe& af) {
-  core::ControllerConfig c;
-  c.gains = core::default_gains(af);
-  if (!top.has("controller")) return c;
-  const Map m(top.get("controller"), top.source(), "controller", {"law", "k_p", "k_v", "k_R", "k_omega"});
-  c.gains.k_p = read_gain(m, "k_p", c.gains.k_p);
-  c.gains.k_v = read_gain(m, "k_v", c.gains.k_v);
-  c.gains.k_R = read_gain(m, "k_R", c.gains.k_R);
-  c.gains.k_omega = read_gain(m, "k_omega", c.gains.k_omega);
-  if (m.has("law")) {
-    const std::string law = m.text("law");
-    if (law == "auto")
-      c.law = core::ControlLawChoice::kAuto;
-    else if (law == "static_hover")
-      c.law = core::ControlLawChoice::kStaticHover;
-    else if (law == "full_pose")
-      c.law = core::ControlLawChoice::kFullPose;
-    else
-      fail(m.where("law"), "expected auto, static_hover or full_pose, got '" + law + "'");
-  }
-  return c;
+core::ControlLawChoice read_law(const Map& m, const std::string& key) {
+  const std::string law = m.text(key);
+  if (law == "auto") return core::ControlLawChoice::kAuto;
+  if (law == "static_hover") return core::ControlLawChoice::kStaticHover;
+  if (law == "full_pose") return core::ControlLawChoice::kFullPose;
+  fail(m.where(key), "expected auto, static_hover or full_pose, got '" + law + "'");
 }
 
-core::FailsafeConfig read_failsafe(const Map& top) {
-  core::FailsafeConfig c;
-  if (!top.has("failsafe")) return c;
-  const Map m(top.get("failsafe"), top.source(), "failsafe", {"stop_opposite", "hold_position_on_failure", "allocation"});
-  if (m.has("stop_opposite")) c.stop_opposite = read_stop_opposite(m, "stop_opposite");
-  if (m.has("allocation")) c.allocation = read_allocation(m, "allocation");
-  if (m.has("hold_position_on_failure")) c.hold_position_on_failure = m.get("hold_position_on_failure").as<bool>();
-  return c;
+// `controller:`; gains not given are core::default_gains of the airframe read so far.
+void read_controller(const Map& top, const char* key, Parsed& p) {
+  using C = core::ControllerConfig;
+  p.file.controller.gains = core::default_gains(p.af());
+  if (!top.has(key)) return;
+  const std::vector<Field<C>> fields = {
+      {"law", [](const Map& m, const char* k, C& c) { if (m.has(k)) c.law = read_law(m, k); }},
+      gain("k_p", &core::ControllerGains::k_p),
+      gain("k_v", &core::ControllerGains::k_v),
+      gain("k_R", &core::ControllerGains::k_R),
+      gain("k_omega", &core::ControllerGains::k_omega),
+  };
+  read_fields(top.get(key), top.source(), key, fields, p.file.controller);
 }
 
-AirframeFile parse(const YAML::Node& root, const std::string& source) {
-  const Map top(root, source, "",
-                {"name", "description", "mass_kg", "inertia_kgm2", "gravity_mps2", "propulsion", "generator", "rotors",
-                 "controller", "failsafe"});
-  AirframeFile out;
-  out.source = source;
-  core::Airframe& af = out.airframe;
-  af.name = top.has("name") ? top.text("name") : fs::path(source).stem().string();
-  af.description = top.has("description") ? top.text("description") : "";
-  af.mass_kg = top.number("mass_kg");
-  require_within(af.mass_kg, kMass, top.where("mass_kg"), "mass");
-  af.J_B_kgm2 = read_inertia(top);
-  af.gravity_mps2 = top.number_or("gravity_mps2", 9.81);
-  require_within(af.gravity_mps2, kGravity, top.where("gravity_mps2"), "gravity");
+// The airframe file's keys (docs/airframes.md), in the order they are read: a row may use the
+// rows before it (the rotors use the propulsion; the default gains use mass and rotors).
+// `failsafe:`: what the controller does on a rotor loss.
+void read_failsafe(const Map& top, const char* key, Parsed& p) {
+  using F = core::FailsafeConfig;
+  if (!top.has(key)) return;
+  const std::vector<Field<F>> fields = {
+      choice("stop_opposite", &F::stop_opposite, read_stop_opposite),
+      boolean("hold_position_on_failure", &F::hold_position_on_failure),
+      choice("allocation", &F::allocation, read_allocation),
+  };
+  read_fields(top.get(key), top.source(), key, fields, p.file.failsafe);
+}
 
-  const bool has_gen = top.has("generator"), has_rotors = top.has("rotors");
-  if (has_gen == has_rotors) {
-    fail(top.where(has_gen ? "rotors" : "generator"),
-         "give exactly one of 'generator' (a family) or 'rotors' (an explicit list)");
-  }
-  std::optional<core::Propulsion> prop;
-  if (top.has("propulsion")) {
-    prop = read_propulsion(Map(top.get("propulsion"), source, "propulsion", kPropulsionKeys), nullptr);
-  }
-  if (has_gen) {
-    if (!prop) fail(top.where("propulsion"), "missing (required with a generator)");
-    out.generator = read_generator(top.get("generator"), source, *prop);
-    af.rotors = generate(*out.generator);
-  } else {
-    af.rotors = read_rotors(top.get("rotors"), source, prop ? &*prop : nullptr);
-  }
-  out.controller = read_controller(top, af);
-  out.failsafe = read_failsafe(top);
-  return out;
+std::vector<Row> airframe_fields() {
+  return {
+      {"name", [](const Map& m, const char* k, Parsed& p) {
+         p.af().name = m.has(k) ? m.text(k) : fs::path(p.file.source).stem().string();
+       }},
+      {"description", [](const Map& m, const char* k, Parsed& p) { if (m.has(k)) p.af().description = m.text(k); }},
+      {"mass_kg", [](const Map& m, const char* k, Parsed& p) { p.af().mass_kg = number_in(m, k, kMass, "mass"); }},
+      {"inertia_kgm2", [](const Map& m, const char* k, Parsed& p) { p.af().J_B_kgm2 = read_inertia(m, k); }},
+      {"gravity_mps2", [](const Map& m, const char* k, Parsed& p) { p.af().gravity_mps2 = number_in(m, k, kGravity, "gravity", 9.81); }},
+      {"propulsion", read_propulsion},
+      {"generator", read_generator},
+      {"rotors", read_rotors},
+      {"controller", read_controller},
+      {"failsafe", read_failsafe},
+  };
 }
 
 AirframeFile load(const std::string& source, const std::function<YAML::Node()>& loader) {
@@ -346,22 +383,19 @@ AirframeFile load(const std::string& source, const std::function<YAML::Node()>& 
     throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!root.IsDefined() || root.IsNull()) throw ConfigError(source + ": the airframe file is empty");
+  Parsed p;
+  p.file.source = source;
   try {
-    return parse(root, source);
+    read_fields(root, source, "", airframe_fields(), p);
   } catch (const YAML::Exception& e) {  // e.g. a non-scalar where a key was expected
     throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  return p.file;
 }
 
 }  // namespace
 
-const char* family_name(const Geometry& g) {
-  switch (g.index()) {
-    case 0: return "hexarotor";
-    case 1: return "tilted_multirotor";
-    default: return "dual_tilt_hexarotor";
-  }
-}
+const char* family_name(const Geometry& g) { return kFamilies[g.index()]; }
 
 AirframeFile load_airframe_file(const std::string& path) {
   if (fs::is_directory(path)) throw ConfigError(path + ": is a directory, not an airframe file");
@@ -398,15 +432,22 @@ std::string generator_parameter_key(const std::string& key) {
 void set_generator_parameter(AirframeFile& af, const std::string& key, double value) {
   if (!af.generator) throw ConfigError(af.source + ": has an explicit rotor list, no generator parameters to set");
   const std::string k = generator_parameter_key(key);
-  const auto& keys = geometry_keys(family_name(af.generator->geometry));
-  if (k == "type" || k == "rotor1_spin" || std::find(keys.begin(), keys.end(), k) == keys.end()) {
-    throw ConfigError("'" + key + "' is not a numeric parameter of the " + family_name(af.generator->geometry) + " generator (" +
-                      join(keys) + ")");
-  }
-  if (!std::isfinite(value)) throw ConfigError("parameter '" + key + "' must be finite");
-  if (auto err = apply_geometry(af.generator->geometry, k, value)) {
-    throw ConfigError("parameter '" + k + "' = " + fmt(value) + ": " + *err);
-  }
+  std::visit(
+      [&](auto& geo) {
+        using G = std::decay_t<decltype(geo)>;
+        const std::vector<Param<G>> ps = params(geo);
+        const auto p = std::find_if(ps.begin(), ps.end(), [&](const Param<G>& q) { return k == q.key; });
+        if (p == ps.end()) {
+          std::vector<std::string> keys;
+          for (const Field<G>& f : generator_fields<G>()) keys.push_back(f.key);
+          throw ConfigError("'" + key + "' is not a numeric parameter of the " + family_name(af.generator->geometry) +
+                            " generator (" + join(keys) + ")");
+        }
+        if (!std::isfinite(value)) throw ConfigError("parameter '" + key + "' must be finite");
+        if (const std::string why = p->set(geo, value); !why.empty())
+          throw ConfigError("parameter '" + k + "' = " + fmt(value) + ": " + why);
+      },
+      af.generator->geometry);
   af.airframe.rotors = generate(*af.generator);
 }
 

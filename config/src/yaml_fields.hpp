@@ -79,6 +79,14 @@ class Map {
     return n.as<std::string>();
   }
 
+  bool flag(const std::string& key) const {
+    const YAML::Node n = get(key);
+    bool b = false;
+    if (!n.IsScalar()) fail(where(key), "expected true or false");
+    if (!YAML::convert<bool>::decode(n, b)) fail(where(key), "expected true or false, got '" + n.Scalar() + "'");
+    return b;
+  }
+
   static double to_number(const YAML::Node& n, const Where& w) {
     if (!n.IsScalar()) fail(w, "expected a number");
     double v = 0.0;
@@ -130,11 +138,16 @@ inline YAML::Node load_yaml_file(const std::string& path, const std::string& wha
 // written). The unknown-key check, the load and the save all walk the table in its order, so
 // a row may check against the rows before it. `read` is called whether or not the key is
 // there: a required key fails when absent, an optional one keeps the struct's default.
+// (A constructor rather than a default member initializer: GCC 12 fails on the latter in
+// some tables.)
 template <class S>
 struct Field {
+  using Read = std::function<void(const Map&, const char*, S&)>;
+  using Write = std::function<void(YAML::Emitter&, const char*, const S&)>;
+  Field(const char* k, Read r, Write w = nullptr) : key(k), read(std::move(r)), write(std::move(w)) {}
   const char* key;
-  std::function<void(const Map&, const char*, S&)> read;
-  std::function<void(YAML::Emitter&, const char*, const S&)> write = nullptr;
+  Read read;
+  Write write;
 };
 
 // `node` as a mapping of the table's keys (any other key is refused), read row by row; the
@@ -185,7 +198,7 @@ template <class S>
 Field<S> boolean(const char* key, bool S::*member, bool always = true) {
   return {key,
           [=](const Map& m, const char* k, S& s) {
-            if (m.has(k)) s.*member = m.get(k).as<bool>();
+            if (m.has(k)) s.*member = m.flag(k);
           },
           [=](YAML::Emitter& e, const char* k, const S& s) {
             if (always || s.*member) e << YAML::Key << k << YAML::Value << s.*member;

@@ -335,6 +335,17 @@ TEST(AirframeFile, FailsafeAllocationIsThesisOrLimits) {
   EXPECT_NE(e.find("expected thesis or limits, got 'lp'"), std::string::npos) << e;
 }
 
+// A flag that is not true or false names its field and value (it used to be yaml-cpp's bare
+// "bad conversion").
+TEST(AirframeFile, AFlagThatIsNotTrueOrFalseIsNamed) {
+  EXPECT_TRUE(config::load_airframe_text(std::string(kGood) + "failsafe: {hold_position_on_failure: yes}\n", "a.yaml")
+                  .failsafe.hold_position_on_failure);  // YAML 1.1's yes/no, as yaml-cpp reads them
+  EXPECT_EQ(error_of(std::string(kGood) + "failsafe:\n  hold_position_on_failure: maybe\n"),
+            "bad.yaml:14: field 'failsafe.hold_position_on_failure': expected true or false, got 'maybe'");
+  EXPECT_EQ(error_of(std::string(kGood) + "failsafe:\n  hold_position_on_failure: [1]\n"),
+            "bad.yaml:14: field 'failsafe.hold_position_on_failure': expected true or false");
+}
+
 // campaigns/airframes/*-limits.yaml are the shipped airframes with `failsafe: {allocation: limits}`.
 TEST(AirframeFile, LimitsCampaignAirframesAreTheShippedOnesWithTheLimitsAllocation) {
   for (const std::string a : {"tilt-hex", "star-hex", "beta-hex", "y-hex"}) {
