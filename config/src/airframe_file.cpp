@@ -175,14 +175,12 @@ std::vector<Param<core::DualTiltHexarotorGeometry>> params(const core::DualTiltH
 // the spin of rotor 1.
 template <class G>
 std::vector<Field<G>> generator_fields() {
-  std::vector<Field<G>> rows;
-  rows.push_back(Field<G>{"type", [](const Map&, const char*, G&) {}, nullptr});
+  std::vector<Field<G>> rows = {{"type", [](const Map&, const char*, G&) {}}};
   for (const Param<G>& p : params(G{})) {
-    const auto read = [p](const Map& m, const char* k, G& g) {
-      if (!p.required && !m.has(k)) return;
-      if (const std::string why = p.set(g, m.number(k)); !why.empty()) fail(m.where(k), why);
-    };
-    rows.push_back(Field<G>{p.key, read, nullptr});
+    rows.push_back({p.key, [p](const Map& m, const char* k, G& g) {
+                      if (!p.required && !m.has(k)) return;
+                      if (const std::string why = p.set(g, m.number(k)); !why.empty()) fail(m.where(k), why);
+                    }});
   }
   rows.push_back(choice("rotor1_spin", &G::rotor1_spin, spin_from));
   return rows;
