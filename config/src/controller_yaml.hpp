@@ -34,4 +34,17 @@ inline ControllerCommand read_controller(const Map& m, const std::string& key) {
   return c;
 }
 
+// As read_controller reads it: nothing when none is given, the command alone, or
+// {command, version} when a version is set.
+inline void emit_controller(YAML::Emitter& e, const char* key, const ControllerCommand& c) {
+  if (!c.given()) return;
+  e << YAML::Key << key << YAML::Value;
+  if (c.version.empty()) {
+    e << c.command;
+    return;
+  }
+  e << YAML::Flow << YAML::BeginMap << YAML::Key << "command" << YAML::Value << c.command << YAML::Key << "version"
+    << YAML::Value << c.version << YAML::EndMap;
+}
+
 }  // namespace hil::config::detail

@@ -105,6 +105,13 @@ inline void emit_fault(YAML::Emitter& e, const Fault& f) {
   e << YAML::EndMap;
 }
 
+// `key:` and the schedule, a fault a line.
+inline void emit_faults(YAML::Emitter& e, const char* key, const std::vector<Fault>& faults) {
+  e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+  for (const Fault& f : faults) emit_fault(e, f);
+  e << YAML::EndSeq;
+}
+
 // wiring: hil or sil; time_mode: lockstep or realtime (run configuration, drill and campaign files).
 inline Wiring read_wiring(const Map& m, const std::string& key) {
   const std::string w = m.text(key);

@@ -202,11 +202,7 @@ std::vector<RunField> bus_node_and_drill_fields() {
          for (std::size_t i = 0; i < f.size(); ++i)
            c.faults.push_back(read_fault(f[i], m.source(), std::string(k) + "[" + std::to_string(i) + "]", core::kMaxRotors));
        },
-       [](YAML::Emitter& e, const char* k, const C& c) {
-         e << YAML::Key << k << YAML::Value << YAML::BeginSeq;
-         for (const Fault& f : c.faults) emit_fault(e, f);
-         e << YAML::EndSeq;
-       }},
+       [](YAML::Emitter& e, const char* k, const C& c) { emit_faults(e, k, c.faults); }},
   };
 }
 

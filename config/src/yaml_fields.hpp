@@ -154,11 +154,23 @@ void write_fields(YAML::Emitter& e, const std::vector<Field<S>>& fields, const S
   for (const Field<S>& f : fields) f.write(e, f.key, s);
 }
 
-// A nested mapping with a table of its own (e.g. a drill's `failsafe:`), read when present.
+// A nested mapping with a table of its own (e.g. a drill's `failsafe:`), read when present;
+// written only when one of its rows writes something (an empty section is left out, not `{}`).
 template <class S>
 Field<S> section(const char* key, std::vector<Field<S>> fields) {
-  return {key, [=](const Map& m, const char* k, S& s) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
             if (m.has(k)) read_fields(m.get(k), m.source(), m.field(k), fields, s);
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) {
+            YAML::Emitter probe;  // what the rows write, to know whether they write anything
+            probe << YAML::BeginMap;
+            write_fields(probe, fields, s);
+            probe << YAML::EndMap;
+            if (YAML::Load(probe.c_str()).size() == 0) return;
+            e << YAML::Key << k << YAML::Value << YAML::BeginMap;
+            write_fields(e, fields, s);
+            e << YAML::EndMap;
           }};
 }
 
@@ -209,16 +221,31 @@ Field<S> text(const char* key, std::string S::*member, bool required = false, bo
           }};
 }
 
+// `key: [x, y, z]`.
+inline void emit_vec3(YAML::Emitter& e, const char* key, const Eigen::Vector3d& v) {
+  e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) e << v[i];
+  e << YAML::EndSeq;
+}
+
 template <class S>
 Field<S> vec3(const char* key, Eigen::Vector3d S::*member) {
   return {key,
           [=](const Map& m, const char* k, S& s) {
             if (m.has(k)) s.*member = m.vec3(k);
           },
+          [=](YAML::Emitter& e, const char* k, const S& s) { emit_vec3(e, k, s.*member); }};
+}
+
+// A flag a file may leave to another one (absent: none, and not written).
+template <class S>
+Field<S> optional_boolean(const char* key, std::optional<bool> S::*member) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
+            if (m.has(k)) s.*member = m.get(k).as<bool>();
+          },
           [=](YAML::Emitter& e, const char* k, const S& s) {
-            e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq;
-            for (int i = 0; i < 3; ++i) e << (s.*member)[i];
-            e << YAML::EndSeq;
+            if (s.*member) e << YAML::Key << k << YAML::Value << *(s.*member);
           }};
 }
 
@@ -244,12 +271,15 @@ Field<S> optional_choice(const char* key, std::optional<E> S::*member, E (*parse
           }};
 }
 
-// `name:`, by default the file's stem (drill and campaign files; S has `source`).
+// `name:`, by default the file's stem (drill and campaign files; S has `source`); always
+// written, as the file written may have another stem.
 template <class S>
 Field<S> name_or_file_stem(const char* key, std::string S::*member) {
-  return {key, [=](const Map& m, const char* k, S& s) {
+  return {key,
+          [=](const Map& m, const char* k, S& s) {
             s.*member = m.has(k) ? m.text(k) : std::filesystem::path(s.source).stem().string();
-          }};
+          },
+          [=](YAML::Emitter& e, const char* k, const S& s) { e << YAML::Key << k << YAML::Value << s.*member; }};
 }
 
 inline core::SpinDirection spin_from(const Map& m, const std::string& key) {

@@ -35,6 +35,10 @@ struct DrillFile {
 
 // Throws ConfigError naming the file, line, field and value.
 DrillFile load_drill_file(const std::string& path, const std::string& airframes_dir);
+// Writes `d` as a drill file that load_drill_file reads back into the same struct (the
+// airframe as an absolute path; numbers to the last bit; optional keys only when given), the
+// comment as its leading `# ...` line. Throws ConfigError naming the path when it cannot write.
+void save_drill_file(const DrillFile& d, const std::string& path, const std::string& comment);
 // A shipped drill's name (drills/NAME.yaml) or a path.
 std::string resolve_drill(const std::string& name_or_path, const std::string& drills_dir);
 
