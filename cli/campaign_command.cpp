@@ -257,6 +257,15 @@ int list_campaign(const std::string& file, const std::string& dir, const std::ve
 
 // `merge DIR [DIR...]`: the plan of the first DIR (its campaign.yaml, as --list left it), each
 // drill's report.json from whichever DIR holds DIR/<drill>/report.json.
+// plan_campaign's refusal, or what it threw (a drill file it could not write).
+std::string plan(const config::CampaignFile& c, const std::string& dir, std::vector<launch::CampaignDrill>& drills) {
+  try {
+    return launch::plan_campaign(c, dir, drills);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+}
+
 int merge_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
   const std::string dir = o.merge_dirs.front();
   config::CampaignFile c;
@@ -266,7 +275,7 @@ int merge_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
     return error(std::string(e.what()) + " (merge takes the directory `hil campaign FILE --list --run-dir DIR` made)");
   }
   std::vector<launch::CampaignDrill> drills;
-  if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
+  if (const std::string e = plan(c, dir, drills); !e.empty()) return error(e);
   std::vector<nlohmann::json> reports(drills.size());
   std::vector<std::string> missing;
   for (std::size_t i = 0; i < drills.size(); ++i) {
@@ -378,7 +387,7 @@ int run_campaign(const CampaignOptions& o, const std::string& airframes_dir, con
     }
   }
   std::vector<launch::CampaignDrill> drills;
-  if (const std::string e = launch::plan_campaign(c, dir, drills); !e.empty()) return error(e);
+  if (const std::string e = plan(c, dir, drills); !e.empty()) return error(e);
   if (o.list) return list_campaign(o.file, dir, drills, data_root, o.secure, o.in_process);
 
   const int parallel = o.parallel > 0 ? o.parallel : c.parallel;

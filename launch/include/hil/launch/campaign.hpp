@@ -29,7 +29,8 @@ struct CampaignDrill {
 
 // The matrix (airframes x failed rotors x seeds), each drill's file written into DIR/drills/
 // and its run directory DIR/<name>. An error message (an airframe that cannot hover), or "".
-// Throws config::ConfigError for an airframe file that does not load.
+// Throws config::ConfigError for an airframe file that does not load or a drill file that
+// cannot be written.
 std::string plan_campaign(const config::CampaignFile& c, const std::string& dir, std::vector<CampaignDrill>& drills);
 
 // Runs `hil drill FILE --run-dir RUN --quiet DRILL_ARGS...` (this executable) for each drill,
