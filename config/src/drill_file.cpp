@@ -107,6 +107,7 @@ DrillFile load_drill_file(const std::string& path, const std::string& airframes_
   std::stable_sort(d.faults.begin(), d.faults.end(), [](const Fault& a, const Fault& b) { return a.t_s < b.t_s; });
   return d;
 }
+
 void save_drill_file(const DrillFile& d, const std::string& path, const std::string& comment) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);  // every double reads back exactly (as save_run_config)
@@ -115,7 +116,7 @@ void save_drill_file(const DrillFile& d, const std::string& path, const std::str
   write_fields(e, drill_fields(unused), d);
   e << YAML::EndMap;
   if (!e.good()) throw ConfigError(path + ": cannot write the drill file: " + e.GetLastError());
-  std::string header = "# " + comment;
+  std::string header = "# " + comment;  // each line of the comment a YAML comment
   for (std::size_t at = header.find('\n'); at != std::string::npos; at = header.find('\n', at + 1)) header.insert(at + 1, "# ");
   std::ofstream out(path);
   out << header << "\n" << e.c_str() << "\n";
