@@ -255,8 +255,6 @@ int list_campaign(const std::string& file, const std::string& dir, const std::ve
   return 0;
 }
 
-// `merge DIR [DIR...]`: the plan of the first DIR (its campaign.yaml, as --list left it), each
-// drill's report.json from whichever DIR holds DIR/<drill>/report.json.
 // plan_campaign's refusal, or what it threw (a drill file it could not write).
 std::string plan(const config::CampaignFile& c, const std::string& dir, std::vector<launch::CampaignDrill>& drills) {
   try {
@@ -266,6 +264,8 @@ std::string plan(const config::CampaignFile& c, const std::string& dir, std::vec
   }
 }
 
+// `merge DIR [DIR...]`: the plan of the first DIR (its campaign.yaml, as --list left it), each
+// drill's report.json from whichever DIR holds DIR/<drill>/report.json.
 int merge_campaign(const CampaignOptions& o, const std::string& airframes_dir) {
   const std::string dir = o.merge_dirs.front();
   config::CampaignFile c;
