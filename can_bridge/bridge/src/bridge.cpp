@@ -129,9 +129,18 @@ void Bridge::node_status(std::uint64_t now_us, std::uint32_t uptime_s, TxFrames&
   stats_.tx_node_status += out.count;
 }
 
-void Bridge::restart_node_status_clock() {
+void Bridge::restart_node_status() {
   const double rate = cfg_.node_status_rate_hz > 0 ? cfg_.node_status_rate_hz : 1.0;
   next_node_status_us_ = static_cast<std::uint64_t>(std::llround(1e6 / rate));
+  // The id a receiver would drop after the last one sent: a repeat (a duplicate within the
+  // transfer-id timeout), or the one after the expected next (libcanard and libuavcan take a
+  // forward distance of 1 from the expected id for a stray frame). 16 and 20 are never both.
+  const std::uint8_t last = static_cast<std::uint8_t>((tid_node_status_ - 1) & kTransferIdMask);
+  const auto dropped = [&](std::uint8_t tid) {
+    const int ahead = (tid - last) & kTransferIdMask;
+    return ahead == 0 || ahead == 2;
+  };
+  tid_node_status_ = dropped(kRestartedNodeStatusTid) ? kRestartedNodeStatusTid + 4 : kRestartedNodeStatusTid;
 }
 
 void Bridge::request_restart(std::size_t rotor, TxFrames& out) {

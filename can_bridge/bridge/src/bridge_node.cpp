@@ -123,7 +123,7 @@ void BridgeNode::activate(Clock::time_point now) {
     bridge_.node_status(wall_us(now), discovery_uptime_s(now), ns);
     send_all(ns);
   }
-  if (lockstep_) bridge_.restart_node_status_clock();  // from here on simulation time
+  if (lockstep_) bridge_.restart_node_status();  // from here on simulation time
   log_ << "can bridge: " << n_ << " ESCs found on " << rc_.can_iface << std::endl;
 }
 

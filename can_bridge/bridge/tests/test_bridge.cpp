@@ -345,13 +345,39 @@ TEST(Bridge, PublishesItsNodeStatusAt1Hz) {
   EXPECT_EQ(got[2].vendor_specific_status_code, 1u << 2);
   // On a clock started again (lockstep after discovery, whose last NodeStatus just went
   // out), due one period later and every second of it: never two within 2 ms.
-  rig.bridge.restart_node_status_clock();
+  rig.bridge.restart_node_status();
   EXPECT_FALSE(rig.bridge.node_status_due(0));
   EXPECT_FALSE(rig.bridge.node_status_due(999'999));
   TxFrames ns;
   rig.bridge.node_status(1'000'000, 1, ns);
   EXPECT_FALSE(rig.bridge.node_status_due(1'999'999));
   EXPECT_TRUE(rig.bridge.node_status_due(2'000'000));
+}
+
+// Lockstep: the simulation's NodeStatus carry the same transfer ids whatever number the
+// wall-clock discovery sent before (it follows how long discovery took): the first is 16.
+// And never an id a DroneCAN receiver drops after the last one it heard: libcanard's
+// canardHandleRxFrame restarts on a forward distance above 1 from the expected id (the last
+// + 1) and drops a distance of exactly 1, and a repeat of the last id is a duplicate.
+TEST(Bridge, SimulationNodeStatusIdsDoNotFollowHowManyDiscoverySent) {
+  for (int sent = 0; sent <= 40; ++sent) {
+    Bridge bridge(Rig::config(false));
+    TxFrames ns;
+    for (int k = 0; k < sent; ++k) bridge.node_status(static_cast<std::uint64_t>(k) * 1'000'000, 0, ns);
+    bridge.restart_node_status();
+    bridge.node_status(1'000'000, 1, ns);
+    ASSERT_EQ(ns.count, 1u);
+    const int tid = tail_transfer_id(ns.frames[0].data[ns.frames[0].len - 1]);
+    const int last = (sent - 1) & 31;
+    if (sent % 32 != 15 && sent % 32 != 17) {
+      EXPECT_EQ(tid, 16) << sent << " sent before";
+    }
+    const int from_expected = (tid - (last + 1)) & 31;
+    EXPECT_NE(from_expected, 1) << sent;  // libcanard: a stray frame
+    if (sent > 0) {
+      EXPECT_NE(tid, last) << sent;
+    }
+  }
 }
 
 // Real time (DSDL uavcan.protocol.GlobalTimeSync): within MIN/MAX_BROADCASTING_PERIOD_MS

@@ -89,8 +89,12 @@ class Bridge {
   void set_mode(std::uint8_t node_status_mode) { mode_ = node_status_mode; }
   // The caller's clock starts again at 0 (lockstep after discovery: simulation time), one
   // period after the NodeStatus that announced the new mode, so that two never go out closer
-  // than MIN_BROADCASTING_PERIOD_MS (2 ms) on the bus, whatever the two clocks.
-  void restart_node_status_clock();
+  // than MIN_BROADCASTING_PERIOD_MS (2 ms) on the bus, whatever the two clocks. The transfer
+  // ids start again too, at kRestartedNodeStatusTid (16; 20 where a receiver would drop 16
+  // after the last id sent: after 15 or 17 discovery NodeStatus): how many the wall-clock
+  // discovery sent, which follows how long it took, no longer shows in the simulation's frames.
+  void restart_node_status();
+  static constexpr std::uint8_t kRestartedNodeStatusTid = 16;
 
   // GetNodeInfo requests of any node to the bridge, answered in arrival order: one answer a
   // call (empty while none waits). Its NodeStatus fields are the bridge's NodeStatus'.
