@@ -16,6 +16,7 @@
 
 #include "hil/dds/dds.hpp"
 #include "hil/logs/cdr_payload.hpp"
+#include "hil_git_version.hpp"  // generated at build time
 
 namespace hil::ground_station {
 

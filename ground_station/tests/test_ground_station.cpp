@@ -307,6 +307,16 @@ TEST(GroundStation, AttachesTheRunDocumentsOnceAndNamesAMissingOne) {
   EXPECT_EQ(attached[1].first, "version");
   EXPECT_EQ(attached[1].second.rfind("hil ", 0), 0u) << attached[1].second;
   EXPECT_NE(attached[1].second.find("\ngit "), std::string::npos) << attached[1].second;
+  // The commit the program was built from (./hil test builds before it tests), not the one the
+  // build directory was configured at.
+  if (FILE* git = popen("git -C " HIL_SOURCE_DIR " describe --always --dirty 2>/dev/null", "r")) {
+    char line[256] = {};
+    const bool got = std::fgets(line, sizeof line, git) != nullptr;
+    pclose(git);
+    if (got) {
+      EXPECT_EQ(attached[1].second.substr(attached[1].second.find("\ngit ") + 5), std::string(line)) << "rebuild first";
+    }
+  }
   EXPECT_EQ(attached[2], (std::pair<std::string, std::string>{"config.yaml", "seed: 5\n"}));  // on the restart
   const LogContents c = read_log(rc.run_dir + "/run.hlog");
   EXPECT_TRUE(
