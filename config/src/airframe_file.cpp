@@ -41,10 +41,9 @@ constexpr Limit kTimeConstant{1e-5, 10.0, "s"};
 constexpr double kGainMax = 1e9;  // controller gains (SI units of each gain)
 
 std::string range_text(const Limit& l) { return "[" + fmt(l.lo) + ", " + fmt(l.hi) + "] " + l.unit; }
-bool within(double v, const Limit& l) { return v >= l.lo && v <= l.hi; }
 // What is wrong with `v` as `what` ("" if it is within the limit).
 std::string outside(double v, const Limit& l, const std::string& what) {
-  return unless(within(v, l), what + " must be within " + range_text(l) + ", got " + fmt(v));
+  return unless(v >= l.lo && v <= l.hi, what + " must be within " + range_text(l) + ", got " + fmt(v));
 }
 // The number at `key` (`fallback` when absent, if given), within `l`.
 double number_in(const Map& m, const char* key, const Limit& l, const std::string& what, std::optional<double> fallback = {}) {
@@ -266,13 +265,7 @@ void read_rotors(const Map& top, const char* key, Parsed& p) {
   const std::vector<Field<core::Rotor>> fields = rotor_fields(!p.propulsion);
   for (std::size_t i = 0; i < node.size(); ++i) {
     core::Rotor r;
-    if (p.propulsion) {
-      r.c_f_Ns2 = p.propulsion->c_f_Ns2;
-      r.c_tau_Nms2 = p.propulsion->c_tau_Nms2;
-      r.min_speed_radps = p.propulsion->min_speed_radps;
-      r.max_speed_radps = p.propulsion->max_speed_radps;
-      r.time_constant_s = p.propulsion->time_constant_s;
-    }
+    if (p.propulsion) core::set_propulsion(r, *p.propulsion);  // the defaults of its propulsion keys
     read_fields(node[i], top.source(), std::string(key) + "[" + std::to_string(i) + "]", fields, r);
     p.af().rotors.push_back(r);
   }

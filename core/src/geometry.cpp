@@ -25,16 +25,20 @@ Rotor make_rotor(const Eigen::Vector3d& p, const Eigen::Vector3d& z, SpinDirecti
   Rotor r;
   r.p_B_m = p;
   r.z_B = z.normalized();
-  r.c_f_Ns2 = prop.c_f_Ns2;
-  r.c_tau_Nms2 = prop.c_tau_Nms2;
   r.spin = spin;
-  r.min_speed_radps = prop.min_speed_radps;
-  r.max_speed_radps = prop.max_speed_radps;
-  r.time_constant_s = prop.time_constant_s;
+  set_propulsion(r, prop);
   return r;
 }
 
 }  // namespace
+
+void set_propulsion(Rotor& r, const Propulsion& p) {
+  r.c_f_Ns2 = p.c_f_Ns2;
+  r.c_tau_Nms2 = p.c_tau_Nms2;
+  r.min_speed_radps = p.min_speed_radps;
+  r.max_speed_radps = p.max_speed_radps;
+  r.time_constant_s = p.time_constant_s;
+}
 
 std::vector<Rotor> make_hexarotor(const HexarotorGeometry& g, const Propulsion& prop) {
   std::vector<Rotor> rotors;

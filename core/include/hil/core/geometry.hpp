@@ -17,6 +17,8 @@ struct Propulsion {
   double max_speed_radps = 0.0;
   double time_constant_s = 0.005;
 };
+// `r` with the propulsion `p` (its coefficients, speed limits and motor time constant).
+void set_propulsion(Rotor& r, const Propulsion& p);
 
 // Seed 000 (alpha, beta, gamma)-hexarotor, eqs. 31-33:
 //   p_i = R_z((i-1) pi/3 - (1 + (-1)^i) gamma / 2) l e1,
