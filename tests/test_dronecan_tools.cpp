@@ -149,6 +149,7 @@ TEST(PyDroneCan, MasterUsesTheVirtualEscsAsAnApPeriphEsc) {
   EXPECT_EQ(ns.back()["mode"], "OPERATIONAL");
   EXPECT_EQ(s["after_restart"]["value"], 500);
   EXPECT_EQ(r["receive_error_count"], 0);
+  EXPECT_EQ(r["kernel_drops"], 0);  // the script's socket kept up (tests/dronecan/esc_master.py)
 }
 
 // The node list a user's GUI tool shows on the bus of a lockstep HIL flight: the bridge and
@@ -175,13 +176,13 @@ TEST(PyDroneCan, NodeMonitorOnALockstepHilRunSeesEveryNodeHealthy) {
     EXPECT_EQ(n["health"], 0) << id;
     EXPECT_TRUE(n["name"].is_string()) << "no node info from " << id;
     if (id != 10) {
-      // 3 s at 100 Hz: 300 sent. The bus runs faster than real time in lockstep, and a Python
-      // stack in the sandbox's one CPU misses a few when its socket buffer overflows (278 seen
-      // once): nine in ten decoded, and none in error (below).
-      EXPECT_GE(r["status_transfers"][std::to_string(id)].get<int>(), 270) << id;
+      // 3 s at 100 Hz: 300 sent, and every one decoded. The bus runs faster than real time in
+      // lockstep; the script's large receive queue keeps what it has not read yet.
+      EXPECT_GE(r["status_transfers"][std::to_string(id)].get<int>(), 300) << id;
     }
   }
   EXPECT_EQ(r["receive_error_count"], 0);
+  EXPECT_EQ(r["kernel_drops"], 0);
   const json s = read_json(dir / "run" / "summary.json");
   EXPECT_LT(s["final_position_error_m"].get<double>(), 0.05) << s.dump(1);
   bool named = false;
@@ -239,6 +240,10 @@ TEST(PyDroneCan, ForeignEscIsCommandedByTheBridgeAndItsRotorFlownOnItsTelemetry)
   EXPECT_EQ(e["sources"], json::array({10}));
   EXPECT_GT(e["commands"].get<int>(), 10);
   EXPECT_GT(e["max_cmd_rpm"].get<double>(), 2000.0);
+  // pydronecan reassembles every transfer it was sent; a frame its socket dropped (the
+  // script unscheduled in the sandbox's one CPU) would show as a toggle-bit error here, so the
+  // drops are counted apart: none with the script's 32 MiB receive queue.
+  EXPECT_EQ(e["kernel_drops"], 0);
   EXPECT_TRUE(e["errors"].empty());
   // No virtual ESC of ours stood in for it: the group served the other five.
   EXPECT_FALSE(fs::exists(run / "esc1_stats.json"));

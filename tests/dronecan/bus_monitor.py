@@ -11,11 +11,9 @@ import json
 import sys
 import time
 
-import dronecan
-from dronecan import uavcan
 from dronecan.app.node_monitor import NodeMonitor
 
-from esc_master import MODE_NAMES, Bus
+from esc_master import MODE_NAMES, Bus, kernel_drops, make_node
 
 
 def main():
@@ -27,8 +25,7 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--ready", help="a file made once the monitor listens")
     a = ap.parse_args()
-    node = dronecan.make_node(a.iface, node_id=a.node_id, bitrate=1000000)
-    node.node_info.name = "org.example.pydronecan_monitor"
+    node = make_node(a.iface, a.node_id, "org.example.pydronecan_monitor")
     bus = Bus(node)
     frames = {"n": 0, "last": time.monotonic()}
 
@@ -62,7 +59,7 @@ def main():
     for s in bus.status:
         status[str(s[1])] = status.get(str(s[1]), 0) + 1
     res = {"nodes": nodes, "status_transfers": status, "transfers": frames["n"],
-           "receive_error_count": len(bus.receive_errors), "receive_errors": bus.receive_errors[:20]}
+           "receive_error_count": len(bus.receive_errors), "receive_errors": bus.receive_errors[:20], "kernel_drops": kernel_drops(node)}
     with open(a.out, "w") as f:
         json.dump(res, f, indent=1)
     mon.close()

@@ -9,6 +9,8 @@ tests/test_dronecan_tools.cpp judges it.
 """
 import argparse
 import json
+import socket
+import struct
 import sys
 import time
 
@@ -17,6 +19,47 @@ from dronecan import uavcan
 from dronecan.app.node_monitor import NodeMonitor
 
 MODE_NAMES = {0: "OPERATIONAL", 1: "INITIALIZATION", 2: "MAINTENANCE", 3: "SOFTWARE_UPDATE", 7: "OFFLINE"}
+
+SO_RCVBUFFORCE = 33  # linux/socket.h; Python's socket module names neither
+SO_RXQ_OVFL = 40
+# The sandbox's one CPU runs every node of a flight beside this Python stack, which can go
+# unscheduled for long enough that the default 212 KiB receive queue (about 300 frames, under
+# 0.2 s of a HIL bus) overflows; pydronecan then joins frames of two transfers and reports a
+# toggle-bit or transfer-id error that is not on the bus. 32 MiB holds a whole test's frames.
+RECEIVE_BUFFER_BYTES = 32 << 20
+
+
+class CountingSocket:
+    """pydronecan's CAN socket with a large receive queue and the kernel's count of the frames
+    it dropped because this process read too slowly (SO_RXQ_OVFL, reported, never hidden)."""
+
+    def __init__(self, sock):
+        self._sock = sock
+        self.kernel_drops = 0
+        sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, RECEIVE_BUFFER_BYTES)
+        sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
+
+    def recvmsg(self, *args):
+        data, ancillary, flags, address = self._sock.recvmsg(*args)
+        for level, kind, payload in ancillary:
+            if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL:
+                self.kernel_drops = struct.unpack("=I", payload[:4])[0]  # since the socket opened
+        return data, ancillary, flags, address
+
+    def __getattr__(self, name):
+        return getattr(self._sock, name)
+
+
+def make_node(iface, node_id, name):
+    """A pydronecan node on a SocketCAN interface, reading through a CountingSocket."""
+    node = dronecan.make_node(iface, node_id=node_id, bitrate=1000000)
+    node.node_info.name = name
+    node.can_driver.socket = CountingSocket(node.can_driver.socket)
+    return node
+
+
+def kernel_drops(node):
+    return node.can_driver.socket.kernel_drops
 
 
 class Bus:
@@ -168,8 +211,7 @@ def main():
     ap.add_argument("--escs", type=int, nargs="+", required=True, help="the ESCs' node ids, esc_index = id - first")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    node = dronecan.make_node(a.iface, node_id=a.node_id, bitrate=1000000)
-    node.node_info.name = "org.example.pydronecan_master"
+    node = make_node(a.iface, a.node_id, "org.example.pydronecan_master")
     bus = Bus(node)
     res = {"nodes": monitor_nodes(bus, a.escs, 10.0)}
     t = time.monotonic()
@@ -195,6 +237,7 @@ def main():
     res["restart"] = restart(bus, third)
     res["receive_errors"] = bus.receive_errors[:20]
     res["receive_error_count"] = len(bus.receive_errors)
+    res["kernel_drops"] = kernel_drops(node)
     with open(a.out, "w") as f:
         json.dump(res, f, indent=1)
     node.close()

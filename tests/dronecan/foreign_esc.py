@@ -18,6 +18,8 @@ import time
 import dronecan
 from dronecan import uavcan
 
+from esc_master import kernel_drops, make_node
+
 COMMAND_TIMEOUT_S = 0.2
 RPM_PER_RAW = 12000 / 8191  # RawCommand full scale as this ESC's maximum speed
 
@@ -34,8 +36,7 @@ def main():
     ap.add_argument("--ready", help="a file made once the ESC is on the bus")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    node = dronecan.make_node(a.iface, node_id=a.node_id, bitrate=1000000)
-    node.node_info.name = "org.example.pydronecan_esc"
+    node = make_node(a.iface, a.node_id, "org.example.pydronecan_esc")
     node.node_info.software_version.major = 1
     node.mode = uavcan.protocol.NodeStatus().MODE_OPERATIONAL
     node.health = uavcan.protocol.NodeStatus().HEALTH_OK
@@ -94,6 +95,7 @@ def main():
         except dronecan.transport.TransferError as ex:
             seen["errors"].append(str(ex))
     seen["sources"] = sorted(seen["sources"])
+    seen["kernel_drops"] = kernel_drops(node)
     seen["first_cmd_t"] = None if seen["first_cmd_t"] is None else seen["first_cmd_t"] - t0
     with open(a.out, "w") as f:
         json.dump(seen, f)
