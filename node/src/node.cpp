@@ -219,7 +219,11 @@ bool await_ready(Node& node, Ports& ports, const RunOptions& o, const std::atomi
     // The node's own waiting starts once its ports matched: the bridge's discovery frames
     // (and so its NodeStatus transfer ids in the lockstep run) do not depend on how long
     // DDS took to match.
-    if (why.empty()) node.prepare(Clock::now());
+    if (why.empty()) {
+      node.prepare(Clock::now());
+    } else {
+      node.listen(Clock::now());
+    }
     if (why.empty() && node.ready(why)) {
       if (o.lifecycle) o.lifecycle->set(msg::NODE_READY, 0);
       log << node.name() << ": ready after " << std::chrono::duration<double>(Clock::now() - start).count() << " s" << std::endl;

@@ -275,6 +275,54 @@ TEST(Runner, CallsTheHooksInOrderAndEndsAFailedNodeWithStatusThree) {
   EXPECT_EQ(nlohmann::json::parse(in)["exit_code"], 3);
 }
 
+namespace {
+// A controller that takes the plant's measurements: it listens while they have no writer,
+// and on its third listen the plant appears (its port is made then).
+class Listener final : public node::Node {
+ public:
+  Listener(node::MemoryBus& bus, node::Ports& p) : bus_(bus) { p.input<node::topic::StateMeasurement>(); }
+  std::string name() const override { return "listener"; }
+  void listen(node::Clock::time_point) override {
+    calls += "listen ";
+    if (++listened_ == 3) {
+      plant_ = std::make_unique<node::Ports>(bus_);
+      plant_->output<node::topic::StateMeasurement>();
+    }
+  }
+  void prepare(node::Clock::time_point) override { calls += "prepare "; }
+  node::Wake step(node::Clock::time_point) override {
+    calls += "step";
+    stepped_ = true;
+    return {nullptr, 1ms};
+  }
+  bool done() const override { return stepped_; }
+  std::string calls;
+
+ private:
+  node::MemoryBus& bus_;
+  std::unique_ptr<node::Ports> plant_;
+  int listened_ = 0;
+  bool stepped_ = false;
+};
+}  // namespace
+
+// Until its ports match, a node listens (the bridge reads its bus) and is not prepared (the
+// bridge's discovery waits for DDS); once they match, it is prepared, and runs.
+TEST(Runner, ANodeListensUntilItsPortsMatchThenPrepares) {
+  node::MemoryBus bus;
+  node::Ports p(bus);
+  Listener l(bus, p);
+  const auto wiring = node::Wiring::of(config::Wiring::kSil, false);
+  node::RunOptions o;
+  o.wiring = &wiring;
+  o.as = NodeName::kController;
+  o.ends_with_plant = false;
+  std::atomic<bool> stop{false};
+  std::ostringstream log;
+  EXPECT_EQ(node::run_node(l, p, o, stop, log), 0) << log.str();
+  EXPECT_EQ(l.calls, "listen listen listen prepare step");
+}
+
 // The progress pipe (node/progress.hpp): whole 16-byte records, the newest one read; a full
 // pipe never blocks the node: what it cannot take is dropped and counted.
 TEST(Progress, RecordsArriveWholeAndAFullPipeDropsWithoutBlocking) {

@@ -90,6 +90,11 @@ std::string BridgeNode::missing_escs() const {
   return missing;
 }
 
+// Before DDS matched (up to a second in the sandbox) real-time ESCs already report; unread,
+// their frames overflowed the socket's queue (counted as not recorded). Read as prepare
+// reads them, so a lockstep run records the same frames in the same order.
+void BridgeNode::listen(Clock::time_point) { pump(0); }
+
 void BridgeNode::prepare(Clock::time_point now) {
   if (bridge_.node_status_due(wall_us(now))) last_node_status_ = now;
   send_node_status(wall_us(now), discovery_uptime_s(now));
@@ -501,9 +506,11 @@ int run_bridge_node(const node::ProcessContext& context) {
   bus_options.receive_own_messages = true;
   // The kernel's receive buffer (a few hundred frames): in real time a deeper one only
   // delays what the bridge reads (in the sandbox, by seconds: the time sync's echoes came
-  // too late to carry). What overflows is counted (socket_rx_dropped).
-  SocketCan bus(rc.can_iface, bus_options);
+  // too late to carry). What overflows is counted (socket_rx_dropped). The socket opens
+  // once the DDS participant exists (up to a second in the sandbox, while real-time ESCs
+  // report and nobody would read), and is read from configure on (BridgeNode::listen).
   node::DdsProcess process(context, node::NodeName::kCanBridge);
+  SocketCan bus(rc.can_iface, bus_options);
   BridgeNode bridge(context.run, process.ports, bus, context.log);
   return process.run(bridge);
 }

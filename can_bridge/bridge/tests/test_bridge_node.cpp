@@ -320,3 +320,70 @@ TEST(BridgeNode, RealTimeSendsTheNewestOfQueuedCommandsAndKeepsItsHousekeeping) 
   ASSERT_EQ(rig.driver.telemetry.size(), 20u);
   for (std::uint32_t b = 0; b < 20; ++b) EXPECT_EQ(rig.driver.telemetry[b].seq(), 10 * b + 9) << b;
 }
+
+namespace {
+// The framework's wait for DDS to match, as the bridge sees it: every 20 ms, listen or not.
+class MatchWait final : public node::Node {
+ public:
+  MatchWait(BridgeNode& bridge, bool listening) : bridge_(bridge), listening_(listening) {}
+  std::string name() const override { return "match wait"; }
+  node::Wake step(Clock::time_point now) override {
+    if (listening_) bridge_.listen(now);
+    return {nullptr, 20ms};
+  }
+  bool done() const override { return false; }
+
+ private:
+  BridgeNode& bridge_;
+  bool listening_;
+};
+}  // namespace
+
+// Real time: the ESCs report from their start, while the bridge's DDS ports may take a second
+// to match (0.5-1.3 s in the sandbox). Listening, the bridge keeps every frame of that second
+// and sends none (its discovery waits for the match); not listening, a socket's queue (a few
+// hundred frames) overflowed, and every real-time HIL run in the sandbox logged some 2000
+// CAN frames as not recorded.
+TEST(BridgeNode, ListeningWhileDdsMatchesKeepsTheEscsFramesAndSendsNone) {
+  for (bool listening : {false, true}) {
+    SCOPED_TRACE(listening ? "listening" : "not listening");
+    const config::RunConfig rc = run_config(config::TimeMode::kRealtime);
+    const config::LoadedRun run = config::load_run(rc);
+    std::ostringstream log;
+    node::MemoryBus ports;
+    node::testing::Harness h{ports};
+    MemoryCanBus can{[&h] {
+      return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(h.now().time_since_epoch()).count());
+    }};
+    MemoryCanEndpointOptions socket;
+    socket.receive_own_messages = true;
+    socket.queue_frames = 300;  // the kernel's default receive queue holds about 300 frames
+    MemoryCanEndpoint bridge_end(can, socket);
+    MemoryCanEndpointOptions all;
+    all.receive_own_messages = true;
+    MemoryCanEndpoint tap(can, all);
+    node::Ports bridge_ports(ports);
+    BridgeNode bridge(run, bridge_ports, bridge_end, log);
+    bridge.configure(h.now());
+    MatchWait wait(bridge, listening);
+    h.add(wait);
+    std::vector<std::unique_ptr<EscSlot>> escs;
+    for (int i = 0; i < 6; ++i) escs.push_back(std::make_unique<EscSlot>(run, i, can, log));
+    for (auto& e : escs) h.add(*e);
+    h.run([] { return false; }, 1s);
+    if (listening) bridge.listen(h.now());
+    nlohmann::json j;
+    bridge.stats(j);
+    Frame f;
+    int from_escs = 0, from_bridge = 0;
+    while (tap.receive(f, 0)) ++(parse_can_id(f.id).source_node_id == 10 ? from_bridge : from_escs);
+    EXPECT_GT(from_escs, 1000) << log.str();
+    EXPECT_EQ(from_bridge, 0);
+    if (listening) {
+      EXPECT_EQ(j["socket_rx_dropped"], 0);
+      EXPECT_EQ(j["frames_recorded"], from_escs) << "every frame the bus carried, in the recorder";
+    } else {
+      EXPECT_GT(j["socket_rx_dropped"].get<int>(), 0) << "the case listening is for";
+    }
+  }
+}

@@ -7,8 +7,12 @@
 //              (config::LoadedRun);
 //   configure  once, before readiness is awaited: the node starts what its readiness needs
 //              (the bridge goes to INITIALIZATION);
-//   prepare    while not ready, the waiting's work (the bridge asks its ESCs for their node
-//              info, the plant accepts its motors' connections); never blocks;
+//   listen     while its ports have not matched: what must not wait for DDS, sending
+//              nothing (the bridge reads its bus, whose kernel queue holds a few hundred
+//              frames: under 0.2 s of real-time ESC traffic); never blocks;
+//   prepare    once they matched, while not ready, the waiting's work (the bridge asks its
+//              ESCs for their node info, the plant accepts its motors' connections); never
+//              blocks;
 //   ready      every port matched every peer of the wiring table (wiring.hpp) and the
 //              node's own condition holds (the bridge found its ESCs, the plant's peers are
 //              ready), asked without side effects: published once as a state on hil/node_state;
@@ -62,6 +66,7 @@ class Node {
 
   // The lifecycle hooks, in the order the framework calls them (see the top of this file).
   virtual void configure(Clock::time_point now) { (void)now; }
+  virtual void listen(Clock::time_point now) { (void)now; }
   virtual void prepare(Clock::time_point now) { (void)now; }
   // Beyond the ports matching: may the node start? When not, says what it waits for.
   virtual bool ready(std::string& waiting_for) const {

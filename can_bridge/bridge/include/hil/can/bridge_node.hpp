@@ -37,6 +37,7 @@ class BridgeNode final : public node::Node {
   // Discovery: INITIALIZATION, GetNodeInfo to every ESC until each has answered, then
   // OPERATIONAL (the framework gives up after its match timeout, exit 3).
   void configure(node::Clock::time_point now) override;
+  void listen(node::Clock::time_point now) override;
   void prepare(node::Clock::time_point now) override;
   bool ready(std::string& waiting_for) const override;
   void activate(node::Clock::time_point now) override;
