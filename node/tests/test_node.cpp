@@ -317,6 +317,7 @@ TEST(Runner, ANodeListensUntilItsPortsMatchThenPrepares) {
   o.wiring = &wiring;
   o.as = NodeName::kController;
   o.ends_with_plant = false;
+  o.match_timeout = 2s;  // a node that never listens waits for the plant in vain
   std::atomic<bool> stop{false};
   std::ostringstream log;
   EXPECT_EQ(node::run_node(l, p, o, stop, log), 0) << log.str();

@@ -36,7 +36,12 @@ class CountingSocket:
     def __init__(self, sock):
         self._sock = sock
         self.kernel_drops = 0
-        sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, RECEIVE_BUFFER_BYTES)
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, RECEIVE_BUFFER_BYTES)
+        except PermissionError:  # not root (a script run by hand): as large as rmem_max allows
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER_BYTES)
+            print("note: receive queue %d bytes (SO_RCVBUFFORCE needs root); dropped frames are counted"
+                  % sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF), file=sys.stderr)
         sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
 
     def recvmsg(self, *args):

@@ -369,9 +369,7 @@ TEST(Bridge, SimulationNodeStatusIdsDoNotFollowHowManyDiscoverySent) {
     ASSERT_EQ(ns.count, 1u);
     const int tid = tail_transfer_id(ns.frames[0].data[ns.frames[0].len - 1]);
     const int last = (sent - 1) & 31;
-    if (sent % 32 != 15 && sent % 32 != 17) {
-      EXPECT_EQ(tid, 16) << sent << " sent before";
-    }
+    EXPECT_EQ(tid, sent % 32 == 15 || sent % 32 == 17 ? 20 : 16) << sent << " sent before";
     const int from_expected = (tid - (last + 1)) & 31;
     EXPECT_NE(from_expected, 1) << sent;  // libcanard: a stray frame
     if (sent > 0) {
