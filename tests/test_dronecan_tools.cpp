@@ -255,7 +255,9 @@ TEST(PyDroneCan, ForeignEscIsCommandedByTheBridgeAndItsRotorFlownOnItsTelemetry)
   EXPECT_GT(plant["rotors_on_telemetry"][0]["reports"].get<int>(), 5);
   EXPECT_EQ(plant["motor_wiring"][0]["connects"], 0);
   // The bridge decoded its Status: in the recorded telemetry rotor 1 is node 20 at 16 V and
-  // 300 K (the script's), spinning once commanded; rotor 2 is ours.
+  // 300 K (the script's), spinning once commanded; rotor 2 is ours. (Spinning in time needs
+  // the script to keep up with the bus: it lets in only its commands and services; reading
+  // every ESC's Status it fell 2 s behind and reported 0 rpm through the whole flight.)
   ASSERT_EQ(hil::test::run_hil("log export " + (run / "run.hlog").string() + " --topic hil/esc_telemetry --out " +
                                (dir / "tel.csv").string())
                 .exit_code,

@@ -13,7 +13,7 @@ import time
 
 from dronecan.app.node_monitor import NodeMonitor
 
-from esc_master import MODE_NAMES, Bus, kernel_drops, make_node
+from esc_master import MODE_NAMES, Bus, make_node, receive_counts
 
 
 def main():
@@ -59,7 +59,7 @@ def main():
     for s in bus.status:
         status[str(s[1])] = status.get(str(s[1]), 0) + 1
     res = {"nodes": nodes, "status_transfers": status, "transfers": frames["n"],
-           "receive_error_count": len(bus.receive_errors), "receive_errors": bus.receive_errors[:20], "kernel_drops": kernel_drops(node)}
+           "receive_error_count": len(bus.receive_errors), "receive_errors": bus.receive_errors[:20], **receive_counts(node)}
     with open(a.out, "w") as f:
         json.dump(res, f, indent=1)
     mon.close()

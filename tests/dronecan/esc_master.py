@@ -22,6 +22,7 @@ MODE_NAMES = {0: "OPERATIONAL", 1: "INITIALIZATION", 2: "MAINTENANCE", 3: "SOFTW
 
 SO_RCVBUFFORCE = 33  # linux/socket.h; Python's socket module names neither
 SO_RXQ_OVFL = 40
+SO_TIMESTAMP = 29  # pydronecan's driver turns it on
 # The sandbox's one CPU runs every node of a flight beside this Python stack, which can go
 # unscheduled for long enough that the default 212 KiB receive queue (about 300 frames, under
 # 0.2 s of a HIL bus) overflows; pydronecan then joins frames of two transfers and reports a
@@ -30,12 +31,14 @@ RECEIVE_BUFFER_BYTES = 32 << 20
 
 
 class CountingSocket:
-    """pydronecan's CAN socket with a large receive queue and the kernel's count of the frames
-    it dropped because this process read too slowly (SO_RXQ_OVFL, reported, never hidden)."""
+    """pydronecan's CAN socket with a large receive queue, the kernel's count of the frames it
+    dropped because this process read too slowly (SO_RXQ_OVFL), and how far behind the bus this
+    process read (the frame's kernel receive time to its read): both reported, never hidden."""
 
     def __init__(self, sock):
         self._sock = sock
         self.kernel_drops = 0
+        self.max_receive_lag_s = 0.0
         try:
             sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, RECEIVE_BUFFER_BYTES)
         except PermissionError:  # not root (a script run by hand): as large as rmem_max allows
@@ -49,6 +52,9 @@ class CountingSocket:
         for level, kind, payload in ancillary:
             if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL:
                 self.kernel_drops = struct.unpack("=I", payload[:4])[0]  # since the socket opened
+            elif level == socket.SOL_SOCKET and kind == SO_TIMESTAMP:
+                sec, usec = struct.unpack("@ll", payload[:struct.calcsize("@ll")])
+                self.max_receive_lag_s = max(self.max_receive_lag_s, time.time() - (sec + 1e-6 * usec))
         return data, ancillary, flags, address
 
     def __getattr__(self, name):
@@ -63,8 +69,19 @@ def make_node(iface, node_id, name):
     return node
 
 
-def kernel_drops(node):
-    return node.can_driver.socket.kernel_drops
+def accept_only(node, filters):
+    """Have the kernel pass the node only the frames matching one of FILTERS ((id, mask) pairs
+    of 29-bit CAN ids), as a real node's CAN controller does with its acceptance filters."""
+    eff = socket.CAN_EFF_FLAG
+    packed = b"".join(struct.pack("=II", eff | can_id, eff | mask) for can_id, mask in filters)
+    node.can_driver.socket.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, packed)
+
+
+def receive_counts(node):
+    """What the script's socket reports: frames the kernel dropped, and the longest time a frame
+    waited in the queue before this process read it (s)."""
+    sock = node.can_driver.socket
+    return {"kernel_drops": sock.kernel_drops, "max_receive_lag_s": round(sock.max_receive_lag_s, 4)}
 
 
 class Bus:
@@ -242,7 +259,7 @@ def main():
     res["restart"] = restart(bus, third)
     res["receive_errors"] = bus.receive_errors[:20]
     res["receive_error_count"] = len(bus.receive_errors)
-    res["kernel_drops"] = kernel_drops(node)
+    res.update(receive_counts(node))
     with open(a.out, "w") as f:
         json.dump(res, f, indent=1)
     node.close()

@@ -4,8 +4,9 @@
 It answers GetNodeInfo (pydronecan's node does), takes esc.RPMCommand and RawCommand from any
 node, drives a first-order motor of its own (time constant --tau-s, unlike the project's
 5 ms), outputs nothing until commanded and stops 200 ms after the last command, and
-broadcasts esc.Status (rpm, esc_index) at --status-hz. It writes what it received and sent
-as JSON for tests/test_dronecan_tools.cpp; it ends after --seconds, or once the commands
+broadcasts esc.Status (rpm, esc_index) at --status-hz. Like a real ESC's CAN controller, it
+lets in only those commands and the services addressed to it. It writes what it received and
+sent as JSON for tests/test_dronecan_tools.cpp; it ends after --seconds, or once the commands
 stopped for --quiet-s after having come.
 
     foreign_esc.py --iface vcan0 --node-id 20 --esc-index 0 --out esc.json
@@ -18,9 +19,12 @@ import time
 import dronecan
 from dronecan import uavcan
 
-from esc_master import kernel_drops, make_node
+from esc_master import accept_only, make_node, receive_counts
 
 COMMAND_TIMEOUT_S = 0.2
+RAW_COMMAND, RPM_COMMAND = 1030, 1031  # uavcan.equipment.esc data type ids
+MESSAGE_TYPE_MASK = 0xFFFF << 8 | 1 << 7  # a message's type id and the service bit (0)
+SERVICE_TO_NODE_MASK = 0x7F << 8 | 1 << 7  # a service frame's destination and the service bit (1)
 RPM_PER_RAW = 12000 / 8191  # RawCommand full scale as this ESC's maximum speed
 
 
@@ -40,6 +44,12 @@ def main():
     node.node_info.software_version.major = 1
     node.mode = uavcan.protocol.NodeStatus().MODE_OPERATIONAL
     node.health = uavcan.protocol.NodeStatus().HEALTH_OK
+    # What an ESC's CAN controller lets in: the two commands and the services addressed to it.
+    # Without the filter this Python stack reads every other ESC's Status too (about 1,700
+    # frames/s in a HIL flight) and, sharing the sandbox's one CPU with the flight, fell 2 s
+    # behind the bus: it spun its motor on commands the flight had sent seconds before.
+    accept_only(node, [(RAW_COMMAND << 8, MESSAGE_TYPE_MASK), (RPM_COMMAND << 8, MESSAGE_TYPE_MASK),
+                       (1 << 7 | a.node_id << 8, SERVICE_TO_NODE_MASK)])
 
     state = {"setpoint_rpm": 0.0, "rpm": 0.0, "last_cmd": None}
     seen = {"commands": 0, "sources": set(), "first_cmd_t": None, "max_cmd_rpm": 0.0, "status_sent": 0,
@@ -95,7 +105,7 @@ def main():
         except dronecan.transport.TransferError as ex:
             seen["errors"].append(str(ex))
     seen["sources"] = sorted(seen["sources"])
-    seen["kernel_drops"] = kernel_drops(node)
+    seen.update(receive_counts(node))
     seen["first_cmd_t"] = None if seen["first_cmd_t"] is None else seen["first_cmd_t"] - t0
     with open(a.out, "w") as f:
         json.dump(seen, f)
