@@ -78,14 +78,26 @@ Result in_private_namespace(const std::string& script) {
       "echo \"BEGIN tmp\"; ls -A /tmp; echo \"END tmp\"; echo \"BEGIN shm\"; ls -A /dev/shm; echo \"END shm\"'");
 }
 
-bool can_unshare() { return geteuid() == 0 && sh("unshare --mount --net true").exit_code == 0; }
-
 const std::string kHil = HIL_BINARY;
+
+// Why the private namespace cannot be made here, or "" when it can. A build under /tmp or
+// /dev/shm would be hidden by the namespace's fresh tmpfs ("hil: not found" otherwise).
+std::string why_no_private_namespace() {
+  for (const char* hidden : {"/tmp/", "/dev/shm/"}) {
+    if (kHil.rfind(hidden, 0) == 0) {
+      return "the build (" + kHil + ") is under " + hidden + ", which these checks cover with a fresh tmpfs: build elsewhere";
+    }
+  }
+  if (geteuid() != 0 || sh("unshare --mount --net true").exit_code != 0) {
+    return "needs root (unshare --mount --net) for a private /tmp and /dev/shm";
+  }
+  return "";
+}
 
 }  // namespace
 
 TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
-  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
+  if (const std::string why = why_no_private_namespace(); !why.empty()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", why);
   // The default drill, and one whose controller is killed (SIGKILL) and restarted.
   const Result r =
       in_private_namespace(kHil + " drill --sil --expect recovered --run-dir /tmp/run >/tmp/run.out 2>&1 && " + kHil +
@@ -99,7 +111,7 @@ TEST(NothingLeftBehind, SilDrillsLeaveNothingInTmpOrDevShm) {
 }
 
 TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
-  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
+  if (const std::string why = why_no_private_namespace(); !why.empty()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", why);
   // hil and its nodes (they die with it) killed with SIGKILL mid-flight, then a drill.
   const Result r = in_private_namespace(
       kHil +
@@ -125,7 +137,7 @@ TEST(NothingLeftBehind, RunKilledWithSigkillLeavesNoStaleSegmentForTheNextRun) {
 // and then a drill, removes what the kill before it left as it starts, young as those files
 // are, and the drill leaves /dev/shm empty.
 TEST(NothingLeftBehind, HilNodesKilledWithSigkillLeaveNothingForTheNextNodeOrRun) {
-  if (!can_unshare()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", "needs root (unshare --mount --net) for a private /tmp and /dev/shm");
+  if (const std::string why = why_no_private_namespace(); !why.empty()) HIL_SKIP_UNLESS_REQUIRED("HIL_NETNS_REQUIRED", why);
   auto killed_after_2s = [&](const std::string& args, int n) {
     const std::string k = std::to_string(n);
     return kHil + " node controller --config /tmp/src/config.yaml" + args + " >/tmp/n.out 2>&1 & p=$!; sleep 2; kill -KILL $p; " +
